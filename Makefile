@@ -1,0 +1,43 @@
+# Locomotion Studio: `make run` sets up and starts the studio; `make test` sets up and runs
+# the whole suite. Both work from a fresh clone: every install step lives here.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+HOST   ?= 127.0.0.1
+PORT   ?= 8000
+
+.PHONY: run test install install-test chromium bench lint clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+# Same steps as the Dockerfile: a venv and an editable install of the project.
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@
+
+install: $(VENV)/.installed
+install-test: $(VENV)/.installed-test
+
+run: install
+	$(BIN)/python -m app --host $(HOST) --port $(PORT)
+
+chromium:
+	@sh scripts/ensure-chromium.sh
+
+test: install-test chromium
+	STUDIO_REQUIRE_BROWSER=1 $(BIN)/python -m pytest
+
+bench: install
+	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+lint: install-test
+	$(BIN)/ruff check .
+
+clean:
+	rm -rf $(VENV) .pytest_cache test-artifacts

@@ -1,0 +1,66 @@
+"""``python -m app [--host HOST] [--port PORT]``: the studio in one process.
+
+uvicorn serves FastAPI; FastAPI's lifespan starts the viser viewer on an internal port and
+relays it under ``/viewer`` so that browsers need only the one port.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from app import __version__
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m app", description="Locomotion Studio")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command")
+    serve = sub.add_parser("serve", help="start the studio (default)")
+    for p in (parser, serve):
+        p.add_argument("--host", default=None, help="interface to bind (default 127.0.0.1)")
+        p.add_argument("--port", type=int, default=None, help="HTTP port (default 8000)")
+    return parser
+
+
+def serve(host: str | None, port: int | None) -> None:
+    import uvicorn
+
+    # Settings are read from the environment by everything else: route CLI flags through it.
+    if host is not None:
+        os.environ["STUDIO_HOST"] = host
+    if port is not None:
+        os.environ["STUDIO_PORT"] = str(port)
+
+    from app.core.config import get_settings
+
+    get_settings.cache_clear()
+    settings = get_settings()
+    shown = "127.0.0.1" if settings.host in ("0.0.0.0", "::") else settings.host
+    print(f"Locomotion Studio {__version__}: http://{shown}:{settings.port}/", flush=True)
+    # One worker only: each worker would start its own viser server.
+    uvicorn.run(
+        "app.api.main:create_app",
+        factory=True,
+        host=settings.host,
+        port=settings.port,
+        workers=1,
+        log_level="info",
+        ws_max_size=64 * 1024 * 1024,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command in (None, "serve"):
+        if args.port is not None and not 0 < args.port < 65536:
+            print("error: --port must be between 1 and 65535", file=sys.stderr)
+            return 2
+        serve(args.host, args.port)
+        return 0
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

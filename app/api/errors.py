@@ -1,0 +1,62 @@
+"""One error shape for the whole API: FastAPI's ``{"detail": [{"loc", "msg", "type"}]}``.
+
+Domain errors from ``app.core`` (bad expressions, diverging runs, infeasible inputs) become 422
+with the field they concern, so that a client never sees a 500 for a bad input.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+log = logging.getLogger(__name__)
+
+
+class FieldError(Exception):
+    """A request that validated structurally but is wrong for the domain: 422 naming ``loc``."""
+
+    def __init__(self, loc: tuple[str | int, ...], msg: str, type_: str = "value_error", status: int = 422):
+        super().__init__(msg)
+        self.loc = loc
+        self.msg = msg
+        self.type = type_
+        self.status = status
+
+
+def error_body(loc: tuple[str | int, ...], msg: str, type_: str) -> dict[str, Any]:
+    return {"detail": [{"loc": list(loc), "msg": msg, "type": type_}]}
+
+
+def _clean(value: Any) -> Any:
+    # Validation errors echo the offending input; NaN/inf are not valid JSON.
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    return value
+
+
+def install_error_handlers(app: FastAPI) -> None:
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = []
+        for err in exc.errors():
+            err = dict(err)
+            err.pop("url", None)
+            ctx = err.get("ctx")
+            if ctx:
+                err["ctx"] = {k: str(v) if isinstance(v, Exception) else v for k, v in ctx.items()}
+            errors.append(err)
+        return JSONResponse(status_code=422, content=_clean(jsonable_encoder({"detail": errors})))
+
+    @app.exception_handler(FieldError)
+    async def _field(_: Request, exc: FieldError) -> JSONResponse:
+        return JSONResponse(status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type))

@@ -1,0 +1,63 @@
+"""The FastAPI application: API routers, pages, and the viewer's lifecycle."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+from fastapi import FastAPI
+from fastapi.staticfiles import StaticFiles
+
+from app import __version__
+from app.api.errors import install_error_handlers
+from app.api.limits import BodySizeLimitMiddleware
+from app.api.routes import designs, health, motion, pages, presets, tracked, viewer
+from app.core.config import Settings, get_settings
+from app.core.designs import InMemoryDesignRepository
+
+log = logging.getLogger(__name__)
+
+STATIC_DIR = Path(__file__).resolve().parents[2] / "static"
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    repository = InMemoryDesignRepository(max_designs=settings.max_designs)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        studio_viewer = None
+        if settings.viewer_enabled:
+            from app.viewer.server import StudioViewer
+
+            studio_viewer = StudioViewer(settings=settings, designs=repository)
+            studio_viewer.start()
+            log.info("viewer running on internal port %d", studio_viewer.port)
+        app.state.viewer = studio_viewer
+        try:
+            yield
+        finally:
+            if studio_viewer is not None:
+                studio_viewer.stop()
+
+    app = FastAPI(
+        title="Locomotion Studio",
+        version=__version__,
+        description="Design studio for a tracked in-pipe robot and rolling quadrupeds. "
+        "SI units throughout (m, kg, s, N, N·m, rad).",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.designs = repository
+    app.state.viewer = None
+    app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
+    install_error_handlers(app)
+
+    for module in (health, presets, motion, tracked, designs):
+        app.include_router(module.router, prefix="/api")
+    app.include_router(viewer.router)
+    app.include_router(pages.router)
+    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    return app

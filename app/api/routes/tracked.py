@@ -1,0 +1,84 @@
+"""Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20) and simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+from fastapi import APIRouter
+
+from app.api.deps import SettingsDep
+from app.api.errors import FieldError
+from app.api.schemas.tracked import (
+    KinematicsRequest,
+    KinematicsResponse,
+    SimulateRequest,
+    SimulateResponse,
+    TorquesRequest,
+    TorquesResponse,
+)
+from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
+from app.core.tracked.dynamics import TrackedModel
+from app.core.tracked.kinematics import body_velocities
+from app.core.tracked.simulate import SimulationDiverged, simulate
+
+router = APIRouter(prefix="/tracked", tags=["tracked"])
+
+
+@router.post("/kinematics", response_model=KinematicsResponse)
+def kinematics(req: KinematicsRequest) -> KinematicsResponse:
+    """Velocities of C, F and G (eqs 3.1, 3.2, 3.4–3.6) for given sprocket speeds."""
+    v = body_velocities(
+        req.params, req.alpha_dot[0], req.alpha_dot[1], req.beta, req.gamma, slope_form=req.slope_form
+    )
+    return KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
+
+
+@router.post("/torques", response_model=TorquesResponse)
+def torques(req: TorquesRequest) -> TorquesResponse:
+    """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20)."""
+    model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
+    inv = model.inverse_dynamics(np.asarray(req.alpha_dot), np.asarray(req.alpha_ddot), req.beta, req.gamma)
+    return TorquesResponse(
+        M_n=np.asarray(inv.M_n).tolist(),
+        mass_matrix=np.asarray(inv.mass_matrix).tolist(),
+        velocity_terms=np.asarray(inv.velocity_terms).tolist(),
+        generalized_forces=np.asarray(inv.generalized_forces).tolist(),
+    )
+
+
+@router.post("/simulate", response_model=SimulateResponse)
+def run_simulation(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
+    """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques."""
+    if (req.torques is None) == (req.profile is None):
+        raise FieldError(("body", "torques"), "give exactly one of 'torques' or 'profile'")
+    if req.torques is not None and req.t_end is None:
+        raise FieldError(("body", "t_end"), "t_end is required with torques")
+    if req.t_end is not None and round(req.t_end / req.dt) + 1 > settings.max_samples:
+        raise FieldError(
+            ("body", "dt"),
+            f"t_end/dt gives {round(req.t_end / req.dt) + 1} samples; at most {settings.max_samples}",
+        )
+    for i, value in enumerate(req.torques or ()):
+        if isinstance(value, str):
+            try:
+                compile_expression(value)
+            except MotionSyntaxError as exc:
+                raise FieldError(("body", "torques", i), str(exc), "motion_syntax") from None
+    model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
+    try:
+        result = simulate(
+            model,
+            torques=req.torques,
+            profile=req.profile,
+            t_end=req.t_end,
+            dt=req.dt,
+            initial=req.initial,
+            max_samples=settings.max_samples,
+        )
+    except MotionEvaluationError as exc:
+        raise FieldError(("body", "torques"), str(exc), "motion_domain") from None
+    except SimulationDiverged as exc:
+        raise FieldError(("body",), f"simulation diverged: {exc}", "diverged") from None
+    except ValueError as exc:
+        raise FieldError(("body",), str(exc)) from None
+    return SimulateResponse(**result.as_dict())
+

@@ -1,0 +1,87 @@
+"""Request/response schemas of the tracked robot's kinematics and dynamics endpoints (SI, rad)."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.api.schemas.common import Finite, Pair
+from app.core.tracked.design import TorqueValue
+from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.profiles import Profile
+from app.core.tracked.simulate import InitialState
+
+_PARAMS = Field(
+    default_factory=TrackedParams,
+    description="Robot parameters; any omitted field takes the `paper-section-8` value.",
+)
+_GAMMA = Field(None, ge=-1.5707963267948966, le=1.5707963267948966, description="Slope angle γ (rad); defaults to params.gamma.")
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class KinematicsRequest(_Request):
+    params: TrackedParams = _PARAMS
+    alpha_dot: Pair = Field(description="Sprocket angular velocities [α̇1, α̇2] (rad/s).")
+    beta: Finite = Field(0.0, description="Heading angle β (rad), positive towards x.")
+    gamma: Finite | None = _GAMMA
+    slope_form: SlopeForm = Field("printed", description="Eq. 3.2 as printed (default) or corrected.")
+
+
+class KinematicsResponse(BaseModel):
+    x_dot: float
+    y_dot: float
+    z_dot: float
+    beta_dot: float
+    V_C: float
+    V_F: float
+    V_G: float
+
+
+class TorquesRequest(_Request):
+    params: TrackedParams = _PARAMS
+    variant: Variant = "consistent"
+    slope_form: SlopeForm = "printed"
+    alpha_dot: Pair = Field(description="[α̇1, α̇2] (rad/s).")
+    alpha_ddot: Pair = Field(description="[α̈1, α̈2] (rad/s²).")
+    beta: Finite = 0.0
+    gamma: Finite | None = _GAMMA
+
+
+class TorquesResponse(BaseModel):
+    M_n: list[float] = Field(description="Sprocket torques [M_n1, M_n2] (N·m).")
+    mass_matrix: list[list[float]]
+    velocity_terms: list[float]
+    generalized_forces: list[float] = Field(description="θ of eq. 4.19 at M_n = 0.")
+
+
+class SimulateRequest(_Request):
+    params: TrackedParams = _PARAMS
+    variant: Variant = "consistent"
+    slope_form: SlopeForm = "printed"
+    torques: tuple[TorqueValue, TorqueValue] | None = Field(
+        None, description="[M_n1, M_n2]: numbers (N·m) or motion functions of `time`."
+    )
+    profile: Profile | None = Field(None, description="Motion profile (torques by inverse dynamics).")
+    t_end: float | None = Field(
+        None, gt=0, le=3600, allow_inf_nan=False, description="Duration (s); a profile's own by default."
+    )
+    dt: float = Field(0.01, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    initial: InitialState | None = None
+
+
+class SimulateResponse(BaseModel):
+    t: list[float]
+    x_C: list[float]
+    y_C: list[float]
+    z_C: list[float]
+    beta: list[float]
+    alpha1: list[float]
+    alpha2: list[float]
+    alpha_dot1: list[float]
+    alpha_dot2: list[float]
+    V_C: list[float]
+    M_n1: list[float]
+    M_n2: list[float]
+    warnings: list[str]

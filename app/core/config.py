@@ -1,0 +1,44 @@
+"""Studio settings, read from ``STUDIO_*`` environment variables (pydantic-settings).
+
+Only plain values live here so that both the API and the viewer (and the core's bounded
+algorithms) can read the same limits; nothing here imports FastAPI or viser.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="STUDIO_", extra="ignore")
+
+    host: str = Field("127.0.0.1", description="Interface the HTTP server binds to.")
+    port: int = Field(8000, ge=0, le=65535, description="HTTP port for the API, pages and viewer.")
+    viser_port: int = Field(
+        0,
+        ge=0,
+        le=65535,
+        description="Internal port of the viser server (0 = any free port). Browsers reach the "
+        "viewer through the HTTP port; this one is bound to 127.0.0.1 only.",
+    )
+    data_dir: Path = Field(Path("data"), description="Directory for the studio's stored data.")
+    max_samples: int = Field(
+        200_000, ge=1, le=2_000_000, description="Largest number of samples one request may ask for."
+    )
+    max_request_bytes: int = Field(
+        8 * 1024 * 1024, ge=1024, description="Largest request body accepted (bytes)."
+    )
+    max_designs: int = Field(10_000, ge=1, description="Most designs kept by the in-memory store.")
+    simulation_timeout_s: float = Field(
+        30.0, gt=0, le=3600, description="Wall-clock budget of one simulation request (s)."
+    )
+    viewer_enabled: bool = Field(True, description="Start the 3D viewer with the API.")
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()

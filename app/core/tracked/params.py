@@ -1,0 +1,169 @@
+"""Parameter model and presets of the tracked in-pipe inspection robot.
+
+Symbols follow the paper "Virtual prototyping, design and analysis of an in-pipe
+inspection mobile robot" (sections 3, 4 and 8); see ``docs/derivations.md``.
+
+The defaults are the data of the Matlab Simulink model of section 8.  Note that the
+printed gravity force ``G = 51.404 N`` equals ``(m_R + 2 m) g`` with ``g = 9.81 m/s²``
+(5.24 kg · 9.81 = 51.4044 N), i.e. it is the weight of the frame plus both track
+modules, while section 2 quotes a total robot mass of 5.14 kg (frame 2.94 kg).  The
+studio keeps the section-8 numbers because they are the ones used to validate
+eq. 4.20.  Likewise ``F_w = 18.639 N = 1.9 kg · 9.81 m/s²`` is a buoyancy of
+1.9 dm³ of water, although the section-8 experiment ran on a dry table.  Since the
+paper has no potential energy in E, both G and F_w only act through ``sin γ`` in the
+generalized forces (eq. 4.19), so at γ = 0 they do not influence the section-8
+run at all.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "PRESETS",
+    "PRESET_DESCRIPTIONS",
+    "SlopeForm",
+    "TrackedParams",
+    "Variant",
+    "get_preset",
+]
+
+Variant = Literal["consistent", "published"]
+"""Equations of motion: ``consistent`` (derived, ±H/2 track offsets, virtual-power
+forces) or ``published`` (derived from the kinetic energy as printed in eqs 4.14–4.15
+with offset H, and the generalized forces as printed in eq. 4.19)."""
+
+SlopeForm = Literal["printed", "corrected"]
+"""Slope kinematics: eq. 3.2 as printed (default) or motion on a plane inclined by γ
+about the x axis (``corrected``)."""
+
+_HALF_PI = math.pi / 2
+
+
+def _f(default: float, description: str, symbol: str, unit: str, **bounds: float):
+    return Field(
+        default=default,
+        description=description,
+        allow_inf_nan=False,
+        json_schema_extra={"symbol": symbol, "unit": unit},
+        **bounds,
+    )
+
+
+class TrackedParams(BaseModel):
+    """Physical parameters of the two-track robot (paper sections 3, 4 and 8)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    r: float = _f(0.02794, "Radius of the track drive sprockets.", "r", "m", gt=0)
+    H: float = _f(
+        0.12,
+        "Distance between the track centres (points F and G); each track centre is "
+        "offset by H/2 from the frame point C (eqs 3.5-3.6).",
+        "H",
+        "m",
+        gt=0,
+    )
+    s1: float = _f(0.011, "Slip of track/sprocket 1 (left), eq. 3.3.", "s_1", "1", ge=0, lt=1)
+    s2: float = _f(0.011, "Slip of track/sprocket 2 (right), eq. 3.3.", "s_2", "1", ge=0, lt=1)
+    m: float = _f(
+        1.1,
+        "Mass of one track drive module (sprocket, idlers, housing, track), eq. 4.11.",
+        "m",
+        "kg",
+        gt=0,
+    )
+    m_R: float = _f(3.04, "Mass of the robot frame.", "m_R", "kg", gt=0)
+    G: float = _f(
+        51.404,
+        "Gravity force (weight) of the whole robot, (m_R + 2m)·g; enters only through "
+        "G·sin(γ) in the generalized forces (eq. 4.19).",
+        "G",
+        "N",
+        ge=0,
+    )
+    I_R: float = _f(
+        0.0194, "Moment of inertia of the robot frame about the turning axis.", "I_R", "kg·m²", ge=0
+    )
+    I_Z: float = _f(
+        0.000651,
+        "Reduced moment of inertia of one track module about the turning (z) axis, eq. 4.11.",
+        "I_Z",
+        "kg·m²",
+        ge=0,
+    )
+    I_X: float = _f(
+        0.000059,
+        "Reduced moment of inertia of the rotating parts of one track module about the "
+        "sprocket axis, eq. 4.11.",
+        "I_X",
+        "kg·m²",
+        ge=0,
+    )
+    P_u: float = _f(
+        10.0,
+        "Pull force (e.g. of the cable/tether) opposing forward motion.",
+        "P_u",
+        "N",
+    )
+    F_D: float = _f(0.0, "Hydrodynamic resistance (drag) force.", "F_D", "N", ge=0)
+    F_w: float = _f(
+        18.639,
+        "Buoyant force; acts through F_w·sin(γ) (eq. 4.19). 18.639 N = 1.9 kg·9.81 m/s².",
+        "F_w",
+        "N",
+    )
+    W_t1: float = _f(0.0, "Rolling resistance force of track 1.", "W_{t1}", "N", ge=0)
+    W_t2: float = _f(0.0, "Rolling resistance force of track 2.", "W_{t2}", "N", ge=0)
+    M_p: float = _f(
+        0.0,
+        "Magnitude of the moment of transverse resistance (opposes the turning rate β̇).",
+        "M_P",
+        "N·m",
+        ge=0,
+    )
+    gamma: float = _f(
+        0.0,
+        "Angle of slope inclination (positive: climbing when moving along +y).",
+        "\\gamma",
+        "rad",
+        ge=-_HALF_PI,
+        le=_HALF_PI,
+    )
+
+
+_SECTION_8 = TrackedParams()
+
+PRESETS: dict[str, TrackedParams] = {
+    "paper-section-8": _SECTION_8,
+    "paper-section-8-dry": TrackedParams(**(_SECTION_8.model_dump() | {"F_w": 0.0})),
+}
+
+PRESET_DESCRIPTIONS: dict[str, str] = {
+    "paper-section-8": (
+        "Matlab Simulink data of paper section 8 (rectilinear run, γ = β = 0): "
+        "r = 0.02794 m, H = 0.12 m, s1 = s2 = 0.011, P_u = 10 N, m = 1.1 kg, "
+        "m_R = 3.04 kg, G = 51.404 N, I_R = 0.0194, I_Z = 0.000651, I_X = 0.000059 kg·m², "
+        "F_w = 18.639 N; F_D, W_t1, W_t2 and M_p are not given and are set to 0."
+    ),
+    "paper-section-8-dry": (
+        "Section-8 data without buoyancy (F_w = 0): the section-8 experiment ran on a dry "
+        "pneumatic table, where no buoyant force acts; use this preset for slopes in air. "
+        "(At γ = 0 it gives the same dynamics as 'paper-section-8'.)"
+    ),
+}
+
+DEFAULT_PRESET = "paper-section-8"
+
+
+def get_preset(name: str) -> TrackedParams:
+    """Return the preset called *name*; ``KeyError`` listing the known names otherwise."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        known = ", ".join(sorted(PRESETS))
+        raise KeyError(f"unknown tracked preset {name!r}; known presets: {known}") from None

@@ -1,0 +1,20 @@
+from __future__ import annotations
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.api.main import create_app
+from app.core.config import Settings
+
+
+@pytest.fixture(scope="module")
+def client() -> TestClient:
+    # The viewer is exercised by tests/viewer and tests/browser; API tests need no viser server.
+    settings = Settings(viewer_enabled=False, max_request_bytes=256 * 1024)
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def field_of(response) -> list:
+    """The `loc` of the first validation error, for asserting which field a 422 names."""
+    return response.json()["detail"][0]["loc"]
