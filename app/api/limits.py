@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 
@@ -56,10 +58,8 @@ class _TooLarge(Exception):
 
 
 async def _reject(send: Send, max_bytes: int) -> None:
-    body = (
-        '{"detail":[{"loc":["body"],"msg":"request body larger than %d bytes","type":"too_large"}]}'
-        % max_bytes
-    ).encode()
+    detail = {"loc": ["body"], "msg": f"request body larger than {max_bytes} bytes", "type": "too_large"}
+    body = json.dumps({"detail": [detail]}).encode()
     await send(
         {
             "type": "http.response.start",
