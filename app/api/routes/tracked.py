@@ -18,7 +18,7 @@ from app.api.schemas.tracked import (
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.kinematics import body_velocities
-from app.core.tracked.simulate import SimulationDiverged, simulate
+from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
 
 router = APIRouter(prefix="/tracked", tags=["tracked"])
 
@@ -73,9 +73,12 @@ def run_simulation(req: SimulateRequest, settings: SettingsDep) -> SimulateRespo
             dt=req.dt,
             initial=req.initial,
             max_samples=settings.max_samples,
+            timeout_s=settings.simulation_timeout_s,
         )
     except MotionEvaluationError as exc:
         raise FieldError(("body", "torques"), str(exc), "motion_domain") from None
+    except SimulationTimeout as exc:
+        raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
     except SimulationDiverged as exc:
         raise FieldError(("body",), f"simulation diverged: {exc}", "diverged") from None
     except ValueError as exc:

@@ -115,6 +115,10 @@ def _field(default, description: str, unit: str, **kwargs):
     )
 
 
+def _choice(default, description: str):
+    return Field(default=default, description=description, json_schema_extra={"unit": ""})
+
+
 class Environment(BaseModel):
     """Physical description of the surroundings; ``None`` means "not given".
 
@@ -125,12 +129,11 @@ class Environment(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    fluid: FluidName | None = _field(
+    fluid: FluidName | None = _choice(
         None,
         "Fluid preset giving the density: "
         + ", ".join(f"{k} ({v.density:g})" for k, v in FLUIDS.items())
         + ".",
-        "",
     )
     density: float | None = _field(
         None, "Fluid density; overrides the preset's.", "kg/m³", gt=0, le=25_000
@@ -171,11 +174,10 @@ class Environment(BaseModel):
     contact_length: float | None = _field(
         None, "Length L of the track in contact with the ground.", "m", gt=0, le=100
     )
-    normal_load: NormalLoad = _field(
+    normal_load: NormalLoad = _choice(
         "net",
         "Load W pressing the tracks on the ground: 'net' = G − F_w (buoyancy relieves the "
         "tracks), 'gross' = G. Times cos γ; split equally between the two tracks.",
-        "",
     )
     F_w: float | None = _field(None, "Explicit buoyant force (wins over ρ g V).", "N", ge=0, le=1e6)
     F_D: float | None = _field(

@@ -1,0 +1,563 @@
+"""Forward dynamics of the tracked robot and motion-profile runs (paper section 8, Fig. 11).
+
+Two modes, exactly one per call:
+
+* **Torques** (forward dynamics): the sprocket torques ``M_n1``, ``M_n2`` are given as
+  numbers, motion-function strings of ``time`` (``app.core.motion``) or callables
+  ``f(t_array) -> array``.  The state ``(x_C, y_C, z_C, β, α1, α2, α̇1, α̇2)`` is integrated
+  with ``scipy.integrate.solve_ivp``, method ``LSODA``, ``rtol = 1e-10``, ``atol = 1e-12``
+  (see "Integrator" below).  ``ë`` comes from
+  ``TrackedModel.accelerations`` (Maggi's equations 4.20), the pose rates from eq. 3.2 via
+  ``body_velocities`` (honouring ``model.slope_form``).  The integration is restarted at
+  every instant where a torque function switches (``MotionFunction.discontinuities``, an
+  optional ``discontinuities(t_lo, t_hi)`` method of a callable, or ``breakpoints``), and
+  within a segment the torques are evaluated strictly inside it, so a switch never falls
+  inside a solver step.
+* **Profile** (inverse dynamics, the structure of Fig. 11): the sprocket kinematics come
+  from the profile (``profile_track_motion``), the heading from eq. 3.2 exactly
+  (``β = β0 + (r(1−s2)α2 − r(1−s1)α1)/H``), the position of C from integrating eq. 3.2
+  (composite 8-point Gauss-Legendre quadrature on sub-intervals split at the profile's
+  knots and short enough that β changes by at most 0.1 rad in one: relative error
+  ≈ 1e-13), and the torques from ``TrackedModel.inverse_dynamics``, vectorized.  At the
+  instants where the profile's acceleration jumps the torques are those of the phase that
+  starts there; after the profile ends the robot rests and the torques are the static
+  ones of the inverse dynamics (e.g. ``½ P_u r (1 − s)`` per track against the pull).
+
+Output is sampled on ``n = round(t_end/dt) + 1`` equally spaced instants from 0 to ``t_end``
+inclusive (``np.linspace``; if ``t_end`` is not a multiple of ``dt`` the step is adjusted and
+a warning says so).
+
+Integrator.  LSODA (Adams for non-stiff, BDF for stiff stretches, switched automatically)
+rather than DOP853: ``TrackedModel.accelerations`` regularises the signs of the Coulomb-type
+resistances (W_t, F_D, M_p, consistent variant) as ``tanh(u/ε)``, ε = 0.01 rad/s, which
+makes the ODE stiff (eigenvalues ≈ W_t r / (ε I) ≈ 10³-10⁴ 1/s) whenever a track speed or
+β̇ is near zero, e.g. a torque below the rolling resistance (the robot creeps at
+``α̇ = ε atanh(M_n / (W_t r (1 − s)))``).  Measured on such runs (10 s, W_t = 2 N),
+DOP853 took 4-10 s (120 s with ε = 0.001), LSODA 0.2 s; on smooth runs both reproduce closed forms to ~1e-15
+and energy balances/round trips to 1e-11, and LSODA needs fewer right-hand-side
+evaluations.  ``METHOD`` holds the choice.
+
+Divergence.  The model has no motor speed limit and, with the paper's constant forces, no
+velocity-dependent resistance, so an excessive torque accelerates the robot without bound.
+A run whose track ground speed ``|r (1 − s_i) α̇_i|`` exceeds ``MAX_TRACK_SPEED`` (100 m/s,
+far beyond any tracked vehicle, let alone a pipe-inspection robot), whose state becomes
+non-finite, or whose solver fails, raises ``SimulationDiverged`` naming the time and the
+quantity.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+from scipy.integrate import solve_ivp
+
+from app.core.tracked.dynamics import TrackedModel
+from app.core.tracked.kinematics import body_velocities
+from app.core.tracked.profiles import (
+    ArcProfile,
+    StraightProfile,
+    TurnProfile,
+    profile_duration,
+    profile_ground_motion,
+    profile_knots,
+    profile_track_motion,
+)
+
+__all__ = [
+    "MAX_SAMPLES",
+    "MAX_TRACK_SPEED",
+    "METHOD",
+    "RTOL",
+    "ATOL",
+    "InitialState",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SimulationTimeout",
+    "TorqueSpec",
+    "simulate",
+]
+
+MAX_SAMPLES = 200_000
+MAX_TRACK_SPEED = 100.0
+"""m/s: bound on the track ground speeds; beyond it a run counts as diverged."""
+METHOD = "LSODA"
+RTOL = 1e-10
+ATOL = 1e-12
+
+TorqueSpec = float | str | Callable[[np.ndarray], np.ndarray]
+
+_POS = 1e6  # m, bound of the initial position
+_ANG = 1e6  # rad, bound of the initial angles
+_SPD = 1e5  # rad/s, bound of the initial sprocket speeds (MAX_TRACK_SPEED is checked too)
+
+
+def _init(description: str, unit: str, bound: float):
+    return Field(
+        0.0,
+        description=description,
+        allow_inf_nan=False,
+        ge=-bound,
+        le=bound,
+        json_schema_extra={"unit": unit},
+    )
+
+
+class InitialState(BaseModel):
+    """State at t = 0.  A profile run starts at rest: α̇1 = α̇2 = 0."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    x_C: float = _init("x coordinate of point C.", "m", _POS)
+    y_C: float = _init("y coordinate of point C.", "m", _POS)
+    z_C: float = _init("z coordinate of point C.", "m", _POS)
+    beta: float = _init("Heading angle β (positive towards x).", "rad", _ANG)
+    alpha1: float = _init("Angle of sprocket 1.", "rad", _ANG)
+    alpha2: float = _init("Angle of sprocket 2.", "rad", _ANG)
+    alpha_dot1: float = _init("Angular velocity of sprocket 1.", "rad/s", _SPD)
+    alpha_dot2: float = _init("Angular velocity of sprocket 2.", "rad/s", _SPD)
+
+
+class SimulationDiverged(RuntimeError):
+    """The run left the model's range: non-finite state, runaway speed or solver failure."""
+
+
+class SimulationTimeout(RuntimeError):
+    """The run took longer than the wall-clock budget ``timeout_s``."""
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Sampled run: arrays of shape (n,), SI units (s, m, rad, rad/s, m/s, N·m)."""
+
+    t: np.ndarray
+    x_C: np.ndarray
+    y_C: np.ndarray
+    z_C: np.ndarray
+    beta: np.ndarray
+    alpha1: np.ndarray
+    alpha2: np.ndarray
+    alpha_dot1: np.ndarray
+    alpha_dot2: np.ndarray
+    V_C: np.ndarray
+    M_n1: np.ndarray
+    M_n2: np.ndarray
+    warnings: tuple[str, ...] = ()
+
+    def as_dict(self) -> dict[str, list[float] | list[str]]:
+        out: dict[str, list[float] | list[str]] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = list(value) if f.name == "warnings" else np.asarray(value, float).tolist()
+        return out
+
+
+# --------------------------------------------------------------------------------------
+# Torques.
+
+
+@dataclass
+class _Torque:
+    fn: Callable[[np.ndarray], np.ndarray]
+    label: str
+    is_motion: bool = False
+    constant: float | None = None
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        out = np.broadcast_to(np.asarray(self.fn(t), dtype=float), t.shape)
+        if not np.all(np.isfinite(out)):
+            bad = float(np.atleast_1d(t)[~np.isfinite(np.atleast_1d(out))][0])
+            raise ValueError(f"torque {self.label} is not finite at t = {bad:.9g} s")
+        return out
+
+    def at(self, one: np.ndarray) -> float:
+        """Value at the single time ``one[0]`` (the right-hand side's hot path)."""
+        if self.constant is not None:
+            return self.constant
+        return float(self(one)[0])
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        """Values on the output grid and, for motion functions, their warnings (parse
+        warnings and the IF switches found on the grid)."""
+        if self.is_motion:
+            values, warnings = self.fn.evaluate(t)  # type: ignore[attr-defined]
+            return np.array(values, dtype=float), [f"{self.label}: {w}" for w in warnings]
+        return np.array(self(t), dtype=float), []
+
+
+def _constant(value: float) -> Callable[[np.ndarray], np.ndarray]:
+    return lambda t: np.full(np.shape(t), value)
+
+
+def _torque(spec: TorqueSpec, label: str, t_end: float) -> tuple[_Torque, list[float]]:
+    """Torque function and its switching instants in (0, t_end)."""
+    if isinstance(spec, numbers.Real) and not isinstance(spec, bool):
+        value = float(spec)
+        if not math.isfinite(value):
+            raise ValueError(f"torque {label} must be finite, got {value}")
+        return _Torque(_constant(value), label, constant=value), []
+    if isinstance(spec, str):
+        from app.core.motion import compile_expression
+
+        fn = compile_expression(spec)
+        torque = _Torque(fn, label, is_motion=True)
+    elif callable(spec):
+        fn = spec
+        torque = _Torque(fn, label)
+    else:
+        raise TypeError(f"torque {label} must be a number, a motion function or a callable")
+    knots: list[float] = []
+    disc = getattr(fn, "discontinuities", None)
+    if callable(disc):
+        knots = [float(k) for k in disc(0.0, t_end)]
+    return torque, knots
+
+
+# --------------------------------------------------------------------------------------
+# Helpers.
+
+
+def _grid(t_end: float, dt: float, max_samples: int) -> tuple[np.ndarray, list[str]]:
+    if not (isinstance(dt, numbers.Real) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be finite and > 0, got {dt!r}")
+    if not (isinstance(t_end, numbers.Real) and math.isfinite(t_end) and t_end >= 0):
+        raise ValueError(f"t_end must be finite and >= 0, got {t_end!r}")
+    steps = round(t_end / dt)
+    if t_end > 0:
+        steps = max(steps, 1)
+    n = steps + 1
+    if n > max_samples:
+        raise ValueError(
+            f"t_end = {t_end:g} s with dt = {dt:g} s gives {n} output samples; at most "
+            f"{max_samples} are allowed: increase dt or shorten t_end"
+        )
+    if steps == 0:
+        return np.zeros(1), []
+    t = np.linspace(0.0, float(t_end), n)
+    warnings = []
+    step = t_end / steps
+    if abs(step - dt) > 1e-9 * dt:
+        warnings.append(
+            f"t_end = {t_end:g} s is not a multiple of dt = {dt:g} s: output step adjusted "
+            f"to {step:.9g} s"
+        )
+    return t, warnings
+
+
+def _rho(model: TrackedModel) -> np.ndarray:
+    p = model.params
+    return np.array([p.r * (1 - p.s1), p.r * (1 - p.s2)])
+
+
+def _check_initial_speed(model: TrackedModel, initial: InitialState, bound: float) -> None:
+    v = _rho(model) * np.array([initial.alpha_dot1, initial.alpha_dot2])
+    if np.max(np.abs(v)) > bound:
+        raise ValueError(f"initial track speeds {v.tolist()} m/s exceed the bound of {bound:g} m/s")
+
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+# --------------------------------------------------------------------------------------
+
+
+def simulate(
+    model: TrackedModel,
+    *,
+    torques: tuple[TorqueSpec, TorqueSpec] | None = None,
+    profile: StraightProfile | TurnProfile | ArcProfile | None = None,
+    t_end: float | None = None,
+    dt: float,
+    initial: InitialState | None = None,
+    max_samples: int = MAX_SAMPLES,
+    breakpoints: Sequence[float] = (),
+    max_track_speed: float = MAX_TRACK_SPEED,
+    timeout_s: float | None = None,
+) -> SimulationResult:
+    """Run the robot under ``torques`` (forward dynamics) or along ``profile``.
+
+    ``t_end`` is required with torques; with a profile it defaults to the profile's
+    duration (longer: the robot rests at the end; shorter: the profile is cut, with a
+    warning).  ``breakpoints``: extra instants where callable torques switch.
+    ``timeout_s``: wall-clock budget (``SimulationTimeout`` when exceeded).
+
+    Raises ``ValueError`` for bad inputs (including too many samples),
+    ``SimulationDiverged`` when the run blows up, and the motion module's errors for bad
+    torque expressions.
+    """
+    if (torques is None) == (profile is None):
+        raise ValueError("give exactly one of 'torques' or 'profile'")
+    initial = initial if initial is not None else InitialState()
+    if not (math.isfinite(max_track_speed) and max_track_speed > 0):
+        raise ValueError("max_track_speed must be finite and > 0")
+    _check_initial_speed(model, initial, max_track_speed)
+    if profile is not None:
+        return _simulate_profile(model, profile, t_end, dt, initial, max_samples)
+    if t_end is None:
+        raise ValueError("t_end is required when simulating under torques")
+    if len(torques) != 2:
+        raise ValueError("torques must be a pair (M_n1, M_n2)")
+    return _simulate_torques(
+        model,
+        torques,
+        t_end,
+        dt,
+        initial,
+        max_samples,
+        breakpoints,
+        max_track_speed,
+        timeout_s,
+    )
+
+
+class _Blowup(Exception):
+    def __init__(self, t: float, what: str) -> None:
+        super().__init__(what)
+        self.t = t
+        self.what = what
+
+
+def _simulate_torques(
+    model: TrackedModel,
+    torques: tuple[TorqueSpec, TorqueSpec],
+    t_end: float,
+    dt: float,
+    initial: InitialState,
+    max_samples: int,
+    breakpoints: Sequence[float],
+    max_track_speed: float,
+    timeout_s: float | None,
+) -> SimulationResult:
+    t_out, warnings = _grid(t_end, dt, max_samples)
+    t_end = float(t_out[-1])
+    tau1, k1 = _torque(torques[0], "M_n1", t_end)
+    tau2, k2 = _torque(torques[1], "M_n2", t_end)
+    extra = [float(b) for b in breakpoints]
+    if not all(math.isfinite(b) for b in extra):
+        raise ValueError("breakpoints must be finite")
+    edges = sorted({0.0, t_end, *(k for k in (*k1, *k2, *extra) if 0.0 < k < t_end)})
+
+    p = model.params
+    rho = _rho(model)
+    slope_form = model.slope_form
+    deadline = None if timeout_s is None else _time.monotonic() + timeout_s
+    one = np.empty(1)
+    state = np.array(
+        [
+            initial.x_C,
+            initial.y_C,
+            initial.z_C,
+            initial.beta,
+            initial.alpha1,
+            initial.alpha2,
+            initial.alpha_dot1,
+            initial.alpha_dot2,
+        ],
+        dtype=float,
+    )
+    Y = np.empty((8, t_out.size))
+
+    def speed_event(_t: float, y: np.ndarray) -> float:
+        return max_track_speed - max(abs(rho[0] * y[6]), abs(rho[1] * y[7]))
+
+    speed_event.terminal = True  # type: ignore[attr-defined]
+    speed_event.direction = -1  # type: ignore[attr-defined]
+
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        lo, hi = np.nextafter(a, b), np.nextafter(b, a)
+
+        def rhs(t: float, y: np.ndarray, lo: float = lo, hi: float = hi) -> np.ndarray:
+            if deadline is not None and _time.monotonic() > deadline:
+                raise SimulationTimeout(
+                    f"simulation exceeded its time budget of {timeout_s:g} s at t = {t:.6g} s"
+                )
+            if not np.all(np.isfinite(y)):
+                raise _Blowup(t, "the state became non-finite")
+            one[0] = min(max(t, lo), hi)
+            M_n = np.array([tau1.at(one), tau2.at(one)])
+            acc = np.asarray(model.accelerations(alpha_dot=y[6:8], beta=y[3], M_n=M_n), dtype=float)
+            if not np.all(np.isfinite(acc)):
+                raise _Blowup(t, f"the sprocket accelerations became non-finite ({acc.tolist()})")
+            bv = body_velocities(p, y[6], y[7], y[3], slope_form=slope_form)
+            return np.array(
+                [
+                    float(bv.x_dot),
+                    float(bv.y_dot),
+                    float(bv.z_dot),
+                    float(bv.beta_dot),
+                    y[6],
+                    y[7],
+                    acc[0],
+                    acc[1],
+                ]
+            )
+
+        mask = (t_out >= a) & (t_out <= b)
+        try:
+            sol = solve_ivp(
+                rhs,
+                (a, b),
+                state,
+                method=METHOD,
+                rtol=RTOL,
+                atol=ATOL,
+                dense_output=True,
+                events=speed_event,
+            )
+        except _Blowup as exc:
+            raise SimulationDiverged(f"at t = {exc.t:.6g} s {exc.what}") from None
+        if sol.status == 1:  # the speed event fired
+            te = float(sol.t_events[0][0])
+            ye = sol.y_events[0][0]
+            v = rho * ye[6:8]
+            raise SimulationDiverged(
+                f"at t = {te:.6g} s the track ground speeds reached "
+                f"[{v[0]:.4g}, {v[1]:.4g}] m/s, beyond the bound of {max_track_speed:g} m/s "
+                "(the model has no motor speed limit: the torques are far too large)"
+            )
+        if sol.status != 0:
+            raise SimulationDiverged(
+                f"at t = {float(sol.t[-1]):.6g} s the ODE solver failed: {sol.message}"
+            )
+        if np.any(mask):
+            Y[:, mask] = sol.sol(t_out[mask])
+        state = sol.y[:, -1].copy()
+        if not np.all(np.isfinite(state)):
+            raise SimulationDiverged(f"at t = {b:.6g} s the state became non-finite")
+
+    if not np.all(np.isfinite(Y)):
+        raise SimulationDiverged("the sampled state is non-finite")
+    bv = body_velocities(p, Y[6], Y[7], Y[3], slope_form=slope_form)
+    M_n1, w1 = tau1.sample(t_out)
+    M_n2, w2 = tau2.sample(t_out)
+    warnings += w1 + w2
+    return SimulationResult(
+        t=t_out,
+        x_C=Y[0],
+        y_C=Y[1],
+        z_C=Y[2],
+        beta=Y[3],
+        alpha1=Y[4],
+        alpha2=Y[5],
+        alpha_dot1=Y[6],
+        alpha_dot2=Y[7],
+        V_C=np.asarray(bv.V_C, dtype=float),
+        M_n1=M_n1,
+        M_n2=M_n2,
+        warnings=tuple(warnings),
+    )
+
+
+def _simulate_profile(
+    model: TrackedModel,
+    profile: StraightProfile | TurnProfile | ArcProfile,
+    t_end: float | None,
+    dt: float,
+    initial: InitialState,
+    max_samples: int,
+) -> SimulationResult:
+    if initial.alpha_dot1 != 0 or initial.alpha_dot2 != 0:
+        raise ValueError("a profile run starts at rest: initial alpha_dot1/alpha_dot2 must be 0")
+    p = model.params
+    duration = profile_duration(profile)
+    warnings: list[str] = []
+    if t_end is None:
+        t_end = duration
+    elif t_end < duration * (1 - 1e-12):
+        warnings.append(
+            f"t_end = {t_end:g} s is shorter than the profile ({duration:.6g} s): the profile "
+            "is cut at t_end"
+        )
+    t, grid_warnings = _grid(t_end, dt, max_samples)
+    warnings += grid_warnings
+    tm = profile_track_motion(p, profile, t)
+    g = profile_ground_motion(profile, p.H, t)
+    beta = initial.beta + g.B
+    alpha = tm.alpha + np.array([initial.alpha1, initial.alpha2])
+    x, y, z = _integrate_pose(model, profile, t, initial.beta)
+    inv = model.inverse_dynamics(tm.alpha_dot, tm.alpha_ddot, beta)
+    M_n = np.asarray(inv.M_n, dtype=float)
+    if not np.all(np.isfinite(M_n)):
+        raise SimulationDiverged("the inverse-dynamics torques are non-finite")
+    bv = body_velocities(
+        p, tm.alpha_dot[:, 0], tm.alpha_dot[:, 1], beta, slope_form=model.slope_form
+    )
+    return SimulationResult(
+        t=t,
+        x_C=initial.x_C + x,
+        y_C=initial.y_C + y,
+        z_C=initial.z_C + z,
+        beta=beta,
+        alpha1=alpha[:, 0],
+        alpha2=alpha[:, 1],
+        alpha_dot1=tm.alpha_dot[:, 0].copy(),
+        alpha_dot2=tm.alpha_dot[:, 1].copy(),
+        V_C=np.asarray(bv.V_C, dtype=float),
+        M_n1=M_n[:, 0].copy(),
+        M_n2=M_n[:, 1].copy(),
+        warnings=tuple(warnings),
+    )
+
+
+_MAX_DBETA = 0.1  # rad: largest heading change within one quadrature sub-interval
+_CHUNK = 16_384  # quadrature pieces evaluated at once
+
+
+def _integrate_pose(
+    model: TrackedModel,
+    profile: StraightProfile | TurnProfile | ArcProfile,
+    t: np.ndarray,
+    beta0: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Displacement of C from t = 0 at the instants ``t`` by integrating eq. 3.2.
+
+    Composite Gauss-Legendre quadrature (8 nodes, exact for polynomials of degree 15) on
+    the output intervals split at the profile's knots, where the integrand's derivatives
+    jump.  Between knots V is linear and β quadratic in t, so ``V sin β`` etc. are
+    polynomials in t times analytic functions of β; each interval is subdivided so that β
+    changes by at most ``_MAX_DBETA`` in one piece (β is monotonic in a profile), which
+    bounds the relative quadrature error by about ``_MAX_DBETA**8 / 8! ≈ 2.5e-13``.
+    """
+    p = model.params
+    if t.size == 1:
+        return np.zeros(1), np.zeros(1), np.zeros(1)
+    t_end = float(t[-1])
+    knots = [k for k in profile_knots(profile) if 0.0 < k < t_end]
+    pts = np.union1d(t, knots)
+    lengths = np.diff(pts)
+    # After the profile's end the robot rests (V = 0): only earlier intervals contribute.
+    active = np.flatnonzero(pts[:-1] < profile_duration(profile))
+    dB = np.abs(np.diff(profile_ground_motion(profile, p.H, pts).B))[active]
+    m = np.maximum(1, np.ceil(dB / _MAX_DBETA)).astype(np.int64)
+    # Piece j of interval i: [pts[i] + L_i j/m_i, pts[i] + L_i (j+1)/m_i].
+    idx = np.repeat(active, m)
+    first = np.repeat(np.cumsum(m) - m, m)
+    j = np.arange(idx.size) - first
+    m_piece = np.repeat(m, m)
+    per_interval = np.zeros((3, lengths.size))
+    for lo in range(0, idx.size, _CHUNK):  # bounded memory for long, fine runs
+        ii, jj = idx[lo : lo + _CHUNK], j[lo : lo + _CHUNK]
+        mi = m_piece[lo : lo + _CHUNK]
+        h = lengths[ii] / mi
+        mid = pts[ii] + h * (jj + 0.5)
+        nodes = mid[:, None] + 0.5 * h[:, None] * _GL_X[None, :]
+        tm = profile_track_motion(p, profile, nodes)
+        g = profile_ground_motion(profile, p.H, nodes)
+        bv = body_velocities(
+            p, tm.alpha_dot[..., 0], tm.alpha_dot[..., 1], beta0 + g.B, slope_form=model.slope_form
+        )
+        for k, rate in enumerate((bv.x_dot, bv.y_dot, bv.z_dot)):
+            piece = 0.5 * h * (np.asarray(rate) @ _GL_W)
+            per_interval[k] += np.bincount(ii, weights=piece, minlength=lengths.size)
+    at = np.searchsorted(pts, t)
+    out = []
+    for k in range(3):
+        cum = np.concatenate([[0.0], np.cumsum(per_interval[k])])
+        out.append(cum[at])
+    return out[0], out[1], out[2]

@@ -1,0 +1,149 @@
+"""Benchmark of the tracked robot's dynamics, simulation and API (run: python bench/bench_tracked.py).
+
+Prints wall-clock times only; nothing here asserts on them.  Sections:
+
+1. inverse dynamics over 10⁵ states, vectorized (both equation variants);
+2. forward dynamics, 10 s at 1 kHz output: constant torques, a motion-function torque, an
+   IF step, and a stiff run (torque below the rolling resistance);
+3. profile runs (inverse dynamics along a straight run and an arc, 1 kHz output);
+4. request latency of POST /api/tracked/kinematics, /torques and /simulate through
+   ``fastapi.testclient.TestClient(app.api.main.create_app())``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+from app.core.tracked.dynamics import TrackedModel  # noqa: E402
+from app.core.tracked.params import TrackedParams  # noqa: E402
+from app.core.tracked.profiles import ArcProfile, StraightProfile  # noqa: E402
+from app.core.tracked.simulate import METHOD, InitialState, simulate  # noqa: E402
+
+
+def timed(fn: Callable[[], object], repeat: int = 3) -> tuple[float, object]:
+    """Best wall time (s) of ``repeat`` calls and the last result."""
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def line(label: str, seconds: float, extra: str = "") -> None:
+    print(f"  {label:<52s} {seconds * 1e3:10.2f} ms  {extra}")
+
+
+def bench_inverse_dynamics() -> None:
+    print("1. Inverse dynamics, 10^5 states, vectorized")
+    rng = np.random.default_rng(0)
+    n = 100_000
+    alpha_dot = rng.uniform(-10, 10, (n, 2))
+    alpha_ddot = rng.uniform(-50, 50, (n, 2))
+    beta = rng.uniform(-np.pi, np.pi, n)
+    gamma = rng.uniform(-0.5, 0.5, n)
+    for variant in ("consistent", "published"):
+        model = TrackedModel(TrackedParams(), variant=variant)
+        sec, _ = timed(lambda m=model: m.inverse_dynamics(alpha_dot, alpha_ddot, beta, gamma), 5)
+        line(f"{variant}", sec, f"{n / sec:,.0f} states/s")
+
+
+def bench_forward() -> None:
+    print(f"2. Forward dynamics, 10 s at 1 kHz output ({METHOD}, rtol 1e-10, atol 1e-12)")
+    model = TrackedModel(TrackedParams())
+    cases = [
+        ("constant torques (0.15, 0.15) N·m", (0.15, 0.15), model),
+        (
+            "motion function 0.15 + 0.01*sin(2*pi*time), both",
+            ("0.15 + 0.01*sin(2*pi*time)",) * 2,
+            model,
+        ),
+        (
+            "IF step IF(time-5: 0.14, 0.14, 0.16), both",
+            ("IF(time-5: 0.14, 0.14, 0.16)",) * 2,
+            model,
+        ),
+        ("motion function on track 1 only (spiral)", ("0.15 + 0.01*sin(2*pi*time)", 0.15), model),
+        (
+            "stiff: W_t = 2 N, torque 0.01 N·m (creep)",
+            (0.01, 0.01),
+            TrackedModel(TrackedParams(P_u=0.0, W_t1=2.0, W_t2=2.0, M_p=0.3)),
+        ),
+    ]
+    for label, torques, m in cases:
+        sec, res = timed(lambda tq=torques, mm=m: simulate(mm, torques=tq, t_end=10.0, dt=1e-3), 2)
+        line(label, sec, f"{res.t.size} samples, y_C(10 s) = {res.y_C[-1]:.4g} m")
+    sec, res = timed(
+        lambda: simulate(
+            model,
+            torques=(0.15, 0.16),
+            t_end=10.0,
+            dt=1e-3,
+            initial=InitialState(alpha_dot1=3.0, alpha_dot2=3.0),
+        ),
+        2,
+    )
+    line("turning from a start speed (0.15, 0.16) N·m", sec, f"β(10 s) = {res.beta[-1]:.4g} rad")
+
+
+def bench_profiles() -> None:
+    print("3. Profile runs (kinematics + pose quadrature + vectorized inverse dynamics)")
+    model = TrackedModel(TrackedParams())
+    for label, prof in (
+        ("straight 1 m, 0.1 m/s, 0.2 m/s² (Fig. 11 type), 1 kHz", StraightProfile()),
+        ("arc R = 0.5 m, 90°, 1 kHz", ArcProfile()),
+    ):
+        sec, res = timed(lambda p=prof: simulate(model, profile=p, dt=1e-3), 3)
+        line(label, sec, f"{res.t.size} samples, max M_n1 = {res.M_n1.max():.4g} N·m")
+
+
+def bench_api() -> None:
+    print("4. API request latency (TestClient, median of 20)")
+    try:
+        with warnings.catch_warnings():  # starlette's httpx deprecation notice
+            warnings.simplefilter("ignore")
+            from fastapi.testclient import TestClient
+
+        from app.api.main import create_app
+
+        client = TestClient(create_app())
+    except Exception as exc:  # the API is optional for this benchmark
+        print(f"  API not available: {type(exc).__name__}: {exc}")
+        return
+    requests = [
+        ("/api/tracked/kinematics", {"alpha_dot": [3.0, 3.2], "beta": 0.1}),
+        ("/api/tracked/torques", {"alpha_dot": [3.0, 3.2], "alpha_ddot": [1.0, 0.5]}),
+        ("/api/tracked/simulate", {"torques": [0.15, 0.15], "t_end": 10.0, "dt": 0.001}),
+        ("/api/tracked/simulate", {"profile": {"kind": "straight"}, "dt": 0.001}),
+    ]
+    for path, body in requests:
+        times = []
+        status = None
+        for _ in range(20):
+            t0 = time.perf_counter()
+            resp = client.post(path, json=body)
+            times.append(time.perf_counter() - t0)
+            status = resp.status_code
+        label = f"POST {path}" + (" (profile)" if "profile" in body else "")
+        line(label, statistics.median(times), f"HTTP {status}, {len(resp.content):,} bytes")
+
+
+def main() -> None:
+    print(f"Locomotion Studio tracked-robot benchmark (numpy {np.__version__})")
+    bench_inverse_dynamics()
+    bench_forward()
+    bench_profiles()
+    bench_api()
+
+
+if __name__ == "__main__":
+    main()
