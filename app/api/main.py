@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from pathlib import Path
 
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
@@ -13,13 +12,14 @@ from fastapi.staticfiles import StaticFiles
 from app import __version__
 from app.api.errors import install_error_handlers
 from app.api.limits import BodySizeLimitMiddleware
+from app.api.paths import STATIC_DIR
 from app.api.routes import designs, health, motion, pages, presets, tracked, viewer
 from app.core.config import Settings, get_settings
 from app.core.designs import InMemoryDesignRepository
 
 log = logging.getLogger(__name__)
 
-STATIC_DIR = Path(__file__).resolve().parents[2] / "static"
+
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

@@ -1,0 +1,419 @@
+"""The tracked robot's GUI panels of one browser client (widgets and unit conversion only).
+
+This module creates the widgets and converts between what they show (mm, degrees) and
+what the core stores (SI: m, rad). What happens when a widget changes is
+``tracked_studio``'s business: it wires the callbacks.
+
+Tabs: *Design* (preset, equation variant, slope form, every ``TrackedParams`` field),
+*Simulate* (mode, torques or profile, t_end, dt, Run; then playback and the result plots),
+*View* (pipe diameter, camera, path of C).
+"""
+
+from __future__ import annotations
+
+import math
+import typing
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+import viser.uplot as vu
+from pydantic import BaseModel
+
+from app.core.tracked.params import (
+    PRESET_DESCRIPTIONS,
+    PRESETS,
+    SlopeForm,
+    TrackedParams,
+    Variant,
+)
+from app.core.tracked.profiles import ArcProfile, StraightProfile, TurnProfile
+from app.core.tracked.simulate import SimulationResult
+
+DEG = 180.0 / math.pi
+
+MODE_CONSTANT = "Constant torques"
+MODE_FUNCTION = "Motion-function torques"
+MODE_PROFILE = "Motion profile"
+MODES = (MODE_CONSTANT, MODE_FUNCTION, MODE_PROFILE)
+
+PROFILE_MODELS: dict[str, type[BaseModel]] = {
+    "straight": StraightProfile,
+    "turn": TurnProfile,
+    "arc": ArcProfile,
+}
+PROFILE_TITLES = {
+    "straight": "Straight run",
+    "turn": "Turn in place",
+    "arc": "Arc",
+}
+
+SPEEDS = ("0.25×", "0.5×", "1×", "2×", "4×")
+MAX_PLOT_POINTS = 2000  # samples sent to a plot; the trajectory itself keeps all of them
+
+
+@dataclass(frozen=True)
+class Display:
+    """How a stored SI value is shown: ``shown = stored * factor``."""
+
+    unit: str
+    factor: float = 1.0
+    step: float | None = None
+    precision: int = 4
+
+    def show(self, si: float) -> float:
+        return float(si) * self.factor
+
+    def store(self, shown: float) -> float:
+        return float(shown) / self.factor
+
+
+PARAM_DISPLAY: dict[str, Display] = {
+    "r": Display("mm", 1e3, 0.1, 3),
+    "H": Display("mm", 1e3, 1.0, 2),
+    "s1": Display("–", 1.0, 0.001, 4),
+    "s2": Display("–", 1.0, 0.001, 4),
+    "m": Display("kg", 1.0, 0.01, 4),
+    "m_R": Display("kg", 1.0, 0.01, 4),
+    "G": Display("N", 1.0, 0.1, 3),
+    "I_R": Display("kg·m²", 1.0, 1e-4, 7),
+    "I_Z": Display("kg·m²", 1.0, 1e-5, 7),
+    "I_X": Display("kg·m²", 1.0, 1e-6, 7),
+    "P_u": Display("N", 1.0, 0.1, 3),
+    "F_D": Display("N", 1.0, 0.1, 3),
+    "F_w": Display("N", 1.0, 0.1, 3),
+    "W_t1": Display("N", 1.0, 0.1, 3),
+    "W_t2": Display("N", 1.0, 0.1, 3),
+    "M_p": Display("N·m", 1.0, 0.01, 4),
+    "gamma": Display("°", DEG, 0.5, 3),
+}
+
+_UNIT_DISPLAY = {
+    "rad": Display("°", DEG, 1.0, 3),
+    "rad/s": Display("°/s", DEG, 1.0, 3),
+    "rad/s²": Display("°/s²", DEG, 1.0, 3),
+    "m": Display("m", 1.0, 0.01, 4),
+    "m/s": Display("m/s", 1.0, 0.01, 4),
+    "m/s²": Display("m/s²", 1.0, 0.01, 4),
+}
+
+TORQUE = Display("N·m", 1.0, 0.01, 4)
+T_END = Display("s", 1.0, 0.5, 3)
+DT = Display("s", 1.0, 0.001, 5)
+PIPE_DIAMETER = Display("mm", 1e3, 10.0, 1)
+
+
+def pretty_symbol(symbol: str) -> str:
+    """``W_{t1}`` → ``W_t1``, ``\\gamma`` → ``γ`` (labels are plain text)."""
+    return symbol.replace("\\gamma", "γ").replace("{", "").replace("}", "")
+
+
+def field_meta(model: type[BaseModel], name: str) -> tuple[str, str, str]:
+    """(symbol, SI unit, description) of a model field."""
+    info = model.model_fields[name]
+    extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+    return str(extra.get("symbol", name)), str(extra.get("unit", "")), info.description or ""
+
+
+def param_display(name: str) -> Display:
+    if name in PARAM_DISPLAY:
+        return PARAM_DISPLAY[name]
+    return Display(field_meta(TrackedParams, name)[1], 1.0, None, 6)
+
+
+def profile_display(model: type[BaseModel], name: str) -> Display:
+    unit = field_meta(model, name)[1]
+    return _UNIT_DISPLAY.get(unit, Display(unit, 1.0, None, 4))
+
+
+def label_for(symbol: str, unit: str) -> str:
+    return f"{pretty_symbol(symbol)} [{unit}]" if unit and unit != "–" else pretty_symbol(symbol)
+
+
+def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
+    """Indices of at most ``limit`` evenly spread samples, first and last included."""
+    if n <= limit:
+        return slice(None)
+    return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
+
+
+def _number(gui: viser.GuiApi, label: str, value: float, display: Display, hint: str):
+    handle = gui.add_number(label, display.show(value), step=display.step, hint=hint)
+    handle.precision = display.precision
+    return handle
+
+
+class TrackedGui:
+    """All widgets of one client's tracked studio, with getters/setters in SI units."""
+
+    def __init__(self, gui: viser.GuiApi) -> None:
+        self.gui = gui
+        self.params: dict[str, viser.GuiNumberHandle] = {}
+        self.profile_inputs: dict[str, dict[str, viser.GuiNumberHandle]] = {}
+        self.profile_folders: dict[str, viser.GuiFolderHandle] = {}
+        self.plots: dict[str, viser.GuiUplotHandle] = {}
+
+    # -- construction --------------------------------------------------------------------
+
+    def build(self, design_name: str) -> None:
+        gui = self.gui
+        self.title = gui.add_markdown(f"**{_md_escape(design_name)}** · tracked in-pipe robot")
+        self.status = gui.add_markdown("", visible=False)
+        self.tabs = gui.add_tab_group()
+        self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
+        self.tab_simulate = self.tabs.add_tab("Simulate", icon=viser.Icon.PLAYER_PLAY)
+        self.tab_view = self.tabs.add_tab("View", icon=viser.Icon.EYE)
+        with self.tab_design:
+            self._build_design()
+        with self.tab_simulate:
+            self._build_simulate()
+        with self.tab_view:
+            self._build_view()
+
+    def _build_design(self) -> None:
+        gui = self.gui
+        self.preset = gui.add_dropdown(
+            "Preset",
+            tuple(PRESETS),
+            hint="Replace all parameters with a preset's values.",
+        )
+        self.preset_note = gui.add_markdown("")
+        self.variant = gui.add_dropdown(
+            "Equations",
+            typing.get_args(Variant),
+            hint="consistent: derived with ±H/2 track offsets and virtual-power forces; "
+            "published: the kinetic energy (eqs 4.14-4.15) and forces (eq. 4.19) as printed.",
+        )
+        self.slope_form = gui.add_dropdown(
+            "Slope form",
+            typing.get_args(SlopeForm),
+            hint="printed: eq. 3.2 as printed; corrected: motion on a plane inclined by γ.",
+        )
+        with gui.add_folder("Parameters"):
+            defaults = TrackedParams()
+            for name in TrackedParams.model_fields:
+                symbol, si_unit, description = field_meta(TrackedParams, name)
+                display = param_display(name)
+                hint = description
+                if display.unit != si_unit and si_unit:
+                    hint += f" Shown in {display.unit}; stored in {si_unit}."
+                self.params[name] = _number(
+                    gui, label_for(symbol, display.unit), getattr(defaults, name), display, hint
+                )
+            self.params_message = gui.add_markdown("", visible=False)
+
+    def _build_simulate(self) -> None:
+        gui = self.gui
+        self.mode = gui.add_dropdown("Mode", MODES)
+        self.constant_folder = gui.add_folder("Sprocket torques")
+        with self.constant_folder:
+            self.torque_numbers = (
+                _number(gui, "M_n1 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 1."),
+                _number(gui, "M_n2 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 2."),
+            )
+        self.function_folder = gui.add_folder("Torque functions of time", visible=False)
+        with self.function_folder:
+            hint = (
+                "Motion function of `time` (s) giving N·m, MSC Adams style, e.g. "
+                "0.2*sin(time) or IF(time-2: 0.3, 0.3, 0)."
+            )
+            self.torque_texts = (
+                gui.add_text("M_n1(time) [N·m]", "0.2", hint=hint),
+                gui.add_text("M_n2(time) [N·m]", "0.2", hint=hint),
+            )
+            self.torque_text_messages = (
+                gui.add_markdown("", visible=False, order=self.torque_texts[0].order + 0.5),
+                gui.add_markdown("", visible=False, order=self.torque_texts[1].order + 0.5),
+            )
+        self.profile_folder = gui.add_folder("Motion profile", visible=False)
+        with self.profile_folder:
+            self.profile_kind = gui.add_dropdown(
+                "Profile",
+                tuple(PROFILE_MODELS),
+                hint="straight: run along the heading; turn: turn in place; arc: drive along an arc.",
+            )
+            for kind, model in PROFILE_MODELS.items():
+                folder = gui.add_folder(PROFILE_TITLES[kind], visible=kind == "straight")
+                self.profile_folders[kind] = folder
+                inputs: dict[str, viser.GuiNumberHandle] = {}
+                defaults = model()
+                with folder:
+                    for name in model.model_fields:
+                        if name == "kind":
+                            continue
+                        _, si_unit, description = field_meta(model, name)
+                        display = profile_display(model, name)
+                        inputs[name] = _number(
+                            gui,
+                            label_for(name, display.unit),
+                            getattr(defaults, name),
+                            display,
+                            description,
+                        )
+                self.profile_inputs[kind] = inputs
+            self.profile_duration = gui.add_markdown("")
+        self.t_end = _number(gui, "t_end [s]", 5.0, T_END, "Duration of a torque run.")
+        self.dt = _number(gui, "dt [s]", 0.01, DT, "Output step of the run.")
+        self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
+        self.auto_rerun = gui.add_checkbox(
+            "Re-run on change",
+            True,
+            hint="After a first run, re-run on every change of the design.",
+        )
+        self.sim_message = gui.add_markdown("", visible=False)
+        self.playback_folder = gui.add_folder("Playback", visible=False)
+        with self.playback_folder:
+            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.time = gui.add_slider("Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0)
+            self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1×")
+            self.loop = gui.add_checkbox("Loop", False)
+        self.results_folder = gui.add_folder("Results", visible=False)
+        with self.results_folder:
+            self.summary = gui.add_markdown("")
+
+    def _build_view(self) -> None:
+        gui = self.gui
+        self.pipe_diameter = _number(
+            gui,
+            "Pipe Ø [mm]",
+            0.35,
+            PIPE_DIAMETER,
+            "Inner diameter of the pipe drawn around the robot.",
+        )
+        self.follow = gui.add_checkbox("Camera follows robot", True)
+        self.show_path = gui.add_checkbox("Show path of C", True)
+        self.reset_camera = gui.add_button("Reset camera", icon=viser.Icon.CAMERA)
+        gui.add_markdown(
+            "y: direction of motion (pipe axis), x: lateral, z: up; heading β positive "
+            "towards x. Track 1 (F) at +H/2, track 2 (G) at −H/2. Red: point C and its path."
+        )
+
+    # -- design <-> widgets --------------------------------------------------------------
+
+    def show_preset_note(self, name: str) -> None:
+        self.preset_note.content = f"<small>{_md_escape(PRESET_DESCRIPTIONS.get(name, ''))}</small>"
+
+    def set_params(self, params: TrackedParams) -> None:
+        for name, handle in self.params.items():
+            handle.value = param_display(name).show(getattr(params, name))
+
+    def param_value(self, name: str) -> float:
+        """The SI value the input of ``name`` holds."""
+        return param_display(name).store(self.params[name].value)
+
+    def set_param_message(self, text: str) -> None:
+        self.params_message.content = text
+        self.params_message.visible = bool(text)
+
+    def set_sim_message(self, text: str) -> None:
+        self.sim_message.content = text
+        self.sim_message.visible = bool(text)
+
+    def set_status(self, text: str) -> None:
+        self.status.content = text
+        self.status.visible = bool(text)
+
+    def show_mode(self, mode: str) -> None:
+        self.constant_folder.visible = mode == MODE_CONSTANT
+        self.function_folder.visible = mode == MODE_FUNCTION
+        self.profile_folder.visible = mode == MODE_PROFILE
+        self.t_end.visible = mode != MODE_PROFILE
+
+    def show_profile_kind(self, kind: str) -> None:
+        for k, folder in self.profile_folders.items():
+            folder.visible = k == kind
+
+    def profile_values(self, kind: str) -> dict[str, float]:
+        model = PROFILE_MODELS[kind]
+        return {
+            name: profile_display(model, name).store(handle.value)
+            for name, handle in self.profile_inputs[kind].items()
+        }
+
+    def set_profile(self, profile: BaseModel) -> None:
+        kind = profile.kind  # type: ignore[attr-defined]
+        model = PROFILE_MODELS[kind]
+        for name, handle in self.profile_inputs[kind].items():
+            handle.value = profile_display(model, name).show(getattr(profile, name))
+
+    def set_expression_message(self, index: int, text: str) -> None:
+        handle = self.torque_text_messages[index]
+        handle.content = text
+        handle.visible = bool(text)
+
+    # -- results -------------------------------------------------------------------------
+
+    def show_result(self, result: SimulationResult, summary: str) -> None:
+        """Fill (first time: create) the plots; the playback widgets become visible."""
+        idx = decimate(len(result.t))
+        t = np.asarray(result.t, dtype=float)[idx]
+
+        def pick(a: np.ndarray) -> np.ndarray:
+            return np.asarray(a, dtype=float)[idx]
+
+        series = {
+            "displacement": (
+                "Displacement of C [m]",
+                (t, pick(result.x_C), pick(result.y_C)),
+                ("x_C", "y_C"),
+                ("#1f77b4", "#d62728"),
+            ),
+            "velocity": ("Velocity V_C [m/s]", (t, pick(result.V_C)), ("V_C",), ("#2ca02c",)),
+            "heading": ("Heading β [°]", (t, pick(result.beta) * DEG), ("β",), ("#9467bd",)),
+            "torques": (
+                "Sprocket torques [N·m]",
+                (t, pick(result.M_n1), pick(result.M_n2)),
+                ("M_n1", "M_n2"),
+                ("#ff7f0e", "#17becf"),
+            ),
+        }
+        self.summary.content = summary
+        self.results_folder.visible = True
+        self.playback_folder.visible = True
+        for key, (title, data, labels, colors) in series.items():
+            handle = self.plots.get(key)
+            if handle is not None:
+                handle.data = data
+                continue
+            with self.results_folder:
+                self.plots[key] = self.gui.add_uplot(
+                    data=data,
+                    series=(
+                        vu.Series(label="t [s]"),
+                        *(
+                            vu.Series(label=label, stroke=color, width=2)
+                            for label, color in zip(labels, colors, strict=True)
+                        ),
+                    ),
+                    title=title,
+                    scales={"x": vu.Scale(time=False, auto=True)},
+                    legend=vu.Legend(show=True),
+                    aspect=1.6,
+                )
+
+    def set_time_range(self, t_end: float, dt: float) -> None:
+        step = max(float(dt), t_end / 10_000) if t_end > 0 else 0.01
+        self.time.max = max(float(t_end), step)
+        self.time.step = step
+        self.time.precision = max(2, min(6, -int(math.floor(math.log10(step))) if step < 1 else 2))
+
+
+def _md_escape(text: str) -> str:
+    out = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    for ch in "\\`*_[]#|":
+        out = out.replace(ch, "\\" + ch)
+    return out
+
+
+def md_escape(text: str) -> str:
+    return _md_escape(text)
+
+
+def expression_message(text: str, column: int | None, message: str) -> str:
+    """Inline parse error: the message and a caret under the column (1-based)."""
+    if column is None:
+        return f"⚠ {_md_escape(message)}"
+    line = text.replace("\n", " ")
+    caret = " " * max(column - 1, 0) + "^"
+    return f"⚠ column {column}: {_md_escape(message)}\n\n```\n{line}\n{caret}\n```"

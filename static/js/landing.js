@@ -1,0 +1,108 @@
+// Landing page: presets of the tracked robot, "Open in studio", the list of stored designs.
+"use strict";
+
+const $ = (sel) => document.querySelector(sel);
+
+function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attrs)) {
+    if (key === "class") node.className = value;
+    else if (key.startsWith("on")) node.addEventListener(key.slice(2), value);
+    else node.setAttribute(key, value);
+  }
+  for (const child of children) node.append(child);
+  return node;
+}
+
+function showError(message) {
+  const box = $("#error");
+  box.textContent = message;
+  box.hidden = !message;
+}
+
+async function api(path, options = {}) {
+  const response = await fetch(path, {
+    headers: { "Content-Type": "application/json", Accept: "application/json" },
+    ...options,
+  });
+  const body = await response.json().catch(() => null);
+  if (!response.ok) {
+    const detail = body && Array.isArray(body.detail) && body.detail[0] ? body.detail[0].msg : response.statusText;
+    throw new Error(`${response.status}: ${detail}`);
+  }
+  return body;
+}
+
+async function openInStudio(preset, button) {
+  showError("");
+  button.disabled = true;
+  const typed = $("#design-name").value.trim();
+  const name = typed || `Tracked robot (${preset})`;
+  try {
+    const design = await api("/api/designs", {
+      method: "POST",
+      body: JSON.stringify({ name, family: "tracked", preset }),
+    });
+    window.location.assign(`/studio/${encodeURIComponent(design.id)}`);
+  } catch (err) {
+    showError(`Could not create the design: ${err.message}`);
+    button.disabled = false;
+  }
+}
+
+async function loadPresets() {
+  const list = $("#presets");
+  try {
+    const data = await api("/api/presets");
+    list.replaceChildren(
+      ...data.tracked.map((preset) => {
+        const button = el("button", { type: "button", "data-preset": preset.name }, "Open in studio");
+        button.addEventListener("click", () => openInStudio(preset.name, button));
+        return el(
+          "li",
+          { class: "preset", "data-preset": preset.name },
+          el("div", { class: "preset-head" }, el("span", { class: "preset-name" }, preset.name), button),
+          el("p", {}, preset.description || ""),
+        );
+      }),
+    );
+  } catch (err) {
+    list.replaceChildren(el("li", { class: "error" }, `Could not load the presets: ${err.message}`));
+  }
+}
+
+async function loadDesigns() {
+  const status = $("#designs-status");
+  const table = $("#designs");
+  try {
+    const data = await api("/api/designs?limit=200");
+    if (!data.items.length) {
+      status.textContent = "No designs yet: open a preset in the studio to create one.";
+      table.hidden = true;
+      return;
+    }
+    status.textContent = data.total > data.items.length ? `Showing ${data.items.length} of ${data.total}.` : "";
+    status.hidden = !status.textContent;
+    table.tBodies[0].replaceChildren(
+      ...data.items.map((d) =>
+        el(
+          "tr",
+          { "data-design-id": d.id },
+          el("td", {}, d.name),
+          el("td", {}, d.family),
+          el("td", {}, (d.tracked && d.tracked.preset) || ""),
+          el("td", {}, String(d.revision)),
+          el("td", {}, new Date(d.updated).toLocaleString()),
+          el("td", {}, el("a", { class: "button secondary", href: `/studio/${encodeURIComponent(d.id)}` }, "Open")),
+        ),
+      ),
+    );
+    table.hidden = false;
+  } catch (err) {
+    status.textContent = `Could not load the designs: ${err.message}`;
+    status.className = "error";
+  }
+}
+
+loadPresets();
+loadDesigns();

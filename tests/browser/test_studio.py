@@ -1,0 +1,168 @@
+"""The studio in a real browser: landing page, scene, simulation and playback, two sessions."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from app.viewer import tracked_scene as ts
+from tests.browser.conftest import (
+    capture_scene,
+    node_position,
+    screenshot,
+    viewer_frame,
+    wait_for_scene,
+    wait_js,
+)
+from tests.viewer.fake_browser import wait_for
+
+pytestmark = pytest.mark.browser
+
+SCENE_BOX = (0, 60, 820, 790)  # left part of the viewport: the 3D view, not the GUI panel
+
+
+def _session_of(live, design_id: str):
+    sessions = wait_for(
+        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
+        what="the design's session",
+    )
+    return sessions[-1]
+
+
+def test_landing_page_opens_the_studio(live, new_page, artifacts):
+    page = new_page()
+    page.goto(live.base_url + "/")
+    page.get_by_role("heading", name=re.compile("Tracked in-pipe robot")).wait_for()
+    assert page.get_by_text("not part of this version").is_visible()
+    preset = page.locator("li.preset[data-preset='paper-section-8']")
+    preset.wait_for()
+    assert "Matlab Simulink" in preset.inner_text()
+    assert page.locator("#family-quadrupeds button").count() == 0  # no fake button
+    page.fill("#design-name", "Landing test robot")
+    screenshot(page, artifacts, "01-landing")
+
+    preset.get_by_role("button", name="Open in studio").click()
+    page.wait_for_url(re.compile(r"/studio/[0-9a-f]{32}$"))
+    design_id = page.url.rsplit("/", 1)[1]
+    status, design = live.request("GET", f"/api/designs/{design_id}")
+    assert status == 200 and design["tracked"]["preset"] == "paper-section-8"
+    assert page.locator("#design-name").inner_text() == "Landing test robot"
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES)
+    assert _session_of(live, design_id).design.name == "Landing test robot"
+    capture_scene(page, frame, artifacts, "01-studio-from-landing", SCENE_BOX)
+
+    # the new design is listed on the landing page, with a link back to it
+    page.get_by_role("link", name="← Locomotion Studio").click()
+    row = page.locator(f"tr[data-design-id='{design_id}']")
+    row.wait_for()
+    assert "Landing test robot" in row.inner_text()
+
+
+def test_scene_shows_the_robot(live, new_page, artifacts):
+    design = live.create_design("Scene test")
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES + (ts.NODE_PIPE, ts.NODE_GRID))
+    state = frame.evaluate(
+        "() => { const s = window.__viserSceneTree.getState();"
+        " return ['/robot/track_1', '/robot/track_2', '/pipe'].map((n) => s[n].message); }"
+    )
+    track_1, track_2, pipe = state
+    assert track_1["type"] == "BoxMessage" and track_1["props"]["dimensions"] == pytest.approx(
+        [0.05, 0.17, 0.06]
+    )
+    assert pipe["type"] == "MeshMessage"  # open tube of radius 1, scaled to Ø350 mm
+    scale = frame.evaluate("() => window.__viserSceneTree.getState()['/pipe'].message.props.scale")
+    assert scale[0] == pytest.approx(0.175) and scale[2] == pytest.approx(0.175)
+    assert node_position(frame, ts.NODE_TRACK_1) == pytest.approx([0.06, 0.0, 0.0])
+    assert node_position(frame, ts.NODE_TRACK_2) == pytest.approx([-0.06, 0.0, 0.0])
+    capture_scene(page, frame, artifacts, "02-scene", SCENE_BOX)
+
+
+def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
+    design = live.create_design("Run test")
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES)
+    session = _session_of(live, design["id"])
+
+    frame.get_by_role("tab", name="Simulate").click()
+    frame.get_by_label("t_end [s]").fill("3")
+    wait_for(lambda: session.design.tracked.simulation.t_end == 3.0, what="t_end saved")
+    frame.get_by_role("button", name="Run").click()
+    frame.locator(".uplot canvas").first.wait_for(state="visible")
+    assert frame.locator(".uplot").count() == 4
+    assert frame.get_by_text("Displacement of C [m]").is_visible()
+    wait_for(lambda: session.view.runs >= 1, what="the run")
+    assert session.errors == []
+
+    y0 = node_position(frame, ts.NODE_ROBOT)[1]
+    frame.get_by_role("button", name="Play").click()
+    wait_js(
+        frame,
+        f"() => window.__viserMutable.nodeRefFromName['{ts.NODE_ROBOT}'].position.y > {y0} + 0.05",
+        what="the robot to move forward",
+    )
+    assert session.view.playback.playing or session.view.playback.time > 0
+    # dispatch_event: a real DOM click on the button, without Playwright's wait for two
+    # identical animation frames, which takes seconds while software WebGL animates.
+    frame.get_by_role("button", name="Pause").dispatch_event("click")
+    wait_for(lambda: not session.view.playback.playing, what="pause")
+    paused_at = session.view.playback.time
+    assert 0 < paused_at < 3.0  # paused mid-run, not at the end
+    wait_js(
+        frame,
+        f"() => Math.abs(window.__viserMutable.nodeRefFromName['{ts.NODE_ROBOT}'].position.y"
+        f" - {session.view.scene.robot.position[1]}) < 1e-6",
+        what="the browser to show the paused pose",
+    )
+    capture_scene(page, frame, artifacts, "03-run-and-play", SCENE_BOX)
+    frame.locator(".uplot").nth(1).scroll_into_view_if_needed()
+    screenshot(page, artifacts, "03b-plots")
+
+
+def test_two_sessions_do_not_share_state(live, new_page, artifacts):
+    design = live.create_design("Two sessions")
+    page_a, page_b = new_page(), new_page()
+    page_a.goto(f"{live.base_url}/studio/{design['id']}")
+    page_b.goto(f"{live.base_url}/studio/{design['id']}")
+    frame_a, frame_b = viewer_frame(page_a), viewer_frame(page_b)
+    wait_for_scene(frame_a, ts.ROBOT_NODES)
+    wait_for_scene(frame_b, ts.ROBOT_NODES)
+    sessions = wait_for(
+        lambda: (
+            [s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view]
+            if len([s for s in live.viewer.sessions().values() if s.design_id == design["id"]]) == 2
+            else None
+        ),
+        what="two sessions",
+    )
+    assert len(sessions) == 2
+    clients = live.viewer.server.get_clients()
+    assert {s.client_id for s in sessions} <= set(clients)
+
+    h_a = frame_a.get_by_label("H [mm]")
+    h_a.fill("150")
+    h_a.press("Tab")
+    wait_js(
+        frame_a,
+        f"() => Math.abs(window.__viserMutable.nodeRefFromName['{ts.NODE_TRACK_1}'].position.x - 0.075) < 1e-9",
+        what="A's track to move to H/2 = 75 mm",
+    )
+    assert float(frame_b.get_by_label("H [mm]").input_value()) == pytest.approx(120.0)
+    assert node_position(frame_b, ts.NODE_TRACK_1) == pytest.approx([0.06, 0.0, 0.0])
+    a, b = sorted(sessions, key=lambda s: s.view.gui.params["H"].value, reverse=True)
+    assert a.view.gui.params["H"].value == pytest.approx(150.0)
+    assert b.view.gui.params["H"].value == pytest.approx(120.0)
+    assert a.client.scene is not b.client.scene
+    capture_scene(page_a, frame_a, artifacts, "04-session-a", SCENE_BOX)
+    capture_scene(page_b, frame_b, artifacts, "04-session-b", SCENE_BOX)
+
+    page_a.context.close()  # a closed tab releases its session
+    wait_for(lambda: a.disposed.is_set(), what="A released")
+    assert a.client_id not in live.viewer.server.get_clients()
+    assert b.client_id in live.viewer.server.get_clients() and not b.closed.is_set()

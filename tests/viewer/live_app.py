@@ -1,0 +1,91 @@
+"""Run the real studio app (uvicorn + FastAPI + viewer) in a thread, for relay and browser tests."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import socket
+import threading
+import time
+import urllib.request
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import uvicorn
+from fastapi import FastAPI
+
+from app.api.main import create_app
+from app.core.config import Settings
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class LiveApp:
+    app: FastAPI
+    base_url: str
+    port: int
+
+    @property
+    def viewer(self) -> Any:
+        return self.app.state.viewer
+
+    def request(self, method: str, path: str, body: Any = None) -> tuple[int, Any]:
+        data = None if body is None else json.dumps(body).encode()
+        req = urllib.request.Request(
+            self.base_url + path,
+            data=data,
+            method=method,
+            headers={"Content-Type": "application/json"},
+        )
+        try:
+            with urllib.request.urlopen(req, timeout=10) as r:
+                raw = r.read()
+                status = r.status
+                ctype = r.headers.get("Content-Type", "")
+        except urllib.error.HTTPError as e:
+            raw, status, ctype = e.read(), e.code, e.headers.get("Content-Type", "")
+        return status, (json.loads(raw) if "json" in ctype else raw.decode())
+
+    def create_design(self, name: str = "Test design", preset: str = "paper-section-8") -> dict:
+        status, body = self.request(
+            "POST", "/api/designs", {"name": name, "family": "tracked", "preset": preset}
+        )
+        assert status == 201, body
+        return body
+
+
+@contextlib.contextmanager
+def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterator[LiveApp]:
+    port = free_port()
+    settings = settings or Settings(port=port, viewer_enabled=True)
+    app = create_app(settings)
+    config = uvicorn.Config(
+        app,
+        host="127.0.0.1",
+        port=port,
+        log_level="warning",
+        ws_max_size=64 * 1024 * 1024,
+        lifespan="on",
+    )
+    server = uvicorn.Server(config)
+    thread = threading.Thread(target=server.run, name="studio-uvicorn", daemon=True)
+    thread.start()
+    deadline = time.monotonic() + timeout
+    while not server.started:
+        if not thread.is_alive() or time.monotonic() > deadline:
+            raise RuntimeError("the studio app did not start")
+        time.sleep(0.02)
+    try:
+        yield LiveApp(app=app, base_url=f"http://127.0.0.1:{port}", port=port)
+    finally:
+        server.should_exit = True
+        thread.join(15)
+        if thread.is_alive():
+            server.force_exit = True
+            thread.join(5)

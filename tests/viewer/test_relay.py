@@ -1,0 +1,86 @@
+"""The viewer behind FastAPI's port: client page, websocket relay, studio page."""
+
+from __future__ import annotations
+
+import pytest
+from websockets.exceptions import InvalidStatus
+from websockets.sync.client import connect
+
+from app.viewer.routing import upstream_path
+from tests.viewer.fake_browser import PROTOCOL, FakeBrowser, wait_for
+from tests.viewer.live_app import serve_app
+
+
+@pytest.fixture(scope="module")
+def live():
+    with serve_app() as app:
+        yield app
+
+
+def test_pages(live):
+    status, body = live.request("GET", "/")
+    assert status == 200 and "Rolling quadrupeds" in body and "landing.js" in body
+    design = live.create_design("A <b>bold</b> name")
+    status, body = live.request("GET", f"/studio/{design['id']}")
+    assert status == 200
+    assert "A &lt;b&gt;bold&lt;/b&gt; name" in body and "<b>bold</b>" not in body
+    assert f'src="/viewer/{design["id"]}/"' in body and 'href="/"' in body
+    status, body = live.request("GET", "/studio/does-not-exist")
+    assert status == 404 and "no design" in body.lower()
+    status, body = live.request("GET", f"/viewer/{design['id']}/")
+    assert status == 200 and body.startswith("<!doctype html>")
+    assert live.request("GET", "/viewer/unknown/")[0] == 404
+
+
+def test_relay_maps_the_websocket_to_its_design(live):
+    a, b = live.create_design("Relay A"), live.create_design("Relay B")
+    viewer = live.viewer
+    browsers = []
+    try:
+        for d in (a, b):
+            before = set(viewer.sessions())
+            browsers.append(FakeBrowser(f"ws://127.0.0.1:{live.port}/viewer/{d['id']}"))
+            new = wait_for(lambda before=before: set(viewer.sessions()) - before, what="session")
+            session = viewer.session(next(iter(new)))
+            assert session.built.wait(10)
+            assert session.design_id == d["id"] and session.view is not None
+            assert session.view.gui.title.content.startswith(f"**Relay {d['name'][-1]}**")
+        wait_for(lambda: browsers[0].received > 0, what="frames relayed to the browser")
+        assert browsers[0].ws.subprotocol == PROTOCOL
+        assert len(viewer.server.get_clients()) == 2
+    finally:
+        for br in browsers:
+            br.close()
+    # closing the browser side closes the upstream side: viser drops the clients
+    wait_for(lambda: viewer.server.get_clients() == {}, what="upstream closed")
+    wait_for(lambda: viewer.sessions() == {}, what="sessions released")
+
+
+def test_relay_refuses_unknown_designs(live):
+    with pytest.raises(InvalidStatus):
+        connect(f"ws://127.0.0.1:{live.port}/viewer/0123456789abcdef", subprotocols=[PROTOCOL])
+
+
+def test_upstream_path_is_what_viser_sees(live):
+    d = live.create_design()
+    browser = FakeBrowser(f"ws://127.0.0.1:{live.port}/viewer/{d['id']}")
+    try:
+        wait_for(lambda: live.viewer.sessions(), what="session")
+        from app.viewer.routing import request_path_of
+
+        (cid,) = live.viewer.server.get_clients()
+        assert request_path_of(live.viewer.server, cid) == upstream_path(d["id"])
+    finally:
+        browser.close()
+
+
+def test_bare_viewer_asks_for_a_design(live):
+    status, body = live.request("GET", "/viewer/")
+    assert status == 200 and body.startswith("<!doctype html>")
+    browser = FakeBrowser(f"ws://127.0.0.1:{live.port}/viewer")
+    try:
+        (session,) = wait_for(lambda: list(live.viewer.sessions().values()), what="session")
+        assert session.built.wait(10)
+        assert session.design_id is None and "No design selected" in session._message.content
+    finally:
+        browser.close()
