@@ -143,3 +143,23 @@ def test_diverging_run_is_a_clear_error(client):
     r = client.post("/api/tracked/simulate", json={"torques": [1e12, -1e12], "t_end": 10, "dt": 0.01})
     assert r.status_code == 422
     assert "diverg" in r.json()["detail"][0]["msg"]
+
+
+def test_absurd_states_are_422(client):
+    r = client.post("/api/tracked/kinematics", json={"alpha_dot": [1e308, 1e308]})
+    assert r.status_code == 422 and field_of(r)[:2] == ["body", "alpha_dot"]
+    r = client.post("/api/tracked/torques", json={"alpha_dot": [0, 0], "alpha_ddot": [1e300, 0]})
+    assert r.status_code == 422 and field_of(r)[:2] == ["body", "alpha_ddot"]
+
+
+def test_simulation_wall_clock_budget():
+    # A fast oscillating torque over an hour needs millions of steps: the budget stops it.
+    from fastapi.testclient import TestClient
+
+    from app.api.main import create_app
+    from app.core.config import Settings
+
+    with TestClient(create_app(Settings(viewer_enabled=False, simulation_timeout_s=0.3))) as c:
+        r = c.post("/api/tracked/simulate", json={"torques": ["sin(1000*time)", 0], "t_end": 3600, "dt": 0.1})
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["type"] == "timeout"

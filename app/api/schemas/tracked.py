@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.api.schemas.common import Finite, Pair
+from app.api.schemas.common import AccelPair, Angle, Finite, SpeedPair
 from app.core.tracked.design import TorqueValue
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.profiles import Profile
@@ -23,8 +23,8 @@ class _Request(BaseModel):
 
 class KinematicsRequest(_Request):
     params: TrackedParams = _PARAMS
-    alpha_dot: Pair = Field(description="Sprocket angular velocities [α̇1, α̇2] (rad/s).")
-    beta: Finite = Field(0.0, description="Heading angle β (rad), positive towards x.")
+    alpha_dot: SpeedPair = Field(description="Sprocket angular velocities [α̇1, α̇2] (rad/s).")
+    beta: Angle = Field(0.0, description="Heading angle β (rad), positive towards x.")
     gamma: Finite | None = _GAMMA
     slope_form: SlopeForm = Field("printed", description="Eq. 3.2 as printed (default) or corrected.")
 
@@ -43,9 +43,9 @@ class TorquesRequest(_Request):
     params: TrackedParams = _PARAMS
     variant: Variant = "consistent"
     slope_form: SlopeForm = "printed"
-    alpha_dot: Pair = Field(description="[α̇1, α̇2] (rad/s).")
-    alpha_ddot: Pair = Field(description="[α̈1, α̈2] (rad/s²).")
-    beta: Finite = 0.0
+    alpha_dot: SpeedPair = Field(description="[α̇1, α̇2] (rad/s).")
+    alpha_ddot: AccelPair = Field(description="[α̈1, α̈2] (rad/s²).")
+    beta: Angle = 0.0
     gamma: Finite | None = _GAMMA
 
 
