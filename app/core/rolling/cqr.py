@@ -1,0 +1,201 @@
+"""Leg-motor torque of the CQR (paper section 2.1, eqs 1–18).
+
+Paper conventions (Fig. 7): vertical axis Y, heading β about Y (eq. 4), the shell rolls
+with ``ω_s = φ̇`` (centre speed ``ω_s R1``); the attachment point ``p'_1`` of leg 1 is at
+distance R from the centre at the angle φ below the forward horizontal
+(``R (cos φ e_h − sin φ Y)``, consistent with eqs 2 and 5); the leg's mass centre lies at
+distance l from ``p'_1`` in the direction ψ = θ_1 + φ below the forward horizontal (eqs 1,
+6); ``θ_1`` is the motor angle (leg relative to the shell), ``ω_1 = θ̇_1``,
+``α_1 = θ̈_1``, ``α_s = φ̈``; ϑ = θ_1 + φ.  ``T_1`` is the torque conjugate to θ_1 (eq. 14):
+positive when it turns the leg from the forward horizontal downwards.
+
+Functions:
+
+* :func:`torque_eq15` — eq. 15 as printed (general heading β);
+* :func:`torque_eq18` — eq. 18 as printed (straight motion, β = 0);
+* :func:`torque_complete` — eq. 14 with the exact velocities (sympy:
+  :func:`.derivation.cqr_leg_torque`)::
+
+      T_1 = m l [l (α_1 + α_s) − R1 α_s sin ϑ + R α_s cos θ_1 + R ω_s² sin θ_1 − g cos ϑ]
+            + J (α_1 + α_s)
+
+  (J: the leg's own inertia about its mass centre, 0 for the paper's point-mass leg).
+
+Findings (tested, see ``docs/derivations.md``): eq. 15 at β = 0 is *not* eq. 18 — its
+last ω_sω_1 term ``− R Cβ² Sφ Cϑ`` survives and adds ``m l R ω_s ω_1 sin φ cos ϑ``; eq. 15
+also depends on β through ``Sβ Cβ`` where ``Sβ²`` belongs (for a constant heading the
+torque cannot depend on β; with ``Sβ²`` it equals eq. 18 for every β).  Eq. 18 itself
+differs from the complete torque in the sign of its α_s bracket, of gravity and of the
+``R cos φ cos ϑ`` term, and in its ω_sω_1 terms (there are none, but an ``R ω_s² sin θ_1``
+centripetal term, and the leg's rotation with the shell adds ``l α_s``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .design import RollingDesign
+from .dynamics import G_STD
+from .mass import leg_elements
+
+__all__ = [
+    "leg_parameters",
+    "torque_complete",
+    "torque_eq15",
+    "torque_eq15_corrected",
+    "torque_eq18",
+]
+
+
+def _a(*xs):
+    return (np.asarray(x, dtype=float) for x in xs)
+
+
+def torque_eq15(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g=G_STD):  # noqa: E741
+    """Leg-1 motor torque, eq. 15 as printed (ϑ = θ_1 + φ).  Vectorized."""
+    m, l, R, R1, phi, theta1, a_s, a_1, w_s, w_1, b = _a(  # noqa: E741
+        m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta
+    )
+    vt = theta1 + phi
+    Cb, Sb, Sp, Cp, Sv, Cv = np.cos(b), np.sin(b), np.sin(phi), np.cos(phi), np.sin(vt), np.cos(vt)
+    br_a = (
+        R1 * Cb**2 * Sv
+        - R * Cb**2 * Sp * Sv
+        - R * Cp * Cv
+        + R1 * Sb * Cb * Sv
+        - R * Sb * Sp * Cb * Sv
+    )
+    br_w = (
+        R1 * Cb**2 * Cv
+        - R * Cb**2 * Sp * Cv
+        + R * Cp * Sv
+        + R1 * Sb * Cb * Cv
+        - R * Cb**2 * Sp * Cv
+    )
+    return m * l * (a_s * br_a + a_1 * l + g * Cv - w_s * w_1 * br_w)
+
+
+def torque_eq15_corrected(
+    m,
+    l,  # noqa: E741
+    R,
+    R1,
+    phi,
+    theta1,
+    alpha_s,
+    alpha_1,
+    omega_s,
+    omega_1,
+    beta,
+    g=G_STD,
+):
+    """Eq. 15 with ``Sβ Cβ → Sβ²`` and its last term read ``− R Sβ² Sφ Cϑ``: independent
+    of β and equal to eq. 18."""
+    m, l, R, R1, phi, theta1, a_s, a_1, w_s, w_1, b = _a(  # noqa: E741
+        m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta
+    )
+    vt = theta1 + phi
+    Cb, Sb, Sp, Cp, Sv, Cv = np.cos(b), np.sin(b), np.sin(phi), np.cos(phi), np.sin(vt), np.cos(vt)
+    br_a = (
+        R1 * Cb**2 * Sv - R * Cb**2 * Sp * Sv - R * Cp * Cv + R1 * Sb**2 * Sv - R * Sb**2 * Sp * Sv
+    )
+    br_w = (
+        R1 * Cb**2 * Cv - R * Cb**2 * Sp * Cv + R * Cp * Sv + R1 * Sb**2 * Cv - R * Sb**2 * Sp * Cv
+    )
+    return m * l * (a_s * br_a + a_1 * l + g * Cv - w_s * w_1 * br_w)
+
+
+def torque_eq18(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, g=G_STD):  # noqa: E741
+    """Leg-1 motor torque for straight motion, eq. 18 as printed.  Vectorized."""
+    m, l, R, R1, phi, theta1, a_s, a_1, w_s, w_1 = _a(  # noqa: E741
+        m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1
+    )
+    vt = theta1 + phi
+    Sp, Cp, Sv, Cv = np.sin(phi), np.cos(phi), np.sin(vt), np.cos(vt)
+    return (
+        m
+        * l
+        * (
+            a_s * (R1 * Sv - R * Sp * Sv - R * Cp * Cv)
+            + a_1 * l
+            + g * Cv
+            - w_s * w_1 * (R1 * Cv - R * Sp * Cv + R * Cp * Sv)
+        )
+    )
+
+
+def torque_complete(
+    m,
+    l,  # noqa: E741
+    R,
+    R1,
+    phi,
+    theta1,
+    alpha_s,
+    alpha_1,
+    omega_s,
+    omega_1=0.0,
+    J=0.0,
+    g=G_STD,
+):
+    """Complete leg-1 motor torque from eq. 14 with exact velocities (any heading β)::
+
+        T_1 = m l [l (α_1 + α_s) − R1 α_s sin ϑ + R α_s cos θ_1 + R ω_s² sin θ_1 − g cos ϑ]
+              + J (α_1 + α_s)
+
+    ``omega_1`` does not enter (kept for a signature parallel to eq. 18).  Vectorized.
+    """
+    m, l, R, R1, phi, theta1, a_s, a_1, w_s, J = _a(  # noqa: E741
+        m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, J
+    )
+    vt = theta1 + phi
+    return m * l * (
+        l * (a_1 + a_s)
+        - R1 * a_s * np.sin(vt)
+        + R * a_s * np.cos(theta1)
+        + R * w_s**2 * np.sin(theta1)
+        - g * np.cos(vt)
+    ) + J * (a_1 + a_s)
+
+
+def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -> dict[str, float]:
+    """The paper's leg data of a design's leg (joint-angle legs, design state).
+
+    ``m`` leg mass, ``l`` distance hip → leg mass centre (in the x–z plane), ``R`` distance
+    of the hip from the rolling axis, ``phi`` the hip's angle below the forward horizontal
+    (after rolling by ``phi_roll``), ``theta1 = ψ − φ`` with ψ the direction hip → mass
+    centre below the forward horizontal, ``J`` the leg's inertia about its mass centre
+    (axis parallel to y).  Shell-frame hip angle q_h (from the downward vertical towards
+    +x) and ψ are related by ``ψ = π/2 − q_h`` for a straight leg's first link.
+    """
+    if design.legs is None:
+        raise ValueError("legs: this design gives leg_masses, not joint angles")
+    el = leg_elements(design)
+    m, c = el.mass_centres(4)
+    hip = np.asarray(design.legs[leg].hip, dtype=float)
+    d = c[leg] - hip
+    sel_p = el.point_leg == leg
+    sel_r = el.rod_leg == leg
+    sub = type(el)(
+        el.point_mass[sel_p],
+        el.point_pos[sel_p],
+        el.point_leg[sel_p],
+        el.rod_mass[sel_r],
+        el.rod_a[sel_r],
+        el.rod_b[sel_r],
+        el.rod_leg[sel_r],
+    )
+    J = sub.inertia_about_axis((0.0, 1.0, 0.0), c[leg])
+    phi = math.atan2(-hip[2], hip[0]) + phi_roll
+    psi = math.atan2(-d[2], d[0]) + phi_roll
+    return {
+        "m": float(m[leg]),
+        "l": float(math.hypot(d[0], d[2])),
+        "R": float(math.hypot(hip[0], hip[2])),
+        "R1": design.shell.R1,
+        "phi": phi,
+        "theta1": psi - phi,
+        "J": float(J),
+    }
