@@ -9,9 +9,11 @@ WORKDIR /home/studio/app
 COPY --chown=studio:studio pyproject.toml README.md ./
 COPY --chown=studio:studio app ./app
 COPY --chown=studio:studio static ./static
+RUN mkdir -p /home/studio/data && chown studio:studio /home/studio/data
 USER studio
 RUN python3 -m venv .venv && .venv/bin/python -m pip install --quiet -e .
 
+VOLUME /home/studio/data
 EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD [".venv/bin/python", "-c", "import urllib.request,sys; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=4).status == 200 else 1)"]

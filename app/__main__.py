@@ -2,6 +2,9 @@
 
 uvicorn serves FastAPI; FastAPI's lifespan starts the viser viewer on an internal port and
 relays it under ``/viewer`` so that browsers need only the one port.
+
+``python -m app COMMAND ...`` runs a command of :mod:`app.cli` instead (``simulate``,
+``export``, ``presets``; ``python -m app COMMAND --help``).
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ def build_parser() -> argparse.ArgumentParser:
     for p in (parser, serve):
         p.add_argument("--host", default=None, help="interface to bind (default 127.0.0.1)")
         p.add_argument("--port", type=int, default=None, help="HTTP port (default 8000)")
+    from app.cli import add_commands
+
+    add_commands(sub)
     return parser
 
 
@@ -59,7 +65,9 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         serve(args.host, args.port)
         return 0
-    return 2
+    from app.cli import run
+
+    return run(args)
 
 
 if __name__ == "__main__":

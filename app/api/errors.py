@@ -21,16 +21,29 @@ log = logging.getLogger(__name__)
 class FieldError(Exception):
     """A request that validated structurally but is wrong for the domain: 422 naming ``loc``."""
 
-    def __init__(self, loc: tuple[str | int, ...], msg: str, type_: str = "value_error", status: int = 422):
+    def __init__(
+        self,
+        loc: tuple[str | int, ...],
+        msg: str,
+        type_: str = "value_error",
+        status: int = 422,
+        ctx: dict[str, Any] | None = None,
+    ):
         super().__init__(msg)
         self.loc = loc
         self.msg = msg
         self.type = type_
         self.status = status
+        self.ctx = ctx
 
 
-def error_body(loc: tuple[str | int, ...], msg: str, type_: str) -> dict[str, Any]:
-    return {"detail": [{"loc": list(loc), "msg": msg, "type": type_}]}
+def error_body(
+    loc: tuple[str | int, ...], msg: str, type_: str, ctx: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    error: dict[str, Any] = {"loc": list(loc), "msg": msg, "type": type_}
+    if ctx:
+        error["ctx"] = ctx
+    return {"detail": [error]}
 
 
 def _clean(value: Any) -> Any:
@@ -59,4 +72,4 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(FieldError)
     async def _field(_: Request, exc: FieldError) -> JSONResponse:
-        return JSONResponse(status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type))
+        return JSONResponse(status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type, exc.ctx))

@@ -15,16 +15,22 @@ from app.api.limits import BodySizeLimitMiddleware
 from app.api.paths import STATIC_DIR
 from app.api.routes import designs, health, motion, pages, presets, tracked, viewer
 from app.core.config import Settings, get_settings
-from app.core.designs import InMemoryDesignRepository
+from app.core.designs import DesignRepository
 
 log = logging.getLogger(__name__)
 
 
-
-
-def create_app(settings: Settings | None = None) -> FastAPI:
+def create_app(
+    settings: Settings | None = None, repository: DesignRepository | None = None
+) -> FastAPI:
+    """The studio app. Designs live in ``repository`` if given, else where the settings say
+    (``app.core.storage.open_repository``: the SQL database, migrated here, by default)."""
     settings = settings or get_settings()
-    repository = InMemoryDesignRepository(max_designs=settings.max_designs)
+    owns_repository = repository is None
+    if repository is None:
+        from app.core.storage import open_repository
+
+        repository = open_repository(settings)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -41,6 +47,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             if studio_viewer is not None:
                 studio_viewer.stop()
+            close = getattr(repository, "close", None)
+            if owns_repository and close is not None:
+                close()  # releases pooled connections; a later request reconnects
 
     app = FastAPI(
         title="Locomotion Studio",

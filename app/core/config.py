@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -32,11 +33,33 @@ class Settings(BaseSettings):
     max_request_bytes: int = Field(
         8 * 1024 * 1024, ge=1024, description="Largest request body accepted (bytes)."
     )
-    max_designs: int = Field(10_000, ge=1, description="Most designs kept by the in-memory store.")
+    max_designs: int = Field(10_000, ge=1, description="Most designs the store keeps.")
+    storage: Literal["sql", "memory"] = Field(
+        "sql",
+        description="Where designs live: `sql` (the database at `database_url`, default) or "
+        "`memory` (gone when the process ends; for tests and demos).",
+    )
+    database_url: str | None = Field(
+        None,
+        description="SQLAlchemy URL of the design database (e.g. postgresql+psycopg://...); "
+        "default: the SQLite file `studio.db` in `data_dir`.",
+    )
+    max_revisions: int = Field(
+        1000, ge=1, le=1_000_000, description="Revisions kept per design (older ones are pruned)."
+    )
+    max_import_bytes: int = Field(
+        1024 * 1024, ge=1024, description="Largest design file accepted by an import (bytes)."
+    )
     simulation_timeout_s: float = Field(
         30.0, gt=0, le=3600, description="Wall-clock budget of one simulation request (s)."
     )
     viewer_enabled: bool = Field(True, description="Start the 3D viewer with the API.")
+
+    def resolved_database_url(self) -> str:
+        """``database_url``, or the SQLite file ``<data_dir>/studio.db``."""
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(Path(self.data_dir) / 'studio.db').resolve().as_posix()}"
 
 
 @lru_cache

@@ -1,8 +1,14 @@
 """Designs and the repository that keeps them.
 
 A design is what a user edits in the studio: a robot family's design model plus a name and
-notes. The repository is an interface so that a persistent store can replace the in-memory one
-without touching the API or the viewer.
+notes. The repository is an interface: the API and the viewer use the SQL store
+(``app.core.storage.SqlDesignRepository``, the default) or the in-memory one below through it.
+
+Every save makes a revision (``revision`` counts them; the store keeps the last
+``max_revisions``). Restoring an old revision is a new save whose content is the old one, so
+it loses nothing; a fork is a new design (new id, revision 1) whose ``forked_from`` names the
+original. ``SCHEMA_VERSION`` is the version of the stored document; older documents are
+upgraded when read (``app.core.documents``).
 """
 
 from __future__ import annotations
@@ -18,7 +24,10 @@ from pydantic import BaseModel, ConfigDict, Field
 from app.core.tracked.design import TrackedDesign
 
 Family = Literal["tracked"]
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""Version of the design document. 2: ``forked_from``. 1: versioned documents. 0: unversioned."""
+FORK_SUFFIX = " (fork)"
+NAME_MAX = 200
 
 
 def _now() -> datetime:
@@ -29,18 +38,37 @@ class Design(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     id: str = Field(default_factory=lambda: uuid.uuid4().hex, description="Unguessable id (UUID4).")
-    name: str = Field("Untitled design", min_length=1, max_length=200)
+    name: str = Field("Untitled design", min_length=1, max_length=NAME_MAX)
     family: Family = "tracked"
     notes: str = Field("", max_length=20_000)
     schema_version: int = SCHEMA_VERSION
     revision: int = Field(1, ge=1, description="Incremented by every save.")
     created: datetime = Field(default_factory=_now)
     updated: datetime = Field(default_factory=_now)
+    forked_from: str | None = Field(
+        None, max_length=100, description="Id of the design this one was forked from."
+    )
     tracked: TrackedDesign = Field(default_factory=TrackedDesign)
+
+
+class RevisionInfo(BaseModel):
+    """One entry of a design's history (the document itself: ``get_revision``)."""
+
+    revision: int
+    created: datetime = Field(description="When this revision was saved.")
+    name: str
+    schema_version: int
 
 
 class DesignNotFound(KeyError):
     pass
+
+
+class RevisionNotFound(KeyError):
+    def __init__(self, design_id: str, revision: int):
+        super().__init__(f"design {design_id!r} has no revision {revision} (or it was pruned)")
+        self.design_id = design_id
+        self.revision = revision
 
 
 class RevisionConflict(Exception):
@@ -54,28 +82,58 @@ class StoreFull(Exception):
     pass
 
 
+def fork_name(name: str) -> str:
+    """``"<name> (fork)"``, shortened so that it stays a valid name."""
+    return name[: NAME_MAX - len(FORK_SUFFIX)] + FORK_SUFFIX
+
+
 class DesignRepository(Protocol):
     def create(self, design: Design) -> Design: ...
     def get(self, design_id: str) -> Design: ...
-    def list(self, *, offset: int = 0, limit: int = 50, query: str = "") -> tuple[list[Design], int]: ...
+    def list(
+        self, *, offset: int = 0, limit: int = 50, query: str = "", family: str | None = None
+    ) -> tuple[list[Design], int]: ...
     def update(self, design: Design, *, base_revision: int) -> Design: ...
     def delete(self, design_id: str) -> None: ...
+    def revisions(
+        self, design_id: str, *, offset: int = 0, limit: int = 50
+    ) -> tuple[list[RevisionInfo], int]: ...
+    def get_revision(self, design_id: str, revision: int) -> Design: ...
+    def restore(self, design_id: str, revision: int) -> Design: ...
+    def fork(
+        self, design_id: str, *, name: str | None = None, revision: int | None = None
+    ) -> Design: ...
 
 
 class InMemoryDesignRepository:
-    """Thread-safe in-process store (viser callbacks and API requests run on different threads)."""
+    """Thread-safe in-process store (viser callbacks and API requests run on different threads).
 
-    def __init__(self, max_designs: int = 10_000) -> None:
+    Nothing survives the process: for tests and demos (``STUDIO_STORAGE=memory``).
+    """
+
+    def __init__(self, max_designs: int = 10_000, max_revisions: int = 1000) -> None:
         self._designs: OrderedDict[str, Design] = OrderedDict()
+        self._history: dict[str, OrderedDict[int, Design]] = {}
         self._lock = threading.Lock()
         self._max = max_designs
+        self._max_revisions = max_revisions
+
+    def _record(self, design: Design) -> None:
+        history = self._history.setdefault(design.id, OrderedDict())
+        history[design.revision] = design
+        while len(history) > self._max_revisions:
+            history.popitem(last=False)
 
     def create(self, design: Design) -> Design:
         with self._lock:
             if len(self._designs) >= self._max:
                 raise StoreFull(f"the store holds its maximum of {self._max} designs")
-            stored = design.model_copy(update={"revision": 1, "created": _now(), "updated": _now()})
+            now = _now()
+            stored = design.model_copy(
+                update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
+            )
             self._designs[stored.id] = stored
+            self._record(stored)
             return stored.model_copy(deep=True)
 
     def get(self, design_id: str) -> Design:
@@ -85,11 +143,17 @@ class InMemoryDesignRepository:
             except KeyError:
                 raise DesignNotFound(design_id) from None
 
-    def list(self, *, offset: int = 0, limit: int = 50, query: str = "") -> tuple[list[Design], int]:
-        q = query.strip().lower()
+    def list(
+        self, *, offset: int = 0, limit: int = 50, query: str = "", family: str | None = None
+    ) -> tuple[list[Design], int]:
+        q = query.strip().casefold()
         with self._lock:
-            hits = [d for d in self._designs.values() if not q or q in d.name.lower()]
-        hits.sort(key=lambda d: d.updated, reverse=True)
+            hits = [
+                d
+                for d in self._designs.values()
+                if (not q or q in d.name.casefold()) and (family is None or d.family == family)
+            ]
+        hits.sort(key=lambda d: (d.updated, d.id), reverse=True)
         return [d.model_copy(deep=True) for d in hits[offset : offset + limit]], len(hits)
 
     def update(self, design: Design, *, base_revision: int) -> Design:
@@ -100,12 +164,77 @@ class InMemoryDesignRepository:
             if current.revision != base_revision:
                 raise RevisionConflict(current.revision, base_revision)
             stored = design.model_copy(
-                update={"revision": current.revision + 1, "created": current.created, "updated": _now()}
+                update={
+                    "revision": current.revision + 1,
+                    "created": current.created,
+                    "updated": _now(),
+                    "schema_version": SCHEMA_VERSION,
+                }
             )
             self._designs[design.id] = stored
+            self._record(stored)
             return stored.model_copy(deep=True)
 
     def delete(self, design_id: str) -> None:
         with self._lock:
             if self._designs.pop(design_id, None) is None:
                 raise DesignNotFound(design_id)
+            self._history.pop(design_id, None)
+
+    def revisions(
+        self, design_id: str, *, offset: int = 0, limit: int = 50
+    ) -> tuple[list[RevisionInfo], int]:
+        with self._lock:
+            if design_id not in self._designs:
+                raise DesignNotFound(design_id)
+            history = list(reversed(self._history.get(design_id, {}).values()))
+        items = [
+            RevisionInfo(
+                revision=d.revision, created=d.updated, name=d.name, schema_version=d.schema_version
+            )
+            for d in history[offset : offset + limit]
+        ]
+        return items, len(history)
+
+    def get_revision(self, design_id: str, revision: int) -> Design:
+        with self._lock:
+            if design_id not in self._designs:
+                raise DesignNotFound(design_id)
+            try:
+                return self._history[design_id][revision].model_copy(deep=True)
+            except KeyError:
+                raise RevisionNotFound(design_id, revision) from None
+
+    def restore(self, design_id: str, revision: int) -> Design:
+        with self._lock:
+            current = self._designs.get(design_id)
+            if current is None:
+                raise DesignNotFound(design_id)
+            old = self._history.get(design_id, {}).get(revision)
+            if old is None:
+                raise RevisionNotFound(design_id, revision)
+            stored = old.model_copy(
+                update={
+                    "revision": current.revision + 1,
+                    "created": current.created,
+                    "updated": _now(),
+                },
+                deep=True,
+            )
+            self._designs[design_id] = stored
+            self._record(stored)
+            return stored.model_copy(deep=True)
+
+    def fork(
+        self, design_id: str, *, name: str | None = None, revision: int | None = None
+    ) -> Design:
+        source = self.get(design_id) if revision is None else self.get_revision(design_id, revision)
+        forked = source.model_copy(
+            update={
+                "id": uuid.uuid4().hex,
+                "name": name or fork_name(source.name),
+                "forked_from": design_id,
+            },
+            deep=True,
+        )
+        return self.create(forked)

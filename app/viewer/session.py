@@ -191,13 +191,16 @@ class StudioSession:
         """
         assert self.design is not None
         new = change(self.design)
+        self._save_state("saving")
         try:
             self.design = self.designs.update(new, base_revision=self.design.revision)
+            self._save_state("saved")
             return True
         except RevisionConflict as exc:
             self.design = self.designs.get(self.design.id)
             if self.view is not None:
                 self.view.reload()
+            self._save_state("saved")
             self.notify(
                 "Design changed elsewhere",
                 f"This design was saved from another window (now revision {exc.current}). "
@@ -206,8 +209,17 @@ class StudioSession:
             )
             return False
         except DesignNotFound:
+            self._save_state("error", "the design was deleted")
             self.report_error("this design was deleted; the change was not saved")
             return False
+        except Exception:
+            self._save_state("error", "the store failed, see the message")
+            raise
+
+    def _save_state(self, state: str, detail: str = "") -> None:
+        show = getattr(self.view, "show_save_state", None)
+        if show is not None and not self.closed.is_set():
+            show(state, detail)
 
     # -- helpers -------------------------------------------------------------------------
 

@@ -158,6 +158,7 @@ class TrackedGui:
     def build(self, design_name: str) -> None:
         gui = self.gui
         self.title = gui.add_markdown(f"**{_md_escape(design_name)}** · tracked in-pipe robot")
+        self.save_state = gui.add_markdown("")  # saved / saving / not saved (autosave)
         self.status = gui.add_markdown("", visible=False)
         self.tabs = gui.add_tab_group()
         self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
@@ -313,6 +314,16 @@ class TrackedGui:
     def set_status(self, text: str) -> None:
         self.status.content = text
         self.status.visible = bool(text)
+
+    def set_save_state(self, state: str, revision: int | None = None, detail: str = "") -> None:
+        """``saving``, ``saved`` (with the stored revision) or ``error`` (with why)."""
+        if state == "saving":
+            text = "<small>… Saving</small>"
+        elif state == "saved":
+            text = f"<small>✓ Saved · revision {revision}</small>"
+        else:
+            text = f"<small>⚠ Not saved{': ' + _md_escape(detail) if detail else ''}</small>"
+        self.save_state.content = text
 
     def show_mode(self, mode: str) -> None:
         self.constant_folder.visible = mode == MODE_CONSTANT

@@ -124,6 +124,7 @@ class TrackedStudio:
         if s.closed.is_set():  # the tab went away while building: stop sending
             return
         self.scene = TrackedScene(self.client.scene, H=self.tracked.params.H)
+        self.show_save_state("saved")
         self.reload()
         self._wire()
         self.reset_camera()
@@ -576,6 +577,10 @@ class TrackedStudio:
             camera.position = robot + to_position
             camera.look_at = robot + to_target
         self._camera_moved_at = time.monotonic()
+
+    def show_save_state(self, state: str, detail: str = "") -> None:
+        if self.gui is not None:
+            self.gui.set_save_state(state, self.design.revision if self.design else None, detail)
 
     def show_error(self, message: str) -> None:
         if self.gui is not None:

@@ -1,4 +1,5 @@
-// Landing page: presets of the tracked robot, "Open in studio", the list of stored designs.
+// Landing page: presets of the tracked robot, "Open in studio", the list of stored designs
+// (open, download), and the import of a design file.
 "use strict";
 
 const $ = (sel) => document.querySelector(sel);
@@ -93,7 +94,16 @@ async function loadDesigns() {
           el("td", {}, (d.tracked && d.tracked.preset) || ""),
           el("td", {}, String(d.revision)),
           el("td", {}, new Date(d.updated).toLocaleString()),
-          el("td", {}, el("a", { class: "button secondary", href: `/studio/${encodeURIComponent(d.id)}` }, "Open")),
+          el(
+            "td",
+            {},
+            el("a", { class: "button secondary", href: `/studio/${encodeURIComponent(d.id)}` }, "Open"),
+            el(
+              "a",
+              { class: "button secondary", href: `/api/designs/${encodeURIComponent(d.id)}/export`, download: "" },
+              "Download",
+            ),
+          ),
         ),
       ),
     );
@@ -104,5 +114,29 @@ async function loadDesigns() {
   }
 }
 
+function showImport(message, ok) {
+  const box = $("#import-status");
+  box.textContent = message;
+  box.className = ok ? "ok" : "error";
+  box.hidden = !message;
+}
+
+async function importFile(input) {
+  const file = input.files && input.files[0];
+  if (!file) return;
+  showImport(`Importing ${file.name}…`, true);
+  try {
+    const text = await file.text();
+    const design = await api("/api/designs/import", { method: "POST", body: text });
+    showImport(`Imported “${design.name}” as a new design.`, true);
+    await loadDesigns();
+  } catch (err) {
+    showImport(`Could not import ${file.name}: ${err.message}`, false);
+  } finally {
+    input.value = "";
+  }
+}
+
+$("#import-file").addEventListener("change", (e) => importFile(e.currentTarget));
 loadPresets();
 loadDesigns();

@@ -7,10 +7,20 @@ from app.api.main import create_app
 from app.core.config import Settings
 
 
+@pytest.fixture(autouse=True)
+def _own_data_dir(tmp_path, monkeypatch):
+    # Apps a test makes itself (Settings() read from the environment) get their own database.
+    monkeypatch.setenv("STUDIO_DATA_DIR", str(tmp_path / "data"))
+
+
 @pytest.fixture(scope="module")
-def client() -> TestClient:
+def client(tmp_path_factory) -> TestClient:
     # The viewer is exercised by tests/viewer and tests/browser; API tests need no viser server.
-    settings = Settings(viewer_enabled=False, max_request_bytes=256 * 1024)
+    settings = Settings(
+        viewer_enabled=False,
+        max_request_bytes=256 * 1024,
+        data_dir=tmp_path_factory.mktemp("api-data"),
+    )
     with TestClient(create_app(settings)) as c:
         yield c
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import json
+import shutil
 import socket
+import tempfile
 import threading
 import time
 import urllib.request
@@ -63,7 +65,10 @@ class LiveApp:
 @contextlib.contextmanager
 def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterator[LiveApp]:
     port = free_port()
-    settings = settings or Settings(port=port, viewer_enabled=True)
+    data_dir = None
+    if settings is None:  # a database of its own, removed afterwards
+        data_dir = tempfile.mkdtemp(prefix="studio-live-")
+        settings = Settings(port=port, viewer_enabled=True, data_dir=data_dir)
     app = create_app(settings)
     config = uvicorn.Config(
         app,
@@ -89,3 +94,5 @@ def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterat
         if thread.is_alive():
             server.force_exit = True
             thread.join(5)
+        if data_dir is not None:
+            shutil.rmtree(data_dir, ignore_errors=True)

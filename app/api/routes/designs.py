@@ -1,26 +1,69 @@
-"""Designs: create from a preset, read, update with optimistic concurrency, delete, list."""
+"""Designs: create from a preset, read, update with optimistic concurrency, delete, list;
+revisions (list, show, restore), fork, export to and import from a design file.
+
+A stale ``revision`` on update gets 409 whose ``detail[0].ctx.current_revision`` is the
+stored one. Imports are bounded twice: a body over ``max_request_bytes`` gets 413 (the
+middleware), a design file over ``max_import_bytes`` or with bad content 422 with the reason.
+"""
 
 from __future__ import annotations
 
+import re
 from typing import Annotated
+from urllib.parse import quote
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Body, Path, Query, Request, Response
+from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import ValidationError
 
-from app.api.deps import DesignsDep
+from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError
-from app.api.schemas.designs import DesignCreate, DesignList, DesignUpdate
-from app.core.designs import Design, DesignNotFound, RevisionConflict, StoreFull
+from app.api.schemas.designs import DesignCreate, DesignFork, DesignList, DesignUpdate, RevisionList
+from app.core.designs import (
+    Design,
+    DesignNotFound,
+    DesignRepository,
+    Family,
+    RevisionConflict,
+    RevisionNotFound,
+    StoreFull,
+)
+from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
 from app.core.tracked.design import TrackedDesign
 from app.core.tracked.params import PRESETS
 
 router = APIRouter(prefix="/designs", tags=["designs"])
 
+DesignId = Annotated[str, Path(min_length=1, max_length=100)]
+RevisionNo = Annotated[int, Path(ge=1)]
+PAGE_MAX = 200
 
-def _get(designs: DesignsDep, design_id: str) -> Design:
+
+def _not_found(design_id: str) -> FieldError:
+    return FieldError(("path", "design_id"), f"no design with id {design_id!r}", "not_found", 404)
+
+
+def _get(designs: DesignRepository, design_id: str) -> Design:
     try:
         return designs.get(design_id)
     except DesignNotFound:
-        raise FieldError(("path", "design_id"), f"no design with id {design_id!r}", "not_found", 404) from None
+        raise _not_found(design_id) from None
+
+
+def _conflict(exc: RevisionConflict) -> FieldError:
+    return FieldError(
+        ("body", "revision"),
+        str(exc),
+        "revision_conflict",
+        409,
+        ctx={"current_revision": exc.current, "given_revision": exc.given},
+    )
+
+
+def _store_full(exc: StoreFull) -> FieldError:
+    return FieldError(("body",), str(exc), "store_full", 507)
 
 
 @router.post("", response_model=Design, status_code=201)
@@ -37,27 +80,62 @@ def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
     try:
         return designs.create(design)
     except StoreFull as exc:
-        raise FieldError(("body",), str(exc), "store_full", 507) from None
+        raise _store_full(exc) from None
 
 
 @router.get("", response_model=DesignList)
 def list_designs(
     designs: DesignsDep,
-    offset: Annotated[int, Query(ge=0)] = 0,
-    limit: Annotated[int, Query(ge=1, le=200)] = 50,
-    q: Annotated[str, Query(max_length=200, description="Search in names.")] = "",
+    offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,
+    limit: Annotated[int, Query(ge=1, le=PAGE_MAX)] = 50,
+    q: Annotated[str, Query(max_length=200, description="Search in names (case-insensitive).")] = "",
+    family: Annotated[Family | None, Query(description="Only designs of this family.")] = None,
 ) -> DesignList:
-    items, total = designs.list(offset=offset, limit=limit, query=q)
+    items, total = designs.list(offset=offset, limit=limit, query=q, family=family)
     return DesignList(items=items, total=total, offset=offset, limit=limit)
 
 
+@router.post(
+    "/import",
+    response_model=Design,
+    status_code=201,
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "description": f"A design file (`format: {FILE_FORMAT}`), as written by "
+            "`GET /api/designs/{id}/export`.",
+            "content": {"application/json": {"schema": {"type": "object"}}},
+        }
+    },
+)
+async def import_design(request: Request, designs: DesignsDep, settings: SettingsDep) -> Design:
+    """Make a new design (new id, revision 1, new times) from a design file."""
+    raw = await request.body()
+    try:
+        design = read_design_file(parse_json(raw, max_bytes=settings.max_import_bytes))
+    except DocumentError as exc:
+        raise FieldError(("body", *exc.loc), exc.msg, exc.type) from None
+    except ValidationError as exc:
+        errors = []
+        for err in exc.errors():
+            err = dict(err)
+            err["loc"] = ("body", "design", *err["loc"])
+            errors.append(err)
+        raise RequestValidationError(errors) from None
+    fresh = Design(**design.model_dump(exclude={"id", "created", "updated", "revision"}))
+    try:
+        return await run_in_threadpool(designs.create, fresh)
+    except StoreFull as exc:
+        raise _store_full(exc) from None
+
+
 @router.get("/{design_id}", response_model=Design)
-def get_design(design_id: str, designs: DesignsDep) -> Design:
+def get_design(design_id: DesignId, designs: DesignsDep) -> Design:
     return _get(designs, design_id)
 
 
 @router.put("/{design_id}", response_model=Design)
-def update_design(design_id: str, req: DesignUpdate, designs: DesignsDep) -> Design:
+def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
     current = _get(designs, design_id)
     changes = req.model_dump(exclude_unset=True, exclude={"revision"})
     if "tracked" in changes:
@@ -65,15 +143,107 @@ def update_design(design_id: str, req: DesignUpdate, designs: DesignsDep) -> Des
     try:
         return designs.update(current.model_copy(update=changes), base_revision=req.revision)
     except RevisionConflict as exc:
-        raise FieldError(("body", "revision"), str(exc), "revision_conflict", 409) from None
+        raise _conflict(exc) from None
     except DesignNotFound:
-        raise FieldError(("path", "design_id"), f"no design with id {design_id!r}", "not_found", 404) from None
+        raise _not_found(design_id) from None
 
 
 @router.delete("/{design_id}", status_code=204)
-def delete_design(design_id: str, designs: DesignsDep) -> Response:
+def delete_design(design_id: DesignId, designs: DesignsDep) -> Response:
     try:
         designs.delete(design_id)
     except DesignNotFound:
-        raise FieldError(("path", "design_id"), f"no design with id {design_id!r}", "not_found", 404) from None
+        raise _not_found(design_id) from None
     return Response(status_code=204)
+
+
+# -- revisions and forks --------------------------------------------------------------------
+
+
+@router.get("/{design_id}/revisions", response_model=RevisionList)
+def list_revisions(
+    design_id: DesignId,
+    designs: DesignsDep,
+    offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,
+    limit: Annotated[int, Query(ge=1, le=PAGE_MAX)] = 50,
+) -> RevisionList:
+    """The design's saved revisions, newest first."""
+    current = _get(designs, design_id)
+    try:
+        items, total = designs.revisions(design_id, offset=offset, limit=limit)
+    except DesignNotFound:
+        raise _not_found(design_id) from None
+    return RevisionList(
+        design_id=design_id, current=current.revision, items=items, total=total, offset=offset, limit=limit
+    )
+
+
+def _revision_error(exc: RevisionNotFound) -> FieldError:
+    return FieldError(("path", "revision"), str(exc), "not_found", 404)
+
+
+@router.get("/{design_id}/revisions/{revision}", response_model=Design)
+def get_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep) -> Design:
+    """The design as it was saved in ``revision``."""
+    try:
+        return designs.get_revision(design_id, revision)
+    except DesignNotFound:
+        raise _not_found(design_id) from None
+    except RevisionNotFound as exc:
+        raise _revision_error(exc) from None
+
+
+@router.post("/{design_id}/revisions/{revision}/restore", response_model=Design)
+def restore_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep) -> Design:
+    """Save the content of ``revision`` as a new revision (nothing is lost: the revision
+    replaced stays in the history)."""
+    try:
+        return designs.restore(design_id, revision)
+    except DesignNotFound:
+        raise _not_found(design_id) from None
+    except RevisionNotFound as exc:
+        raise _revision_error(exc) from None
+    except RevisionConflict as exc:  # a save raced the restore (not on SQLite)
+        raise _conflict(exc) from None
+
+
+@router.post("/{design_id}/fork", response_model=Design, status_code=201)
+def fork_design(
+    design_id: DesignId, designs: DesignsDep, req: Annotated[DesignFork | None, Body()] = None
+) -> Design:
+    """A new design (new id, revision 1) with this one's content; ``forked_from`` names it."""
+    req = req or DesignFork()
+    try:
+        return designs.fork(design_id, name=req.name, revision=req.revision)
+    except DesignNotFound:
+        raise _not_found(design_id) from None
+    except RevisionNotFound as exc:
+        raise FieldError(("body", "revision"), str(exc), "not_found", 404) from None
+    except StoreFull as exc:
+        raise _store_full(exc) from None
+
+
+# -- design files ---------------------------------------------------------------------------
+
+
+def _filename(name: str) -> str:
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")[:80] or "design"
+    return f"{stem}.design.json"
+
+
+@router.get(
+    "/{design_id}/export",
+    responses={200: {"content": {"application/json": {}}, "description": "A design file."}},
+)
+def export_design(design_id: DesignId, designs: DesignsDep) -> JSONResponse:
+    """The design as a file to download (re-import it with `POST /api/designs/import`)."""
+    design = _get(designs, design_id)
+    ascii_name = _filename(design.name)
+    utf8_name = quote(f"{design.name[:80]}.design.json", safe="")
+    return JSONResponse(
+        export_file(design),
+        headers={
+            "Content-Disposition": f"attachment; filename=\"{ascii_name}\"; filename*=UTF-8''{utf8_name}",
+            "Cache-Control": "no-store",
+        },
+    )

@@ -1,9 +1,17 @@
-"""Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20) and simulation."""
+"""Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20) and simulation.
+
+``POST /tracked/simulate?format=csv`` returns the same run as CSV (one row per sample, the
+JSON's columns; its warnings in the ``X-Studio-Warnings`` header, JSON-encoded).
+"""
 
 from __future__ import annotations
 
+import json
+from typing import Annotated, Literal
+
 import numpy as np
-from fastapi import APIRouter
+from fastapi import APIRouter, Query
+from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError
@@ -16,6 +24,7 @@ from app.api.schemas.tracked import (
     TorquesResponse,
 )
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
+from app.core.results import result_csv
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
@@ -45,8 +54,16 @@ def torques(req: TorquesRequest) -> TorquesResponse:
     )
 
 
-@router.post("/simulate", response_model=SimulateResponse)
-def run_simulation(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
+@router.post(
+    "/simulate",
+    response_model=SimulateResponse,
+    responses={200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with format=csv."}},
+)
+def run_simulation(
+    req: SimulateRequest,
+    settings: SettingsDep,
+    format: Annotated[Literal["json", "csv"], Query(description="Response format.")] = "json",
+) -> SimulateResponse | Response:
     """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques."""
     if (req.torques is None) == (req.profile is None):
         raise FieldError(("body", "torques"), "give exactly one of 'torques' or 'profile'")
@@ -83,5 +100,15 @@ def run_simulation(req: SimulateRequest, settings: SettingsDep) -> SimulateRespo
         raise FieldError(("body",), f"simulation diverged: {exc}", "diverged") from None
     except ValueError as exc:
         raise FieldError(("body",), str(exc)) from None
-    return SimulateResponse(**result.as_dict())
+    data = result.as_dict()
+    if format == "csv":
+        return Response(
+            result_csv(data),
+            media_type="text/csv; charset=utf-8",
+            headers={
+                "Content-Disposition": 'attachment; filename="simulation.csv"',
+                "X-Studio-Warnings": json.dumps(data["warnings"], ensure_ascii=True),
+            },
+        )
+    return SimulateResponse(**data)
 

@@ -1,0 +1,320 @@
+"""``SqlDesignRepository``: the design store on a SQL database (SQLite by default).
+
+Each design is one row of ``designs`` (the document as JSON and the columns lists and
+searches need) plus one row of ``design_revisions`` per save. Every write is one
+transaction:
+
+* ``update`` is a compare-and-set: ``UPDATE designs ... WHERE id = :id AND revision = :base``
+  and, in the same transaction, the new revision row. If no row matched, the design is gone
+  (``DesignNotFound``) or someone saved first (``RevisionConflict`` naming the current
+  revision); nothing is written. Two writers can therefore never both succeed from the same
+  base: no save is lost silently.
+* ``restore`` and ``fork`` read and write in one (SQLite: ``BEGIN IMMEDIATE``) transaction.
+* revisions beyond ``max_revisions`` per design are pruned, oldest first, by the save that
+  goes past the bound.
+
+Documents are upgraded to the current schema when read (``app.core.documents``).
+"""
+
+from __future__ import annotations
+
+import json
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
+from datetime import UTC, datetime
+
+import sqlalchemy as sa
+from sqlalchemy.engine import Engine
+
+from app.core.designs import (
+    SCHEMA_VERSION,
+    Design,
+    DesignNotFound,
+    RevisionConflict,
+    RevisionInfo,
+    RevisionNotFound,
+    StoreFull,
+    fork_name,
+)
+from app.core.documents import dump_design, load_design
+from app.core.storage.engine import WRITE, make_engine
+from app.core.storage.migrate import migrate
+from app.core.storage.tables import designs as t_designs
+from app.core.storage.tables import revisions as t_revisions
+
+
+def _now() -> datetime:
+    return datetime.now(UTC)
+
+
+def _utc(value: datetime) -> datetime:
+    return value.astimezone(UTC) if value.tzinfo is not None else value.replace(tzinfo=UTC)
+
+
+def _like_pattern(text: str) -> str:
+    escaped = text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+    return f"%{escaped}%"
+
+
+def _row_values(design: Design) -> dict:
+    return {
+        "name": design.name,
+        "search_name": design.name.casefold(),
+        "family": design.family,
+        "revision": design.revision,
+        "schema_version": design.schema_version,
+        "created": _utc(design.created),
+        "updated": _utc(design.updated),
+        "forked_from": design.forked_from,
+        "document": dump_design(design),
+    }
+
+
+def _revision_values(design: Design) -> dict:
+    return {
+        "design_id": design.id,
+        "revision": design.revision,
+        "name": design.name,
+        "schema_version": design.schema_version,
+        "created": _utc(design.updated),
+        "document": dump_design(design),
+    }
+
+
+def _load(document: str) -> Design:
+    return load_design(json.loads(document))
+
+
+class SqlDesignRepository:
+    """The :class:`~app.core.designs.DesignRepository` protocol on a database; thread-safe
+    (one pooled connection per call) and safe to share the database between processes."""
+
+    def __init__(self, engine: Engine, *, max_designs: int = 10_000, max_revisions: int = 1000) -> None:
+        self.engine = engine
+        self.max_designs = max_designs
+        self.max_revisions = max_revisions
+
+    @classmethod
+    def open(cls, url: str, *, max_designs: int = 10_000, max_revisions: int = 1000) -> SqlDesignRepository:
+        """Connect to ``url`` and migrate it to the newest schema."""
+        engine = make_engine(url)
+        migrate(engine)
+        return cls(engine, max_designs=max_designs, max_revisions=max_revisions)
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+    @contextmanager
+    def _write(self) -> Iterator[sa.Connection]:
+        with self.engine.connect().execution_options(**WRITE) as conn, conn.begin():
+            yield conn
+
+    @contextmanager
+    def _read(self) -> Iterator[sa.Connection]:
+        with self.engine.connect() as conn, conn.begin():
+            yield conn
+
+    # -- designs -------------------------------------------------------------------------
+
+    def create(self, design: Design) -> Design:
+        now = _now()
+        stored = design.model_copy(
+            update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
+        )
+        with self._write() as conn:
+            self._insert(conn, stored)
+        return stored
+
+    def _insert(self, conn: sa.Connection, design: Design) -> None:
+        count = conn.execute(sa.select(sa.func.count()).select_from(t_designs)).scalar_one()
+        if count >= self.max_designs:
+            raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
+        conn.execute(sa.insert(t_designs).values(id=design.id, **_row_values(design)))
+        conn.execute(sa.insert(t_revisions).values(**_revision_values(design)))
+
+    def get(self, design_id: str) -> Design:
+        with self._read() as conn:
+            document = conn.execute(
+                sa.select(t_designs.c.document).where(t_designs.c.id == design_id)
+            ).scalar_one_or_none()
+        if document is None:
+            raise DesignNotFound(design_id)
+        return _load(document)
+
+    def list(
+        self, *, offset: int = 0, limit: int = 50, query: str = "", family: str | None = None
+    ) -> tuple[list[Design], int]:
+        conditions = []
+        q = query.strip().casefold()
+        if q:  # casefold in Python: SQLite's lower() knows ASCII only
+            conditions.append(t_designs.c.search_name.like(_like_pattern(q), escape="\\"))
+        if family is not None:
+            conditions.append(t_designs.c.family == family)
+        with self._read() as conn:
+            total = conn.execute(
+                sa.select(sa.func.count()).select_from(t_designs).where(*conditions)
+            ).scalar_one()
+            documents = conn.execute(
+                sa.select(t_designs.c.document)
+                .where(*conditions)
+                .order_by(t_designs.c.updated.desc(), t_designs.c.id.desc())
+                .offset(offset)
+                .limit(limit)
+            ).scalars()
+            items = [_load(d) for d in documents]
+        return items, total
+
+    def update(self, design: Design, *, base_revision: int) -> Design:
+        with self._write() as conn:
+            return self._save(conn, design, base_revision)
+
+    def _save(self, conn: sa.Connection, design: Design, base_revision: int) -> Design:
+        """Compare-and-set ``design`` as revision ``base_revision + 1`` (inside ``conn``'s
+        write transaction); keeps the stored ``created``."""
+        current = conn.execute(
+            sa.select(t_designs.c.revision, t_designs.c.created)
+            .where(t_designs.c.id == design.id)
+            .with_for_update()
+        ).one_or_none()
+        if current is None:
+            raise DesignNotFound(design.id)
+        if current.revision != base_revision:
+            raise RevisionConflict(current.revision, base_revision)
+        stored = design.model_copy(
+            update={
+                "revision": base_revision + 1,
+                "created": _utc(current.created),
+                "updated": _now(),
+                "schema_version": SCHEMA_VERSION,
+            }
+        )
+        values = _row_values(stored)
+        values.pop("created")
+        result = conn.execute(
+            sa.update(t_designs)
+            .where(t_designs.c.id == design.id, t_designs.c.revision == base_revision)
+            .values(**values)
+        )
+        if result.rowcount != 1:
+            raise RevisionConflict(current.revision, base_revision)
+        conn.execute(sa.insert(t_revisions).values(**_revision_values(stored)))
+        oldest_kept = stored.revision - self.max_revisions
+        if oldest_kept > 0:
+            conn.execute(
+                sa.delete(t_revisions).where(
+                    t_revisions.c.design_id == design.id, t_revisions.c.revision <= oldest_kept
+                )
+            )
+        return stored
+
+    def delete(self, design_id: str) -> None:
+        with self._write() as conn:
+            conn.execute(sa.delete(t_revisions).where(t_revisions.c.design_id == design_id))
+            result = conn.execute(sa.delete(t_designs).where(t_designs.c.id == design_id))
+            if result.rowcount != 1:
+                raise DesignNotFound(design_id)
+
+    # -- revisions -----------------------------------------------------------------------
+
+    def _exists(self, conn: sa.Connection, design_id: str) -> bool:
+        return (
+            conn.execute(sa.select(t_designs.c.id).where(t_designs.c.id == design_id)).first()
+            is not None
+        )
+
+    def revisions(
+        self, design_id: str, *, offset: int = 0, limit: int = 50
+    ) -> tuple[list[RevisionInfo], int]:
+        where = t_revisions.c.design_id == design_id
+        with self._read() as conn:
+            if not self._exists(conn, design_id):
+                raise DesignNotFound(design_id)
+            total = conn.execute(
+                sa.select(sa.func.count()).select_from(t_revisions).where(where)
+            ).scalar_one()
+            rows = conn.execute(
+                sa.select(
+                    t_revisions.c.revision,
+                    t_revisions.c.created,
+                    t_revisions.c.name,
+                    t_revisions.c.schema_version,
+                )
+                .where(where)
+                .order_by(t_revisions.c.revision.desc())
+                .offset(offset)
+                .limit(limit)
+            ).all()
+        items = [
+            RevisionInfo(
+                revision=r.revision,
+                created=_utc(r.created),
+                name=r.name,
+                schema_version=r.schema_version,
+            )
+            for r in rows
+        ]
+        return items, total
+
+    def _revision_document(self, conn: sa.Connection, design_id: str, revision: int) -> str:
+        document = conn.execute(
+            sa.select(t_revisions.c.document).where(
+                t_revisions.c.design_id == design_id, t_revisions.c.revision == revision
+            )
+        ).scalar_one_or_none()
+        if document is None:
+            if not self._exists(conn, design_id):
+                raise DesignNotFound(design_id)
+            raise RevisionNotFound(design_id, revision)
+        return document
+
+    def get_revision(self, design_id: str, revision: int) -> Design:
+        with self._read() as conn:
+            return _load(self._revision_document(conn, design_id, revision))
+
+    def restore(self, design_id: str, revision: int) -> Design:
+        with self._write() as conn:
+            old = _load(self._revision_document(conn, design_id, revision))
+            current = conn.execute(
+                sa.select(t_designs.c.revision)
+                .where(t_designs.c.id == design_id)
+                .with_for_update()
+            ).scalar_one()
+            return self._save(conn, old, current)
+
+    def fork(
+        self, design_id: str, *, name: str | None = None, revision: int | None = None
+    ) -> Design:
+        with self._write() as conn:
+            if revision is None:
+                document = conn.execute(
+                    sa.select(t_designs.c.document).where(t_designs.c.id == design_id)
+                ).scalar_one_or_none()
+                if document is None:
+                    raise DesignNotFound(design_id)
+            else:
+                document = self._revision_document(conn, design_id, revision)
+            source = _load(document)
+            now = _now()
+            forked = source.model_copy(
+                update={
+                    "id": uuid.uuid4().hex,
+                    "name": name or fork_name(source.name),
+                    "forked_from": design_id,
+                    "revision": 1,
+                    "created": now,
+                    "updated": now,
+                    "schema_version": SCHEMA_VERSION,
+                }
+            )
+            self._insert(conn, forked)
+        return forked
+
+    # -- maintenance ---------------------------------------------------------------------
+
+    def integrity_check(self) -> list[str]:
+        """SQLite's ``PRAGMA integrity_check`` (``["ok"]`` when sound); ``[]`` elsewhere."""
+        if self.engine.dialect.name != "sqlite":
+            return []
+        with self.engine.connect() as conn:
+            return [row[0] for row in conn.exec_driver_sql("PRAGMA integrity_check")]

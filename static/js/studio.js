@@ -1,0 +1,111 @@
+// Studio page header: download the design file, fork the design, list revisions and restore one.
+// Edits themselves autosave from the 3D viewer (its panel shows "Saved · revision N").
+"use strict";
+
+const designId = document.body.dataset.designId;
+const $ = (sel) => document.querySelector(sel);
+
+function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attrs)) {
+    if (key === "class") node.className = value;
+    else node.setAttribute(key, value);
+  }
+  for (const child of children) node.append(child);
+  return node;
+}
+
+async function api(path, options = {}) {
+  const response = await fetch(path, {
+    headers: { "Content-Type": "application/json", Accept: "application/json" },
+    ...options,
+  });
+  const body = await response.json().catch(() => null);
+  if (!response.ok) {
+    const detail = body && Array.isArray(body.detail) && body.detail[0] ? body.detail[0].msg : response.statusText;
+    throw new Error(`${response.status}: ${detail}`);
+  }
+  return body;
+}
+
+function showError(message) {
+  const box = $("#studio-error");
+  box.textContent = message;
+  box.hidden = !message;
+  if (message) $("#revisions").hidden = false;
+}
+
+function reloadViewer() {
+  // The viewer's session is rebuilt from the store on reconnect.
+  const frame = $("#viewer");
+  if (frame) frame.src = frame.src;
+}
+
+async function fork(button) {
+  button.disabled = true;
+  try {
+    const copy = await api(`/api/designs/${encodeURIComponent(designId)}/fork`, { method: "POST" });
+    window.location.assign(`/studio/${encodeURIComponent(copy.id)}`);
+  } catch (err) {
+    showError(`Could not fork the design: ${err.message}`);
+    button.disabled = false;
+  }
+}
+
+async function restore(revision, button) {
+  button.disabled = true;
+  try {
+    const design = await api(
+      `/api/designs/${encodeURIComponent(designId)}/revisions/${revision}/restore`,
+      { method: "POST" },
+    );
+    $("#design-name").textContent = design.name;
+    document.title = `${design.name} · Locomotion Studio`;
+    reloadViewer();
+    await loadRevisions();
+    $("#revisions-status").textContent = `revision ${revision} restored as revision ${design.revision}`;
+  } catch (err) {
+    showError(`Could not restore revision ${revision}: ${err.message}`);
+    button.disabled = false;
+  }
+}
+
+async function loadRevisions() {
+  const list = $("#revisions-list");
+  const status = $("#revisions-status");
+  status.textContent = "loading…";
+  try {
+    const data = await api(`/api/designs/${encodeURIComponent(designId)}/revisions?limit=50`);
+    status.textContent = data.total > data.items.length ? `latest ${data.items.length} of ${data.total}` : "";
+    list.replaceChildren(
+      ...data.items.map((r) => {
+        const item = el(
+          "li",
+          { "data-revision": String(r.revision) },
+          el("span", { class: "rev" }, `r${r.revision}`),
+          el("span", { class: "when" }, new Date(r.created).toLocaleString()),
+          el("span", { class: "name" }, r.name),
+        );
+        if (r.revision === data.current) {
+          item.append(el("span", { class: "muted" }, "current"));
+        } else {
+          const button = el("button", { type: "button", class: "secondary" }, "Restore");
+          button.addEventListener("click", () => restore(r.revision, button));
+          item.append(button);
+        }
+        return item;
+      }),
+    );
+  } catch (err) {
+    status.textContent = "";
+    showError(`Could not load the revisions: ${err.message}`);
+  }
+}
+
+$("#fork").addEventListener("click", (e) => fork(e.currentTarget));
+$("#show-revisions").addEventListener("click", (e) => {
+  const panel = $("#revisions");
+  panel.hidden = !panel.hidden;
+  e.currentTarget.setAttribute("aria-expanded", String(!panel.hidden));
+  if (!panel.hidden) loadRevisions();
+});

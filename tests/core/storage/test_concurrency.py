@@ -1,0 +1,104 @@
+"""Many writers at once: threads on one repository and on a second one (its own engine and
+connections, as another process would have) on the same database file."""
+
+from __future__ import annotations
+
+import json
+import threading
+
+import sqlalchemy as sa
+
+from app.core.designs import Design, RevisionConflict
+from app.core.storage import SqlDesignRepository
+from app.core.storage.tables import revisions as t_revisions
+from tests.core.storage.conftest import sqlite_url
+
+THREADS = 6
+SAVES = 20
+
+
+def _bump(repo: SqlDesignRepository, design_id: str, conflicts: list[int]) -> None:
+    """Add 1 to the design's counter (in ``notes``): read, change, compare-and-set, retry."""
+    while True:
+        current = repo.get(design_id)
+        changed = current.model_copy(update={"notes": str(int(current.notes) + 1)})
+        try:
+            repo.update(changed, base_revision=current.revision)
+            return
+        except RevisionConflict:
+            conflicts.append(1)
+
+
+def test_no_lost_update_and_no_corruption(tmp_path):
+    url = sqlite_url(tmp_path)
+    repo_a = SqlDesignRepository.open(url, max_revisions=10_000)
+    repo_b = SqlDesignRepository.open(url, max_revisions=10_000)  # a second "process"
+    shared = repo_a.create(Design(name="shared", notes="0"))
+    errors: list[BaseException] = []
+    conflicts: list[int] = []
+    own_ids: list[str] = []
+    lock = threading.Lock()
+    start = threading.Barrier(THREADS)
+
+    def worker(index: int) -> None:
+        repo = repo_a if index % 2 else repo_b
+        try:
+            start.wait()
+            mine = repo.create(Design(name=f"own {index}", notes="0"))
+            with lock:
+                own_ids.append(mine.id)
+            for _ in range(SAVES):
+                _bump(repo, shared.id, conflicts)
+                _bump(repo, mine.id, conflicts)
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(THREADS)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert not any(t.is_alive() for t in threads)
+    assert errors == []
+
+    final = repo_b.get(shared.id)
+    assert final.notes == str(THREADS * SAVES) and final.revision == THREADS * SAVES + 1
+    for design_id in own_ids:
+        own = repo_a.get(design_id)
+        assert own.notes == str(SAVES) and own.revision == SAVES + 1
+    # every save left exactly one revision, each a sound document with its own counter value
+    with repo_a.engine.connect() as conn:
+        rows = conn.execute(
+            sa.select(t_revisions.c.revision, t_revisions.c.document).where(
+                t_revisions.c.design_id == shared.id
+            )
+        ).all()
+    assert sorted(r.revision for r in rows) == list(range(1, THREADS * SAVES + 2))
+    assert all(json.loads(r.document)["notes"] == str(r.revision - 1) for r in rows)
+    assert repo_a.integrity_check() == ["ok"]
+    _, total = repo_a.list(limit=1)
+    assert total == THREADS + 1
+    repo_a.close()
+    repo_b.close()
+
+
+def test_two_writers_from_the_same_base_one_wins(sql_repo):
+    d = sql_repo.create(Design(name="race"))
+    results: list[str] = []
+    barrier = threading.Barrier(8)
+
+    def save(i: int) -> None:
+        barrier.wait()
+        try:
+            sql_repo.update(d.model_copy(update={"notes": str(i)}), base_revision=1)
+            results.append("ok")
+        except RevisionConflict:
+            results.append("conflict")
+
+    threads = [threading.Thread(target=save, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(30)
+    assert sorted(results) == ["conflict"] * 7 + ["ok"]
+    assert sql_repo.get(d.id).revision == 2

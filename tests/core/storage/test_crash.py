@@ -1,0 +1,152 @@
+"""The studio process killed (SIGKILL) in the middle of a stream of saves loses none that it
+acknowledged, and its database stays sound; a normal restart keeps everything too."""
+
+from __future__ import annotations
+
+import http.client
+import json
+import os
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Studio:
+    """``python -m app`` on a free port with its own data directory."""
+
+    def __init__(self, data_dir: Path) -> None:
+        self.port = _free_port()
+        env = {
+            **os.environ,
+            "STUDIO_DATA_DIR": str(data_dir),
+            "STUDIO_VIEWER_ENABLED": "false",
+            "STUDIO_DATABASE_URL": "",
+            "STUDIO_STORAGE": "sql",
+        }
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "app", "--port", str(self.port)],
+            cwd=ROOT,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                if self.request("GET", "/api/health")[0] == 200:
+                    break
+            except OSError:
+                pass
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                self.proc.kill()
+                raise RuntimeError("the studio did not start")
+            time.sleep(0.05)
+
+    def request(self, method: str, path: str, body: object = None) -> tuple[int, dict]:
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=10)
+        try:
+            data = None if body is None else json.dumps(body)
+            conn.request(method, path, body=data, headers={"Content-Type": "application/json"})
+            r = conn.getresponse()
+            raw = r.read()
+            return r.status, (json.loads(raw) if raw else {})
+        finally:
+            conn.close()
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+
+
+def test_sigkill_mid_stream_loses_no_acknowledged_save(tmp_path):
+    studio = Studio(tmp_path)
+    acked: dict[str, tuple[int, str]] = {}  # id -> (revision, notes) of its last acknowledged save
+    lock = threading.Lock()
+    stop = threading.Event()
+    errors: list[str] = []
+
+    def writer(index: int) -> None:
+        design = None
+        n = 0
+        while not stop.is_set() and n < 2000:
+            n += 1
+            try:
+                if design is None or n % 10 == 0:
+                    status, body = studio.request("POST", "/api/designs", {"name": f"w{index}-{n}"})
+                    expect = 201
+                else:
+                    notes = f"w{index} save {n}"
+                    status, body = studio.request(
+                        "PUT", f"/api/designs/{design['id']}", {"revision": design["revision"], "notes": notes}
+                    )
+                    expect = 200
+            except (OSError, http.client.HTTPException):
+                return  # the server is gone: this request was never acknowledged
+            if status != expect:
+                errors.append(f"{status}: {body}")
+                return
+            design = body
+            with lock:
+                acked[body["id"]] = (body["revision"], body["notes"])
+
+    try:
+        threads = [threading.Thread(target=writer, args=(i,)) for i in range(3)]
+        for t in threads:
+            t.start()
+        deadline = time.monotonic() + 10
+        while len(acked) < 20 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.3)
+        os.kill(studio.proc.pid, signal.SIGKILL)  # in the middle of the stream
+        studio.proc.wait(10)
+        stop.set()
+        for t in threads:
+            t.join(15)
+    finally:
+        stop.set()
+        studio.stop()
+    assert studio.proc.returncode == -signal.SIGKILL
+    assert errors == []
+    assert len(acked) >= 20
+
+    db = tmp_path / "studio.db"
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+
+    for attempt in range(2):  # after the crash, and after a normal restart
+        studio = Studio(tmp_path)
+        try:
+            for design_id, (revision, notes) in acked.items():
+                status, stored = studio.request("GET", f"/api/designs/{design_id}")
+                assert status == 200, (attempt, design_id)
+                assert stored["revision"] >= revision
+                status, at = studio.request("GET", f"/api/designs/{design_id}/revisions/{revision}")
+                assert status == 200 and at["notes"] == notes
+            status, listed = studio.request("GET", "/api/designs?limit=1")
+            assert listed["total"] >= len(acked)
+        finally:
+            studio.stop()
+        with sqlite3.connect(db) as conn:
+            assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]

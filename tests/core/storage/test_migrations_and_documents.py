@@ -1,0 +1,158 @@
+"""Migrations build the tables the code uses; SQLite is set up safely; old documents load."""
+
+from __future__ import annotations
+
+import copy
+import json
+from datetime import UTC, datetime
+
+import pytest
+import sqlalchemy as sa
+from alembic.autogenerate import compare_metadata
+from alembic.runtime.migration import MigrationContext
+from pydantic import ValidationError
+
+from app.core.designs import SCHEMA_VERSION, Design
+from app.core.documents import (
+    FILE_FORMAT,
+    UPGRADES,
+    DocumentError,
+    export_file,
+    load_design,
+    read_design_file,
+    upgrade,
+)
+from app.core.storage import SqlDesignRepository, make_engine, migrate
+from app.core.storage.migrate import current_revision, downgrade, head_revision
+from app.core.storage.tables import designs as t_designs
+from app.core.storage.tables import metadata
+from tests.core.storage.conftest import sqlite_url
+
+
+def test_migrations_build_exactly_the_tables(tmp_path):
+    engine = make_engine(sqlite_url(tmp_path))
+    migrate(engine)
+    assert current_revision(engine) == head_revision()
+    with engine.connect() as conn:
+        diff = compare_metadata(MigrationContext.configure(conn), metadata)
+    assert diff == []
+    migrate(engine)  # idempotent: a restart runs it again
+    assert current_revision(engine) == head_revision()
+    engine.dispose()
+
+
+def test_migrate_downgrade_and_up_again(tmp_path):
+    url = sqlite_url(tmp_path)
+    migrate(url)
+    downgrade(url, "base")
+    engine = make_engine(url)
+    assert "designs" not in sa.inspect(engine).get_table_names()
+    migrate(engine)
+    assert {"designs", "design_revisions"} <= set(sa.inspect(engine).get_table_names())
+    engine.dispose()
+
+
+def test_sqlite_connections_are_set_up_for_concurrency(sql_repo):
+    with sql_repo.engine.connect() as conn:
+        pragma = lambda name: conn.exec_driver_sql(f"PRAGMA {name}").scalar_one()  # noqa: E731
+        assert pragma("journal_mode") == "wal"
+        assert pragma("foreign_keys") == 1
+        assert pragma("busy_timeout") >= 5000
+        assert pragma("synchronous") == 2  # FULL
+    assert sql_repo.integrity_check() == ["ok"]
+
+
+def test_data_dir_is_created(tmp_path):
+    repo = SqlDesignRepository.open(f"sqlite:///{tmp_path / 'new' / 'dir' / 'studio.db'}")
+    repo.create(Design())
+    assert (tmp_path / "new" / "dir" / "studio.db").is_file()
+    repo.close()
+
+
+# -- documents and their upgrades ---------------------------------------------------------
+
+
+def _v1_document() -> dict:
+    doc = Design(name="old one", notes="from version 1").model_dump(mode="json")
+    del doc["forked_from"]
+    doc["schema_version"] = 1
+    return doc
+
+
+def test_upgrade_registry_covers_every_version():
+    assert sorted(UPGRADES) == list(range(SCHEMA_VERSION))
+
+
+def test_v0_document_loads():
+    # unversioned, the tracked design's fields at the top level (a hand-written file)
+    doc = {
+        "name": "Hand-written",
+        "params": {"H": 0.13, "m": 1.2},
+        "variant": "published",
+        "simulation": {"mode": "torques", "torques": [0.3, 0.3], "t_end": 1.0, "dt": 0.01},
+    }
+    original = copy.deepcopy(doc)
+    design = load_design(doc)
+    assert doc == original  # the input is not changed
+    assert design.schema_version == SCHEMA_VERSION and design.name == "Hand-written"
+    assert design.tracked.params.H == 0.13 and design.tracked.variant == "published"
+    assert design.tracked.simulation.torques == (0.3, 0.3)
+    assert design.forked_from is None
+
+
+def test_v1_document_loads():
+    design = load_design(_v1_document())
+    assert design.schema_version == SCHEMA_VERSION and design.notes == "from version 1"
+    assert design.forked_from is None
+
+
+def test_newer_or_broken_versions_are_refused():
+    with pytest.raises(DocumentError, match="newer"):
+        upgrade({"schema_version": SCHEMA_VERSION + 1})
+    with pytest.raises(DocumentError, match="whole number"):
+        upgrade({"schema_version": "2"})
+    with pytest.raises(DocumentError):
+        upgrade([])  # type: ignore[arg-type]
+    with pytest.raises(ValidationError):
+        load_design({"schema_version": 1, "tracked": {"params": {"H": -1}}})
+
+
+def test_an_older_stored_document_is_upgraded_when_read(sql_repo):
+    doc = _v1_document()
+    now = datetime.now(UTC)
+    with sql_repo.engine.begin() as conn:
+        conn.execute(
+            sa.insert(t_designs).values(
+                id=doc["id"],
+                name=doc["name"],
+                search_name=doc["name"].casefold(),
+                family="tracked",
+                revision=1,
+                schema_version=1,
+                created=now,
+                updated=now,
+                forked_from=None,
+                document=json.dumps(doc),
+            )
+        )
+    got = sql_repo.get(doc["id"])
+    assert got.schema_version == SCHEMA_VERSION and got.name == "old one"
+    saved = sql_repo.update(got.model_copy(update={"notes": "now v2"}), base_revision=1)
+    with sql_repo.engine.connect() as conn:
+        stored = conn.execute(sa.select(t_designs.c.schema_version, t_designs.c.document)).one()
+    assert stored.schema_version == SCHEMA_VERSION
+    assert json.loads(stored.document)["schema_version"] == SCHEMA_VERSION
+    assert saved.revision == 2
+
+
+def test_design_file_round_trip_and_checks():
+    design = Design(name="file", notes="n")
+    file = export_file(design)
+    assert file["format"] == FILE_FORMAT and file["schema_version"] == SCHEMA_VERSION
+    assert read_design_file(json.loads(json.dumps(file))) == design
+    bare = design.model_dump(mode="json")
+    with pytest.raises(DocumentError, match="not a design file"):
+        read_design_file(bare)
+    assert read_design_file(bare, bare_ok=True) == design
+    old = {"format": FILE_FORMAT, "format_version": 1, "schema_version": 1, "design": _v1_document()}
+    assert read_design_file(old).notes == "from version 1"
