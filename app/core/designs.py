@@ -19,11 +19,15 @@ from collections import OrderedDict
 from datetime import UTC, datetime
 from typing import Literal, Protocol
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.rolling import design as rolling_design
+from app.core.rolling.design import RollingDesign
+from app.core.tracked import params as tracked_params
 from app.core.tracked.design import TrackedDesign
 
-Family = Literal["tracked"]
+Family = Literal["tracked", "sqr", "cqr"]
+ROLLING_FAMILIES = ("sqr", "cqr")
 SCHEMA_VERSION = 2
 """Version of the design document. 2: ``forked_from``. 1: versioned documents. 0: unversioned."""
 FORK_SUFFIX = " (fork)"
@@ -49,6 +53,53 @@ class Design(BaseModel):
         None, max_length=100, description="Id of the design this one was forked from."
     )
     tracked: TrackedDesign = Field(default_factory=TrackedDesign)
+    rolling: RollingDesign | None = Field(
+        None, description="The rolling quadruped's design (families sqr and cqr)."
+    )
+
+    @model_validator(mode="after")
+    def _family_has_its_model(self) -> Design:
+        if self.family in ROLLING_FAMILIES:
+            if self.rolling is None:
+                raise ValueError(f"rolling: a {self.family} design needs its rolling design")
+            if self.rolling.family != self.family:
+                raise ValueError(
+                    f"rolling.family: {self.rolling.family!r} does not match the design's "
+                    f"family {self.family!r}"
+                )
+        return self
+
+
+class UnknownPreset(ValueError):
+    pass
+
+
+def presets_of(family: Family) -> dict[str, str]:
+    """Preset name → description for one family."""
+    if family == "tracked":
+        return dict(tracked_params.PRESET_DESCRIPTIONS)
+    return {
+        name: rolling_design.PRESET_DESCRIPTIONS.get(name, "")
+        for name, preset in rolling_design.PRESETS.items()
+        if preset.family == family
+    }
+
+
+def new_design(family: Family, preset: str | None = None, **fields) -> Design:
+    """A design of ``family`` started from ``preset`` (the family's default when omitted)."""
+    if family == "tracked":
+        name = preset or tracked_params.DEFAULT_PRESET
+        if name not in tracked_params.PRESETS:
+            raise UnknownPreset(_unknown(name, family))
+        return Design(family=family, tracked=TrackedDesign(preset=name, params=tracked_params.PRESETS[name]), **fields)
+    name = preset or f"{family}-default"
+    if name not in presets_of(family):
+        raise UnknownPreset(_unknown(name, family))
+    return Design(family=family, rolling=rolling_design.get_preset(name), **fields)
+
+
+def _unknown(name: str, family: Family) -> str:
+    return f"unknown {family} preset {name!r}; known: {', '.join(sorted(presets_of(family)))}"
 
 
 class RevisionInfo(BaseModel):

@@ -36,3 +36,37 @@ def test_design_bad_input(client):
     r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "tracked": bad})
     assert r.status_code == 422
     assert r.json()["detail"][0]["loc"][:4] == ["body", "tracked", "params", "m"]
+
+
+def test_rolling_families(client):
+    sqr = client.post("/api/designs", json={"name": "Ball", "family": "sqr"})
+    assert sqr.status_code == 201, sqr.text
+    assert sqr.json()["rolling"]["family"] == "sqr"
+    proto = client.post("/api/designs", json={"family": "sqr", "preset": "sqr-prototype"}).json()
+    assert proto["rolling"]["family"] == "sqr"
+    cqr = client.post("/api/designs", json={"family": "cqr"}).json()
+    assert cqr["rolling"]["family"] == "cqr"
+    # A preset of another family is refused, naming the field.
+    r = client.post("/api/designs", json={"family": "cqr", "preset": "sqr-prototype"})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "preset"]
+    r = client.post("/api/designs", json={"family": "tracked", "preset": "sqr-default"})
+    assert r.status_code == 422
+    # Swapping in a cqr model on an sqr design breaks the family rule: 422, nothing stored.
+    d = sqr.json()
+    r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "rolling": cqr["rolling"]})
+    assert r.status_code == 422
+    assert client.get(f"/api/designs/{d['id']}").json()["revision"] == 1
+    listed = client.get("/api/designs", params={"family": "cqr"}).json()
+    assert cqr["id"] in [i["id"] for i in listed["items"]]
+    assert all(i["family"] == "cqr" for i in listed["items"])
+
+
+def test_rolling_design_export_import_round_trip(client):
+    d = client.post("/api/designs", json={"name": "Round trip", "family": "cqr"}).json()
+    exported = client.get(f"/api/designs/{d['id']}/export")
+    assert exported.status_code == 200
+    imported = client.post("/api/designs/import", content=exported.content, headers={"content-type": "application/json"})
+    assert imported.status_code == 201, imported.text
+    back = imported.json()
+    assert back["id"] != d["id"]
+    assert back["rolling"] == d["rolling"] and back["family"] == "cqr" and back["name"] == d["name"]

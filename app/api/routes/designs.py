@@ -29,10 +29,10 @@ from app.core.designs import (
     RevisionConflict,
     RevisionNotFound,
     StoreFull,
+    UnknownPreset,
+    new_design,
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
-from app.core.tracked.design import TrackedDesign
-from app.core.tracked.params import PRESETS
 
 router = APIRouter(prefix="/designs", tags=["designs"])
 
@@ -68,15 +68,10 @@ def _store_full(exc: StoreFull) -> FieldError:
 
 @router.post("", response_model=Design, status_code=201)
 def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
-    preset = req.preset or "paper-section-8"
-    if preset not in PRESETS:
-        raise FieldError(("body", "preset"), f"unknown preset {preset!r}; known: {', '.join(sorted(PRESETS))}")
-    design = Design(
-        name=req.name,
-        family=req.family,
-        notes=req.notes,
-        tracked=TrackedDesign(preset=preset, params=PRESETS[preset]),
-    )
+    try:
+        design = new_design(req.family, req.preset, name=req.name, notes=req.notes)
+    except UnknownPreset as exc:
+        raise FieldError(("body", "preset"), str(exc)) from None
     try:
         return designs.create(design)
     except StoreFull as exc:
@@ -138,10 +133,15 @@ def get_design(design_id: DesignId, designs: DesignsDep) -> Design:
 def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
     current = _get(designs, design_id)
     changes = req.model_dump(exclude_unset=True, exclude={"revision"})
-    if "tracked" in changes:
-        changes["tracked"] = req.tracked
     try:
-        return designs.update(current.model_copy(update=changes), base_revision=req.revision)
+        # Re-validate the whole design: a change may break a cross-field rule (family ↔ model).
+        updated = Design.model_validate({**current.model_dump(), **changes})
+    except ValidationError as exc:
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
+        ) from None
+    try:
+        return designs.update(updated, base_revision=req.revision)
     except RevisionConflict as exc:
         raise _conflict(exc) from None
     except DesignNotFound:

@@ -5,6 +5,7 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.designs import Design, Family, RevisionInfo
+from app.core.rolling.design import RollingDesign
 from app.core.tracked.design import TrackedDesign
 
 Name = Annotated[str, Field(min_length=1, max_length=200)]
@@ -27,6 +28,7 @@ class DesignUpdate(BaseModel):
     name: Name | None = None
     notes: Notes | None = None
     tracked: TrackedDesign | None = None
+    rolling: RollingDesign | None = None
 
 
 class DesignFork(BaseModel):
