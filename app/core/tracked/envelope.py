@@ -1,0 +1,192 @@
+"""Operating envelope of a mechanism (paper section 6, Figs 7, 8).
+
+* ``round_min_diameter`` - smallest horizontal circular pipe with a resting auto-fit pose;
+* ``duct_min_width`` - smallest horizontal rectangular duct (height = ``duct_aspect`` ×
+  width, default square) with a resting pose, tracks flat on the floor;
+* ``parallel_extension_range`` - range of the distance between the running surfaces in the
+  parallel-extension pose (tracks facing ±y, Fig. 8c, d) allowed by the joint limits and
+  free of self-interference;
+* ``vertical_diameter_range`` - vertical circular pipes in which that pose presses both
+  tracks on opposite walls: a flat track of width w touches a round wall with its edges, so
+  ``D = 2 √((E/2)² + (w/2)²)`` (and the rest of the robot must fit).
+
+Limits are found by bisection (to 0.01 mm) on the auto-fit searches of :mod:`.autofit`, so
+"fits just above, no fit just below" holds for :func:`~.autofit.autofit` by construction.
+Bounded: at most 40 bisection steps per limit.  ``paper`` holds the paper's figures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from .autofit import MAX_WALL_ANGLE, pose_family, search_resting
+from .fit import ANGLE_TOL, GAP_TOL, check_fit_batch
+from .mechanism import Mechanism
+from .pipes import Pipe
+
+__all__ = ["PAPER_ENVELOPE", "Envelope", "envelope"]
+
+PAPER_ENVELOPE: dict[str, object] = {
+    "round_min_diameter": 0.210,
+    "duct_min_width": 0.230,
+    "vertical_diameter_range": (0.225, 0.270),
+    "parallel_extension_range": (0.230, 0.270),
+}
+"""Section 6: Ø210 mm in the most compact alignment (Fig. 7a), ducts from 230 mm width
+(Fig. 7c), vertical pipes Ø225-270 mm (Fig. 8a, b), parallel extension 230-270 mm (Fig. 8c, d)."""
+
+_RES = 1e-5  # m, bisection resolution
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Envelope figures (m) with the paper's beside them (``paper``)."""
+
+    round_min_diameter: float | None
+    duct_min_width: float | None
+    vertical_diameter_range: tuple[float, float] | None
+    parallel_extension_range: tuple[float, float] | None
+    duct_aspect: float = 1.0
+    paper: dict = field(default_factory=lambda: dict(PAPER_ENVELOPE))
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``/api/tracked/envelope``), ranges as ``[lo, hi]``."""
+
+        def conv(v):
+            return list(v) if isinstance(v, tuple) else v
+
+        return {
+            "round_min_diameter": self.round_min_diameter,
+            "duct_min_width": self.duct_min_width,
+            "vertical_diameter_range": conv(self.vertical_diameter_range),
+            "parallel_extension_range": conv(self.parallel_extension_range),
+            "duct_aspect": self.duct_aspect,
+            "paper": {k: conv(v) for k, v in self.paper.items()},
+            "deviation": {k: conv(v) for k, v in self.deviations().items()},
+        }
+
+    def deviations(self) -> dict[str, object]:
+        """Studio − paper (m) per figure."""
+        out: dict[str, object] = {}
+        for k, ref in self.paper.items():
+            v = getattr(self, k)
+            if v is None:
+                out[k] = None
+            elif isinstance(ref, tuple):
+                out[k] = (v[0] - ref[0], v[1] - ref[1])
+            else:
+                out[k] = v - ref
+        return out
+
+
+def _bisect(feasible, lo: float, hi: float, n: int = 40) -> float:
+    """Smallest x in [lo, hi] with feasible(x), assuming infeasible(lo), feasible(hi)."""
+    for _ in range(n):
+        if hi - lo <= _RES:
+            break
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def _resting_ok(mech: Mechanism, pipe: Pipe) -> bool:
+    """Exactly auto-fit's criterion: a resting pose with slack ≥ 0 exists."""
+    found = search_resting(
+        mech, pipe, margin=0.0, tol=GAP_TOL, angle_tol=ANGLE_TOL, max_wall_angle=MAX_WALL_ANGLE
+    )
+    return found is not None
+
+
+def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
+    sizes = np.geomspace(lo, hi, 12)
+    ok = [_resting_ok(mech, make(s)) for s in sizes]
+    if not any(ok):
+        return None
+    k = ok.index(True)
+    if k == 0:
+        return float(sizes[0])
+    return _bisect(lambda s: _resting_ok(mech, make(s)), float(sizes[k - 1]), float(sizes[k]))
+
+
+def _interval(ok, xs: np.ndarray) -> tuple[float, float] | None:
+    """[lo, hi] of the feasible x, from a scan ``xs`` refined by bisection at both ends
+    (assumes one interval)."""
+    good = [ok(float(x)) for x in xs]
+    if not any(good):
+        return None
+    i0 = good.index(True)
+    i1 = len(good) - 1 - good[::-1].index(True)
+    lo = float(xs[0]) if i0 == 0 else _bisect(ok, float(xs[i0 - 1]), float(xs[i0]))
+    hi = float(xs[i1])
+    if i1 < len(xs) - 1:
+        a, b = float(xs[i1]), float(xs[i1 + 1])
+        for _ in range(40):
+            if b - a <= _RES:
+                break
+            m = 0.5 * (a + b)
+            a, b = (m, b) if ok(m) else (a, m)
+        hi = a
+    return lo, hi
+
+
+def _parallel_fits(mech: Mechanism, e: float) -> bool:
+    """The parallel pose with extension e fits a tall duct exactly e wide (tracks pressing
+    its side walls): joint limits and self-interference of the pose."""
+    pipe = Pipe(shape="rectangular", width=e, height=2.0)
+    q = pose_family(mech, pipe, "pressing", 0.0, e)
+    return bool(check_fit_batch(mech, q[None], pipe, mode="pressing")["fits"][0])
+
+
+def parallel_extension_range(mech: Mechanism) -> tuple[float, float] | None:
+    """(E_lo, E_hi): distances between the running surfaces in the parallel pose (Fig. 8c,
+    d) within the joint limits and free of self-interference."""
+    r_lo, r_hi = mech.rho_range
+    hp = mech.pivot_height
+    xs = np.linspace(2 * (r_lo + hp), 2 * (r_hi + hp), 41)
+    return _interval(lambda e: _parallel_fits(mech, e), xs)
+
+
+def _vertical_range(mech: Mechanism, ext: tuple[float, float] | None):
+    """Vertical circular pipes in which the parallel pose presses both tracks: scan from
+    D(E_lo) to D(E_hi), the rest of the robot must fit as well."""
+    if ext is None:
+        return None
+    w = mech.track_width
+
+    def ok(d: float) -> bool:
+        pipe = Pipe(diameter=d, orientation="vertical")
+        e = 2 * math.sqrt((d / 2) ** 2 - (w / 2) ** 2)
+        q = pose_family(mech, pipe, "pressing", 0.0, e)
+        return bool(check_fit_batch(mech, q[None], pipe)["fits"][0])
+
+    xs = np.linspace(2 * math.hypot(ext[0] / 2, w / 2), 2 * math.hypot(ext[1] / 2, w / 2), 41)
+    return _interval(ok, xs)
+
+
+@lru_cache(maxsize=32)
+def _envelope(mech: Mechanism, duct_aspect: float) -> Envelope:
+    lo = math.hypot(mech.track_width, mech.track_height) * 1.01
+    hi = 2.0
+    rnd = _min_size(mech, lambda d: Pipe(diameter=d), lo, hi)
+    duct = _min_size(
+        mech,
+        lambda w: Pipe(shape="rectangular", width=w, height=w * duct_aspect),
+        max(lo, mech.track_height / duct_aspect, mech.track_width) * 1.01,
+        hi,
+    )
+    ext = parallel_extension_range(mech)
+    return Envelope(rnd, duct, _vertical_range(mech, ext), ext, duct_aspect)
+
+
+def envelope(mech: Mechanism, *, duct_aspect: float = 1.0) -> Envelope:
+    """The envelope of ``mech`` (module docstring); cached per mechanism."""
+    if not (math.isfinite(duct_aspect) and 0.2 <= duct_aspect <= 5.0):
+        raise ValueError(f"duct_aspect: {duct_aspect} must be within [0.2, 5]")
+    return _envelope(mech, float(duct_aspect))

@@ -1,0 +1,117 @@
+"""Benchmark of the tracked robot's fit checker (run: python bench/bench_fit.py).
+
+Prints wall-clock times only; nothing here asserts on them.  Targets (issue #3): a single
+check ≲ 1 ms, auto-fit ≲ 10 ms (every slider move), vectorized ≥ 10⁵ checks/s.
+
+1. single ``check_fit`` latency (median of 300) in a round pipe, a duct and a vertical pipe;
+2. ``autofit`` latency (median of 30) in the same pipes and near the round-pipe limit;
+3. ``check_fit_batch`` throughput on 10⁵ random configurations;
+4. ``envelope`` of the default mechanism (uncached) and ``elbow_passage`` (with the
+   smallest-radius search), for reference.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+from app.core.tracked.autofit import autofit  # noqa: E402
+from app.core.tracked.elbow import elbow_passage  # noqa: E402
+from app.core.tracked.envelope import _envelope  # noqa: E402
+from app.core.tracked.fit import check_fit, check_fit_batch  # noqa: E402
+from app.core.tracked.mechanism import JOINT_NAMES, Mechanism, joint_limits  # noqa: E402
+from app.core.tracked.pipes import Pipe  # noqa: E402
+
+MECH = Mechanism()
+PIPES = {
+    "round Ø250 horizontal": Pipe(diameter=0.25),
+    "duct 250 × 220 horizontal": Pipe(shape="rectangular", width=0.25, height=0.22),
+    "round Ø250 vertical": Pipe(diameter=0.25, orientation="vertical"),
+}
+
+
+def median_time(fn: Callable[[], object], n: int) -> float:
+    """Median wall time of n calls (the minimum is kept in ``LAST_MIN``: on a shared machine
+    the median includes other processes' load)."""
+    global LAST_MIN
+    fn()  # warm-up
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    LAST_MIN = min(times)
+    return statistics.median(times)
+
+
+LAST_MIN = 0.0
+
+
+def line(label: str, seconds: float, extra: str = "") -> None:
+    print(f"  {label:<46s} {seconds * 1e3:9.3f} ms  {extra}")
+
+
+def random_joints(n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lim = joint_limits(MECH)
+    q = np.column_stack([rng.uniform(*lim[name], n) for name in JOINT_NAMES])
+    for f, r in ((0, 1), (3, 4)):
+        q[:, r] = q[:, f] - rng.uniform(MECH.spread_min, MECH.spread_max, n)
+    return q
+
+
+def main() -> None:
+    print(f"Locomotion Studio fit-checker benchmark (numpy {np.__version__})")
+    print("1. Single check_fit (median of 300)")
+    fits = {label: autofit(MECH, pipe) for label, pipe in PIPES.items()}
+    for label, pipe in PIPES.items():
+        j = fits[label].joints
+        sec = median_time(lambda j=j, p=pipe: check_fit(MECH, j, p), 300)
+        line(label, sec, f"min {LAST_MIN * 1e3:.3f} ms; target ≲ 1 ms")
+
+    print("2. autofit (median of 30)")
+    cases = dict(PIPES)
+    cases["round Ø211 horizontal (near the limit)"] = Pipe(diameter=0.211)
+    cases["round Ø450 horizontal"] = Pipe(diameter=0.45)
+    for label, pipe in cases.items():
+        sec = median_time(lambda p=pipe: autofit(MECH, p), 30)
+        msg = autofit(MECH, pipe).message[:50]
+        line(label, sec, f"min {LAST_MIN * 1e3:.2f} ms; target ≲ 10 ms; {msg}")
+
+    print("3. check_fit_batch, 10^5 random configurations")
+    q = random_joints(100_000)
+    for label, pipe in PIPES.items():
+        sec = median_time(lambda p=pipe: check_fit_batch(MECH, q, p), 3)
+        line(label, sec, f"{len(q) / sec:,.0f} checks/s (target ≥ 100,000)")
+
+    print("4. For reference")
+    t0 = time.perf_counter()
+    env = _envelope.__wrapped__(MECH, 1.0)
+    line(
+        "envelope (uncached)",
+        time.perf_counter() - t0,
+        f"round min Ø{env.round_min_diameter * 1e3:.1f} mm",
+    )
+    for label, pipe, joints in (
+        (
+            "elbow R 400 mm, fixed joints, horizontal plane",
+            PIPES["round Ø250 horizontal"],
+            fits["round Ø250 horizontal"].joints,
+        ),
+        ("elbow R 400 mm, auto-fit along the way", PIPES["round Ø250 horizontal"], None),
+        ("elbow R 400 mm, vertical pipe, auto-fit", PIPES["round Ø250 vertical"], None),
+    ):
+        t0 = time.perf_counter()
+        res = elbow_passage(MECH, joints, pipe, 0.4, "horizontal")
+        line(label, time.perf_counter() - t0, res.message)
+
+
+if __name__ == "__main__":
+    main()
