@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import math
+import re
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -57,6 +58,22 @@ def _clean(value: Any) -> Any:
     return value
 
 
+# Core validators raise "<field>: <why>" for cross-field rules (a model-level error, whose loc
+# pydantic gives as the model): move the named field into loc so the 422 names it.
+_NAMED = re.compile(r"^(?:Value error, )?([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?: ")
+
+
+def named_loc(loc: tuple[str | int, ...], msg: str) -> tuple[str | int, ...]:
+    m = _NAMED.match(msg)
+    if not m:
+        return loc
+    name, index = m.group(1), m.group(2)
+    tail: tuple[str | int, ...] = (name,) if index is None else (name, int(index))
+    if loc[-len(tail):] == tail:
+        return loc
+    return (*loc, *tail)
+
+
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
@@ -67,6 +84,7 @@ def install_error_handlers(app: FastAPI) -> None:
             ctx = err.get("ctx")
             if ctx:
                 err["ctx"] = {k: str(v) if isinstance(v, Exception) else v for k, v in ctx.items()}
+            err["loc"] = named_loc(tuple(err.get("loc", ())), str(err.get("msg", "")))
             errors.append(err)
         return JSONResponse(status_code=422, content=_clean(jsonable_encoder({"detail": errors})))
 

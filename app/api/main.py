@@ -13,7 +13,17 @@ from app import __version__
 from app.api.errors import install_error_handlers
 from app.api.limits import BodySizeLimitMiddleware
 from app.api.paths import STATIC_DIR
-from app.api.routes import designs, health, motion, pages, presets, tracked, viewer
+from app.api.routes import (
+    designs,
+    health,
+    motion,
+    pages,
+    presets,
+    rolling,
+    tracked,
+    tracked_fit,
+    viewer,
+)
 from app.core.config import Settings, get_settings
 from app.core.designs import DesignRepository
 
@@ -64,7 +74,7 @@ def create_app(
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
 
-    for module in (health, presets, motion, tracked, designs):
+    for module in (health, presets, motion, tracked, tracked_fit, rolling, designs):
         app.include_router(module.router, prefix="/api")
     app.include_router(viewer.router)
     app.include_router(pages.router)

@@ -3,6 +3,9 @@ from __future__ import annotations
 from fastapi import APIRouter
 from pydantic import BaseModel
 
+from app.core.rolling.design import PRESET_DESCRIPTIONS as ROLLING_DESCRIPTIONS
+from app.core.rolling.design import PRESETS as ROLLING_PRESETS
+from app.core.rolling.design import RollingDesign
 from app.core.tracked.params import PRESET_DESCRIPTIONS, PRESETS, TrackedParams
 
 router = APIRouter(tags=["presets"])
@@ -14,8 +17,15 @@ class TrackedPreset(BaseModel):
     params: TrackedParams
 
 
+class RollingPreset(BaseModel):
+    name: str
+    description: str
+    design: RollingDesign
+
+
 class Presets(BaseModel):
     tracked: list[TrackedPreset]
+    rolling: list[RollingPreset]
 
 
 @router.get("/presets", response_model=Presets)
@@ -25,5 +35,9 @@ def list_presets() -> Presets:
         tracked=[
             TrackedPreset(name=name, description=PRESET_DESCRIPTIONS.get(name, ""), params=params)
             for name, params in PRESETS.items()
-        ]
+        ],
+        rolling=[
+            RollingPreset(name=name, description=ROLLING_DESCRIPTIONS.get(name, ""), design=design)
+            for name, design in ROLLING_PRESETS.items()
+        ],
     )

@@ -10,7 +10,9 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.tracked.mechanism import Joints, Mechanism, check_joints
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
 
 TorqueValue = Annotated[
@@ -44,6 +46,21 @@ class SimulationSetup(BaseModel):
         return self
 
 
+class ElbowSetup(BaseModel):
+    """The elbow the design is checked against (its section is the design's pipe)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    bend_radius: float = Field(
+        0.5, gt=0, le=100, allow_inf_nan=False, description="Centreline bend radius (m)."
+    )
+    plane: BendPlane = Field("horizontal", description="Plane the elbow turns in.")
+
+
+def _default_pipe() -> Pipe:
+    return Pipe(shape="circular", diameter=0.25, orientation="horizontal")
+
+
 class TrackedDesign(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -52,3 +69,14 @@ class TrackedDesign(BaseModel):
     variant: Variant = "consistent"
     slope_form: SlopeForm = "printed"
     simulation: SimulationSetup = Field(default_factory=SimulationSetup)
+    mechanism: Mechanism = Field(
+        default_factory=Mechanism, description="Positioning mechanism dimensions and masses."
+    )
+    joints: Joints = Field(default_factory=Joints, description="The six positioning drives (rad).")
+    pipe: Pipe = Field(default_factory=_default_pipe, description="The pipe the robot is in.")
+    elbow: ElbowSetup = Field(default_factory=ElbowSetup)
+
+    @model_validator(mode="after")
+    def _joints_within_limits(self) -> TrackedDesign:
+        check_joints(self.mechanism, self.joints)
+        return self

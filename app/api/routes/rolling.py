@@ -1,0 +1,198 @@
+"""Rolling quadrupeds SQR/CQR: analysis (eqs 28–39), trajectories (constant speed, square,
+circle, four motion functions), CQR leg torque (eqs 15, 18, complete) and the crawl gait."""
+
+from __future__ import annotations
+
+import math
+
+from fastapi import APIRouter
+
+from app.api.deps import SettingsDep
+from app.api.errors import FieldError
+from app.api.schemas.rolling import (
+    AnalyzeRequest,
+    AnalyzeResponse,
+    GaitRequest,
+    GaitResponse,
+    GaitStepOut,
+    LegTorqueRequest,
+    LegTorqueResponse,
+    SimulateRequest,
+    SimulateResponse,
+)
+from app.core.rolling import analyze as core_analyze
+from app.core.rolling import cqr
+from app.core.rolling.design import PRESETS, RollingDesign, get_preset
+from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
+from app.core.rolling.trajectories import (
+    InputError,
+    circle_path,
+    constant_speed,
+    motor_run,
+    square_path,
+)
+from app.core.rolling.walking import crawl_gait
+
+router = APIRouter(prefix="/rolling", tags=["rolling"])
+
+#: Default durations (s) per run kind.
+T_END = {"constant": 20.0, "square": 80.0, "circle": 40.0, "motors": 20.0}
+
+
+def _design(req) -> RollingDesign:
+    if req.design is not None:
+        return req.design
+    if req.preset not in PRESETS:
+        raise FieldError(
+            ("body", "preset"), f"unknown rolling preset {req.preset!r}; known: {sorted(PRESETS)}"
+        )
+    return get_preset(req.preset)
+
+
+def _value_error(exc: ValueError, default: tuple) -> FieldError:
+    """A core ``ValueError`` whose message starts with ``name:`` → 422 at that field."""
+    msg = str(exc)
+    head = msg.split(":", 1)[0].strip()
+    if head == "state" or head == "family":
+        return FieldError(("body", "design", head), msg)
+    if head.isidentifier():
+        return FieldError(("body", head), msg)
+    return FieldError(default, msg)
+
+
+@router.post("/sqr/analyze", response_model=AnalyzeResponse)
+def analyze(req: AnalyzeRequest) -> AnalyzeResponse:
+    """Mass properties, rolling acceleration and slope limit (`paper` or `rigorous`)."""
+    design = _design(req)
+    try:
+        out = core_analyze(
+            design, model=req.model, gamma=req.gamma, T_c=req.T_c, gamma_v=req.gamma_v, omega=req.omega
+        )
+    except ValueError as exc:
+        raise _value_error(exc, ("body",)) from None
+    if not all(math.isfinite(v) for v in out.values()):
+        raise FieldError(("body", "design"), "the design gives non-finite mass properties")
+    return AnalyzeResponse(**out)
+
+
+@router.post("/sqr/simulate", response_model=SimulateResponse)
+def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
+    """A run over time: the paper's constant-speed, square and circular runs, or four
+    motion functions on the four-motor rig.  Bounded by ``max_samples``, ``t_end`` ≤ 600 s
+    and the wall-clock budget ``simulation_timeout_s``."""
+    if (req.motors is None) == (req.trajectory is None):
+        raise FieldError(("body", "motors"), "give exactly one of 'motors' or 'trajectory'")
+    design = _design(req)
+    kind = "motors" if req.trajectory is None else req.trajectory.kind
+    t_end = req.t_end if req.t_end is not None else T_END[kind]
+    n = max(int(round(t_end / req.dt)), 1) + 1
+    if n > settings.max_samples:
+        raise FieldError(
+            ("body", "dt"), f"t_end/dt gives {n} samples; at most {settings.max_samples}"
+        )
+    common = dict(
+        t_end=t_end,
+        dt=req.dt,
+        T_c=req.T_c,
+        gamma_v=req.gamma_v,
+        max_samples=settings.max_samples,
+        timeout_s=settings.simulation_timeout_s,
+    )
+    tr = req.trajectory
+    try:
+        if kind == "motors":
+            traj = motor_run(design, req.motors, **common)
+        elif kind == "constant":
+            traj = constant_speed(design, tr.omega, motor_accel=tr.motor_accel, **common)
+        elif kind == "square":
+            traj = square_path(design, **common)
+        else:
+            traj = circle_path(design, tr.lam, omega=tr.omega, t_ramp=tr.t_ramp, **common)
+    except InputError as exc:
+        loc = exc.loc
+        if loc[0] in ("lam", "omega", "t_ramp", "motor_accel"):
+            loc = ("trajectory", *loc)
+        raise FieldError(("body", *loc), exc.msg, exc.kind) from None
+    except SimulationTimeout as exc:
+        raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
+    except SimulationFailed as exc:
+        raise FieldError(("body",), f"simulation failed: {exc}", "diverged") from None
+    except ValueError as exc:
+        raise _value_error(exc, ("body",)) from None
+    out = traj.as_dict()
+    if not all(math.isfinite(v) for v in out["x"] + out["y"] + out["speed"]):
+        raise FieldError(("body",), "simulation diverged (non-finite state)", "diverged")
+    return SimulateResponse(**out)
+
+
+@router.post("/cqr/leg-torque", response_model=LegTorqueResponse)
+def leg_torque(req: LegTorqueRequest) -> LegTorqueResponse:
+    """Leg-1 motor torque of the CQR: eq. 15 and eq. 18 as printed, eq. 15 corrected, and
+    the complete derivation (with and without the leg's own inertia), side by side."""
+    design = _design(req)
+    if design.legs is None:
+        raise FieldError(("body", "design", "legs"), "the leg torque needs joint-angle legs")
+    p = cqr.leg_parameters(design, req.leg, req.phi_roll)
+    for name in ("m", "l", "R", "R1", "phi", "theta1", "J"):
+        v = getattr(req, name)
+        if v is not None:
+            p[name] = float(v)
+    st = dict(
+        alpha_s=req.alpha_s, alpha_1=req.alpha_1, omega_s=req.omega_s, omega_1=req.omega_1
+    )
+    geo = {k: p[k] for k in ("m", "l", "R", "R1", "phi", "theta1")}
+    out = LegTorqueResponse(
+        params=p,
+        eq15=float(cqr.torque_eq15(**geo, **st, beta=req.beta)),
+        eq15_corrected=float(cqr.torque_eq15_corrected(**geo, **st, beta=req.beta)),
+        eq18=float(cqr.torque_eq18(**geo, **st)),
+        complete=float(cqr.torque_complete(**geo, **st, J=p["J"])),
+        complete_point_mass=float(cqr.torque_complete(**geo, **st, J=0.0)),
+    )
+    return out
+
+
+@router.post("/gait", response_model=GaitResponse)
+def gait(req: GaitRequest, settings: SettingsDep) -> GaitResponse:
+    """A statically stable crawl gait: feet, joints, mass centre and stability margin."""
+    design = _design(req)
+    try:
+        g = crawl_gait(
+            design,
+            state=req.state,
+            stride=req.stride,
+            body_height=req.body_height,
+            clearance=req.clearance,
+            step_height=req.step_height,
+            t_shift=req.t_shift,
+            t_swing=req.t_swing,
+            cycles=req.cycles,
+            dt=req.dt,
+            body_shift=req.body_shift,
+            max_samples=settings.max_samples,
+        )
+    except ValueError as exc:
+        msg = str(exc)
+        head = msg.split(":", 1)[0].strip()
+        if head.startswith("legs"):
+            raise FieldError(("body", "design", "legs"), msg) from None
+        raise _value_error(exc, ("body",)) from None
+    i = int(g.margin.argmin())
+    return GaitResponse(
+        state=g.state,
+        leg_names=[leg.name for leg in design.legs],
+        t=g.t.tolist(),
+        body=g.body.tolist(),
+        hips=g.hips.tolist(),
+        knees=g.knees.tolist(),
+        feet=g.feet.tolist(),
+        joint_angles=g.joint_angles.tolist(),
+        stance=g.stance.tolist(),
+        cm=g.cm.tolist(),
+        margin=g.margin.tolist(),
+        min_margin=float(g.margin[i]),
+        t_min_margin=float(g.t[i]),
+        mass=g.mass,
+        steps=[GaitStepOut(**s.__dict__) for s in g.steps],
+        params=g.params,
+    )

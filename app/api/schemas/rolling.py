@@ -1,0 +1,274 @@
+"""Request/response schemas of the rolling quadrupeds' endpoints (SI units, radians).
+
+A request's ``design`` is a full :class:`~app.core.rolling.design.RollingDesign`; omitted,
+the ``preset`` named (default ``sqr-default``, ``cqr-default`` for the CQR leg torque) is
+used.  Design errors are 422s whose ``loc`` names the field: ``design.shell.R2``,
+``design.legs.<i>`` (a leg outside the closed shell), ``design.leg_masses.<i>``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, WrapValidator
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from app.core.motion import MAX_EXPRESSION_LENGTH
+from app.core.rolling.design import RollingDesign
+from app.core.rolling.trajectories import (
+    DEFAULT_GAMMA_V,
+    DEFAULT_MOTOR_ACCEL,
+    MAX_T_END,
+    SPEED_LEVELS,
+)
+
+_HALF_PI = math.pi / 2
+_LEG_MSG = re.compile(r"^(?:Value error, )?(legs|leg_masses)\[(\d+)\]")
+
+
+def _design_errors(value: Any, handler, _info) -> RollingDesign | None:
+    """Validate a design; move model-level errors that name ``legs[i]`` or
+    ``leg_masses[i]`` to that location, and reject ``R2 ≥ R1`` also when R2 is left at its
+    default (the shell model only checks an R2 that is given)."""
+    try:
+        design = handler(value)
+    except ValidationError as exc:
+        errors = []
+        for err in exc.errors():
+            loc = tuple(err["loc"])
+            m = _LEG_MSG.match(err["msg"])
+            if not loc and m:
+                loc = (m.group(1), int(m.group(2)))
+            errors.append(
+                InitErrorDetails(
+                    type=PydanticCustomError(err["type"], "{msg}", {"msg": err["msg"]}),
+                    loc=loc,
+                    input=err.get("input"),
+                )
+            )
+        raise ValidationError.from_exception_data("RollingDesign", errors) from None
+    if design is not None and design.shell.R2 >= design.shell.R1:
+        raise ValidationError.from_exception_data(
+            "RollingDesign",
+            [
+                InitErrorDetails(
+                    type=PydanticCustomError(
+                        "value_error",
+                        "R2 ({r2} m) must be smaller than R1 ({r1} m)",
+                        {"r2": design.shell.R2, "r1": design.shell.R1},
+                    ),
+                    loc=("shell", "R2"),
+                    input=design.shell.R2,
+                )
+            ],
+        )
+    return design
+
+
+DesignIn = Annotated[RollingDesign | None, WrapValidator(_design_errors)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+NonNeg = Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)]
+
+_DESIGN = Field(
+    None,
+    description="The robot (shell R1, R2, M_ball; legs with joint angles or `leg_masses`). "
+    "Omitted: the `preset`.",
+)
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ------------------------------------------------------------------ analyze
+class AnalyzeRequest(_Request):
+    design: DesignIn = _DESIGN
+    preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
+    model: Literal["rigorous", "paper"] = Field(
+        "rigorous", description="`rigorous` (planar rolling without slip) or `paper` (eqs 33/35)."
+    )
+    gamma: Finite = Field(
+        0.0, gt=-_HALF_PI, lt=_HALF_PI, description="Incline (rad), > 0 uphill towards +x."
+    )
+    T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m), eq. 19.")
+    gamma_v: NonNeg = Field(0.0, description="Viscous rolling-friction coefficient (N·m·s).")
+    omega: Finite = Field(0.0, ge=-1e4, le=1e4, description="Shell angular velocity ω (rad/s).")
+
+
+class AnalyzeResponse(BaseModel):
+    I_ball: float = Field(description="Shell inertia, eq. 28 (kg·m²).")
+    I_legs: float = Field(description="Legs' inertia: eq. 29 (paper) / about the axis (kg·m²).")
+    I: float = Field(description="Inertia of the φ̈ equation (kg·m²).")  # noqa: E741
+    M_mc: float = Field(description="Legs' mass, eq. 21 (kg).")
+    r_mc: float = Field(description="Legs' mass-centre distance (m): eq. 27 / from the axis.")
+    theta_mc: float = Field(description="Tilt from the downward vertical towards +x (rad).")
+    phi_ddot: float = Field(description="Rolling acceleration (rad/s²).")
+    max_slope: float = Field(description="Steepest slope (rad): eq. 39 / rigorous.")
+
+
+# ----------------------------------------------------------------- simulate
+Motor = Annotated[float, Field(allow_inf_nan=False, ge=-1e3, le=1e3)] | Annotated[
+    str, Field(min_length=1, max_length=MAX_EXPRESSION_LENGTH)
+]
+
+
+class ConstantTrajectory(_Request):
+    kind: Literal["constant"]
+    omega: Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)] | Literal[
+        "low", "medium", "fast"
+    ] = Field(
+        "medium",
+        description=f"Motor speed (rad/s, legs relative to the shell) or a level {SPEED_LEVELS}.",
+    )
+    motor_accel: Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)] | None = Field(
+        DEFAULT_MOTOR_ACCEL, description="Motors' acceleration limit (rad/s²); null or 0: a step."
+    )
+
+
+class SquareTrajectory(_Request):
+    kind: Literal["square"]
+
+
+class CircleTrajectory(_Request):
+    kind: Literal["circle"]
+    lam: Finite = Field(
+        math.radians(15.3),
+        ge=-math.radians(80),
+        le=math.radians(80),
+        description="Lateral tilt λ of the legs' assembly (rad); paper: 15.3°, 12.1°, 8.3°, 5.7°.",
+    )
+    omega: Finite = Field(2.0, ge=-1e3, le=1e3, description="Drive motor speed (rad/s).")
+    t_ramp: Finite = Field(0.0, ge=0, le=MAX_T_END, description="Time to reach λ (s).")
+
+
+TrajectorySpec = Annotated[
+    ConstantTrajectory | SquareTrajectory | CircleTrajectory, Field(discriminator="kind")
+]
+
+
+class SimulateRequest(_Request):
+    design: DesignIn = _DESIGN
+    preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
+    motors: list[Motor] | None = Field(
+        None,
+        min_length=4,
+        max_length=4,
+        description="Four motor laws (motion functions of `time`, or numbers): the speeds "
+        "(rad/s) of the legs relative to the shell on the cross rig (axes at 45°, 135°, "
+        "225°, 315°).",
+    )
+    trajectory: TrajectorySpec | None = Field(
+        None, description="A built-in run: `constant`, `square` (the paper's), `circle`."
+    )
+    t_end: float | None = Field(
+        None,
+        gt=0,
+        le=MAX_T_END,
+        allow_inf_nan=False,
+        description=f"Duration (s, ≤ {MAX_T_END:g}); default 20 (constant, motors), 80 "
+        "(square), 40 (circle).",
+    )
+    dt: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m).")
+    gamma_v: NonNeg = Field(DEFAULT_GAMMA_V, description="Viscous rolling friction (N·m·s).")
+
+
+class SimulateResponse(BaseModel):
+    kind: str
+    t: list[float]
+    x: list[float]
+    y: list[float]
+    heading: list[float] = Field(description="Direction of travel (rad, +x towards +y).")
+    speed: list[float]
+    omega_shell: list[float] = Field(description="Shell rolling rate (rad/s).")
+    omega: list[list[float]] = Field(description="Shell angular velocity [ωx, ωy, ωz] (rad/s).")
+    quat: list[list[float]] = Field(description="Shell orientation [w, x, y, z].")
+    com: list[list[float]] = Field(description="Legs' mass centre relative to the centre (m).")
+    motor_names: list[str]
+    motor_speeds: list[list[float]] = Field(description="Per motor: the law's values (rad/s).")
+    motor_angles: list[list[float]] = Field(description="Per motor: its angle (rad).")
+    motor_torques: list[list[float]] = Field(description="Per motor: its torque (N·m).")
+    warnings: list[str]
+    summary: dict[str, Any]
+    compute_s: float
+
+
+# ---------------------------------------------------------------- leg torque
+class LegTorqueRequest(_Request):
+    design: DesignIn = _DESIGN
+    preset: str = Field("cqr-default", description="Preset used when `design` is omitted.")
+    leg: int = Field(0, ge=0, le=3, description="Leg index (0 front-left … 3 rear-right).")
+    phi_roll: Finite = Field(0.0, ge=-1e4, le=1e4, description="Rolling angle of the shell (rad).")
+    m: NonNeg | None = Field(None, description="Override: leg mass (kg).")
+    l: NonNeg | None = Field(None, description="Override: hip → leg mass centre (m).")  # noqa: E741
+    R: NonNeg | None = Field(None, description="Override: hip distance from the axis (m).")
+    R1: NonNeg | None = Field(None, description="Override: outer radius (m).")
+    phi: Finite | None = Field(None, description="Override: attachment angle φ (rad).")
+    theta1: Finite | None = Field(None, description="Override: motor angle θ_1 (rad).")
+    J: NonNeg | None = Field(None, description="Override: leg inertia about its mass centre.")
+    alpha_s: Finite = Field(0.0, ge=-1e6, le=1e6, description="Shell angular acceleration.")
+    alpha_1: Finite = Field(0.0, ge=-1e6, le=1e6, description="Motor angular acceleration.")
+    omega_s: Finite = Field(0.0, ge=-1e4, le=1e4, description="Shell angular velocity (rad/s).")
+    omega_1: Finite = Field(0.0, ge=-1e4, le=1e4, description="Motor angular velocity (rad/s).")
+    beta: Finite = Field(0.0, ge=-1e4, le=1e4, description="Heading β (rad), eq. 15 only.")
+
+
+class LegTorqueResponse(BaseModel):
+    params: dict[str, float]
+    eq15: float = Field(description="Eq. 15 as printed (N·m).")
+    eq15_corrected: float = Field(description="Eq. 15 with Sβ Cβ → Sβ² (= eq. 18).")
+    eq18: float = Field(description="Eq. 18 as printed (N·m).")
+    complete: float = Field(description="Complete derivation, with the leg's own inertia J.")
+    complete_point_mass: float = Field(description="Complete derivation with J = 0.")
+
+
+# ---------------------------------------------------------------------- gait
+class GaitRequest(_Request):
+    design: DesignIn = _DESIGN
+    preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
+    state: Literal["open", "closed"] = Field(
+        "open", description="`open`: lid open by `shell.open_angle`; `closed`: halves joined."
+    )
+    stride: float = Field(0.06, gt=0, le=10, allow_inf_nan=False, description="Stride (m).")
+    body_height: float | None = Field(
+        None, gt=0, le=10, allow_inf_nan=False, description="Shell-centre height (m)."
+    )
+    clearance: float = Field(
+        0.01, ge=0, le=10, allow_inf_nan=False, description="Default height above R1 (m)."
+    )
+    step_height: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="(m)")
+    t_shift: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
+    t_swing: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
+    cycles: int = Field(2, ge=1, le=100)
+    dt: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    body_shift: Literal["optimal", "uniform"] = "optimal"
+
+
+class GaitStepOut(BaseModel):
+    kind: str
+    t0: float
+    t1: float
+    leg: int | None
+    x0: float
+    x1: float
+
+
+class GaitResponse(BaseModel):
+    state: str
+    leg_names: list[str]
+    t: list[float]
+    body: list[list[float]] = Field(description="Shell centre [x, y, z] (m).")
+    hips: list[list[list[float]]]
+    knees: list[list[list[float]]]
+    feet: list[list[list[float]]] = Field(description="Per sample, per leg [x, y, z] (m).")
+    joint_angles: list[list[list[float]]] = Field(description="Per sample, per leg [q_h, q_k].")
+    stance: list[list[bool]]
+    cm: list[list[float]] = Field(description="Whole-robot mass centre [x, y, z] (m).")
+    margin: list[float] = Field(description="Stability margin (m), > 0: statically stable.")
+    min_margin: float
+    t_min_margin: float
+    mass: float
+    steps: list[GaitStepOut]
+    params: dict[str, Any]

@@ -1,0 +1,51 @@
+"""Schemas of the tracked robot's fit endpoints (issue 3): SI units, radians."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.core.tracked.mechanism import Joints, Mechanism
+from app.core.tracked.pipes import BendPlane, Pipe
+
+FitMode = Literal["auto", "resting", "pressing"]
+
+_MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
+_MODE = Field(
+    "auto",
+    description="`resting` on the lower wall, `pressing` opposite walls, `auto`: pressing in "
+    "vertical pipes, resting otherwise.",
+)
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class FitRequest(_Request):
+    mechanism: Mechanism = _MECH
+    joints: Joints = Field(default_factory=Joints, description="The six positioning drives (rad).")
+    pipe: Pipe
+    mode: FitMode = _MODE
+
+
+class AutofitRequest(_Request):
+    mechanism: Mechanism = _MECH
+    pipe: Pipe
+    mode: FitMode = _MODE
+
+
+class EnvelopeRequest(_Request):
+    mechanism: Mechanism = _MECH
+
+
+class ElbowRequest(_Request):
+    mechanism: Mechanism = _MECH
+    joints: Joints | None = Field(
+        None, description="Fixed configuration; omitted: auto-fit re-run along the bend."
+    )
+    pipe: Pipe
+    bend_radius: float = Field(gt=0, le=20, allow_inf_nan=False, description="Centreline radius (m).")
+    plane: BendPlane = "horizontal"
+    mode: FitMode = _MODE
