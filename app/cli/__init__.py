@@ -13,6 +13,7 @@ import argparse
 import sys
 
 from app.cli import commands as _commands  # noqa: F401 - registers the commands
+from app.cli import fit_commands as _fit_commands  # noqa: F401
 from app.cli.registry import COMMANDS, CliError, Command, arg, command
 
 

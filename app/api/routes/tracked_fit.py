@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter
-from pydantic import ValidationError
 
 from app.api.errors import FieldError
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
+from app.core.errors import error_message
 from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
 from app.core.tracked.envelope import envelope
@@ -22,10 +22,7 @@ _PIPE_FIELDS = {"diameter", "width", "height", "inclination", "shape", "orientat
 
 def _field_error(exc: ValueError) -> FieldError:
     """Core errors read "<field>: <why>"; put the field where it lives in the request."""
-    if isinstance(exc, ValidationError):  # a core model built inside the call
-        msg = exc.errors(include_url=False)[0]["msg"].removeprefix("Value error, ")
-    else:
-        msg = str(exc)
+    msg = error_message(exc)
     name = msg.split(":", 1)[0].strip() if ":" in msg else ""
     if name in JOINT_NAMES:
         loc: tuple[str, ...] = ("body", "joints", name)

@@ -1,0 +1,124 @@
+"""``fit``, ``autofit``, ``envelope``, ``elbow``: the tracked robot in its pipe (issue 3).
+
+Each reads a tracked design (its mechanism, joints, pipe and elbow set-up) and writes the
+same JSON as the matching ``POST /api/tracked/...`` endpoint; ``--format csv`` writes the
+per-part clearances (fit, autofit) or the result's scalar entries (envelope, elbow).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+from typing import Any
+
+from app.cli.files import DESIGN, FORMAT, OUTPUT, dump_json, output_format, read_design, write_text
+from app.cli.registry import CliError, arg, command
+from app.core.errors import error_message
+
+MODE = arg(
+    "--mode",
+    choices=("auto", "resting", "pressing"),
+    default="auto",
+    help="resting on the lower wall, pressing opposite walls; auto: pressing when vertical",
+)
+
+
+def _tracked(source: str):
+    design = read_design(source)
+    if design.family != "tracked":
+        raise CliError(f"the {design.family} family has no pipe fit")
+    return design.tracked
+
+
+def _rows_csv(rows: list[dict[str, Any]]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else ["name"], lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def _scalars(result: dict[str, Any], prefix: str = "") -> list[dict[str, Any]]:
+    """Flatten nested entries into ``quantity,value`` rows (lists get their index)."""
+    rows: list[dict[str, Any]] = []
+    for key, value in result.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            rows += _scalars(value, name + ".")
+        elif isinstance(value, list | tuple) and all(not isinstance(v, dict | list) for v in value):
+            rows += [{"quantity": f"{name}[{i}]", "value": v} for i, v in enumerate(value)]
+        elif not isinstance(value, list | tuple):
+            rows.append({"quantity": name, "value": value})
+    return rows
+
+
+def _write(result: dict[str, Any], args: argparse.Namespace, table: list[dict[str, Any]]) -> None:
+    text = _rows_csv(table) if output_format(args) == "csv" else dump_json(result)
+    write_text(text, args.output)
+
+
+def _call(fn, *a, **kw):
+    try:
+        return fn(*a, **kw)
+    except ValueError as exc:
+        raise CliError(error_message(exc)) from None
+
+
+def _mode(args: argparse.Namespace) -> str | None:
+    return None if args.mode == "auto" else args.mode
+
+
+@command("fit", "check the design's joints in its pipe: clearances, contacts, reasons", DESIGN, OUTPUT, FORMAT, MODE)
+def fit(args: argparse.Namespace) -> None:
+    """Per-part clearance (m, negative = interference), track contacts and the reasons of a
+    misfit, as POST /api/tracked/fit."""
+    from app.core.tracked.fit import check_fit
+
+    t = _tracked(args.design)
+    result = _call(check_fit, t.mechanism, t.joints, t.pipe, mode=_mode(args)).to_dict()
+    _write(result, args, result["parts"])
+
+
+@command("autofit", "find the joints that put both tracks on the design's pipe wall", DESIGN, OUTPUT, FORMAT, MODE)
+def autofit(args: argparse.Namespace) -> None:
+    """The widest resting stance (horizontal) or the parallel extension pressing opposite
+    walls (vertical), as POST /api/tracked/autofit; `joints` is null if none exists."""
+    from app.core.tracked.autofit import autofit as run
+
+    t = _tracked(args.design)
+    result = _call(run, t.mechanism, t.pipe, mode=_mode(args)).to_dict()
+    _write(result, args, result.get("parts", []))
+
+
+@command("envelope", "smallest pipe and duct, vertical and parallel-extension ranges", DESIGN, OUTPUT, FORMAT)
+def envelope(args: argparse.Namespace) -> None:
+    """The mechanism's envelope beside the paper's figures, as POST /api/tracked/envelope."""
+    from app.core.tracked.envelope import envelope as run
+
+    result = _call(run, _tracked(args.design).mechanism).to_dict()
+    _write(result, args, _scalars(result))
+
+
+@command(
+    "elbow",
+    "can the robot pass a 90° elbow of the design's pipe",
+    DESIGN,
+    OUTPUT,
+    FORMAT,
+    MODE,
+    arg("--bend-radius", type=float, metavar="M", help="centreline radius (m; default: the design's)"),
+    arg("--plane", choices=("horizontal", "vertical"), help="bend plane (default: the design's)"),
+    arg("--fixed", action="store_true", help="keep the design's joints (default: auto-fit along the bend)"),
+)
+def elbow(args: argparse.Namespace) -> None:
+    """Worst clearance along the bend and where, and the smallest bend radius passed, as
+    POST /api/tracked/elbow."""
+    from app.core.tracked.elbow import elbow_passage
+
+    t = _tracked(args.design)
+    radius = t.elbow.bend_radius if args.bend_radius is None else args.bend_radius
+    plane = args.plane or t.elbow.plane
+    joints = t.joints if args.fixed else None
+    result = _call(elbow_passage, t.mechanism, joints, t.pipe, radius, plane, mode=_mode(args)).to_dict()
+    _write(result, args, _scalars(result))
