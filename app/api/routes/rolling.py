@@ -66,7 +66,12 @@ def analyze(req: AnalyzeRequest) -> AnalyzeResponse:
     design = _design(req)
     try:
         out = core_analyze(
-            design, model=req.model, gamma=req.gamma, T_c=req.T_c, gamma_v=req.gamma_v, omega=req.omega
+            design,
+            model=req.model,
+            gamma=req.gamma,
+            T_c=req.T_c,
+            gamma_v=req.gamma_v,
+            omega=req.omega,
         )
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
@@ -119,10 +124,9 @@ def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
         raise FieldError(("body",), f"simulation failed: {exc}", "diverged") from None
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
-    out = traj.as_dict()
-    if not all(math.isfinite(v) for v in out["x"] + out["y"] + out["speed"]):
+    if not traj.is_finite():
         raise FieldError(("body",), "simulation diverged (non-finite state)", "diverged")
-    return SimulateResponse(**out)
+    return SimulateResponse(**traj.as_dict())
 
 
 @router.post("/cqr/leg-torque", response_model=LegTorqueResponse)
@@ -137,9 +141,7 @@ def leg_torque(req: LegTorqueRequest) -> LegTorqueResponse:
         v = getattr(req, name)
         if v is not None:
             p[name] = float(v)
-    st = dict(
-        alpha_s=req.alpha_s, alpha_1=req.alpha_1, omega_s=req.omega_s, omega_1=req.omega_1
-    )
+    st = dict(alpha_s=req.alpha_s, alpha_1=req.alpha_1, omega_s=req.omega_s, omega_1=req.omega_1)
     geo = {k: p[k] for k in ("m", "l", "R", "R1", "phi", "theta1")}
     out = LegTorqueResponse(
         params=p,

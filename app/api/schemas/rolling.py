@@ -109,16 +109,18 @@ class AnalyzeResponse(BaseModel):
 
 
 # ----------------------------------------------------------------- simulate
-Motor = Annotated[float, Field(allow_inf_nan=False, ge=-1e3, le=1e3)] | Annotated[
-    str, Field(min_length=1, max_length=MAX_EXPRESSION_LENGTH)
-]
+Motor = (
+    Annotated[float, Field(allow_inf_nan=False, ge=-1e3, le=1e3)]
+    | Annotated[str, Field(min_length=1, max_length=MAX_EXPRESSION_LENGTH)]
+)
 
 
 class ConstantTrajectory(_Request):
     kind: Literal["constant"]
-    omega: Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)] | Literal[
-        "low", "medium", "fast"
-    ] = Field(
+    omega: (
+        Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)]
+        | Literal["low", "medium", "fast"]
+    ) = Field(
         "medium",
         description=f"Motor speed (rad/s, legs relative to the shell) or a level {SPEED_LEVELS}.",
     )
