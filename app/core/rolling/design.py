@@ -109,6 +109,7 @@ class Shell(BaseModel):
         "m",
         ge=0,
         le=10,
+        validate_default=True,  # the default must also be checked against a smaller R1
     )
     M_ball: float = _f(
         0.6,

@@ -195,3 +195,14 @@ def test_assignment_validates_the_whole_design_and_is_atomic():
     with pytest.raises(ValidationError):
         d.family = "tracked"
     assert d.family == "sqr"
+
+
+def test_default_inner_radius_is_checked_against_a_smaller_outer_radius():
+    # R2 defaults to 0.117 m; a shell of R1 = 0.05 m with that default cannot exist.
+    import pytest
+    from pydantic import ValidationError
+
+    from app.core.rolling.design import Shell
+
+    with pytest.raises(ValidationError, match="R2"):
+        Shell(R1=0.05)
