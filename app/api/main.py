@@ -21,6 +21,7 @@ from app.api.routes import (
     presets,
     rolling,
     tracked,
+    tracked_drives,
     tracked_fit,
     viewer,
 )
@@ -74,7 +75,7 @@ def create_app(
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
 
-    for module in (health, presets, motion, tracked, tracked_fit, rolling, designs):
+    for module in (health, presets, motion, tracked, tracked_fit, tracked_drives, rolling, designs):
         app.include_router(module.router, prefix="/api")
     app.include_router(viewer.router)
     app.include_router(pages.router)

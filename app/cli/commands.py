@@ -1,7 +1,7 @@
 """The commands of ``python -m app`` (besides ``serve``). One function each; see ``registry``.
 
-Commands of analyses that are not in the studio yet (fit, autofit, envelope, elbow,
-drive-torques, traction, sqr) are added here with their core modules.
+Commands of analyses that are not in the studio yet (fit, autofit, envelope, elbow, sqr)
+are added here with their core modules.
 """
 
 from __future__ import annotations
@@ -124,21 +124,241 @@ def _number_or_text(value: str) -> float | str:
         return value
 
 
+_ROBOT_FORMATS = ("design", "urdf", "mjcf", "stl", "glb", "pipe-stl", "pipe-glb")
+_SUFFIX_FORMAT = {".urdf": "urdf", ".xml": "mjcf", ".mjcf": "mjcf", ".stl": "stl", ".glb": "glb"}
+
+
 @command(
     "export",
-    "read a design (any schema version) and write it as a normalized design file",
+    "write a design as a normalized design file, or its robot as URDF, MJCF, STL or GLB",
     DESIGN,
     OUTPUT,
     arg("--bare", action="store_true", help="write the design document alone, without the file header"),
+    arg(
+        "--format",
+        choices=_ROBOT_FORMATS,
+        default=None,
+        help="design (default), the robot in the design's configuration as urdf, mjcf, stl or "
+        "glb, or the design's pipe as pipe-stl / pipe-glb (default: from the output file's "
+        "suffix: .urdf, .xml/.mjcf, .stl, .glb; else design)",
+    ),
+    arg("--in-pipe", action="store_true", help="stl/glb: place the robot in the design's pipe"),
+    arg("--floating", action="store_true", help="mjcf: give the body a free joint"),
+    arg("--servo", default=None, help="servo of the drives' limits (catalog key, see drive-torques)"),
+    arg("--pipe-length", type=float, default=1.0, metavar="M", help="pipe-stl/pipe-glb length (m)"),
 )
 def export(args: argparse.Namespace) -> None:
     """The design upgraded to the current schema, validated, every default filled in; the
-    file that POST /api/designs/import reads (or, with --bare, the design document)."""
-    from app.core.documents import export_file
+    file that POST /api/designs/import reads (or, with --bare, the design document).  With a
+    robot format: the tracked robot's mechanism in the design's joints, the files of
+    POST /api/tracked/export/{urdf|mjcf|stl|glb} (and /export/pipe)."""
+    from pathlib import Path
 
+    fmt = args.format
+    if fmt is None:
+        suffix = Path(args.output).suffix.lower() if args.output else ""
+        fmt = _SUFFIX_FORMAT.get(suffix, "design")
     design = read_design(args.design)
-    value = design.model_dump(mode="json") if args.bare else export_file(design)
-    write_text(dump_json(value, indent=2), args.output)
+    if fmt == "design":
+        from app.core.documents import export_file
+
+        value = design.model_dump(mode="json") if args.bare else export_file(design)
+        write_text(dump_json(value, indent=2), args.output)
+        return
+    from app.core.tracked.export import pipe_file, robot_file
+    from app.core.tracked.servos import DEFAULT_SERVO
+
+    if design.family != "tracked":
+        raise CliError(f"export: the {design.family} family has no robot export")
+    tracked = design.tracked
+    try:
+        if fmt.startswith("pipe-"):
+            data = pipe_file(tracked.pipe, fmt.removeprefix("pipe-"), args.pipe_length)
+        else:
+            data = robot_file(
+                fmt,
+                tracked.mechanism,
+                tracked.joints,
+                pipe=tracked.pipe if args.in_pipe else None,
+                servo=args.servo or DEFAULT_SERVO,
+                floating=args.floating,
+            )
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    _write_bytes(data, args.output)
+
+
+def _write_bytes(data: bytes, output: str | None) -> None:
+    """Binary twin of ``write_text``: stdout, or ``output`` written atomically."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    if not output or output == "-":
+        sys.stdout.flush()
+        sys.stdout.buffer.write(data)
+        sys.stdout.buffer.flush()
+        return
+    path = Path(output)
+    if path.is_dir():
+        raise CliError(f"{output}: is a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.")
+    except OSError as exc:
+        raise CliError(f"{output}: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise CliError(f"{output}: {exc.strerror or exc}") from None
+
+
+def _tracked(design, name: str):
+    if design.family != "tracked":
+        raise CliError(f"{name}: the {design.family} family has no positioning drives")
+    return design.tracked
+
+
+@command(
+    "drive-torques",
+    "positioning-drive torques of a design for a load case (paper section 5); JSON or CSV",
+    DESIGN,
+    OUTPUT,
+    FORMAT,
+    arg(
+        "--load-case",
+        choices=("lift_track", "vertical_press", "axial_gravity"),
+        default="lift_track",
+        help="load case (default lift_track: body horizontal, tracks in the air)",
+    ),
+    arg("--payload", type=float, metavar="N", help="force per track of vertical_press/axial_gravity (N)"),
+    arg(
+        "--drive",
+        nargs=2,
+        action="append",
+        metavar=("NAME", "EXPR"),
+        help="impose a motion function of time (rad) on a drive; repeatable; with --t-end",
+    ),
+    arg("--trajectory", metavar="FILE", help="a trajectory as JSON: {t_end, dt, drives: {NAME: {expression|table}}}"),
+    arg("--demo", action="store_true", help="the studio's Fig. 4-like trajectory of the left track"),
+    arg("--t-end", type=float, metavar="S", help="trajectory duration (s), with --drive"),
+    arg("--dt", type=float, default=0.01, metavar="S", help="trajectory step (s), with --drive"),
+    arg("--servo", default=None, help="servo of every drive (catalog key; default hitec_hs7950th)"),
+    arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
+    arg("--max-samples", type=int, metavar="N", help="bound on trajectory samples (default: the settings')"),
+)
+def drive_torques(args: argparse.Namespace) -> None:
+    """Holding torques of the six positioning drives in the design's joints, and with a
+    trajectory the torques over time, peaks, servo margins and the limiting drive - the
+    result of POST /api/tracked/drive-torques.  CSV: t and the six torques (N·m), one row per
+    sample (one row without a trajectory)."""
+    import json
+    from pathlib import Path
+
+    from app.core.config import Settings
+    from app.core.results import columns_csv
+    from app.core.tracked.drives import DriveMotion, Trajectory, demo_trajectory
+    from app.core.tracked.drives import drive_torques as run
+    from app.core.tracked.mechanism import JOINT_NAMES
+
+    tracked = _tracked(read_design(args.design), "drive-torques")
+    given = sum(x is not None and x is not False for x in (args.drive, args.trajectory, args.demo or None))
+    if given > 1:
+        raise CliError("give one of --drive, --trajectory or --demo")
+    traj = None
+    try:
+        if args.drive:
+            if args.t_end is None:
+                raise CliError("--drive needs --t-end")
+            traj = Trajectory(
+                t_end=args.t_end,
+                dt=args.dt,
+                drives={name: DriveMotion(expression=expr) for name, expr in args.drive},
+            )
+        elif args.trajectory:
+            try:
+                raw = Path(args.trajectory).read_text(encoding="utf-8")
+            except OSError as exc:
+                raise CliError(f"{args.trajectory}: {exc.strerror or exc}") from None
+            try:
+                traj = Trajectory.model_validate(json.loads(raw))
+            except json.JSONDecodeError as exc:
+                raise CliError(f"{args.trajectory}: not JSON ({exc.msg})") from None
+        elif args.demo:
+            traj = demo_trajectory(tracked.mechanism, tracked.joints)
+    except ValidationError as exc:
+        raise CliError(f"invalid trajectory: {validation_message(exc)}") from None
+    max_samples = args.max_samples or Settings().max_samples
+    try:
+        result = run(
+            tracked.mechanism,
+            tracked.joints,
+            args.load_case,
+            payload=args.payload,
+            trajectory=traj,
+            servo=args.servo,
+            rated_fraction=args.rated_fraction,
+            max_samples=max_samples,
+        )
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    if result.series is not None:
+        for w in result.series.warnings:
+            warn(w)
+    if output_format(args) == "csv":
+        if result.series is not None:
+            cols = {"t": result.series.t.tolist()}
+            cols |= {n: result.series.torque[:, k].tolist() for k, n in enumerate(JOINT_NAMES)}
+        else:
+            cols = {"t": [0.0]} | {n: [float(result.torque[k])] for k, n in enumerate(JOINT_NAMES)}
+        text = columns_csv(cols)
+    else:
+        text = dump_json(result.to_dict())
+    write_text(text, args.output)
+
+
+@command(
+    "traction",
+    "can the design hold / climb its pipe: press force, drive and sprocket torques, the limit",
+    DESIGN,
+    OUTPUT,
+    arg("--surface", default=None, help="wall surface preset (default: the pipe's surface)"),
+    arg("--mu", type=float, default=None, help="friction coefficient (instead of --surface)"),
+    arg("--safety-factor", type=float, default=1.5, metavar="SF", help="multiplies the loads (default 1.5)"),
+    arg("--mode", choices=("auto", "resting", "pressing"), default="auto", help="placement in the pipe"),
+    arg("--autofit", action="store_true", help="use auto-fit's pose instead of the design's joints"),
+    arg("--design-params", action="store_true", help="use the design's dynamics parameters (default: its masses, dry)"),
+    arg("--servo", default=None, help="servo of the positioning drives (catalog key)"),
+    arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
+    arg("--sprocket-torque-limit", type=float, metavar="NM", help="track motor torque (N·m)"),
+)
+def traction(args: argparse.Namespace) -> None:
+    """Wall-press force to hold and to climb the design's pipe, the positioning-drive torque
+    that produces it, the sprocket torque to climb, and what limits the design - the result
+    of POST /api/tracked/traction (JSON)."""
+    from app.core.tracked.servos import DEFAULT_SERVO
+    from app.core.tracked.traction import traction as run
+
+    tracked = _tracked(read_design(args.design), "traction")
+    try:
+        result = run(
+            tracked.mechanism,
+            tracked.pipe,
+            joints=None if args.autofit else tracked.joints,
+            surface=args.surface,
+            mu=args.mu,
+            safety_factor=args.safety_factor,
+            params=tracked.params if args.design_params else None,
+            servo=args.servo or DEFAULT_SERVO,
+            rated_fraction=args.rated_fraction,
+            sprocket_torque_limit=args.sprocket_torque_limit,
+            mode=None if args.mode == "auto" else args.mode,
+        )
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    write_text(dump_json(result.to_dict()), args.output)
 
 
 @command("presets", "list the presets a design can start from")

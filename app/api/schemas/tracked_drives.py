@@ -1,0 +1,148 @@
+"""Schemas of the positioning-drive, traction and export endpoints (issue 4): SI units, rad."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from app.core.tracked.drives import LoadCase, Loads, Trajectory
+from app.core.tracked.environment import Environment
+from app.core.tracked.mechanism import Joints, Mechanism
+from app.core.tracked.params import TrackedParams
+from app.core.tracked.pipes import Pipe, Surface
+from app.core.tracked.servos import DEFAULT_SERVO, SERVOS
+
+_MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
+_SERVO = Field(
+    DEFAULT_SERVO, description="Servo of every drive (catalog key): " + ", ".join(SERVOS) + "."
+)
+_FRACTION = Field(
+    None,
+    gt=0,
+    le=1,
+    allow_inf_nan=False,
+    description="Rated torque as a fraction of the stall torque (default: the studio's 0.5).",
+)
+
+
+class _Request(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class DriveTorquesRequest(_Request):
+    mechanism: Mechanism = _MECH
+    joints: Joints = Field(default_factory=Joints, description="The six positioning drives (rad).")
+    load_case: LoadCase = Field(
+        "lift_track",
+        description="`lift_track` (body horizontal, tracks in the air), `vertical_press` (body "
+        "vertical, tracks pressing the wall with the payload), `axial_gravity` (gravity along "
+        "the body axis, payload on the tracks), `custom` (give `loads`).",
+    )
+    payload: float | None = Field(
+        None,
+        ge=0,
+        le=1e5,
+        allow_inf_nan=False,
+        description="Force per track (N) of vertical_press / axial_gravity; default the robot's "
+        "weight.",
+    )
+    loads: Loads | None = Field(None, description="Gravity and track forces of a custom case.")
+    trajectory: Trajectory | None = Field(None, description="Imposed drive motions.")
+    servo: str = _SERVO
+    servos: dict[str, str] | None = Field(None, description="Servo per drive name (overrides).")
+    rated_fraction: float | None = _FRACTION
+    include_series: bool = Field(True, description="Return the time series of a trajectory.")
+
+
+class DriveEntry(BaseModel):
+    name: str
+    kind: str
+    torque: float = Field(description="Static holding torque at `joints` (N·m, signed).")
+    peak_torque: float = Field(description="Max |torque| over the trajectory (N·m).")
+    rated_torque: float
+    stall_torque: float
+    margin: float = Field(description="1 − peak/rated.")
+    ok: bool
+    servo: str
+
+
+class DriveTorquesResponse(BaseModel):
+    drives: list[DriveEntry]
+    total_mass: float
+    load_case: str
+    payload: float | None
+    gravity: list[float]
+    limiting_drive: str
+    servo: dict
+    paper: list[dict]
+    assumptions: list[str]
+    time_series: dict | None = None
+
+
+class TractionRequest(_Request):
+    mechanism: Mechanism = _MECH
+    joints: Joints | None = Field(None, description="Configuration; omitted: auto-fit's pose.")
+    pipe: Pipe
+    surface: Surface | None = Field(
+        None, description="Wall surface preset; omitted (and no mu): the pipe's surface."
+    )
+    mu: float | None = Field(
+        None, gt=0, le=5, allow_inf_nan=False, description="Friction coefficient (wins)."
+    )
+    safety_factor: float = Field(
+        1.5, ge=1, le=10, allow_inf_nan=False, description="Multiplies the loads."
+    )
+    params: TrackedParams | None = Field(
+        None, description="Dynamics parameters; omitted: the design's masses, dry, no tether."
+    )
+    environment: Environment | None = None
+    servo: str = _SERVO
+    rated_fraction: float | None = _FRACTION
+    sprocket_torque_limit: float | None = Field(
+        None, gt=0, le=1000, allow_inf_nan=False, description="Track motor torque (N·m)."
+    )
+    mode: Literal["auto", "resting", "pressing"] = "auto"
+
+
+class TractionResponse(BaseModel):
+    can_hold: bool
+    can_climb: bool
+    required_press_force: float | None
+    required_drive_torque: float | None
+    sprocket_torque: float | None
+    limited_by: str | None
+    hold_limited_by: str | None
+    press_force_hold: float | None
+    press_force_climb: float | None
+    drive_torques: dict[str, float] | None
+    mu: float
+    mu_source: str
+    safety_factor: float
+    mode: str
+    joints: dict | None
+    weight: float
+    axial_load_hold: float
+    axial_load_climb: float | None
+    normal_forces: dict[str, float] | None
+    max_press_force: float | None
+    sprocket_torque_limit: float | None
+    servo: str
+    gamma: float
+    notes: list[str]
+
+
+class ExportRequest(_Request):
+    mechanism: Mechanism = _MECH
+    joints: Joints = Field(default_factory=Joints, description="The exported configuration.")
+    pipe: Pipe | None = Field(
+        None, description="STL/GLB: place the robot in this pipe (GLB: with the pipe)."
+    )
+    servo: str = _SERVO
+    floating: bool = Field(False, description="MJCF: give the body a free joint.")
+
+
+class PipeExportRequest(_Request):
+    pipe: Pipe
+    format: Literal["stl", "glb"] = "stl"
+    length: float = Field(1.0, ge=0.01, le=100, allow_inf_nan=False, description="Length (m).")

@@ -1,0 +1,90 @@
+"""``python -m app drive-torques|traction|export --format …``: the core's results, files."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from app.__main__ import main
+from app.cli import COMMANDS
+from app.core.tracked.drives import demo_trajectory, drive_torques
+from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
+
+M = Mechanism()
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_commands_are_registered():
+    assert {"drive-torques", "traction", "export"} <= set(COMMANDS)
+
+
+def test_drive_torques_json_and_csv(capsys):
+    code, out, err = _run(
+        capsys, "drive-torques", "paper-section-8", "--load-case", "vertical_press"
+    )
+    assert code == 0, err
+    got = json.loads(out)
+    expected = drive_torques(M, Joints(), "vertical_press").to_dict()
+    assert got == json.loads(json.dumps(expected))
+    code, out, _ = _run(capsys, "drive-torques", "paper-section-8", "--demo", "--format", "csv")
+    assert code == 0
+    lines = out.strip().splitlines()
+    assert lines[0].split(",") == ["t", *JOINT_NAMES]
+    series = drive_torques(M, Joints(), trajectory=demo_trajectory(M, Joints())).series
+    assert len(lines) == 1 + len(series.t)
+    assert np.allclose(
+        [float(x) for x in lines[-1].split(",")[1:]], series.torque[-1], rtol=0, atol=0
+    )
+
+
+def test_drive_torques_errors(capsys):
+    code, _, err = _run(
+        capsys, "drive-torques", "paper-section-8", "--drive", "left_arm", "3*time", "--t-end", "1"
+    )
+    assert code == 1 and "left_arm" in err and "outside the joint limits" in err
+    code, _, err = _run(capsys, "drive-torques", "paper-section-8", "--drive", "left_arm", "0")
+    assert code == 1 and "--t-end" in err
+
+
+def test_traction_json(capsys):
+    code, out, err = _run(capsys, "traction", "paper-section-8", "--mu", "0.6")
+    assert code == 0, err
+    got = json.loads(out)
+    assert got["mode"] == "resting" and got["mu"] == 0.6
+    assert set(got) >= {
+        "can_hold",
+        "can_climb",
+        "required_press_force",
+        "required_drive_torque",
+        "sprocket_torque",
+        "limited_by",
+    }
+
+
+def test_export_robot_formats(tmp_path, capsys):
+    mujoco = pytest.importorskip("mujoco")
+    target = tmp_path / "robot.xml"
+    code, _, err = _run(capsys, "export", "paper-section-8", "-o", str(target))  # suffix → mjcf
+    assert code == 0, err
+    m = mujoco.MjModel.from_xml_string(target.read_text())
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "configured") == 0
+    code, out, _ = _run(capsys, "export", "paper-section-8", "--format", "urdf")
+    assert code == 0 and "<robot" in out
+    stl = tmp_path / "r.stl"
+    assert _run(capsys, "export", "paper-section-8", "-o", str(stl), "--in-pipe")[0] == 0
+    assert trimesh.load(io.BytesIO(stl.read_bytes()), file_type="stl").volume > 0
+    glb = tmp_path / "pipe.glb"
+    assert _run(capsys, "export", "paper-section-8", "--format", "pipe-glb", "-o", str(glb))[0] == 0
+    assert "pipe" in trimesh.load(str(glb)).graph.nodes_geometry
+    # the design file stays the default
+    code, out, _ = _run(capsys, "export", "paper-section-8")
+    assert code == 0 and json.loads(out)["format"] == "locomotion-studio/design"
