@@ -20,6 +20,7 @@ from app.api.routes import (
     pages,
     presets,
     rolling,
+    sweeps,
     tracked,
     tracked_drives,
     tracked_fit,
@@ -61,6 +62,9 @@ def create_app(
             close = getattr(repository, "close", None)
             if owns_repository and close is not None:
                 close()  # releases pooled connections; a later request reconnects
+            jobs = getattr(app.state, "sweeps", None)
+            if jobs is not None:
+                jobs.close()  # cancels running sweeps; the rows computed so far are kept
 
     app = FastAPI(
         title="Locomotion Studio",
@@ -75,7 +79,7 @@ def create_app(
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
 
-    for module in (health, presets, motion, tracked, tracked_fit, tracked_drives, rolling, designs):
+    for module in (health, presets, motion, tracked, tracked_fit, tracked_drives, rolling, designs, sweeps):
         app.include_router(module.router, prefix="/api")
     app.include_router(viewer.router)
     app.include_router(pages.router)

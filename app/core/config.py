@@ -10,7 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import AliasChoices, Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -54,6 +54,17 @@ class Settings(BaseSettings):
         30.0, gt=0, le=3600, description="Wall-clock budget of one simulation request (s)."
     )
     viewer_enabled: bool = Field(True, description="Start the 3D viewer with the API.")
+    max_sweep_points: int = Field(
+        1_000_000,
+        ge=1,
+        description="Most points of one sweep when no Dask scheduler is configured.",
+    )
+    dask_scheduler: str | None = Field(
+        None,
+        validation_alias=AliasChoices("STUDIO_DASK_SCHEDULER", "DASK_SCHEDULER", "dask_scheduler"),
+        description="Address of a Dask distributed scheduler (e.g. tcp://host:8786) that runs "
+        "the expensive parts of sweeps; default: a local process pool.",
+    )
 
     def resolved_database_url(self) -> str:
         """``database_url``, or the SQLite file ``<data_dir>/studio.db``."""

@@ -1,0 +1,178 @@
+"""Design-space sweeps (background jobs) and optimisation (issue 7).
+
+``POST /sweeps`` validates and starts a sweep (422 naming the field for a bad spec, or when it
+has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured);
+``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels;
+``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /optimize`` runs scipy.optimize.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Query, Request
+from fastapi.responses import Response
+from starlette.concurrency import run_in_threadpool
+
+from app.api.deps import DesignsDep, SettingsDep
+from app.api.errors import FieldError
+from app.api.schemas.sweeps import (
+    OptimizeRequest,
+    SweepCreated,
+    SweepList,
+    SweepRequest,
+    SweepStatus,
+)
+from app.core.designs import DesignNotFound
+from app.core.sweeps import JobManager, JobNotFound, SweepSpecError, plan
+from app.core.sweeps.optimize import optimize
+
+router = APIRouter(tags=["sweeps"])
+_lock = threading.Lock()
+ROWS_LIMIT = 100_000
+
+
+def manager(request: Request) -> JobManager:
+    """The app's job manager (one per app, made on first use; jobs persist in data_dir)."""
+    app = request.app
+    with _lock:
+        m = getattr(app.state, "sweeps", None)
+        if m is None:
+            s = app.state.settings
+            m = JobManager(s.data_dir, dask_scheduler=s.dask_scheduler)
+            app.state.sweeps = m
+    return m
+
+
+def _spec_error(exc: SweepSpecError) -> FieldError:
+    return FieldError(("body", *exc.loc), exc.msg)
+
+
+def _stored(designs, design_id: str | None):
+    if design_id is None:
+        return None
+    try:
+        return designs.get(design_id)
+    except DesignNotFound:
+        raise FieldError(("body", "design_id"), f"no design {design_id!r}", status=404) from None
+
+
+def _job(request: Request, sweep_id: str):
+    try:
+        return manager(request).get(sweep_id)
+    except JobNotFound:
+        raise FieldError(("path", "sweep_id"), f"no sweep {sweep_id!r}", status=404) from None
+
+
+@router.post("/sweeps", response_model=SweepCreated, status_code=202)
+def create_sweep(
+    req: SweepRequest, request: Request, settings: SettingsDep, designs: DesignsDep
+) -> SweepCreated:
+    """Start a sweep: one row per point, inputs and outputs as dotted names."""
+    stored = _stored(designs, req.design_id)
+    limit = (
+        settings.max_sweep_points
+        if not settings.dask_scheduler
+        else 100 * settings.max_sweep_points
+    )
+    try:
+        p = plan(req, max_points=limit, stored=stored)
+    except SweepSpecError as exc:
+        raise _spec_error(exc) from None
+    job = manager(request).submit(p, design_id=req.design_id)
+    return SweepCreated(id=job.id, status=job.status, total=job.total)
+
+
+@router.get("/sweeps", response_model=SweepList)
+def list_sweeps(request: Request, design_id: str | None = None) -> dict[str, Any]:
+    """Sweeps (of one design with ``design_id``), newest first."""
+    jobs = sorted(manager(request).list(design_id), key=lambda j: j.created, reverse=True)
+    return {
+        "items": [
+            {
+                "id": j.id,
+                "status": j.status,
+                "design_id": j.design_id,
+                "created": j.created,
+                "progress": j.progress(),
+            }
+            for j in jobs
+        ]
+    }
+
+
+@router.get("/sweeps/{sweep_id}", response_model=SweepStatus)
+def get_sweep(
+    sweep_id: str,
+    request: Request,
+    offset: Annotated[int, Query(ge=0)] = 0,
+    limit: Annotated[int, Query(ge=0, le=ROWS_LIMIT)] = 10_000,
+    summary: bool = False,
+) -> dict[str, Any]:
+    """Status, progress (points done/total, ETA) and the rows computed so far."""
+    m = manager(request)
+    job = _job(request, sweep_id)
+    table = m.table(job)
+    rows = table.rows(offset=offset, limit=limit) if table is not None else []
+    return {
+        "id": job.id,
+        "status": job.status,
+        "error": job.error,
+        "design_id": job.design_id,
+        "progress": job.progress(),
+        "spec": job.spec.model_dump(mode="json"),
+        "columns": table.columns() if table is not None else [],
+        "rows": rows,
+        "rows_offset": offset,
+        "rows_total": table.n_done if table is not None else 0,
+        "summary": table.summary() if (summary and table is not None) else None,
+    }
+
+
+@router.delete("/sweeps/{sweep_id}")
+def cancel_sweep(sweep_id: str, request: Request) -> dict[str, Any]:
+    """Cancel a queued or running sweep (the rows done so far are kept)."""
+    _job(request, sweep_id)
+    job = manager(request).cancel(sweep_id)
+    return {"id": job.id, "status": job.status, "progress": job.progress()}
+
+
+def _download(request: Request, sweep_id: str, kind: str) -> Response:
+    m = manager(request)
+    job = _job(request, sweep_id)
+    table = m.table(job)
+    if table is None:
+        raise FieldError(("path", "sweep_id"), "the sweep has no rows", status=404)
+    if kind == "csv":
+        body, media = table.csv_bytes(), "text/csv; charset=utf-8"
+    else:
+        body, media = table.parquet_bytes(), "application/vnd.apache.parquet"
+    return Response(
+        body,
+        media_type=media,
+        headers={
+            "Content-Disposition": f'attachment; filename="sweep-{job.id[:8]}.{kind}"',
+            "X-Sweep-Status": job.status,
+        },
+    )
+
+
+@router.get("/sweeps/{sweep_id}/result.csv")
+def result_csv(sweep_id: str, request: Request) -> Response:
+    return _download(request, sweep_id, "csv")
+
+
+@router.get("/sweeps/{sweep_id}/result.parquet")
+def result_parquet(sweep_id: str, request: Request) -> Response:
+    return _download(request, sweep_id, "parquet")
+
+
+@router.post("/optimize")
+async def run_optimize(req: OptimizeRequest, designs: DesignsDep) -> dict[str, Any]:
+    """scipy.optimize (COBYLA) over design parameters with output constraints."""
+    stored = _stored(designs, req.design_id)
+    try:
+        return await run_in_threadpool(optimize, req, stored)
+    except SweepSpecError as exc:
+        raise _spec_error(exc) from None

@@ -1,0 +1,22 @@
+"""Design-space sweeps and optimisation (issue 7).
+
+:mod:`.spec` (sweep specification, points, applying a point), :mod:`.analyses` (registry,
+vectorized fit, per-point chunks), :mod:`.executor` (local process pool or Dask), :mod:`.jobs`
+(background jobs, persistence), :mod:`.results` (table, CSV, Parquet, summary),
+:mod:`.optimize` (scipy.optimize over design parameters).
+"""
+
+from app.core.sweeps.analyses import ANALYSES, evaluate_point
+from app.core.sweeps.jobs import JobManager, JobNotFound
+from app.core.sweeps.spec import SweepPlan, SweepSpec, SweepSpecError, plan
+
+__all__ = [
+    "ANALYSES",
+    "JobManager",
+    "JobNotFound",
+    "SweepPlan",
+    "SweepSpec",
+    "SweepSpecError",
+    "evaluate_point",
+    "plan",
+]

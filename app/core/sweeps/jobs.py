@@ -1,0 +1,306 @@
+"""Sweeps as background jobs: status, progress, partial rows, cancel, persistence.
+
+Persistence (chosen over a table: the result tables are columnar and can be large): one
+directory ``<data_dir>/sweeps/``, per job ``<id>.json`` (spec, status, progress, design id,
+timestamps; rewritten at most once a second while running) and, once the job ends (done,
+failed or cancelled), ``<id>.parquet`` with the rows computed.  A manager started later (page
+reload, server restart) loads them; a job still ``queued``/``running`` in its JSON was cut by
+a stop of the server and is reported ``failed`` ("interrupted").
+
+A job runs in a thread: the vectorized analyses in-process in blocks, then the per-point
+analyses in chunks on the executor (``app.core.sweeps.executor``).  Cancel sets an event the
+thread checks at least every 50 ms; pending chunks are cancelled and the rows done so far are
+kept.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import threading
+import time
+import uuid
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from app.core.sweeps.analyses import ANALYSES, fit_vectorized, output_columns, run_chunk
+from app.core.sweeps.results import Table
+from app.core.sweeps.spec import SweepPlan, SweepSpec, plain
+
+log = logging.getLogger(__name__)
+
+STATUSES = ("queued", "running", "done", "failed", "cancelled")
+VECTOR_BLOCK = 20_000
+POLL_S = 0.05
+
+
+class JobNotFound(KeyError):
+    pass
+
+
+def _now() -> str:
+    return datetime.now(UTC).isoformat()
+
+
+class SweepJob:
+    def __init__(self, job_id: str, spec: SweepSpec, n_points: int, *, design_id: str | None):
+        self.id = job_id
+        self.spec = spec
+        self.design_id = design_id
+        self.status = "queued"
+        self.error: str | None = None
+        self.total = n_points
+        self.created = _now()
+        self.started: float | None = None
+        self.finished: str | None = None
+        self.elapsed_s = 0.0
+        self.executor_kind: str | None = None
+        self.table: Table | None = None
+        self.cancel_event = threading.Event()
+        self.thread: threading.Thread | None = None
+        self._saved = 0.0
+
+    @property
+    def done_points(self) -> int:
+        return (
+            self.table.n_done
+            if self.table is not None
+            else (self.total if self.status == "done" else 0)
+        )
+
+    def progress(self) -> dict[str, Any]:
+        done = self.done_points
+        elapsed = (
+            (time.monotonic() - self.started)
+            if (self.started and self.status == "running")
+            else self.elapsed_s
+        )
+        eta = None
+        if self.status == "running" and done > 0:
+            eta = elapsed / done * (self.total - done)
+        return {
+            "done": done,
+            "total": self.total,
+            "fraction": done / self.total if self.total else 1.0,
+            "elapsed_s": elapsed,
+            "eta_s": eta,
+        }
+
+    def meta(self) -> dict[str, Any]:
+        return {
+            "id": self.id,
+            "status": self.status,
+            "error": self.error,
+            "design_id": self.design_id,
+            "spec": self.spec.model_dump(mode="json"),
+            "total": self.total,
+            "done": self.done_points,
+            "created": self.created,
+            "finished": self.finished,
+            "elapsed_s": self.progress()["elapsed_s"],
+            "executor": self.executor_kind,
+        }
+
+
+class JobManager:
+    """Jobs of one data directory (``<data_dir>/sweeps``)."""
+
+    def __init__(self, data_dir: Path | str, *, dask_scheduler: str | None = None):
+        self.dir = Path(data_dir) / "sweeps"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.dask_scheduler = dask_scheduler
+        self._jobs: dict[str, SweepJob] = {}
+        self._lock = threading.Lock()
+        self._load()
+
+    # ------------------------------------------------------------------ persistence
+    def _load(self) -> None:
+        for f in sorted(self.dir.glob("*.json")):
+            try:
+                m = json.loads(f.read_text())
+                job = SweepJob(
+                    m["id"],
+                    SweepSpec.model_validate(m["spec"]),
+                    int(m["total"]),
+                    design_id=m.get("design_id"),
+                )
+            except Exception:  # noqa: BLE001 - a damaged file is skipped, not fatal
+                log.warning("skipping unreadable sweep job file %s", f)
+                continue
+            job.status, job.error = m.get("status", "failed"), m.get("error")
+            job.created, job.finished = m.get("created", job.created), m.get("finished")
+            job.elapsed_s = float(m.get("elapsed_s") or 0.0)
+            job.executor_kind = m.get("executor")
+            if job.status in ("queued", "running"):
+                job.status = "failed"
+                job.error = "interrupted: the server stopped while the sweep ran"
+                self._save(job)
+            self._jobs[job.id] = job
+
+    def _save(self, job: SweepJob) -> None:
+        tmp = self.dir / f"{job.id}.json.tmp"
+        tmp.write_text(json.dumps(job.meta()))
+        tmp.replace(self.dir / f"{job.id}.json")
+        job._saved = time.monotonic()
+
+    def table(self, job: SweepJob) -> Table | None:
+        """The job's rows (loaded from its Parquet file after a restart)."""
+        if job.table is None:
+            path = self.dir / f"{job.id}.parquet"
+            if path.exists():
+                cols = output_columns(job.spec.analyses)
+                job.table = Table.from_parquet(path, list(job.spec.parameters), cols, job.total)
+        return job.table
+
+    # ------------------------------------------------------------------ API
+    def submit(self, plan: SweepPlan, *, design_id: str | None = None) -> SweepJob:
+        job = SweepJob(uuid.uuid4().hex, plan.spec, plan.n_points, design_id=design_id)
+        job.table = Table(plan.inputs, output_columns(plan.spec.analyses), plan.n_points)
+        with self._lock:
+            self._jobs[job.id] = job
+        self._save(job)
+        job.thread = threading.Thread(
+            target=self._run, args=(job, plan), daemon=True, name=f"sweep-{job.id[:8]}"
+        )
+        job.thread.start()
+        return job
+
+    def get(self, job_id: str) -> SweepJob:
+        with self._lock:
+            job = self._jobs.get(job_id)
+        if job is None:
+            raise JobNotFound(job_id)
+        return job
+
+    def list(self, design_id: str | None = None) -> list[SweepJob]:
+        with self._lock:
+            jobs = list(self._jobs.values())
+        return [j for j in jobs if design_id is None or j.design_id == design_id]
+
+    def cancel(self, job_id: str) -> SweepJob:
+        job = self.get(job_id)
+        if job.status in ("queued", "running"):
+            job.cancel_event.set()
+            if job.thread is not None:
+                job.thread.join(timeout=1.0)
+        return job
+
+    def wait(self, job_id: str, timeout: float | None = None) -> SweepJob:
+        job = self.get(job_id)
+        if job.thread is not None:
+            job.thread.join(timeout)
+        return job
+
+    def close(self) -> None:
+        for job in self.list():
+            if job.status in ("queued", "running"):
+                job.cancel_event.set()
+        for job in self.list():
+            if job.thread is not None:
+                job.thread.join(timeout=2.0)
+
+    # ------------------------------------------------------------------ running
+    def _run(self, job: SweepJob, plan: SweepPlan) -> None:
+        job.status = "running"
+        job.started = time.monotonic()
+        try:
+            self._compute(job, plan)
+            job.status = "cancelled" if job.cancel_event.is_set() else "done"
+        except Exception as exc:  # noqa: BLE001 - reported as the job's error
+            log.exception("sweep %s failed", job.id)
+            job.status = "failed"
+            job.error = f"{type(exc).__name__}: {exc}"
+        job.elapsed_s = time.monotonic() - job.started
+        job.finished = _now()
+        try:
+            job.table.to_parquet(self.dir / f"{job.id}.parquet")
+        except Exception:  # noqa: BLE001
+            log.exception("could not store the rows of sweep %s", job.id)
+        self._save(job)
+
+    def _tick(self, job: SweepJob) -> None:
+        if time.monotonic() - job._saved > 1.0:
+            self._save(job)
+
+    def _compute(self, job: SweepJob, plan: SweepPlan) -> None:
+        table = job.table
+        names = plan.spec.analyses
+        vector = [n for n in names if ANALYSES[n].vectorized]
+        per_point = [n for n in names if not ANALYSES[n].vectorized]
+        n = plan.n_points
+        for start in range(0, n, VECTOR_BLOCK):
+            if job.cancel_event.is_set():
+                return
+            rows = np.arange(start, min(n, start + VECTOR_BLOCK))
+            if "fit" in vector:
+                out, errors = fit_vectorized(plan, rows)
+                ok = out.pop("_ok")
+                for k, v in out.items():
+                    col = table.outputs[k]
+                    if table.kinds[k] == "b":
+                        col[rows[ok]] = v[ok].astype(np.int8)
+                    else:
+                        col[rows] = v
+                for pos, msg in errors:
+                    table.add_error(int(rows[pos]), f"fit: {msg}")
+            if not per_point:
+                table.done[rows] = True
+            self._tick(job)
+        if not per_point:
+            return
+        executor = self._executor()
+        job.executor_kind = executor.kind
+        cap = min(ANALYSES[a].chunk for a in per_point)
+        size = max(1, min(cap, math.ceil(n / (executor.workers * 8))))
+        pending = {}
+        chunks = iter(range(0, n, size))
+        max_inflight = executor.workers * 4
+        exhausted = False
+        while True:
+            if job.cancel_event.is_set():
+                for f in pending:
+                    f.cancel()
+                return
+            while not exhausted and len(pending) < max_inflight:
+                s = next(chunks, None)
+                if s is None:
+                    exhausted = True
+                    break
+                idx = list(range(s, min(n, s + size)))
+                pts = {u: [plain(x) for x in plan.inputs[u][s : s + size]] for u in plan.inputs}
+                f = executor.submit(
+                    run_chunk,
+                    plan.base_doc,
+                    plan.paths,
+                    per_point,
+                    idx,
+                    pts,
+                    key=f"sweep-{job.id}-{s}",
+                )
+                pending[f] = idx
+            if not pending:
+                return
+            finished = [f for f in pending if f.done()]
+            if not finished:
+                time.sleep(POLL_S)
+                continue
+            for f in finished:
+                idx = pending.pop(f)
+                result = f.result()  # a lost worker is retried by Dask; other errors fail the job
+                for i, out, err in result:
+                    if table.done[i]:
+                        continue  # never twice
+                    for k, v in out.items():
+                        table.set_value(i, k, v)
+                    table.add_error(i, err)
+                    table.done[i] = True
+            self._tick(job)
+
+    def _executor(self):
+        from app.core.sweeps.executor import get_executor
+
+        return get_executor(self.dask_scheduler)

@@ -1,0 +1,222 @@
+"""Optimisation over design parameters with scipy.optimize (COBYLA, derivative-free).
+
+The variables are design paths with bounds (optimised in the unit cube), the objective is one
+sweep output (``envelope.vertical_range``, ``elbow.min_bend_radius``, ...) to minimise or
+maximise, the constraints are outputs with ``>=`` / ``<=`` bounds.  Every evaluation is the
+point-by-point analysis (:func:`app.core.sweeps.analyses.evaluate_point`); an invalid point or
+a missing output counts as infeasible.  The number of evaluations is bounded
+(``max_evaluations``); the result reports the optimum, each constraint's value, slack and
+whether it is active, and every evaluation made.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+from scipy.optimize import minimize
+
+from app.core.designs import Design, Family
+from app.core.sweeps.analyses import ANALYSES, evaluate_point, output_columns
+from app.core.sweeps.spec import SweepSpecError, apply_point, base_design, check_path, full_path
+
+MAX_EVALUATIONS = 500
+PENALTY = 1e3
+
+
+class Variable(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    lo: float = Field(allow_inf_nan=False)
+    hi: float = Field(allow_inf_nan=False)
+    start: float | None = Field(None, allow_inf_nan=False)
+
+
+class Constraint(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    output: str
+    op: Literal[">=", "<="] = ">="
+    value: float = Field(allow_inf_nan=False)
+
+
+class OptimizeSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    family: Family = "tracked"
+    design_id: str | None = Field(None, max_length=100)
+    variables: dict[str, Variable] = Field(min_length=1, max_length=8)
+    fixed: dict[str, Any] = Field(default_factory=dict, max_length=256)
+    objective: str = Field(description="Output to optimise, e.g. 'envelope.vertical_range'.")
+    sense: Literal["min", "max"] = "min"
+    constraints: list[Constraint] = Field(default_factory=list, max_length=16)
+    max_evaluations: int = Field(60, ge=2, le=MAX_EVALUATIONS)
+
+
+def _analysis_of(output: str) -> str:
+    return output.split(".", 1)[0]
+
+
+def validate(spec: OptimizeSpec, stored: Design | None = None) -> tuple[Design, list[str]]:
+    from app.core.sweeps.spec import SweepSpec
+
+    fake = SweepSpec(
+        family=spec.family,
+        parameters={"x": {"values": [0]}},
+        fixed=spec.fixed,
+        analyses=["fit"] if spec.family == "tracked" else [spec.family],
+    )
+    base = base_design(fake, stored)
+    doc = base.model_dump(mode="json")
+    for path, v in spec.variables.items():
+        try:
+            check_path(doc, spec.family, path)
+        except ValueError as exc:
+            raise SweepSpecError(("variables", path), str(exc)) from None
+        if not v.lo < v.hi:
+            raise SweepSpecError(("variables", path), "needs lo < hi")
+    names: list[str] = []
+    outs = [("objective",), *[("constraints", i, "output") for i in range(len(spec.constraints))]]
+    for loc, out in zip(outs, [spec.objective, *[c.output for c in spec.constraints]], strict=True):
+        a = _analysis_of(out)
+        if a not in ANALYSES or spec.family not in ANALYSES[a].families:
+            raise SweepSpecError(loc, f"unknown output {out!r} for the {spec.family} family")
+        if out not in output_columns([a]):
+            raise SweepSpecError(
+                loc,
+                f"analysis {a!r} has no output {out!r}; it has " + ", ".join(output_columns([a])),
+            )
+        if a not in names:
+            names.append(a)
+    return base, names
+
+
+def optimize(spec: OptimizeSpec, stored: Design | None = None) -> dict[str, Any]:
+    base, names = validate(spec, stored)
+    doc = base.model_dump(mode="json")
+    paths = {p: full_path(spec.family, p) for p in spec.variables}
+    lo = np.array([v.lo for v in spec.variables.values()])
+    hi = np.array([v.hi for v in spec.variables.values()])
+    evaluations: list[dict[str, Any]] = []
+    memo: dict[tuple, dict] = {}
+    cache: dict = {}
+
+    def evaluate(u: np.ndarray) -> dict:
+        x = lo + np.clip(u, 0, 1) * (hi - lo)
+        key = tuple(np.round(x, 12))
+        if key in memo:
+            return memo[key]
+        point = dict(zip(spec.variables, (float(v) for v in x), strict=True))
+        rec: dict[str, Any] = {"point": point, "objective": None, "constraints": [], "error": None}
+        try:
+            design = apply_point(doc, paths, point)
+            out, err = evaluate_point(design, names, cache)
+            rec["error"] = err
+        except ValueError as exc:
+            out, rec["error"] = {}, str(exc)
+        obj = out.get(spec.objective)
+        rec["objective"] = obj
+        rec["constraints"] = [out.get(c.output) for c in spec.constraints]
+        evaluations.append(rec)
+        memo[key] = rec
+        return rec
+
+    def f(u):
+        if (
+            len(evaluations) >= spec.max_evaluations
+            and tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) not in memo
+        ):
+            return PENALTY
+        r = evaluate(u)
+        v = r["objective"]
+        if v is None or not math.isfinite(v):
+            return PENALTY
+        return -v if spec.sense == "max" else v
+
+    def g(k):
+        c = spec.constraints[k]
+
+        def fun(u):
+            if (
+                len(evaluations) >= spec.max_evaluations
+                and tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) not in memo
+            ):
+                return -1.0
+            v = evaluate(u)["constraints"][k]
+            if v is None or (isinstance(v, float) and not math.isfinite(v)):
+                return -PENALTY
+            v = float(v)
+            return v - c.value if c.op == ">=" else c.value - v
+
+        return fun
+
+    u0 = np.array(
+        [
+            ((v.start if v.start is not None else (v.lo + v.hi) / 2) - v.lo) / (v.hi - v.lo)
+            for v in spec.variables.values()
+        ]
+    )
+    cons = [{"type": "ineq", "fun": g(k)} for k in range(len(spec.constraints))]
+    res = minimize(
+        f,
+        np.clip(u0, 0, 1),
+        method="COBYLA",
+        constraints=cons,
+        bounds=[(0.0, 1.0)] * len(lo),
+        options={"maxiter": spec.max_evaluations, "rhobeg": 0.25, "tol": 1e-4},
+    )
+
+    # the best feasible evaluation (COBYLA's last iterate may be slightly infeasible)
+    def feasible(r):
+        if r["objective"] is None or r["error"]:
+            return False
+        for c, v in zip(spec.constraints, r["constraints"], strict=True):
+            if v is None or (v < c.value - 1e-9 if c.op == ">=" else v > c.value + 1e-9):
+                return False
+        return True
+
+    ok = [r for r in evaluations if feasible(r)]
+    best = None
+    if ok:
+        best = (max if spec.sense == "max" else min)(ok, key=lambda r: r["objective"])
+    activity = []
+    if best is not None:
+        for c, v in zip(spec.constraints, best["constraints"], strict=True):
+            slack = float(v) - c.value if c.op == ">=" else c.value - float(v)
+            scale = max(abs(c.value), 1e-6)
+            activity.append(
+                {
+                    "output": c.output,
+                    "op": c.op,
+                    "bound": c.value,
+                    "value": v,
+                    "slack": slack,
+                    "active": bool(slack <= 1e-2 * scale),
+                }
+            )
+        bound_active = {
+            p: bool(
+                min(
+                    best["point"][p] - spec.variables[p].lo, spec.variables[p].hi - best["point"][p]
+                )
+                <= 1e-3 * (spec.variables[p].hi - spec.variables[p].lo)
+            )
+            for p in spec.variables
+        }
+    else:
+        bound_active = {}
+    return {
+        "success": best is not None,
+        "message": (
+            "optimum among the feasible evaluations"
+            if best is not None
+            else "no feasible point found"
+        )
+        + f" (scipy: {res.message})",
+        "optimum": best["point"] if best else None,
+        "objective": best["objective"] if best else None,
+        "constraints": activity,
+        "bounds_active": bound_active,
+        "n_evaluations": len(evaluations),
+        "evaluations": evaluations,
+    }

@@ -1,0 +1,182 @@
+from __future__ import annotations
+
+import io
+import time
+
+import pyarrow.parquet as pq
+import pytest
+from fastapi.testclient import TestClient
+
+from app.api.main import create_app
+from app.core.config import Settings
+from app.core.sweeps import evaluate_point
+from app.core.sweeps.spec import SweepSpec, plan
+from tests.api.conftest import field_of
+
+SPEC = {
+    "family": "tracked",
+    "parameters": {
+        "pipe.diameter": {"grid": [0.2, 0.3, 3]},
+        "joints.left_arm": {"values": [0.6, 0.6723]},
+    },
+    "fixed": {"pipe.shape": "circular"},
+    "analyses": ["fit", "autofit"],
+}
+
+
+def _wait(client, sid, timeout=60):
+    deadline = time.monotonic() + timeout
+    while True:
+        body = client.get(f"/api/sweeps/{sid}").json()
+        if body["status"] not in ("queued", "running") or time.monotonic() > deadline:
+            return body
+        time.sleep(0.1)
+
+
+def test_sweep_lifecycle(client):
+    r = client.post("/api/sweeps", json=SPEC)
+    assert r.status_code == 202, r.text
+    sid = r.json()["id"]
+    assert r.json()["status"] in ("queued", "running", "done") and r.json()["total"] == 6
+    body = _wait(client, sid)
+    assert body["status"] == "done", body
+    assert body["progress"]["done"] == body["progress"]["total"] == 6
+    rows = body["rows"]
+    assert len(rows) == 6 and {
+        "pipe.diameter",
+        "joints.left_arm",
+        "fit.fits",
+        "autofit.fits",
+        "autofit.slack",
+        "error",
+    } <= set(rows[0])
+    p = plan(SweepSpec.model_validate(SPEC), max_points=100)
+    for row in rows:
+        ref, _ = evaluate_point(p.design(row["index"]), ["fit", "autofit"])
+        for k, v in ref.items():
+            assert row[k] == pytest.approx(v) if isinstance(v, float) else row[k] == v
+    csv = client.get(f"/api/sweeps/{sid}/result.csv")
+    assert csv.status_code == 200 and csv.headers["content-type"].startswith("text/csv")
+    assert len(csv.text.strip().splitlines()) == 7
+    pqr = client.get(f"/api/sweeps/{sid}/result.parquet")
+    assert pq.read_table(io.BytesIO(pqr.content)).num_rows == 6
+    s = client.get(f"/api/sweeps/{sid}", params={"summary": True, "limit": 2}).json()
+    assert len(s["rows"]) == 2 and s["rows_total"] == 6 and "fit.fits" in s["summary"]
+    assert any(j["id"] == sid for j in client.get("/api/sweeps").json()["items"])
+    assert client.delete(f"/api/sweeps/{sid}").json()["status"] == "done"  # nothing to cancel
+
+
+def test_cancel_via_delete(client):
+    spec = {"parameters": {"elbow.bend_radius": {"grid": [0.2, 0.6, 200]}}, "analyses": ["elbow"]}
+    sid = client.post("/api/sweeps", json=spec).json()["id"]
+    t0 = time.monotonic()
+    r = client.delete(f"/api/sweeps/{sid}")
+    assert time.monotonic() - t0 < 1.5
+    assert r.json()["status"] == "cancelled"
+    assert client.get(f"/api/sweeps/{sid}").json()["status"] == "cancelled"
+
+
+def test_sweep_of_a_stored_design(client):
+    d = client.post("/api/designs", json={"family": "sqr"}).json()
+    spec = {
+        "family": "sqr",
+        "design_id": d["id"],
+        "analyses": ["sqr"],
+        "parameters": {"shell.R1": {"values": [0.1, 0.13]}},
+    }
+    sid = client.post("/api/sweeps", json=spec).json()["id"]
+    body = _wait(client, sid)
+    assert body["status"] == "done" and body["design_id"] == d["id"]
+    assert "R2" in body["rows"][0]["error"] and body["rows"][0]["sqr.phi_ddot"] is None
+    assert body["rows"][1]["sqr.phi_ddot"] is not None and body["rows"][1]["error"] is None
+    assert sid in [
+        j["id"] for j in client.get("/api/sweeps", params={"design_id": d["id"]}).json()["items"]
+    ]
+
+
+@pytest.mark.parametrize(
+    ("patch", "loc"),
+    [
+        (
+            {"parameters": {"pipe.diametre": {"values": [0.2]}}},
+            ["body", "parameters", "pipe.diametre"],
+        ),
+        ({"analyses": ["warp"]}, ["body", "analyses", 0]),
+        ({"fixed": {"pipe.nothing": 1}}, ["body", "fixed", "pipe.nothing"]),
+        (
+            {"sampling": "lhs", "parameters": {"pipe.diameter": {"range": [0.2, 0.3]}}},
+            ["body", "n"],
+        ),
+        (
+            {"parameters": {"pipe.diameter": {"grid": [0.2, 0.3, 3], "values": [1]}}},
+            ["body", "parameters", "pipe.diameter"],
+        ),
+        ({"design_id": "nope"}, ["body", "design_id"]),
+    ],
+)
+def test_bad_sweeps_name_the_field(client, patch, loc):
+    r = client.post("/api/sweeps", json={**SPEC, **patch})
+    assert r.status_code in (404, 422), r.text
+    assert field_of(r)[: len(loc)] == loc
+
+
+def test_too_many_points_without_dask_is_refused(tmp_path):
+    s = Settings(viewer_enabled=False, data_dir=tmp_path, max_sweep_points=10, storage="memory")
+    with TestClient(create_app(s)) as c:
+        r = c.post(
+            "/api/sweeps", json={**SPEC, "parameters": {"pipe.diameter": {"grid": [0.2, 0.3, 11]}}}
+        )
+        assert r.status_code == 422
+        assert field_of(r) == ["body", "parameters"]
+        assert (
+            "11 points" in r.json()["detail"][0]["msg"] and "Dask" in r.json()["detail"][0]["msg"]
+        )
+        assert c.get("/api/sweeps").json()["items"] == []
+
+
+def test_unknown_sweep_is_404(client):
+    assert client.get("/api/sweeps/nope").status_code == 404
+    assert client.delete("/api/sweeps/nope").status_code == 404
+    assert client.get("/api/sweeps/nope/result.csv").status_code == 404
+
+
+def test_optimize(client):
+    r = client.post(
+        "/api/optimize",
+        json={
+            "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.1}},
+            "objective": "envelope.round_min_diameter",
+            "constraints": [{"output": "envelope.vertical_range", "op": ">=", "value": 0.01}],
+            "max_evaluations": 8,
+        },
+    )
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["success"] and 1 <= body["n_evaluations"] <= 8
+    assert set(body["optimum"]) == {"mechanism.arm_length"}
+    assert body["constraints"][0]["output"] == "envelope.vertical_range"
+
+
+@pytest.mark.parametrize(
+    ("patch", "loc"),
+    [
+        ({"objective": "envelope.nothing"}, ["body", "objective"]),
+        (
+            {"variables": {"mechanism.nope": {"lo": 0, "hi": 1}}},
+            ["body", "variables", "mechanism.nope"],
+        ),
+        (
+            {"constraints": [{"output": "sqr.phi_ddot", "value": 1}]},
+            ["body", "constraints", 0, "output"],
+        ),
+    ],
+)
+def test_bad_optimize_names_the_field(client, patch, loc):
+    base = {
+        "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.1}},
+        "objective": "envelope.round_min_diameter",
+        "max_evaluations": 4,
+    }
+    r = client.post("/api/optimize", json={**base, **patch})
+    assert r.status_code == 422, r.text
+    assert field_of(r) == loc
