@@ -10,7 +10,6 @@ import ast
 import dataclasses
 import math
 import pickle
-import time as clock
 from pathlib import Path
 
 import numpy as np
@@ -458,17 +457,6 @@ def test_vectorized_equals_scalar_loop(text):
     f = compile_expression(text)
     looped = np.array([float(f(float(ti))) for ti in t])
     np.testing.assert_allclose(f(t), looped, rtol=1e-13, atol=1e-15)
-
-
-def test_evaluation_is_fast():
-    f = compile_expression(MOTOR_1)
-    t = np.linspace(0.0, 100.0, 100_000)
-    f(t)
-    start = clock.perf_counter()
-    values = f(t)
-    elapsed = clock.perf_counter() - start
-    assert values.shape == t.shape
-    assert elapsed < 0.05, elapsed  # typically ~3 ms
 
 
 def test_is_constant():

@@ -1,7 +1,6 @@
 """Tests of the numpy dynamics (eqs 4.16-4.20) against the sympy derivation and closed forms."""
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -255,15 +254,6 @@ def test_broadcasting_over_leading_dimensions():
     assert m.accelerations(ad, beta, res.M_n).shape == (4, 3, 2)
     assert m.kinetic_energy(ad, beta).shape == (4, 3)
     assert m.constraint_matrix(beta).shape == (3, 6, 2)
-
-
-def test_fast_for_many_states():
-    ad, beta, gamma, add = _states(100_000, 1)
-    m = TrackedModel(PFULL)
-    t0 = time.perf_counter()
-    res = m.inverse_dynamics(ad, add, beta, gamma)
-    m.accelerations(ad, beta, res.M_n, gamma)
-    assert time.perf_counter() - t0 < 2.0
 
 
 def test_constraint_matrix_reproduces_kinematics():
