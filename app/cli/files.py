@@ -48,10 +48,10 @@ def validation_message(exc: ValidationError) -> str:
 
 
 def read_design(source: str):  # -> Design (imported lazily: keeps `--help` fast)
-    from app.core.designs import Design
+    from app.core.designs import new_design, presets_of
     from app.core.documents import DocumentError, parse_json, read_design_file
-    from app.core.tracked.design import TrackedDesign
-    from app.core.tracked.params import PRESETS
+
+    families = {name: fam for fam in ("tracked", "sqr", "cqr") for name in presets_of(fam)}
 
     if source == "-":
         raw = sys.stdin.buffer.read(MAX_DESIGN_BYTES + 1)
@@ -59,10 +59,10 @@ def read_design(source: str):  # -> Design (imported lazily: keeps `--help` fast
     else:
         path = Path(source)
         if not path.exists():
-            if source in PRESETS:
-                return Design(name=source, tracked=TrackedDesign(preset=source, params=PRESETS[source]))
+            if source in families:
+                return new_design(families[source], source, name=source)
             raise CliError(
-                f"{source}: no such file, nor a preset (presets: {', '.join(sorted(PRESETS))})"
+                f"{source}: no such file, nor a preset (presets: {', '.join(sorted(families))})"
             )
         if path.is_dir():
             raise CliError(f"{source}: is a directory, not a design file")

@@ -1,0 +1,46 @@
+"""``python -m app sqr``: the rolling analysis and runs, checked against hand closed forms."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import pytest
+
+from app.__main__ import main
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_analyze_shell_inertia_eq_28(capsys):
+    code, out, _ = _run(capsys, "sqr", "sqr-default", "--model", "paper")
+    assert code == 0
+    result = json.loads(out)
+    # Eq 28 for the sqr-default shell: R1 = 0.12 m, R2 = 0.117 m, M_ball = 0.6 kg.
+    r1, r2, m = 0.12, 0.117, 0.6
+    assert result["I_ball"] == pytest.approx(0.4 * m * (r1**5 - r2**5) / (r1**3 - r2**3), rel=1e-12)
+
+
+def test_constant_run_rolls_at_omega_r1(capsys):
+    code, out, _ = _run(capsys, "sqr", "sqr-default", "--run", "constant", "--speed", "2", "--t-end", "30", "--format", "csv")
+    assert code == 0
+    rows = list(csv.DictReader(io.StringIO(out)))
+    # Steady rolling: v = ω_rel·R1 = 2·0.12 m/s once the motors are at speed.
+    assert float(rows[-1]["speed"]) == pytest.approx(2 * 0.12, rel=0.02)
+
+
+def test_tracked_design_is_refused_in_one_line(capsys):
+    code, out, err = _run(capsys, "sqr", "paper-section-8")
+    assert code == 1 and out == "" and err.count("\n") == 1 and "not a rolling" in err
+
+
+def test_paper_slope_limit_eq_39_is_r_mc_over_r1(capsys):
+    _, out, _ = _run(capsys, "sqr", "sqr-default", "--model", "paper")
+    result = json.loads(out)
+    assert result["max_slope"] == pytest.approx(math.asin(result["r_mc"] / 0.12), rel=1e-9)
