@@ -50,7 +50,7 @@ class StudioSession:
         self.built = threading.Event()
         self.disposed = threading.Event()
         self.errors: list[str] = []  # messages shown to this client (for tests and logs)
-        self.view: Any = None  # the family's studio (TrackedStudio)
+        self.view: Any = None  # the family's studio (TrackedStudio, RollingStudio)
         self._closers: list[Callable[[], None]] = []
         self._message: viser.GuiMarkdownHandle | None = None
 
@@ -84,7 +84,12 @@ class StudioSession:
 
                     self.view = TrackedStudio(self)
                     self.view.build()
-                else:  # pragma: no cover - only one family exists in this version
+                elif self.design.family in ("sqr", "cqr"):
+                    from app.viewer.rolling_studio import RollingStudio
+
+                    self.view = RollingStudio(self)
+                    self.view.build()
+                else:  # pragma: no cover - every family has a studio
                     self._show_page_message(f"The {self.design.family} family has no studio yet.")
         except Exception as exc:
             self.report_error("building the studio failed", exc)

@@ -1,5 +1,5 @@
-// Landing page: presets of the tracked robot, "Open in studio", the list of stored designs
-// (open, download), and the import of a design file.
+// Landing page: presets of the tracked robot and of the rolling quadrupeds, "Open in studio",
+// the list of stored designs (open, download), and the import of a design file.
 "use strict";
 
 const $ = (sel) => document.querySelector(sel);
@@ -34,15 +34,24 @@ async function api(path, options = {}) {
   return body;
 }
 
-async function openInStudio(preset, button) {
+// Rolling presets the API accepts, used when GET /api/presets does not list them.
+const ROLLING_PRESETS = [
+  { name: "sqr-default", family: "sqr", description: "Legged spherical robot, closed, all hips 30° forward." },
+  { name: "sqr-prototype", family: "sqr", description: "The prototype of Fig. 4: four pendulums with end weights." },
+  { name: "cqr-default", family: "cqr", description: "Legged cylindrical robot (two hemi-cylinders), closed." },
+];
+const FAMILY_LABELS = { tracked: "Tracked robot", sqr: "SQR", cqr: "CQR" };
+
+async function openInStudio(preset, button, family = "tracked") {
   showError("");
   button.disabled = true;
-  const typed = $("#design-name").value.trim();
-  const name = typed || `Tracked robot (${preset})`;
+  const field = family === "tracked" ? "#design-name" : "#rolling-design-name";
+  const typed = $(field).value.trim();
+  const name = typed || `${FAMILY_LABELS[family] || family} (${preset})`;
   try {
     const design = await api("/api/designs", {
       method: "POST",
-      body: JSON.stringify({ name, family: "tracked", preset }),
+      body: JSON.stringify({ name, family, preset }),
     });
     window.location.assign(`/studio/${encodeURIComponent(design.id)}`);
   } catch (err) {
@@ -51,25 +60,35 @@ async function openInStudio(preset, button) {
   }
 }
 
+function presetItem(preset, family) {
+  const button = el("button", { type: "button", "data-preset": preset.name }, "Open in studio");
+  button.addEventListener("click", () => openInStudio(preset.name, button, family));
+  return el(
+    "li",
+    { class: "preset", "data-preset": preset.name, "data-family": family },
+    el("div", { class: "preset-head" }, el("span", { class: "preset-name" }, preset.name), button),
+    el("p", {}, preset.description || ""),
+  );
+}
+
+function rollingFamily(preset) {
+  if (preset.design && preset.design.family) return preset.design.family;
+  if (preset.family) return preset.family;
+  return preset.name.startsWith("cqr") ? "cqr" : "sqr";
+}
+
 async function loadPresets() {
   const list = $("#presets");
+  const rolling = $("#rolling-presets");
+  let data = null;
   try {
-    const data = await api("/api/presets");
-    list.replaceChildren(
-      ...data.tracked.map((preset) => {
-        const button = el("button", { type: "button", "data-preset": preset.name }, "Open in studio");
-        button.addEventListener("click", () => openInStudio(preset.name, button));
-        return el(
-          "li",
-          { class: "preset", "data-preset": preset.name },
-          el("div", { class: "preset-head" }, el("span", { class: "preset-name" }, preset.name), button),
-          el("p", {}, preset.description || ""),
-        );
-      }),
-    );
+    data = await api("/api/presets");
+    list.replaceChildren(...data.tracked.map((preset) => presetItem(preset, "tracked")));
   } catch (err) {
     list.replaceChildren(el("li", { class: "error" }, `Could not load the presets: ${err.message}`));
   }
+  const listed = data && Array.isArray(data.rolling) && data.rolling.length ? data.rolling : ROLLING_PRESETS;
+  rolling.replaceChildren(...listed.map((preset) => presetItem(preset, rollingFamily(preset))));
 }
 
 async function loadDesigns() {
@@ -91,7 +110,7 @@ async function loadDesigns() {
           { "data-design-id": d.id },
           el("td", {}, d.name),
           el("td", {}, d.family),
-          el("td", {}, (d.tracked && d.tracked.preset) || ""),
+          el("td", {}, (d.family === "tracked" && d.tracked && d.tracked.preset) || ""),
           el("td", {}, String(d.revision)),
           el("td", {}, new Date(d.updated).toLocaleString()),
           el(

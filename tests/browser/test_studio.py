@@ -34,11 +34,17 @@ def test_landing_page_opens_the_studio(live, new_page, artifacts):
     page = new_page()
     page.goto(live.base_url + "/")
     page.get_by_role("heading", name=re.compile("Tracked in-pipe robot")).wait_for()
-    assert page.get_by_text("not part of this version").is_visible()
     preset = page.locator("li.preset[data-preset='paper-section-8']")
     preset.wait_for()
     assert "Matlab Simulink" in preset.inner_text()
-    assert page.locator("#family-quadrupeds button").count() == 0  # no fake button
+    # The rolling quadrupeds list their presets, each with its own "Open in studio".
+    rolling = page.locator("#family-quadrupeds li.preset")
+    rolling.first.wait_for()
+    assert {rolling.nth(i).get_attribute("data-preset") for i in range(rolling.count())} >= {
+        "sqr-default",
+        "sqr-prototype",
+        "cqr-default",
+    }
     page.fill("#design-name", "Landing test robot")
     screenshot(page, artifacts, "01-landing")
 

@@ -1,0 +1,498 @@
+"""The rolling quadrupeds' GUI panels of one browser client (widgets and units only).
+
+Shown in mm, degrees, kg; stored by the core in SI (m, rad, kg). What happens when a widget
+changes is ``rolling_studio``'s business.
+
+Above the tabs: the design's name, the save state and a live readout of the legs' mass
+centre (r_mc, θ_mc) with the rolling acceleration and slope limit of both models. Tabs:
+*Design* (preset, open/closed, lid, hip and knee sliders, shell and link values),
+*Rolling* (incline and friction; paper vs rigorous side by side), *Runs* (constant speed,
+the paper's square path, circular paths, motor-function editor; playback and plots),
+*Walk* (crawl gait, its playback and stability margin), *View* (camera, path).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import viser
+import viser.uplot as vu
+
+from app.viewer.rolling_run import (
+    CONSTANT_SPEEDS,
+    DEFAULT_GAMMA_V,
+    KIND_CIRCLE,
+    KIND_CONSTANT,
+    KIND_FUNCTIONS,
+    KIND_SQUARE,
+    PAPER_SQUARE_MOTORS,
+    PAPER_TILTS_DEG,
+    Analysis,
+    RunResult,
+    WalkResult,
+)
+from app.viewer.tracked_gui import Display, decimate, md_escape
+
+DEG = 180.0 / math.pi
+MM = Display("mm", 1e3, 1.0, 1)
+KG = Display("kg", 1.0, 0.01, 4)
+ANGLE = Display("°", DEG, 1.0, 1)
+
+FAMILY_TITLES = {"sqr": "spherical quadruped (SQR)", "cqr": "cylindrical quadruped (CQR)"}
+RUN_LABELS = {
+    KIND_CONSTANT: "Constant motor speed",
+    KIND_SQUARE: "Square path (paper)",
+    KIND_CIRCLE: "Circular path (tilt λ)",
+    KIND_FUNCTIONS: "Motor functions",
+}
+RUN_KINDS = {label: kind for kind, label in RUN_LABELS.items()}
+SPEED_CHOICES = (*CONSTANT_SPEEDS, "custom")
+TILT_CHOICES = tuple(f"{v:g}°" for v in PAPER_TILTS_DEG)
+PLAY_SPEEDS = ("0.5×", "1×", "2×", "4×", "8×", "16×")
+STATES = ("closed", "open")
+CUSTOM = "(modified)"
+
+SHELL_FIELDS = {  # name → (label, display)
+    "R1": ("R1 outer radius [mm]", Display("mm", 1e3, 1.0, 1)),
+    "R2": ("R2 inner radius [mm]", Display("mm", 1e3, 0.5, 1)),
+    "M_ball": ("M_ball shell mass [kg]", KG),
+    "length": ("L shell length [mm]", Display("mm", 1e3, 5.0, 1)),
+}
+LINK_FIELDS = {
+    "l1": ("l1 link 1 [mm]", Display("mm", 1e3, 1.0, 1)),
+    "l2": ("l2 link 2 [mm]", Display("mm", 1e3, 1.0, 1)),
+    "m1": ("m1 link 1 [kg]", Display("kg", 1.0, 0.005, 4)),
+    "m2": ("m2 link 2 [kg]", Display("kg", 1.0, 0.005, 4)),
+    "m_knee": ("m_k knee motor [kg]", Display("kg", 1.0, 0.005, 4)),
+    "m_end": ("m_e end weight [kg]", Display("kg", 1.0, 0.005, 4)),
+}
+ANALYSIS_ROWS = (  # key, label, factor, format
+    ("I_ball", "I_ball [kg·m²]", 1.0, ".4e"),
+    ("I_legs", "I_legs [kg·m²]", 1.0, ".4e"),
+    ("I", "I [kg·m²]", 1.0, ".4e"),
+    ("M_mc", "M_mc [kg]", 1.0, ".4g"),
+    ("r_mc", "r_mc [mm]", 1e3, ".4g"),
+    ("theta_mc", "θ_mc [°]", DEG, ".4g"),
+    ("phi_ddot", "φ̈ [rad/s²]", 1.0, ".4g"),
+    ("max_slope", "max slope [°]", DEG, ".4g"),
+)
+
+
+def _number(gui: viser.GuiApi, label: str, value: float, display: Display, hint: str = ""):
+    handle = gui.add_number(label, display.show(value), step=display.step, hint=hint or None)
+    handle.precision = display.precision
+    return handle
+
+
+def _plot(gui: viser.GuiApi, title: str, data: tuple, labels: tuple[str, ...], colors, x="t [s]"):
+    return gui.add_uplot(
+        data=data,
+        series=(
+            vu.Series(label=x),
+            *(
+                vu.Series(label=lab, stroke=c, width=2)
+                for lab, c in zip(labels, colors, strict=False)
+            ),
+        ),
+        title=title,
+        scales={"x": vu.Scale(time=False, auto=True)},
+        legend=vu.Legend(show=True),
+        aspect=1.6,
+    )
+
+
+COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf")
+
+
+class PlaybackControls:
+    """Play / Pause / time / speed / loop of one result (runs and gait have their own)."""
+
+    def __init__(self, gui: viser.GuiApi, title: str) -> None:
+        self.folder = gui.add_folder(title, visible=False)
+        with self.folder:
+            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
+            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.time = gui.add_slider("Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0)
+            self.speed = gui.add_dropdown("Speed", PLAY_SPEEDS, initial_value="1×")
+            self.loop = gui.add_checkbox("Loop", False)
+
+    def set_range(self, t_end: float, dt: float) -> None:
+        step = max(float(dt), t_end / 10_000) if t_end > 0 else 0.01
+        self.time.max = max(float(t_end), step)
+        self.time.step = step
+        self.time.precision = max(2, min(6, -int(math.floor(math.log10(step))) if step < 1 else 2))
+
+
+class RollingGui:
+    """All widgets of one client's rolling studio, with setters in display units."""
+
+    def __init__(self, gui: viser.GuiApi) -> None:
+        self.gui = gui
+        self.hips: list[viser.GuiSliderHandle] = []
+        self.knees: list[viser.GuiSliderHandle] = []
+        self.shell_inputs: dict[str, viser.GuiNumberHandle] = {}
+        self.link_inputs: dict[str, viser.GuiNumberHandle] = {}
+        self.run_plots: dict[str, viser.GuiUplotHandle] = {}
+        self.walk_plots: dict[str, viser.GuiUplotHandle] = {}
+
+    # -- construction ----------------------------------------------------------------------
+
+    def build(self, design_name: str, family: str, presets: dict[str, str], leg_names) -> None:
+        gui = self.gui
+        self.title = gui.add_markdown(
+            f"**{md_escape(design_name)}** · {FAMILY_TITLES.get(family, family)}"
+        )
+        self.save_state = gui.add_markdown("")
+        self.status = gui.add_markdown("", visible=False)
+        self.readout = gui.add_markdown("")
+        self.tabs = gui.add_tab_group()
+        self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
+        self.tab_rolling = self.tabs.add_tab("Rolling", icon=viser.Icon.BALL_BASKETBALL)
+        self.tab_runs = self.tabs.add_tab("Runs", icon=viser.Icon.PLAYER_PLAY)
+        self.tab_walk = self.tabs.add_tab("Walk", icon=viser.Icon.WALK)
+        self.tab_view = self.tabs.add_tab("View", icon=viser.Icon.EYE)
+        with self.tab_design:
+            self._build_design(family, presets, leg_names)
+        with self.tab_rolling:
+            self._build_rolling()
+        with self.tab_runs:
+            self._build_runs(family)
+        with self.tab_walk:
+            self._build_walk()
+        with self.tab_view:
+            self._build_view()
+
+    def _build_design(self, family: str, presets: dict[str, str], leg_names) -> None:
+        gui = self.gui
+        self.preset = gui.add_dropdown(
+            "Preset",
+            (*presets, CUSTOM),
+            hint="Replace the whole design with a preset. (modified): the design differs "
+            "from every preset.",
+        )
+        self.preset_note = gui.add_markdown("")
+        self.state = gui.add_dropdown(
+            "State",
+            STATES,
+            hint="closed: halves joined, second links folded onto the first (rolling); "
+            "open: lid opened, knees at their angles (walking).",
+        )
+        self.opening = gui.add_slider(
+            "Lid opening [°]", min=0.0, max=180.0, step=1.0, initial_value=60.0
+        )
+        self.design_message = gui.add_markdown("", visible=False)
+        self.masses_note = gui.add_markdown(
+            "<small>This design gives the legs as mass points (no joint angles).</small>",
+            visible=False,
+        )
+        self.legs_folder = gui.add_folder("Leg joints")
+        with self.legs_folder:
+            self.all_hips = gui.add_slider(
+                "All hips q_h [°]", min=-180.0, max=180.0, step=1.0, initial_value=30.0
+            )
+            for name in leg_names:
+                self.hips.append(
+                    gui.add_slider(
+                        f"{name} hip [°]", min=-180.0, max=180.0, step=1.0, initial_value=30.0
+                    )
+                )
+                self.knees.append(
+                    gui.add_slider(
+                        f"{name} knee [°]", min=-180.0, max=180.0, step=1.0, initial_value=-60.0
+                    )
+                )
+            gui.add_markdown(
+                "<small>Angles from the downward vertical towards +x (forward). The knee "
+                "counts in the open state; closed, every leg is folded (180°).</small>"
+            )
+        with gui.add_folder("Shell", expand_by_default=False):
+            for name, (label, display) in SHELL_FIELDS.items():
+                if name == "length" and family != "cqr":
+                    continue
+                self.shell_inputs[name] = _number(gui, label, 0.0, display)
+        self.links_folder = gui.add_folder("Links (all four legs)", expand_by_default=False)
+        with self.links_folder:
+            for name, (label, display) in LINK_FIELDS.items():
+                self.link_inputs[name] = _number(gui, label, 0.0, display)
+
+    def _build_rolling(self) -> None:
+        gui = self.gui
+        self.gamma = gui.add_slider(
+            "Incline γ [°]", min=-45.0, max=45.0, step=0.5, initial_value=0.0
+        )
+        self.T_c = gui.add_number("T_c Coulomb [N·m]", 0.0, min=0.0, step=0.001)
+        self.gamma_v = gui.add_number("γ_v viscous [N·m·s]", 0.0, min=0.0, step=0.0005)
+        self.omega = gui.add_number("ω shell speed [rad/s]", 0.0, step=0.1)
+        self.T_c.precision = self.gamma_v.precision = 4
+        self.analysis = gui.add_markdown("")
+        self.analysis_note = gui.add_markdown("")
+        self.timing = gui.add_markdown("")
+
+    def _build_runs(self, family: str) -> None:
+        gui = self.gui
+        kinds = tuple(RUN_LABELS.values()) if family == "sqr" else (RUN_LABELS[KIND_CONSTANT],)
+        self.run_kind = gui.add_dropdown("Run", kinds)
+        self.constant_folder = gui.add_folder("Constant motor speed")
+        with self.constant_folder:
+            self.speed_choice = gui.add_dropdown("Speed", SPEED_CHOICES, initial_value="medium")
+            self.motor_speed = gui.add_number(
+                "Motor speed [rad/s]",
+                CONSTANT_SPEEDS["medium"],
+                step=0.1,
+                hint="Speed of the leg motors relative to the shell; the motors reach it at "
+                "2 rad/s² from rest, legs hanging (planar rigorous model).",
+            )
+        self.square_folder = gui.add_folder("Square path (paper)", visible=False)
+        with self.square_folder:
+            lines = "\n".join(f"M{i + 1} = {text}" for i, text in enumerate(PAPER_SQUARE_MOTORS))
+            gui.add_markdown(
+                "<small>The paper's four motor functions (section 3; the last `)` of each is "
+                "a stray one), leg speeds relative to the shell in rad/s, run in the 3-D "
+                "model:</small>\n\n```\n" + lines + "\n```"
+            )
+        self.circle_folder = gui.add_folder("Circular path", visible=False)
+        with self.circle_folder:
+            self.tilt = gui.add_dropdown("Lateral tilt λ", TILT_CHOICES)
+            self.drive = gui.add_number(
+                "Drive α̇ [rad/s]", 2.0, step=0.1, hint="Drive motor speed relative to the shell."
+            )
+        self.functions_folder = gui.add_folder("Motor functions of time", visible=False)
+        with self.functions_folder:
+            hint = (
+                "Leg speed (rad/s, relative to the shell) as a motion function of `time`, "
+                "MSC Adams style: IF(time-19: 1, 5, 0), STEP(time, 0, 0, 2, 1), 2*sin(time)."
+            )
+            self.function_texts = []
+            self.function_messages = []
+            for i in range(4):
+                text = gui.add_text(f"Motor {i + 1}(time)", PAPER_SQUARE_MOTORS[i], hint=hint)
+                self.function_texts.append(text)
+                self.function_messages.append(
+                    gui.add_markdown("", visible=False, order=text.order + 0.5)
+                )
+            self.load_square = gui.add_button("Load the paper's square path")
+        self.t_end = gui.add_number("t_end [s]", 20.0, min=0.01, step=1.0)
+        self.dt = gui.add_number("dt [s]", 0.02, min=0.001, step=0.01)
+        self.dt.precision = 3
+        with gui.add_folder("Rolling friction", expand_by_default=False):
+            self.run_T_c = gui.add_number("T_c [N·m]", 0.0, min=0.0, step=0.001)
+            self.run_gamma_v = gui.add_number("γ_v [N·m·s]", DEFAULT_GAMMA_V, min=0.0, step=0.0005)
+            self.run_T_c.precision = self.run_gamma_v.precision = 4
+        self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
+        self.run_message = gui.add_markdown("", visible=False)
+        self.run_playback = PlaybackControls(gui, "Playback")
+        self.run_results = gui.add_folder("Results", visible=False)
+        with self.run_results:
+            self.run_summary = gui.add_markdown("")
+
+    def _build_walk(self) -> None:
+        gui = self.gui
+        self.walk_state = gui.add_dropdown("Gait state", ("open", "closed"))
+        self.stride = gui.add_number("Stride [mm]", 60.0, min=1.0, step=5.0)
+        self.step_height = gui.add_number("Step height [mm]", 20.0, min=1.0, step=1.0)
+        self.t_shift = gui.add_number("Body shift phase [s]", 0.5, min=0.01, step=0.1)
+        self.t_swing = gui.add_number("Swing phase [s]", 0.5, min=0.01, step=0.1)
+        self.cycles = gui.add_number("Cycles", 2, min=1, max=50, step=1)
+        self.walk = gui.add_button("Walk", icon=viser.Icon.WALK, color="green")
+        self.walk_message = gui.add_markdown("", visible=False)
+        self.walk_playback = PlaybackControls(gui, "Gait playback")
+        self.walk_results = gui.add_folder("Gait", visible=False)
+        with self.walk_results:
+            self.walk_summary = gui.add_markdown("")
+            self.walk_margin_now = gui.add_markdown("")
+
+    def _build_view(self) -> None:
+        gui = self.gui
+        self.follow = gui.add_checkbox(
+            "Camera follows robot",
+            False,
+            hint="Off: a run's whole path is framed when it is loaded.",
+        )
+        self.show_path = gui.add_checkbox("Show path", True)
+        self.reset_camera = gui.add_button("Reset camera", icon=viser.Icon.CAMERA)
+        gui.add_markdown(
+            "x: forward (rolling direction), y: rolling axis, z: up. Blue: shell (lower half "
+            "carries the hips, the lid turns about the rear hinge). Orange: legs. Red: the "
+            "legs' mass centre and its arm r_mc, with the downward vertical that θ_mc is "
+            "measured from; red on the ground: the path travelled. Purple: the 3-D model's "
+            "motor legs. Green: support polygon of a gait."
+        )
+
+    # -- design <-> widgets ----------------------------------------------------------------
+
+    def set_design(self, d: Any, preset: str | None) -> None:
+        """Show a RollingDesign (core, SI) in the Design tab; ``preset`` the one it equals."""
+        self.preset.value = preset or CUSTOM
+        self.state.value = d.state
+        self.opening.value = float(np.clip(d.shell.open_angle * DEG, 0.0, 180.0))
+        for name, handle in self.shell_inputs.items():
+            handle.value = SHELL_FIELDS[name][1].show(getattr(d.shell, name))
+        has_legs = d.legs is not None
+        self.legs_folder.visible = has_legs
+        self.links_folder.visible = has_legs
+        self.masses_note.visible = not has_legs
+        if has_legs:
+            for leg, hip, knee in zip(d.legs, self.hips, self.knees, strict=False):
+                hip.label = f"{leg.name} hip [°]"
+                knee.label = f"{leg.name} knee [°]"
+                hip.value = _slider_value(leg.hip_angle * DEG)
+                knee.value = _slider_value(leg.knee_angle * DEG)
+            hips = {round(leg.hip_angle, 9) for leg in d.legs}
+            self.all_hips.value = _slider_value(d.legs[0].hip_angle * DEG)
+            self.all_hips.hint = (
+                None if len(hips) == 1 else "The legs' hip angles differ; moving this sets all."
+            )
+            for name, handle in self.link_inputs.items():
+                handle.value = LINK_FIELDS[name][1].show(getattr(d.legs[0], name))
+        self.show_state(d.state)
+
+    def show_state(self, state: str) -> None:
+        closed = state == "closed"
+        for knee in self.knees:
+            knee.disabled = closed
+        self.opening.disabled = closed
+
+    def set_design_message(self, text: str) -> None:
+        self.design_message.content = text
+        self.design_message.visible = bool(text)
+
+    def set_status(self, text: str) -> None:
+        self.status.content = text
+        self.status.visible = bool(text)
+
+    def set_save_state(self, state: str, revision: int | None = None, detail: str = "") -> None:
+        if state == "saving":
+            text = "<small>… Saving</small>"
+        elif state == "saved":
+            text = f"<small>✓ Saved · revision {revision}</small>"
+        else:
+            text = f"<small>⚠ Not saved{': ' + md_escape(detail) if detail else ''}</small>"
+        self.save_state.content = text
+
+    # -- analysis --------------------------------------------------------------------------
+
+    def show_analysis(self, geometry: Any, a: Analysis) -> None:
+        """The live readout (always visible) and the paper/rigorous table."""
+        head = (
+            f"**θ_mc = {geometry.theta_mc * DEG:.2f}°** · r_mc = {geometry.r_axis * 1e3:.1f} mm"
+            f" · M_mc = {geometry.M_mc:.3g} kg"
+        )
+        if a.error is not None:
+            self.readout.content = head + f"\n\n<small>⚠ {md_escape(a.error)}</small>"
+            self.analysis.content = f"⚠ {md_escape(a.error)}"
+            self.analysis_note.content = ""
+            return
+        p, r = a.paper, a.rigorous
+        closed = " (closed)" if a.closed_copy else ""
+        self.readout.content = (
+            head + f"\n\n<small>Rolling{closed}: φ̈ = **{r['phi_ddot']:.3g}** rad/s² (paper "
+            f"{p['phi_ddot']:.3g}) · max slope **{r['max_slope'] * DEG:.1f}°** (paper "
+            f"{p['max_slope'] * DEG:.1f}°)</small>"
+        )
+        rows = ["| | paper | rigorous |", "|---|---:|---:|"]
+        for key, label, factor, fmt in ANALYSIS_ROWS:
+            rows.append(
+                f"| {label} | {format(p[key] * factor, fmt)} | {format(r[key] * factor, fmt)} |"
+            )
+        self.analysis.content = "\n".join(rows)
+        notes = []
+        if a.closed_copy:
+            notes.append("The design is open: these are the figures of the robot closed.")
+        if p["phi_ddot"] != 0:
+            notes.append(
+                f"rigorous/paper: φ̈ ×{r['phi_ddot'] / p['phi_ddot']:.3g}, "
+                f"max slope ×{(r['max_slope'] / p['max_slope']) if p['max_slope'] else math.nan:.3g}."
+            )
+        notes.append(
+            "Paper: eqs 27-33, 35, 36, 39 as printed (r_mc 3-D, I about the centre). "
+            "Rigorous: rolling without slip, inertia about the contact point, the shell's "
+            "weight on the slope, legs held at θ_mc."
+        )
+        self.analysis_note.content = "<small>" + " ".join(md_escape(n) for n in notes) + "</small>"
+
+    def set_timing(self, analyze_ms: float, redraw_ms: float, save_ms: float | None) -> None:
+        save = f" · save {save_ms:.1f} ms" if save_ms is not None else ""
+        self.timing.content = (
+            f"<small>analyze (both models) {analyze_ms:.2f} ms · redraw {redraw_ms:.2f} ms"
+            f"{save}</small>"
+        )
+
+    # -- runs ------------------------------------------------------------------------------
+
+    def show_run_kind(self, kind: str) -> None:
+        self.constant_folder.visible = kind == KIND_CONSTANT
+        self.square_folder.visible = kind == KIND_SQUARE
+        self.circle_folder.visible = kind == KIND_CIRCLE
+        self.functions_folder.visible = kind == KIND_FUNCTIONS
+
+    def set_function_message(self, index: int, text: str) -> None:
+        handle = self.function_messages[index]
+        handle.content = text
+        handle.visible = bool(text)
+
+    def set_run_message(self, text: str) -> None:
+        self.run_message.content = text
+        self.run_message.visible = bool(text)
+
+    def set_walk_message(self, text: str) -> None:
+        self.walk_message.content = text
+        self.walk_message.visible = bool(text)
+
+    def show_run(self, r: RunResult) -> None:
+        idx = decimate(len(r.t))
+        t = r.t[idx]
+        heading = np.degrees(r.heading[idx])
+        series: dict[str, tuple[str, tuple, tuple[str, ...]]] = {
+            "path": ("Centre x, y [m]", (t, r.x[idx], r.y[idx]), ("x", "y")),
+            "speed": ("Speed [m/s]", (t, r.speed[idx]), ("|v|",)),
+            "heading": ("Heading [°]", (t, heading), ("heading",)),
+            "spin": (
+                "Shell angular velocity [rad/s]",
+                (t, r.spin[idx, 0], r.spin[idx, 1], r.spin[idx, 2]),
+                ("Ω_x", "Ω_y", "Ω_z"),
+            ),
+            "torques": (
+                "Motor torques [N·m]",
+                (t, *(r.torques[k, idx] for k in range(r.torques.shape[0]))),
+                r.torque_names,
+            ),
+        }
+        self.run_summary.content = md_escape(r.summary)
+        self.run_results.visible = True
+        self.run_playback.folder.visible = True
+        self._fill_plots(self.run_plots, self.run_results, series)
+
+    def show_walk(self, w: WalkResult) -> None:
+        idx = decimate(len(w.t))
+        t = w.t[idx]
+        series = {
+            "margin": ("Stability margin [mm]", (t, w.margin[idx] * 1e3), ("margin",)),
+            "body": (
+                "Body and mass centre x [mm]",
+                (t, w.body[idx, 0] * 1e3, w.cm[idx, 0] * 1e3),
+                ("body", "mass centre"),
+            ),
+        }
+        self.walk_summary.content = w.summary
+        self.walk_results.visible = True
+        self.walk_playback.folder.visible = True
+        self._fill_plots(self.walk_plots, self.walk_results, series)
+
+    def _fill_plots(self, plots: dict, folder: Any, series: dict) -> None:
+        for key, (title, data, labels) in series.items():
+            handle = plots.get(key)
+            if handle is not None and len(data) == len(handle.series):
+                handle.data = data
+                continue
+            if handle is not None:
+                handle.remove()
+            with folder:
+                plots[key] = _plot(self.gui, title, data, labels, COLORS)
+
+
+def _slider_value(deg: float) -> float:
+    """A stored angle in degrees, folded into the sliders' range [−180°, 180°]."""
+    v = (float(deg) + 180.0) % 360.0 - 180.0
+    return 180.0 if math.isclose(v, -180.0) and deg > 0 else v

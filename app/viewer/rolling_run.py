@@ -1,0 +1,522 @@
+"""The rolling studio's calls into ``app.core.rolling`` (no physics in the viewer).
+
+Everything the studio shows about a rolling quadruped comes from here: the geometry to draw
+(shell radii, joint positions, the legs' mass centre), the analysis of both models (paper
+and rigorous), runs (constant motor speed, the paper's square path, circular paths for a
+lateral tilt λ, four motor functions of time) and the crawl gait. This module turns a
+stored :class:`RollingDesign` into core calls and the core's results into plain arrays the
+scene can play back; the core's errors become messages a user can act on
+(:class:`DesignError`, :class:`RunError`).
+
+What is computed here is drawing geometry only: orientations of the drawn leg assembly
+(a rotation about the rolling axis by the change of the core's θ, or the core's pendulum
+rig angles), the drawn rig arms from the core's motor angles. The equations of motion, the
+mass properties, the slope limits and the gait are the core's.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import viser.transforms as tf
+from pydantic import ValidationError
+
+from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
+from app.core.rolling import analyze, spatial, trajectories, walking
+from app.core.rolling import design as core_design
+from app.core.rolling.design import RollingDesign
+from app.core.rolling.mass import mass_properties
+
+KIND_CONSTANT = "constant"
+KIND_SQUARE = "square"
+KIND_CIRCLE = "circle"
+KIND_FUNCTIONS = "functions"
+KINDS = (KIND_CONSTANT, KIND_SQUARE, KIND_CIRCLE, KIND_FUNCTIONS)
+
+#: The paper's four motor functions of the square path, its lateral tilts of the circular
+#: paths (degrees) and the constant-speed levels (rad/s): the core's.
+PAPER_SQUARE_MOTORS: tuple[str, ...] = tuple(trajectories.PAPER_SQUARE_MOTORS)
+PAPER_TILTS_DEG: tuple[float, ...] = tuple(trajectories.PAPER_TILTS_DEG)
+CONSTANT_SPEEDS: dict[str, float] = dict(trajectories.SPEED_LEVELS)
+DEFAULT_GAMMA_V = trajectories.DEFAULT_GAMMA_V
+#: Most samples of a run's output that the studio keeps (the playback needs no more).
+MAX_RUN_SAMPLES = 20_000
+
+
+class DesignError(ValueError):
+    """A design change the core rejects; the message names the field and says why."""
+
+
+class RunError(Exception):
+    """A run the user can fix (bad input, too long, failed); the message says how and
+    ``loc`` (if known) names the input, e.g. ``("motors", 2)``."""
+
+    def __init__(self, message: str, loc: tuple[Any, ...] | None = None) -> None:
+        super().__init__(message)
+        self.loc = loc
+
+
+# ----------------------------------------------------------------------------- design
+
+
+def presets_for(family: str) -> dict[str, str]:
+    """The rolling presets of one family: name → description."""
+    return {
+        name: core_design.PRESET_DESCRIPTIONS.get(name, "")
+        for name, preset in core_design.PRESETS.items()
+        if preset.family == family
+    }
+
+
+def preset(name: str) -> RollingDesign:
+    return core_design.get_preset(name)
+
+
+def matching_preset(design: RollingDesign) -> str | None:
+    """The preset this design equals (unchanged since it was started), if any."""
+    data = design.model_dump()
+    for name, candidate in core_design.PRESETS.items():
+        if candidate.family == design.family and candidate.model_dump() == data:
+            return name
+    return None
+
+
+def _validation_text(exc: ValidationError) -> str:
+    parts = []
+    for err in exc.errors():
+        msg = str(err.get("msg", "invalid value")).removeprefix("Value error, ")
+        loc = ".".join(str(p) for p in err.get("loc", ()) if p != "__root__")
+        parts.append(f"{loc}: {msg}" if loc and not msg.startswith(loc.split(".")[0]) else msg)
+    return "; ".join(parts)
+
+
+def validate(data: dict[str, Any]) -> RollingDesign:
+    """The core's validation of a whole rolling design; :class:`DesignError` if rejected."""
+    try:
+        return RollingDesign.model_validate(data)
+    except ValidationError as exc:
+        raise DesignError(_validation_text(exc)) from None
+    except ValueError as exc:
+        raise DesignError(str(exc)) from None
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What the scene draws of a design, from the core's design model (shell frame, SI).
+
+    ``joints (4, 3, 3)`` hip, knee, foot per leg (``joint_positions()``; ``None`` for a
+    design given by leg masses, then ``leg_points (4, 3)``), ``mc`` the legs' mass centre
+    (eq. 26), ``r_axis``/``theta_mc`` its distance from the rolling axis and its tilt
+    (rigorous), ``r_mc`` its distance from the centre (eq. 27).
+    """
+
+    family: str
+    state: str
+    R1: float
+    R2: float
+    length: float
+    open_angle: float
+    joints: np.ndarray | None
+    leg_points: np.ndarray | None
+    leg_names: tuple[str, ...]
+    leg_masses: np.ndarray
+    end_masses: np.ndarray
+    mc: np.ndarray
+    M_mc: float
+    r_axis: float
+    r_mc: float
+    theta_mc: float
+
+
+def geometry(design: RollingDesign) -> Geometry:
+    mp = mass_properties(design)
+    s = design.shell
+    if design.legs is not None:
+        joints = design.joint_positions()
+        points = None
+        names = tuple(leg.name for leg in design.legs)
+        ends = np.array([leg.m_end for leg in design.legs])
+    else:
+        joints = None
+        points = np.array([lm.position for lm in design.leg_masses], dtype=float)
+        names = tuple(f"mass {i + 1}" for i in range(len(design.leg_masses)))
+        ends = np.array([lm.mass for lm in design.leg_masses])
+    return Geometry(
+        family=design.family,
+        state=design.state,
+        R1=s.R1,
+        R2=s.R2,
+        length=s.length,
+        open_angle=s.open_angle if design.state == "open" else 0.0,
+        joints=joints,
+        leg_points=points,
+        leg_names=names,
+        leg_masses=np.asarray(mp.leg_mass, dtype=float),
+        end_masses=ends,
+        mc=np.asarray(mp.mc, dtype=float),
+        M_mc=mp.M_mc,
+        r_axis=mp.r_axis,
+        r_mc=mp.r_mc,
+        theta_mc=mp.theta_mc,
+    )
+
+
+# --------------------------------------------------------------------------- analysis
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """``analyze`` of both models for the same inputs (``None`` with ``error`` if the
+    design cannot roll). ``closed_copy``: the design is open, the figures are those of the
+    same robot closed (halves joined, legs folded)."""
+
+    paper: dict[str, float] | None
+    rigorous: dict[str, float] | None
+    closed_copy: bool
+    error: str | None
+    elapsed_s: float
+
+
+def analyze_both(
+    design: RollingDesign,
+    *,
+    gamma: float = 0.0,
+    T_c: float = 0.0,
+    gamma_v: float = 0.0,
+    omega: float = 0.0,
+) -> Analysis:
+    started = time.perf_counter()
+    closed_copy = design.state != "closed"
+    try:
+        rolling = design.closed() if closed_copy else design
+    except (ValidationError, ValueError) as exc:
+        text = _validation_text(exc) if isinstance(exc, ValidationError) else str(exc)
+        return Analysis(
+            None, None, True, f"the robot cannot close: {text}", time.perf_counter() - started
+        )
+    try:
+        kw = dict(gamma=gamma, T_c=T_c, gamma_v=gamma_v, omega=omega)
+        paper = analyze(rolling, model="paper", **kw)
+        rigorous = analyze(rolling, model="rigorous", **kw)
+    except ValueError as exc:
+        return Analysis(None, None, closed_copy, str(exc), time.perf_counter() - started)
+    return Analysis(paper, rigorous, closed_copy, None, time.perf_counter() - started)
+
+
+# ------------------------------------------------------------------------------- runs
+
+
+@dataclass(frozen=True)
+class ExpressionCheck:
+    ok: bool
+    message: str = ""
+    column: int | None = None
+    warnings: tuple[str, ...] = ()
+
+
+def check_expression(text: str) -> ExpressionCheck:
+    """Parse a motor function of ``time``; on a syntax error say where (1-based column)."""
+    if not text.strip():
+        return ExpressionCheck(False, "enter a motion function of time, e.g. IF(time-19: 1, 5, 0)")
+    try:
+        fn = compile_expression(text)
+    except MotionSyntaxError as exc:
+        return ExpressionCheck(False, exc.message, exc.column)
+    return ExpressionCheck(True, warnings=tuple(fn.warnings))
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    """A run of the studio's *Runs* tab (SI: s, rad/s, rad, N·m, N·m·s)."""
+
+    kind: str = KIND_CONSTANT
+    t_end: float = 20.0
+    dt: float = 0.02
+    omega: float = CONSTANT_SPEEDS["medium"]
+    lam: float = math.radians(PAPER_TILTS_DEG[0])
+    drive: float = 2.0
+    functions: tuple[str, ...] = PAPER_SQUARE_MOTORS
+    T_c: float = 0.0
+    gamma_v: float = DEFAULT_GAMMA_V
+
+
+@dataclass
+class RunResult:
+    """A run as arrays over ``t`` (world: x forward, y left, z up; the shell centre at
+    height R1 above ``(x, y)``), from :mod:`app.core.rolling.trajectories`.
+
+    ``shell_wxyz (n, 4)`` the shell's orientation; ``legs_wxyz (n, 4)`` the orientation
+    of the drawn leg assembly (``None``: the design's legs are not drawn, the rig's arms
+    are); ``com (n, 3)`` the legs' mass centre relative to the shell centre (world axes);
+    ``arms (n, k, 3)`` the rig's leg mass centres relative to the centre, if any;
+    ``torques (k, n)`` motor torques named ``torque_names``; ``spin (n, 3)`` the shell's
+    angular velocity (world).
+    """
+
+    kind: str
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    speed: np.ndarray
+    shell_wxyz: np.ndarray
+    legs_wxyz: np.ndarray | None
+    com: np.ndarray
+    arms: np.ndarray | None
+    torques: np.ndarray
+    torque_names: tuple[str, ...]
+    spin: np.ndarray
+    R1: float
+    elapsed_s: float
+    summary: str = ""
+    warnings: tuple[str, ...] = ()
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def t_end(self) -> float:
+        return float(self.t[-1])
+
+
+def _closed(design: RollingDesign) -> RollingDesign:
+    if design.state == "closed":
+        return design
+    try:
+        return design.closed()
+    except (ValidationError, ValueError) as exc:
+        text = _validation_text(exc) if isinstance(exc, ValidationError) else str(exc)
+        raise RunError(f"the robot rolls only closed, and it cannot close: {text}") from None
+
+
+def run(
+    design: RollingDesign, req: RunRequest, *, timeout_s: float | None, max_samples: int
+) -> RunResult:
+    """Run ``req`` for the design (closed first if it is open).
+
+    :class:`RunError` for what the user can fix; its ``loc`` is the core's (e.g.
+    ``("motors", 2)`` for the third motor function)."""
+    if req.kind not in KINDS:
+        raise RunError(f"kind: one of {', '.join(KINDS)}")
+    rolling = _closed(design)
+    started = time.perf_counter()
+    common = dict(
+        t_end=req.t_end,
+        dt=req.dt,
+        T_c=req.T_c,
+        gamma_v=req.gamma_v,
+        max_samples=min(max_samples, MAX_RUN_SAMPLES),
+        timeout_s=timeout_s,
+    )
+    try:
+        if req.kind == KIND_CONSTANT:
+            traj = trajectories.constant_speed(rolling, req.omega, **common)
+        elif req.kind == KIND_SQUARE:
+            traj = trajectories.square_path(rolling, **common)
+        elif req.kind == KIND_FUNCTIONS:
+            traj = trajectories.motor_run(rolling, list(req.functions), **common)
+        else:
+            traj = trajectories.circle_path(
+                rolling, req.lam, omega=req.drive, t_ramp=min(1.0, req.t_end / 4), **common
+            )
+    except trajectories.InputError as exc:
+        raise RunError(str(exc), loc=exc.loc) from None
+    except (MotionSyntaxError, MotionEvaluationError) as exc:
+        raise RunError(f"motor function: {exc}") from None
+    except spatial.SimulationTimeout as exc:
+        raise RunError(f"the run took too long: {exc}") from None
+    except spatial.SimulationFailed as exc:
+        raise RunError(f"the run failed: {exc}") from None
+    except ValueError as exc:
+        raise RunError(str(exc)) from None
+    if req.kind == KIND_CONSTANT:
+        result = _constant_result(rolling, traj)
+    elif req.kind == KIND_CIRCLE:
+        result = _circle_result(rolling, traj)
+    else:
+        result = _cross_result(rolling, traj)
+    result.kind = req.kind
+    result.elapsed_s = time.perf_counter() - started
+    return result
+
+
+def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
+    return RunResult(
+        kind=traj.kind,
+        t=np.asarray(traj.t, float),
+        x=np.asarray(traj.x, float),
+        y=np.asarray(traj.y, float),
+        heading=np.asarray(traj.heading, float),
+        speed=np.asarray(traj.speed, float),
+        shell_wxyz=np.asarray(traj.quat, float),
+        com=np.asarray(traj.com, float),
+        torques=np.atleast_2d(np.asarray(traj.motor_torques, float)),
+        torque_names=tuple(traj.motor_names),
+        spin=np.asarray(traj.omega, float),
+        R1=design.shell.R1,
+        elapsed_s=0.0,
+        warnings=tuple(w for w in traj.warnings),
+        extras={"summary": dict(traj.summary), "compute_s": traj.compute_s},
+        **fields,
+    )
+
+
+def _constant_result(design: RollingDesign, traj: Any) -> RunResult:
+    # Drawing: the legs' assembly turned about the rolling axis (y) so that its mass
+    # centre lies where the core puts it (a turn by β about +y lowers the tilt by β).
+    com = np.asarray(traj.com, float)
+    theta = np.arctan2(com[:, 0], -com[:, 2])
+    turn = mass_properties(design).theta_mc - theta
+    legs = np.stack(
+        [np.cos(turn / 2), np.zeros_like(turn), np.sin(turn / 2), np.zeros_like(turn)], -1
+    )
+    s = traj.summary
+    text = (
+        f"Constant motor speed ω = {s['omega']:.3g} rad/s (reached at {s['motor_accel']:.3g} "
+        f"rad/s² in {s['t_ramp']:.2g} s), planar rigorous model: steady speed ω·R1 = "
+        f"{s['v_steady']:.4g} m/s; mean speed over the second half "
+        f"{s['mean_speed_tail']:.4g} m/s; shell speed fluctuation after the ramp "
+        f"±{100 * s['fluctuation_after_ramp']:.3g} % of ω; distance {float(traj.x[-1]):.4g} m."
+    )
+    return _base(design, traj, legs_wxyz=legs, arms=None, summary=text)
+
+
+def _cross_result(design: RollingDesign, traj: Any) -> RunResult:
+    # Drawing: the rig's leg mass centres ρ_k = r_k (sin θ_k e_k − cos θ_k ẑ), e_k = a_k × ẑ
+    # (the cross rig of app.core.rolling.spatial, placed by the core's motor angles θ_k).
+    rig = spatial.cross_rig(design)
+    th = np.asarray(traj.motor_angles, float).T  # (n, k)
+    z = np.array([0.0, 0.0, 1.0])
+    e = np.cross(rig.axes, z)
+    arms = rig.offsets + rig.arm[None, :, None] * (
+        np.sin(th)[..., None] * e - np.cos(th)[..., None] * z
+    )
+    x, y = np.asarray(traj.x), np.asarray(traj.y)
+    length = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    label = "the paper's square path" if traj.kind == KIND_SQUARE else "four motor functions"
+    text = (
+        f"3-D model, {label}: {len(x)} samples; end at x = {x[-1]:.3g} m, y = {y[-1]:.3g} m; "
+        f"path length {length:.3g} m; max speed {float(np.max(traj.speed)):.3g} m/s."
+    )
+    corners = traj.summary.get("corners")
+    if corners:
+        text += (
+            " Corners (at the switch times): "
+            + ", ".join(f"({cx:.2f}, {cy:.2f})" for cx, cy in corners)
+            + " m."
+        )
+    return _base(design, traj, legs_wxyz=None, arms=arms, summary=text)
+
+
+def _circle_result(design: RollingDesign, traj: Any) -> RunResult:
+    # Drawing: the legs' assembly is the core's rigid pendulum. Its frame is the design
+    # pose turned by R_y(pose_angle) (mass centre straight below the axle); the core turns
+    # it by R_s R_y(−α) R_x(λ) (shell orientation, drive angle α, tilt λ).
+    rig = spatial.pendulum_rig(design)
+    alpha, tilt = np.asarray(traj.motor_angles, float)[:2]
+    pose = tf.SO3.from_y_radians(rig.pose_angle)
+    legs = np.asarray(
+        [
+            (
+                tf.SO3(np.asarray(q)) @ tf.SO3.from_y_radians(-a) @ tf.SO3.from_x_radians(lm) @ pose
+            ).wxyz
+            for q, a, lm in zip(traj.quat, alpha, tilt, strict=True)
+        ]
+    )
+    s = traj.summary
+    text = (
+        f"3-D model, drive α̇ = {s['omega']:.3g} rad/s, lateral tilt λ = "
+        f"{math.degrees(s['lam']):.1f}°: {len(traj.t)} samples, end at x = {traj.x[-1]:.3g} m, "
+        f"y = {traj.y[-1]:.3g} m."
+    )
+    if "radius" in s:
+        text += (
+            f" Circle fitted from t = {s['fit_from']:.3g} s: radius {s['radius']:.3g} m (RMS "
+            f"{s['fit_rms']:.2g} m); kinematic radius {s['radius_kinematic']:.3g} m, "
+            f"quasi-static R1/tan λ = {s['radius_quasi_static']:.3g} m."
+        )
+    return _base(design, traj, legs_wxyz=legs, arms=None, summary=text)
+
+
+# ------------------------------------------------------------------------------ gait
+
+
+@dataclass(frozen=True)
+class WalkRequest:
+    state: str = "open"
+    stride: float = 0.06
+    step_height: float = 0.02
+    t_shift: float = 0.5
+    t_swing: float = 0.5
+    cycles: int = 2
+    dt: float = 0.02
+
+
+@dataclass
+class WalkResult:
+    """The core's crawl gait (world: x forward, z up, ground z = 0; ``body`` the shell
+    centre) plus the support polygon of every sample."""
+
+    state: str
+    t: np.ndarray
+    body: np.ndarray
+    hips: np.ndarray
+    knees: np.ndarray
+    feet: np.ndarray
+    stance: np.ndarray
+    cm: np.ndarray
+    margin: np.ndarray
+    polygons: list[np.ndarray]
+    min_margin: float
+    open_angle: float
+    elapsed_s: float
+    summary: str = ""
+
+    @property
+    def t_end(self) -> float:
+        return float(self.t[-1])
+
+
+def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkResult:
+    started = time.perf_counter()
+    try:
+        g = walking.crawl_gait(
+            design,
+            state=req.state,
+            stride=float(req.stride),
+            step_height=float(req.step_height),
+            t_shift=float(req.t_shift),
+            t_swing=float(req.t_swing),
+            cycles=int(req.cycles),
+            dt=float(req.dt),
+            max_samples=min(max_samples, MAX_RUN_SAMPLES),
+        )
+    except ValueError as exc:
+        raise RunError(str(exc)) from None
+    polygons = [walking.support_polygon(g.feet[i, g.stance[i], :2]) for i in range(len(g.t))]
+    worst = int(np.argmin(g.margin))
+    summary = (
+        f"Crawl gait, {req.state} state: {len(g.t)} samples over {g.t[-1]:.3g} s, body "
+        f"height {g.params.get('body_height', float('nan')) * 1e3:.0f} mm, distance "
+        f"{(g.body[-1, 0] - g.body[0, 0]) * 1e3:.0f} mm. Smallest stability margin "
+        f"**{g.min_margin * 1e3:.1f} mm** at t = {g.t[worst]:.2f} s"
+        + (" (statically stable throughout)." if g.min_margin > 0 else " — **not stable**.")
+    )
+    return WalkResult(
+        state=g.state,
+        t=np.asarray(g.t, float),
+        body=np.asarray(g.body, float),
+        hips=np.asarray(g.hips, float),
+        knees=np.asarray(g.knees, float),
+        feet=np.asarray(g.feet, float),
+        stance=np.asarray(g.stance, bool),
+        cm=np.asarray(g.cm, float),
+        margin=np.asarray(g.margin, float),
+        polygons=polygons,
+        min_margin=g.min_margin,
+        open_angle=design.shell.open_angle if req.state == "open" else 0.0,
+        elapsed_s=time.perf_counter() - started,
+        summary=summary,
+    )

@@ -1,0 +1,818 @@
+"""The rolling quadrupeds' studio for one session: wires GUI, scene, analysis, runs, gait.
+
+Flow of an edit (a slider, a dropdown, a number; guarded by the session): the new design
+is validated by the core (``RollingDesign``), the core's geometry and ``analyze`` (both
+models) are shown (the legs, the CM marker, the readout and the table), then it is saved
+(``designs.update(..., base_revision=...)``; a conflict reloads the stored design).
+That path does no integration, so it stays well under a frame; the new design is drawn
+before it is saved, so the disk never delays what the user sees (the timings are shown in
+the *Rolling* tab and kept in :attr:`RollingStudio.last_timing`).
+
+Runs and gaits happen on the session's own worker thread, outside the session lock, so
+editing and scrubbing stay responsive; requests that arrive during a job are coalesced
+into one more job with the latest inputs. One :class:`~app.viewer.playback.Playback`
+plays whichever result was loaded last (a run or a gait). A design edit leaves the result
+(it belongs to the old design): playback stops and the scene shows the new design.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from app.core.designs import Design
+from app.core.rolling.design import RollingDesign
+from app.viewer import rolling_run as rr
+from app.viewer.playback import Playback, Trajectory
+from app.viewer.rolling_gui import (
+    CUSTOM,
+    DEG,
+    LINK_FIELDS,
+    RUN_KINDS,
+    RUN_LABELS,
+    SHELL_FIELDS,
+    TILT_CHOICES,
+    PlaybackControls,
+    RollingGui,
+)
+from app.viewer.rolling_scene import RollingScene
+from app.viewer.tracked_gui import expression_message, md_escape
+
+log = logging.getLogger(__name__)
+
+CAMERA_OFFSET = np.array([0.26, -0.40, 0.20])  # camera relative to the shell centre
+CAMERA_TARGET = np.array([0.0, 0.0, -0.02])
+CAMERA_SETTLE_S = 0.5
+RUN_DEFAULTS = {  # kind → (t_end, dt)
+    rr.KIND_CONSTANT: (20.0, 0.02),
+    rr.KIND_SQUARE: (80.0, 0.05),
+    rr.KIND_CIRCLE: (30.0, 0.05),
+    rr.KIND_FUNCTIONS: (80.0, 0.05),
+}
+
+
+def _named(label: str, fn: Any) -> Any:
+    """Give a callback the name its error messages use ("<label> failed")."""
+
+    def named(*args: Any) -> Any:
+        return fn(*args)
+
+    named.__name__ = label
+    return named
+
+
+_ROUTINE_NOTES = ("STEP for smooth", "IF switches", "unbalanced trailing")
+
+
+def _condensed(warnings: tuple[str, ...]) -> str:
+    """The core's run warnings without the routine per-switch notes (counted instead)."""
+    routine = [w for w in warnings if any(k in w for k in _ROUTINE_NOTES)]
+    rest = list(dict.fromkeys(w for w in warnings if w not in routine))
+    text = "; ".join(rest)
+    if routine:
+        text += (
+            f" ({len(routine)} notes on the IF switches and parentheses of the motor functions.)"
+        )
+    return text
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall-clock times (s) of the last design edit: validate, save, analyze, redraw.
+    What the user waits for is validate + analyze + redraw (the save comes after)."""
+
+    validate: float
+    save: float
+    analyze: float
+    redraw: float
+
+    @property
+    def shown(self) -> float:
+        """From the callback to the new design drawn and analysed."""
+        return self.validate + self.analyze + self.redraw
+
+    @property
+    def total(self) -> float:
+        return self.shown + self.save
+
+
+def _nlerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
+    if float(np.dot(q0, q1)) < 0:
+        q1 = -q1
+    q = (1 - s) * q0 + s * q1
+    return q / np.linalg.norm(q)
+
+
+class RollingStudio:
+    def __init__(self, session: Any) -> None:
+        self.session = session
+        self.client = session.client
+        self.gui: RollingGui | None = None
+        self.scene: RollingScene | None = None
+        self.geometry: rr.Geometry | None = None
+        self.analysis: rr.Analysis | None = None
+        self.run_result: rr.RunResult | None = None
+        self.walk_result: rr.WalkResult | None = None
+        self.loaded: str | None = None  # "run" | "walk": what the playback plays
+        self.last_timing: Timing | None = None
+        self._redraw_s = 0.0
+        self.jobs = 0  # completed runs and gaits (tests wait on it)
+        self._texts = list(rr.PAPER_SQUARE_MOTORS)
+        self._presets = rr.presets_for(self.rolling.family)
+        self._camera_offsets: tuple[np.ndarray, np.ndarray] | None = None
+        self._last_robot = np.zeros(3)
+        self._camera_moved_at = 0.0
+        self.playback = Playback(
+            self._frame_from_thread, name=f"studio-playback-{session.client_id}", lock=session.lock
+        )
+        self._jobs: dict[str, Any] = {}  # kind → the latest request not yet started
+        self._job_wanted = threading.Event()
+        self._job_thread: threading.Thread | None = None
+        self._busy = False
+        self.job_done = threading.Condition()
+
+    @property
+    def design(self) -> Design:
+        return self.session.design
+
+    @property
+    def rolling(self) -> RollingDesign:
+        return self.session.design.rolling
+
+    # -- construction ----------------------------------------------------------------------
+
+    def build(self) -> None:
+        s = self.session
+        s.add_closer(self._close)
+        d = self.rolling
+        leg_names = [leg.name for leg in d.legs] if d.legs is not None else []
+        self.gui = RollingGui(self.client.gui)
+        self.gui.build(self.design.name, d.family, self._presets, leg_names)
+        if s.closed.is_set():
+            return
+        self.geometry = rr.geometry(d)
+        self.scene = RollingScene(self.client.scene, self.geometry)
+        self.show_save_state("saved")
+        self.gui.show_run_kind(rr.KIND_CONSTANT)
+        self.reload()
+        self._wire()
+        self.reset_camera()
+
+    def _wire(self) -> None:
+        g = self.gui
+        guard = self.session.guard
+        g.preset.on_update(guard(self._on_preset))
+        g.state.on_update(guard(self._on_state))
+        g.opening.on_update(guard(self._on_opening))
+        g.all_hips.on_update(guard(self._on_all_hips))
+        for i, handle in enumerate(g.hips):
+            handle.on_update(guard(self._joint_callback(i, "hip_angle")))
+        for i, handle in enumerate(g.knees):
+            handle.on_update(guard(self._joint_callback(i, "knee_angle")))
+        for name, handle in g.shell_inputs.items():
+            handle.on_update(guard(self._shell_callback(name)))
+        for name, handle in g.link_inputs.items():
+            handle.on_update(guard(self._link_callback(name)))
+        for handle in (g.gamma, g.T_c, g.gamma_v, g.omega):
+            handle.on_update(guard(_named("updating the analysis", lambda _e: self.refresh())))
+        g.run_kind.on_update(guard(self._on_run_kind))
+        g.speed_choice.on_update(guard(self._on_speed_choice))
+        for i, handle in enumerate(g.function_texts):
+            handle.on_update(guard(self._function_callback(i)))
+        g.load_square.on_click(guard(_named("loading the square path", self._on_load_square)))
+        g.run.on_click(guard(_named("starting a run", lambda _e: self.request_run())))
+        g.walk.on_click(guard(_named("starting a gait", lambda _e: self.request_walk())))
+        for kind, controls in (("run", g.run_playback), ("walk", g.walk_playback)):
+            self._wire_playback(kind, controls)
+        g.show_path.on_update(guard(_named("showing the path", self._on_show_path)))
+        g.follow.on_update(guard(_named("following", self._on_follow)))
+        g.reset_camera.on_click(
+            guard(_named("resetting the camera", lambda _e: self.reset_camera()))
+        )
+
+    def _wire_playback(self, kind: str, c: PlaybackControls) -> None:
+        guard = self.session.guard
+
+        def play(_e: Any) -> None:
+            if self.loaded != kind:
+                self._load(kind)
+            self.playback.set_speed(float(c.speed.value.rstrip("×")))
+            self.playback.set_loop(c.loop.value)
+            self.playback.play()
+
+        def pause(_e: Any) -> None:
+            self.playback.pause()
+
+        def scrub(e: Any) -> None:
+            if self.loaded != kind:
+                self._load(kind)
+            self.playback.pause()
+            self.playback.seek(e.target.value)
+
+        def speed(e: Any) -> None:
+            if self.loaded == kind:
+                self.playback.set_speed(float(e.target.value.rstrip("×")))
+
+        def loop(e: Any) -> None:
+            if self.loaded == kind:
+                self.playback.set_loop(e.target.value)
+
+        c.play.on_click(guard(_named("play", play)))
+        c.pause.on_click(guard(_named("pause", pause)))
+        c.time.on_update(guard(_named("scrubbing", scrub)))
+        c.speed.on_update(guard(_named("playback speed", speed)))
+        c.loop.on_update(guard(_named("loop", loop)))
+
+    def reload(self) -> None:
+        """Show the stored design in every widget and in the scene (connect, conflict)."""
+        self._show_preset()
+        self.gui.set_design_message("")
+        self._leave_results()
+        self._show_design(self.rolling)
+        self._show_timing(Timing(0.0, 0.0, self.analysis.elapsed_s, self._redraw_s), None)
+
+    # -- design edits ----------------------------------------------------------------------
+
+    def _edit(self, what: str, change: Any, revert: Any) -> bool:
+        """Validate ``change(data)`` of the stored design with the core, show it, save it.
+
+        The new design is drawn and analysed before it is saved: what the user sees never
+        waits for the disk. A save that fails reloads the stored design (the session's
+        conflict handling) or reports the error, so the view never keeps a design that
+        the store refused without saying so."""
+        started = time.perf_counter()
+        data = self.rolling.model_dump()
+        try:
+            new = rr.validate(change(data))
+        except rr.DesignError as exc:
+            self.gui.set_design_message(
+                "⚠ " + md_escape(f"{what}: {exc}") + " — kept the stored design."
+            )
+            revert()
+            return False
+        validated = time.perf_counter()
+        self.gui.set_design_message("")
+        self._leave_results()
+        self._show_design(new)
+        shown = time.perf_counter()
+        if not self.session.save(lambda design: design.model_copy(update={"rolling": new})):
+            return False
+        saved = time.perf_counter()
+        self._show_preset_label()
+        self._show_timing(
+            Timing(validated - started, saved - shown, self.analysis.elapsed_s, self._redraw_s),
+            saved - shown,
+        )
+        return True
+
+    def _show_design(self, rolling: RollingDesign) -> None:
+        """Geometry and analysis of ``rolling`` → scene, readout, table."""
+        a = self._analyze(rolling)
+        t0 = time.perf_counter()
+        with self.client.atomic():
+            self.geometry = rr.geometry(rolling)
+            self.scene.geometry = self.geometry
+            self.scene.show_design()
+            self.gui.show_analysis(self.geometry, a)
+            self.gui.show_state(rolling.state)
+        self._redraw_s = time.perf_counter() - t0
+
+    def _show_timing(self, timing: Timing, save_s: float | None) -> None:
+        self.last_timing = timing
+        self.gui.set_timing(
+            timing.analyze * 1e3, timing.redraw * 1e3, None if save_s is None else save_s * 1e3
+        )
+
+    def _analyze(self, rolling: RollingDesign | None = None) -> rr.Analysis:
+        g = self.gui
+        self.analysis = rr.analyze_both(
+            self.rolling if rolling is None else rolling,
+            gamma=math.radians(float(g.gamma.value)),
+            T_c=max(float(g.T_c.value), 0.0),
+            gamma_v=max(float(g.gamma_v.value), 0.0),
+            omega=float(g.omega.value),
+        )
+        return self.analysis
+
+    def refresh(self) -> None:
+        """Re-analyze for new incline/friction inputs (nothing to save)."""
+        a = self._analyze()
+        t0 = time.perf_counter()
+        self.gui.show_analysis(self.geometry, a)
+        self.gui.set_timing(a.elapsed_s * 1e3, (time.perf_counter() - t0) * 1e3, None)
+
+    def _show_preset(self) -> None:
+        """The design in the Design tab, with the preset it equals (or "(modified)")."""
+        self.gui.set_design(self.rolling, rr.matching_preset(self.rolling))
+        self._show_preset_label()
+
+    def _show_preset_label(self) -> None:
+        name = rr.matching_preset(self.rolling)
+        self.gui.preset.value = name or CUSTOM
+        note = self._presets.get(name, "") if name else "The design differs from every preset."
+        self.gui.preset_note.content = f"<small>{md_escape(note)}</small>"
+
+    def _on_preset(self, event: Any) -> None:
+        name = event.target.value
+        if name not in self._presets:  # "(modified)" is a state, not a choice
+            self._show_preset_label()
+            return
+        self._edit(f"preset {name}", lambda _d: rr.preset(name).model_dump(), lambda: None)
+        self._show_preset()
+
+    def _on_state(self, event: Any) -> None:
+        state = event.target.value
+        stored = self.rolling.state
+
+        def revert() -> None:
+            event.target.value = stored
+
+        self._edit(f"state {state}", lambda d: {**d, "state": state}, revert)
+
+    def _on_opening(self, event: Any) -> None:
+        value = math.radians(float(event.target.value))
+        stored = self.rolling.shell.open_angle
+
+        def change(d: dict) -> dict:
+            d["shell"]["open_angle"] = value
+            return d
+
+        def revert() -> None:
+            event.target.value = stored * DEG
+
+        self._edit("lid opening", change, revert)
+
+    def _on_all_hips(self, event: Any) -> None:
+        value = math.radians(float(event.target.value))
+        stored = [leg.hip_angle for leg in self.rolling.legs]
+
+        def change(d: dict) -> dict:
+            for leg in d["legs"]:
+                leg["hip_angle"] = value
+            return d
+
+        def revert() -> None:
+            event.target.value = stored[0] * DEG
+
+        if self._edit(f"all hips = {event.target.value:g}°", change, revert):
+            for handle in self.gui.hips:
+                handle.value = float(event.target.value)
+
+    def _joint_callback(self, index: int, field: str):
+        label = "hip" if field == "hip_angle" else "knee"
+
+        def on_joint(event: Any) -> None:
+            value = math.radians(float(event.target.value))
+            stored = getattr(self.rolling.legs[index], field)
+            if math.isclose(value, stored, abs_tol=1e-12):
+                return
+
+            def change(d: dict) -> dict:
+                d["legs"][index][field] = value
+                return d
+
+            def revert() -> None:
+                event.target.value = stored * DEG
+
+            name = self.rolling.legs[index].name
+            self._edit(f"{name} {label} = {event.target.value:g}°", change, revert)
+
+        on_joint.__name__ = f"moving leg {index + 1}'s {label}"
+        return on_joint
+
+    def _shell_callback(self, name: str):
+        label, display = SHELL_FIELDS[name]
+
+        def on_shell(event: Any) -> None:
+            value = display.store(event.target.value)
+            stored = getattr(self.rolling.shell, name)
+            if math.isclose(value, stored, rel_tol=1e-12):
+                return
+
+            def change(d: dict) -> dict:
+                d["shell"][name] = value
+                return d
+
+            def revert() -> None:
+                event.target.value = display.show(stored)
+
+            self._edit(f"{label} = {event.target.value:g}", change, revert)
+
+        on_shell.__name__ = f"updating {name}"
+        return on_shell
+
+    def _link_callback(self, name: str):
+        label, display = LINK_FIELDS[name]
+
+        def on_link(event: Any) -> None:
+            value = display.store(event.target.value)
+            stored = getattr(self.rolling.legs[0], name)
+
+            def change(d: dict) -> dict:
+                for leg in d["legs"]:
+                    leg[name] = value
+                return d
+
+            def revert() -> None:
+                event.target.value = display.show(stored)
+
+            self._edit(f"{label} = {event.target.value:g}", change, revert)
+
+        on_link.__name__ = f"updating {name}"
+        return on_link
+
+    # -- runs ------------------------------------------------------------------------------
+
+    def _run_kind(self) -> str:
+        return RUN_KINDS[self.gui.run_kind.value]
+
+    def _on_run_kind(self, event: Any) -> None:
+        kind = RUN_KINDS[event.target.value]
+        self.gui.show_run_kind(kind)
+        t_end, dt = RUN_DEFAULTS[kind]
+        self.gui.t_end.value = t_end
+        self.gui.dt.value = dt
+
+    def _on_speed_choice(self, event: Any) -> None:
+        choice = event.target.value
+        if choice in rr.CONSTANT_SPEEDS:
+            self.gui.motor_speed.value = rr.CONSTANT_SPEEDS[choice]
+
+    def _function_callback(self, index: int):
+        def on_text(event: Any) -> None:
+            self._texts[index] = event.target.value
+            self._check_function(index)
+
+        on_text.__name__ = f"checking motor {index + 1}'s function"
+        return on_text
+
+    def _check_function(self, index: int) -> bool:
+        text = self._texts[index]
+        check = rr.check_expression(text)
+        if not check.ok:
+            self.gui.set_function_message(
+                index, expression_message(text, check.column, check.message)
+            )
+            return False
+        notes = [w for w in check.warnings if "STEP for smooth" not in w]
+        self.gui.set_function_message(
+            index, f"<small>ℹ {md_escape('; '.join(notes))}</small>" if notes else ""
+        )
+        return True
+
+    def _on_load_square(self, _event: Any) -> None:
+        for i, text in enumerate(rr.PAPER_SQUARE_MOTORS):
+            self._texts[i] = text
+            self.gui.function_texts[i].value = text
+            self._check_function(i)
+
+    def _run_request(self) -> rr.RunRequest | None:
+        g = self.gui
+        kind = self._run_kind()
+        if kind == rr.KIND_FUNCTIONS:
+            bad = [i for i in range(4) if not self._check_function(i)]
+            if bad:
+                self.gui.set_run_message(
+                    "⚠ fix motor " + ", ".join(str(i + 1) for i in bad) + " first (see above)."
+                )
+                return None
+        tilt = TILT_CHOICES.index(g.tilt.value) if g.tilt.value in TILT_CHOICES else 0
+        return rr.RunRequest(
+            kind=kind,
+            t_end=float(g.t_end.value),
+            dt=float(g.dt.value),
+            omega=float(g.motor_speed.value),
+            lam=math.radians(rr.PAPER_TILTS_DEG[tilt]),
+            drive=float(g.drive.value),
+            functions=tuple(self._texts),
+            T_c=float(g.run_T_c.value),
+            gamma_v=float(g.run_gamma_v.value),
+        )
+
+    def request_run(self) -> None:
+        req = self._run_request()
+        if req is not None:
+            self._submit("run", req)
+            self.gui.set_run_message("Running…")
+
+    def request_walk(self) -> None:
+        g = self.gui
+        req = rr.WalkRequest(
+            state=g.walk_state.value,
+            stride=float(g.stride.value) / 1e3,
+            step_height=float(g.step_height.value) / 1e3,
+            t_shift=float(g.t_shift.value),
+            t_swing=float(g.t_swing.value),
+            cycles=int(g.cycles.value),
+        )
+        self._submit("walk", req)
+        self.gui.set_walk_message("Planning the gait…")
+
+    def _submit(self, kind: str, req: Any) -> None:
+        if self.session.closed.is_set():
+            return
+        self._jobs[kind] = req
+        self._job_wanted.set()
+        if self._job_thread is None:
+            self._job_thread = threading.Thread(
+                target=self._job_loop, name=f"studio-rolling-{self.session.client_id}", daemon=True
+            )
+            self._job_thread.start()
+
+    def _job_loop(self) -> None:
+        closed = self.session.closed
+        while not closed.is_set():
+            if not self._job_wanted.wait(timeout=0.5):
+                continue
+            self._job_wanted.clear()
+            if closed.is_set():
+                break
+            for kind in ("run", "walk"):
+                if closed.is_set():
+                    break
+                self._do_job(kind)
+
+    def _take_job(self, kind: str) -> tuple[Any, RollingDesign] | None:
+        req = self._jobs.pop(kind, None)
+        if req is None:
+            return None
+        return req, self.rolling.model_copy(deep=True)
+
+    def _do_job(self, kind: str) -> None:
+        settings = self.session.settings
+        job = self.session.call(_named("reading the design", lambda: self._take_job(kind)))
+        if job is None:
+            return
+        req, design = job
+        self._busy = True
+        self.session.call(self._set_busy, True)
+        try:
+            if kind == "run":
+                out = rr.run(
+                    design,
+                    req,
+                    timeout_s=settings.simulation_timeout_s,
+                    max_samples=settings.max_samples,
+                )
+                self.session.call(self._show_run, out, design)
+            else:
+                out = rr.walk(design, req, max_samples=settings.max_samples)
+                self.session.call(self._show_walk, out, design)
+        except rr.RunError as exc:
+            self.session.call(self._show_job_error, kind, str(exc))
+        except Exception as exc:
+            self.session.report_error(f"the {kind} failed", exc)
+            self.session.call(self._show_job_error, kind, f"the {kind} failed: {exc}")
+        finally:
+            self._busy = False
+            self.session.call(self._set_busy, False)
+            with self.job_done:
+                self.jobs += 1
+                self.job_done.notify_all()
+
+    def _set_busy(self, busy: bool) -> None:
+        self.gui.run.disabled = busy
+        self.gui.walk.disabled = busy
+
+    def _show_job_error(self, kind: str, message: str) -> None:
+        text = "⚠ " + md_escape(message)
+        if kind == "run":
+            self.gui.set_run_message(text)
+        else:
+            self.gui.set_walk_message(text)
+
+    def _stale(self, design: RollingDesign) -> bool:
+        return design.model_dump() != self.rolling.model_dump()
+
+    def _show_run(self, r: rr.RunResult, design: RollingDesign) -> None:
+        if self._stale(design):
+            self.gui.set_run_message("The design changed during the run: run again.")
+            return
+        self.run_result = r
+        self.gui.set_run_message(
+            f"<small>{len(r.t)} samples in {r.elapsed_s * 1e3:.0f} ms. "
+            + md_escape(_condensed(r.warnings))
+            + "</small>"
+        )
+        self.gui.show_run(r)
+        dt = float(r.t[1] - r.t[0]) if len(r.t) > 1 else 0.01
+        self.gui.run_playback.set_range(r.t_end, dt)
+        if r.t_end >= 40:  # long runs: start faster
+            self.gui.run_playback.speed.value = "8×"
+        self._load("run")
+        self._frame_path(r.x, r.y)
+
+    def _show_walk(self, w: rr.WalkResult, design: RollingDesign) -> None:
+        if self._stale(design):
+            self.gui.set_walk_message("The design changed while planning: walk again.")
+            return
+        self.walk_result = w
+        self.gui.set_walk_message(f"<small>Planned in {w.elapsed_s * 1e3:.0f} ms.</small>")
+        self.gui.show_walk(w)
+        dt = float(w.t[1] - w.t[0]) if len(w.t) > 1 else 0.01
+        self.gui.walk_playback.set_range(w.t_end, dt)
+        self._load("walk")
+        self.reset_camera()
+
+    def _load(self, kind: str) -> None:
+        """Make the playback play the run or the gait (paused at its start)."""
+        result = self.run_result if kind == "run" else self.walk_result
+        if result is None:
+            return
+        self.loaded = kind
+        self.scene.clear_path()
+        if kind == "run":
+            self.scene.set_walk_visible(False)
+            self.scene.show_run_path(result.x, result.y)
+            self.scene.set_path_visible(self.gui.show_path.value)
+            traj = Trajectory(
+                t=result.t, x=result.x, y=result.y, z=0 * result.t, beta=result.heading
+            )
+            controls = self.gui.run_playback
+        else:
+            b = result.body
+            traj = Trajectory(t=result.t, x=b[:, 0], y=b[:, 1], z=b[:, 2], beta=0 * result.t)
+            controls = self.gui.walk_playback
+        self.playback.set_speed(float(controls.speed.value.rstrip("×")))
+        self.playback.set_loop(controls.loop.value)
+        self.playback.load(traj)
+
+    def _leave_results(self) -> None:
+        """A design change: the results belong to the old design."""
+        self.playback.pause()
+        self.playback.load(None)
+        self.loaded = None
+        g = self.gui
+        had = self.run_result is not None or self.walk_result is not None
+        self.run_result = self.walk_result = None
+        g.run_playback.folder.visible = False
+        g.walk_playback.folder.visible = False
+        if had:
+            g.set_run_message("The design changed: run again to see it move.")
+            g.set_walk_message("The design changed: walk again.")
+            g.run_results.visible = False
+            g.walk_results.visible = False
+        if self.scene is not None:
+            self.scene.clear_path()
+            self.scene.set_walk_visible(False)
+            self.scene.mode = "design"
+
+    # -- playback --------------------------------------------------------------------------
+
+    def _frame_from_thread(self, t: float) -> None:
+        self.session.call(self._show_time, t)
+
+    def _show_time(self, t: float) -> None:
+        if self.scene is None:
+            return
+        if self.loaded == "run" and self.run_result is not None:
+            self._show_run_frame(self.run_result, t)
+            controls = self.gui.run_playback
+        elif self.loaded == "walk" and self.walk_result is not None:
+            self._show_walk_frame(self.walk_result, t)
+            controls = self.gui.walk_playback
+        else:
+            return
+        self._follow_camera()
+        controls.time.value = float(min(max(t, controls.time.min), controls.time.max))
+
+    @staticmethod
+    def _bracket(ts: np.ndarray, t: float) -> tuple[int, int, float]:
+        n = len(ts)
+        if n == 1 or t <= ts[0]:
+            return 0, 0, 0.0
+        if t >= ts[-1]:
+            return n - 1, n - 1, 0.0
+        j = int(np.searchsorted(ts, t))
+        i = j - 1
+        s = float((t - ts[i]) / (ts[j] - ts[i])) if ts[j] > ts[i] else 0.0
+        return i, j, s
+
+    def _show_run_frame(self, r: rr.RunResult, t: float) -> None:
+        i, j, s = self._bracket(r.t, t)
+
+        def lerp(a: np.ndarray) -> np.ndarray:
+            return (1 - s) * a[i] + s * a[j]
+
+        self.scene.set_run_pose(
+            float(lerp(r.x)),
+            float(lerp(r.y)),
+            _nlerp(r.shell_wxyz[i], r.shell_wxyz[j], s),
+            None if r.legs_wxyz is None else _nlerp(r.legs_wxyz[i], r.legs_wxyz[j], s),
+            lerp(r.com),
+            None if r.arms is None else lerp(r.arms),
+        )
+        if self.gui.show_path.value:
+            self.scene.set_trace(j)
+
+    def _show_walk_frame(self, w: rr.WalkResult, t: float) -> None:
+        i, j, s = self._bracket(w.t, t)
+
+        def lerp(a: np.ndarray) -> np.ndarray:
+            return (1 - s) * a[i] + s * a[j]
+
+        k = i if s < 0.5 else j
+        self.scene.set_walk_pose(
+            lerp(w.body),
+            lerp(w.hips),
+            lerp(w.knees),
+            lerp(w.feet),
+            lerp(w.cm),
+            w.polygons[k],
+            w.open_angle,
+        )
+        self.scene.cm_label.text = f"CM (whole robot) · margin {w.margin[k] * 1e3:.1f} mm"
+        self.gui.walk_margin_now.content = (
+            f"At t = {t:.2f} s: margin **{w.margin[k] * 1e3:.1f} mm**, "
+            f"{int(np.sum(w.stance[k]))} feet down."
+        )
+
+    # -- view ------------------------------------------------------------------------------
+
+    def _on_show_path(self, event: Any) -> None:
+        self.scene.set_path_visible(bool(event.target.value))
+
+    def _on_follow(self, event: Any) -> None:
+        self._camera_offsets = None
+        if event.target.value:
+            self._follow_camera()
+
+    def reset_camera(self) -> None:
+        robot = self.scene.robot_position()
+        camera = self.client.camera
+        with self.client.atomic():
+            camera.position = robot + CAMERA_OFFSET
+            camera.look_at = robot + CAMERA_TARGET
+        self._camera_offsets = (CAMERA_OFFSET.copy(), CAMERA_TARGET.copy())
+        self._last_robot = robot
+        self._camera_moved_at = time.monotonic()
+
+    def _frame_path(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Point the camera so that a run's whole path is in view."""
+        lo = np.array([float(np.min(x)), float(np.min(y))])
+        hi = np.array([float(np.max(x)), float(np.max(y))])
+        centre = np.array([*(lo + hi) / 2, 0.0])
+        extent = max(float(np.max(hi - lo)), 0.5)
+        direction = CAMERA_OFFSET / np.linalg.norm(CAMERA_OFFSET)
+        camera = self.client.camera
+        with self.client.atomic():
+            camera.position = centre + direction * extent * 1.3
+            camera.look_at = centre
+        robot = self.scene.robot_position()
+        self._camera_offsets = (camera.position - robot, camera.look_at - robot)
+        self._last_robot = robot
+        self._camera_moved_at = time.monotonic()
+
+    def _follow_camera(self) -> None:
+        """Keep the camera where it is relative to the robot while it moves (as the tracked
+        studio does: offsets read from the browser once the studio's own moves settled)."""
+        robot = self.scene.robot_position()
+        previous, self._last_robot = self._last_robot, robot
+        if not self.gui.follow.value:
+            return
+        camera = self.client.camera
+        settled = time.monotonic() - self._camera_moved_at > CAMERA_SETTLE_S
+        if self._camera_offsets is None or settled:
+            self._camera_offsets = (
+                np.asarray(camera.position) - previous,
+                np.asarray(camera.look_at) - previous,
+            )
+        to_position, to_target = self._camera_offsets
+        if np.allclose(camera.position, robot + to_position) and np.allclose(
+            camera.look_at, robot + to_target
+        ):
+            return
+        with self.client.atomic():
+            camera.position = robot + to_position
+            camera.look_at = robot + to_target
+        self._camera_moved_at = time.monotonic()
+
+    def show_save_state(self, state: str, detail: str = "") -> None:
+        if self.gui is not None:
+            self.gui.set_save_state(state, self.design.revision if self.design else None, detail)
+
+    def show_error(self, message: str) -> None:
+        if self.gui is not None:
+            self.gui.set_status("⚠ " + md_escape(message))
+
+    # -- teardown --------------------------------------------------------------------------
+
+    def _close(self) -> None:
+        self.playback.close()
+        self._job_wanted.set()
+        if self.scene is not None:
+            self.scene.release()
+        self.run_result = None
+        self.walk_result = None
+
+    def threads(self) -> list[threading.Thread]:
+        return [t for t in (self.playback.thread, self._job_thread) if t is not None]
+
+
+__all__ = ["RUN_LABELS", "RollingStudio", "Timing"]
