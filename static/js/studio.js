@@ -52,6 +52,51 @@ async function fork(button) {
   }
 }
 
+async function rename(button) {
+  const current = $("#design-name").textContent;
+  const name = window.prompt("New name of this design:", current);
+  if (name === null || !name.trim() || name.trim() === current) return;
+  button.disabled = true;
+  try {
+    // Rename on top of the latest saved revision; a concurrent save gets a 409 and one retry.
+    for (let attempt = 0; ; attempt++) {
+      const design = await api(`/api/designs/${encodeURIComponent(designId)}`);
+      try {
+        const saved = await api(`/api/designs/${encodeURIComponent(designId)}`, {
+          method: "PUT",
+          body: JSON.stringify({ revision: design.revision, name: name.trim() }),
+        });
+        $("#design-name").textContent = saved.name;
+        document.title = `${saved.name} · Locomotion Studio`;
+        reloadViewer(); // the viewer's session rebuilds from the renamed design
+        break;
+      } catch (err) {
+        if (attempt > 0 || !err.message.startsWith("409")) throw err;
+      }
+    }
+  } catch (err) {
+    showError(`Could not rename the design: ${err.message}`);
+  } finally {
+    button.disabled = false;
+  }
+}
+
+async function saveAs(button) {
+  const name = window.prompt("Save a copy of this design as:", `${$("#design-name").textContent} (copy)`);
+  if (name === null || !name.trim()) return;
+  button.disabled = true;
+  try {
+    const copy = await api(`/api/designs/${encodeURIComponent(designId)}/fork`, {
+      method: "POST",
+      body: JSON.stringify({ name: name.trim() }),
+    });
+    window.location.assign(`/studio/${encodeURIComponent(copy.id)}`);
+  } catch (err) {
+    showError(`Could not save a copy: ${err.message}`);
+    button.disabled = false;
+  }
+}
+
 async function restore(revision, button) {
   button.disabled = true;
   try {
@@ -103,6 +148,8 @@ async function loadRevisions() {
 }
 
 $("#fork").addEventListener("click", (e) => fork(e.currentTarget));
+$("#rename").addEventListener("click", (e) => rename(e.currentTarget));
+$("#save-as").addEventListener("click", (e) => saveAs(e.currentTarget));
 $("#show-revisions").addEventListener("click", (e) => {
   const panel = $("#revisions");
   panel.hidden = !panel.hidden;
