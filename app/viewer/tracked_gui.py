@@ -5,8 +5,9 @@ what the core stores (SI: m, rad). What happens when a widget changes is
 ``tracked_studio``'s business: it wires the callbacks.
 
 Tabs: *Design* (preset, equation variant, slope form, every ``TrackedParams`` field),
-*Simulate* (mode, torques or profile, t_end, dt, Run; then playback and the result plots),
-*View* (pipe diameter, camera, path of C).
+*Fit* (positioning joints, pipe, elbow, fit verdict, auto-fit, envelope:
+:class:`~app.viewer.tracked_fit_gui.FitGui`), *Simulate* (mode, torques or profile, t_end,
+dt, Run; then playback and the result plots), *View* (pipe cut open, camera, path of C).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import viser
 import viser.uplot as vu
 from pydantic import BaseModel
 
+from app.core.tracked.mechanism import Mechanism
 from app.core.tracked.params import (
     PRESET_DESCRIPTIONS,
     PRESETS,
@@ -100,7 +102,6 @@ _UNIT_DISPLAY = {
 TORQUE = Display("N·m", 1.0, 0.01, 4)
 T_END = Display("s", 1.0, 0.5, 3)
 DT = Display("s", 1.0, 0.001, 5)
-PIPE_DIAMETER = Display("mm", 1e3, 10.0, 1)
 
 
 def pretty_symbol(symbol: str) -> str:
@@ -155,17 +156,23 @@ class TrackedGui:
 
     # -- construction --------------------------------------------------------------------
 
-    def build(self, design_name: str) -> None:
+    def build(self, design_name: str, mechanism: Mechanism | None = None) -> None:
+        from app.viewer.tracked_fit_gui import FitGui  # imports this module's Display
+
         gui = self.gui
         self.title = gui.add_markdown(f"**{_md_escape(design_name)}** · tracked in-pipe robot")
         self.save_state = gui.add_markdown("")  # saved / saving / not saved (autosave)
         self.status = gui.add_markdown("", visible=False)
         self.tabs = gui.add_tab_group()
         self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
+        self.tab_fit = self.tabs.add_tab("Fit", icon=viser.Icon.RULER_MEASURE)
         self.tab_simulate = self.tabs.add_tab("Simulate", icon=viser.Icon.PLAYER_PLAY)
         self.tab_view = self.tabs.add_tab("View", icon=viser.Icon.EYE)
         with self.tab_design:
             self._build_design()
+        with self.tab_fit:
+            self.fit = FitGui(gui)
+            self.fit.build(mechanism if mechanism is not None else Mechanism())
         with self.tab_simulate:
             self._build_simulate()
         with self.tab_view:
@@ -275,19 +282,20 @@ class TrackedGui:
 
     def _build_view(self) -> None:
         gui = self.gui
-        self.pipe_diameter = _number(
-            gui,
-            "Pipe Ø [mm]",
-            0.35,
-            PIPE_DIAMETER,
-            "Inner diameter of the pipe drawn around the robot.",
+        self.cut_pipe = gui.add_checkbox(
+            "Cut the pipe open",
+            True,
+            hint="Draw only the lower half of the pipe wall (the half behind the robot in a "
+            "vertical pipe), so that nothing hides the robot; off: the whole, "
+            "semi-transparent pipe.",
         )
         self.follow = gui.add_checkbox("Camera follows robot", True)
         self.show_path = gui.add_checkbox("Show path of C", True)
         self.reset_camera = gui.add_button("Reset camera", icon=viser.Icon.CAMERA)
         gui.add_markdown(
             "y: direction of motion (pipe axis), x: lateral, z: up; heading β positive "
-            "towards x. Track 1 (F) at +H/2, track 2 (G) at −H/2. Red: point C and its path."
+            "towards x. Track 1 (F) is the right track, track 2 (G) the left one. Red: the "
+            "path of C (the body centre). The pipe and the robot are set in the Fit tab."
         )
 
     # -- design <-> widgets --------------------------------------------------------------

@@ -1,20 +1,23 @@
 """The tracked robot's 3D scene of one browser client: pipe, ground, robot, path of C.
 
 Everything is added to the client's own scene (``client.scene``), never to the server's.
-The meshes are created once; moving the robot, changing H or the pipe diameter only
-updates handle properties (position, orientation, dimensions), so playback and re-solves
-never rebuild geometry.
+The robot is the positioning mechanism of ``app.core.tracked.mechanism`` (``robot_parts``)
+and the pipe the design's pipe, both drawn by :class:`~app.viewer.tracked_fit_scene.FitScene`
+from the core's geometry: the model the fit checker tests is the model the dynamics playback
+moves. Meshes are created once; moving the robot (playback, joint sliders) only updates
+handle properties (poses, colours).
 
 World frame = the paper's frame (section 3): y is the direction of motion (the pipe's
-axis), x lateral, z up, heading β positive towards x. The robot's node ``/robot`` sits at C;
-its local y axis is the heading, so its orientation is a rotation by −β about z (that takes
-+y to (sin β, cos β, 0)). Track 1 (centre F) is at +H/2 on the local x axis and track 2
-(centre G) at −H/2, as in ``app.core.tracked.kinematics`` (eqs 3.5-3.6).
+axis), x lateral (towards track 1, the right track), z up, heading β positive towards x. The
+core's frame (x along the pipe) is drawn rotated by
+:data:`~app.viewer.tracked_fit_scene.CORE_TO_SCENE`.
 
-Placement in the pipe (drawing only, not part of the dynamic model, which is planar): the
-pipe's lowest line is z = 0, and the flat-bottomed tracks rest on the pipe wall with their
-outer lower edges; C is at the tracks' mid-height. The simulated (x_C, y_C, z_C) are
-displacements of C from that rest position.
+The robot's node ``/robot`` sits at C, which the studio takes as the body centre of the
+fit check's resting pose in the straight pipe (``rest``); its local y axis is the heading,
+so its orientation is a rotation by −β about z (that takes +y to (sin β, cos β, 0)). The
+simulated (x_C, y_C, z_C) are displacements of C from that rest position; the dynamics
+model's track distance H is a parameter of the planar model and does not move the
+mechanism (its track positions follow from the joints).
 """
 
 from __future__ import annotations
@@ -25,40 +28,31 @@ import numpy as np
 import viser
 import viser.transforms as tf
 
+from app.viewer.tracked_fit_scene import CORE_TO_SCENE, FitScene, translation
+
 # Inuktun Microtrac module, paper section 2: 60 × 50 × 170 mm (height × width × length).
 TRACK_HEIGHT = 0.060
 TRACK_WIDTH = 0.050
-TRACK_LENGTH = 0.170
-BODY_LENGTH = 0.200
-BODY_HEIGHT = 0.045
-DEFAULT_PIPE_DIAMETER = 0.350
 PIPE_MARGIN = 0.5  # m of pipe shown beyond the path of C at each end
+PIPE_SPAN = (-PIPE_MARGIN, 2.0)  # m along the pipe axis drawn before any run
 
 NODE_PIPE = "/pipe"
 NODE_GRID = "/ground"
 NODE_ROBOT = "/robot"
-NODE_BODY = "/robot/body"
-NODE_TRACK_1 = "/robot/track_1"
-NODE_TRACK_2 = "/robot/track_2"
-NODE_C = "/robot/C"
-NODE_HEADING = "/robot/heading"
+NODE_MECH = "/robot/mech"
+NODE_BODY = "/robot/mech/body"
+NODE_TRACK_1 = "/robot/mech/right_track"  # track 1 (F) at +x: the right track
+NODE_TRACK_2 = "/robot/mech/left_track"  # track 2 (G) at −x: the left track
 NODE_PATH = "/path_of_C"
-NODE_PIPE_EDGES = "/pipe_edges"
 NODE_SKY_LIGHT = "/lights/sky"
 NODE_SUN_LIGHT = "/lights/sun"
-ROBOT_NODES = (NODE_ROBOT, NODE_BODY, NODE_TRACK_1, NODE_TRACK_2, NODE_C)
+ROBOT_NODES = (NODE_ROBOT, NODE_MECH, NODE_BODY, NODE_TRACK_1, NODE_TRACK_2)
 
-_PIPE_COLOR = (120, 150, 180)
-_PIPE_EDGE_COLOR = (90, 110, 135)
-_TRACK_COLOR = (45, 45, 52)
-_BODY_COLOR = (232, 160, 40)
-_C_COLOR = (220, 30, 60)
 _PATH_COLOR = (220, 30, 60)
 
-# Only the pipe's inner faces are drawn: the near wall never hides the robot, the far wall
-# and the outline show the pipe around it.
-PIPE_OPACITY = 0.35
-PIPE_SIDE = "back"
+
+# The three helpers below drew the simple boxes-and-tube scene before the mechanism model;
+# they are kept for their unit tests (tests/viewer/test_playback_and_scene.py).
 
 
 def open_tube(segments: int) -> tuple[np.ndarray, np.ndarray]:
@@ -104,25 +98,23 @@ def rest_height_of_c(H: float, pipe_diameter: float) -> float:
     return contact + TRACK_HEIGHT / 2
 
 
-def body_width(H: float) -> float:
-    """Width of the body box drawn between the tracks (at least 20 mm)."""
-    return max(H - TRACK_WIDTH - 0.01, 0.02)
-
-
 class TrackedScene:
     """Scene nodes of one client and the few operations that change them."""
 
-    def __init__(
-        self, scene: viser.SceneApi, *, H: float, pipe_diameter: float = DEFAULT_PIPE_DIAMETER
-    ):
+    def __init__(self, scene: viser.SceneApi) -> None:
         self._scene = scene
-        self._H = H
-        self._pipe_diameter = pipe_diameter
-        self._pipe_span = (-PIPE_MARGIN, 2.0)  # y range of the pipe
+        self._rest = np.zeros(3)  # C (body centre) at rest in the straight pipe, scene frame
         self._offset = np.zeros(3)  # last displacement of C shown
         self._beta = 0.0
         self._path: viser.LineSegmentsHandle | None = None
+        self._path_xyz: np.ndarray | None = None
         self._path_visible = True
+        self._pipe_span = PIPE_SPAN
+        self._pipe = None
+        self._contacts = np.zeros((0, 3))
+        self._straight_local = np.eye(4)  # body pose relative to /robot in the straight pipe
+        self._elbow_pose: np.ndarray | None = None
+        self._path_rest: np.ndarray | None = None  # rest position the path was drawn from
 
         # Plain lights, no HDRI environment map: with software WebGL the first lit frame
         # comes ~5 s sooner, and no HDRI image travels over the websocket.
@@ -133,7 +125,7 @@ class TrackedScene:
         scene.add_light_directional(
             NODE_SUN_LIGHT, intensity=1.6, wxyz=tf.SO3.from_rpy_radians(0.6, 0.4, 0.2).wxyz
         )
-        scene.add_grid(
+        self.grid = scene.add_grid(
             NODE_GRID,
             cell_size=0.1,
             section_size=0.5,
@@ -142,83 +134,75 @@ class TrackedScene:
             position=(0.0, 0.0, -0.001),
             shadow_opacity=0.2,
         )
-        vertices, faces = open_tube(64)
-        self.pipe = scene.add_mesh_simple(
-            NODE_PIPE,
-            vertices,
-            faces,
-            color=_PIPE_COLOR,
-            opacity=PIPE_OPACITY,
-            side=PIPE_SIDE,
-            cast_shadow=False,
-            receive_shadow=False,
-        )
-        self.pipe_edges = scene.add_line_segments(
-            NODE_PIPE_EDGES,
-            points=tube_edges(64),
-            colors=_PIPE_EDGE_COLOR,
-            thickness=1.5,
-            thickness_units="screen",
-        )
         self.robot = scene.add_frame(NODE_ROBOT, show_axes=False)
-        self.body = scene.add_box(
-            NODE_BODY,
-            color=_BODY_COLOR,
-            dimensions=(body_width(H), BODY_LENGTH, BODY_HEIGHT),
-            position=(0.0, 0.0, 0.005),
-        )
-        self.track_1 = scene.add_box(
-            NODE_TRACK_1,
-            color=_TRACK_COLOR,
-            dimensions=(TRACK_WIDTH, TRACK_LENGTH, TRACK_HEIGHT),
-            position=(H / 2, 0.0, 0.0),
-        )
-        self.track_2 = scene.add_box(
-            NODE_TRACK_2,
-            color=_TRACK_COLOR,
-            dimensions=(TRACK_WIDTH, TRACK_LENGTH, TRACK_HEIGHT),
-            position=(-H / 2, 0.0, 0.0),
-        )
-        self.c_marker = scene.add_icosphere(
-            NODE_C, radius=0.012, color=_C_COLOR, position=(0.0, 0.0, BODY_HEIGHT / 2 + 0.01)
-        )
-        # A flat arrow-ish marker at the front of the body shows the heading.
-        self.heading = scene.add_box(
-            NODE_HEADING,
-            color=(250, 250, 250),
-            dimensions=(0.02, 0.03, 0.004),
-            position=(0.0, BODY_LENGTH / 2 - 0.02, BODY_HEIGHT / 2 + 0.008),
-        )
+        self.fit = FitScene(scene, NODE_ROBOT)
+        self._apply_pose()
+
+    # -- the mechanism in the pipe -------------------------------------------------------
+
+    def set_pipe(self, pipe) -> None:
+        """Draw the design's straight pipe (covering the path of C, if any)."""
+        self._pipe = pipe
         self._fit_pipe()
-        self.set_pose(0.0, 0.0, 0.0, 0.0)
 
-    # -- geometry ----------------------------------------------------------------------
+    def set_cut(self, cut: bool) -> None:
+        """Cut the pipe open (lower half of the wall) or draw it whole."""
+        self.fit.set_cut(cut)
 
-    @property
-    def H(self) -> float:
-        return self._H
+    def set_elbow(self, pipe, setup, straight: float) -> None:
+        self.fit.set_elbow(pipe, setup, straight)
 
-    @property
-    def pipe_diameter(self) -> float:
-        return self._pipe_diameter
-
-    def rest_height(self) -> float:
-        return rest_height_of_c(self._H, self._pipe_diameter)
-
-    def set_track_distance(self, H: float) -> None:
-        """Move the tracks to ±H/2 and resize the body; no mesh is rebuilt."""
-        self._H = H
-        self.track_1.position = (H / 2, 0.0, 0.0)
-        self.track_2.position = (-H / 2, 0.0, 0.0)
-        self.body.dimensions = (body_width(H), BODY_LENGTH, BODY_HEIGHT)
+    def show_fit(self, parts, body_transform, contact_points, colours) -> None:
+        """The robot of ``parts`` (body frame) at ``body_transform`` (the fit check's body
+        pose, core world) with ``colours`` per part and markers at ``contact_points`` (core
+        world). C's rest position is the body centre of that pose."""
+        B = CORE_TO_SCENE @ np.asarray(body_transform, dtype=float)
+        self._rest = B[:3, 3].copy()
+        self.fit.set_parts(parts)
+        self.fit.set_colours(colours)
+        self._contacts = self._to_robot(np.asarray(contact_points, dtype=float).reshape(-1, 3))
+        self._straight_local = translation(-self._rest) @ B
+        if self._elbow_pose is None:
+            self.fit.set_body_pose(self._straight_local)
+            self.fit.set_contacts(self._contacts)
+        else:
+            self.show_body_pose(self._elbow_pose)
         self._apply_pose()
         self._refresh_path_height()
 
-    def set_pipe_diameter(self, diameter: float) -> None:
-        self._pipe_diameter = diameter
-        self._fit_pipe()
+    def set_colours(self, colours) -> None:
+        self.fit.set_colours(colours)
+
+    def show_body_pose(self, body_transform: np.ndarray) -> None:
+        """Put the body at ``body_transform`` (core world, e.g. a pose along the elbow), the
+        robot node at rest (no dynamics displacement); contacts hidden."""
+        self._elbow_pose = np.asarray(body_transform, dtype=float)
+        self._offset = np.zeros(3)
+        self._beta = 0.0
         self._apply_pose()
-        self._refresh_path_height()
+        B = CORE_TO_SCENE @ self._elbow_pose
+        self.fit.set_body_pose(translation(-self._rest) @ B)
+        self.fit.set_contacts(np.zeros((0, 3)))
+
+    def show_elbow(self, shown: bool) -> None:
+        """Elbow instead of the straight pipe; back to the straight pipe restores the fit
+        pose and the contact markers."""
+        self.fit.show_elbow(shown)
+        if not shown:
+            self._elbow_pose = None
+            self.fit.set_body_pose(self._straight_local)
+            self.fit.set_contacts(self._contacts)
+
+    @property
+    def elbow_shown(self) -> bool:
+        return self.fit.elbow_shown
+
+    def _to_robot(self, points_core: np.ndarray) -> np.ndarray:
+        """Core-world points in the robot node's frame at rest."""
+        if len(points_core) == 0:
+            return np.zeros((0, 3))
+        R = CORE_TO_SCENE[:3, :3]
+        return points_core @ R.T - self._rest
 
     # -- motion ------------------------------------------------------------------------
 
@@ -229,7 +213,7 @@ class TrackedScene:
         self._apply_pose()
 
     def robot_position(self) -> np.ndarray:
-        return self._offset + np.array([0.0, 0.0, self.rest_height()])
+        return self._rest + self._offset
 
     def _apply_pose(self) -> None:
         self.robot.position = tuple(self.robot_position())
@@ -251,11 +235,12 @@ class TrackedScene:
         if self._path is not None:
             self._path.remove()
             self._path = None
-        pts = getattr(self, "_path_xyz", None)
+        pts = self._path_xyz
         if pts is None or len(pts) < 2:
             return
         pts = pts[:: max(1, len(pts) // 2000)]  # a drawn polyline needs no more points
-        pts = pts + np.array([0.0, 0.0, self.rest_height()], dtype=np.float32)
+        self._path_rest = self._rest.copy()
+        pts = pts + self._rest.astype(np.float32)
         segments = np.stack([pts[:-1], pts[1:]], axis=1)
         self._path = self._scene.add_line_segments(
             NODE_PATH, points=segments, colors=_PATH_COLOR, thickness=3.0, thickness_units="screen"
@@ -263,30 +248,26 @@ class TrackedScene:
         self._path.visible = self._path_visible
 
     def _refresh_path_height(self) -> None:
-        if self._path is not None:
-            self._redraw_path()
+        """Redraw the path of C if C's rest position moved (the body settled elsewhere)."""
+        if self._path is None or (
+            self._path_rest is not None and np.allclose(self._path_rest, self._rest)
+        ):
+            return
+        self._redraw_path()
 
     def _fit_pipe(self) -> None:
+        if self._pipe is None:
+            return
         y0, y1 = self._pipe_span
-        y0 = min(y0, -PIPE_MARGIN)
-        y1 = max(y1, 2.0)
-        R = self._pipe_diameter / 2
-        for handle in (self.pipe, self.pipe_edges):
-            handle.scale = (R, y1 - y0, R)
-            handle.position = (0.0, (y0 + y1) / 2, R)
+        y0 = min(y0, PIPE_SPAN[0])
+        y1 = max(y1, PIPE_SPAN[1])
+        self.fit.set_pipe(self._pipe, y0, y1)
+        self.grid.position = (0.0, 0.0, self.fit.pipe_bottom - 0.001)
 
     def release(self) -> None:
         """Drop the references to the handles (the client's scene goes with its connection)."""
         self._path = None
         self._path_xyz = None
-        for name in (
-            "pipe",
-            "pipe_edges",
-            "robot",
-            "body",
-            "track_1",
-            "track_2",
-            "c_marker",
-            "heading",
-        ):
-            setattr(self, name, None)
+        self.fit.release()
+        self.robot = None  # type: ignore[assignment]
+        self.grid = None  # type: ignore[assignment]

@@ -6,6 +6,7 @@ import re
 
 import pytest
 
+from app.viewer import tracked_fit_scene as fs
 from app.viewer import tracked_scene as ts
 from tests.browser.conftest import (
     capture_scene,
@@ -20,6 +21,18 @@ from tests.viewer.fake_browser import wait_for
 pytestmark = pytest.mark.browser
 
 SCENE_BOX = (0, 60, 820, 790)  # left part of the viewport: the 3D view, not the GUI panel
+
+
+def _capture_robot(page, frame, artifacts, name: str):
+    """Screenshot once the scene shows, with the robot's parts (coloured by clearance)."""
+    from PIL import Image
+
+    path = capture_scene(page, frame, artifacts, name, SCENE_BOX, robot=False)
+    with Image.open(path) as img:
+        pixels = list(img.convert("RGB").crop(SCENE_BOX).get_flattened_data())
+    coloured = sum(1 for r, g, b in pixels if max(r, g, b) - min(r, g, b) > 60)
+    assert coloured > 1500, f"{name}: the robot is not visible ({coloured} coloured pixels)"
+    return path
 
 
 def _session_of(live, design_id: str):
@@ -57,7 +70,7 @@ def test_landing_page_opens_the_studio(live, new_page, artifacts):
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
     assert _session_of(live, design_id).design.name == "Landing test robot"
-    capture_scene(page, frame, artifacts, "01-studio-from-landing", SCENE_BOX)
+    _capture_robot(page, frame, artifacts, "01-studio-from-landing")
 
     # the new design is listed on the landing page, with a link back to it
     page.get_by_role("link", name="← Locomotion Studio").click()
@@ -72,20 +85,22 @@ def test_scene_shows_the_robot(live, new_page, artifacts):
     page.goto(f"{live.base_url}/studio/{design['id']}")
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES + (ts.NODE_PIPE, ts.NODE_GRID))
+    session = _session_of(live, design["id"])
+    names = [ts.NODE_TRACK_1, ts.NODE_TRACK_2, ts.NODE_PIPE]
     state = frame.evaluate(
-        "() => { const s = window.__viserSceneTree.getState();"
-        " return ['/robot/track_1', '/robot/track_2', '/pipe'].map((n) => s[n].message); }"
+        "(names) => { const s = window.__viserSceneTree.getState();"
+        " return names.map((n) => s[n].message.type); }",
+        names,
     )
-    track_1, track_2, pipe = state
-    assert track_1["type"] == "BoxMessage" and track_1["props"]["dimensions"] == pytest.approx(
-        [0.05, 0.17, 0.06]
-    )
-    assert pipe["type"] == "MeshMessage"  # open tube of radius 1, scaled to Ø350 mm
-    scale = frame.evaluate("() => window.__viserSceneTree.getState()['/pipe'].message.props.scale")
-    assert scale[0] == pytest.approx(0.175) and scale[2] == pytest.approx(0.175)
-    assert node_position(frame, ts.NODE_TRACK_1) == pytest.approx([0.06, 0.0, 0.0])
-    assert node_position(frame, ts.NODE_TRACK_2) == pytest.approx([-0.06, 0.0, 0.0])
-    capture_scene(page, frame, artifacts, "02-scene", SCENE_BOX)
+    assert state == ["MeshMessage"] * 3  # the mechanism's parts and the core's pipe mesh
+    fit = session.view.scene.fit
+    for name, handle in (
+        (ts.NODE_TRACK_1, fit.parts["right_track"]),
+        (ts.NODE_TRACK_2, fit.parts["left_track"]),
+    ):
+        assert node_position(frame, name) == pytest.approx(list(handle.position), abs=1e-6)
+    assert node_position(frame, ts.NODE_TRACK_1)[1] < 0  # track 1 is the right track (−y body)
+    _capture_robot(page, frame, artifacts, "02-scene")
 
 
 def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
@@ -126,7 +141,7 @@ def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
         f" - {session.view.scene.robot.position[1]}) < 1e-6",
         what="the browser to show the paused pose",
     )
-    capture_scene(page, frame, artifacts, "03-run-and-play", SCENE_BOX)
+    _capture_robot(page, frame, artifacts, "03-run-and-play")
     frame.locator(".uplot").nth(1).scroll_into_view_if_needed()
     screenshot(page, artifacts, "03b-plots")
 
@@ -154,19 +169,28 @@ def test_two_sessions_do_not_share_state(live, new_page, artifacts):
     h_a = frame_a.get_by_label("H [mm]")
     h_a.fill("150")
     h_a.press("Tab")
+    a = wait_for(
+        lambda: next((s for s in sessions if s.view.gui.params["H"].value == 150.0), None),
+        what="A's H",
+    )
+    b = next(s for s in sessions if s is not a)
+    frame_a.get_by_role("tab", name="Fit").click()
+    box = frame_a.locator(f"[id='{a.view.gui.fit.joints['left_arm']._impl.uuid}']")
+    box.locator("xpath=..").locator("input[type=text]").fill("80")
+    box.locator("xpath=..").locator("input[type=text]").press("Enter")
+    red = ",".join(map(str, fs.RED))
     wait_js(
         frame_a,
-        f"() => Math.abs(window.__viserMutable.nodeRefFromName['{ts.NODE_TRACK_1}'].position.x - 0.075) < 1e-9",
-        what="A's track to move to H/2 = 75 mm",
+        f"() => Array.from(window.__viserSceneTree.getState()['{ts.NODE_BODY}'].message.props.color).join(',') === '{red}'",
+        what="A's body red (left arm raised)",
     )
     assert float(frame_b.get_by_label("H [mm]").input_value()) == pytest.approx(120.0)
-    assert node_position(frame_b, ts.NODE_TRACK_1) == pytest.approx([0.06, 0.0, 0.0])
-    a, b = sorted(sessions, key=lambda s: s.view.gui.params["H"].value, reverse=True)
+    assert b.view.scene.fit.colour_of("body") == fs.GREEN  # B's robot is untouched
     assert a.view.gui.params["H"].value == pytest.approx(150.0)
     assert b.view.gui.params["H"].value == pytest.approx(120.0)
     assert a.client.scene is not b.client.scene
-    capture_scene(page_a, frame_a, artifacts, "04-session-a", SCENE_BOX)
-    capture_scene(page_b, frame_b, artifacts, "04-session-b", SCENE_BOX)
+    _capture_robot(page_a, frame_a, artifacts, "04-session-a")
+    _capture_robot(page_b, frame_b, artifacts, "04-session-b")
 
     page_a.context.close()  # a closed tab releases its session
     wait_for(lambda: a.disposed.is_set(), what="A released")

@@ -33,9 +33,9 @@ def test_session_shows_its_design(viewer, make_design, open_browser):
         assert scene.get_handle_by_name(name) is not None, name
     assert viewer.server.scene.get_handle_by_name(ts.NODE_ROBOT) is None  # per client only
     studio = session.view
-    assert studio.scene.track_1.position == pytest.approx((0.05, 0.0, 0.0))
-    assert studio.scene.track_2.position == pytest.approx((-0.05, 0.0, 0.0))
-    assert studio.scene.track_1.dimensions == pytest.approx((0.05, 0.17, 0.06))
+    # the robot is the positioning mechanism (track 1 = the right track), not boxes at ±H/2
+    assert {"body", "left_track", "right_track"} <= set(studio.scene.fit.parts)
+    assert scene.get_handle_by_name(ts.NODE_TRACK_1) is studio.scene.fit.parts["right_track"]
     assert studio.gui.params["H"].value == pytest.approx(100.0)  # shown in mm
     assert studio.gui.params["gamma"].label == "γ [°]"
     assert "Narrow robot" in studio.gui.title.content
@@ -57,9 +57,6 @@ def test_param_edit_is_validated_saved_and_restored(viewer, repo, make_design, o
 
     browser.set_value(gui.params["H"], 150.0)  # mm
     wait_for(lambda: repo.get(design.id).tracked.params.H == pytest.approx(0.15), what="H saved")
-    wait_for(
-        lambda: session.view.scene.track_1.position[0] == pytest.approx(0.075), what="track moved"
-    )
 
     browser.set_value(gui.params["H"], -5.0)  # invalid: H > 0
     wait_for(lambda: gui.params_message.visible, what="validation message")
@@ -79,7 +76,6 @@ def test_param_edit_is_validated_saved_and_restored(viewer, repo, make_design, o
     _, again = open_browser(design.id)
     assert again.view.gui.params["H"].value == pytest.approx(150.0)
     assert again.view.gui.params["gamma"].value == pytest.approx(10.0)
-    assert again.view.scene.track_2.position[0] == pytest.approx(-0.075)
 
 
 def test_motion_function_errors_show_inline(viewer, repo, make_design, open_browser):
@@ -160,10 +156,10 @@ def test_a_crashing_callback_stays_in_its_session(viewer, make_design, open_brow
     browser_a, a = open_browser(design_a.id)
     browser_b, b = open_browser(design_b.id)
 
-    def boom(H: float) -> None:
+    def boom() -> None:
         raise RuntimeError("simulated bug")
 
-    monkeypatch.setattr(a.view.scene, "set_track_distance", boom)
+    monkeypatch.setattr(a.view, "_show_duration", boom)  # an H edit ends by calling it
     browser_a.set_value(a.view.gui.params["H"], 140.0)
     wait_for(lambda: a.errors, what="the error to be reported")
     assert "simulated bug" in a.errors[0]
@@ -171,14 +167,14 @@ def test_a_crashing_callback_stays_in_its_session(viewer, make_design, open_brow
     assert "simulated bug" in a.view.gui.status.content
 
     browser_b.set_value(b.view.gui.params["H"], 160.0)
-    wait_for(
-        lambda: b.view.scene.track_1.position[0] == pytest.approx(0.08), what="B keeps working"
-    )
+    wait_for(lambda: b.design.tracked.params.H == pytest.approx(0.16), what="B keeps working")
     assert b.errors == [] and not b.view.gui.status.visible
 
     monkeypatch.undo()  # A itself recovers: its next callback runs normally
+    errors = len(a.errors)
     browser_a.set_value(a.view.gui.params["H"], 130.0)
-    wait_for(lambda: a.view.scene.track_1.position[0] == pytest.approx(0.065), what="A recovers")
+    wait_for(lambda: a.design.tracked.params.H == pytest.approx(0.13), what="A recovers")
+    assert len(a.errors) == errors
     assert len(viewer.server.get_clients()) == 2
 
 

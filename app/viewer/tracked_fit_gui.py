@@ -1,0 +1,353 @@
+"""The tracked studio's *Fit* panel (issue 3 §5): widgets and unit conversion only.
+
+Sliders for the six positioning drives (degrees shown, radians stored; ranges from the
+core's ``joint_limits``), the pipe (shape, Ø or width × height in mm, orientation,
+inclination in degrees, wall surface) and the elbow (bend radius in mm, plane); the
+verdict of the fit check (parts' colours legend, tracks' contact, the core's reasons), the
+auto-fit button and its message, the envelope figures beside the paper's, the elbow
+passage. What happens when a widget changes is ``tracked_studio``'s business.
+"""
+
+from __future__ import annotations
+
+import math
+import typing
+
+import viser
+
+from app.core.tracked.design import ElbowSetup
+from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
+from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeShape
+from app.viewer.tracked_fit_scene import AMBER, GREEN, RED
+from app.viewer.tracked_gui import Display, md_escape
+from app.viewer.tracked_run import limits_of
+
+ANGLE = Display("°", 180.0 / math.pi, 0.1, 1)
+LENGTH = Display("mm", 1e3, 0.5, 1)
+BEND = Display("mm", 1e3, 1.0, 0)
+
+JOINT_LABELS = {
+    "left_front_ring": "Left front ring [°]",
+    "left_rear_ring": "Left rear ring [°]",
+    "left_arm": "Left arm [°]",
+    "right_front_ring": "Right front ring [°]",
+    "right_rear_ring": "Right rear ring [°]",
+    "right_arm": "Right arm [°]",
+}
+JOINT_HINTS = {
+    "ring": "Ring drive: angle of the ring's arm pivot from straight down towards the track's "
+    "own side. The front − rear spread is limited by the arm-ring stops.",
+    "arm": "Arm drive: rotation of the track about its pivot axis relative to the front arm.",
+}
+
+# Slider ranges (mm); a stored value outside is shown by widening the range.
+DIAMETER_RANGE = (80.0, 1000.0)
+SIDE_RANGE = (50.0, 1000.0)
+BEND_RANGE = (60.0, 3000.0)
+INCLINATION_RANGE = (-90.0, 90.0)
+
+
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+LEGEND = (
+    f"<small><span style='color:{_hex(GREEN)}'>■</span> clears by ≥ 2 mm · "
+    f"<span style='color:{_hex(AMBER)}'>■</span> under 2 mm · "
+    f"<span style='color:{_hex(RED)}'>■</span> interferes · "
+    "<span style='color:#1e6eff'>●</span> track touches the wall</small>"
+)
+
+
+def _mm(x: float | None, digits: int = 1) -> str:
+    return "–" if x is None else f"{x * 1e3:.{digits}f}"
+
+
+def _signed_mm(x: float | None) -> str:
+    return "–" if x is None else f"{x * 1e3:+.1f}"
+
+
+def _slider(gui: viser.GuiApi, label: str, lo: float, hi: float, step: float, value: float, **kw):
+    handle = gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value, **kw)
+    return handle
+
+
+def set_slider(handle, value: float) -> None:
+    """Show ``value`` (display units), widening the slider's range if it lies outside."""
+    if value < handle.min:
+        handle.min = math.floor(value)
+    if value > handle.max:
+        handle.max = math.ceil(value)
+    handle.value = float(value)
+
+
+class FitGui:
+    """The widgets of the Fit tab of one client, with getters/setters in SI units."""
+
+    def __init__(self, gui: viser.GuiApi) -> None:
+        self.gui = gui
+        self.joints: dict[str, viser.GuiSliderHandle] = {}
+
+    # -- construction --------------------------------------------------------------------
+
+    def build(self, mech: Mechanism) -> None:
+        gui = self.gui
+        self.verdict = gui.add_markdown("")
+        self.legend = gui.add_markdown(LEGEND)
+        self.autofit = gui.add_button(
+            "Auto-fit",
+            icon=viser.Icon.WAND,
+            color="green",
+            hint="Move the joints to the widest stance that puts both tracks on the wall.",
+        )
+        self.autofit_message = gui.add_markdown("", visible=False)
+        self.colour_by_clearance = gui.add_checkbox(
+            "Colour parts by clearance", True, hint="Off: the parts' own colours."
+        )
+        self.joints_folder = gui.add_folder("Positioning joints")
+        with self.joints_folder:
+            limits = limits_of(mech)
+            defaults = Joints()
+            for name in JOINT_NAMES:
+                lo, hi = (ANGLE.show(v) for v in limits[name])
+                kind = "arm" if name.endswith("_arm") else "ring"
+                self.joints[name] = _slider(
+                    gui,
+                    JOINT_LABELS[name],
+                    round(lo, 1),
+                    round(hi, 1),
+                    ANGLE.step,
+                    ANGLE.show(getattr(defaults, name)),
+                    hint=JOINT_HINTS[kind],
+                )
+                self.joints[name].precision = ANGLE.precision
+            self.joint_message = gui.add_markdown("", visible=False)
+        self.pipe_folder = gui.add_folder("Pipe")
+        with self.pipe_folder:
+            self.shape = gui.add_dropdown("Section", typing.get_args(PipeShape))
+            self.diameter = _slider(
+                gui, "Ø [mm]", *DIAMETER_RANGE, LENGTH.step, 250.0, hint="Inner diameter."
+            )
+            self.width = _slider(
+                gui,
+                "Width [mm]",
+                *SIDE_RANGE,
+                LENGTH.step,
+                250.0,
+                visible=False,
+                hint="Inner width (lateral).",
+            )
+            self.height = _slider(
+                gui,
+                "Height [mm]",
+                *SIDE_RANGE,
+                LENGTH.step,
+                250.0,
+                visible=False,
+                hint="Inner height.",
+            )
+            self.orientation = gui.add_dropdown(
+                "Orientation",
+                typing.get_args(Orientation),
+                hint="horizontal/inclined: the robot rests on its tracks; vertical: the "
+                "tracks press on opposite walls.",
+            )
+            self.inclination = _slider(
+                gui,
+                "Inclination [°]",
+                *INCLINATION_RANGE,
+                0.5,
+                0.0,
+                visible=False,
+                hint="Inclination of the pipe axis above the horizontal.",
+            )
+            self.surface = gui.add_dropdown(
+                "Wall surface", tuple(SURFACES), hint="Wall material (used by traction later)."
+            )
+            self.pipe_message = gui.add_markdown("", visible=False)
+        self.elbow_folder = gui.add_folder("Elbow")
+        with self.elbow_folder:
+            self.bend_radius = _slider(
+                gui,
+                "Bend radius [mm]",
+                *BEND_RANGE,
+                BEND.step,
+                500.0,
+                hint="Centreline radius of the 90° elbow (the design's pipe section).",
+            )
+            self.plane = gui.add_dropdown(
+                "Bend plane",
+                typing.get_args(BendPlane),
+                hint="horizontal: turns left; vertical: turns up.",
+            )
+            self.adaptive = gui.add_checkbox(
+                "Re-fit along the way",
+                False,
+                hint="Off: the robot keeps the joints above. On: auto-fit is re-run along the "
+                "bend (the stance that passes best at every point).",
+            )
+            self.animate = gui.add_button(
+                "Animate passage", icon=viser.Icon.ROUTE, hint="Check the elbow and drive through."
+            )
+            self.straight = gui.add_button(
+                "Back to the straight pipe", icon=viser.Icon.ARROW_BACK, visible=False
+            )
+            self.elbow_result = gui.add_markdown("", visible=False)
+        self.envelope_folder = gui.add_folder("Envelope")
+        with self.envelope_folder:
+            self.envelope = gui.add_markdown("<small>Computing the envelope…</small>")
+
+    # -- joints --------------------------------------------------------------------------
+
+    def set_joints(self, joints: Joints) -> None:
+        for name, handle in self.joints.items():
+            set_slider(handle, ANGLE.show(getattr(joints, name)))
+
+    def joint_value(self, name: str) -> float:
+        """The drive angle (rad) the slider of ``name`` holds."""
+        return ANGLE.store(self.joints[name].value)
+
+    def set_joint_message(self, text: str) -> None:
+        self.joint_message.content = text
+        self.joint_message.visible = bool(text)
+
+    # -- pipe ----------------------------------------------------------------------------
+
+    def set_pipe(self, pipe: Pipe) -> None:
+        self.shape.value = pipe.shape
+        if pipe.shape == "circular":
+            set_slider(self.diameter, LENGTH.show(pipe.diameter))
+        else:
+            set_slider(self.width, LENGTH.show(pipe.width))
+            set_slider(self.height, LENGTH.show(pipe.height))
+        self.orientation.value = pipe.orientation
+        set_slider(self.inclination, ANGLE.show(pipe.inclination))
+        self.surface.value = pipe.surface
+        self.show_pipe_fields(pipe.shape, pipe.orientation)
+
+    def show_pipe_fields(self, shape: str, orientation: str) -> None:
+        circular = shape == "circular"
+        self.diameter.visible = circular
+        self.width.visible = not circular
+        self.height.visible = not circular
+        self.inclination.visible = orientation == "inclined"
+
+    def pipe_fields(self) -> dict:
+        """The pipe the widgets describe, as ``Pipe`` fields (SI)."""
+        shape = self.shape.value
+        fields: dict = {
+            "shape": shape,
+            "orientation": self.orientation.value,
+            "surface": self.surface.value,
+        }
+        if shape == "circular":
+            fields["diameter"] = LENGTH.store(self.diameter.value)
+        else:
+            fields["width"] = LENGTH.store(self.width.value)
+            fields["height"] = LENGTH.store(self.height.value)
+        if fields["orientation"] == "inclined":
+            fields["inclination"] = ANGLE.store(self.inclination.value)
+        return fields
+
+    def set_pipe_message(self, text: str) -> None:
+        self.pipe_message.content = text
+        self.pipe_message.visible = bool(text)
+
+    # -- elbow ---------------------------------------------------------------------------
+
+    def set_elbow(self, setup: ElbowSetup) -> None:
+        set_slider(self.bend_radius, BEND.show(setup.bend_radius))
+        self.plane.value = setup.plane
+
+    def elbow_fields(self) -> dict:
+        return {"bend_radius": BEND.store(self.bend_radius.value), "plane": self.plane.value}
+
+    def show_elbow_mode(self, shown: bool) -> None:
+        self.straight.visible = shown
+
+    def set_elbow_result(self, text: str) -> None:
+        self.elbow_result.content = text
+        self.elbow_result.visible = bool(text)
+
+    # -- results -------------------------------------------------------------------------
+
+    def show_fit(
+        self,
+        fit,
+        *,
+        check_ms: float | None = None,
+        draw_ms: float | None = None,
+        built: bool = False,
+    ) -> None:
+        """The verdict: fits or not, smallest clearance, the tracks' contact, the reasons."""
+        if fit.fits:
+            head = f"**✓ Fits** · smallest clearance {_mm(fit.min_clearance)} mm"
+        else:
+            head = f"**✗ Does not fit** · smallest clearance {_mm(fit.min_clearance)} mm"
+        mode = "resting on its tracks" if fit.mode == "resting" else "pressing opposite walls"
+        head += f" · {mode}" + (", stable" if fit.stable else ", not stable")
+        rows = [
+            "| track | gap [mm] | tilt [°] | wall | contact |",
+            "|---|---|---|---|---|",
+        ]
+        for t in fit.tracks:
+            rows.append(
+                f"| {t.side} | {t.gap * 1e3:.2f} | {math.degrees(t.angle_error):.2f} | "
+                f"{t.wall} | {'✓' if t.in_contact else '✗'} |"
+            )
+        parts = [head, "\n".join(rows)]
+        if fit.reasons:
+            parts.append("\n".join(f"- {md_escape(r)}" for r in fit.reasons))
+        if check_ms is not None and draw_ms is not None:
+            what = "redraw incl. building the meshes" if built else "redraw"
+            parts.append(
+                f"<small>check {check_ms:.1f} ms · {what} {draw_ms:.1f} ms (server side)</small>"
+            )
+        self.verdict.content = "\n\n".join(parts)
+
+    def show_fit_error(self, message: str) -> None:
+        self.verdict.content = f"**⚠ No check:** {md_escape(message)}"
+
+    def set_autofit_message(self, text: str) -> None:
+        self.autofit_message.content = text
+        self.autofit_message.visible = bool(text)
+
+    def show_envelope(self, env) -> None:
+        """The envelope figures beside the paper's (section 6)."""
+        paper = env.paper
+
+        def rng(v, digits=1):
+            return "–" if v is None else f"{_mm(v[0], digits)}–{_mm(v[1], digits)}"
+
+        def dev(v, ref):
+            if v is None:
+                return "–"
+            if isinstance(ref, tuple):
+                return f"{_signed_mm(v[0] - ref[0])} / {_signed_mm(v[1] - ref[1])}"
+            return _signed_mm(v - ref)
+
+        rows = [
+            "| figure [mm] | studio | paper | Δ |",
+            "|---|---|---|---|",
+            f"| smallest round pipe | Ø{_mm(env.round_min_diameter)} | "
+            f"Ø{_mm(paper['round_min_diameter'], 0)} | "
+            f"{dev(env.round_min_diameter, paper['round_min_diameter'])} |",
+            f"| smallest duct width | {_mm(env.duct_min_width)} | "
+            f"{_mm(paper['duct_min_width'], 0)} | "
+            f"{dev(env.duct_min_width, paper['duct_min_width'])} |",
+            f"| vertical pipes | Ø{rng(env.vertical_diameter_range)} | "
+            f"Ø{rng(paper['vertical_diameter_range'], 0)} | "
+            f"{dev(env.vertical_diameter_range, paper['vertical_diameter_range'])} |",
+            f"| parallel extension | {rng(env.parallel_extension_range)} | "
+            f"{rng(paper['parallel_extension_range'], 0)} | "
+            f"{dev(env.parallel_extension_range, paper['parallel_extension_range'])} |",
+        ]
+        note = (
+            "<small>Paper: section 6 (Figs 7, 8). Where the paper's figures contradict each "
+            "other (a flat track touches a round wall with its edges; ducts narrower than "
+            "round pipes) docs/mechanism.md §4 shows the arithmetic.</small>"
+        )
+        self.envelope.content = "\n".join(rows) + "\n\n" + note
+
+    def show_envelope_error(self, message: str) -> None:
+        self.envelope.content = f"⚠ {md_escape(message)}"

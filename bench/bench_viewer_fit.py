@@ -1,0 +1,280 @@
+"""Benchmark of the studio's Fit tab: slider → re-check → redraw (run: python
+bench/bench_viewer_fit.py [--moves N] [--browser]).
+
+Prints wall-clock figures only; nothing here asserts on them. Target (issue 3 §5): a slider
+move must feel instant - well under one display frame of a 30 Hz UI (33 ms) from the
+browser's message to the last update of that move leaving the server.
+
+1. core part alone: ``robot_parts`` + ``check_fit`` (what ``tracked_run.fit_design`` calls)
+   and the colouring, per configuration;
+2. on a real viser server (port 0) with the studio's session, the design in a temporary
+   SQLite store (as in production), driven by a websocket client that speaks viser's
+   protocol and decodes what the server sends: for every move of the left arm slider
+   (swept over fitting and interfering configurations) the time from sending the slider
+   value to receiving (a) the first pose update of a robot part and (b) the fit verdict,
+   which the studio sends last - i.e. the whole redraw of that move has arrived;
+3. the server-side split of the same moves (check / handle updates, ``FitPanel.timings``);
+4. ``--browser``: the same in Debian's Chromium (software WebGL) through Playwright: from
+   filling the slider's text box to the browser's scene tree holding the new orientation of
+   the left track (a frame or two later it is on screen; SwiftShader's frame time is not a
+   GPU's, so this is an upper bound).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import msgspec  # noqa: E402
+import numpy as np  # noqa: E402
+import viser  # noqa: E402
+import zstandard  # noqa: E402
+from viser import _messages  # noqa: E402
+from websockets.exceptions import ConnectionClosed  # noqa: E402
+from websockets.sync.client import connect  # noqa: E402
+
+from app.core.config import Settings  # noqa: E402
+from app.core.designs import Design  # noqa: E402
+from app.core.storage import SqlDesignRepository  # noqa: E402
+from app.core.tracked.design import TrackedDesign  # noqa: E402
+from app.core.tracked.mechanism import Joints, Mechanism  # noqa: E402
+from app.core.tracked.pipes import Pipe  # noqa: E402
+from app.viewer import tracked_fit_scene as fs  # noqa: E402
+from app.viewer import tracked_run as run  # noqa: E402
+from app.viewer.routing import upstream_path  # noqa: E402
+from app.viewer.server import StudioViewer  # noqa: E402
+
+PROTOCOL = f"viser-v{viser.__version__}"
+
+
+def stats(label: str, values: list[float]) -> None:
+    v = sorted(values)
+    p95 = v[int(0.95 * (len(v) - 1))]
+    print(
+        f"  {label:<46} median {statistics.median(v) * 1e3:6.2f} ms   "
+        f"p95 {p95 * 1e3:6.2f} ms   max {v[-1] * 1e3:6.2f} ms"
+    )
+
+
+class DecodingClient:
+    """A websocket client as viser's browser client: sends msgpack messages, decodes the
+    server's windows (zstd-compressed msgpack + binary buffers) and timestamps them."""
+
+    def __init__(self, url: str) -> None:
+        self.ws = connect(url, subprotocols=[PROTOCOL], max_size=None, compression=None)
+        self.lock = threading.Lock()
+        self.events: list[tuple[float, str, str]] = []  # (arrival, type, name or uuid)
+        self._zstd = zstandard.ZstdDecompressor()
+        self._thread = threading.Thread(target=self._drain, daemon=True)
+        self._thread.start()
+        self.send(
+            _messages.ViewerCameraMessage(
+                wxyz=(1.0, 0.0, 0.0, 0.0),
+                position=(0.5, -0.8, 0.5),
+                fov=1.0,
+                near=0.01,
+                far=100.0,
+                image_height=600,
+                image_width=800,
+                look_at=(0.0, 0.0, 0.0),
+                up_direction=(0.0, 0.0, 1.0),
+            )
+        )
+
+    def send(self, message) -> None:
+        self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def _drain(self) -> None:
+        try:
+            for raw in self.ws:
+                now = time.perf_counter()
+                if not isinstance(raw, bytes | bytearray) or len(raw) < 16:
+                    continue
+                size = int.from_bytes(raw[0:8], "little")
+                csize = int.from_bytes(raw[8:16], "little")
+                inner = self._zstd.decompress(raw[16 : 16 + csize], max_output_size=size)
+                window = msgspec.msgpack.decode(inner)
+                with self.lock:
+                    for m in window.get("messages", ()):
+                        key = m.get("name") or m.get("uuid") or ""
+                        self.events.append((now, m.get("type", ""), str(key)))
+        except ConnectionClosed:
+            pass
+
+    def first_after(self, t0: float, pred) -> float | None:
+        with self.lock:
+            for t, kind, key in self.events:
+                if t >= t0 and pred(kind, key):
+                    return t
+        return None
+
+    def close(self) -> None:
+        self.ws.close()
+        self._thread.join(5)
+
+
+def core_part(n: int = 300) -> None:
+    print("1. core part per configuration (robot_parts + check_fit, colouring)")
+    mech, pipe = Mechanism(), Pipe(diameter=0.25)
+    base = Joints()
+    arms = np.radians(np.linspace(20.0, 85.0, n))
+    checks, colours = [], []
+    for a in arms:
+        j = base.model_copy(update={"left_arm": float(a)})
+        t0 = time.perf_counter()
+        view = run.fit_design(mech, j, pipe)
+        t1 = time.perf_counter()
+        fs.part_colours(view.fit, view.parts)
+        t2 = time.perf_counter()
+        checks.append(t1 - t0)
+        colours.append(t2 - t1)
+    stats("fit_design (15 parts + check)", checks)
+    stats("part_colours", colours)
+
+
+def over_the_websocket(moves: int) -> None:
+    print(f"2. slider → check → redraw on a real viser server, {moves} moves of the left arm")
+    data = tempfile.mkdtemp(prefix="bench-viewer-fit-")
+    repo = SqlDesignRepository.open(f"sqlite:///{data}/designs.sqlite")
+    viewer = StudioViewer(settings=Settings(viser_port=0), designs=repo)
+    viewer.start()
+    client = None
+    try:
+        design = repo.create(Design(name="bench", tracked=TrackedDesign()))
+        client = DecodingClient(f"ws://127.0.0.1:{viewer.port}{upstream_path(design.id)}")
+        deadline = time.monotonic() + 20
+        while not viewer.sessions() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        session = next(iter(viewer.sessions().values()))
+        session.built.wait(20)
+        studio = session.view
+        slider = studio.gui.fit.joints["left_arm"]
+        verdict = studio.gui.fit.verdict._impl.uuid
+        part_prefix = studio.scene.fit.node_mech + "/"
+        values = np.concatenate(
+            [np.linspace(20.0, 85.0, moves // 2), np.linspace(85.0, 20.0, moves - moves // 2)]
+        )
+        first_pose, verdicts, missed = [], [], 0
+        red = 0
+        studio.fitting.timings.clear()
+        for value in values:
+            before = studio.fitting.checks
+            t0 = time.perf_counter()
+            client.send(
+                _messages.GuiUpdateMessage(slider._impl.uuid, {"value": float(round(value, 1))})
+            )
+            end = None
+            limit = time.monotonic() + 5
+            while end is None and time.monotonic() < limit:
+                end = client.first_after(
+                    t0, lambda k, key: key == verdict and k == "GuiUpdateMessage"
+                )
+                if end is None:
+                    time.sleep(0.0002)
+            while studio.fitting.checks == before and time.monotonic() < limit:
+                time.sleep(0.0002)  # the verdict is sent just before the count goes up
+            if end is None or studio.fitting.checks == before:
+                missed += 1  # e.g. the same value twice at the turn of the sweep
+                continue
+            pose = client.first_after(t0, lambda k, key: key.startswith(part_prefix))
+            first_pose.append((pose or end) - t0)
+            verdicts.append(end - t0)
+            red += fs.RED in {studio.scene.fit.colour_of(n) for n in studio.scene.fit.parts}
+        stats("send → first part update received", first_pose)
+        stats("send → whole redraw received (verdict last)", verdicts)
+        print(f"  moves measured {len(verdicts)} (missed {missed}); with a red part: {red}")
+        print("3. server side, same moves (FitPanel.timings)")
+        t = np.array(studio.fitting.timings)
+        stats("check (robot_parts + check_fit)", list(t[:, 0]))
+        stats("handle updates (poses, colours, contacts)", list(t[:, 1]))
+        stats("check + handle updates", list(t.sum(axis=1)))
+        time.sleep(0.5)  # the throttled save of the last move
+        print(
+            f"  revisions stored for {len(verdicts)} moves: {repo.get(design.id).revision - 1} "
+            "(saves are throttled, the last value is stored)"
+        )
+    finally:
+        if client is not None:
+            client.close()
+        viewer.stop()
+
+
+def in_chromium(moves: int) -> None:
+    print(f"4. in Chromium (software WebGL), {moves} slider values typed into the text box")
+    from playwright.sync_api import sync_playwright
+
+    from tests.browser.conftest import CHROMIUM_ARGS, viewer_frame, wait_for_scene
+    from tests.viewer.live_app import serve_app
+
+    name = "/robot/mech/left_track"
+    with serve_app() as live, sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        page = browser.new_context(viewport={"width": 1280, "height": 800}).new_page()
+        design = live.create_design("bench")
+        page.goto(f"{live.base_url}/studio/{design['id']}")
+        frame = viewer_frame(page)
+        wait_for_scene(frame, ("/robot/mech/body", name))
+        session = next(s for s in live.viewer.sessions().values() if s.view)
+        frame.get_by_role("tab", name="Fit").click()
+        uuid = session.view.gui.fit.joints["left_arm"]._impl.uuid
+        box = frame.locator(f"[id='{uuid}']").locator("xpath=..").locator("input[type=text]")
+        pos_js = (
+            f"() => window.__viserMutable.nodeRefFromName['{name}'].quaternion.toArray().join(',')"
+        )
+        box_id = box.get_attribute("id")
+        # measured inside the page: set the text box as typing does (React's value setter,
+        # input event, Enter), then poll every 1 ms until the scene holds the new pose
+        measure = f"""async (value) => {{
+            const input = document.getElementById('{box_id}');
+            const q = {pos_js};
+            const before = q();
+            const t0 = performance.now();
+            const set = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
+            set.call(input, value);
+            input.dispatchEvent(new Event('input', {{ bubbles: true }}));
+            input.dispatchEvent(new KeyboardEvent('keydown', {{ key: 'Enter', bubbles: true }}));
+            input.blur();
+            while (q() === before) {{
+                if (performance.now() - t0 > 20000) return -1;
+                await new Promise((r) => setTimeout(r, 1));
+            }}
+            return performance.now() - t0;
+        }}"""
+        out, page_side = [], []
+        for value in np.linspace(30.0, 80.0, moves):
+            before = frame.evaluate(pos_js)
+            t0 = time.perf_counter()
+            box.fill(f"{value:.1f}")
+            box.press("Enter")
+            frame.wait_for_function(f"() => ({pos_js})() !== {before!r}", polling=2, timeout=20_000)
+            out.append(time.perf_counter() - t0)
+        for value in np.linspace(80.0, 30.0, moves):
+            ms = frame.evaluate(measure, f"{value:.1f}")
+            if ms >= 0:
+                page_side.append(ms / 1e3)
+        stats("Playwright fill + Enter → new pose in the scene", out)
+        if page_side:
+            stats("in-page: value set → new pose in the scene", page_side)
+        browser.close()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--moves", type=int, default=200)
+    ap.add_argument("--browser", action="store_true", help="also measure in Chromium")
+    args = ap.parse_args()
+    core_part()
+    over_the_websocket(args.moves)
+    if args.browser:
+        in_chromium(min(args.moves, 20))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,217 @@
+"""The Fit tab in a real browser (issue 3 §5): drag a joint slider until a part turns red,
+auto-fit until every part is green, the envelope figures, the elbow passage animated."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from app.viewer import tracked_fit_scene as fs
+from app.viewer import tracked_scene as ts
+from tests.browser.conftest import (
+    capture_scene,
+    close_webgl_notice,
+    screenshot,
+    viewer_frame,
+    wait_for_scene,
+    wait_js,
+)
+from tests.viewer.fake_browser import wait_for
+
+pytestmark = pytest.mark.browser
+
+SCENE_BOX = (0, 60, 820, 790)  # the 3D view left of the GUI panel
+PREFIX = ts.NODE_MECH + "/"
+
+# colours of the robot's part nodes as the browser's scene tree holds them
+_PART_COLOURS_JS = f"""() => {{
+    const s = window.__viserSceneTree.getState();
+    const out = {{}};
+    for (const [name, node] of Object.entries(s)) {{
+        if (name.startsWith('{PREFIX}') && node.message.type === 'MeshMessage')
+            out[name.slice({len(PREFIX)})] = Array.from(node.message.props.color);
+    }}
+    return out;
+}}"""
+
+
+def _session_of(live, design_id: str):
+    sessions = wait_for(
+        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
+        what="the design's session",
+    )
+    return sessions[-1]
+
+
+def _open_fit_tab(live, new_page, name: str):
+    design = live.create_design(name)
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
+    session = _session_of(live, design["id"])
+    frame.get_by_role("tab", name="Fit").click()
+    close_webgl_notice(frame)
+    return design, page, frame, session
+
+
+def _browser_colours(frame) -> dict[str, tuple]:
+    return {k: tuple(v) for k, v in frame.evaluate(_PART_COLOURS_JS).items()}
+
+
+def _green_pixels(path, box) -> int:
+    from PIL import Image
+
+    with Image.open(path) as img:
+        pixels = list(img.convert("RGB").crop(box).get_flattened_data())
+    return sum(1 for r, g, b in pixels if g > 110 and g > r + 40 and g > b + 30)
+
+
+def _red_pixels(path, box) -> int:
+    from PIL import Image
+
+    with Image.open(path) as img:
+        pixels = list(img.convert("RGB").crop(box).get_flattened_data())
+    return sum(1 for r, g, b in pixels if r > 150 and r > g + 80 and r > b + 80)
+
+
+def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_page, artifacts):
+    design, page, frame, session = _open_fit_tab(live, new_page, "Fit test")
+    studio = session.view
+    names = set(studio.scene.fit.parts)
+    wait_js(
+        frame,
+        f"() => Object.keys(({_PART_COLOURS_JS})()).length === {len(names)}",
+        what="all part nodes",
+    )
+    assert set(_browser_colours(frame).values()) == {fs.GREEN}
+    frame.get_by_text("✓ Fits").wait_for()
+    path = capture_scene(page, frame, artifacts, "20-fit-default", SCENE_BOX, robot=False)
+    assert _green_pixels(path, SCENE_BOX) > 2000, "the green robot is not visible"
+
+    # drag the left arm slider to the right, a few pixels at a time, until a part turns red
+    uuid = studio.gui.fit.joints["left_arm"]._impl.uuid
+    thumb = frame.locator(f"[id='{uuid}'] [role=slider]")
+    thumb.scroll_into_view_if_needed()
+    box = thumb.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    red: set[str] = set()
+    for step in range(1, 25):  # ~7° a step (software WebGL: each move waits for a frame)
+        page.mouse.move(x + 8 * step, y)
+        red = {n for n, c in _browser_colours(frame).items() if c == fs.RED}
+        if red:
+            break
+    page.mouse.up()
+    page.mouse.move(400, 20)  # off the panel: no slider hint over the screenshots
+    assert red, "no part turned red while the arm was dragged to its limit"
+    moved_to = studio.gui.fit.joints["left_arm"].value
+    assert moved_to > 45.0  # from 38.5°
+    wait_for(lambda: studio.scene.fit.colour_of(next(iter(red))) == fs.RED, what="server red")
+    frame.get_by_text("✗ Does not fit").wait_for()
+    path = capture_scene(page, frame, artifacts, "21-fit-red", SCENE_BOX, robot=False)
+    assert _red_pixels(path, SCENE_BOX) > 300, "the red part is not visible"
+    wait_for(
+        lambda: (
+            live.request("GET", f"/api/designs/{design['id']}")[1]["tracked"]["joints"]["left_arm"]
+            == pytest.approx(studio.fitting.joints.left_arm)
+        ),
+        what="the dragged joint saved",
+    )
+
+    # auto-fit: the joints move to the solution and every part turns green
+    frame.get_by_role("button", name="Auto-fit").dispatch_event("click")
+    wait_js(
+        frame,
+        f"() => Object.values(({_PART_COLOURS_JS})())"
+        f".every((c) => c.join(',') === '{','.join(map(str, fs.GREEN))}')",
+        what="every part green in the browser",
+    )
+    wait_for(lambda: studio.fitting.autofit_result is not None, what="auto-fit")
+    assert set(studio.scene.fit.colour_of(n) for n in names) == {fs.GREEN}
+    frame.get_by_text("widest resting stance").wait_for()
+    frame.get_by_text("✓ Fits").wait_for()
+    result = studio.fitting.autofit_result
+    slider_value = float(frame.locator(f"[id='{uuid}'] input").first.input_value())
+    assert slider_value == pytest.approx(math.degrees(result.joints.left_arm), abs=0.05)
+    path = capture_scene(page, frame, artifacts, "22-fit-autofit", SCENE_BOX, robot=False)
+    assert _green_pixels(path, SCENE_BOX) > 2000 and _red_pixels(path, SCENE_BOX) < 50
+    stored = wait_for(
+        lambda: (
+            (body := live.request("GET", f"/api/designs/{design['id']}")[1])["tracked"]["joints"]
+            == pytest.approx(result.joints.model_dump())
+            and body
+        ),
+        what="the auto-fit joints saved",
+    )
+    assert stored["revision"] >= 3
+    assert session.errors == []
+
+
+def test_envelope_figures_and_the_elbow_animation(live, new_page, artifacts):
+    design, page, frame, session = _open_fit_tab(live, new_page, "Elbow test")
+    studio = session.view
+    envelope = frame.get_by_text("smallest round pipe")
+    envelope.scroll_into_view_if_needed()
+    for text in ("Ø209.7", "Ø210", "229.7–267.7", "Ø235.1–272.3", "173.5"):
+        frame.get_by_text(text, exact=False).first.wait_for()
+    screenshot(page, artifacts, "23-fit-envelope")
+
+    js = (
+        f"() => Array.from(window.__viserMutable.nodeRefFromName['{ts.NODE_MECH}']"
+        ".position.toArray())"
+    )
+    # record the body frame's position on every frame the browser draws
+    frame.evaluate(
+        f"""() => {{
+        window.__fitTrace = [];
+        const tick = () => {{
+            const n = window.__viserMutable.nodeRefFromName['{ts.NODE_MECH}'];
+            if (n) {{
+                const p = n.position.toArray().map((v) => v.toFixed(4)).join(',');
+                const t = window.__fitTrace;
+                if (!t.length || t[t.length - 1] !== p) t.push(p);
+            }}
+            requestAnimationFrame(tick);
+        }};
+        tick();
+    }}"""
+    )
+    animate = frame.get_by_role("button", name="Animate passage")
+    animate.scroll_into_view_if_needed()
+    animate.dispatch_event("click")
+    wait_js(
+        frame,
+        f"() => {{ const s = window.__viserSceneTree.getState();"
+        f" return '{fs.NODE_ELBOW}' in s"
+        f" && window.__viserMutable.nodeRefFromName['{fs.NODE_ELBOW}']?.visible; }}",
+        what="the elbow shown",
+    )
+    close_webgl_notice(frame)
+    screenshot(page, artifacts, "24-elbow-moving")  # on its way through the bend
+    wait_for(lambda: not studio.fitting.elbow_clock.playing, timeout=15, what="the end")
+    trace = frame.evaluate("() => window.__fitTrace")
+    assert len(trace) >= 3, f"the robot did not move through the elbow: {trace}"
+    result = studio.fitting.elbow_result
+    assert result.passes
+    frame.get_by_text("passes the 500 mm horizontal elbow", exact=False).wait_for()
+    expected = list(studio.scene.fit.mech.position)
+    wait_js(
+        frame,
+        f"() => {{ const p = ({js})(); const e = {json.dumps(expected)};"
+        " return p.every((v, i) => Math.abs(v - e[i]) < 1e-6); }",
+        what="the browser to show the worst pose",
+    )
+    capture_scene(page, frame, artifacts, "25-elbow-worst", SCENE_BOX, robot=False)
+
+    frame.get_by_role("button", name="Back to the straight pipe").dispatch_event("click")
+    wait_js(
+        frame,
+        f"() => window.__viserMutable.nodeRefFromName['{fs.NODE_PIPE}']?.visible"
+        f" && !window.__viserMutable.nodeRefFromName['{fs.NODE_ELBOW}']?.visible",
+        what="the straight pipe back",
+    )
+    assert session.errors == []
