@@ -27,3 +27,9 @@ def test_presets_list_section_8_values(client):
 def test_oversized_body_is_413(client):
     r = client.post("/api/motion/evaluate", content=b"x" * (300 * 1024), headers={"content-type": "application/json"})
     assert r.status_code == 413
+
+
+def test_pages_link_the_sweep_page(client):
+    landing = client.get("/").text
+    assert 'href="/static/sweeps.html"' in landing
+    assert client.get("/static/sweeps.html").status_code == 200
