@@ -29,6 +29,7 @@ import numpy as np
 from app.core.designs import Design
 from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
+from app.viewer.camera import CameraFollower
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.rolling_gui import (
     CUSTOM,
@@ -48,7 +49,6 @@ log = logging.getLogger(__name__)
 
 CAMERA_OFFSET = np.array([0.26, -0.40, 0.20])  # camera relative to the shell centre
 CAMERA_TARGET = np.array([0.0, 0.0, -0.02])
-CAMERA_SETTLE_S = 0.5
 RUN_DEFAULTS = {  # kind → (t_end, dt)
     rr.KIND_CONSTANT: (20.0, 0.02),
     rr.KIND_SQUARE: (80.0, 0.05),
@@ -125,9 +125,7 @@ class RollingStudio:
         self.jobs = 0  # completed runs and gaits (tests wait on it)
         self._texts = list(rr.PAPER_SQUARE_MOTORS)
         self._presets = rr.presets_for(self.rolling.family)
-        self._camera_offsets: tuple[np.ndarray, np.ndarray] | None = None
-        self._last_robot = np.zeros(3)
-        self._camera_moved_at = 0.0
+        self.camera = CameraFollower(self.client, CAMERA_OFFSET, CAMERA_TARGET)
         self.playback = Playback(
             self._frame_from_thread, name=f"studio-playback-{session.client_id}", lock=session.lock
         )
@@ -739,19 +737,12 @@ class RollingStudio:
         self.scene.set_path_visible(bool(event.target.value))
 
     def _on_follow(self, event: Any) -> None:
-        self._camera_offsets = None
+        self.camera.forget_offsets()
         if event.target.value:
             self._follow_camera()
 
     def reset_camera(self) -> None:
-        robot = self.scene.robot_position()
-        camera = self.client.camera
-        with self.client.atomic():
-            camera.position = robot + CAMERA_OFFSET
-            camera.look_at = robot + CAMERA_TARGET
-        self._camera_offsets = (CAMERA_OFFSET.copy(), CAMERA_TARGET.copy())
-        self._last_robot = robot
-        self._camera_moved_at = time.monotonic()
+        self.camera.reset(self.scene.robot_position())
 
     def _frame_path(self, x: np.ndarray, y: np.ndarray) -> None:
         """Point the camera so that a run's whole path is in view."""
@@ -760,38 +751,10 @@ class RollingStudio:
         centre = np.array([*(lo + hi) / 2, 0.0])
         extent = max(float(np.max(hi - lo)), 0.5)
         direction = CAMERA_OFFSET / np.linalg.norm(CAMERA_OFFSET)
-        camera = self.client.camera
-        with self.client.atomic():
-            camera.position = centre + direction * extent * 1.3
-            camera.look_at = centre
-        robot = self.scene.robot_position()
-        self._camera_offsets = (camera.position - robot, camera.look_at - robot)
-        self._last_robot = robot
-        self._camera_moved_at = time.monotonic()
+        self.camera.place(self.scene.robot_position(), centre + direction * extent * 1.3, centre)
 
     def _follow_camera(self) -> None:
-        """Keep the camera where it is relative to the robot while it moves (as the tracked
-        studio does: offsets read from the browser once the studio's own moves settled)."""
-        robot = self.scene.robot_position()
-        previous, self._last_robot = self._last_robot, robot
-        if not self.gui.follow.value:
-            return
-        camera = self.client.camera
-        settled = time.monotonic() - self._camera_moved_at > CAMERA_SETTLE_S
-        if self._camera_offsets is None or settled:
-            self._camera_offsets = (
-                np.asarray(camera.position) - previous,
-                np.asarray(camera.look_at) - previous,
-            )
-        to_position, to_target = self._camera_offsets
-        if np.allclose(camera.position, robot + to_position) and np.allclose(
-            camera.look_at, robot + to_target
-        ):
-            return
-        with self.client.atomic():
-            camera.position = robot + to_position
-            camera.look_at = robot + to_target
-        self._camera_moved_at = time.monotonic()
+        self.camera.follow(self.scene.robot_position(), bool(self.gui.follow.value))
 
     def show_save_state(self, state: str, detail: str = "") -> None:
         if self.gui is not None:

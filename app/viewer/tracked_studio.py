@@ -33,6 +33,7 @@ from app.core.tracked.mechanism import Joints
 from app.core.tracked.params import PRESETS, TrackedParams
 from app.core.tracked.pipes import Pipe
 from app.viewer import tracked_run as run
+from app.viewer.camera import CameraFollower
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.tracked_fit_gui import ANGLE, set_slider
 from app.viewer.tracked_fit_scene import clearance_colour, part_colours
@@ -59,7 +60,6 @@ log = logging.getLogger(__name__)
 
 CAMERA_OFFSET = np.array([0.40, -0.42, 0.33])  # camera position relative to the robot
 CAMERA_TARGET = np.array([0.0, 0.04, -0.02])
-CAMERA_SETTLE_S = 0.5  # after this long without studio camera moves, the user owns the camera
 # One worker for the whole process: envelopes are cached per mechanism by the core, so
 # sessions share the computation and own no thread for it.
 _ENVELOPES = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-envelope")
@@ -110,9 +110,7 @@ class TrackedStudio:
         self._profiles: dict[str, Any] = {kind: model() for kind, model in PROFILE_MODELS.items()}
         self._constants = (0.2, 0.2)
         self._texts = ("0.2", "0.2")
-        self._camera_offsets: tuple[np.ndarray, np.ndarray] | None = None
-        self._last_robot = np.zeros(3)
-        self._camera_moved_at = 0.0
+        self.camera = CameraFollower(self.client, CAMERA_OFFSET, CAMERA_TARGET)
         cid = session.client_id
         self.playback = Playback(
             self._frame_from_thread,
@@ -550,48 +548,15 @@ class TrackedStudio:
     # -- view ----------------------------------------------------------------------------
 
     def _on_follow(self, event: Any) -> None:
-        self._camera_offsets = None
+        self.camera.forget_offsets()
         if event.target.value:
             self._follow_camera()
 
     def reset_camera(self) -> None:
-        robot = self.scene.robot_position()
-        camera = self.client.camera
-        with self.client.atomic():
-            camera.position = robot + CAMERA_OFFSET
-            camera.look_at = robot + CAMERA_TARGET
-        self._camera_offsets = (CAMERA_OFFSET.copy(), CAMERA_TARGET.copy())
-        self._last_robot = robot
-        self._camera_moved_at = time.monotonic()
+        self.camera.reset(self.scene.robot_position())
 
     def _follow_camera(self) -> None:
-        """Keep the camera where it is relative to the robot while the robot moves.
-
-        The offsets camera − robot are read from the browser's camera only when the studio
-        has not moved the camera for a moment (so an orbit the user made is kept), and are
-        otherwise applied absolutely: adding increments to the camera state would drift,
-        because the browser reports its camera with a lag.
-        """
-        robot = self.scene.robot_position()
-        previous, self._last_robot = self._last_robot, robot
-        if not self.gui.follow.value:
-            return
-        camera = self.client.camera
-        settled = time.monotonic() - self._camera_moved_at > CAMERA_SETTLE_S
-        if self._camera_offsets is None or settled:
-            self._camera_offsets = (
-                np.asarray(camera.position) - previous,
-                np.asarray(camera.look_at) - previous,
-            )
-        to_position, to_target = self._camera_offsets
-        if np.allclose(camera.position, robot + to_position) and np.allclose(
-            camera.look_at, robot + to_target
-        ):
-            return
-        with self.client.atomic():
-            camera.position = robot + to_position
-            camera.look_at = robot + to_target
-        self._camera_moved_at = time.monotonic()
+        self.camera.follow(self.scene.robot_position(), bool(self.gui.follow.value))
 
     def show_save_state(self, state: str, detail: str = "") -> None:
         if self.gui is not None:
