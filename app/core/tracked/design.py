@@ -1,19 +1,24 @@
 """The tracked robot's design model: the single source of truth the API, viewer and exports read.
 
-This issue's scope is the dynamics of sections 3–4 (parameters, equation variant, a simulation
-set-up). The positioning mechanism and the pipe join this model in later work.
+The dynamics of sections 3–4 (parameters, equation variant, a simulation set-up), the
+positioning mechanism and its configuration, the pipe and the elbow it is checked in, and the
+drive-sizing set-up (:class:`DriveSetup`: load case, payload, servo, rated fraction, traction
+safety factor) that the drive-margin colours of the viewer and the sweeps read.
 """
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.tracked.drives import DriveTorqueResult, drive_torques
 from app.core.tracked.mechanism import Joints, Mechanism, check_joints
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
+from app.core.tracked.servos import DEFAULT_SERVO, RATED_FRACTION, SERVOS
+from app.core.tracked.traction import DEFAULT_SAFETY_FACTOR
 
 TorqueValue = Annotated[
     float | Annotated[str, Field(min_length=1, max_length=4000)],
@@ -57,6 +62,52 @@ class ElbowSetup(BaseModel):
     plane: BendPlane = Field("horizontal", description="Plane the elbow turns in.")
 
 
+class DriveSetup(BaseModel):
+    """How the six positioning drives are sized (issue 4): the paper's load case at the
+    design's configuration, the servo and what "rated" means for it.
+
+    ``payload`` (N per track) is used by ``vertical_press`` and ``axial_gravity`` only;
+    ``None`` takes the robot's weight (``drives.default_payload``: the paper gives no
+    figure).  ``rated_fraction``: Hitec publishes stall torque only, so the studio rates a
+    servo at this fraction of stall (default ``servos.RATED_FRACTION`` = 0.5, a common
+    continuous-duty rule); it is an editable assumption, not a datasheet value.
+    ``safety_factor`` is the traction check's (friction force ≥ SF × what it carries)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    load_case: Literal["lift_track", "vertical_press", "axial_gravity"] = Field(
+        "lift_track", description="The paper's load case (section 5, simulations 1-3)."
+    )
+    payload: float | None = Field(
+        None,
+        ge=0,
+        le=1e5,
+        allow_inf_nan=False,
+        description="Pressing force per track (N); empty: the robot's weight.",
+    )
+    servo: str = Field(DEFAULT_SERVO, description="Servo of all six drives (catalog key).")
+    rated_fraction: float = Field(
+        RATED_FRACTION,
+        gt=0,
+        le=1,
+        allow_inf_nan=False,
+        description="Rated torque as a fraction of stall torque (assumption).",
+    )
+    safety_factor: float = Field(
+        DEFAULT_SAFETY_FACTOR,
+        ge=1,
+        le=10,
+        allow_inf_nan=False,
+        description="Traction safety factor.",
+    )
+
+    @model_validator(mode="after")
+    def _known_servo(self) -> DriveSetup:
+        if self.servo not in SERVOS:
+            raise ValueError(f"servo: unknown servo {self.servo!r}; known: {', '.join(SERVOS)}")
+        return self
+
+
 def _default_pipe() -> Pipe:
     return Pipe(shape="circular", diameter=0.25, orientation="horizontal")
 
@@ -75,8 +126,25 @@ class TrackedDesign(BaseModel):
     joints: Joints = Field(default_factory=Joints, description="The six positioning drives (rad).")
     pipe: Pipe = Field(default_factory=_default_pipe, description="The pipe the robot is in.")
     elbow: ElbowSetup = Field(default_factory=ElbowSetup)
+    drives: DriveSetup = Field(default_factory=DriveSetup)
 
     @model_validator(mode="after")
     def _joints_within_limits(self) -> TrackedDesign:
         check_joints(self.mechanism, self.joints)
         return self
+
+
+def design_drive_torques(design: TrackedDesign) -> DriveTorqueResult:
+    """Holding torques and servo ratings of the design's configuration under its
+    :class:`DriveSetup` (``drives.drive_torques``; payload passed only to the load cases
+    that use it)."""
+    setup = design.drives
+    payload = setup.payload if setup.load_case != "lift_track" else None
+    return drive_torques(
+        design.mechanism,
+        design.joints,
+        setup.load_case,
+        payload=payload,
+        servo=setup.servo,
+        rated_fraction=setup.rated_fraction,
+    )
