@@ -29,6 +29,7 @@ import numpy as np
 from app.core.designs import Design
 from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
+from app.viewer.callbacks import named
 from app.viewer.camera import CameraFollower
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.rolling_gui import (
@@ -55,16 +56,6 @@ RUN_DEFAULTS = {  # kind → (t_end, dt)
     rr.KIND_CIRCLE: (30.0, 0.05),
     rr.KIND_FUNCTIONS: (80.0, 0.05),
 }
-
-
-def _named(label: str, fn: Any) -> Any:
-    """Give a callback the name its error messages use ("<label> failed")."""
-
-    def named(*args: Any) -> Any:
-        return fn(*args)
-
-    named.__name__ = label
-    return named
 
 
 _ROUTINE_NOTES = ("STEP for smooth", "IF switches", "unbalanced trailing")
@@ -178,20 +169,20 @@ class RollingStudio:
         for name, handle in g.link_inputs.items():
             handle.on_update(guard(self._link_callback(name)))
         for handle in (g.gamma, g.T_c, g.gamma_v, g.omega):
-            handle.on_update(guard(_named("updating the analysis", lambda _e: self.refresh())))
+            handle.on_update(guard(named("updating the analysis", lambda _e: self.refresh())))
         g.run_kind.on_update(guard(self._on_run_kind))
         g.speed_choice.on_update(guard(self._on_speed_choice))
         for i, handle in enumerate(g.function_texts):
             handle.on_update(guard(self._function_callback(i)))
-        g.load_square.on_click(guard(_named("loading the square path", self._on_load_square)))
-        g.run.on_click(guard(_named("starting a run", lambda _e: self.request_run())))
-        g.walk.on_click(guard(_named("starting a gait", lambda _e: self.request_walk())))
+        g.load_square.on_click(guard(named("loading the square path", self._on_load_square)))
+        g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
+        g.walk.on_click(guard(named("starting a gait", lambda _e: self.request_walk())))
         for kind, controls in (("run", g.run_playback), ("walk", g.walk_playback)):
             self._wire_playback(kind, controls)
-        g.show_path.on_update(guard(_named("showing the path", self._on_show_path)))
-        g.follow.on_update(guard(_named("following", self._on_follow)))
+        g.show_path.on_update(guard(named("showing the path", self._on_show_path)))
+        g.follow.on_update(guard(named("following", self._on_follow)))
         g.reset_camera.on_click(
-            guard(_named("resetting the camera", lambda _e: self.reset_camera()))
+            guard(named("resetting the camera", lambda _e: self.reset_camera()))
         )
 
     def _wire_playback(self, kind: str, c: PlaybackControls) -> None:
@@ -221,11 +212,11 @@ class RollingStudio:
             if self.loaded == kind:
                 self.playback.set_loop(e.target.value)
 
-        c.play.on_click(guard(_named("play", play)))
-        c.pause.on_click(guard(_named("pause", pause)))
-        c.time.on_update(guard(_named("scrubbing", scrub)))
-        c.speed.on_update(guard(_named("playback speed", speed)))
-        c.loop.on_update(guard(_named("loop", loop)))
+        c.play.on_click(guard(named("play", play)))
+        c.pause.on_click(guard(named("pause", pause)))
+        c.time.on_update(guard(named("scrubbing", scrub)))
+        c.speed.on_update(guard(named("playback speed", speed)))
+        c.loop.on_update(guard(named("loop", loop)))
 
     def reload(self) -> None:
         """Show the stored design in every widget and in the scene (connect, conflict)."""
@@ -544,7 +535,7 @@ class RollingStudio:
 
     def _do_job(self, kind: str) -> None:
         settings = self.session.settings
-        job = self.session.call(_named("reading the design", lambda: self._take_job(kind)))
+        job = self.session.call(named("reading the design", lambda: self._take_job(kind)))
         if job is None:
             return
         req, design = job

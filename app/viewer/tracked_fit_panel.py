@@ -1,0 +1,445 @@
+"""The tracked studio's Fit tab for one session: joints, pipe and elbow edits, drive margins.
+
+A joint, pipe or elbow change is validated by the core, re-checked (``check_fit``) and
+redrawn at once (poses and colours of the existing handles, in one atomic update); the
+design is saved through the studio's save path, throttled to one save per
+:data:`SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
+the tab closes), so a drag does not make hundreds of revisions.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from collections import deque
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from app.core.tracked.design import ElbowSetup
+from app.core.tracked.mechanism import Joints
+from app.core.tracked.pipes import Pipe
+from app.viewer import tracked_run as run
+from app.viewer.callbacks import named, same_value
+from app.viewer.playback import Playback, Trajectory
+from app.viewer.tracked_fit_gui import ANGLE, set_slider
+from app.viewer.tracked_fit_scene import clearance_colour, part_colours
+from app.viewer.tracked_gui import md_escape
+from app.viewer.tracked_scene import TrackedScene
+
+if TYPE_CHECKING:
+    from app.viewer.tracked_studio import TrackedStudio
+
+log = logging.getLogger(__name__)
+
+# One worker for the whole process: envelopes are cached per mechanism by the core, so
+# sessions share the computation and own no thread for it.
+_ENVELOPES = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-envelope")
+SAVE_DELAY_S = 0.3  # fit edits: at most one save per this while a slider is dragged
+ELBOW_STRAIGHT = 0.5  # m of straight run drawn before and after the elbow
+ELBOW_ANIMATION_S = 4.0  # duration of the drive through the elbow
+
+
+class FitPanel:
+    """The Fit tab of one session: joints, pipe and elbow edits, check, redraw, save.
+
+    State: ``joints``, ``pipe`` and ``elbow`` are what the widgets and the scene show; they
+    equal the stored design except for an edit whose (throttled) save is still pending.
+    """
+
+    def __init__(self, studio: TrackedStudio) -> None:
+        self.studio = studio
+        self.session = studio.session
+        self.joints: Joints | None = None
+        self.pipe: Pipe | None = None
+        self.elbow: ElbowSetup | None = None
+        self.view: run.FitView | None = None
+        self.autofit_result: run.AutofitResult | None = None
+        self.elbow_result: run.ElbowResult | None = None
+        self.animation: run.ElbowAnimation | None = None
+        self.envelope: run.Envelope | None = None
+        self.checks = 0  # fit checks shown (tests wait on it)
+        self.timings: deque[tuple[float, float]] = deque(maxlen=200)  # (check s, redraw s)
+        self.saves = 0  # fit saves done
+        self._pending = False
+        self._timer: threading.Timer | None = None
+        self._worst_shown = False
+        cid = studio.session.client_id
+        self.elbow_clock = Playback(
+            self._elbow_frame_from_thread,
+            on_stopped=self._elbow_end_from_thread,
+            name=f"studio-elbow-{cid}",
+            lock=studio.session.lock,
+        )
+
+    @property
+    def gui(self):
+        return self.studio.gui.fit
+
+    @property
+    def scene(self) -> TrackedScene:
+        return self.studio.scene
+
+    @property
+    def mech(self):
+        return self.studio.tracked.mechanism
+
+    # -- construction --------------------------------------------------------------------
+
+    def wire(self) -> None:
+        g, guard = self.gui, self.session.guard
+        for name, handle in g.joints.items():
+            handle.on_update(guard(self._joint_callback(name)))
+        g.autofit.on_click(guard(named("auto-fit", lambda _e: self.autofit())))
+        g.colour_by_clearance.on_update(
+            guard(named("colouring the parts", lambda _e: self.refresh()))
+        )
+        for handle in (
+            g.shape,
+            g.diameter,
+            g.width,
+            g.height,
+            g.orientation,
+            g.inclination,
+            g.surface,
+        ):
+            handle.on_update(guard(named("changing the pipe", lambda _e: self._on_pipe())))
+        for handle in (g.bend_radius, g.plane):
+            handle.on_update(guard(named("changing the elbow", lambda _e: self._on_elbow())))
+        g.adaptive.on_update(guard(named("changing the elbow", lambda _e: self._on_adaptive())))
+        g.animate.on_click(
+            guard(named("the elbow passage", lambda _e: self.check_elbow(animate=True)))
+        )
+        g.straight.on_click(
+            guard(named("back to the straight pipe", lambda _e: self.leave_elbow()))
+        )
+
+    def start_envelope(self) -> None:
+        """Compute the envelope on the process-wide envelope worker (~0.3 s the first time
+        per mechanism, then cached by the core) and show it when it is done; a session closed
+        meanwhile ignores it (``session.call`` does nothing once closed)."""
+
+        def done(future: Future) -> None:
+            try:
+                env = future.result()
+            except Exception as exc:
+                message = f"the envelope could not be computed: {exc}"
+                self.session.call(
+                    named("the envelope", lambda: self.gui.show_envelope_error(message))
+                )
+                return
+            self.session.call(named("the envelope", lambda: self._show_envelope(env)))
+
+        _ENVELOPES.submit(run.design_envelope, self.mech).add_done_callback(done)
+
+    def _show_envelope(self, env: run.Envelope) -> None:
+        self.envelope = env
+        self.gui.show_envelope(env)
+
+    def reload(self) -> None:
+        """Show the stored joints, pipe and elbow (connect, conflict); drops a pending save."""
+        self._cancel_timer()
+        self._pending = False
+        d = self.studio.tracked
+        self.joints, self.pipe, self.elbow = d.joints, d.pipe, d.elbow
+        g = self.gui
+        g.set_joints(self.joints)
+        g.set_pipe(self.pipe)
+        g.set_elbow(self.elbow)
+        g.set_joint_message("")
+        g.set_pipe_message("")
+        g.set_autofit_message("")
+        g.set_elbow_result("")
+        self.elbow_clock.pause()
+        self.scene.show_elbow(False)
+        g.show_elbow_mode(False)
+        self.scene.set_pipe(self.pipe)
+        self.refresh()
+
+    # -- check and redraw ----------------------------------------------------------------
+
+    def refresh(self, joints: Joints | None = None) -> None:
+        """Check the configuration and redraw the robot (poses, colours, contacts)."""
+        joints = joints if joints is not None else self.joints
+        started = time.perf_counter()
+        try:
+            view = run.fit_design(self.mech, joints, self.pipe)
+        except ValueError as exc:
+            self.gui.show_fit_error(run.error_message(exc))
+            return
+        checked = time.perf_counter()
+        builds = self.scene.fit.mesh_builds
+        colours = part_colours(
+            view.fit, view.parts, by_clearance=bool(self.gui.colour_by_clearance.value)
+        )
+        points = [p for _, p in view.fit.contact_points]
+        with self.studio.client.atomic():
+            self.scene.show_fit(view.parts, view.fit.body_transform, points, colours)
+        drawn = time.perf_counter()
+        self.view = view
+        self.timings.append((checked - started, drawn - checked))
+        self.gui.show_fit(
+            view.fit,
+            check_ms=(checked - started) * 1e3,
+            draw_ms=(drawn - checked) * 1e3,
+            built=self.scene.fit.mesh_builds > builds,
+        )
+        self.studio.client.flush()  # send now, not at the end of viser's 1/60 s window
+        self.checks += 1  # last: everything of this check is shown
+
+    def _joint_callback(self, name: str):
+        def on_joint(event: Any) -> None:
+            self._on_joint(name, event.target)
+
+        on_joint.__name__ = f"moving {name}"
+        return on_joint
+
+    def _on_joint(self, name: str, handle: Any) -> None:
+        value = ANGLE.store(handle.value)
+        current = getattr(self.joints, name)
+        if same_value(value, current):
+            return
+        values = {**self.joints.model_dump(), name: value}
+        try:
+            joints = run.validate_joints(self.mech, values)
+        except ValueError as exc:
+            self.gui.set_joint_message(
+                "⚠ " + md_escape(run.error_message(exc)) + f" - kept {ANGLE.show(current):.1f}°."
+            )
+            set_slider(handle, ANGLE.show(current))
+            return
+        self.gui.set_joint_message("")
+        self.joints = joints
+        self._elbow_stale()
+        self.refresh()
+        self.schedule_save()
+
+    def autofit(self) -> None:
+        started = time.perf_counter()
+        result = run.autofit_design(self.mech, self.pipe)
+        elapsed = (time.perf_counter() - started) * 1e3
+        if result.joints is None:
+            self.gui.set_autofit_message("⚠ " + md_escape(result.message))
+            self.autofit_result = result
+            return
+        self.joints = result.joints
+        self.gui.set_joints(result.joints)  # programmatic: the echoes are dropped
+        self.gui.set_joint_message("")
+        self.gui.set_autofit_message(f"✓ {md_escape(result.message)} ({elapsed:.0f} ms)")
+        self._elbow_stale()
+        self.refresh()
+        self.flush()
+        self.autofit_result = result  # last: the joints are shown and saved
+
+    def _on_pipe(self) -> None:
+        g = self.gui
+        g.show_pipe_fields(g.shape.value, g.orientation.value)
+        fields = g.pipe_fields()
+        try:
+            pipe = run.validate_pipe(fields)
+        except ValueError as exc:
+            g.set_pipe_message("⚠ " + md_escape(run.error_message(exc)) + " - kept the pipe.")
+            g.set_pipe(self.pipe)
+            return
+        if pipe == self.pipe:
+            return
+        g.set_pipe_message("")
+        g.set_autofit_message("")
+        self.pipe = pipe
+        self._elbow_stale()
+        self.scene.set_pipe(pipe)
+        self.refresh()
+        self.schedule_save()
+
+    def _on_elbow(self) -> None:
+        g = self.gui
+        fields = g.elbow_fields()
+        try:
+            setup = run.validate_elbow(self.pipe, fields["bend_radius"], fields["plane"])
+        except ValueError as exc:
+            g.set_elbow_result("⚠ " + md_escape(run.error_message(exc)) + " - kept the elbow.")
+            g.set_elbow(self.elbow)
+            return
+        if setup == self.elbow:
+            return
+        self.elbow = setup
+        self.schedule_save()
+        if self.scene.elbow_shown:
+            self.check_elbow(animate=False)
+        else:
+            g.set_elbow_result("")
+
+    def _on_adaptive(self) -> None:
+        if self.scene.elbow_shown:
+            self.check_elbow(animate=False)
+
+    # -- elbow ---------------------------------------------------------------------------
+
+    def check_elbow(self, *, animate: bool) -> None:
+        """Run the elbow passage and show it: the elbow instead of the straight pipe, the
+        robot driving through (``animate``) and stopping where the clearance is smallest."""
+        g = self.gui
+        joints = None if g.adaptive.value else self.joints
+        started = time.perf_counter()
+        try:
+            result = run.elbow_check(self.mech, joints, self.pipe, self.elbow)
+        except ValueError as exc:
+            g.set_elbow_result("⚠ " + md_escape(run.error_message(exc)))
+            return
+        elapsed = (time.perf_counter() - started) * 1e3
+        g.set_elbow_result(_elbow_text(result, elapsed))
+        shown = result.joints
+        if shown is None or not result.where.get("part"):
+            # no pose fits the straight pipe (or these joints do not): nothing to drive through
+            self.leave_elbow()
+            self.elbow_result = result
+            return
+        self.animation = run.elbow_animation(
+            self.mech, shown, self.pipe, self.elbow, straight=ELBOW_STRAIGHT
+        )
+        self.studio.playback.pause()
+        self.scene.set_pose(0.0, 0.0, 0.0, 0.0)
+        self.refresh(shown)
+        self.scene.set_elbow(self.pipe, self.elbow, ELBOW_STRAIGHT)
+        self.scene.show_elbow(True)
+        g.show_elbow_mode(True)
+        self._worst_shown = False
+        self.elbow_result = result  # the frames colour the worst part from it
+        if animate:
+            t = np.array([0.0, ELBOW_ANIMATION_S])
+            zero = np.zeros(2)
+            self.elbow_clock.load(
+                Trajectory(t=t, x=np.array([0.0, 1.0]), y=zero, z=zero, beta=zero)
+            )
+            self.elbow_clock.play()
+        else:
+            self._show_worst()
+
+    def _elbow_frame_from_thread(self, t: float) -> None:
+        self.session.call(named("animating the elbow", lambda: self._elbow_frame(t)))
+
+    def _elbow_end_from_thread(self) -> None:
+        self.session.call(named("animating the elbow", lambda: self._show_worst()))
+
+    def _elbow_frame(self, t: float) -> None:
+        anim = self.animation
+        if anim is None or not self.scene.elbow_shown:
+            return
+        fraction = float(np.clip(t / ELBOW_ANIMATION_S, 0.0, 1.0))
+        k = int(round(fraction * (len(anim.s) - 1)))
+        with self.studio.client.atomic():
+            self.scene.show_body_pose(anim.poses[k])
+            result = self.elbow_result
+            if result is not None and anim.s[k] >= result.where.get("arc_position", np.inf):
+                self._colour_worst()
+
+    def _show_worst(self) -> None:
+        """Stop at the worst sample (the core's pose, settled on the tracks)."""
+        result = self.elbow_result
+        if result is None or not self.scene.elbow_shown:
+            return
+        with self.studio.client.atomic():
+            self.scene.show_body_pose(result.worst_transform)
+            self._colour_worst()
+
+    def _colour_worst(self) -> None:
+        result = self.elbow_result
+        part = result.where.get("part") if result is not None else None
+        if not part or self._worst_shown:
+            return
+        colour = clearance_colour(result.worst_clearance)
+        names = [p.name for p in self.view.parts if p.name == part or p.link == part]
+        self.scene.set_colours({name: colour for name in names})
+        self._worst_shown = True
+
+    def leave_elbow(self) -> None:
+        """Back to the straight pipe with the design's joints."""
+        self.elbow_clock.pause()
+        if not self.scene.elbow_shown:
+            return
+        self.scene.show_elbow(False)
+        self.gui.show_elbow_mode(False)
+        self.refresh()
+
+    def _elbow_stale(self) -> None:
+        """A joint or pipe change invalidates the elbow result shown."""
+        if self.elbow_result is not None:
+            self.gui.set_elbow_result(
+                "<small>Changed since the last elbow check: press Animate passage.</small>"
+            )
+            self.elbow_result = None
+        self.leave_elbow()
+
+    # -- saving --------------------------------------------------------------------------
+
+    def schedule_save(self) -> None:
+        """Save soon (throttled while a slider is dragged; the last state is saved)."""
+        self._pending = True
+        self.studio.show_save_state("saving")
+        if self._timer is None:
+            self._timer = threading.Timer(SAVE_DELAY_S, self._flush_from_timer)
+            self._timer.daemon = True
+            self._timer.start()
+
+    def _flush_from_timer(self) -> None:
+        self.session.call(named("saving the fit", lambda: self.flush()))
+
+    def flush(self) -> None:
+        """Save the pending joints/pipe/elbow now (through the session's save path)."""
+        self._cancel_timer()
+        self._pending = False
+        if self._matches_design():  # e.g. a slider moved and back: nothing to store
+            if not self.session.closed.is_set():
+                self.studio.show_save_state("saved")
+            return
+        if self.studio._save_tracked(
+            joints=self.joints.model_dump(),
+            pipe=self.pipe.model_dump(),
+            elbow=self.elbow.model_dump(),
+        ):
+            self.saves += 1
+
+    def _matches_design(self) -> bool:
+        d = self.studio.tracked
+        return d.joints == self.joints and d.pipe == self.pipe and d.elbow == self.elbow
+
+    def _cancel_timer(self) -> None:
+        timer, self._timer = self._timer, None
+        if timer is not None:
+            timer.cancel()
+
+    # -- teardown ------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Save a pending edit (a tab closed right after a drag) and stop the clock."""
+        self.elbow_clock.close()
+        self._cancel_timer()
+        if self._pending and self.session.design is not None:
+            try:
+                self.flush()
+            except Exception:
+                log.exception("session %s: saving the last fit edit failed", self.session.client_id)
+        self.view = None
+        self.animation = None
+
+    def threads(self) -> list[threading.Thread]:
+        """The panel's own thread: the elbow clock, once started."""
+        return [t for t in (self.elbow_clock.thread,) if t is not None]
+
+
+def _elbow_text(result: run.ElbowResult, elapsed_ms: float) -> str:
+    mark = "✓" if result.passes else "✗"
+    lines = [f"**{mark} {md_escape(result.message)}**"]
+    if math.isfinite(result.worst_clearance) and result.where.get("part"):
+        lines.append(
+            f"Worst clearance {result.worst_clearance * 1e3:.1f} mm: "
+            + md_escape(result.where.get("description", ""))
+        )
+    else:
+        lines.append(md_escape(result.where.get("description", "")))
+    mode = "re-fitted along the way" if result.adaptive else "with the joints above"
+    lines.append(f"<small>{mode} · {elapsed_ms:.0f} ms</small>")
+    return "\n\n".join(lines)
