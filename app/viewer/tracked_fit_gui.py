@@ -5,7 +5,9 @@ core's ``joint_limits``), the pipe (shape, Ø or width × height in mm, orientat
 inclination in degrees, wall surface) and the elbow (bend radius in mm, plane); the
 verdict of the fit check (parts' colours legend, tracks' contact, the core's reasons), the
 auto-fit button and its message, the envelope figures beside the paper's, the elbow
-passage. What happens when a widget changes is ``tracked_studio``'s business.
+passage; the drive margins (issue 4 §5: load case, payload, servo, rated fraction, the six
+drives' holding torques and margins, and the choice to colour the parts by them). What
+happens when a widget changes is ``tracked_fit_panel``'s business.
 """
 
 from __future__ import annotations
@@ -15,10 +17,11 @@ import typing
 
 import viser
 
-from app.core.tracked.design import ElbowSetup
+from app.core.tracked.design import DriveSetup, ElbowSetup
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
 from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeShape
-from app.viewer.tracked_fit_scene import AMBER, GREEN, RED
+from app.core.tracked.servos import SERVOS
+from app.viewer.tracked_fit_scene import AMBER, GREEN, GREY, MARGIN_AMBER_BELOW, RED
 from app.viewer.tracked_gui import Display, md_escape
 from app.viewer.tracked_run import limits_of
 
@@ -57,6 +60,26 @@ LEGEND = (
     f"<span style='color:{_hex(RED)}'>■</span> interferes · "
     "<span style='color:#1e6eff'>●</span> track touches the wall</small>"
 )
+
+
+MARGIN_LEGEND = (
+    f"<small><span style='color:{_hex(GREEN)}'>■</span> drive margin ≥ "
+    f"{MARGIN_AMBER_BELOW:.0%} · "
+    f"<span style='color:{_hex(AMBER)}'>■</span> under {MARGIN_AMBER_BELOW:.0%} · "
+    f"<span style='color:{_hex(RED)}'>■</span> over the rated torque · "
+    f"<span style='color:{_hex(GREY)}'>■</span> turned by no drive</small>"
+)
+
+COLOUR_CLEARANCE = "clearance"
+COLOUR_MARGIN = "drive margin"
+COLOUR_OWN = "part colours"
+COLOUR_MODES = (COLOUR_CLEARANCE, COLOUR_MARGIN, COLOUR_OWN)
+
+# The load cases the Fit tab sizes the drives for (custom loads are the REST API's).
+FIT_LOAD_CASES = tuple(typing.get_args(DriveSetup.model_fields["load_case"].annotation))
+SERVO_LABELS = {key: servo.name for key, servo in SERVOS.items()}
+SERVO_KEYS = {label: key for key, label in SERVO_LABELS.items()}
+FRACTION_RANGE = (10.0, 100.0)  # % of stall
 
 
 def _mm(x: float | None, digits: int = 1) -> str:
@@ -101,8 +124,13 @@ class FitGui:
             hint="Move the joints to the widest stance that puts both tracks on the wall.",
         )
         self.autofit_message = gui.add_markdown("", visible=False)
-        self.colour_by_clearance = gui.add_checkbox(
-            "Colour parts by clearance", True, hint="Off: the parts' own colours."
+        self.colour_by = gui.add_dropdown(
+            "Colour parts by",
+            COLOUR_MODES,
+            initial_value=COLOUR_CLEARANCE,
+            hint="clearance: to the wall and the other parts; drive margin: of the "
+            "positioning drive that turns the part (Drive margins below); part colours: "
+            "the parts' own.",
         )
         self.joints_folder = gui.add_folder("Positioning joints")
         with self.joints_folder:
@@ -122,6 +150,36 @@ class FitGui:
                 )
                 self.joints[name].precision = ANGLE.precision
             self.joint_message = gui.add_markdown("", visible=False)
+        self.drives_folder = gui.add_folder("Drive margins")
+        with self.drives_folder:
+            self.load_case = gui.add_dropdown(
+                "Load case",
+                FIT_LOAD_CASES,
+                hint="Paper section 5: lift_track - body fixed, tracks in the air; "
+                "vertical_press - body vertical, tracks pressing the wall; axial_gravity - "
+                "gravity along the body axis, payload on the tracks.",
+            )
+            self.payload = gui.add_text(
+                "Payload per track [N]",
+                "",
+                visible=False,
+                hint="Pressing force on each track. Empty: the robot's weight m·g (the paper "
+                "gives no figure).",
+            )
+            self.servo = gui.add_dropdown(
+                "Servo", tuple(SERVO_LABELS.values()), hint="Servo of all six drives."
+            )
+            self.rated_fraction = _slider(
+                gui,
+                "Rated / stall [%]",
+                *FRACTION_RANGE,
+                5.0,
+                50.0,
+                hint="Rated (continuous) torque as a share of the stall torque. Hitec "
+                "publishes stall only; 50 % is the studio's assumption.",
+            )
+            self.drives_message = gui.add_markdown("", visible=False)
+            self.drives_table = gui.add_markdown("")
         self.pipe_folder = gui.add_folder("Pipe")
         with self.pipe_folder:
             self.shape = gui.add_dropdown("Section", typing.get_args(PipeShape))
@@ -210,6 +268,83 @@ class FitGui:
     def set_joint_message(self, text: str) -> None:
         self.joint_message.content = text
         self.joint_message.visible = bool(text)
+
+    # -- colours -------------------------------------------------------------------------
+
+    def colour_mode(self) -> str:
+        return self.colour_by.value
+
+    def show_legend(self, mode: str) -> None:
+        self.legend.content = MARGIN_LEGEND if mode == COLOUR_MARGIN else LEGEND
+        self.legend.visible = mode != COLOUR_OWN
+
+    # -- drive margins -------------------------------------------------------------------
+
+    def set_drives(self, setup: DriveSetup) -> None:
+        self.load_case.value = setup.load_case
+        self.payload.value = "" if setup.payload is None else f"{setup.payload:.6g}"
+        self.servo.value = SERVO_LABELS[setup.servo]
+        set_slider(self.rated_fraction, 100.0 * setup.rated_fraction)
+        self.payload.visible = setup.load_case != "lift_track"
+
+    def drives_fields(self) -> dict:
+        """The drive set-up the widgets describe, as ``DriveSetup`` fields (SI); an
+        unreadable payload is passed on as text for the model to reject by name."""
+        text = self.payload.value.strip()
+        payload: float | str | None = None
+        if text:
+            try:
+                payload = float(text)
+            except ValueError:
+                payload = text
+        return {
+            "load_case": self.load_case.value,
+            "payload": payload,
+            "servo": SERVO_KEYS[self.servo.value],
+            "rated_fraction": self.rated_fraction.value / 100.0,
+        }
+
+    def set_drives_message(self, text: str) -> None:
+        self.drives_message.content = text
+        self.drives_message.visible = bool(text)
+
+    def show_drives(self, result) -> None:
+        """The six drives' holding torques beside the servo's rated torque, margins, and the
+        limiting drive (``DriveTorqueResult`` of the core)."""
+        rows = [
+            "| drive | torque [N·m] | rated [N·m] | margin | |",
+            "|---|---|---|---|---|",
+        ]
+        for r, torque in zip(result.ratings, result.torque, strict=True):
+            if r.ok:
+                mark = "✓" if r.margin >= MARGIN_AMBER_BELOW else "⚠"
+            else:
+                mark = "✗ over stall" if not r.stall_ok else "✗"
+            rows.append(
+                f"| {r.name} | {torque:+.3f} | {r.rated_torque:.2f} | {r.margin:.0%} | {mark} |"
+            )
+        servo = result.servo or {}
+        head = (
+            f"**Limiting drive: {result.limiting_drive}** · "
+            f"{'all within rated' if all(r.ok for r in result.ratings) else 'over rated'}"
+        )
+        notes = [
+            f"servo {md_escape(servo.get('name', ''))}: stall "
+            f"{servo.get('stall_torque', float('nan')):.2f} N·m, rated "
+            f"{md_escape(servo.get('rated_source', ''))}"
+        ]
+        if result.payload is not None:
+            notes.append(f"payload {result.payload:.4g} N per track")
+        notes.append(
+            "static holding torques at these joints; trajectories: the studio "
+            "page's Drives & export panel"
+        )
+        self.drives_table.content = (
+            head + "\n\n" + "\n".join(rows) + "\n\n<small>" + " · ".join(notes) + "</small>"
+        )
+
+    def show_drives_error(self, message: str) -> None:
+        self.drives_table.content = f"**⚠ No drive torques:** {md_escape(message)}"
 
     # -- pipe ----------------------------------------------------------------------------
 

@@ -1,10 +1,15 @@
 """The tracked studio's Fit tab for one session: joints, pipe and elbow edits, drive margins.
 
-A joint, pipe or elbow change is validated by the core, re-checked (``check_fit``) and
+A joint, pipe, elbow or drive set-up change is validated by the core, re-checked (``check_fit``) and
 redrawn at once (poses and colours of the existing handles, in one atomic update); the
 design is saved through the studio's save path, throttled to one save per
 :data:`SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
 the tab closes), so a drag does not make hundreds of revisions.
+
+Drive margins (issue 4 §5): every check also computes the six positioning drives' holding
+torques at the shown joints under the design's ``DriveSetup`` (core ``drive_torques_for``,
+~1 ms) and shows them; *Colour parts by → drive margin* colours each driven link by its
+drive's margin instead of by clearance.
 """
 
 from __future__ import annotations
@@ -19,14 +24,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from app.core.tracked.design import ElbowSetup
+from app.core.tracked.design import DriveSetup, ElbowSetup
 from app.core.tracked.mechanism import Joints
 from app.core.tracked.pipes import Pipe
 from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
 from app.viewer.playback import Playback, Trajectory
-from app.viewer.tracked_fit_gui import ANGLE, set_slider
-from app.viewer.tracked_fit_scene import clearance_colour, part_colours
+from app.viewer.tracked_fit_gui import ANGLE, COLOUR_CLEARANCE, COLOUR_MARGIN, set_slider
+from app.viewer.tracked_fit_scene import clearance_colour, drive_colours, part_colours
 from app.viewer.tracked_gui import md_escape
 from app.viewer.tracked_scene import TrackedScene
 
@@ -56,7 +61,9 @@ class FitPanel:
         self.joints: Joints | None = None
         self.pipe: Pipe | None = None
         self.elbow: ElbowSetup | None = None
+        self.drives: DriveSetup | None = None
         self.view: run.FitView | None = None
+        self.margins: run.DriveTorqueResult | None = None
         self.autofit_result: run.AutofitResult | None = None
         self.elbow_result: run.ElbowResult | None = None
         self.animation: run.ElbowAnimation | None = None
@@ -94,9 +101,11 @@ class FitPanel:
         for name, handle in g.joints.items():
             handle.on_update(guard(self._joint_callback(name)))
         g.autofit.on_click(guard(named("auto-fit", lambda _e: self.autofit())))
-        g.colour_by_clearance.on_update(
-            guard(named("colouring the parts", lambda _e: self.refresh()))
-        )
+        g.colour_by.on_update(guard(named("colouring the parts", lambda _e: self._on_colours())))
+        for handle in (g.load_case, g.payload, g.servo, g.rated_fraction):
+            handle.on_update(
+                guard(named("changing the drive set-up", lambda _e: self._on_drives()))
+            )
         for handle in (
             g.shape,
             g.diameter,
@@ -144,11 +153,14 @@ class FitPanel:
         self._cancel_timer()
         self._pending = False
         d = self.studio.tracked
-        self.joints, self.pipe, self.elbow = d.joints, d.pipe, d.elbow
+        self.joints, self.pipe, self.elbow, self.drives = d.joints, d.pipe, d.elbow, d.drives
         g = self.gui
         g.set_joints(self.joints)
         g.set_pipe(self.pipe)
         g.set_elbow(self.elbow)
+        g.set_drives(self.drives)
+        g.set_drives_message("")
+        g.show_legend(g.colour_mode())
         g.set_joint_message("")
         g.set_pipe_message("")
         g.set_autofit_message("")
@@ -170,11 +182,10 @@ class FitPanel:
         except ValueError as exc:
             self.gui.show_fit_error(run.error_message(exc))
             return
+        self.margins = self._drive_margins(joints)
         checked = time.perf_counter()
         builds = self.scene.fit.mesh_builds
-        colours = part_colours(
-            view.fit, view.parts, by_clearance=bool(self.gui.colour_by_clearance.value)
-        )
+        colours = self._colours(view)
         points = [p for _, p in view.fit.contact_points]
         with self.studio.client.atomic():
             self.scene.show_fit(view.parts, view.fit.body_transform, points, colours)
@@ -189,6 +200,46 @@ class FitPanel:
         )
         self.studio.client.flush()  # send now, not at the end of viser's 1/60 s window
         self.checks += 1  # last: everything of this check is shown
+
+    def _drive_margins(self, joints: Joints) -> run.DriveTorqueResult | None:
+        """The drives' torques and margins at ``joints`` (shown in the table)."""
+        try:
+            margins = run.drive_margins(self.mech, joints, self.drives)
+        except ValueError as exc:
+            self.gui.show_drives_error(run.error_message(exc))
+            return None
+        self.gui.show_drives(margins)
+        return margins
+
+    def _colours(self, view: run.FitView) -> dict[str, tuple]:
+        mode = self.gui.colour_mode()
+        if mode == COLOUR_MARGIN and self.margins is not None:
+            margins = {r.name: r.margin for r in self.margins.ratings}
+            return drive_colours(margins, run.driven_links(self.mech), view.parts)
+        return part_colours(view.fit, view.parts, by_clearance=mode == COLOUR_CLEARANCE)
+
+    def _on_colours(self) -> None:
+        self.gui.show_legend(self.gui.colour_mode())
+        self.refresh()
+
+    def _on_drives(self) -> None:
+        g = self.gui
+        fields = g.drives_fields()
+        g.payload.visible = fields["load_case"] != "lift_track"
+        try:
+            setup = run.validate_drives(fields)
+        except ValueError as exc:
+            g.set_drives_message(
+                "⚠ " + md_escape(run.error_message(exc)) + " - kept the drive set-up."
+            )
+            g.set_drives(self.drives)
+            return
+        if setup == self.drives:
+            return
+        g.set_drives_message("")
+        self.drives = setup
+        self.refresh()
+        self.schedule_save()
 
     def _joint_callback(self, name: str):
         def on_joint(event: Any) -> None:
@@ -399,12 +450,18 @@ class FitPanel:
             joints=self.joints.model_dump(),
             pipe=self.pipe.model_dump(),
             elbow=self.elbow.model_dump(),
+            drives=self.drives.model_dump(),
         ):
             self.saves += 1
 
     def _matches_design(self) -> bool:
         d = self.studio.tracked
-        return d.joints == self.joints and d.pipe == self.pipe and d.elbow == self.elbow
+        return (
+            d.joints == self.joints
+            and d.pipe == self.pipe
+            and d.elbow == self.elbow
+            and d.drives == self.drives
+        )
 
     def _cancel_timer(self) -> None:
         timer, self._timer = self._timer, None

@@ -27,7 +27,10 @@ mechanism model.
 
 Colours (:func:`part_colours`): green - the part clears the wall (and the other parts) by
 2 mm or more, amber - by less than 2 mm, red - it interferes (beyond the wall, a running
-surface beyond the tread allowance, or an overlap with another part).
+surface beyond the tread allowance, or an overlap with another part).  By drive margin
+(:func:`drive_colours`, issue 4 §5): every part of the link a positioning drive turns takes
+that drive's colour - green a margin of 20 % or more of the rated torque, amber under 20 %,
+red over the rated torque; parts no drive turns (body, arms) are grey.
 """
 
 from __future__ import annotations
@@ -47,6 +50,8 @@ GREEN = (46, 170, 88)
 AMBER = (245, 166, 35)
 RED = (220, 45, 45)
 AMBER_BELOW = 0.002  # m: clearances under 2 mm are shown amber
+GREY = (150, 156, 163)  # parts no positioning drive turns (drive-margin colours)
+MARGIN_AMBER_BELOW = 0.2  # margins under 20 % of the rated torque are shown amber
 CONTACT_COLOR = (30, 110, 255)
 CONTACT_RADIUS = 0.007
 MAX_CONTACTS = 4  # two running-surface edges per track
@@ -120,6 +125,25 @@ def part_colours(fit, parts: Iterable, *, by_clearance: bool = True) -> dict[str
         p.name: clearance_colour(clear[p.name]) if p.name in clear else tuple(p.color)
         for p in parts
     }
+
+
+def margin_colour(margin: float) -> tuple[int, int, int]:
+    """Green: margin ≥ 20 % of the rated torque; amber: 0-20 %; red: over the rated torque
+    (margin = 1 − peak / rated, the core's ``rate_drives``)."""
+    if not np.isfinite(margin) or margin < 0.0:
+        return RED
+    if margin < MARGIN_AMBER_BELOW:
+        return AMBER
+    return GREEN
+
+
+def drive_colours(
+    margins: Mapping[str, float], driven_links: Mapping[str, str], parts: Iterable
+) -> dict[str, tuple]:
+    """Colour per part by the margin of the drive that turns its link (``driven_links``:
+    drive → link, from the core's kinematic tree); grey for the parts no drive turns."""
+    by_link = {link: margin_colour(margins[drive]) for drive, link in driven_links.items()}
+    return {p.name: by_link.get(p.link, GREY) for p in parts}
 
 
 # -- scene ----------------------------------------------------------------------------------

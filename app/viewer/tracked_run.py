@@ -6,6 +6,10 @@ the pipes, the fit check, auto-fit, the envelope and the elbow passage are
 values the widgets hold) into core calls and the core's errors into messages a user can act
 on (:class:`RunError`, ``ValueError`` with the core's own "<field>: <why>" text).
 
+Drive margins (issue 4 §5): :func:`drive_margins` (the core's ``drive_torques_for``: the
+paper's load cases at the shown configuration, rated by the servo catalog) and
+:func:`driven_links` (which link each positioning drive turns, from the kinematic tree).
+
 Fit view (issue 3 §5): :func:`fit_design` = ``robot_parts`` + ``check_fit`` (what the scene
 draws is exactly what the checker tested), :func:`autofit_design`, :func:`design_envelope`,
 :func:`elbow_check` + :func:`elbow_animation`, and the meshes the scene shows
@@ -25,7 +29,8 @@ import numpy as np
 from app.core.errors import error_message
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.tracked.autofit import AutofitResult, autofit
-from app.core.tracked.design import ElbowSetup, TrackedDesign
+from app.core.tracked.design import DriveSetup, ElbowSetup, TrackedDesign, drive_torques_for
+from app.core.tracked.drives import DriveTorqueResult
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.elbow import ElbowResult, elbow_passage, elbow_pose
 from app.core.tracked.envelope import Envelope, envelope
@@ -37,6 +42,7 @@ from app.core.tracked.mechanism import (
     Mechanism,
     check_joints,
     joint_limits,
+    kinematic_tree,
     robot_parts,
 )
 from app.core.tracked.pipes import (
@@ -62,6 +68,11 @@ __all__ = [
     "check_expression",
     "duration_of",
     "run_design",
+    "DriveSetup",
+    "DriveTorqueResult",
+    "drive_margins",
+    "driven_links",
+    "validate_drives",
     "EPS",
     "GAP_TOL",
     "JOINT_NAMES",
@@ -219,6 +230,22 @@ def fit_design(mech: Mechanism, joints: Joints, pipe: Pipe) -> FitView:
     parts = robot_parts(mech, joints)
     fit = check_fit(mech, joints, pipe)
     return FitView(parts=parts, fit=fit, elapsed_s=time.perf_counter() - started)
+
+
+def validate_drives(fields: dict) -> DriveSetup:
+    """A ``DriveSetup`` from its fields; ``ValueError`` (pydantic's included) naming the
+    field."""
+    return DriveSetup.model_validate(fields)
+
+
+def drive_margins(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
+    """Holding torques, ratings and the limiting drive of one configuration (~1 ms)."""
+    return drive_torques_for(mech, joints, setup)
+
+
+def driven_links(mech: Mechanism) -> dict[str, str]:
+    """Drive name → the link it turns (ring drives their ring, arm drives the track)."""
+    return {j.name: j.child for j in kinematic_tree(mech) if j.actuated}
 
 
 def autofit_design(mech: Mechanism, pipe: Pipe) -> AutofitResult:

@@ -134,17 +134,20 @@ class TrackedDesign(BaseModel):
         return self
 
 
-def design_drive_torques(design: TrackedDesign) -> DriveTorqueResult:
-    """Holding torques and servo ratings of the design's configuration under its
-    :class:`DriveSetup` (``drives.drive_torques``; payload passed only to the load cases
-    that use it)."""
-    setup = design.drives
+def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
+    """Holding torques and servo ratings of a configuration under ``setup``
+    (``drives.drive_torques``; the payload is passed only to the load cases that use it)."""
     payload = setup.payload if setup.load_case != "lift_track" else None
     return drive_torques(
-        design.mechanism,
-        design.joints,
+        mech,
+        joints,
         setup.load_case,
         payload=payload,
         servo=setup.servo,
         rated_fraction=setup.rated_fraction,
     )
+
+
+def design_drive_torques(design: TrackedDesign) -> DriveTorqueResult:
+    """:func:`drive_torques_for` the design's own mechanism, joints and drive set-up."""
+    return drive_torques_for(design.mechanism, design.joints, design.drives)
