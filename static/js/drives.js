@@ -417,6 +417,13 @@
     plot.replaceChildren(svg, legend);
   }
 
+  // The servo and its rated share are the design's drive set-up (edited in the viewer's Fit
+  // tab, stored as tracked.drives); older designs without one use the API's defaults.
+  function servoOf(tracked) {
+    const d = tracked.drives;
+    return d ? { servo: d.servo, rated_fraction: d.rated_fraction } : {};
+  }
+
   async function runDrives(button, withTrajectory) {
     showError(drivesError, null);
     await busy(button, async () => {
@@ -426,6 +433,7 @@
           mechanism: tracked.mechanism,
           joints: tracked.joints,
           load_case: loadCase.value,
+          ...servoOf(tracked),
         };
         const p = numberOrNull("#dp-payload");
         if (p !== null) payload.payload = p;
@@ -475,7 +483,7 @@
           if (orientation.value === "inclined") pipe.inclination = ((inc ?? 0) * Math.PI) / 180;
           else delete pipe.inclination;
         }
-        const body = { mechanism: tracked.mechanism, joints: tracked.joints, pipe };
+        const body = { mechanism: tracked.mechanism, joints: tracked.joints, pipe, ...servoOf(tracked) };
         const mu = numberOrNull("#dp-mu");
         if (mu !== null) body.mu = mu;
         else if (surface.value) body.surface = surface.value;
@@ -560,6 +568,13 @@
     .then((r) => (r.ok ? r.json() : null))
     .then((d) => {
       if (d && !d.tracked) toggle.hidden = true;
+      const setup = d && d.tracked && d.tracked.drives;
+      if (setup) {
+        // start from the design's drive set-up; the fields stay editable for what-ifs
+        loadCase.value = setup.load_case;
+        if (setup.payload !== null && setup.payload !== undefined) $("#dp-payload").value = String(setup.payload);
+        $("#dp-safety").value = String(setup.safety_factor);
+      }
     })
     .catch(() => {});
 })();

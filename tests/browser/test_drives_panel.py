@@ -114,3 +114,32 @@ def test_drives_panel_load_case_trajectory_traction_and_export(live, new_page, a
     capture_scene(page, frame, artifacts, "40-drives-panel", SCENE_BOX, robot=False)
     page.locator("#dp-traction-table").evaluate("el => el.scrollIntoView({block: 'start'})")
     capture_scene(page, frame, artifacts, "41-drives-traction-export", SCENE_BOX, robot=False)
+
+
+def test_drives_panel_starts_from_the_designs_drive_set_up(live, new_page):
+    design = live.create_design("Stored drive set-up")
+    tracked = dict(design["tracked"])
+    tracked["drives"] = {
+        **tracked["drives"],
+        "load_case": "vertical_press",
+        "payload": 30.0,
+        "rated_fraction": 0.25,
+        "safety_factor": 2.0,
+    }
+    status, body = live.request(
+        "PUT", f"/api/designs/{design['id']}", {"revision": design["revision"], "tracked": tracked}
+    )
+    assert status == 200, body
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    page.get_by_role("button", name="Drives & export").click()
+    page.locator("#drives-panel").wait_for(state="visible")
+    load_case = page.get_by_label("Load case")
+    page.wait_for_function("() => document.querySelector('#dp-safety').value === '2'")
+    assert load_case.input_value() == "vertical_press"
+    assert page.get_by_label("Payload per track (N)").input_value() == "30"
+    page.get_by_role("button", name="Run load case").click()
+    page.locator("#dp-drives-table tbody tr").first.wait_for()
+    # rated = 0.25 × stall of the HS-7950TH at 7.4 V (35 kg·cm × 0.0980665 N·m per kg·cm)
+    rated = page.locator("#dp-drives-table tbody tr").first.locator("td").nth(3).inner_text()
+    assert float(rated) == pytest.approx(0.25 * 35.0 * 0.0980665, abs=1e-3)
