@@ -215,3 +215,61 @@ def test_envelope_figures_and_the_elbow_animation(live, new_page, artifacts):
         what="the straight pipe back",
     )
     assert session.errors == []
+
+
+def test_colour_by_drive_margin_in_the_browser(live, new_page, artifacts):
+    """Colour parts by → drive margin: the rings and tracks take their drives' colours in the
+    browser's scene; a rated share of 10 % of stall turns the loaded front rings red."""
+    design, page, frame, session = _open_fit_tab(live, new_page, "Drive margin colours")
+    studio = session.view
+    names = set(studio.scene.fit.parts)
+    wait_js(
+        frame,
+        f"() => Object.keys(({_PART_COLOURS_JS})()).length === {len(names)}",
+        what="all part nodes",
+    )
+    frame.get_by_label("Colour parts by").click()
+    frame.get_by_role("option", name="drive margin").click()
+    grey = ",".join(map(str, fs.GREY))
+    wait_js(
+        frame,
+        f"() => ({_PART_COLOURS_JS})()['body'].join(',') === '{grey}'",
+        what="the body grey (no drive turns it)",
+    )
+    colours = _browser_colours(frame)
+    margins = {r.name: r.margin for r in studio.fitting.margins.ratings}
+    assert colours["left_front_ring"] == fs.margin_colour(margins["left_front_ring"])
+    assert colours["left_track"] == fs.margin_colour(margins["left_arm"])
+    frame.get_by_text("Limiting drive", exact=False).first.wait_for()
+    screenshot(page, artifacts, "25-fit-drive-margins")
+
+    # rated share 10 %: the slider's thumb by keyboard, 50 % → 10 % in steps of 5 %
+    uuid = studio.gui.fit.rated_fraction._impl.uuid
+    thumb = frame.locator(f"[id='{uuid}'] [role=slider]")
+    thumb.scroll_into_view_if_needed()
+    thumb.focus()
+    for _ in range(8):
+        thumb.press("ArrowLeft")
+    wait_for(lambda: studio.gui.fit.rated_fraction.value == pytest.approx(10.0), what="10 %")
+    red = ",".join(map(str, fs.RED))
+    wait_js(
+        frame,
+        f"() => ({_PART_COLOURS_JS})()['left_front_ring'].join(',') === '{red}'",
+        what="the left front ring red",
+    )
+    # by hand: rated = 0.1 × 35 kg·cm × 0.0980665 = 0.343 N·m < the ring's holding torque
+    ring = next(r for r in studio.fitting.margins.ratings if r.name == "left_front_ring")
+    assert ring.rated_torque == pytest.approx(0.1 * 35.0 * 0.0980665)
+    assert ring.peak > ring.rated_torque
+    path = capture_scene(page, frame, artifacts, "26-fit-drive-margins-red", SCENE_BOX, robot=False)
+    assert _red_pixels(path, SCENE_BOX) > 100, "the red rings are not visible"
+    wait_for(
+        lambda: (
+            live.request("GET", f"/api/designs/{design['id']}")[1]["tracked"]["drives"][
+                "rated_fraction"
+            ]
+            == pytest.approx(0.1)
+        ),
+        what="the rated share saved",
+    )
+    assert session.errors == []
