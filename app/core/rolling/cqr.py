@@ -38,7 +38,7 @@ import numpy as np
 
 from .design import RollingDesign
 from .dynamics import G_STD
-from .mass import leg_elements
+from .mass import LegElements, leg_elements
 
 __all__ = [
     "leg_parameters",
@@ -160,6 +160,20 @@ def torque_complete(
     ) + J * (a_1 + a_s)
 
 
+def _one_leg(el: LegElements, leg: int) -> LegElements:
+    """The point masses and rods of leg ``leg`` alone."""
+    sel_p, sel_r = el.point_leg == leg, el.rod_leg == leg
+    return LegElements(
+        el.point_mass[sel_p],
+        el.point_pos[sel_p],
+        el.point_leg[sel_p],
+        el.rod_mass[sel_r],
+        el.rod_a[sel_r],
+        el.rod_b[sel_r],
+        el.rod_leg[sel_r],
+    )
+
+
 def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -> dict[str, float]:
     """The paper's leg data of a design's leg (joint-angle legs, design state).
 
@@ -176,18 +190,7 @@ def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -
     m, c = el.mass_centres(4)
     hip = np.asarray(design.legs[leg].hip, dtype=float)
     d = c[leg] - hip
-    sel_p = el.point_leg == leg
-    sel_r = el.rod_leg == leg
-    sub = type(el)(
-        el.point_mass[sel_p],
-        el.point_pos[sel_p],
-        el.point_leg[sel_p],
-        el.rod_mass[sel_r],
-        el.rod_a[sel_r],
-        el.rod_b[sel_r],
-        el.rod_leg[sel_r],
-    )
-    J = sub.inertia_about_axis((0.0, 1.0, 0.0), c[leg])
+    J = _one_leg(el, leg).inertia_about_axis((0.0, 1.0, 0.0), c[leg])
     phi = math.atan2(-hip[2], hip[0]) + phi_roll
     psi = math.atan2(-d[2], d[0]) + phi_roll
     return {

@@ -250,12 +250,17 @@ def _c(x):
     return sp.cos(x)
 
 
-def cqr_eq15() -> sp.Expr:
-    """Eq. 15 as printed (ϑ = θ_1 + φ)."""
+def _eq15_form(k_a1, k_a2, k_w1, k_w2) -> sp.Expr:
+    """Eq. 15's form, with the β factors ``k`` of the last two terms of each bracket (where
+    the printed and the corrected eq. 15 differ)::
+
+        m l [α_s (R1 Cβ² Sϑ − R Cβ² Sφ Sϑ − R Cφ Cϑ + k_a1 R1 Sϑ − k_a2 R Sφ Sϑ) + α_1 l + g Cϑ
+             − ω_s ω_1 (R1 Cβ² Cϑ − R Cβ² Sφ Cϑ + R Cφ Sϑ + k_w1 R1 Cϑ − k_w2 R Sφ Cϑ)]
+    """
     m, l, R, R1, g, b, ph = C.m, C.l, C.R, C.R1, C.g, C.beta, C.phi  # noqa: E741
     vt = C.theta + ph
     a_s, a_1, w_s, w_1 = C.alpha_s, C.alpha_1, C.omega_s, C.omega_1
-    Cb, Sb = _c(b), _s(b)
+    Cb = _c(b)
     return (
         m
         * l
@@ -265,8 +270,8 @@ def cqr_eq15() -> sp.Expr:
                 R1 * Cb**2 * _s(vt)
                 - R * Cb**2 * _s(ph) * _s(vt)
                 - R * _c(ph) * _c(vt)
-                + R1 * Sb * Cb * _s(vt)
-                - R * Sb * _s(ph) * Cb * _s(vt)
+                + k_a1 * R1 * _s(vt)
+                - k_a2 * R * _s(ph) * _s(vt)
             )
             + a_1 * l
             + g * _c(vt)
@@ -276,45 +281,24 @@ def cqr_eq15() -> sp.Expr:
                 R1 * Cb**2 * _c(vt)
                 - R * Cb**2 * _s(ph) * _c(vt)
                 + R * _c(ph) * _s(vt)
-                + R1 * Sb * Cb * _c(vt)
-                - R * Cb**2 * _s(ph) * _c(vt)
+                + k_w1 * R1 * _c(vt)
+                - k_w2 * R * _s(ph) * _c(vt)
             )
         )
     )
+
+
+def cqr_eq15() -> sp.Expr:
+    """Eq. 15 as printed (ϑ = θ_1 + φ)."""
+    Cb, Sb = _c(C.beta), _s(C.beta)
+    return _eq15_form(Sb * Cb, Sb * Cb, Sb * Cb, Cb**2)
 
 
 def cqr_eq15_corrected() -> sp.Expr:
     """Eq. 15 with ``Sβ Cβ → Sβ²`` in the α_s and ω_sω_1 brackets and the last term read as
     ``− R Sβ² Sφ Cϑ`` (the pattern of the α_s bracket): equals eq. 18 for every β."""
-    m, l, R, R1, g, b, ph = C.m, C.l, C.R, C.R1, C.g, C.beta, C.phi  # noqa: E741
-    vt = C.theta + ph
-    a_s, a_1, w_s, w_1 = C.alpha_s, C.alpha_1, C.omega_s, C.omega_1
-    Cb, Sb = _c(b), _s(b)
-    return (
-        m
-        * l
-        * (
-            a_s
-            * (
-                R1 * Cb**2 * _s(vt)
-                - R * Cb**2 * _s(ph) * _s(vt)
-                - R * _c(ph) * _c(vt)
-                + R1 * Sb**2 * _s(vt)
-                - R * Sb**2 * _s(ph) * _s(vt)
-            )
-            + a_1 * l
-            + g * _c(vt)
-            - w_s
-            * w_1
-            * (
-                R1 * Cb**2 * _c(vt)
-                - R * Cb**2 * _s(ph) * _c(vt)
-                + R * _c(ph) * _s(vt)
-                + R1 * Sb**2 * _c(vt)
-                - R * Sb**2 * _s(ph) * _c(vt)
-            )
-        )
-    )
+    Sb2 = _s(C.beta) ** 2
+    return _eq15_form(Sb2, Sb2, Sb2, Sb2)
 
 
 def cqr_eq18() -> sp.Expr:

@@ -33,6 +33,7 @@ import numpy as np
 
 from app.core.motion import MotionFunction, compile_expression
 
+from .cqr import _one_leg
 from .design import RollingDesign
 from .dynamics import PlanarParams
 from .dynamics import simulate as planar_simulate
@@ -264,17 +265,7 @@ def _leg_split(design: RollingDesign):
     m, c = el.mass_centres(4)
     C = np.zeros(4)
     for k in range(4):
-        sel_p, sel_r = el.point_leg == k, el.rod_leg == k
-        sub = type(el)(
-            el.point_mass[sel_p],
-            el.point_pos[sel_p],
-            el.point_leg[sel_p],
-            el.rod_mass[sel_r],
-            el.rod_a[sel_r],
-            el.rod_b[sel_r],
-            el.rod_leg[sel_r],
-        )
-        C[k] = sub.inertia_about_axis()
+        C[k] = _one_leg(el, k).inertia_about_axis()
     r = np.hypot(c[:, 0], c[:, 2])
     th = np.arctan2(c[:, 0], -c[:, 2])
     return m, r, th, C
@@ -386,25 +377,32 @@ def constant_speed(
 
 
 # ------------------------------------------------------------ cross-rig runs
-def _from_spatial(kind, run, warnings, summary, t0c, omega_shell) -> Trajectory:
+# What a 3-D run hands to its Trajectory unchanged.
+_SPATIAL_FIELDS = (
+    "t",
+    "x",
+    "y",
+    "heading",
+    "speed",
+    "omega",
+    "quat",
+    "com",
+    "motor_names",
+    "motor_speeds",
+    "motor_angles",
+    "motor_torques",
+)
+
+
+def _from_spatial(kind, run, warnings, summary, t0c) -> Trajectory:
+    """A 3-D run as a Trajectory: its rolling rate is the horizontal part of ω."""
     return Trajectory(
         kind=kind,
-        t=run.t,
-        x=run.x,
-        y=run.y,
-        heading=run.heading,
-        speed=run.speed,
-        omega=run.omega,
-        omega_shell=omega_shell,
-        quat=run.quat,
-        com=run.com,
-        motor_names=run.motor_names,
-        motor_speeds=run.motor_speeds,
-        motor_angles=run.motor_angles,
-        motor_torques=run.motor_torques,
+        omega_shell=np.hypot(run.omega[:, 0], run.omega[:, 1]),
         warnings=warnings,
         summary=summary,
         compute_s=_time.perf_counter() - t0c,
+        **{name: getattr(run, name) for name in _SPATIAL_FIELDS},
     )
 
 
@@ -454,9 +452,7 @@ def motor_run(
         timeout_s=timeout_s,
     )
     summary = {"R1": design.shell.R1}
-    return _from_spatial(
-        kind, run, warnings, summary, t0c, np.hypot(run.omega[:, 0], run.omega[:, 1])
-    )
+    return _from_spatial(kind, run, warnings, summary, t0c)
 
 
 def square_path(
@@ -570,6 +566,4 @@ def circle_path(
             radius_quasi_static=design.shell.R1 / math.tan(abs(lam)),
             mean_speed_fit=float(np.mean(run.speed[sel])),
         )
-    return _from_spatial(
-        "circle", run, [], summary, t0c, np.hypot(run.omega[:, 0], run.omega[:, 1])
-    )
+    return _from_spatial("circle", run, [], summary, t0c)

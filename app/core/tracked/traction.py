@@ -278,25 +278,24 @@ def traction(
     A0 = A_hold + p.F_D + p.W_t1 + p.W_t2
     C = W * math.cos(gamma)
     sf = float(safety_factor)
+    # What every verdict reports, whether the design fits or not.
+    inputs = dict(
+        mu=mu_v,
+        mu_source=mu_src,
+        safety_factor=sf,
+        mode=m,
+        weight=W,
+        axial_load_hold=A_hold,
+        sprocket_torque_limit=sprocket_torque_limit,
+        servo=servo,
+        gamma=gamma,
+    )
 
     # --- the pose
     if joints is None:
         af = autofit(mech, pipe, mode=m)
         if af.joints is None:
-            return _no_fit(
-                mech,
-                p,
-                mu_v,
-                mu_src,
-                sf,
-                m,
-                W,
-                A_hold,
-                servo,
-                sprocket_torque_limit,
-                gamma,
-                notes + [af.message],
-            )
+            return _no_fit(inputs, notes + [af.message])
         joints = af.joints
         fit = af.fit
         notes.append(f"pose from auto-fit: {af.message}")
@@ -306,21 +305,7 @@ def traction(
     in_contact = all(t.in_contact for t in fit.tracks)
     if not (fit.fits and in_contact):
         why = "; ".join(fit.reasons) or "the tracks are not both on the wall"
-        return _no_fit(
-            mech,
-            p,
-            mu_v,
-            mu_src,
-            sf,
-            m,
-            W,
-            A_hold,
-            servo,
-            sprocket_torque_limit,
-            gamma,
-            notes + [why],
-            joints,
-        )
+        return _no_fit(inputs, notes + [why], joints)
 
     q = joints.as_array()
     R_wb = fit.body_transform[:3, :3]
@@ -340,19 +325,7 @@ def traction(
             N = np.array([math.nan, math.nan])
         if not np.all(np.isfinite(N)) or np.any(N < -1e-9):
             return _no_fit(
-                mech,
-                p,
-                mu_v,
-                mu_src,
-                sf,
-                m,
-                W,
-                A_hold,
-                servo,
-                sprocket_torque_limit,
-                gamma,
-                notes + ["the tracks cannot carry the weight in this pose"],
-                joints,
+                inputs, notes + ["the tracks cannot carry the weight in this pose"], joints
             )
         N = np.maximum(N, 0.0)
         N_tot = float(N.sum())
@@ -472,24 +445,17 @@ def traction(
         sprocket_torque=sprocket,
         limited_by=climb_reason,
         hold_limited_by=hold_reason,
-        mu=mu_v,
-        mu_source=mu_src,
-        safety_factor=sf,
-        mode=m,
         joints=joints,
-        weight=W,
-        axial_load_hold=A_hold,
         axial_load_climb=A_climb,
         normal_forces=Nn,
         max_press_force=max_press,
-        sprocket_torque_limit=sprocket_torque_limit,
-        servo=servo,
-        gamma=gamma,
         notes=notes,
+        **inputs,
     )
 
 
-def _no_fit(mech, p, mu_v, mu_src, sf, m, W, A_hold, servo, limit, gamma, notes, joints=None):
+def _no_fit(inputs: dict, notes: list[str], joints: Joints | None = None) -> TractionResult:
+    """The ``fit`` verdict (no pose with both tracks carrying on the wall): only the loads."""
     return TractionResult(
         can_hold=False,
         can_climb=False,
@@ -501,18 +467,10 @@ def _no_fit(mech, p, mu_v, mu_src, sf, m, W, A_hold, servo, limit, gamma, notes,
         sprocket_torque=None,
         limited_by="fit",
         hold_limited_by="fit",
-        mu=mu_v,
-        mu_source=mu_src,
-        safety_factor=sf,
-        mode=m,
         joints=joints,
-        weight=W,
-        axial_load_hold=A_hold,
         axial_load_climb=None,
         normal_forces=None,
         max_press_force=None,
-        sprocket_torque_limit=limit,
-        servo=servo,
-        gamma=gamma,
         notes=notes,
+        **inputs,
     )
