@@ -70,3 +70,19 @@ def test_rolling_design_export_import_round_trip(client):
     back = imported.json()
     assert back["id"] != d["id"]
     assert back["rolling"] == d["rolling"] and back["family"] == "cqr" and back["name"] == d["name"]
+
+
+def test_drive_set_up_is_stored_and_bad_values_name_the_field(client):
+    d = client.post("/api/designs", json={"family": "tracked"}).json()
+    assert d["tracked"]["drives"]["load_case"] == "lift_track"
+    assert d["tracked"]["drives"]["rated_fraction"] == 0.5
+    tracked = {**d["tracked"], "drives": {**d["tracked"]["drives"], "servo": "no_such_servo"}}
+    r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "tracked": tracked})
+    assert r.status_code == 422
+    first = r.json()["detail"][0]
+    assert first["loc"][-2:] == ["drives", "servo"] and "unknown servo" in first["msg"]
+    tracked["drives"] = {"load_case": "vertical_press", "payload": 30.0}
+    r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "tracked": tracked})
+    assert r.status_code == 200
+    stored = client.get(f"/api/designs/{d['id']}").json()["tracked"]["drives"]
+    assert stored["payload"] == 30.0 and stored["load_case"] == "vertical_press"
