@@ -13,35 +13,21 @@ in-memory store:
 
 from __future__ import annotations
 
-import statistics
 import sys
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.core.designs import Design, InMemoryDesignRepository, RevisionConflict  # noqa: E402
 from app.core.storage import SqlDesignRepository  # noqa: E402
+from bench._timing import latencies, spread  # noqa: E402
 
 SAVES = 300
-
-
-def latencies(fn: Callable[[int], object], n: int) -> list[float]:
-    out = []
-    for i in range(n):
-        t0 = time.perf_counter()
-        fn(i)
-        out.append(time.perf_counter() - t0)
-    return out
-
-
-def summary(label: str, values: list[float]) -> None:
-    values = sorted(values)
-    p95 = values[int(0.95 * (len(values) - 1))]
-    print(f"  {label:<34} median {statistics.median(values) * 1e3:7.2f} ms   p95 {p95 * 1e3:7.2f} ms")
+summary = partial(spread, width=34)  # this bench's label column
 
 
 def save_loop(repo, design_id: str, n: int, conflicts: list[int]) -> None:
@@ -49,7 +35,10 @@ def save_loop(repo, design_id: str, n: int, conflicts: list[int]) -> None:
         while True:
             cur = repo.get(design_id)
             try:
-                repo.update(cur.model_copy(update={"notes": str(int(cur.notes or 0) + 1)}), base_revision=cur.revision)
+                repo.update(
+                    cur.model_copy(update={"notes": str(int(cur.notes or 0) + 1)}),
+                    base_revision=cur.revision,
+                )
                 break
             except RevisionConflict:
                 conflicts.append(1)
@@ -57,9 +46,14 @@ def save_loop(repo, design_id: str, n: int, conflicts: list[int]) -> None:
 
 def throughput(repo, label: str, threads: int, same: bool, per_thread: int) -> None:
     shared = repo.create(Design(name="shared", notes="0")).id
-    ids = [shared if same else repo.create(Design(name=f"t{i}", notes="0")).id for i in range(threads)]
+    ids = [
+        shared if same else repo.create(Design(name=f"t{i}", notes="0")).id for i in range(threads)
+    ]
     conflicts: list[int] = []
-    workers = [threading.Thread(target=save_loop, args=(repo, ids[i], per_thread, conflicts)) for i in range(threads)]
+    workers = [
+        threading.Thread(target=save_loop, args=(repo, ids[i], per_thread, conflicts))
+        for i in range(threads)
+    ]
     t0 = time.perf_counter()
     for w in workers:
         w.start()
@@ -78,7 +72,9 @@ def bench_store(name: str, repo) -> None:
 
     def save(_i: int) -> None:
         cur = state["d"]
-        state["d"] = repo.update(cur.model_copy(update={"notes": str(_i)}), base_revision=cur.revision)
+        state["d"] = repo.update(
+            cur.model_copy(update={"notes": str(_i)}), base_revision=cur.revision
+        )
 
     summary("save (update + revision)", latencies(save, SAVES))
     summary("load (get)", latencies(lambda _i: repo.get(d.id), SAVES))
@@ -104,11 +100,16 @@ def bench_http(data_dir: Path) -> None:
         state = {"rev": d["revision"]}
 
         def put(i: int) -> None:
-            r = client.put(f"/api/designs/{d['id']}", json={"revision": state["rev"], "notes": str(i)})
+            r = client.put(
+                f"/api/designs/{d['id']}", json={"revision": state["rev"], "notes": str(i)}
+            )
             state["rev"] = r.json()["revision"]
 
         summary("PUT /api/designs/{id}", latencies(put, 200))
-        summary("GET /api/designs/{id}", latencies(lambda _i: client.get(f"/api/designs/{d['id']}"), 200))
+        summary(
+            "GET /api/designs/{id}",
+            latencies(lambda _i: client.get(f"/api/designs/{d['id']}"), 200),
+        )
 
 
 def main() -> None:

@@ -11,10 +11,7 @@ Prints wall-clock times only; nothing here asserts on them.
 
 from __future__ import annotations
 
-import statistics
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -30,35 +27,13 @@ from app.core.tracked.drives import (  # noqa: E402
     load_case,
     torque_series,
 )
-from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, joint_limits  # noqa: E402
+from app.core.tracked.mechanism import Joints, Mechanism  # noqa: E402
 from app.core.tracked.pipes import Pipe  # noqa: E402
 from app.core.tracked.traction import traction  # noqa: E402
+from bench._joints import random_joints  # noqa: E402
+from bench._timing import line, median_time  # noqa: E402
 
 MECH = Mechanism()
-
-
-def median_time(fn: Callable[[], object], n: int) -> tuple[float, float]:
-    fn()  # warm-up
-    times = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), min(times)
-
-
-def line(label: str, seconds: tuple[float, float], extra: str = "") -> None:
-    med, lo = seconds
-    print(f"  {label:<52s} {med * 1e3:9.3f} ms  (min {lo * 1e3:.3f}) {extra}")
-
-
-def random_joints(n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    lim = joint_limits(MECH)
-    q = np.column_stack([rng.uniform(*lim[name], n) for name in JOINT_NAMES])
-    for f, r in ((0, 1), (3, 4)):
-        q[:, r] = q[:, f] - rng.uniform(MECH.spread_min, MECH.spread_max, n)
-    return q
 
 
 def main() -> None:
@@ -77,7 +52,7 @@ def main() -> None:
     )
 
     print("2. Vectorized: 10⁴ configurations in one call (median of 20)")
-    q = random_joints(10_000)
+    q = random_joints(MECH, 10_000)
     for case in ("lift_track", "vertical_press"):
         loads = load_case(case, MECH)
         sec = median_time(lambda lo=loads: holding_torques(MECH, q, lo), 20)

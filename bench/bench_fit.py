@@ -12,10 +12,8 @@ check ≲ 1 ms, auto-fit ≲ 10 ms (every slider move), vectorized ≥ 10⁵ che
 
 from __future__ import annotations
 
-import statistics
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -26,8 +24,10 @@ from app.core.tracked.autofit import autofit  # noqa: E402
 from app.core.tracked.elbow import elbow_passage  # noqa: E402
 from app.core.tracked.envelope import _envelope  # noqa: E402
 from app.core.tracked.fit import check_fit, check_fit_batch  # noqa: E402
-from app.core.tracked.mechanism import JOINT_NAMES, Mechanism, joint_limits  # noqa: E402
+from app.core.tracked.mechanism import Mechanism  # noqa: E402
 from app.core.tracked.pipes import Pipe  # noqa: E402
+from bench._joints import random_joints  # noqa: E402
+from bench._timing import line, median_time  # noqa: E402
 
 MECH = Mechanism()
 PIPES = {
@@ -35,36 +35,7 @@ PIPES = {
     "duct 250 × 220 horizontal": Pipe(shape="rectangular", width=0.25, height=0.22),
     "round Ø250 vertical": Pipe(diameter=0.25, orientation="vertical"),
 }
-
-
-def median_time(fn: Callable[[], object], n: int) -> float:
-    """Median wall time of n calls (the minimum is kept in ``LAST_MIN``: on a shared machine
-    the median includes other processes' load)."""
-    global LAST_MIN
-    fn()  # warm-up
-    times = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    LAST_MIN = min(times)
-    return statistics.median(times)
-
-
-LAST_MIN = 0.0
-
-
-def line(label: str, seconds: float, extra: str = "") -> None:
-    print(f"  {label:<46s} {seconds * 1e3:9.3f} ms  {extra}")
-
-
-def random_joints(n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    lim = joint_limits(MECH)
-    q = np.column_stack([rng.uniform(*lim[name], n) for name in JOINT_NAMES])
-    for f, r in ((0, 1), (3, 4)):
-        q[:, r] = q[:, f] - rng.uniform(MECH.spread_min, MECH.spread_max, n)
-    return q
+W = 46  # label column
 
 
 def main() -> None:
@@ -74,7 +45,7 @@ def main() -> None:
     for label, pipe in PIPES.items():
         j = fits[label].joints
         sec = median_time(lambda j=j, p=pipe: check_fit(MECH, j, p), 300)
-        line(label, sec, f"min {LAST_MIN * 1e3:.3f} ms; target ≲ 1 ms")
+        line(label, sec, "target ≲ 1 ms", width=W)
 
     print("2. autofit (median of 30)")
     cases = dict(PIPES)
@@ -83,13 +54,13 @@ def main() -> None:
     for label, pipe in cases.items():
         sec = median_time(lambda p=pipe: autofit(MECH, p), 30)
         msg = autofit(MECH, pipe).message[:50]
-        line(label, sec, f"min {LAST_MIN * 1e3:.2f} ms; target ≲ 10 ms; {msg}")
+        line(label, sec, f"target ≲ 10 ms; {msg}", width=W)
 
     print("3. check_fit_batch, 10^5 random configurations")
-    q = random_joints(100_000)
+    q = random_joints(MECH, 100_000)
     for label, pipe in PIPES.items():
-        sec = median_time(lambda p=pipe: check_fit_batch(MECH, q, p), 3)
-        line(label, sec, f"{len(q) / sec:,.0f} checks/s (target ≥ 100,000)")
+        sec, _ = median_time(lambda p=pipe: check_fit_batch(MECH, q, p), 3)
+        line(label, sec, f"{len(q) / sec:,.0f} checks/s (target ≥ 100,000)", width=W)
 
     print("4. For reference")
     t0 = time.perf_counter()
@@ -98,6 +69,7 @@ def main() -> None:
         "envelope (uncached)",
         time.perf_counter() - t0,
         f"round min Ø{env.round_min_diameter * 1e3:.1f} mm",
+        width=W,
     )
     for label, pipe, joints in (
         (
@@ -110,7 +82,7 @@ def main() -> None:
     ):
         t0 = time.perf_counter()
         res = elbow_passage(MECH, joints, pipe, 0.4, "horizontal")
-        line(label, time.perf_counter() - t0, res.message)
+        line(label, time.perf_counter() - t0, res.message, width=W)
 
 
 if __name__ == "__main__":

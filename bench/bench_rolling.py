@@ -20,8 +20,8 @@ import statistics
 import sys
 import time
 import warnings
-from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -45,6 +45,8 @@ from app.core.rolling.trajectories import (  # noqa: E402
     SQUARE_SWITCH_TIMES,
     square_path,
 )
+from bench import _timing  # noqa: E402
+from bench._timing import timed  # noqa: E402
 
 try:
     import mujoco
@@ -54,20 +56,7 @@ except ImportError:  # mujoco is a test dependency
     mujoco = None
 
 DESIGN = get_preset("sqr-default")
-
-
-def timed(fn: Callable[[], object], repeat: int = 3) -> tuple[float, object]:
-    """Best wall time (s) of ``repeat`` calls and the last result."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
-def line(label: str, seconds: float, extra: str = "") -> None:
-    print(f"  {label:<56s} {seconds * 1e3:10.2f} ms  {extra}")
+line = partial(_timing.line, width=56, places=2)  # this bench's columns
 
 
 def _client():

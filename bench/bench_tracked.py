@@ -16,7 +16,7 @@ import statistics
 import sys
 import time
 import warnings
-from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -27,20 +27,10 @@ from app.core.tracked.dynamics import TrackedModel  # noqa: E402
 from app.core.tracked.params import TrackedParams  # noqa: E402
 from app.core.tracked.profiles import ArcProfile, StraightProfile  # noqa: E402
 from app.core.tracked.simulate import METHOD, InitialState, simulate  # noqa: E402
+from bench import _timing  # noqa: E402
+from bench._timing import timed  # noqa: E402
 
-
-def timed(fn: Callable[[], object], repeat: int = 3) -> tuple[float, object]:
-    """Best wall time (s) of ``repeat`` calls and the last result."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
-def line(label: str, seconds: float, extra: str = "") -> None:
-    print(f"  {label:<52s} {seconds * 1e3:10.2f} ms  {extra}")
+line = partial(_timing.line, width=52, places=2)  # this bench's columns
 
 
 def bench_inverse_dynamics() -> None:

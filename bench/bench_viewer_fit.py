@@ -8,8 +8,8 @@ browser's message to the last update of that move leaving the server.
 1. core part alone: ``robot_parts`` + ``check_fit`` (what ``tracked_run.fit_design`` calls)
    and the colouring, per configuration;
 2. on a real viser server (port 0) with the studio's session, the design in a temporary
-   SQLite store (as in production), driven by a websocket client that speaks viser's
-   protocol and decodes what the server sends: for every move of the left arm slider
+   SQLite store (as in production), driven by ``app.viewer.headless``'s client, which speaks
+   viser's protocol and decodes what the server sends: for every move of the left arm slider
    (swept over fitting and interfering configurations) the time from sending the slider
    value to receiving (a) the first pose update of a robot part and (b) the fit verdict,
    which the studio sends last - i.e. the whole redraw of that move has arrived;
@@ -23,22 +23,14 @@ browser's message to the last update of that move leaving the server.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import msgspec  # noqa: E402
 import numpy as np  # noqa: E402
-import viser  # noqa: E402
-import zstandard  # noqa: E402
-from viser import _messages  # noqa: E402
-from websockets.exceptions import ConnectionClosed  # noqa: E402
-from websockets.sync.client import connect  # noqa: E402
 
 from app.core.config import Settings  # noqa: E402
 from app.core.designs import Design  # noqa: E402
@@ -48,76 +40,10 @@ from app.core.tracked.mechanism import Joints, Mechanism  # noqa: E402
 from app.core.tracked.pipes import Pipe  # noqa: E402
 from app.viewer import tracked_fit_scene as fs  # noqa: E402
 from app.viewer import tracked_run as run  # noqa: E402
+from app.viewer.headless import open_session  # noqa: E402
 from app.viewer.routing import upstream_path  # noqa: E402
 from app.viewer.server import StudioViewer  # noqa: E402
-
-PROTOCOL = f"viser-v{viser.__version__}"
-
-
-def stats(label: str, values: list[float]) -> None:
-    v = sorted(values)
-    p95 = v[int(0.95 * (len(v) - 1))]
-    print(
-        f"  {label:<46} median {statistics.median(v) * 1e3:6.2f} ms   "
-        f"p95 {p95 * 1e3:6.2f} ms   max {v[-1] * 1e3:6.2f} ms"
-    )
-
-
-class DecodingClient:
-    """A websocket client as viser's browser client: sends msgpack messages, decodes the
-    server's windows (zstd-compressed msgpack + binary buffers) and timestamps them."""
-
-    def __init__(self, url: str) -> None:
-        self.ws = connect(url, subprotocols=[PROTOCOL], max_size=None, compression=None)
-        self.lock = threading.Lock()
-        self.events: list[tuple[float, str, str]] = []  # (arrival, type, name or uuid)
-        self._zstd = zstandard.ZstdDecompressor()
-        self._thread = threading.Thread(target=self._drain, daemon=True)
-        self._thread.start()
-        self.send(
-            _messages.ViewerCameraMessage(
-                wxyz=(1.0, 0.0, 0.0, 0.0),
-                position=(0.5, -0.8, 0.5),
-                fov=1.0,
-                near=0.01,
-                far=100.0,
-                image_height=600,
-                image_width=800,
-                look_at=(0.0, 0.0, 0.0),
-                up_direction=(0.0, 0.0, 1.0),
-            )
-        )
-
-    def send(self, message) -> None:
-        self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
-
-    def _drain(self) -> None:
-        try:
-            for raw in self.ws:
-                now = time.perf_counter()
-                if not isinstance(raw, bytes | bytearray) or len(raw) < 16:
-                    continue
-                size = int.from_bytes(raw[0:8], "little")
-                csize = int.from_bytes(raw[8:16], "little")
-                inner = self._zstd.decompress(raw[16 : 16 + csize], max_output_size=size)
-                window = msgspec.msgpack.decode(inner)
-                with self.lock:
-                    for m in window.get("messages", ()):
-                        key = m.get("name") or m.get("uuid") or ""
-                        self.events.append((now, m.get("type", ""), str(key)))
-        except ConnectionClosed:
-            pass
-
-    def first_after(self, t0: float, pred) -> float | None:
-        with self.lock:
-            for t, kind, key in self.events:
-                if t >= t0 and pred(kind, key):
-                    return t
-        return None
-
-    def close(self) -> None:
-        self.ws.close()
-        self._thread.join(5)
+from bench._timing import spread  # noqa: E402
 
 
 def core_part(n: int = 300) -> None:
@@ -135,8 +61,8 @@ def core_part(n: int = 300) -> None:
         t2 = time.perf_counter()
         checks.append(t1 - t0)
         colours.append(t2 - t1)
-    stats("fit_design (15 parts + check)", checks)
-    stats("part_colours", colours)
+    spread("fit_design (15 parts + check)", checks)
+    spread("part_colours", colours)
 
 
 def over_the_websocket(moves: int) -> None:
@@ -148,12 +74,8 @@ def over_the_websocket(moves: int) -> None:
     client = None
     try:
         design = repo.create(Design(name="bench", tracked=TrackedDesign()))
-        client = DecodingClient(f"ws://127.0.0.1:{viewer.port}{upstream_path(design.id)}")
-        deadline = time.monotonic() + 20
-        while not viewer.sessions() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        session = next(iter(viewer.sessions().values()))
-        session.built.wait(20)
+        # record=True: every window the server sends is decoded and timestamped
+        client, session = open_session(viewer, upstream_path(design.id), record=True, timeout=20)
         studio = session.view
         slider = studio.gui.fit.joints["left_arm"]
         verdict = studio.gui.fit.verdict._impl.uuid
@@ -167,9 +89,7 @@ def over_the_websocket(moves: int) -> None:
         for value in values:
             before = studio.fitting.checks
             t0 = time.perf_counter()
-            client.send(
-                _messages.GuiUpdateMessage(slider._impl.uuid, {"value": float(round(value, 1))})
-            )
+            client.set_value(slider, float(round(value, 1)))
             end = None
             limit = time.monotonic() + 5
             while end is None and time.monotonic() < limit:
@@ -187,14 +107,14 @@ def over_the_websocket(moves: int) -> None:
             first_pose.append((pose or end) - t0)
             verdicts.append(end - t0)
             red += fs.RED in {studio.scene.fit.colour_of(n) for n in studio.scene.fit.parts}
-        stats("send → first part update received", first_pose)
-        stats("send → whole redraw received (verdict last)", verdicts)
+        spread("send → first part update received", first_pose)
+        spread("send → whole redraw received (verdict last)", verdicts)
         print(f"  moves measured {len(verdicts)} (missed {missed}); with a red part: {red}")
         print("3. server side, same moves (FitPanel.timings)")
         t = np.array(studio.fitting.timings)
-        stats("check (robot_parts + check_fit)", list(t[:, 0]))
-        stats("handle updates (poses, colours, contacts)", list(t[:, 1]))
-        stats("check + handle updates", list(t.sum(axis=1)))
+        spread("check (robot_parts + check_fit)", list(t[:, 0]))
+        spread("handle updates (poses, colours, contacts)", list(t[:, 1]))
+        spread("check + handle updates", list(t.sum(axis=1)))
         time.sleep(0.5)  # the throttled save of the last move
         print(
             f"  revisions stored for {len(verdicts)} moves: {repo.get(design.id).revision - 1} "
@@ -259,9 +179,9 @@ def in_chromium(moves: int) -> None:
             ms = frame.evaluate(measure, f"{value:.1f}")
             if ms >= 0:
                 page_side.append(ms / 1e3)
-        stats("Playwright fill + Enter → new pose in the scene", out)
+        spread("Playwright fill + Enter → new pose in the scene", out)
         if page_side:
-            stats("in-page: value set → new pose in the scene", page_side)
+            spread("in-page: value set → new pose in the scene", page_side)
         browser.close()
 
 

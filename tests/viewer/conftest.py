@@ -11,7 +11,7 @@ from app.core.tracked.params import PRESETS
 from app.viewer.routing import upstream_path
 from app.viewer.server import StudioViewer
 from app.viewer.session import StudioSession
-from tests.viewer.fake_browser import FakeBrowser, wait_for
+from tests.viewer.fake_browser import FakeBrowser, open_session
 
 
 @pytest.fixture
@@ -46,15 +46,10 @@ def open_browser(
     browsers: list[FakeBrowser] = []
 
     def open_(design_id: str | None, path: str | None = None) -> tuple[FakeBrowser, StudioSession]:
-        before = set(viewer.sessions())
         if path is None:
             path = upstream_path(design_id) if design_id is not None else "/"
-        browser = FakeBrowser(f"ws://127.0.0.1:{viewer.port}{path}")
+        browser, session = open_session(viewer, path)
         browsers.append(browser)
-        new = wait_for(lambda: set(viewer.sessions()) - before, what="the session to open")
-        session = viewer.session(next(iter(new)))
-        assert session is not None
-        assert session.built.wait(10), "the session was not built"
         return browser, session
 
     yield open_
