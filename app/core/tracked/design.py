@@ -13,7 +13,9 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
-from app.core.tracked.mechanism import Joints, Mechanism, check_joints
+import numpy as np
+
+from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
@@ -151,3 +153,17 @@ def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> Dri
 def design_drive_torques(design: TrackedDesign) -> DriveTorqueResult:
     """:func:`drive_torques_for` the design's own mechanism, joints and drive set-up."""
     return drive_torques_for(design.mechanism, design.joints, design.drives)
+
+
+def track_spacing(mech: Mechanism, joints: Joints) -> float:
+    """Lateral distance (m) between the two tracks' running-surface centres at ``joints``.
+
+    The dynamics (sections 3-4) treat the robot as a planar two-track vehicle whose track
+    centres F and G are H apart; the mechanism sets where the tracks actually are. The two
+    are separate fields of the design (H is the planar model's parameter); this is the
+    mechanism's value, which the studio offers as H."""
+    check_joints(mech, joints)
+    poses = link_transforms(mech, joints)
+    centre = np.array([0.0, 0.0, -mech.pivot_height, 1.0])  # running-surface centre, track frame
+    left, right = (poses[f"{side}_track"] @ centre for side in SIDES)
+    return float(abs(left[1] - right[1]))

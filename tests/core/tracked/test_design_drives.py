@@ -56,3 +56,21 @@ def test_payload_is_ignored_by_lift_track_and_used_by_vertical_press():
     assert heavy.payload == 80.0
     # the ring drives hold the payload's moment about the body axis: more payload, more torque
     assert abs(heavy.torque[0]) > abs(light.torque[0])
+
+
+@pytest.mark.parametrize("front, rear, arm", [(1.2, 0.3, 0.6), (1.4, 0.5, 0.9), (1.0, 0.1, 0.2)])
+def test_track_spacing_by_the_five_bar_in_closed_form(front, rear, arm):
+    """a = ρ sin μ + h sin τ per side (docs/mechanism.md: μ = (φ_f+φ_r)/2, Δ = (φ_f−φ_r)/2,
+    ρ = r_p cos Δ + √(L_a² − r_p² sin² Δ), sin β = r_p sin Δ / L_a, τ = μ − β + θ; the
+    running-surface centre is h = pivot_height out from Q along the normal u(τ))."""
+    from app.core.tracked.design import track_spacing
+    from app.core.tracked.mechanism import Joints, Mechanism
+
+    mech = Mechanism()
+    rp, la, h = mech.ring_pivot_radius, mech.arm_length, mech.pivot_height
+    mu, delta = (front + rear) / 2, (front - rear) / 2
+    rho = rp * math.cos(delta) + math.sqrt(la**2 - (rp * math.sin(delta)) ** 2)
+    beta = math.asin(rp * math.sin(delta) / la)
+    a = rho * math.sin(mu) + h * math.sin(mu - beta + arm)
+    joints = Joints.symmetric(front, rear, arm)
+    assert track_spacing(mech, joints) == pytest.approx(2 * a, rel=1e-12)
