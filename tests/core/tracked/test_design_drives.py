@@ -58,7 +58,7 @@ def test_payload_is_ignored_by_lift_track_and_used_by_vertical_press():
     assert abs(heavy.torque[0]) > abs(light.torque[0])
 
 
-@pytest.mark.parametrize("front, rear, arm", [(1.2, 0.3, 0.6), (1.4, 0.5, 0.9), (1.0, 0.1, 0.2)])
+@pytest.mark.parametrize("front, rear, arm", [(1.2, 0.3, 0.6), (1.4, 0.5, 0.9), (1.1, 0.2, 0.2)])
 def test_track_spacing_by_the_five_bar_in_closed_form(front, rear, arm):
     """a = ρ sin μ + h sin τ per side (docs/mechanism.md: μ = (φ_f+φ_r)/2, Δ = (φ_f−φ_r)/2,
     ρ = r_p cos Δ + √(L_a² − r_p² sin² Δ), sin β = r_p sin Δ / L_a, τ = μ − β + θ; the
