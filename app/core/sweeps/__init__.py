@@ -1,8 +1,8 @@
 """Design-space sweeps and optimisation (issue 7).
 
 :mod:`.spec` (sweep specification, points, applying a point), :mod:`.analyses` (registry,
-vectorized fit, per-point chunks), :mod:`.executor` (local process pool or Dask), :mod:`.jobs`
-(background jobs, persistence), :mod:`.results` (table, CSV, Parquet, summary),
+vectorized fit and drives, per-point chunks), :mod:`.executor` (local process pool or Dask),
+:mod:`.jobs` (background jobs, persistence), :mod:`.results` (table, CSV, Parquet, summary),
 :mod:`.optimize` (scipy.optimize over design parameters).
 """
 

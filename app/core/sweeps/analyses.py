@@ -2,13 +2,18 @@
 
 Two kinds:
 
-* **vectorized** (``fit``): computed in-process over all points at once — points are grouped
-  by their non-joint inputs (same mechanism and pipe) and each group's joint rows go through
-  ``check_fit_batch`` in one call;
-* **per point** (``autofit``, ``envelope``, ``elbow``, ``simulate``, ``sqr``, ``cqr``): run in
-  chunks on an executor (:mod:`app.core.sweeps.executor`) by :func:`run_chunk`, which applies
-  each point to the design (invalid points become row errors) and caches results that depend
-  only on the mechanism / pipe within a chunk.
+* **vectorized** (``fit``, ``drives``): computed in-process over all points at once — points
+  are grouped by their non-joint inputs (same mechanism, pipe, drive set-up, ...) and each
+  group's joint rows go through one batched call (``check_fit_batch``, ``holding_torques``);
+* **per point** (``autofit``, ``envelope``, ``elbow``, ``simulate``, ``traction``, ``sqr``,
+  ``cqr``): run in chunks on an executor (:mod:`app.core.sweeps.executor`) by
+  :func:`run_chunk`, which applies each point to the design (invalid points become row
+  errors) and caches results that depend only on part of the design within a chunk.
+
+Outputs are booleans or floats only (the result table and its CSV / Parquet files have no
+string columns): a categorical result is a numeric code, e.g. ``drives.limiting_drive_index``
+(:data:`~app.core.tracked.mechanism.JOINT_NAMES` order) and ``traction.limited_by_code``
+(:data:`LIMITED_BY_CODES`).
 
 :func:`evaluate_point` is the point-by-point reference: the single calls of the studio.
 """
@@ -25,6 +30,7 @@ import numpy as np
 
 from app.core.designs import Design
 from app.core.sweeps.spec import SweepPlan, SweepSpecError, apply_point, plain
+from app.core.tracked.mechanism import JOINT_NAMES
 
 BOOL, FLOAT = "b", "f"
 
@@ -35,10 +41,17 @@ class Analysis:
     families: tuple[str, ...]
     outputs: dict[str, str]  # output name (without prefix) → kind (BOOL | FLOAT)
     point: Callable[[Design, dict], dict[str, Any]]
-    vectorized: bool = False
+    """The single-point reference (:func:`evaluate_point`, optimisation)."""
+    batch: Callable[[SweepPlan, np.ndarray], tuple[dict[str, np.ndarray], list]] | None = None
+    """Vectorized form over point indices (jobs use it instead of ``point`` when given):
+    ``(outputs "<name>.<out>" aligned with the indices + "_ok", [(position, error)])``."""
     description: str = ""
     chunk: int = 64
     """Most points of one executor task (small for slow analyses: quick cancel, even load)."""
+
+    @property
+    def vectorized(self) -> bool:
+        return self.batch is not None
 
     def columns(self) -> dict[str, str]:
         return {f"{self.name}.{k}": v for k, v in self.outputs.items()}
@@ -138,6 +151,113 @@ def _simulate(d: Design, cache: dict) -> dict:
     }
 
 
+# ----------------------------------------------------------------------------- drives, traction
+LIMITING_TIE = 1e-12
+"""Margins within this of the smallest count as tied: the first of them (JOINT_NAMES order)
+is the limiting drive, so the index does not hang on rounding between the two sides."""
+
+
+def _drive_columns(peak: np.ndarray, rated: np.ndarray) -> dict[str, np.ndarray]:
+    """``drives`` outputs of peak torques ``peak`` (k, 6) rated at ``rated`` (6,)."""
+    margin = 1.0 - peak / rated
+    least = margin.min(axis=1)
+    out: dict[str, np.ndarray] = {}
+    for j, name in enumerate(JOINT_NAMES):
+        out[f"{name}_torque"] = peak[:, j]
+        out[f"{name}_margin"] = margin[:, j]
+    out["min_margin"] = least
+    out["ok"] = np.all(peak <= rated, axis=1)
+    out["limiting_drive_index"] = np.argmax(
+        margin <= (least + LIMITING_TIE)[:, None], axis=1
+    ).astype(float)
+    out["rated_torque"] = np.full(len(peak), float(rated.max()))
+    return out
+
+
+def _drives(d: Design, cache: dict) -> dict:
+    from app.core.tracked.design import design_drive_torques
+
+    r = design_drive_torques(d.tracked)
+    peak = np.array([[x.peak for x in r.ratings]])
+    margin = np.array([x.margin for x in r.ratings])
+    least = float(margin.min())
+    out: dict[str, Any] = {}
+    for j, name in enumerate(JOINT_NAMES):
+        out[f"{name}_torque"] = float(peak[0, j])
+        out[f"{name}_margin"] = float(margin[j])
+    out["min_margin"] = least
+    out["ok"] = all(x.ok for x in r.ratings)
+    out["limiting_drive_index"] = float(np.argmax(margin <= least + LIMITING_TIE))
+    out["rated_torque"] = float(max(x.rated_torque for x in r.ratings))
+    return out
+
+
+def _drives_batch(d: Design, q: np.ndarray) -> dict[str, np.ndarray]:
+    """``drives`` for the joint rows ``q`` (k, 6) of the design ``d`` (its mechanism and drive
+    set-up): the holding torques of all rows in one ``holding_torques`` call, rated as
+    ``design_drive_torques`` → ``drive_torques`` → ``servos.rate_drives`` rate them."""
+    from app.core.tracked.drives import holding_torques, load_case
+    from app.core.tracked.servos import rate_drives
+
+    t = d.tracked
+    s = t.drives
+    payload = s.payload if s.load_case != "lift_track" else None
+    loads = load_case(s.load_case, t.mechanism, payload)
+    peak = np.abs(holding_torques(t.mechanism, q, loads))
+    rated = np.array(
+        [r.rated_torque for r in rate_drives(np.zeros(6), s.servo, None, s.rated_fraction)]
+    )
+    return _drive_columns(peak, rated)
+
+
+LIMITED_BY_CODES: dict[str | None, int] = {
+    None: 0,
+    "fit": 1,
+    "friction": 2,
+    "servo": 3,
+    "track_motor": 4,
+}
+"""``traction.limited_by_code`` / ``hold_limited_by_code``: 0 nothing (it can climb / hold),
+1 fit (not both tracks on the wall), 2 friction, 3 servo (positioning drives over their rating
+at the press force needed), 4 track_motor (sprocket torque over the limit); -1 another reason."""
+
+
+def _traction(d: Design, cache: dict) -> dict:
+    from app.core.tracked.traction import traction
+
+    t = d.tracked
+    s = t.drives
+    key = (
+        "traction"
+        + _key(t.mechanism, t.pipe, t.joints, t.params)
+        + json.dumps([s.safety_factor, s.servo, s.rated_fraction])
+    )
+    r = _cached(
+        cache,
+        key,
+        lambda: traction(
+            t.mechanism,
+            t.pipe,
+            joints=t.joints,
+            safety_factor=s.safety_factor,
+            servo=s.servo,
+            rated_fraction=s.rated_fraction,
+            params=t.params,
+        ),
+    )
+    return {
+        "can_hold": bool(r.can_hold),
+        "can_climb": bool(r.can_climb),
+        "required_press_force": r.required_press_force,
+        "required_drive_torque": r.required_drive_torque,
+        "sprocket_torque": r.sprocket_torque,
+        "max_press_force": r.max_press_force,
+        "mu": r.mu,
+        "limited_by_code": float(LIMITED_BY_CODES.get(r.limited_by, -1)),
+        "hold_limited_by_code": float(LIMITED_BY_CODES.get(r.hold_limited_by, -1)),
+    }
+
+
 # ----------------------------------------------------------------------------- rolling
 def _rolling(d: Design, cache: dict) -> dict:
     from app.core.rolling import analyze
@@ -147,80 +267,6 @@ def _rolling(d: Design, cache: dict) -> dict:
 
 _ROLLING_OUT = {
     k: FLOAT for k in ("I_ball", "I_legs", "I", "M_mc", "r_mc", "theta_mc", "phi_ddot", "max_slope")
-}
-
-ANALYSES: dict[str, Analysis] = {
-    a.name: a
-    for a in (
-        Analysis(
-            "fit",
-            ("tracked",),
-            {"fits": BOOL, "min_clearance": FLOAT, "stable": BOOL},
-            _fit,
-            vectorized=True,
-            description="Fit check of the design's joints in its pipe.",
-        ),
-        Analysis(
-            "autofit",
-            ("tracked",),
-            {"fits": BOOL, "slack": FLOAT, "stance": FLOAT},
-            _autofit,
-            description="Widest resting stance / pressing pose in the pipe.",
-            chunk=32,
-        ),
-        Analysis(
-            "envelope",
-            ("tracked",),
-            {
-                "round_min_diameter": FLOAT,
-                "duct_min_width": FLOAT,
-                "vertical_min_diameter": FLOAT,
-                "vertical_max_diameter": FLOAT,
-                "vertical_range": FLOAT,
-            },
-            _envelope,
-            description="Smallest round pipe and duct, vertical-pipe range.",
-            chunk=8,
-        ),
-        Analysis(
-            "elbow",
-            ("tracked",),
-            {"passes": BOOL, "worst_clearance": FLOAT, "min_bend_radius": FLOAT},
-            _elbow,
-            description="Passage of the design's elbow (auto-fit along the way).",
-            chunk=8,
-        ),
-        Analysis(
-            "simulate",
-            ("tracked",),
-            {
-                "x_C_end": FLOAT,
-                "y_C_end": FLOAT,
-                "beta_end": FLOAT,
-                "V_C_end": FLOAT,
-                "V_C_max": FLOAT,
-            },
-            _simulate,
-            description="The design's simulation set-up (torques or profile).",
-            chunk=16,
-        ),
-        Analysis(
-            "sqr",
-            ("sqr",),
-            _ROLLING_OUT,
-            _rolling,
-            description="SQR analyze (rigorous).",
-            chunk=256,
-        ),
-        Analysis(
-            "cqr",
-            ("cqr",),
-            _ROLLING_OUT,
-            _rolling,
-            description="CQR analyze (rigorous).",
-            chunk=256,
-        ),
-    )
 }
 
 
@@ -292,7 +338,7 @@ def run_chunk(
     return rows
 
 
-# ----------------------------------------------------------------------------- vectorized fit
+# ----------------------------------------------------------------------------- vectorized
 def _codes(col: np.ndarray) -> np.ndarray:
     if col.dtype == object:
         _, inv = np.unique(
@@ -303,20 +349,28 @@ def _codes(col: np.ndarray) -> np.ndarray:
     return inv.ravel()
 
 
-def fit_vectorized(plan: SweepPlan, rows: np.ndarray) -> tuple[dict[str, np.ndarray], list]:
-    """``fit`` over the points ``rows`` (indices): outputs aligned with ``rows`` and a list of
+def _vectorized(
+    plan: SweepPlan,
+    rows: np.ndarray,
+    name: str,
+    compute: Callable[[Design, np.ndarray], dict[str, np.ndarray]],
+) -> tuple[dict[str, np.ndarray], list]:
+    """Analysis ``name`` over the points ``rows`` (indices) of a tracked sweep: points with
+    the same non-joint inputs form a group, validated once (mechanism, pipe, the design with
+    the group's first joint row within limits), and ``compute(design, q)`` gets the group's
+    joint rows within limits ``q`` (k, 6) at once.  Returns the outputs aligned with ``rows``
+    (``"<name>.<output>"``; booleans False and floats NaN where ``_ok`` is False) and a list of
     ``(position in rows, error)``."""
-    from pydantic import ValidationError
-
     from app.core.errors import error_message
-    from app.core.tracked.fit import check_fit_batch
-    from app.core.tracked.mechanism import JOINT_NAMES, Mechanism, joints_within_limits
+    from app.core.tracked.mechanism import Mechanism, joints_within_limits
     from app.core.tracked.pipes import Pipe
 
+    kinds = ANALYSES[name].outputs
     n = len(rows)
-    fits = np.zeros(n, dtype=bool)
-    stable = np.zeros(n, dtype=bool)
-    clear = np.full(n, np.nan)
+    values = {
+        k: (np.zeros(n, dtype=bool) if kind == BOOL else np.full(n, np.nan))
+        for k, kind in kinds.items()
+    }
     ok_mask = np.zeros(n, dtype=bool)
     errors: list[tuple[int, str]] = []
     joint_cols = {}
@@ -346,8 +400,7 @@ def fit_vectorized(plan: SweepPlan, rows: np.ndarray) -> tuple[dict[str, np.ndar
             for j, u in joint_cols.items():
                 q[:, j] = np.asarray(plan.inputs[u][rows[members]], dtype=float)
         except (TypeError, ValueError):
-            for m in members:
-                errors.append((int(m), "fit: joints must be numbers"))
+            errors.extend((int(m), "joints must be numbers") for m in members)
             continue
         try:
             doc = _doc_with(plan, point)
@@ -357,27 +410,39 @@ def fit_vectorized(plan: SweepPlan, rows: np.ndarray) -> tuple[dict[str, np.ndar
             if not valid.any():
                 raise ValueError("joints: outside their limits")
             k0 = int(np.flatnonzero(valid)[0])
-            for j, name in enumerate(JOINT_NAMES):
-                doc["tracked"]["joints"][name] = float(q[k0, j])
-            d = Design.model_validate(doc)
-            t = d.tracked
-            res = check_fit_batch(t.mechanism, q[valid], t.pipe)
-        except (ValueError, ValidationError) as exc:
-            msg = error_message(exc)
+            for j, jn in enumerate(JOINT_NAMES):
+                doc["tracked"]["joints"][jn] = float(q[k0, j])
+            res = compute(Design.model_validate(doc), q[valid])
+        except Exception as exc:  # noqa: BLE001 - a failing group is row errors, as per point
+            msg = error_message(exc) if isinstance(exc, ValueError) else _err(exc)
             errors.extend((int(m), msg) for m in members)
             continue
         good = members[valid]
-        fits[good] = res["fits"]
-        stable[good] = res["stable"]
-        clear[good] = res["min_clearance"]
+        for k in kinds:
+            values[k][good] = res[k]
         ok_mask[good] = True
         errors.extend((int(m), "joints: outside their limits") for m in members[~valid])
-    return {
-        "fit.fits": fits,
-        "fit.min_clearance": clear,
-        "fit.stable": stable,
-        "_ok": ok_mask,
-    }, errors
+    out = {f"{name}.{k}": v for k, v in values.items()}
+    out["_ok"] = ok_mask
+    return out, errors
+
+
+def _fit_batch(d: Design, q: np.ndarray) -> dict[str, np.ndarray]:
+    from app.core.tracked.fit import check_fit_batch
+
+    t = d.tracked
+    return check_fit_batch(t.mechanism, q, t.pipe)
+
+
+def fit_vectorized(plan: SweepPlan, rows: np.ndarray) -> tuple[dict[str, np.ndarray], list]:
+    """``fit`` over the points ``rows`` (indices): outputs aligned with ``rows`` and a list of
+    ``(position in rows, error)``."""
+    return _vectorized(plan, rows, "fit", _fit_batch)
+
+
+def drives_vectorized(plan: SweepPlan, rows: np.ndarray) -> tuple[dict[str, np.ndarray], list]:
+    """``drives`` over the points ``rows`` (indices), as :func:`fit_vectorized`."""
+    return _vectorized(plan, rows, "drives", _drives_batch)
 
 
 def _doc_with(plan: SweepPlan, point: dict) -> dict:
@@ -389,3 +454,116 @@ def _doc_with(plan: SweepPlan, point: dict) -> dict:
     for u, v in point.items():
         set_path(doc, plan.paths[u], plain(v))
     return doc
+
+
+ANALYSES: dict[str, Analysis] = {
+    a.name: a
+    for a in (
+        Analysis(
+            "fit",
+            ("tracked",),
+            {"fits": BOOL, "min_clearance": FLOAT, "stable": BOOL},
+            _fit,
+            batch=fit_vectorized,
+            description="Fit check of the design's joints in its pipe.",
+        ),
+        Analysis(
+            "autofit",
+            ("tracked",),
+            {"fits": BOOL, "slack": FLOAT, "stance": FLOAT},
+            _autofit,
+            description="Widest resting stance / pressing pose in the pipe.",
+            chunk=32,
+        ),
+        Analysis(
+            "envelope",
+            ("tracked",),
+            {
+                "round_min_diameter": FLOAT,
+                "duct_min_width": FLOAT,
+                "vertical_min_diameter": FLOAT,
+                "vertical_max_diameter": FLOAT,
+                "vertical_range": FLOAT,
+            },
+            _envelope,
+            description="Smallest round pipe and duct, vertical-pipe range.",
+            chunk=8,
+        ),
+        Analysis(
+            "elbow",
+            ("tracked",),
+            {"passes": BOOL, "worst_clearance": FLOAT, "min_bend_radius": FLOAT},
+            _elbow,
+            description="Passage of the design's elbow (auto-fit along the way).",
+            chunk=8,
+        ),
+        Analysis(
+            "simulate",
+            ("tracked",),
+            {
+                "x_C_end": FLOAT,
+                "y_C_end": FLOAT,
+                "beta_end": FLOAT,
+                "V_C_end": FLOAT,
+                "V_C_max": FLOAT,
+            },
+            _simulate,
+            description="The design's simulation set-up (torques or profile).",
+            chunk=16,
+        ),
+        Analysis(
+            "drives",
+            ("tracked",),
+            {
+                **{f"{n}_{k}": FLOAT for n in JOINT_NAMES for k in ("torque", "margin")},
+                "min_margin": FLOAT,
+                "ok": BOOL,
+                "limiting_drive_index": FLOAT,
+                "rated_torque": FLOAT,
+            },
+            _drives,
+            batch=drives_vectorized,
+            description="Positioning-drive holding torques (N·m, peak |τ|) of the design's "
+            "joints under its drive set-up (drives.load_case, payload, servo, rated_fraction), "
+            "margins 1 − peak/rated, ok (all within rated), min_margin, limiting_drive_index "
+            "(0-5: " + ", ".join(JOINT_NAMES) + ").",
+        ),
+        Analysis(
+            "traction",
+            ("tracked",),
+            {
+                "can_hold": BOOL,
+                "can_climb": BOOL,
+                "required_press_force": FLOAT,
+                "required_drive_torque": FLOAT,
+                "sprocket_torque": FLOAT,
+                "max_press_force": FLOAT,
+                "mu": FLOAT,
+                "limited_by_code": FLOAT,
+                "hold_limited_by_code": FLOAT,
+            },
+            _traction,
+            description="Hold / climb in the design's pipe at its joints (μ of pipe.surface, "
+            "drives.safety_factor, servo, rated_fraction; params): press force (N), drive and "
+            "sprocket torques (N·m); limited_by_code 0 nothing, 1 fit, 2 friction, 3 servo, "
+            "4 track_motor.",
+            chunk=32,
+        ),
+        Analysis(
+            "sqr",
+            ("sqr",),
+            _ROLLING_OUT,
+            _rolling,
+            description="SQR analyze (rigorous).",
+            chunk=256,
+        ),
+        Analysis(
+            "cqr",
+            ("cqr",),
+            _ROLLING_OUT,
+            _rolling,
+            description="CQR analyze (rigorous).",
+            chunk=256,
+        ),
+    )
+}

@@ -7,10 +7,10 @@ failed or cancelled), ``<id>.parquet`` with the rows computed.  A manager starte
 reload, server restart) loads them; a job still ``queued``/``running`` in its JSON was cut by
 a stop of the server and is reported ``failed`` ("interrupted").
 
-A job runs in a thread: the vectorized analyses in-process in blocks, then the per-point
-analyses in chunks on the executor (``app.core.sweeps.executor``).  Cancel sets an event the
-thread checks at least every 50 ms; pending chunks are cancelled and the rows done so far are
-kept.
+A job runs in a thread: the vectorized analyses (``Analysis.batch``: fit, drives) in-process
+in blocks, then the per-point analyses in chunks on the executor
+(``app.core.sweeps.executor``).  Cancel sets an event the thread checks at least every 50 ms;
+pending chunks are cancelled and the rows done so far are kept.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from app.core.sweeps.analyses import ANALYSES, fit_vectorized, output_columns, run_chunk
+from app.core.sweeps.analyses import ANALYSES, output_columns, run_chunk
 from app.core.sweeps.results import Table
 from app.core.sweeps.spec import SweepPlan, SweepSpec, plain
 
@@ -236,8 +236,8 @@ class JobManager:
             if job.cancel_event.is_set():
                 return
             rows = np.arange(start, min(n, start + VECTOR_BLOCK))
-            if "fit" in vector:
-                out, errors = fit_vectorized(plan, rows)
+            for name in vector:
+                out, errors = ANALYSES[name].batch(plan, rows)
                 ok = out.pop("_ok")
                 for k, v in out.items():
                     col = table.outputs[k]
@@ -246,7 +246,7 @@ class JobManager:
                     else:
                         col[rows] = v
                 for pos, msg in errors:
-                    table.add_error(int(rows[pos]), f"fit: {msg}")
+                    table.add_error(int(rows[pos]), f"{name}: {msg}")
             if not per_point:
                 table.done[rows] = True
             self._tick(job)
