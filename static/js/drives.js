@@ -483,7 +483,14 @@
           if (orientation.value === "inclined") pipe.inclination = ((inc ?? 0) * Math.PI) / 180;
           else delete pipe.inclination;
         }
-        const body = { mechanism: tracked.mechanism, joints: tracked.joints, pipe, ...servoOf(tracked) };
+        // the design's own parameters (G, F_w, P_u, ...), as the sweeps' traction analysis uses
+        const body = {
+          mechanism: tracked.mechanism,
+          joints: tracked.joints,
+          pipe,
+          params: tracked.params,
+          ...servoOf(tracked),
+        };
         const mu = numberOrNull("#dp-mu");
         if (mu !== null) body.mu = mu;
         else if (surface.value) body.surface = surface.value;
