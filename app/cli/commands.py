@@ -21,6 +21,7 @@ from app.cli.files import (
     read_design,
     validation_message,
     warn,
+    write_bytes,
     write_text,
 )
 from app.cli.progress import enabled, run_with_progress
@@ -185,34 +186,7 @@ def export(args: argparse.Namespace) -> None:
             )
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    _write_bytes(data, args.output)
-
-
-def _write_bytes(data: bytes, output: str | None) -> None:
-    """Binary twin of ``write_text``: stdout, or ``output`` written atomically."""
-    import os
-    import tempfile
-    from pathlib import Path
-
-    if not output or output == "-":
-        sys.stdout.flush()
-        sys.stdout.buffer.write(data)
-        sys.stdout.buffer.flush()
-        return
-    path = Path(output)
-    if path.is_dir():
-        raise CliError(f"{output}: is a directory")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.")
-    except OSError as exc:
-        raise CliError(f"{output}: {exc.strerror or exc}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise CliError(f"{output}: {exc.strerror or exc}") from None
+    write_bytes(data, args.output)
 
 
 def _tracked(design, name: str):

@@ -94,9 +94,16 @@ def dump_json(value: Any, *, indent: int | None = None) -> str:
 
 def write_text(text: str, output: str | None) -> None:
     """To stdout, or to ``output`` atomically (a failed run leaves no half-written file)."""
+    write_bytes(text.encode("utf-8"), output)
+
+
+def write_bytes(data: bytes, output: str | None) -> None:
+    """To stdout, or to ``output`` atomically: written to a temporary file beside it, then
+    renamed, so a failed run leaves the previous file (or none), never half of one."""
     if not output or output == "-":
-        sys.stdout.write(text)
         sys.stdout.flush()
+        sys.stdout.buffer.write(data)
+        sys.stdout.buffer.flush()
         return
     path = Path(output)
     if path.is_dir():
@@ -106,8 +113,8 @@ def write_text(text: str, output: str | None) -> None:
     except OSError as exc:
         raise CliError(f"{output}: {exc.strerror or exc}") from None
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
         os.replace(tmp, path)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
