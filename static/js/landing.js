@@ -1,37 +1,12 @@
 // Landing page: presets of the tracked robot and of the rolling quadrupeds, "Open in studio",
 // the list of stored designs (open, download), and the import of a design file.
 "use strict";
-
-const $ = (sel) => document.querySelector(sel);
-
-function el(tag, attrs = {}, ...children) {
-  const node = document.createElement(tag);
-  for (const [key, value] of Object.entries(attrs)) {
-    if (key === "class") node.className = value;
-    else if (key.startsWith("on")) node.addEventListener(key.slice(2), value);
-    else node.setAttribute(key, value);
-  }
-  for (const child of children) node.append(child);
-  return node;
-}
+// $, el and api: common.js
 
 function showError(message) {
   const box = $("#error");
   box.textContent = message;
   box.hidden = !message;
-}
-
-async function api(path, options = {}) {
-  const response = await fetch(path, {
-    headers: { "Content-Type": "application/json", Accept: "application/json" },
-    ...options,
-  });
-  const body = await response.json().catch(() => null);
-  if (!response.ok) {
-    const detail = body && Array.isArray(body.detail) && body.detail[0] ? body.detail[0].msg : response.statusText;
-    throw new Error(`${response.status}: ${detail}`);
-  }
-  return body;
 }
 
 // Rolling presets the API accepts, used when GET /api/presets does not list them.

@@ -1,32 +1,9 @@
 // Studio page header: download the design file, fork the design, list revisions and restore one.
 // Edits themselves autosave from the 3D viewer (its panel shows "Saved · revision N").
 "use strict";
+// $, el and api: common.js
 
 const designId = document.body.dataset.designId;
-const $ = (sel) => document.querySelector(sel);
-
-function el(tag, attrs = {}, ...children) {
-  const node = document.createElement(tag);
-  for (const [key, value] of Object.entries(attrs)) {
-    if (key === "class") node.className = value;
-    else node.setAttribute(key, value);
-  }
-  for (const child of children) node.append(child);
-  return node;
-}
-
-async function api(path, options = {}) {
-  const response = await fetch(path, {
-    headers: { "Content-Type": "application/json", Accept: "application/json" },
-    ...options,
-  });
-  const body = await response.json().catch(() => null);
-  if (!response.ok) {
-    const detail = body && Array.isArray(body.detail) && body.detail[0] ? body.detail[0].msg : response.statusText;
-    throw new Error(`${response.status}: ${detail}`);
-  }
-  return body;
-}
 
 function showError(message) {
   const box = $("#studio-error");
