@@ -18,8 +18,10 @@ from typing import Any
 
 import numpy as np
 import viser
-import viser.uplot as vu
 
+from app.viewer.markdown import md_escape, set_message
+from app.viewer.playback_panel import ResultPanel
+from app.viewer.plots import decimate, fill_plots
 from app.viewer.rolling_run import (
     CONSTANT_SPEEDS,
     DEFAULT_GAMMA_V,
@@ -33,7 +35,8 @@ from app.viewer.rolling_run import (
     RunResult,
     WalkResult,
 )
-from app.viewer.tracked_gui import Display, decimate, md_escape
+from app.viewer.studio_gui import StudioGui
+from app.viewer.units import Display, number_input
 
 DEG = 180.0 / math.pi
 MM = Display("mm", 1e3, 1.0, 1)
@@ -80,56 +83,14 @@ ANALYSIS_ROWS = (  # key, label, factor, format
 )
 
 
-def _number(gui: viser.GuiApi, label: str, value: float, display: Display, hint: str = ""):
-    handle = gui.add_number(label, display.show(value), step=display.step, hint=hint or None)
-    handle.precision = display.precision
-    return handle
-
-
-def _plot(gui: viser.GuiApi, title: str, data: tuple, labels: tuple[str, ...], colors, x="t [s]"):
-    return gui.add_uplot(
-        data=data,
-        series=(
-            vu.Series(label=x),
-            *(
-                vu.Series(label=lab, stroke=c, width=2)
-                for lab, c in zip(labels, colors, strict=False)
-            ),
-        ),
-        title=title,
-        scales={"x": vu.Scale(time=False, auto=True)},
-        legend=vu.Legend(show=True),
-        aspect=1.6,
-    )
-
-
 COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#17becf")
 
 
-class PlaybackControls:
-    """Play / Pause / time / speed / loop of one result (runs and gait have their own)."""
-
-    def __init__(self, gui: viser.GuiApi, title: str) -> None:
-        self.folder = gui.add_folder(title, visible=False)
-        with self.folder:
-            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
-            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
-            self.time = gui.add_slider("Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0)
-            self.speed = gui.add_dropdown("Speed", PLAY_SPEEDS, initial_value="1×")
-            self.loop = gui.add_checkbox("Loop", False)
-
-    def set_range(self, t_end: float, dt: float) -> None:
-        step = max(float(dt), t_end / 10_000) if t_end > 0 else 0.01
-        self.time.max = max(float(t_end), step)
-        self.time.step = step
-        self.time.precision = max(2, min(6, -int(math.floor(math.log10(step))) if step < 1 else 2))
-
-
-class RollingGui:
+class RollingGui(StudioGui):
     """All widgets of one client's rolling studio, with setters in display units."""
 
     def __init__(self, gui: viser.GuiApi) -> None:
-        self.gui = gui
+        super().__init__(gui)
         self.hips: list[viser.GuiSliderHandle] = []
         self.knees: list[viser.GuiSliderHandle] = []
         self.shell_inputs: dict[str, viser.GuiNumberHandle] = {}
@@ -141,11 +102,7 @@ class RollingGui:
 
     def build(self, design_name: str, family: str, presets: dict[str, str], leg_names) -> None:
         gui = self.gui
-        self.title = gui.add_markdown(
-            f"**{md_escape(design_name)}** · {FAMILY_TITLES.get(family, family)}"
-        )
-        self.save_state = gui.add_markdown("")
-        self.status = gui.add_markdown("", visible=False)
+        self._build_header(f"**{md_escape(design_name)}** · {FAMILY_TITLES.get(family, family)}")
         self.readout = gui.add_markdown("")
         self.tabs = gui.add_tab_group()
         self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
@@ -211,11 +168,11 @@ class RollingGui:
             for name, (label, display) in SHELL_FIELDS.items():
                 if name == "length" and family != "cqr":
                     continue
-                self.shell_inputs[name] = _number(gui, label, 0.0, display)
+                self.shell_inputs[name] = number_input(gui, label, 0.0, display)
         self.links_folder = gui.add_folder("Links (all four legs)", expand_by_default=False)
         with self.links_folder:
             for name, (label, display) in LINK_FIELDS.items():
-                self.link_inputs[name] = _number(gui, label, 0.0, display)
+                self.link_inputs[name] = number_input(gui, label, 0.0, display)
 
     def _build_rolling(self) -> None:
         gui = self.gui
@@ -281,11 +238,9 @@ class RollingGui:
             self.run_gamma_v = gui.add_number("γ_v [N·m·s]", DEFAULT_GAMMA_V, min=0.0, step=0.0005)
             self.run_T_c.precision = self.run_gamma_v.precision = 4
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
-        self.run_message = gui.add_markdown("", visible=False)
-        self.run_playback = PlaybackControls(gui, "Playback")
-        self.run_results = gui.add_folder("Results", visible=False)
-        with self.run_results:
-            self.run_summary = gui.add_markdown("")
+        r = ResultPanel(gui, PLAY_SPEEDS, playback="Playback", results="Results")
+        self.run_message, self.run_playback = r.message, r.playback
+        self.run_results, self.run_summary = r.folder, r.summary
 
     def _build_walk(self) -> None:
         gui = self.gui
@@ -296,11 +251,10 @@ class RollingGui:
         self.t_swing = gui.add_number("Swing phase [s]", 0.5, min=0.01, step=0.1)
         self.cycles = gui.add_number("Cycles", 2, min=1, max=50, step=1)
         self.walk = gui.add_button("Walk", icon=viser.Icon.WALK, color="green")
-        self.walk_message = gui.add_markdown("", visible=False)
-        self.walk_playback = PlaybackControls(gui, "Gait playback")
-        self.walk_results = gui.add_folder("Gait", visible=False)
+        r = ResultPanel(gui, PLAY_SPEEDS, playback="Gait playback", results="Gait")
+        self.walk_message, self.walk_playback = r.message, r.playback
+        self.walk_results, self.walk_summary = r.folder, r.summary
         with self.walk_results:
-            self.walk_summary = gui.add_markdown("")
             self.walk_margin_now = gui.add_markdown("")
 
     def _build_view(self) -> None:
@@ -355,21 +309,7 @@ class RollingGui:
         self.opening.disabled = closed
 
     def set_design_message(self, text: str) -> None:
-        self.design_message.content = text
-        self.design_message.visible = bool(text)
-
-    def set_status(self, text: str) -> None:
-        self.status.content = text
-        self.status.visible = bool(text)
-
-    def set_save_state(self, state: str, revision: int | None = None, detail: str = "") -> None:
-        if state == "saving":
-            text = "<small>… Saving</small>"
-        elif state == "saved":
-            text = f"<small>✓ Saved · revision {revision}</small>"
-        else:
-            text = f"<small>⚠ Not saved{': ' + md_escape(detail) if detail else ''}</small>"
-        self.save_state.content = text
+        set_message(self.design_message, text)
 
     # -- analysis --------------------------------------------------------------------------
 
@@ -428,17 +368,13 @@ class RollingGui:
         self.functions_folder.visible = kind == KIND_FUNCTIONS
 
     def set_function_message(self, index: int, text: str) -> None:
-        handle = self.function_messages[index]
-        handle.content = text
-        handle.visible = bool(text)
+        set_message(self.function_messages[index], text)
 
     def set_run_message(self, text: str) -> None:
-        self.run_message.content = text
-        self.run_message.visible = bool(text)
+        set_message(self.run_message, text)
 
     def set_walk_message(self, text: str) -> None:
-        self.walk_message.content = text
-        self.walk_message.visible = bool(text)
+        set_message(self.walk_message, text)
 
     def show_run(self, r: RunResult) -> None:
         idx = decimate(len(r.t))
@@ -481,15 +417,8 @@ class RollingGui:
         self._fill_plots(self.walk_plots, self.walk_results, series)
 
     def _fill_plots(self, plots: dict, folder: Any, series: dict) -> None:
-        for key, (title, data, labels) in series.items():
-            handle = plots.get(key)
-            if handle is not None and len(data) == len(handle.series):
-                handle.data = data
-                continue
-            if handle is not None:
-                handle.remove()
-            with folder:
-                plots[key] = _plot(self.gui, title, data, labels, COLORS)
+        coloured = {key: (*entry, COLORS) for key, entry in series.items()}
+        fill_plots(self.gui, plots, folder, coloured)
 
 
 def _slider_value(deg: float) -> float:

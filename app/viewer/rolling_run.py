@@ -25,11 +25,13 @@ import numpy as np
 import viser.transforms as tf
 from pydantic import ValidationError
 
-from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
+from app.core.motion import MotionEvaluationError, MotionSyntaxError
 from app.core.rolling import analyze, spatial, trajectories, walking
 from app.core.rolling import design as core_design
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.mass import mass_properties
+from app.viewer import expressions
+from app.viewer.expressions import ExpressionCheck
 
 KIND_CONSTANT = "constant"
 KIND_SQUARE = "square"
@@ -210,23 +212,9 @@ def analyze_both(
 # ------------------------------------------------------------------------------- runs
 
 
-@dataclass(frozen=True)
-class ExpressionCheck:
-    ok: bool
-    message: str = ""
-    column: int | None = None
-    warnings: tuple[str, ...] = ()
-
-
 def check_expression(text: str) -> ExpressionCheck:
     """Parse a motor function of ``time``; on a syntax error say where (1-based column)."""
-    if not text.strip():
-        return ExpressionCheck(False, "enter a motion function of time, e.g. IF(time-19: 1, 5, 0)")
-    try:
-        fn = compile_expression(text)
-    except MotionSyntaxError as exc:
-        return ExpressionCheck(False, exc.message, exc.column)
-    return ExpressionCheck(True, warnings=tuple(fn.warnings))
+    return expressions.check_expression(text, example="IF(time-19: 1, 5, 0)")
 
 
 @dataclass(frozen=True)
@@ -342,16 +330,16 @@ def run(
     return result
 
 
+def _float_arrays(source: Any, *names: str) -> dict[str, np.ndarray]:
+    """The named arrays of a core result as float arrays (same names in the viewer's result)."""
+    return {name: np.asarray(getattr(source, name), float) for name in names}
+
+
 def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
     return RunResult(
         kind=traj.kind,
-        t=np.asarray(traj.t, float),
-        x=np.asarray(traj.x, float),
-        y=np.asarray(traj.y, float),
-        heading=np.asarray(traj.heading, float),
-        speed=np.asarray(traj.speed, float),
+        **_float_arrays(traj, "t", "x", "y", "heading", "speed", "com"),
         shell_wxyz=np.asarray(traj.quat, float),
-        com=np.asarray(traj.com, float),
         torques=np.atleast_2d(np.asarray(traj.motor_torques, float)),
         torque_names=tuple(traj.motor_names),
         spin=np.asarray(traj.omega, float),
@@ -506,14 +494,8 @@ def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkRe
     )
     return WalkResult(
         state=g.state,
-        t=np.asarray(g.t, float),
-        body=np.asarray(g.body, float),
-        hips=np.asarray(g.hips, float),
-        knees=np.asarray(g.knees, float),
-        feet=np.asarray(g.feet, float),
+        **_float_arrays(g, "t", "body", "hips", "knees", "feet", "cm", "margin"),
         stance=np.asarray(g.stance, bool),
-        cm=np.asarray(g.cm, float),
-        margin=np.asarray(g.margin, float),
         polygons=polygons,
         min_margin=g.min_margin,
         open_angle=design.shell.open_angle if req.state == "open" else 0.0,

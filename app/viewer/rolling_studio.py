@@ -8,9 +8,10 @@ That path does no integration, so it stays well under a frame; the new design is
 before it is saved, so the disk never delays what the user sees (the timings are shown in
 the *Rolling* tab and kept in :attr:`RollingStudio.last_timing`).
 
-Runs and gaits happen on the session's own worker thread, outside the session lock, so
-editing and scrubbing stay responsive; requests that arrive during a job are coalesced
-into one more job with the latest inputs. One :class:`~app.viewer.playback.Playback`
+Runs and gaits happen on the session's own worker thread
+(:class:`~app.viewer.run_worker.RunWorker`), outside the session lock, so editing and
+scrubbing stay responsive; requests that arrive during a job are coalesced into one more
+job with the latest inputs. One :class:`~app.viewer.playback.Playback`
 plays whichever result was loaded last (a run or a gait). A design edit leaves the result
 (it belongs to the old design): playback stops and the scene shows the new design.
 """
@@ -21,17 +22,18 @@ import logging
 import math
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from app.core.designs import Design
 from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
-from app.viewer.camera import CameraFollower
-from app.viewer.playback import Playback, Trajectory
+from app.viewer.expressions import check_feedback
+from app.viewer.markdown import md_escape
+from app.viewer.playback import Trajectory
 from app.viewer.rolling_gui import (
     CUSTOM,
     DEG,
@@ -40,11 +42,11 @@ from app.viewer.rolling_gui import (
     RUN_LABELS,
     SHELL_FIELDS,
     TILT_CHOICES,
-    PlaybackControls,
     RollingGui,
 )
 from app.viewer.rolling_scene import RollingScene
-from app.viewer.tracked_gui import expression_message, md_escape
+from app.viewer.run_worker import RunWorker
+from app.viewer.studio_base import StudioBase
 
 log = logging.getLogger(__name__)
 
@@ -93,6 +95,16 @@ class Timing:
         return self.shown + self.save
 
 
+def _set_in_legs(field: str, value: float) -> Callable[[dict], None]:
+    """A design data change: ``field`` of every leg set to ``value``."""
+
+    def change(data: dict) -> None:
+        for leg in data["legs"]:
+            leg[field] = value
+
+    return change
+
+
 def _nlerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
     if float(np.dot(q0, q1)) < 0:
         q1 = -q1
@@ -100,12 +112,12 @@ def _nlerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-class RollingStudio:
+class RollingStudio(StudioBase):
+    gui: RollingGui | None
+    scene: RollingScene | None
+
     def __init__(self, session: Any) -> None:
-        self.session = session
-        self.client = session.client
-        self.gui: RollingGui | None = None
-        self.scene: RollingScene | None = None
+        super().__init__(session, CAMERA_OFFSET, CAMERA_TARGET)
         self.geometry: rr.Geometry | None = None
         self.analysis: rr.Analysis | None = None
         self.run_result: rr.RunResult | None = None
@@ -113,22 +125,26 @@ class RollingStudio:
         self.loaded: str | None = None  # "run" | "walk": what the playback plays
         self.last_timing: Timing | None = None
         self._redraw_s = 0.0
-        self.jobs = 0  # completed runs and gaits (tests wait on it)
         self._texts = list(rr.PAPER_SQUARE_MOTORS)
         self._presets = rr.presets_for(self.rolling.family)
-        self.camera = CameraFollower(self.client, CAMERA_OFFSET, CAMERA_TARGET)
-        self.playback = Playback(
-            self._frame_from_thread, name=f"studio-playback-{session.client_id}", lock=session.lock
+        self.worker = RunWorker(
+            session,
+            name=f"studio-rolling-{session.client_id}",
+            kinds=("run", "walk"),
+            read=lambda _kind, request: (request, self.rolling.model_copy(deep=True)),
+            work=self._do_job,
+            on_busy=self._set_busy,
         )
-        self._jobs: dict[str, Any] = {}  # kind → the latest request not yet started
-        self._job_wanted = threading.Event()
-        self._job_thread: threading.Thread | None = None
-        self._busy = False
-        self.job_done = threading.Condition()
 
     @property
-    def design(self) -> Design:
-        return self.session.design
+    def jobs(self) -> int:
+        """Completed runs and gaits (tests wait on it)."""
+        return self.worker.completed
+
+    @property
+    def job_done(self) -> threading.Condition:
+        """Notified after every run and gait."""
+        return self.worker.done
 
     @property
     def rolling(self) -> RollingDesign:
@@ -177,46 +193,17 @@ class RollingStudio:
         g.load_square.on_click(guard(named("loading the square path", self._on_load_square)))
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
         g.walk.on_click(guard(named("starting a gait", lambda _e: self.request_walk())))
-        for kind, controls in (("run", g.run_playback), ("walk", g.walk_playback)):
-            self._wire_playback(kind, controls)
+        for kind, panel in (("run", g.run_playback), ("walk", g.walk_playback)):
+            self._wire_playback(
+                panel,
+                shown=lambda kind=kind: self.loaded == kind,
+                show=lambda kind=kind: self._load(kind),
+            )
         g.show_path.on_update(guard(named("showing the path", self._on_show_path)))
         g.follow.on_update(guard(named("following", self._on_follow)))
         g.reset_camera.on_click(
             guard(named("resetting the camera", lambda _e: self.reset_camera()))
         )
-
-    def _wire_playback(self, kind: str, c: PlaybackControls) -> None:
-        guard = self.session.guard
-
-        def play(_e: Any) -> None:
-            if self.loaded != kind:
-                self._load(kind)
-            self.playback.set_speed(float(c.speed.value.rstrip("×")))
-            self.playback.set_loop(c.loop.value)
-            self.playback.play()
-
-        def pause(_e: Any) -> None:
-            self.playback.pause()
-
-        def scrub(e: Any) -> None:
-            if self.loaded != kind:
-                self._load(kind)
-            self.playback.pause()
-            self.playback.seek(e.target.value)
-
-        def speed(e: Any) -> None:
-            if self.loaded == kind:
-                self.playback.set_speed(float(e.target.value.rstrip("×")))
-
-        def loop(e: Any) -> None:
-            if self.loaded == kind:
-                self.playback.set_loop(e.target.value)
-
-        c.play.on_click(guard(named("play", play)))
-        c.pause.on_click(guard(named("pause", pause)))
-        c.time.on_update(guard(named("scrubbing", scrub)))
-        c.speed.on_update(guard(named("playback speed", speed)))
-        c.loop.on_update(guard(named("loop", loop)))
 
     def reload(self) -> None:
         """Show the stored design in every widget and in the scene (connect, conflict)."""
@@ -315,41 +302,39 @@ class RollingStudio:
         self._edit(f"preset {name}", lambda _d: rr.preset(name).model_dump(), lambda: None)
         self._show_preset()
 
-    def _on_state(self, event: Any) -> None:
-        state = event.target.value
-        stored = self.rolling.state
+    def _edit_widget(
+        self, event: Any, what: str, change: Callable[[dict], None], shown: Any
+    ) -> bool:
+        """:meth:`_edit` of one widget's value: ``change(data)`` puts it into the design's
+        data; if the core refuses it, the widget shows ``shown`` (the stored value) again."""
+
+        def changed(data: dict) -> dict:
+            change(data)
+            return data
 
         def revert() -> None:
-            event.target.value = stored
+            event.target.value = shown
 
-        self._edit(f"state {state}", lambda d: {**d, "state": state}, revert)
+        return self._edit(what, changed, revert)
+
+    def _on_state(self, event: Any) -> None:
+        state = event.target.value
+        self._edit_widget(
+            event, f"state {state}", lambda d: d.update(state=state), self.rolling.state
+        )
 
     def _on_opening(self, event: Any) -> None:
         value = math.radians(float(event.target.value))
         stored = self.rolling.shell.open_angle
-
-        def change(d: dict) -> dict:
-            d["shell"]["open_angle"] = value
-            return d
-
-        def revert() -> None:
-            event.target.value = stored * DEG
-
-        self._edit("lid opening", change, revert)
+        self._edit_widget(
+            event, "lid opening", lambda d: d["shell"].update(open_angle=value), stored * DEG
+        )
 
     def _on_all_hips(self, event: Any) -> None:
         value = math.radians(float(event.target.value))
-        stored = [leg.hip_angle for leg in self.rolling.legs]
-
-        def change(d: dict) -> dict:
-            for leg in d["legs"]:
-                leg["hip_angle"] = value
-            return d
-
-        def revert() -> None:
-            event.target.value = stored[0] * DEG
-
-        if self._edit(f"all hips = {event.target.value:g}°", change, revert):
+        stored = self.rolling.legs[0].hip_angle
+        what = f"all hips = {event.target.value:g}°"
+        if self._edit_widget(event, what, _set_in_legs("hip_angle", value), stored * DEG):
             for handle in self.gui.hips:
                 handle.value = float(event.target.value)
 
@@ -361,16 +346,10 @@ class RollingStudio:
             stored = getattr(self.rolling.legs[index], field)
             if math.isclose(value, stored, abs_tol=1e-12):
                 return
-
-            def change(d: dict) -> dict:
-                d["legs"][index][field] = value
-                return d
-
-            def revert() -> None:
-                event.target.value = stored * DEG
-
-            name = self.rolling.legs[index].name
-            self._edit(f"{name} {label} = {event.target.value:g}°", change, revert)
+            what = f"{self.rolling.legs[index].name} {label} = {event.target.value:g}°"
+            self._edit_widget(
+                event, what, lambda d: d["legs"][index].update({field: value}), stored * DEG
+            )
 
         on_joint.__name__ = f"moving leg {index + 1}'s {label}"
         return on_joint
@@ -383,15 +362,12 @@ class RollingStudio:
             stored = getattr(self.rolling.shell, name)
             if math.isclose(value, stored, rel_tol=1e-12):
                 return
-
-            def change(d: dict) -> dict:
-                d["shell"][name] = value
-                return d
-
-            def revert() -> None:
-                event.target.value = display.show(stored)
-
-            self._edit(f"{label} = {event.target.value:g}", change, revert)
+            self._edit_widget(
+                event,
+                f"{label} = {event.target.value:g}",
+                lambda d: d["shell"].update({name: value}),
+                display.show(stored),
+            )
 
         on_shell.__name__ = f"updating {name}"
         return on_shell
@@ -402,16 +378,12 @@ class RollingStudio:
         def on_link(event: Any) -> None:
             value = display.store(event.target.value)
             stored = getattr(self.rolling.legs[0], name)
-
-            def change(d: dict) -> dict:
-                for leg in d["legs"]:
-                    leg[name] = value
-                return d
-
-            def revert() -> None:
-                event.target.value = display.show(stored)
-
-            self._edit(f"{label} = {event.target.value:g}", change, revert)
+            self._edit_widget(
+                event,
+                f"{label} = {event.target.value:g}",
+                _set_in_legs(name, value),
+                display.show(stored),
+            )
 
         on_link.__name__ = f"updating {name}"
         return on_link
@@ -444,16 +416,9 @@ class RollingStudio:
     def _check_function(self, index: int) -> bool:
         text = self._texts[index]
         check = rr.check_expression(text)
-        if not check.ok:
-            self.gui.set_function_message(
-                index, expression_message(text, check.column, check.message)
-            )
-            return False
-        notes = [w for w in check.warnings if "STEP for smooth" not in w]
-        self.gui.set_function_message(
-            index, f"<small>ℹ {md_escape('; '.join(notes))}</small>" if notes else ""
-        )
-        return True
+        # not the advice to prefer STEP to IF: the paper's motor functions are IFs by design
+        self.gui.set_function_message(index, check_feedback(text, check, skip=("STEP for smooth",)))
+        return check.ok
 
     def _on_load_square(self, _event: Any) -> None:
         for i, text in enumerate(rr.PAPER_SQUARE_MOTORS):
@@ -487,7 +452,7 @@ class RollingStudio:
     def request_run(self) -> None:
         req = self._run_request()
         if req is not None:
-            self._submit("run", req)
+            self.worker.submit("run", req)
             self.gui.set_run_message("Running…")
 
     def request_walk(self) -> None:
@@ -500,47 +465,13 @@ class RollingStudio:
             t_swing=float(g.t_swing.value),
             cycles=int(g.cycles.value),
         )
-        self._submit("walk", req)
+        self.worker.submit("walk", req)
         self.gui.set_walk_message("Planning the gait…")
 
-    def _submit(self, kind: str, req: Any) -> None:
-        if self.session.closed.is_set():
-            return
-        self._jobs[kind] = req
-        self._job_wanted.set()
-        if self._job_thread is None:
-            self._job_thread = threading.Thread(
-                target=self._job_loop, name=f"studio-rolling-{self.session.client_id}", daemon=True
-            )
-            self._job_thread.start()
-
-    def _job_loop(self) -> None:
-        closed = self.session.closed
-        while not closed.is_set():
-            if not self._job_wanted.wait(timeout=0.5):
-                continue
-            self._job_wanted.clear()
-            if closed.is_set():
-                break
-            for kind in ("run", "walk"):
-                if closed.is_set():
-                    break
-                self._do_job(kind)
-
-    def _take_job(self, kind: str) -> tuple[Any, RollingDesign] | None:
-        req = self._jobs.pop(kind, None)
-        if req is None:
-            return None
-        return req, self.rolling.model_copy(deep=True)
-
-    def _do_job(self, kind: str) -> None:
+    def _do_job(self, kind: str, job: tuple[Any, RollingDesign]) -> None:
+        """On the worker, outside the session lock: the run or the gait, then show it."""
         settings = self.session.settings
-        job = self.session.call(named("reading the design", lambda: self._take_job(kind)))
-        if job is None:
-            return
         req, design = job
-        self._busy = True
-        self.session.call(self._set_busy, True)
         try:
             if kind == "run":
                 out = rr.run(
@@ -558,12 +489,6 @@ class RollingStudio:
         except Exception as exc:
             self.session.report_error(f"the {kind} failed", exc)
             self.session.call(self._show_job_error, kind, f"the {kind} failed: {exc}")
-        finally:
-            self._busy = False
-            self.session.call(self._set_busy, False)
-            with self.job_done:
-                self.jobs += 1
-                self.job_done.notify_all()
 
     def _set_busy(self, busy: bool) -> None:
         self.gui.run.disabled = busy
@@ -628,7 +553,7 @@ class RollingStudio:
             b = result.body
             traj = Trajectory(t=result.t, x=b[:, 0], y=b[:, 1], z=b[:, 2], beta=0 * result.t)
             controls = self.gui.walk_playback
-        self.playback.set_speed(float(controls.speed.value.rstrip("×")))
+        self.playback.set_speed(controls.speed_factor)
         self.playback.set_loop(controls.loop.value)
         self.playback.load(traj)
 
@@ -654,9 +579,6 @@ class RollingStudio:
 
     # -- playback --------------------------------------------------------------------------
 
-    def _frame_from_thread(self, t: float) -> None:
-        self.session.call(self._show_time, t)
-
     def _show_time(self, t: float) -> None:
         if self.scene is None:
             return
@@ -669,7 +591,7 @@ class RollingStudio:
         else:
             return
         self._follow_camera()
-        controls.time.value = float(min(max(t, controls.time.min), controls.time.max))
+        controls.show_time(t)
 
     @staticmethod
     def _bracket(ts: np.ndarray, t: float) -> tuple[int, int, float]:
@@ -727,14 +649,6 @@ class RollingStudio:
     def _on_show_path(self, event: Any) -> None:
         self.scene.set_path_visible(bool(event.target.value))
 
-    def _on_follow(self, event: Any) -> None:
-        self.camera.forget_offsets()
-        if event.target.value:
-            self._follow_camera()
-
-    def reset_camera(self) -> None:
-        self.camera.reset(self.scene.robot_position())
-
     def _frame_path(self, x: np.ndarray, y: np.ndarray) -> None:
         """Point the camera so that a run's whole path is in view."""
         lo = np.array([float(np.min(x)), float(np.min(y))])
@@ -744,29 +658,11 @@ class RollingStudio:
         direction = CAMERA_OFFSET / np.linalg.norm(CAMERA_OFFSET)
         self.camera.place(self.scene.robot_position(), centre + direction * extent * 1.3, centre)
 
-    def _follow_camera(self) -> None:
-        self.camera.follow(self.scene.robot_position(), bool(self.gui.follow.value))
-
-    def show_save_state(self, state: str, detail: str = "") -> None:
-        if self.gui is not None:
-            self.gui.set_save_state(state, self.design.revision if self.design else None, detail)
-
-    def show_error(self, message: str) -> None:
-        if self.gui is not None:
-            self.gui.set_status("⚠ " + md_escape(message))
-
     # -- teardown --------------------------------------------------------------------------
 
-    def _close(self) -> None:
-        self.playback.close()
-        self._job_wanted.set()
-        if self.scene is not None:
-            self.scene.release()
+    def _forget_results(self) -> None:
         self.run_result = None
         self.walk_result = None
-
-    def threads(self) -> list[threading.Thread]:
-        return [t for t in (self.playback.thread, self._job_thread) if t is not None]
 
 
 __all__ = ["RUN_LABELS", "RollingStudio", "Timing"]

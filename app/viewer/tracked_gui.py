@@ -14,11 +14,9 @@ from __future__ import annotations
 
 import math
 import typing
-from dataclasses import dataclass
 
 import numpy as np
 import viser
-import viser.uplot as vu
 from pydantic import BaseModel
 
 from app.core.tracked.mechanism import Mechanism
@@ -31,6 +29,12 @@ from app.core.tracked.params import (
 )
 from app.core.tracked.profiles import ArcProfile, StraightProfile, TurnProfile
 from app.core.tracked.simulate import SimulationResult
+from app.viewer.markdown import expression_message as expression_message  # for callers
+from app.viewer.markdown import md_escape, set_message
+from app.viewer.playback_panel import ResultPanel
+from app.viewer.plots import decimate, fill_plots
+from app.viewer.studio_gui import StudioGui
+from app.viewer.units import Display, number_input
 
 DEG = 180.0 / math.pi
 
@@ -51,23 +55,6 @@ PROFILE_TITLES = {
 }
 
 SPEEDS = ("0.25×", "0.5×", "1×", "2×", "4×")
-MAX_PLOT_POINTS = 2000  # samples sent to a plot; the trajectory itself keeps all of them
-
-
-@dataclass(frozen=True)
-class Display:
-    """How a stored SI value is shown: ``shown = stored * factor``."""
-
-    unit: str
-    factor: float = 1.0
-    step: float | None = None
-    precision: int = 4
-
-    def show(self, si: float) -> float:
-        return float(si) * self.factor
-
-    def store(self, shown: float) -> float:
-        return float(shown) / self.factor
 
 
 PARAM_DISPLAY: dict[str, Display] = {
@@ -131,24 +118,11 @@ def label_for(symbol: str, unit: str) -> str:
     return f"{pretty_symbol(symbol)} [{unit}]" if unit and unit != "–" else pretty_symbol(symbol)
 
 
-def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
-    """Indices of at most ``limit`` evenly spread samples, first and last included."""
-    if n <= limit:
-        return slice(None)
-    return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
-
-
-def _number(gui: viser.GuiApi, label: str, value: float, display: Display, hint: str):
-    handle = gui.add_number(label, display.show(value), step=display.step, hint=hint)
-    handle.precision = display.precision
-    return handle
-
-
-class TrackedGui:
+class TrackedGui(StudioGui):
     """All widgets of one client's tracked studio, with getters/setters in SI units."""
 
     def __init__(self, gui: viser.GuiApi) -> None:
-        self.gui = gui
+        super().__init__(gui)
         self.params: dict[str, viser.GuiNumberHandle] = {}
         self.profile_inputs: dict[str, dict[str, viser.GuiNumberHandle]] = {}
         self.profile_folders: dict[str, viser.GuiFolderHandle] = {}
@@ -157,12 +131,10 @@ class TrackedGui:
     # -- construction --------------------------------------------------------------------
 
     def build(self, design_name: str, mechanism: Mechanism | None = None) -> None:
-        from app.viewer.tracked_fit_gui import FitGui  # imports this module's Display
+        from app.viewer.tracked_fit_gui import FitGui  # it imports names from this module
 
         gui = self.gui
-        self.title = gui.add_markdown(f"**{_md_escape(design_name)}** · tracked in-pipe robot")
-        self.save_state = gui.add_markdown("")  # saved / saving / not saved (autosave)
-        self.status = gui.add_markdown("", visible=False)
+        self._build_header(f"**{md_escape(design_name)}** · tracked in-pipe robot")
         self.tabs = gui.add_tab_group()
         self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
         self.tab_fit = self.tabs.add_tab("Fit", icon=viser.Icon.RULER_MEASURE)
@@ -205,7 +177,7 @@ class TrackedGui:
                 hint = description
                 if display.unit != si_unit and si_unit:
                     hint += f" Shown in {display.unit}; stored in {si_unit}."
-                self.params[name] = _number(
+                self.params[name] = number_input(
                     gui, label_for(symbol, display.unit), getattr(defaults, name), display, hint
                 )
             self.params_message = gui.add_markdown("", visible=False)
@@ -216,8 +188,8 @@ class TrackedGui:
         self.constant_folder = gui.add_folder("Sprocket torques")
         with self.constant_folder:
             self.torque_numbers = (
-                _number(gui, "M_n1 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 1."),
-                _number(gui, "M_n2 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 2."),
+                number_input(gui, "M_n1 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 1."),
+                number_input(gui, "M_n2 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 2."),
             )
         self.function_folder = gui.add_folder("Torque functions of time", visible=False)
         with self.function_folder:
@@ -251,7 +223,7 @@ class TrackedGui:
                             continue
                         _, si_unit, description = field_meta(model, name)
                         display = profile_display(model, name)
-                        inputs[name] = _number(
+                        inputs[name] = number_input(
                             gui,
                             label_for(name, display.unit),
                             getattr(defaults, name),
@@ -260,25 +232,20 @@ class TrackedGui:
                         )
                 self.profile_inputs[kind] = inputs
             self.profile_duration = gui.add_markdown("")
-        self.t_end = _number(gui, "t_end [s]", 5.0, T_END, "Duration of a torque run.")
-        self.dt = _number(gui, "dt [s]", 0.01, DT, "Output step of the run.")
+        self.t_end = number_input(gui, "t_end [s]", 5.0, T_END, "Duration of a torque run.")
+        self.dt = number_input(gui, "dt [s]", 0.01, DT, "Output step of the run.")
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
         self.auto_rerun = gui.add_checkbox(
             "Re-run on change",
             True,
             hint="After a first run, re-run on every change of the design.",
         )
-        self.sim_message = gui.add_markdown("", visible=False)
-        self.playback_folder = gui.add_folder("Playback", visible=False)
-        with self.playback_folder:
-            self.play = gui.add_button("Play", icon=viser.Icon.PLAYER_PLAY)
-            self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
-            self.time = gui.add_slider("Time [s]", min=0.0, max=1.0, step=0.01, initial_value=0.0)
-            self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="1×")
-            self.loop = gui.add_checkbox("Loop", False)
-        self.results_folder = gui.add_folder("Results", visible=False)
-        with self.results_folder:
-            self.summary = gui.add_markdown("")
+        r = ResultPanel(gui, SPEEDS, playback="Playback", results="Results")
+        self.sim_message, self.results_folder, self.summary = r.message, r.folder, r.summary
+        self.playback_panel = p = r.playback
+        # the panel's handles under their own names too (callers and tests use them)
+        self.playback_folder, self.play, self.pause = p.folder, p.play, p.pause
+        self.time, self.speed, self.loop = p.time, p.speed, p.loop
 
     def _build_view(self) -> None:
         gui = self.gui
@@ -301,7 +268,7 @@ class TrackedGui:
     # -- design <-> widgets --------------------------------------------------------------
 
     def show_preset_note(self, name: str) -> None:
-        self.preset_note.content = f"<small>{_md_escape(PRESET_DESCRIPTIONS.get(name, ''))}</small>"
+        self.preset_note.content = f"<small>{md_escape(PRESET_DESCRIPTIONS.get(name, ''))}</small>"
 
     def set_params(self, params: TrackedParams) -> None:
         for name, handle in self.params.items():
@@ -312,26 +279,10 @@ class TrackedGui:
         return param_display(name).store(self.params[name].value)
 
     def set_param_message(self, text: str) -> None:
-        self.params_message.content = text
-        self.params_message.visible = bool(text)
+        set_message(self.params_message, text)
 
     def set_sim_message(self, text: str) -> None:
-        self.sim_message.content = text
-        self.sim_message.visible = bool(text)
-
-    def set_status(self, text: str) -> None:
-        self.status.content = text
-        self.status.visible = bool(text)
-
-    def set_save_state(self, state: str, revision: int | None = None, detail: str = "") -> None:
-        """``saving``, ``saved`` (with the stored revision) or ``error`` (with why)."""
-        if state == "saving":
-            text = "<small>… Saving</small>"
-        elif state == "saved":
-            text = f"<small>✓ Saved · revision {revision}</small>"
-        else:
-            text = f"<small>⚠ Not saved{': ' + _md_escape(detail) if detail else ''}</small>"
-        self.save_state.content = text
+        set_message(self.sim_message, text)
 
     def show_mode(self, mode: str) -> None:
         self.constant_folder.visible = mode == MODE_CONSTANT
@@ -357,9 +308,7 @@ class TrackedGui:
             handle.value = profile_display(model, name).show(getattr(profile, name))
 
     def set_expression_message(self, index: int, text: str) -> None:
-        handle = self.torque_text_messages[index]
-        handle.content = text
-        handle.visible = bool(text)
+        set_message(self.torque_text_messages[index], text)
 
     # -- results -------------------------------------------------------------------------
 
@@ -390,49 +339,4 @@ class TrackedGui:
         self.summary.content = summary
         self.results_folder.visible = True
         self.playback_folder.visible = True
-        for key, (title, data, labels, colors) in series.items():
-            handle = self.plots.get(key)
-            if handle is not None:
-                handle.data = data
-                continue
-            with self.results_folder:
-                self.plots[key] = self.gui.add_uplot(
-                    data=data,
-                    series=(
-                        vu.Series(label="t [s]"),
-                        *(
-                            vu.Series(label=label, stroke=color, width=2)
-                            for label, color in zip(labels, colors, strict=True)
-                        ),
-                    ),
-                    title=title,
-                    scales={"x": vu.Scale(time=False, auto=True)},
-                    legend=vu.Legend(show=True),
-                    aspect=1.6,
-                )
-
-    def set_time_range(self, t_end: float, dt: float) -> None:
-        step = max(float(dt), t_end / 10_000) if t_end > 0 else 0.01
-        self.time.max = max(float(t_end), step)
-        self.time.step = step
-        self.time.precision = max(2, min(6, -int(math.floor(math.log10(step))) if step < 1 else 2))
-
-
-def _md_escape(text: str) -> str:
-    out = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    for ch in "\\`*_[]#|":
-        out = out.replace(ch, "\\" + ch)
-    return out
-
-
-def md_escape(text: str) -> str:
-    return _md_escape(text)
-
-
-def expression_message(text: str, column: int | None, message: str) -> str:
-    """Inline parse error: the message and a caret under the column (1-based)."""
-    if column is None:
-        return f"⚠ {_md_escape(message)}"
-    line = text.replace("\n", " ")
-    caret = " " * max(column - 1, 0) + "^"
-    return f"⚠ column {column}: {_md_escape(message)}\n\n```\n{line}\n{caret}\n```"
+        fill_plots(self.gui, self.plots, self.results_folder, series)

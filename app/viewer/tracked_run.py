@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.core.errors import error_message
-from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
+from app.core.motion import MotionEvaluationError, MotionSyntaxError
 from app.core.tracked.autofit import AutofitResult, autofit
 from app.core.tracked.design import DriveSetup, ElbowSetup, TrackedDesign, drive_torques_for
 from app.core.tracked.drives import DriveTorqueResult
@@ -60,6 +60,8 @@ from app.core.tracked.simulate import (
     SimulationTimeout,
     simulate,
 )
+from app.viewer import expressions
+from app.viewer.expressions import ExpressionCheck
 
 __all__ = [
     "ExpressionCheck",
@@ -108,23 +110,9 @@ class RunOutcome:
     mode: str
 
 
-@dataclass(frozen=True)
-class ExpressionCheck:
-    ok: bool
-    message: str = ""
-    column: int | None = None
-    warnings: tuple[str, ...] = ()
-
-
 def check_expression(text: str) -> ExpressionCheck:
-    """Parse a motion function of ``time``; on a syntax error say where."""
-    if not text.strip():
-        return ExpressionCheck(False, "enter a motion function of time, e.g. 0.2*sin(time)")
-    try:
-        fn = compile_expression(text)
-    except MotionSyntaxError as exc:
-        return ExpressionCheck(False, exc.message, exc.column)
-    return ExpressionCheck(True, warnings=tuple(fn.warnings))
+    """Parse a torque function of ``time``; on a syntax error say where."""
+    return expressions.check_expression(text, example="0.2*sin(time)")
 
 
 def duration_of(design: TrackedDesign) -> float | None:

@@ -3,11 +3,13 @@
 Flow of an edit: a widget's callback (guarded by the session) validates the new value with
 the core's pydantic models, saves the design (``designs.update(..., base_revision=...)``),
 updates the scene handles that depend on it and, once a run exists, asks for a re-run. Runs
-happen on the session's own worker thread, outside the session lock, so scrubbing and
-editing stay responsive while the core integrates; requests that arrive during a run are
-coalesced into one more run with the latest design.
+happen on the session's own worker thread (:class:`~app.viewer.run_worker.RunWorker`),
+outside the session lock, so scrubbing and editing stay responsive while the core
+integrates; requests that arrive during a run are coalesced into one more run with the
+latest design.
 
-The Fit tab is :class:`~app.viewer.tracked_fit_panel.FitPanel`.
+The Fit tab is :class:`~app.viewer.tracked_fit_panel.FitPanel`; what both studios share
+(camera, playback clock, save state, teardown) is :class:`~app.viewer.studio_base.StudioBase`.
 """
 
 from __future__ import annotations
@@ -24,8 +26,11 @@ from app.core.designs import Design
 from app.core.tracked.design import SimulationSetup, TrackedDesign
 from app.core.tracked.params import PRESETS, TrackedParams
 from app.viewer.callbacks import named, same_value
-from app.viewer.camera import CameraFollower
-from app.viewer.playback import Playback, Trajectory
+from app.viewer.expressions import check_feedback
+from app.viewer.markdown import md_escape
+from app.viewer.playback import Trajectory
+from app.viewer.run_worker import RunWorker
+from app.viewer.studio_base import StudioBase
 from app.viewer.tracked_fit_panel import FitPanel
 from app.viewer.tracked_gui import (
     DEG,
@@ -37,9 +42,7 @@ from app.viewer.tracked_gui import (
     T_END,
     TORQUE,
     TrackedGui,
-    expression_message,
     field_meta,
-    md_escape,
     param_display,
     pretty_symbol,
 )
@@ -72,34 +75,36 @@ def _as_float(text: str) -> float | None:
     return value if math.isfinite(value) else None
 
 
-class TrackedStudio:
+class TrackedStudio(StudioBase):
+    gui: TrackedGui | None
+    scene: TrackedScene | None
+
     def __init__(self, session: Any) -> None:
-        self.session = session
-        self.client = session.client
-        self.gui: TrackedGui | None = None
-        self.scene: TrackedScene | None = None
+        super().__init__(session, CAMERA_OFFSET, CAMERA_TARGET)
         self.trajectory: Trajectory | None = None
         self.result = None
-        self.runs = 0  # completed runs (tests wait on it)
         self._profiles: dict[str, Any] = {kind: model() for kind, model in PROFILE_MODELS.items()}
         self._constants = (0.2, 0.2)
         self._texts = ("0.2", "0.2")
-        self.camera = CameraFollower(self.client, CAMERA_OFFSET, CAMERA_TARGET)
-        cid = session.client_id
-        self.playback = Playback(
-            self._frame_from_thread,
-            name=f"studio-playback-{cid}",
-            lock=session.lock,
+        self.worker = RunWorker(
+            session,
+            name=f"studio-run-{session.client_id}",
+            kinds=("run",),
+            read=lambda _kind, _request: self.tracked.model_copy(deep=True),
+            work=lambda _kind, design: self._run(design),
+            on_busy=self._set_running,
         )
-        self._run_wanted = threading.Event()
-        self._run_thread: threading.Thread | None = None
-        self._running = False
-        self.run_done = threading.Condition()
         self.fitting = FitPanel(self)
 
     @property
-    def design(self) -> Design:
-        return self.session.design
+    def runs(self) -> int:
+        """Completed runs (tests wait on it)."""
+        return self.worker.completed
+
+    @property
+    def run_done(self) -> threading.Condition:
+        """Notified after every run."""
+        return self.worker.done
 
     @property
     def tracked(self) -> TrackedDesign:
@@ -143,11 +148,7 @@ class TrackedStudio:
         g.t_end.on_update(guard(self._on_t_end))
         g.dt.on_update(guard(self._on_dt))
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
-        g.play.on_click(guard(named("play", lambda _e: self.playback.play())))
-        g.pause.on_click(guard(named("pause", lambda _e: self.playback.pause())))
-        g.time.on_update(guard(self._on_scrub))
-        g.speed.on_update(guard(self._on_speed))
-        g.loop.on_update(guard(named("loop", lambda e: self.playback.set_loop(e.target.value))))
+        self._wire_playback(g.playback_panel)
         g.follow.on_update(guard(self._on_follow))
         g.cut_pipe.on_update(
             guard(named("cutting the pipe open", lambda e: self.scene.set_cut(e.target.value)))
@@ -309,16 +310,8 @@ class TrackedStudio:
 
     def _check_text(self, index: int, text: str) -> bool:
         check = check_expression(text)
-        if not check.ok:
-            self.gui.set_expression_message(
-                index, expression_message(text, check.column, check.message)
-            )
-            return False
-        warn = "; ".join(check.warnings)
-        self.gui.set_expression_message(
-            index, f"<small>ℹ {md_escape(warn)}</small>" if warn else ""
-        )
-        return True
+        self.gui.set_expression_message(index, check_feedback(text, check))
+        return check.ok
 
     def _on_profile_kind(self, event: Any) -> None:
         self.gui.show_profile_kind(event.target.value)
@@ -417,50 +410,22 @@ class TrackedStudio:
 
     def request_run(self) -> None:
         """Ask for a run of the current design (coalesced; runs on the session's worker)."""
-        if self.session.closed.is_set():
-            return
-        self._run_wanted.set()
-        if self._run_thread is None:
-            self._run_thread = threading.Thread(
-                target=self._run_loop, name=f"studio-run-{self.session.client_id}", daemon=True
-            )
-            self._run_thread.start()
-        if not self._running:
+        if self.worker.submit("run") and not self.worker.busy:
             self.gui.set_sim_message("Running…")
 
-    def _run_loop(self) -> None:
-        closed = self.session.closed
-        while not closed.is_set():
-            if not self._run_wanted.wait(timeout=0.5):
-                continue
-            self._run_wanted.clear()
-            if closed.is_set():
-                break
-            design = self.session.call(
-                named("reading the design", lambda: self.tracked.model_copy(deep=True))
+    def _run(self, design: TrackedDesign) -> None:
+        """On the worker, outside the session lock: simulate, then show it under the lock."""
+        settings = self.session.settings
+        try:
+            outcome = run_design(
+                design, max_samples=settings.max_samples, timeout_s=settings.simulation_timeout_s
             )
-            if design is None:
-                continue
-            self._running = True
-            self.session.call(self._set_running, True)
-            try:
-                outcome = run_design(
-                    design,
-                    max_samples=self.session.settings.max_samples,
-                    timeout_s=self.session.settings.simulation_timeout_s,
-                )
-            except RunError as exc:
-                self.session.call(self._show_run_error, str(exc))
-            except Exception as exc:
-                self.session.report_error("the simulation failed", exc)
-            else:
-                self.session.call(self._show_outcome, outcome)
-            finally:
-                self._running = False
-                self.session.call(self._set_running, False)
-                with self.run_done:
-                    self.runs += 1
-                    self.run_done.notify_all()
+        except RunError as exc:
+            self.session.call(self._show_run_error, str(exc))
+        except Exception as exc:
+            self.session.report_error("the simulation failed", exc)
+        else:
+            self.session.call(self._show_outcome, outcome)
 
     def _set_running(self, running: bool) -> None:
         self.gui.run.disabled = running
@@ -489,7 +454,7 @@ class TrackedStudio:
         )
         self.gui.set_sim_message(("Warnings:" + warnings) if warnings else "")
         self.gui.show_result(r, summary)
-        self.gui.set_time_range(self.trajectory.t_end, dt)
+        self.gui.playback_panel.set_range(self.trajectory.t_end, dt)
         self.scene.show_path(self.trajectory.x, self.trajectory.y, self.trajectory.z)
         self.playback.load(self.trajectory)
         if was_playing or at > 0:
@@ -499,9 +464,6 @@ class TrackedStudio:
 
     # -- playback ------------------------------------------------------------------------
 
-    def _frame_from_thread(self, t: float) -> None:
-        self.session.call(self._show_time, t)
-
     def _show_time(self, t: float) -> None:
         if self.trajectory is None or self.scene is None:
             return
@@ -510,47 +472,17 @@ class TrackedStudio:
         pose = self.trajectory.pose_at(t)
         self.scene.set_pose(pose.x, pose.y, pose.z, pose.beta)
         self._follow_camera()
-        self.gui.time.value = float(min(max(t, self.gui.time.min), self.gui.time.max))
-
-    def _on_scrub(self, event: Any) -> None:
-        self.playback.pause()
-        self.playback.seek(event.target.value)
-
-    def _on_speed(self, event: Any) -> None:
-        self.playback.set_speed(float(event.target.value.rstrip("×")))
-
-    # -- view ----------------------------------------------------------------------------
-
-    def _on_follow(self, event: Any) -> None:
-        self.camera.forget_offsets()
-        if event.target.value:
-            self._follow_camera()
-
-    def reset_camera(self) -> None:
-        self.camera.reset(self.scene.robot_position())
-
-    def _follow_camera(self) -> None:
-        self.camera.follow(self.scene.robot_position(), bool(self.gui.follow.value))
-
-    def show_save_state(self, state: str, detail: str = "") -> None:
-        if self.gui is not None:
-            self.gui.set_save_state(state, self.design.revision if self.design else None, detail)
-
-    def show_error(self, message: str) -> None:
-        if self.gui is not None:
-            self.gui.set_status("⚠ " + md_escape(message))
+        self.gui.playback_panel.show_time(t)
 
     # -- teardown ------------------------------------------------------------------------
 
     def _close(self) -> None:
         self.fitting.close()
-        self.playback.close()
-        self._run_wanted.set()  # wake the run loop so that it sees `closed`
-        if self.scene is not None:
-            self.scene.release()
+        super()._close()
+
+    def _forget_results(self) -> None:
         self.trajectory = None
         self.result = None
 
     def threads(self) -> list[threading.Thread]:
-        threads = (self.playback.thread, self._run_thread, *self.fitting.threads())
-        return [t for t in threads if t is not None]
+        return [*super().threads(), *self.fitting.threads()]

@@ -1,0 +1,65 @@
+"""The studios' result plots (uPlot): fewer samples than the result, one style for all.
+
+A plot gets at most :data:`MAX_PLOT_POINTS` samples: uPlot's data travels over the
+websocket, and a long run has far more samples than a plot has pixels.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import viser
+import viser.uplot as vu
+
+MAX_PLOT_POINTS = 2000  # samples sent to a plot; the result itself keeps all of them
+
+#: One series of plots: key → (title, (t, y1, y2, ...), labels of y1..., colours of y1...).
+PlotSeries = dict[str, tuple[str, tuple, Sequence[str], Sequence[str]]]
+
+
+def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
+    """Indices of at most ``limit`` evenly spread samples, first and last included."""
+    if n <= limit:
+        return slice(None)
+    return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
+
+
+def add_plot(
+    gui: viser.GuiApi,
+    title: str,
+    data: tuple,
+    labels: Sequence[str],
+    colors: Sequence[str],
+    x: str = "t [s]",
+) -> viser.GuiUplotHandle:
+    """A line plot of ``data = (x, y1, y2, ...)`` with a legend; ``x`` the x axis' label."""
+    return gui.add_uplot(
+        data=data,
+        series=(
+            vu.Series(label=x),
+            *(
+                vu.Series(label=lab, stroke=c, width=2)
+                for lab, c in zip(labels, colors, strict=False)
+            ),
+        ),
+        title=title,
+        scales={"x": vu.Scale(time=False, auto=True)},
+        legend=vu.Legend(show=True),
+        aspect=1.6,
+    )
+
+
+def fill_plots(gui: viser.GuiApi, plots: dict[str, Any], folder: Any, series: PlotSeries) -> None:
+    """Show ``series`` in the plots ``plots`` (key → handle): new data for a plot of the same
+    series, else (first time, another number of series) the plot made anew in ``folder``."""
+    for key, (title, data, labels, colors) in series.items():
+        handle = plots.get(key)
+        if handle is not None and len(data) == len(handle.series):
+            handle.data = data
+            continue
+        if handle is not None:
+            handle.remove()
+        with folder:
+            plots[key] = add_plot(gui, title, data, labels, colors)
