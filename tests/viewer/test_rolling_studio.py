@@ -89,9 +89,8 @@ def test_hip_slider_saves_and_moves_the_cm_at_once(viewer, repo, make_rolling, o
     assert studio.scene.cm.position == pytest.approx(tuple(mass_properties(saved.rolling).mc))
     assert "Saved · revision 2" in studio.gui.save_state.content
     assert studio.gui.preset.value == "(modified)"
-    timing = studio.last_timing
-    assert timing is not None and timing.total < 0.05  # validate + save + analyze + redraw
-    assert timing.analyze < 0.02
+    timing = studio.last_timing  # the split the Rolling tab shows (figures: bench/)
+    assert timing is not None and 0 < timing.analyze < timing.shown <= timing.total
 
     browser.set_value(studio.gui.all_hips, -20.0)
     saved = _wait_saved(repo, design.id, 3)
@@ -439,33 +438,18 @@ def test_run_geometry_helpers():
     assert info.value.loc == ("motors", 3)
 
 
-def test_edit_latency_is_a_few_milliseconds(viewer, repo, make_rolling, open_browser, capsys):
-    """slider → validate → save → analyze → redraw, measured in the session (the figure
-    the studio shows in its Rolling tab)."""
+def test_every_edit_is_shown_and_saved(viewer, repo, make_rolling, open_browser):
+    """20 slider edits: each is shown (a new timing split) and saved (20 revisions); the
+    latency figures are bench/bench_viewer_rolling.py's."""
     design = make_rolling()
     browser, session = open_browser(design.id)
     studio = session.view
-    totals = []
     for angle in range(31, 51):
         before = studio.last_timing
         browser.set_value(studio.gui.hips[2], float(angle))
-        timing = wait_for(
+        wait_for(
             lambda b=before: studio.last_timing is not b and studio.last_timing,
             what="the edit to be shown",
         )
-        totals.append(timing)
     assert repo.get(design.id).revision == 21
-
-    def median(values: list[float]) -> float:
-        return sorted(values)[len(values) // 2]
-
-    shown = median([t.shown for t in totals])
-    total = median([t.total for t in totals])
-    ana = median([t.analyze for t in totals])
-    with capsys.disabled():
-        print(
-            f"\nrolling studio edit (median of 20): drawn and analysed {shown * 1e3:.2f} ms "
-            f"after the callback (analyze, both models {ana * 1e3:.2f} ms), saved "
-            f"{total * 1e3:.2f} ms after it"
-        )
-    assert shown < 0.03 and total < 0.05
+    assert repo.get(design.id).rolling.legs[2].hip_angle == pytest.approx(math.radians(50.0))
