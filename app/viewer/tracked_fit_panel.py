@@ -198,6 +198,7 @@ class FitPanel:
             draw_ms=(drawn - checked) * 1e3,
             built=self.scene.fit.mesh_builds > builds,
         )
+        self.studio.show_track_spacing()  # the Parameters tab's note beside H
         self.studio.client.flush()  # send now, not at the end of viser's 1/60 s window
         self.checks += 1  # last: everything of this check is shown
 

@@ -181,6 +181,14 @@ class TrackedGui(StudioGui):
                     gui, label_for(symbol, display.unit), getattr(defaults, name), display, hint
                 )
             self.params_message = gui.add_markdown("", visible=False)
+            self.spacing_note = gui.add_markdown("")
+            self.use_spacing = gui.add_button(
+                "H from the mechanism",
+                icon=viser.Icon.RULER_MEASURE,
+                hint="Set H to the lateral distance between the tracks' running-surface "
+                "centres at the Fit tab's joints. H is the planar model's own parameter "
+                "otherwise: the mechanism does not change it.",
+            )
 
     def _build_simulate(self) -> None:
         gui = self.gui
@@ -273,6 +281,19 @@ class TrackedGui(StudioGui):
     def set_params(self, params: TrackedParams) -> None:
         for name, handle in self.params.items():
             handle.value = param_display(name).show(getattr(params, name))
+
+    def show_track_spacing(self, spacing: float | None, H: float) -> None:
+        """The mechanism's track spacing beside the dynamics' H (mm)."""
+        if spacing is None:
+            self.spacing_note.content = ""
+            self.use_spacing.disabled = True
+            return
+        same = abs(spacing - H) < 5e-5
+        self.spacing_note.content = (
+            f"<small>Mechanism at the Fit tab's joints: tracks {spacing * 1e3:.1f} mm apart "
+            f"(H = {H * 1e3:.1f} mm{', the same' if same else ''}).</small>"
+        )
+        self.use_spacing.disabled = same
 
     def param_value(self, name: str) -> float:
         """The SI value the input of ``name`` holds."""

@@ -29,7 +29,13 @@ import numpy as np
 from app.core.errors import error_message
 from app.core.motion import MotionEvaluationError, MotionSyntaxError
 from app.core.tracked.autofit import AutofitResult, autofit
-from app.core.tracked.design import DriveSetup, ElbowSetup, TrackedDesign, drive_torques_for
+from app.core.tracked.design import (
+    DriveSetup,
+    ElbowSetup,
+    TrackedDesign,
+    drive_torques_for,
+    track_spacing,
+)
 from app.core.tracked.drives import DriveTorqueResult
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.elbow import ElbowResult, elbow_passage, elbow_pose
@@ -73,6 +79,7 @@ __all__ = [
     "DriveSetup",
     "DriveTorqueResult",
     "drive_margins",
+    "track_spacing_of",
     "driven_links",
     "validate_drives",
     "EPS",
@@ -229,6 +236,15 @@ def validate_drives(fields: dict) -> DriveSetup:
 def drive_margins(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
     """Holding torques, ratings and the limiting drive of one configuration (~1 ms)."""
     return drive_torques_for(mech, joints, setup)
+
+
+def track_spacing_of(mech: Mechanism, joints: Joints) -> float | None:
+    """The mechanism's lateral track distance (m) at ``joints``; ``None`` if they are not a
+    valid configuration of it."""
+    try:
+        return track_spacing(mech, joints)
+    except ValueError:
+        return None
 
 
 def driven_links(mech: Mechanism) -> dict[str, str]:

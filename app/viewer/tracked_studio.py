@@ -24,6 +24,7 @@ from pydantic import ValidationError
 
 from app.core.designs import Design
 from app.core.tracked.design import SimulationSetup, TrackedDesign
+from app.core.tracked.mechanism import Joints
 from app.core.tracked.params import PRESETS, TrackedParams
 from app.viewer.callbacks import named, same_value
 from app.viewer.expressions import check_feedback
@@ -46,7 +47,13 @@ from app.viewer.tracked_gui import (
     param_display,
     pretty_symbol,
 )
-from app.viewer.tracked_run import RunError, check_expression, duration_of, run_design
+from app.viewer.tracked_run import (
+    RunError,
+    check_expression,
+    duration_of,
+    run_design,
+    track_spacing_of,
+)
 from app.viewer.tracked_scene import TrackedScene
 
 log = logging.getLogger(__name__)
@@ -148,6 +155,9 @@ class TrackedStudio(StudioBase):
         g.t_end.on_update(guard(self._on_t_end))
         g.dt.on_update(guard(self._on_dt))
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
+        g.use_spacing.on_click(
+            guard(named("taking H from the mechanism", lambda _e: self.use_track_spacing()))
+        )
         self._wire_playback(g.playback_panel)
         g.follow.on_update(guard(self._on_follow))
         g.cut_pipe.on_update(
@@ -172,6 +182,7 @@ class TrackedStudio(StudioBase):
         g.slope_form.value = d.slope_form
         g.set_params(d.params)
         g.set_param_message("")
+        self.show_track_spacing()
         setup = d.simulation
         if setup.profile is not None:
             self._profiles[setup.profile.kind] = setup.profile
@@ -265,7 +276,25 @@ class TrackedStudio(StudioBase):
         self.gui.set_param_message("")
         if name == "H":
             self._show_duration()
+            self.show_track_spacing()
         self._after_design_change()
+
+    def _shown_joints(self) -> Joints:
+        """The joints the Fit tab shows (the stored ones unless an edit is being saved)."""
+        return self.fitting.joints if self.fitting.joints is not None else self.tracked.joints
+
+    def show_track_spacing(self) -> None:
+        spacing = track_spacing_of(self.tracked.mechanism, self._shown_joints())
+        self.gui.show_track_spacing(spacing, self.tracked.params.H)
+
+    def use_track_spacing(self) -> None:
+        """Set H to the mechanism's track spacing, through the parameter's own edit path."""
+        spacing = track_spacing_of(self.tracked.mechanism, self._shown_joints())
+        if spacing is None:
+            return
+        handle = self.gui.params["H"]
+        handle.value = param_display("H").show(spacing)
+        self._on_param("H", handle)
 
     def _on_mode(self, event: Any) -> None:
         mode = event.target.value

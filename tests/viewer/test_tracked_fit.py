@@ -568,3 +568,39 @@ def test_drive_margins_colour_the_drives_and_follow_the_set_up(
     assert gui2.payload.value == "40"
     assert gui2.rated_fraction.value == pytest.approx(10.0)
     assert session.errors == [] and session2.errors == []
+
+
+def test_h_from_the_mechanism_follows_the_fit_joints(viewer, repo, make_design, open_browser):
+    """The Parameters tab shows the mechanism's track spacing beside H; the button sets H to
+    it (by hand: twice the running-surface centre's lateral offset, ρ sin μ + h sin τ)."""
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    mech = design.tracked.mechanism
+
+    def by_hand(joints: Joints) -> float:
+        q = joints.model_dump()
+        f, r, arm = q["left_front_ring"], q["left_rear_ring"], q["left_arm"]
+        mu, delta = (f + r) / 2, (f - r) / 2
+        rp, la, h = mech.ring_pivot_radius, mech.arm_length, mech.pivot_height
+        rho = rp * math.cos(delta) + math.sqrt(la**2 - (rp * math.sin(delta)) ** 2)
+        beta = math.asin(rp * math.sin(delta) / la)
+        return 2 * (rho * math.sin(mu) + h * math.sin(mu - beta + arm))
+
+    spacing = by_hand(design.tracked.joints)
+    note = studio.gui.spacing_note
+    assert f"{spacing * 1e3:.1f} mm apart" in note.content and "H = 120.0 mm" in note.content
+    # a symmetric move of the arm drives changes the spacing and the note at once
+    _edit(browser, studio, studio.gui.fit.joints["left_arm"], 45.0)
+    _edit(browser, studio, studio.gui.fit.joints["right_arm"], 45.0)
+    moved = by_hand(studio.fitting.joints)
+    assert moved != pytest.approx(spacing)
+    wait_for(lambda: f"{moved * 1e3:.1f} mm apart" in note.content, what="the note updated")
+    browser.click(studio.gui.use_spacing)
+    wait_for(
+        lambda: repo.get(design.id).tracked.params.H == pytest.approx(moved, abs=5e-5),
+        what="H saved from the mechanism",
+    )
+    assert studio.gui.params["H"].value == pytest.approx(moved * 1e3, abs=0.05)
+    wait_for(lambda: "the same" in note.content, what="the note saying H is the same")
+    assert studio.gui.use_spacing.disabled and session.errors == []
