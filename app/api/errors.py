@@ -16,6 +16,8 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
+from app.core.tracked.mechanism import JOINT_NAMES
+
 log = logging.getLogger(__name__)
 
 
@@ -60,7 +62,12 @@ def _clean(value: Any) -> Any:
 
 # Core validators raise "<field>: <why>" for cross-field rules (a model-level error, whose loc
 # pydantic gives as the model): move the named field into loc so the 422 names it.
-_NAMED = re.compile(r"^(?:Value error, )?([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?: ")
+# "legs[0] (front-left): ..." names legs[0] too.
+_NAMED = re.compile(r"^(?:Value error, )?([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?(?: \([^():]*\))?: ")
+
+# Fields a model's validator names by their own name although they live one level down:
+# a tracked design's joint limits are checked on the design, the joints are `joints.<name>`.
+_CHILD_OF: dict[str, dict[str, str]] = {"tracked": dict.fromkeys(JOINT_NAMES, "joints")}
 
 
 def named_loc(loc: tuple[str | int, ...], msg: str) -> tuple[str | int, ...]:
@@ -69,16 +76,23 @@ def named_loc(loc: tuple[str | int, ...], msg: str) -> tuple[str | int, ...]:
         return loc
     name, index = m.group(1), m.group(2)
     tail: tuple[str | int, ...] = (name,) if index is None else (name, int(index))
-    if loc[-len(tail):] == tail:
+    via = _CHILD_OF.get(loc[-1], {}).get(name) if loc and isinstance(loc[-1], str) else None
+    if via is not None:
+        tail = (via, *tail)
+    if loc[-len(tail) :] == tail:
         return loc
     return (*loc, *tail)
+
+
+# A 422 lists at most this many errors (an array of 10⁶ bad items would otherwise echo 10⁶).
+MAX_ERRORS = 50
 
 
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
         errors = []
-        for err in exc.errors():
+        for err in exc.errors()[:MAX_ERRORS]:
             err = dict(err)
             err.pop("url", None)
             ctx = err.get("ctx")
@@ -90,4 +104,6 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(FieldError)
     async def _field(_: Request, exc: FieldError) -> JSONResponse:
-        return JSONResponse(status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type, exc.ctx))
+        return JSONResponse(
+            status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type, exc.ctx)
+        )

@@ -13,13 +13,15 @@ upgraded when read (``app.core.documents``).
 
 from __future__ import annotations
 
+import math
 import threading
 import uuid
 from collections import OrderedDict
 from datetime import UTC, datetime
 from typing import Literal, Protocol
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
@@ -69,6 +71,24 @@ class Design(BaseModel):
                 )
         return self
 
+    @model_validator(mode="after")
+    def _json_numbers(self) -> Design:
+        # A design is stored and sent as JSON, which has no NaN or ±inf: a constant sprocket
+        # torque (a number or a motion function, unchecked by its model) must be finite, or
+        # the saved design fails every later read.
+        errors = [
+            InitErrorDetails(
+                type=PydanticCustomError("finite_number", "Input should be a finite number"),
+                loc=("tracked", "simulation", "torques", i),
+                input=v,
+            )
+            for i, v in enumerate(self.tracked.simulation.torques)
+            if isinstance(v, float) and not math.isfinite(v)
+        ]
+        if errors:
+            raise ValidationError.from_exception_data("Design", errors)
+        return self
+
 
 class UnknownPreset(ValueError):
     pass
@@ -91,7 +111,11 @@ def new_design(family: Family, preset: str | None = None, **fields) -> Design:
         name = preset or tracked_params.DEFAULT_PRESET
         if name not in tracked_params.PRESETS:
             raise UnknownPreset(_unknown(name, family))
-        return Design(family=family, tracked=TrackedDesign(preset=name, params=tracked_params.PRESETS[name]), **fields)
+        return Design(
+            family=family,
+            tracked=TrackedDesign(preset=name, params=tracked_params.PRESETS[name]),
+            **fields,
+        )
     name = preset or f"{family}-default"
     if name not in presets_of(family):
         raise UnknownPreset(_unknown(name, family))
@@ -181,7 +205,12 @@ class InMemoryDesignRepository:
                 raise StoreFull(f"the store holds its maximum of {self._max} designs")
             now = _now()
             stored = design.model_copy(
-                update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
+                update={
+                    "revision": 1,
+                    "created": now,
+                    "updated": now,
+                    "schema_version": SCHEMA_VERSION,
+                }
             )
             self._designs[stored.id] = stored
             self._record(stored)

@@ -27,7 +27,6 @@ and register the step from the previous version here with ``@upgrade_step(previo
 from __future__ import annotations
 
 import copy
-import json
 from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Any
@@ -35,6 +34,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from app import __version__
+from app.core import jsontext
 from app.core.designs import SCHEMA_VERSION, Design
 
 FILE_FORMAT = "locomotion-studio/design"
@@ -57,7 +57,9 @@ class DocumentError(ValueError):
         self.type = type_
 
 
-def upgrade_step(from_version: int) -> Callable[[Callable[[Document], Document]], Callable[[Document], Document]]:
+def upgrade_step(
+    from_version: int,
+) -> Callable[[Callable[[Document], Document]], Callable[[Document], Document]]:
     """Register the step that turns a ``from_version`` document into ``from_version + 1``."""
 
     def register(fn: Callable[[Document], Document]) -> Callable[[Document], Document]:
@@ -167,15 +169,16 @@ def parse_json(raw: bytes | str, *, max_bytes: int) -> Any:
     if size == 0:
         raise DocumentError("the design file is empty", (), "json_invalid")
     try:
-        value = json.loads(raw)
-    except UnicodeDecodeError:
-        raise DocumentError("the design file is not UTF-8 text", (), "json_invalid") from None
-    except json.JSONDecodeError as exc:
+        # Strict: no NaN, no lone surrogates (a name that cannot be stored or sent back).
+        value = jsontext.loads(raw)
+    except jsontext.JSONTextError as exc:
+        if exc.kind == "too_deep":
+            raise DocumentError("the JSON is nested too deeply", (), "too_deep") from None
+        if exc.msg == "not UTF-8 text":
+            raise DocumentError("the design file is not UTF-8 text", (), "json_invalid") from None
         raise DocumentError(
-            f"not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})", (), "json_invalid"
+            f"not valid JSON: {exc.msg} (line {exc.line}, column {exc.column})", (), "json_invalid"
         ) from None
-    except RecursionError:
-        raise DocumentError("the JSON is nested too deeply", (), "too_deep") from None
     if _depth(value, MAX_DEPTH) > MAX_DEPTH:
         raise DocumentError(f"the JSON is nested deeper than {MAX_DEPTH} levels", (), "too_deep")
     return value
@@ -205,7 +208,9 @@ def read_design_file(value: Any, *, bare_ok: bool = False) -> Design:
         )
     version = value.get("format_version")
     if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-        raise DocumentError("format_version must be a whole number >= 1", ("format_version",), "format")
+        raise DocumentError(
+            "format_version must be a whole number >= 1", ("format_version",), "format"
+        )
     if version > FILE_FORMAT_VERSION:
         raise DocumentError(
             f"design file format version {version} is newer than this studio's "

@@ -4,7 +4,13 @@
 (() => {
   const $ = (id) => document.getElementById(id);
   const NS = "http://www.w3.org/2000/svg";
-  const KNOWN = { tracked: "fit, autofit, envelope, elbow, simulate", sqr: "sqr", cqr: "cqr" };
+  // Fallback names; the list with descriptions comes from GET /api/sweeps/analyses.
+  const KNOWN = {
+    tracked: ["fit", "autofit", "envelope", "elbow", "simulate", "drives", "traction"],
+    sqr: ["sqr"],
+    cqr: ["cqr"],
+  };
+  let analyses = null; // [{name, families, description, outputs}] once loaded
   let current = null; // {id, spec}
   let rows = [];
   let selected = null;
@@ -20,7 +26,32 @@
     return body;
   }
 
-  function showKnown() { $("known").textContent = "available: " + KNOWN[$("family").value]; }
+  function addAnalysis(name) {
+    const list = $("analyses").value.split(",").map((x) => x.trim()).filter(Boolean);
+    if (!list.includes(name)) list.push(name);
+    $("analyses").value = list.join(", ");
+  }
+
+  function showKnown() {
+    const family = $("family").value;
+    const box = $("known");
+    if (!analyses) { box.textContent = "available: " + KNOWN[family].join(", "); return; }
+    const items = analyses.filter((a) => a.families.includes(family));
+    box.replaceChildren(
+      document.createTextNode("available (click to add):"),
+      ...items.map((a) => {
+        const row = document.createElement("div");
+        row.className = "analysis";
+        row.dataset.analysis = a.name;
+        const name = Object.assign(document.createElement("a"), { href: "#", textContent: a.name });
+        name.addEventListener("click", (ev) => { ev.preventDefault(); addAnalysis(a.name); });
+        row.title = "outputs: " + Object.keys(a.outputs).join(", ");
+        row.append(name, document.createTextNode(" — " + a.description));
+        return row;
+      }),
+    );
+  }
+  api("/api/sweeps/analyses").then((body) => { analyses = body.items; showKnown(); }).catch(() => {});
   $("family").addEventListener("change", () => {
     if ($("family").value !== "tracked") {
       $("parameters").value = '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}';

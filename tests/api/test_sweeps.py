@@ -180,3 +180,83 @@ def test_bad_optimize_names_the_field(client, patch, loc):
     r = client.post("/api/optimize", json={**base, **patch})
     assert r.status_code == 422, r.text
     assert field_of(r) == loc
+
+
+def test_analyses_are_listed_with_descriptions(client):
+    r = client.get("/api/sweeps/analyses", params={"family": "tracked"})
+    assert r.status_code == 200, r.text
+    items = {a["name"]: a for a in r.json()["items"]}
+    assert {"fit", "autofit", "envelope", "elbow", "simulate", "drives", "traction"} == set(items)
+    assert all(a["description"] and a["families"] == ["tracked"] for a in items.values())
+    assert items["drives"]["vectorized"] and not items["traction"]["vectorized"]
+    assert items["drives"]["outputs"]["drives.ok"] == "bool"
+    assert items["drives"]["outputs"]["drives.limiting_drive_index"] == "float"
+    assert items["traction"]["outputs"]["traction.can_hold"] == "bool"
+    every = {a["name"] for a in client.get("/api/sweeps/analyses").json()["items"]}
+    assert {"sqr", "cqr", "drives"} <= every
+    # the sweep page lists them from this endpoint (names are not hard-coded there only)
+    assert "/api/sweeps/analyses" in client.get("/static/js/sweeps.js").text
+
+
+def test_drives_and_traction_sweep_end_to_end(client):
+    from app.core.designs import new_design
+    from app.core.sweeps.analyses import LIMITED_BY_CODES
+    from app.core.tracked.drives import drive_torques
+    from app.core.tracked.mechanism import JOINT_NAMES
+    from app.core.tracked.traction import traction
+
+    spec = {
+        "family": "tracked",
+        "parameters": {
+            "drives.payload": {"values": [0.0, 20.0, 40.0]},
+            "pipe.surface": {"values": ["steel", "steel_oily"]},
+        },
+        "fixed": {"drives.load_case": "vertical_press"},
+        "analyses": ["drives", "traction"],
+    }
+    r = client.post("/api/sweeps", json=spec)
+    assert r.status_code == 202, r.text
+    sid = r.json()["id"]
+    assert r.json()["total"] == 6
+    body = _wait(client, sid)
+    assert body["status"] == "done", body
+    rows = body["rows"]
+    assert len(rows) == 6 and not any(row["error"] for row in rows)
+    assert {"drives.left_front_ring_torque", "drives.min_margin", "traction.can_hold"} <= set(
+        body["columns"]
+    )
+    t = new_design("tracked").tracked
+    for row in rows:
+        ref = drive_torques(
+            t.mechanism,
+            t.joints,
+            "vertical_press",
+            payload=row["drives.payload"],
+            servo=t.drives.servo,
+        )
+        for k, name in enumerate(JOINT_NAMES):
+            assert row[f"drives.{name}_torque"] == pytest.approx(ref.peak[k], abs=1e-12)
+            assert row[f"drives.{name}_margin"] == pytest.approx(ref.ratings[k].margin, abs=1e-12)
+        assert row["drives.ok"] == all(x.ok for x in ref.ratings)
+        tr = traction(
+            t.mechanism,
+            t.pipe.model_copy(update={"surface": row["pipe.surface"]}),
+            joints=t.joints,
+            safety_factor=t.drives.safety_factor,
+            servo=t.drives.servo,
+            rated_fraction=t.drives.rated_fraction,
+            params=t.params,
+        )
+        assert row["traction.can_hold"] == tr.can_hold
+        assert row["traction.can_climb"] == tr.can_climb
+        assert row["traction.limited_by_code"] == LIMITED_BY_CODES[tr.limited_by]
+    assert {row["traction.can_hold"] for row in rows} == {True, False}  # oily steel slips
+    csv = client.get(f"/api/sweeps/{sid}/result.csv")
+    header = csv.text.splitlines()[0]
+    assert "drives.limiting_drive_index" in header and "traction.limited_by_code" in header
+    table = pq.read_table(io.BytesIO(client.get(f"/api/sweeps/{sid}/result.parquet").content))
+    assert table.num_rows == 6
+    assert str(table.schema.field("drives.ok").type) == "bool"
+    assert str(table.schema.field("traction.required_press_force").type) == "double"
+    s = client.get(f"/api/sweeps/{sid}", params={"summary": True}).json()["summary"]
+    assert s["traction.can_hold"]["true_fraction"] == pytest.approx(0.5)

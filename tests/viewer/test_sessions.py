@@ -60,7 +60,7 @@ def test_param_edit_is_validated_saved_and_restored(viewer, repo, make_design, o
 
     browser.set_value(gui.params["H"], -5.0)  # invalid: H > 0
     wait_for(lambda: gui.params_message.visible, what="validation message")
-    assert "greater than 0" in gui.params_message.content
+    assert "greater than or equal to 0.0001" in gui.params_message.content  # H ≥ 0.1 mm
     assert gui.params["H"].value == pytest.approx(150.0)  # reverted to the stored value
     assert repo.get(design.id).tracked.params.H == pytest.approx(0.15)
     assert session.errors == []

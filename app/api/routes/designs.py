@@ -20,7 +20,15 @@ from pydantic import ValidationError
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError
-from app.api.schemas.designs import DesignCreate, DesignFork, DesignList, DesignUpdate, RevisionList
+from app.api.requests import StudioRoute
+from app.api.schemas.designs import (
+    MAX_REVISION,
+    DesignCreate,
+    DesignFork,
+    DesignList,
+    DesignUpdate,
+    RevisionList,
+)
 from app.core.designs import (
     Design,
     DesignNotFound,
@@ -34,10 +42,10 @@ from app.core.designs import (
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
 
-router = APIRouter(prefix="/designs", tags=["designs"])
+router = APIRouter(prefix="/designs", tags=["designs"], route_class=StudioRoute)
 
 DesignId = Annotated[str, Path(min_length=1, max_length=100)]
-RevisionNo = Annotated[int, Path(ge=1)]
+RevisionNo = Annotated[int, Path(ge=1, le=MAX_REVISION)]
 PAGE_MAX = 200
 
 
@@ -83,7 +91,9 @@ def list_designs(
     designs: DesignsDep,
     offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,
     limit: Annotated[int, Query(ge=1, le=PAGE_MAX)] = 50,
-    q: Annotated[str, Query(max_length=200, description="Search in names (case-insensitive).")] = "",
+    q: Annotated[
+        str, Query(max_length=200, description="Search in names (case-insensitive).")
+    ] = "",
     family: Annotated[Family | None, Query(description="Only designs of this family.")] = None,
 ) -> DesignList:
     items, total = designs.list(offset=offset, limit=limit, query=q, family=family)
@@ -174,7 +184,12 @@ def list_revisions(
     except DesignNotFound:
         raise _not_found(design_id) from None
     return RevisionList(
-        design_id=design_id, current=current.revision, items=items, total=total, offset=offset, limit=limit
+        design_id=design_id,
+        current=current.revision,
+        items=items,
+        total=total,
+        offset=offset,
+        limit=limit,
     )
 
 

@@ -4,8 +4,9 @@ from fastapi import APIRouter
 from pydantic import BaseModel
 
 from app import __version__
+from app.api.requests import StudioRoute
 
-router = APIRouter(tags=["health"])
+router = APIRouter(tags=["health"], route_class=StudioRoute)
 
 
 class Health(BaseModel):

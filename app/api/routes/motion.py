@@ -5,10 +5,11 @@ from fastapi import APIRouter
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError
+from app.api.requests import StudioRoute
 from app.api.schemas.motion import MotionEvaluateRequest, MotionEvaluateResponse
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 
-router = APIRouter(prefix="/motion", tags=["motion"])
+router = APIRouter(prefix="/motion", tags=["motion"], route_class=StudioRoute)
 
 
 @router.post("/evaluate", response_model=MotionEvaluateResponse)
@@ -23,4 +24,6 @@ def evaluate(req: MotionEvaluateRequest, settings: SettingsDep) -> MotionEvaluat
         raise FieldError(("body", "expr"), str(exc), "motion_syntax") from None
     except MotionEvaluationError as exc:
         raise FieldError(("body", "expr"), str(exc), "motion_domain") from None
-    return MotionEvaluateResponse(values=np.asarray(values, dtype=float).tolist(), warnings=list(warnings))
+    return MotionEvaluateResponse(
+        values=np.asarray(values, dtype=float).tolist(), warnings=list(warnings)
+    )

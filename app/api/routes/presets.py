@@ -3,12 +3,13 @@ from __future__ import annotations
 from fastapi import APIRouter
 from pydantic import BaseModel
 
+from app.api.requests import StudioRoute
 from app.core.rolling.design import PRESET_DESCRIPTIONS as ROLLING_DESCRIPTIONS
 from app.core.rolling.design import PRESETS as ROLLING_PRESETS
 from app.core.rolling.design import RollingDesign
 from app.core.tracked.params import PRESET_DESCRIPTIONS, PRESETS, TrackedParams
 
-router = APIRouter(tags=["presets"])
+router = APIRouter(tags=["presets"], route_class=StudioRoute)
 
 
 class TrackedPreset(BaseModel):

@@ -9,6 +9,7 @@ from fastapi import APIRouter
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError
+from app.api.requests import StudioRoute
 from app.api.schemas.rolling import (
     AnalyzeRequest,
     AnalyzeResponse,
@@ -33,10 +34,15 @@ from app.core.rolling.trajectories import (
 )
 from app.core.rolling.walking import crawl_gait
 
-router = APIRouter(prefix="/rolling", tags=["rolling"])
+router = APIRouter(prefix="/rolling", tags=["rolling"], route_class=StudioRoute)
 
 #: Default durations (s) per run kind.
 T_END = {"constant": 20.0, "square": 80.0, "circle": 40.0, "motors": 20.0}
+
+#: A gait sample carries ~56 values (four legs' hips, knees, feet, joints, stance), four times a
+#: simulation sample: it gets a quarter of ``max_samples``, so that the response stays within
+#: the size (~40 MB) and time of the other runs' (at 200 000 samples it was 140 MB, over 20 s).
+GAIT_SAMPLE_SHARE = 4
 
 
 def _design(req) -> RollingDesign:
@@ -104,6 +110,7 @@ def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
         timeout_s=settings.simulation_timeout_s,
     )
     tr = req.trajectory
+    drive = ("body", "motors" if kind == "motors" else "trajectory")
     try:
         if kind == "motors":
             traj = motor_run(design, req.motors, **common)
@@ -121,11 +128,12 @@ def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
     except SimulationTimeout as exc:
         raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
     except SimulationFailed as exc:
-        raise FieldError(("body",), f"simulation failed: {exc}", "diverged") from None
+        # What drives the run (the motor laws or the built-in run) made it fail.
+        raise FieldError(drive, f"simulation failed: {exc}", "diverged") from None
     except ValueError as exc:
-        raise _value_error(exc, ("body",)) from None
+        raise _value_error(exc, drive) from None
     if not traj.is_finite():
-        raise FieldError(("body",), "simulation diverged (non-finite state)", "diverged")
+        raise FieldError(drive, "simulation diverged (non-finite state)", "diverged")
     return SimulateResponse(**traj.as_dict())
 
 
@@ -171,7 +179,7 @@ def gait(req: GaitRequest, settings: SettingsDep) -> GaitResponse:
             cycles=req.cycles,
             dt=req.dt,
             body_shift=req.body_shift,
-            max_samples=settings.max_samples,
+            max_samples=max(1, settings.max_samples // GAIT_SAMPLE_SHARE),
         )
     except ValueError as exc:
         msg = str(exc)

@@ -3,6 +3,7 @@
 ``POST /sweeps`` validates and starts a sweep (422 naming the field for a bad spec, or when it
 has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured);
 ``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels;
+``GET /sweeps/analyses`` lists the registered analyses (families, outputs, descriptions);
 ``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /optimize`` runs scipy.optimize.
 """
 
@@ -17,7 +18,9 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError
+from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
+    AnalysisList,
     OptimizeRequest,
     SweepCreated,
     SweepList,
@@ -25,10 +28,11 @@ from app.api.schemas.sweeps import (
     SweepStatus,
 )
 from app.core.designs import DesignNotFound
-from app.core.sweeps import JobManager, JobNotFound, SweepSpecError, plan
+from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
+from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
 
-router = APIRouter(tags=["sweeps"])
+router = APIRouter(tags=["sweeps"], route_class=StudioRoute)
 _lock = threading.Lock()
 ROWS_LIMIT = 100_000
 
@@ -85,7 +89,9 @@ def create_sweep(
 
 
 @router.get("/sweeps", response_model=SweepList)
-def list_sweeps(request: Request, design_id: str | None = None) -> dict[str, Any]:
+def list_sweeps(
+    request: Request, design_id: Annotated[str | None, Query(max_length=100)] = None
+) -> dict[str, Any]:
     """Sweeps (of one design with ``design_id``), newest first."""
     jobs = sorted(manager(request).list(design_id), key=lambda j: j.created, reverse=True)
     return {
@@ -98,6 +104,26 @@ def list_sweeps(request: Request, design_id: str | None = None) -> dict[str, Any
                 "progress": j.progress(),
             }
             for j in jobs
+        ]
+    }
+
+
+@router.get("/sweeps/analyses", response_model=AnalysisList)
+def list_analyses(family: str | None = None) -> dict[str, Any]:
+    """The analyses a sweep can run (of one family with ``family``): outputs and kinds."""
+    return {
+        "items": [
+            {
+                "name": a.name,
+                "families": list(a.families),
+                "description": a.description,
+                "outputs": {
+                    k: ("bool" if kind == BOOL else "float") for k, kind in a.columns().items()
+                },
+                "vectorized": a.vectorized,
+            }
+            for a in ANALYSES.values()
+            if family is None or family in a.families
         ]
     }
 

@@ -14,7 +14,8 @@ from fastapi import APIRouter, Query
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
-from app.api.errors import FieldError
+from app.api.errors import FieldError, named_loc
+from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
     KinematicsRequest,
     KinematicsResponse,
@@ -29,14 +30,19 @@ from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
 
-router = APIRouter(prefix="/tracked", tags=["tracked"])
+router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
 
 
 @router.post("/kinematics", response_model=KinematicsResponse)
 def kinematics(req: KinematicsRequest) -> KinematicsResponse:
     """Velocities of C, F and G (eqs 3.1, 3.2, 3.4–3.6) for given sprocket speeds."""
     v = body_velocities(
-        req.params, req.alpha_dot[0], req.alpha_dot[1], req.beta, req.gamma, slope_form=req.slope_form
+        req.params,
+        req.alpha_dot[0],
+        req.alpha_dot[1],
+        req.beta,
+        req.gamma,
+        slope_form=req.slope_form,
     )
     return KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
 
@@ -45,7 +51,9 @@ def kinematics(req: KinematicsRequest) -> KinematicsResponse:
 def torques(req: TorquesRequest) -> TorquesResponse:
     """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20)."""
     model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
-    inv = model.inverse_dynamics(np.asarray(req.alpha_dot), np.asarray(req.alpha_ddot), req.beta, req.gamma)
+    inv = model.inverse_dynamics(
+        np.asarray(req.alpha_dot), np.asarray(req.alpha_ddot), req.beta, req.gamma
+    )
     return TorquesResponse(
         M_n=np.asarray(inv.M_n).tolist(),
         mass_matrix=np.asarray(inv.mass_matrix).tolist(),
@@ -81,6 +89,7 @@ def run_simulation(
             except MotionSyntaxError as exc:
                 raise FieldError(("body", "torques", i), str(exc), "motion_syntax") from None
     model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
+    drive = ("body", "torques" if req.torques is not None else "profile")
     try:
         result = simulate(
             model,
@@ -97,9 +106,12 @@ def run_simulation(
     except SimulationTimeout as exc:
         raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
     except SimulationDiverged as exc:
-        raise FieldError(("body",), f"simulation diverged: {exc}", "diverged") from None
+        # What drives the run (the torques or the profile) made it diverge.
+        raise FieldError(drive, f"simulation diverged: {exc}", "diverged") from None
     except ValueError as exc:
-        raise FieldError(("body",), str(exc)) from None
+        msg = str(exc)
+        loc = named_loc(("body",), msg)
+        raise FieldError(loc if len(loc) > 1 else drive, msg) from None
     data = result.as_dict()
     if format == "csv":
         return Response(
@@ -111,4 +123,3 @@ def run_simulation(
             },
         )
     return SimulateResponse(**data)
-

@@ -10,6 +10,7 @@ from pydantic import ValidationError
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError
+from app.api.requests import StudioRoute
 from app.api.schemas.tracked_drives import (
     DriveTorquesRequest,
     DriveTorquesResponse,
@@ -24,7 +25,7 @@ from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, pipe_file, robot_file
 from app.core.tracked.mechanism import JOINT_NAMES
 from app.core.tracked.traction import traction
 
-router = APIRouter(prefix="/tracked", tags=["tracked drives"])
+router = APIRouter(prefix="/tracked", tags=["tracked drives"], route_class=StudioRoute)
 
 _PIPE_FIELDS = {"diameter", "width", "height", "inclination", "shape", "orientation"}
 _TOP = {

@@ -7,6 +7,7 @@ from typing import Any
 from fastapi import APIRouter
 
 from app.api.errors import FieldError
+from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
 from app.core.errors import error_message
 from app.core.tracked.autofit import autofit
@@ -15,7 +16,7 @@ from app.core.tracked.envelope import envelope
 from app.core.tracked.fit import check_fit
 from app.core.tracked.mechanism import JOINT_NAMES
 
-router = APIRouter(prefix="/tracked", tags=["tracked fit"])
+router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
 
 _PIPE_FIELDS = {"diameter", "width", "height", "inclination", "shape", "orientation"}
 

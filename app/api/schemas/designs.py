@@ -10,6 +10,8 @@ from app.core.tracked.design import TrackedDesign
 
 Name = Annotated[str, Field(min_length=1, max_length=200)]
 Notes = Annotated[str, Field(max_length=20_000)]
+# Revision numbers grow by one per save; the bound keeps them within a database INTEGER.
+MAX_REVISION = 2**31 - 1
 
 
 class DesignCreate(BaseModel):
@@ -17,14 +19,18 @@ class DesignCreate(BaseModel):
 
     name: Name = "Untitled design"
     family: Family = "tracked"
-    preset: str | None = Field(None, description="Start from this preset's values (see /api/presets).")
+    preset: str | None = Field(
+        None, description="Start from this preset's values (see /api/presets)."
+    )
     notes: Notes = ""
 
 
 class DesignUpdate(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    revision: int = Field(ge=1, description="The revision this change was based on.")
+    revision: int = Field(
+        ge=1, le=MAX_REVISION, description="The revision this change was based on."
+    )
     name: Name | None = None
     notes: Notes | None = None
     tracked: TrackedDesign | None = None
@@ -35,7 +41,9 @@ class DesignFork(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: Name | None = Field(None, description='Name of the fork; default "<name> (fork)".')
-    revision: int | None = Field(None, ge=1, description="Fork this revision; default the current one.")
+    revision: int | None = Field(
+        None, ge=1, le=MAX_REVISION, description="Fork this revision; default the current one."
+    )
 
 
 class DesignList(BaseModel):

@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, WrapValidator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from app.api.schemas.common import MIN_DT
 from app.core.motion import MAX_EXPRESSION_LENGTH
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.trajectories import (
@@ -172,7 +173,7 @@ class SimulateRequest(_Request):
         description=f"Duration (s, ≤ {MAX_T_END:g}); default 20 (constant, motors), 80 "
         "(square), 40 (circle).",
     )
-    dt: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m).")
     gamma_v: NonNeg = Field(DEFAULT_GAMMA_V, description="Viscous rolling friction (N·m·s).")
 
@@ -244,7 +245,7 @@ class GaitRequest(_Request):
     t_shift: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
     t_swing: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
     cycles: int = Field(2, ge=1, le=100)
-    dt: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     body_shift: Literal["optimal", "uniform"] = "optimal"
 
 

@@ -55,3 +55,17 @@ class SweepInfo(BaseModel):
 
 class SweepList(BaseModel):
     items: list[SweepInfo]
+
+
+class AnalysisInfo(BaseModel):
+    name: str
+    families: list[str] = Field(description="Design families the analysis runs for.")
+    description: str
+    outputs: dict[str, Literal["bool", "float"]] = Field(
+        description="Output columns (dotted names) and their kinds."
+    )
+    vectorized: bool = Field(description="Computed over all points at once (no executor).")
+
+
+class AnalysisList(BaseModel):
+    items: list[AnalysisInfo]

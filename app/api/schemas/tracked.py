@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.api.schemas.common import AccelPair, Angle, Finite, SpeedPair
+from app.api.schemas.common import MIN_DT, AccelPair, Angle, Finite, SpeedPair
 from app.core.tracked.design import TorqueValue
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.profiles import Profile
@@ -14,7 +14,12 @@ _PARAMS = Field(
     default_factory=TrackedParams,
     description="Robot parameters; any omitted field takes the `paper-section-8` value.",
 )
-_GAMMA = Field(None, ge=-1.5707963267948966, le=1.5707963267948966, description="Slope angle γ (rad); defaults to params.gamma.")
+_GAMMA = Field(
+    None,
+    ge=-1.5707963267948966,
+    le=1.5707963267948966,
+    description="Slope angle γ (rad); defaults to params.gamma.",
+)
 
 
 class _Request(BaseModel):
@@ -26,7 +31,9 @@ class KinematicsRequest(_Request):
     alpha_dot: SpeedPair = Field(description="Sprocket angular velocities [α̇1, α̇2] (rad/s).")
     beta: Angle = Field(0.0, description="Heading angle β (rad), positive towards x.")
     gamma: Finite | None = _GAMMA
-    slope_form: SlopeForm = Field("printed", description="Eq. 3.2 as printed (default) or corrected.")
+    slope_form: SlopeForm = Field(
+        "printed", description="Eq. 3.2 as printed (default) or corrected."
+    )
 
 
 class KinematicsResponse(BaseModel):
@@ -63,11 +70,17 @@ class SimulateRequest(_Request):
     torques: tuple[TorqueValue, TorqueValue] | None = Field(
         None, description="[M_n1, M_n2]: numbers (N·m) or motion functions of `time`."
     )
-    profile: Profile | None = Field(None, description="Motion profile (torques by inverse dynamics).")
-    t_end: float | None = Field(
-        None, gt=0, le=3600, allow_inf_nan=False, description="Duration (s); a profile's own by default."
+    profile: Profile | None = Field(
+        None, description="Motion profile (torques by inverse dynamics)."
     )
-    dt: float = Field(0.01, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    t_end: float | None = Field(
+        None,
+        gt=0,
+        le=3600,
+        allow_inf_nan=False,
+        description="Duration (s); a profile's own by default.",
+    )
+    dt: float = Field(0.01, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     initial: InitialState | None = None
 
 

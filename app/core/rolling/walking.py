@@ -299,6 +299,8 @@ def crawl_gait(
     w = _Walker(design, state, H)
     T_cycle = 4 * (t_shift + t_swing)
     t_total = cycles * T_cycle
+    if not (math.isfinite(dt) and dt > 0 and math.isfinite(t_total / dt)):
+        raise ValueError(f"dt: {dt} s gives no finite number of samples")
     n = int(math.floor(t_total / dt + 1e-9)) + 1
     if max_samples is not None and n > max_samples:
         raise ValueError(f"dt: the gait gives {n} samples; at most {max_samples}")

@@ -72,10 +72,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .geometry import combine_inertia
 from .mechanism import (
@@ -117,6 +117,10 @@ DEFAULT_G = 9.81
 
 MAX_TABLE_ROWS = 10_000
 """Most rows of one drive's time-position table."""
+MAX_TRACK_FORCES = 64
+"""Most external forces of a custom load case."""
+MIN_DT = 1e-6
+"""Smallest sample step (s): t_end/dt stays a finite sample count."""
 
 LoadCase = Literal["lift_track", "vertical_press", "axial_gravity", "custom"]
 LOAD_CASES: dict[str, str] = {
@@ -179,9 +183,18 @@ class Loads(BaseModel):
         json_schema_extra={"unit": "m/s²"},
     )
     track_forces: tuple[TrackForce, ...] = Field(
-        (), max_length=64, description="External forces on the tracks."
+        (), max_length=MAX_TRACK_FORCES, description="External forces on the tracks."
     )
     description: str = Field("", max_length=2000)
+
+    @field_validator("track_forces", mode="before")
+    @classmethod
+    def _few_forces(cls, value: Any) -> Any:
+        # A variadic tuple validates (and reports) every item before its max_length applies:
+        # refuse a long list before that, so 10⁶ items cost no 10⁶ errors.
+        if isinstance(value, list | tuple) and len(value) > MAX_TRACK_FORCES:
+            raise ValueError(f"at most {MAX_TRACK_FORCES} track forces, not {len(value)}")
+        return value
 
     @model_validator(mode="after")
     def _finite(self) -> Loads:
@@ -427,7 +440,7 @@ class Trajectory(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     t_end: float = Field(gt=0, le=3600, allow_inf_nan=False, description="Duration (s).")
-    dt: float = Field(0.01, gt=0, le=10, allow_inf_nan=False, description="Sample step (s).")
+    dt: float = Field(0.01, ge=MIN_DT, le=10, allow_inf_nan=False, description="Sample step (s).")
     drives: dict[
         Literal[
             "left_front_ring",

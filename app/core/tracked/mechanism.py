@@ -93,6 +93,11 @@ DRIVE_KINDS = {name: ("arm" if name.endswith("_arm") else "ring") for name in JO
 _DEG = math.pi / 180.0
 
 
+# Smallest dimension (m): far below any real part, large enough that volumes and inertias of
+# the parts stay normal floats (a width of 1e-320 m makes a track's volume 0).
+MIN_SIZE = 1e-4
+
+
 def _f(default: float, description: str, unit: str, **bounds):
     return Field(
         default=default,
@@ -115,20 +120,20 @@ class Mechanism(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     # --- track module (Inuktun Microtrac, section 2)
-    track_length: float = _f(0.170, "Overall length of a track module.", "m", gt=0, le=2)
+    track_length: float = _f(0.170, "Overall length of a track module.", "m", ge=MIN_SIZE, le=2)
     track_width: float = _f(
-        0.050, "Width of a track module (= width of its running surface).", "m", gt=0, le=1
+        0.050, "Width of a track module (= width of its running surface).", "m", ge=MIN_SIZE, le=1
     )
     track_height: float = _f(
         0.060,
         "Height of a track module, running surface to top; the ends are rounded with radius "
         "height/2 (sprocket + belt).",
         "m",
-        gt=0,
+        ge=MIN_SIZE,
         le=1,
     )
     sprocket_radius: float = _f(
-        0.02794, "Radius of the track drive sprocket (section 8: r).", "m", gt=0, le=1
+        0.02794, "Radius of the track drive sprocket (section 8: r).", "m", ge=MIN_SIZE, le=1
     )
     track_mass: float = _f(1.1, "Mass of one track module (section 2).", "kg", gt=0, le=100)
     pivot_height: float = _f(
@@ -141,7 +146,7 @@ class Mechanism(BaseModel):
     )
     # --- body
     body_radius: float = _f(
-        0.050, "Radius of the cylindrical robot body (electronics housing).", "m", gt=0, le=1
+        0.050, "Radius of the cylindrical robot body (electronics housing).", "m", ge=MIN_SIZE, le=1
     )
     body_mass: float = _f(
         1.964,
@@ -151,18 +156,24 @@ class Mechanism(BaseModel):
         le=100,
     )
     # --- rings
-    ring_radius: float = _f(0.072, "Outer radius of a rotating ring.", "m", gt=0, le=1)
+    ring_radius: float = _f(0.072, "Outer radius of a rotating ring.", "m", ge=MIN_SIZE, le=1)
     ring_pivot_radius: float = _f(
-        0.062, "Radius r_p of the arm pivot on a ring (distance from the body axis).", "m", gt=0
+        0.062,
+        "Radius r_p of the arm pivot on a ring (distance from the body axis).",
+        "m",
+        ge=MIN_SIZE,
+        le=1,
     )
-    ring_thickness: float = _f(0.010, "Axial thickness of a ring.", "m", gt=0, le=0.2)
+    ring_thickness: float = _f(0.010, "Axial thickness of a ring.", "m", ge=MIN_SIZE, le=0.2)
     ring_mass: float = _f(0.15, "Mass of one ring.", "kg", gt=0, le=20)
     # --- arms
     arm_length: float = _f(
-        0.053, "Arm length L_a between its ring pivot and the track pivot.", "m", gt=0, le=1
+        0.053, "Arm length L_a between its ring pivot and the track pivot.", "m", ge=MIN_SIZE, le=1
     )
-    arm_width: float = _f(0.016, "Width of an arm (in the cross-section).", "m", gt=0, le=0.2)
-    arm_thickness: float = _f(0.008, "Axial thickness of an arm.", "m", gt=0, le=0.2)
+    arm_width: float = _f(
+        0.016, "Width of an arm (in the cross-section).", "m", ge=MIN_SIZE, le=0.2
+    )
+    arm_thickness: float = _f(0.008, "Axial thickness of an arm.", "m", ge=MIN_SIZE, le=0.2)
     arm_mass: float = _f(0.06, "Mass of one arm.", "kg", gt=0, le=20)
     servo_mass: float = _f(
         0.068,
@@ -216,6 +227,11 @@ class Mechanism(BaseModel):
             raise ValueError("ring_pivot_radius must be larger than body_radius")
         if self.ring_radius < self.ring_pivot_radius:
             raise ValueError("ring_radius must be at least ring_pivot_radius")
+        if self.track_length < self.track_height:
+            raise ValueError(
+                "track_length: must be at least track_height (the ends are rounded with "
+                "radius track_height/2)"
+            )
         if self.pivot_height > self.track_height:
             raise ValueError("pivot_height must lie within the track (<= track_height)")
         if self.sprocket_radius > self.track_height / 2:

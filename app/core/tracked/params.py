@@ -43,6 +43,14 @@ about the x axis (``corrected``)."""
 
 _HALF_PI = math.pi / 2
 
+# Bounds far beyond any in-pipe robot, small enough that the dynamics' products and squares
+# stay finite (a sprocket of 1e308 m overflows the mass matrix).
+MIN_LENGTH = 1e-4  # m
+MAX_LENGTH = 100.0  # m
+MAX_MASS = 1e6  # kg
+MAX_INERTIA = 1e6  # kg·m²
+MAX_FORCE = 1e8  # N (N·m for M_p)
+
 
 def _f(default: float, description: str, symbol: str, unit: str, **bounds: float):
     return Field(
@@ -59,14 +67,17 @@ class TrackedParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    r: float = _f(0.02794, "Radius of the track drive sprockets.", "r", "m", gt=0)
+    r: float = _f(
+        0.02794, "Radius of the track drive sprockets.", "r", "m", ge=MIN_LENGTH, le=MAX_LENGTH
+    )
     H: float = _f(
         0.12,
         "Distance between the track centres (points F and G); each track centre is "
         "offset by H/2 from the frame point C (eqs 3.5-3.6).",
         "H",
         "m",
-        gt=0,
+        ge=MIN_LENGTH,
+        le=MAX_LENGTH,
     )
     s1: float = _f(0.011, "Slip of track/sprocket 1 (left), eq. 3.3.", "s_1", "1", ge=0, lt=1)
     s2: float = _f(0.011, "Slip of track/sprocket 2 (right), eq. 3.3.", "s_2", "1", ge=0, lt=1)
@@ -76,8 +87,9 @@ class TrackedParams(BaseModel):
         "m",
         "kg",
         gt=0,
+        le=MAX_MASS,
     )
-    m_R: float = _f(3.04, "Mass of the robot frame.", "m_R", "kg", gt=0)
+    m_R: float = _f(3.04, "Mass of the robot frame.", "m_R", "kg", gt=0, le=MAX_MASS)
     G: float = _f(
         51.404,
         "Gravity force (weight) of the whole robot, (m_R + 2m)·g; enters only through "
@@ -85,9 +97,15 @@ class TrackedParams(BaseModel):
         "G",
         "N",
         ge=0,
+        le=MAX_FORCE,
     )
     I_R: float = _f(
-        0.0194, "Moment of inertia of the robot frame about the turning axis.", "I_R", "kg·m²", ge=0
+        0.0194,
+        "Moment of inertia of the robot frame about the turning axis.",
+        "I_R",
+        "kg·m²",
+        ge=0,
+        le=MAX_INERTIA,
     )
     I_Z: float = _f(
         0.000651,
@@ -95,6 +113,7 @@ class TrackedParams(BaseModel):
         "I_Z",
         "kg·m²",
         ge=0,
+        le=MAX_INERTIA,
     )
     I_X: float = _f(
         0.000059,
@@ -103,28 +122,34 @@ class TrackedParams(BaseModel):
         "I_X",
         "kg·m²",
         ge=0,
+        le=MAX_INERTIA,
     )
     P_u: float = _f(
         10.0,
         "Pull force (e.g. of the cable/tether) opposing forward motion.",
         "P_u",
         "N",
+        ge=-MAX_FORCE,
+        le=MAX_FORCE,
     )
-    F_D: float = _f(0.0, "Hydrodynamic resistance (drag) force.", "F_D", "N", ge=0)
+    F_D: float = _f(0.0, "Hydrodynamic resistance (drag) force.", "F_D", "N", ge=0, le=MAX_FORCE)
     F_w: float = _f(
         18.639,
         "Buoyant force; acts through F_w·sin(γ) (eq. 4.19). 18.639 N = 1.9 kg·9.81 m/s².",
         "F_w",
         "N",
+        ge=-MAX_FORCE,
+        le=MAX_FORCE,
     )
-    W_t1: float = _f(0.0, "Rolling resistance force of track 1.", "W_{t1}", "N", ge=0)
-    W_t2: float = _f(0.0, "Rolling resistance force of track 2.", "W_{t2}", "N", ge=0)
+    W_t1: float = _f(0.0, "Rolling resistance force of track 1.", "W_{t1}", "N", ge=0, le=MAX_FORCE)
+    W_t2: float = _f(0.0, "Rolling resistance force of track 2.", "W_{t2}", "N", ge=0, le=MAX_FORCE)
     M_p: float = _f(
         0.0,
         "Magnitude of the moment of transverse resistance (opposes the turning rate β̇).",
         "M_P",
         "N·m",
         ge=0,
+        le=MAX_FORCE,
     )
     gamma: float = _f(
         0.0,
