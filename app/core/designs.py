@@ -13,15 +13,13 @@ upgraded when read (``app.core.documents``).
 
 from __future__ import annotations
 
-import math
 import threading
 import uuid
 from collections import OrderedDict
 from datetime import UTC, datetime
 from typing import Literal, Protocol
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
-from pydantic_core import InitErrorDetails, PydanticCustomError
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
@@ -69,24 +67,6 @@ class Design(BaseModel):
                     f"rolling.family: {self.rolling.family!r} does not match the design's "
                     f"family {self.family!r}"
                 )
-        return self
-
-    @model_validator(mode="after")
-    def _json_numbers(self) -> Design:
-        # A design is stored and sent as JSON, which has no NaN or ±inf: a constant sprocket
-        # torque (a number or a motion function, unchecked by its model) must be finite, or
-        # the saved design fails every later read.
-        errors = [
-            InitErrorDetails(
-                type=PydanticCustomError("finite_number", "Input should be a finite number"),
-                loc=("tracked", "simulation", "torques", i),
-                input=v,
-            )
-            for i, v in enumerate(self.tracked.simulation.torques)
-            if isinstance(v, float) and not math.isfinite(v)
-        ]
-        if errors:
-            raise ValidationError.from_exception_data("Design", errors)
         return self
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from typing import Any, Literal
 
 import numpy as np
@@ -62,6 +63,10 @@ class ParameterSpec(BaseModel):
                 raise ValueError("grid: lo and hi must be finite")
             if not 1 <= n <= MAX_VALUES:
                 raise ValueError(f"grid: n must be within [1, {MAX_VALUES}]")
+        if self.values is not None:
+            for k, v in enumerate(self.values):
+                if isinstance(v, float) and not math.isfinite(v):
+                    raise ValueError(f"values: item {k} is {v}; values must be finite")
         if self.range is not None:
             lo, hi = self.range
             if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
@@ -244,15 +249,35 @@ def base_design(spec: SweepSpec, stored: Design | None = None) -> Design:
     else:
         design = new_design(spec.family)
     doc = design.model_dump(mode="json")
+    full: dict[str, str] = {}
     for path, value in spec.fixed.items():
         try:
-            set_path(doc, check_path(doc, spec.family, path), value)
+            full[path] = check_path(doc, spec.family, path)
+            set_path(doc, full[path], value)
         except ValueError as exc:
             raise SweepSpecError(("fixed", path), str(exc)) from None
     try:
         return Design.model_validate(doc)
     except ValidationError as exc:
-        raise SweepSpecError(("fixed",), error_message(exc)) from None
+        raise SweepSpecError(_fixed_loc(exc, full), error_message(exc)) from None
+
+
+def _fixed_loc(exc: ValidationError, full: dict[str, str]) -> tuple[str, ...]:
+    """``("fixed", <key>)`` for the fixed value the first error lies in: its full path is the
+    error's location or below it, or - for a model's own rule whose message starts with
+    "<field>: " (e.g. the joint limits) - a path under that location ending in that field;
+    else ``("fixed",)`` (e.g. a rule across two fields)."""
+    errors = exc.errors()
+    if not errors:
+        return ("fixed",)
+    loc = ".".join(str(p) for p in errors[0]["loc"])
+    named = re.match(r"(?:Value error, )?([A-Za-z_]\w*): ", str(errors[0].get("msg", "")))
+    for user, path in full.items():
+        if loc == path or loc.startswith(path + "."):
+            return ("fixed", user)
+        if named and path.startswith(loc + ".") and path.rsplit(".", 1)[-1] == named.group(1):
+            return ("fixed", user)
+    return ("fixed",)
 
 
 def plan(spec: SweepSpec, *, max_points: int, stored: Design | None = None) -> SweepPlan:

@@ -8,13 +8,14 @@ safety factor) that the drive-margin colours of the viewer and the sweeps read.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
-import numpy as np
-
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
@@ -44,7 +45,26 @@ class SimulationSetup(BaseModel):
     )
     profile: Profile | None = Field(None, description="Motion profile, used when mode = profile.")
     t_end: float = Field(5.0, gt=0, le=3600, allow_inf_nan=False, description="Duration (s).")
-    dt: float = Field(0.01, gt=0, le=10, allow_inf_nan=False, description="Output step (s).")
+    dt: float = Field(
+        0.01, ge=1e-6, le=10, allow_inf_nan=False, description="Output step (s), ≥ 1 µs."
+    )
+
+    @model_validator(mode="after")
+    def _finite_torques(self) -> SimulationSetup:
+        # A design is stored and sent as JSON, which has no NaN or ±inf; the error names the
+        # item (``torques.<i>``), which a field validator of the tuple could not.
+        errors = [
+            InitErrorDetails(
+                type=PydanticCustomError("finite_number", "Input should be a finite number"),
+                loc=("torques", i),
+                input=v,
+            )
+            for i, v in enumerate(self.torques)
+            if isinstance(v, float) and not math.isfinite(v)
+        ]
+        if errors:
+            raise ValidationError.from_exception_data("SimulationSetup", errors)
+        return self
 
     @model_validator(mode="after")
     def _profile_given(self) -> SimulationSetup:
