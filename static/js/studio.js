@@ -1,4 +1,5 @@
-// Studio page header: download the design file, fork the design, list revisions and restore one.
+// Studio page header: download the design file and the 3D scene (GLB), fork the design, list
+// revisions and restore one.
 // Edits themselves autosave from the 3D viewer (its panel shows "Saved · revision N").
 "use strict";
 // $, el and api: common.js
@@ -123,6 +124,19 @@ async function loadRevisions() {
     showError(`Could not load the revisions: ${err.message}`);
   }
 }
+
+// The scene download's tooltip says what the GLB holds for the design's family.
+const SCENE_CONTENTS = {
+  tracked: "the robot at its joints in its pipe",
+  sqr: "the shell halves, the legs and their mass centre",
+  cqr: "the shell halves, the legs and their mass centre",
+};
+api(`/api/designs/${encodeURIComponent(designId)}`)
+  .then((d) => {
+    const what = SCENE_CONTENTS[d.family];
+    if (what) $("#download-scene").title = `Download the 3D scene as a GLB file: ${what}`;
+  })
+  .catch(() => {}); // the link works without its tooltip
 
 $("#fork").addEventListener("click", (e) => fork(e.currentTarget));
 $("#rename").addEventListener("click", (e) => rename(e.currentTarget));

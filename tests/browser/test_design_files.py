@@ -63,7 +63,10 @@ def test_upload_a_design_file_on_the_landing_page(live, new_page, artifacts, tmp
     assert new_id and new_id != design["id"]
     status, imported = live.request("GET", f"/api/designs/{new_id}")
     assert imported["tracked"] == design["tracked"] and imported["revision"] == 1
-    assert row.get_by_role("link", name="Download").get_attribute("href") == f"/api/designs/{new_id}/export"
+    assert (
+        row.get_by_role("link", name="Download").get_attribute("href")
+        == f"/api/designs/{new_id}/export"
+    )
     screenshot(page, artifacts, "11-imported")
 
     page.set_input_files("#import-file", str(bad))
@@ -85,7 +88,9 @@ def test_fork_and_restore_from_the_studio_page(live, new_page, artifacts):
 
     # restore revision 1: a new revision 3 with H = 120 mm, and the viewer shows it
     page.get_by_role("button", name="Revisions").click()
-    page.locator("#revisions-list li[data-revision='1']").get_by_role("button", name="Restore").click()
+    page.locator("#revisions-list li[data-revision='1']").get_by_role(
+        "button", name="Restore"
+    ).click()
     page.get_by_text("revision 1 restored as revision 3").wait_for()
     wait_for(
         lambda: live.request("GET", f"/api/designs/{design['id']}")[1]["revision"] == 3,
@@ -102,4 +107,33 @@ def test_fork_and_restore_from_the_studio_page(live, new_page, artifacts):
     assert fork_id != design["id"]
     assert page.locator("#design-name").inner_text() == "Fork me (fork)"
     status, fork = live.request("GET", f"/api/designs/{fork_id}")
-    assert fork["forked_from"] == design["id"] and fork["tracked"]["params"]["H"] == pytest.approx(0.12)
+    assert fork["forked_from"] == design["id"] and fork["tracked"]["params"]["H"] == pytest.approx(
+        0.12
+    )
+
+
+def test_download_the_scene_as_glb_from_the_studio_page(live, new_page, artifacts):
+    status, sqr = live.request("POST", "/api/designs", {"name": "Scene ball", "family": "sqr"})
+    assert status == 201, sqr
+    tracked = live.create_design("Scene pipe")
+    for design, filename, node in (
+        # the browser takes the name from filename*= (UTF-8), as for the design file
+        (sqr, "Scene ball.glb", b"shell_upper"),
+        (tracked, "Scene pipe.glb", b"left_track"),
+    ):
+        page = new_page()
+        page.goto(f"{live.base_url}/studio/{design['id']}")
+        link = page.get_by_role("link", name="Scene (GLB)")
+        assert link.get_attribute("href") == f"/api/designs/{design['id']}/scene.glb"
+        # the tooltip names what the file holds for the family (studio.js)
+        page.wait_for_function(
+            "() => document.querySelector('#download-scene').title.includes(':')"
+        )
+        with page.expect_download() as info:
+            link.click()
+        download = info.value
+        assert download.suggested_filename == filename
+        data = open(download.path(), "rb").read()
+        assert data[:4] == b"glTF"  # GLB magic bytes
+        assert node in data  # the node names are in the JSON chunk
+    screenshot(page, artifacts, "13-scene-download")

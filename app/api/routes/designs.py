@@ -1,5 +1,6 @@
 """Designs: create from a preset, read, update with optimistic concurrency, delete, list;
-revisions (list, show, restore), fork, export to and import from a design file.
+revisions (list, show, restore), fork, export to and import from a design file, the scene
+as GLB.
 
 A stale ``revision`` on update gets 409 whose ``detail[0].ctx.current_revision`` is the
 stored one. Imports are bounded twice: a body over ``max_request_bytes`` gets 413 (the
@@ -241,9 +242,14 @@ def fork_design(
 # -- design files ---------------------------------------------------------------------------
 
 
-def _filename(name: str) -> str:
+def _filename(name: str, suffix: str = ".design.json") -> str:
     stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")[:80] or "design"
-    return f"{stem}.design.json"
+    return f"{stem}{suffix}"
+
+
+def _disposition(name: str, suffix: str) -> str:
+    utf8_name = quote(f"{name[:80]}{suffix}", safe="")
+    return f"attachment; filename=\"{_filename(name, suffix)}\"; filename*=UTF-8''{utf8_name}"
 
 
 @router.get(
@@ -253,12 +259,53 @@ def _filename(name: str) -> str:
 def export_design(design_id: DesignId, designs: DesignsDep) -> JSONResponse:
     """The design as a file to download (re-import it with `POST /api/designs/import`)."""
     design = _get(designs, design_id)
-    ascii_name = _filename(design.name)
-    utf8_name = quote(f"{design.name[:80]}.design.json", safe="")
     return JSONResponse(
         export_file(design),
         headers={
-            "Content-Disposition": f"attachment; filename=\"{ascii_name}\"; filename*=UTF-8''{utf8_name}",
+            "Content-Disposition": _disposition(design.name, ".design.json"),
+            "Cache-Control": "no-store",
+        },
+    )
+
+
+def design_scene_glb(design: Design) -> bytes:
+    """The design's scene as GLB: the tracked robot at its joints placed in its pipe as the
+    fit check places it, with the pipe (``robot_glb``); a rolling quadruped in its shell
+    frame at rest (``app.core.rolling.meshes.scene_glb``)."""
+    if design.family == "tracked":
+        from app.core.tracked.export import robot_glb
+
+        t = design.tracked
+        return robot_glb(t.mechanism, t.joints, t.pipe)
+    from app.core.rolling.meshes import scene_glb
+
+    assert design.rolling is not None  # the Design model requires it for sqr/cqr
+    return scene_glb(design.rolling)
+
+
+@router.get(
+    "/{design_id}/scene.glb",
+    responses={
+        200: {"content": {"model/gltf-binary": {}}, "description": "The scene as a GLB file."},
+        404: {"description": "No design with this id."},
+    },
+    response_class=Response,
+)
+def scene_glb_download(design_id: DesignId, designs: DesignsDep) -> Response:
+    """The design's 3D scene as binary glTF (z up, metres), one node per part: the tracked
+    robot in its pipe (nodes as `POST /api/tracked/export/glb`, and `pipe`); a rolling
+    quadruped's shell halves `shell_lower`/`shell_upper` (the lid opened in the open state),
+    legs `leg_<name>_thigh`/`_shank`/`_foot` and the legs' mass centre `cm`."""
+    design = _get(designs, design_id)
+    try:
+        data = design_scene_glb(design)
+    except ValueError as exc:
+        raise FieldError(("path", "design_id"), f"the design has no scene: {exc}") from None
+    return Response(
+        data,
+        media_type="model/gltf-binary",
+        headers={
+            "Content-Disposition": _disposition(design.name, ".glb"),
             "Cache-Control": "no-store",
         },
     )
