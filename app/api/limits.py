@@ -58,13 +58,20 @@ class _TooLarge(Exception):
 
 
 async def _reject(send: Send, max_bytes: int) -> None:
-    detail = {"loc": ["body"], "msg": f"request body larger than {max_bytes} bytes", "type": "too_large"}
+    detail = {
+        "loc": ["body"],
+        "msg": f"request body larger than {max_bytes} bytes",
+        "type": "too_large",
+    }
     body = json.dumps({"detail": [detail]}).encode()
     await send(
         {
             "type": "http.response.start",
             "status": 413,
-            "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())],
+            "headers": [
+                (b"content-type", b"application/json"),
+                (b"content-length", str(len(body)).encode()),
+            ],
         }
     )
     await send({"type": "http.response.body", "body": body})

@@ -79,7 +79,17 @@ def create_app(
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
 
-    for module in (health, presets, motion, tracked, tracked_fit, tracked_drives, rolling, designs, sweeps):
+    for module in (
+        health,
+        presets,
+        motion,
+        tracked,
+        tracked_fit,
+        tracked_drives,
+        rolling,
+        designs,
+        sweeps,
+    ):
         app.include_router(module.router, prefix="/api")
     app.include_router(viewer.router)
     app.include_router(pages.router)

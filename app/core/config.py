@@ -28,7 +28,10 @@ class Settings(BaseSettings):
     )
     data_dir: Path = Field(Path("data"), description="Directory for the studio's stored data.")
     max_samples: int = Field(
-        200_000, ge=1, le=2_000_000, description="Largest number of samples one request may ask for."
+        200_000,
+        ge=1,
+        le=2_000_000,
+        description="Largest number of samples one request may ask for.",
     )
     max_request_bytes: int = Field(
         8 * 1024 * 1024, ge=1024, description="Largest request body accepted (bytes)."

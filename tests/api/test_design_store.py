@@ -47,13 +47,17 @@ def test_list_pages_and_searches_by_name_and_family(client):
     assert body["total"] == 5 and len(body["items"]) == 2 and body["limit"] == 2
     seen = set()
     for offset in range(0, 5, 2):
-        page = client.get("/api/designs", params={"q": "paging-", "limit": 2, "offset": offset}).json()
+        page = client.get(
+            "/api/designs", params={"q": "paging-", "limit": 2, "offset": offset}
+        ).json()
         seen |= {i["id"] for i in page["items"]}
     assert seen == ids
     # LIKE wildcards in the query are taken literally
     assert client.get("/api/designs", params={"q": "50%_"}).json()["total"] == 1
     assert client.get("/api/designs", params={"q": "0%_x"}).json()["total"] == 0
-    assert client.get("/api/designs", params={"family": "tracked", "q": "paging"}).json()["total"] == 6
+    assert (
+        client.get("/api/designs", params={"family": "tracked", "q": "paging"}).json()["total"] == 6
+    )
     assert client.get("/api/designs", params={"family": "hovercraft"}).status_code == 422
     assert client.get("/api/designs", params={"limit": 201}).status_code == 422
     assert client.get("/api/designs", params={"offset": -1}).status_code == 422
@@ -115,7 +119,12 @@ def test_export_import_round_trip(client):
     d = _create(client, "Exported robé", notes="notes ✓", preset="paper-section-8")
     tracked = d["tracked"]
     tracked["params"]["H"] = 0.1234567890123
-    tracked["simulation"] = {"mode": "torques", "torques": ["0.2*sin(time)", 0.1], "t_end": 2, "dt": 0.01}
+    tracked["simulation"] = {
+        "mode": "torques",
+        "torques": ["0.2*sin(time)", 0.1],
+        "t_end": 2,
+        "dt": 0.01,
+    }
     d = _put(client, d, tracked=tracked)
 
     r = client.get(f"/api/designs/{d['id']}/export")
@@ -126,7 +135,9 @@ def test_export_import_round_trip(client):
     file = r.json()
     assert file["format"] == FILE_FORMAT and file["schema_version"] == d["schema_version"]
 
-    r = client.post("/api/designs/import", content=r.content, headers={"Content-Type": "application/json"})
+    r = client.post(
+        "/api/designs/import", content=r.content, headers={"Content-Type": "application/json"}
+    )
     assert r.status_code == 201, r.text
     imported = r.json()
     assert imported["id"] != d["id"] and imported["revision"] == 1
@@ -145,15 +156,31 @@ def test_export_import_round_trip(client):
         (b"[1, 2]", ["body"], "JSON object"),
         (b'{"name": "x"}', ["body", "format"], "not a design file"),
         (b'{"format": "other", "design": {}}', ["body", "format"], "format is 'other'"),
-        (json.dumps({"format": FILE_FORMAT, "format_version": 99, "design": {}}).encode(), ["body", "format_version"], "newer"),
-        (json.dumps({"format": FILE_FORMAT, "format_version": 1}).encode(), ["body", "design"], "no 'design'"),
         (
-            json.dumps({"format": FILE_FORMAT, "format_version": 1, "design": {"schema_version": 999}}).encode(),
+            json.dumps({"format": FILE_FORMAT, "format_version": 99, "design": {}}).encode(),
+            ["body", "format_version"],
+            "newer",
+        ),
+        (
+            json.dumps({"format": FILE_FORMAT, "format_version": 1}).encode(),
+            ["body", "design"],
+            "no 'design'",
+        ),
+        (
+            json.dumps(
+                {"format": FILE_FORMAT, "format_version": 1, "design": {"schema_version": 999}}
+            ).encode(),
             ["body", "design", "schema_version"],
             "newer than this studio",
         ),
         (
-            json.dumps({"format": FILE_FORMAT, "format_version": 1, "design": {"schema_version": 2, "tracked": {"params": {"m": -1}}}}).encode(),
+            json.dumps(
+                {
+                    "format": FILE_FORMAT,
+                    "format_version": 1,
+                    "design": {"schema_version": 2, "tracked": {"params": {"m": -1}}},
+                }
+            ).encode(),
             ["body", "design", "tracked", "params", "m"],
             "",
         ),
@@ -161,7 +188,9 @@ def test_export_import_round_trip(client):
     ],
 )
 def test_bad_imports_get_422_with_the_reason(client, body, loc, reason):
-    r = client.post("/api/designs/import", content=body, headers={"Content-Type": "application/json"})
+    r = client.post(
+        "/api/designs/import", content=body, headers={"Content-Type": "application/json"}
+    )
     assert r.status_code == 422, r.text
     err = r.json()["detail"][0]
     assert err["loc"] == loc
@@ -197,16 +226,22 @@ def test_simulate_as_csv_matches_json(client):
     for j, name in enumerate(header):
         assert [float(row[j]) for row in data] == as_json[name]  # exact
     assert json.loads(r.headers["x-studio-warnings"]) == as_json["warnings"]
-    assert client.post("/api/tracked/simulate", params={"format": "xml"}, json=req).status_code == 422
+    assert (
+        client.post("/api/tracked/simulate", params={"format": "xml"}, json=req).status_code == 422
+    )
 
 
 def test_memory_store_is_selectable(tmp_path):
-    with TestClient(create_app(Settings(viewer_enabled=False, storage="memory", data_dir=tmp_path))) as c:
+    with TestClient(
+        create_app(Settings(viewer_enabled=False, storage="memory", data_dir=tmp_path))
+    ) as c:
         d = c.post("/api/designs", json={"name": "volatile"}).json()
         assert c.post(f"/api/designs/{d['id']}/fork").status_code == 201
     assert not (tmp_path / "studio.db").exists()
     repo = InMemoryDesignRepository()
-    with TestClient(create_app(Settings(viewer_enabled=False, data_dir=tmp_path), repository=repo)) as c:
+    with TestClient(
+        create_app(Settings(viewer_enabled=False, data_dir=tmp_path), repository=repo)
+    ) as c:
         d = c.post("/api/designs", json={"name": "given"}).json()
     assert repo.get(d["id"]).name == "given"
 

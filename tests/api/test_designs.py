@@ -1,5 +1,7 @@
 def test_design_lifecycle(client):
-    r = client.post("/api/designs", json={"name": "Pipe A", "family": "tracked", "preset": "paper-section-8"})
+    r = client.post(
+        "/api/designs", json={"name": "Pipe A", "family": "tracked", "preset": "paper-section-8"}
+    )
     assert r.status_code == 201, r.text
     d = r.json()
     assert len(d["id"]) == 32 and d["revision"] == 1
@@ -10,7 +12,9 @@ def test_design_lifecycle(client):
 
     tracked = d["tracked"]
     tracked["params"]["H"] = 0.15
-    r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "name": "Pipe B", "tracked": tracked})
+    r = client.put(
+        f"/api/designs/{d['id']}", json={"revision": 1, "name": "Pipe B", "tracked": tracked}
+    )
     assert r.status_code == 200, r.text
     assert r.json()["revision"] == 2 and r.json()["name"] == "Pipe B"
     assert r.json()["tracked"]["params"]["H"] == 0.15
@@ -65,7 +69,11 @@ def test_rolling_design_export_import_round_trip(client):
     d = client.post("/api/designs", json={"name": "Round trip", "family": "cqr"}).json()
     exported = client.get(f"/api/designs/{d['id']}/export")
     assert exported.status_code == 200
-    imported = client.post("/api/designs/import", content=exported.content, headers={"content-type": "application/json"})
+    imported = client.post(
+        "/api/designs/import",
+        content=exported.content,
+        headers={"content-type": "application/json"},
+    )
     assert imported.status_code == 201, imported.text
     back = imported.json()
     assert back["id"] != d["id"]

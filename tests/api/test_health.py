@@ -10,7 +10,12 @@ def test_health(client):
 def test_openapi_docs(client):
     assert client.get("/docs").status_code == 200
     spec = client.get("/openapi.json").json()
-    for path in ("/api/tracked/kinematics", "/api/tracked/torques", "/api/tracked/simulate", "/api/motion/evaluate"):
+    for path in (
+        "/api/tracked/kinematics",
+        "/api/tracked/torques",
+        "/api/tracked/simulate",
+        "/api/motion/evaluate",
+    ):
         assert path in spec["paths"]
 
 
@@ -25,7 +30,11 @@ def test_presets_list_section_8_values(client):
 
 
 def test_oversized_body_is_413(client):
-    r = client.post("/api/motion/evaluate", content=b"x" * (300 * 1024), headers={"content-type": "application/json"})
+    r = client.post(
+        "/api/motion/evaluate",
+        content=b"x" * (300 * 1024),
+        headers={"content-type": "application/json"},
+    )
     assert r.status_code == 413
 
 

@@ -51,9 +51,13 @@ def test_torques_constant_speed(client):
 
 
 def test_torques_constant_acceleration_and_turn(client):
-    acc = client.post("/api/tracked/torques", json={"alpha_dot": [0, 0], "alpha_ddot": [10, 10]}).json()
+    acc = client.post(
+        "/api/tracked/torques", json={"alpha_dot": [0, 0], "alpha_ddot": [10, 10]}
+    ).json()
     assert acc["M_n"] == pytest.approx([M_STEADY + 10 * J_STRAIGHT] * 2, rel=1e-12)
-    turn = client.post("/api/tracked/torques", json={"alpha_dot": [0, 0], "alpha_ddot": [-3, 3]}).json()
+    turn = client.post(
+        "/api/tracked/torques", json={"alpha_dot": [0, 0], "alpha_ddot": [-3, 3]}
+    ).json()
     assert turn["M_n"] == pytest.approx([M_STEADY - 3 * J_TURN, M_STEADY + 3 * J_TURN], rel=1e-12)
 
 
@@ -61,14 +65,20 @@ def test_published_variant_uses_offset_H(client):
     # Eqs 4.14-4.15 print offset H: rotational inertia I_R + 2 I_Z + 2 m H².
     j = (0.0194 + 2 * 0.000651 + 2 * 1.1 * 0.12**2) * 2 * (RS / 0.12) ** 2 + 0.000059
     out = client.post(
-        "/api/tracked/torques", json={"variant": "published", "alpha_dot": [0, 0], "alpha_ddot": [-1, 1]}
+        "/api/tracked/torques",
+        json={"variant": "published", "alpha_dot": [0, 0], "alpha_ddot": [-1, 1]},
     ).json()
     assert out["M_n"][1] - out["M_n"][0] == pytest.approx(2 * j, rel=1e-12)
 
 
 def test_simulate_constant_speed(client):
     V = RS * 10
-    body = {"torques": [M_STEADY, M_STEADY], "t_end": 2.0, "dt": 0.01, "initial": {"alpha_dot1": 10, "alpha_dot2": 10}}
+    body = {
+        "torques": [M_STEADY, M_STEADY],
+        "t_end": 2.0,
+        "dt": 0.01,
+        "initial": {"alpha_dot1": 10, "alpha_dot2": 10},
+    }
     r = client.post("/api/tracked/simulate", json=body)
     assert r.status_code == 200, r.text
     out = r.json()
@@ -83,7 +93,9 @@ def test_simulate_motion_function_torques(client):
     # Torque above steady state for 1 s then steady: α̈ = (M - M_steady)/J_straight, then constant speed.
     extra = 0.01
     expr = f"IF(time-1: {M_STEADY + extra!r}, {M_STEADY + extra!r}, {M_STEADY!r})"
-    r = client.post("/api/tracked/simulate", json={"torques": [expr, expr], "t_end": 2.0, "dt": 0.5})
+    r = client.post(
+        "/api/tracked/simulate", json={"torques": [expr, expr], "t_end": 2.0, "dt": 0.5}
+    )
     assert r.status_code == 200, r.text
     out = r.json()
     a = extra / J_STRAIGHT
@@ -93,7 +105,10 @@ def test_simulate_motion_function_torques(client):
 
 
 def test_simulate_profile(client):
-    body = {"profile": {"kind": "straight", "distance": 0.5, "v_max": 0.1, "a_max": 0.2}, "dt": 0.01}
+    body = {
+        "profile": {"kind": "straight", "distance": 0.5, "v_max": 0.1, "a_max": 0.2},
+        "dt": 0.01,
+    }
     out = client.post("/api/tracked/simulate", json=body).json()
     # Trapezoid: duration d/v + v/a = 5 + 0.5 s.
     assert out["t"][-1] == pytest.approx(5.5, abs=1e-9)
@@ -111,10 +126,18 @@ def test_simulate_profile(client):
         ("kinematics", {"alpha_dot": [1, 1], "params": {"bogus": 1}}, ["body", "params", "bogus"]),
         ("kinematics", {"alpha_dot": [1, 1], "wheels": 3}, ["body", "wheels"]),
         ("kinematics", {"alpha_dot": [1]}, ["body", "alpha_dot"]),
-        ("torques", {"alpha_dot": [1, 1], "alpha_ddot": [0, 0], "variant": "nope"}, ["body", "variant"]),
+        (
+            "torques",
+            {"alpha_dot": [1, 1], "alpha_ddot": [0, 0], "variant": "nope"},
+            ["body", "variant"],
+        ),
         ("simulate", {"torques": [0.1, 0.1], "t_end": 0, "dt": 0.01}, ["body", "t_end"]),
         ("simulate", {"torques": [0.1, 0.1], "t_end": 100, "dt": 0.0001}, ["body", "dt"]),
-        ("simulate", {"torques": [0.1, "sin(time"], "t_end": 1, "dt": 0.01}, ["body", "torques", 1]),
+        (
+            "simulate",
+            {"torques": [0.1, "sin(time"], "t_end": 1, "dt": 0.01},
+            ["body", "torques", 1],
+        ),
         ("simulate", {"torques": [0.1, 0.1], "dt": 0.01}, ["body", "t_end"]),
     ],
 )
@@ -126,7 +149,9 @@ def test_bad_input_is_422_naming_the_field(client, path, body, loc):
 
 def test_nan_is_422(client):
     r = client.post(
-        "/api/tracked/kinematics", content='{"alpha_dot": [NaN, 1]}', headers={"content-type": "application/json"}
+        "/api/tracked/kinematics",
+        content='{"alpha_dot": [NaN, 1]}',
+        headers={"content-type": "application/json"},
     )
     assert r.status_code == 422
     assert field_of(r)[:2] == ["body", "alpha_dot"]
@@ -140,7 +165,9 @@ def test_nan_is_422(client):
 
 
 def test_diverging_run_is_a_clear_error(client):
-    r = client.post("/api/tracked/simulate", json={"torques": [1e12, -1e12], "t_end": 10, "dt": 0.01})
+    r = client.post(
+        "/api/tracked/simulate", json={"torques": [1e12, -1e12], "t_end": 10, "dt": 0.01}
+    )
     assert r.status_code == 422
     assert "diverg" in r.json()["detail"][0]["msg"]
 
@@ -160,6 +187,9 @@ def test_simulation_wall_clock_budget():
     from app.core.config import Settings
 
     with TestClient(create_app(Settings(viewer_enabled=False, simulation_timeout_s=0.3))) as c:
-        r = c.post("/api/tracked/simulate", json={"torques": ["sin(1000*time)", 0], "t_end": 3600, "dt": 0.1})
+        r = c.post(
+            "/api/tracked/simulate",
+            json={"torques": ["sin(1000*time)", 0], "t_end": 3600, "dt": 0.1},
+        )
     assert r.status_code == 422
     assert r.json()["detail"][0]["type"] == "timeout"

@@ -20,7 +20,9 @@ def test_envelope_matches_the_paper_where_geometry_allows(client):
     assert lo == pytest.approx(0.230, abs=0.003) and hi == pytest.approx(0.270, abs=0.003)
     assert env["vertical_diameter_range"][1] == pytest.approx(0.270, abs=0.003)
     # A flat track pressing a round wall touches it with its edges: D = 2·√((E/2)² + (w/2)²).
-    assert env["vertical_diameter_range"][0] == pytest.approx(2 * math.hypot(lo / 2, TRACK_W / 2), abs=5e-4)
+    assert env["vertical_diameter_range"][0] == pytest.approx(
+        2 * math.hypot(lo / 2, TRACK_W / 2), abs=5e-4
+    )
     assert env["paper"]["round_min_diameter"] == 0.21
 
 
@@ -47,7 +49,9 @@ def test_vertical_pipe_presses_opposite_walls(client):
 
 
 def test_too_small_pipe_has_no_fit(client):
-    out = client.post("/api/tracked/autofit", json={"pipe": {"shape": "circular", "diameter": 0.15}}).json()
+    out = client.post(
+        "/api/tracked/autofit", json={"pipe": {"shape": "circular", "diameter": 0.15}}
+    ).json()
     assert not out["fits"] and out["joints"] is None and out["message"]
 
 
@@ -68,8 +72,16 @@ def test_elbow_monotonic_in_radius(client):
         ("fit", {"pipe": {"shape": "circular", "diameter": -1}}, ["body", "pipe", "diameter"]),
         ("fit", {"pipe": {"shape": "rectangular", "width": 0.25}}, ["body", "pipe", "height"]),
         ("fit", {"pipe": PIPE_250, "joints": {"left_arm": 9.0}}, ["body", "joints", "left_arm"]),
-        ("fit", {"pipe": PIPE_250, "mechanism": {"track_width": 0}}, ["body", "mechanism", "track_width"]),
-        ("autofit", {"pipe": {**PIPE_250, "orientation": "sideways"}}, ["body", "pipe", "orientation"]),
+        (
+            "fit",
+            {"pipe": PIPE_250, "mechanism": {"track_width": 0}},
+            ["body", "mechanism", "track_width"],
+        ),
+        (
+            "autofit",
+            {"pipe": {**PIPE_250, "orientation": "sideways"}},
+            ["body", "pipe", "orientation"],
+        ),
         ("elbow", {"pipe": PIPE_250, "bend_radius": 0.1}, ["body", "bend_radius"]),
         ("elbow", {"pipe": PIPE_250, "bend_radius": 0.5, "plane": "diagonal"}, ["body", "plane"]),
     ],

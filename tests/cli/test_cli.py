@@ -49,7 +49,9 @@ def test_simulate_a_preset_matches_the_core(capsys):
     code, out, err = _run(capsys, "simulate", "paper-section-8", "--t-end", "1", "--dt", "0.1")
     assert code == 0 and err == ""
     got = json.loads(out)
-    expected = simulate(TrackedModel(PRESETS["paper-section-8"]), torques=(0.2, 0.2), t_end=1.0, dt=0.1)
+    expected = simulate(
+        TrackedModel(PRESETS["paper-section-8"]), torques=(0.2, 0.2), t_end=1.0, dt=0.1
+    )
     assert got == json.loads(json.dumps(expected.as_dict()))
 
 
@@ -131,14 +133,28 @@ def test_presets(capsys):
         (["simulate", "paper-section-8", "--dt", "0"], "simulation.dt"),
         (["simulate", "paper-section-8", "--torques", "sin(", "0"], "motion function"),
         (["simulate", "paper-section-8", "--torques", "500", "500", "--t-end", "100"], "diverged"),
-        (["simulate", "paper-section-8", "--t-end", "100", "--dt", "0.0001", "--max-samples", "1000"], "at most 1000"),
+        (
+            [
+                "simulate",
+                "paper-section-8",
+                "--t-end",
+                "100",
+                "--dt",
+                "0.0001",
+                "--max-samples",
+                "1000",
+            ],
+            "at most 1000",
+        ),
         (["simulate", "paper-section-8", "-o", "MISSING_DIR/x.json"], "No such file or directory"),
         (["export", "DIRECTORY"], "is a directory"),
     ],
 )
 def test_errors_are_one_line_and_exit_1(tmp_path, capsys, argv, message):
     (tmp_path / "bad.json").write_text("{nope")
-    (tmp_path / "bad-design.json").write_text(json.dumps({"schema_version": 2, "tracked": {"params": {"m": -1}}}))
+    (tmp_path / "bad-design.json").write_text(
+        json.dumps({"schema_version": 2, "tracked": {"params": {"m": -1}}})
+    )
     replace = {
         "BAD_JSON": str(tmp_path / "bad.json"),
         "BAD_DESIGN": str(tmp_path / "bad-design.json"),
@@ -170,15 +186,36 @@ def test_progress_bar_goes_to_stderr_only(capsys):
 
 def test_process_exit_codes_and_stderr():
     ok = subprocess.run(
-        [sys.executable, "-m", "app", "simulate", "paper-section-8", "--t-end", "0.1", "--format", "csv"],
-        cwd=ROOT, capture_output=True, text=True, timeout=60,
+        [
+            sys.executable,
+            "-m",
+            "app",
+            "simulate",
+            "paper-section-8",
+            "--t-end",
+            "0.1",
+            "--format",
+            "csv",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert ok.returncode == 0 and ok.stdout.startswith("t,") and ok.stderr == ""
     bad = subprocess.run(
-        [sys.executable, "-m", "app", "simulate", "nope"], cwd=ROOT, capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "app", "simulate", "nope"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert bad.returncode == 1 and bad.stdout == "" and len(bad.stderr.strip().splitlines()) == 1
     usage = subprocess.run(
-        [sys.executable, "-m", "app", "simulate"], cwd=ROOT, capture_output=True, text=True, timeout=60
+        [sys.executable, "-m", "app", "simulate"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert usage.returncode == 2

@@ -32,7 +32,9 @@ def test_fit_json_and_csv(capsys):
     code, out, _ = _run(capsys, "fit", "paper-section-8")
     assert code == 0
     result = json.loads(out)
-    assert result["fits"] and result["min_clearance"] == min(p["clearance"] for p in result["parts"])
+    assert result["fits"] and result["min_clearance"] == min(
+        p["clearance"] for p in result["parts"]
+    )
     code, out, _ = _run(capsys, "fit", "paper-section-8", "--format", "csv")
     rows = list(csv.DictReader(io.StringIO(out)))
     assert {r["name"] for r in rows} == {p["name"] for p in result["parts"]}

@@ -28,7 +28,19 @@ def test_analyze_shell_inertia_eq_28(capsys):
 
 
 def test_constant_run_rolls_at_omega_r1(capsys):
-    code, out, _ = _run(capsys, "sqr", "sqr-default", "--run", "constant", "--speed", "2", "--t-end", "30", "--format", "csv")
+    code, out, _ = _run(
+        capsys,
+        "sqr",
+        "sqr-default",
+        "--run",
+        "constant",
+        "--speed",
+        "2",
+        "--t-end",
+        "30",
+        "--format",
+        "csv",
+    )
     assert code == 0
     rows = list(csv.DictReader(io.StringIO(out)))
     # Steady rolling: v = ω_rel·R1 = 2·0.12 m/s once the motors are at speed.

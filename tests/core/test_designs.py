@@ -57,7 +57,10 @@ def test_concurrent_updates_lose_nothing():
             while True:
                 cur = repo.get(d.id)
                 try:
-                    repo.update(cur.model_copy(update={"notes": str(int(cur.notes) + 1)}), base_revision=cur.revision)
+                    repo.update(
+                        cur.model_copy(update={"notes": str(int(cur.notes) + 1)}),
+                        base_revision=cur.revision,
+                    )
                     break
                 except RevisionConflict:
                     continue

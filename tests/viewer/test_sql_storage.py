@@ -17,7 +17,9 @@ def repo(tmp_path):  # overrides tests/viewer/conftest.py's in-memory store
     store.close()
 
 
-def test_edits_autosave_and_a_reload_restores_them(viewer, repo, make_design, open_browser, tmp_path):
+def test_edits_autosave_and_a_reload_restores_them(
+    viewer, repo, make_design, open_browser, tmp_path
+):
     design = make_design("Stored robot")
     browser, session = open_browser(design.id)
     gui = session.view.gui

@@ -46,6 +46,8 @@ class ElbowRequest(_Request):
         None, description="Fixed configuration; omitted: auto-fit re-run along the bend."
     )
     pipe: Pipe
-    bend_radius: float = Field(gt=0, le=20, allow_inf_nan=False, description="Centreline radius (m).")
+    bend_radius: float = Field(
+        gt=0, le=20, allow_inf_nan=False, description="Centreline radius (m)."
+    )
     plane: BendPlane = "horizontal"
     mode: FitMode = _MODE

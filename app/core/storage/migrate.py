@@ -39,7 +39,11 @@ def current_revision(engine: sa.Engine) -> str | None:
 def _run(target: str | sa.Engine, step, revision: str) -> None:  # type: ignore[no-untyped-def]
     engine = make_engine(target) if isinstance(target, str) else target
     try:
-        if step is command.upgrade and revision == "head" and current_revision(engine) == head_revision():
+        if (
+            step is command.upgrade
+            and revision == "head"
+            and current_revision(engine) == head_revision()
+        ):
             return
         config = alembic_config()
         with engine.connect().execution_options(**WRITE) as conn:

@@ -90,13 +90,17 @@ class SqlDesignRepository:
     """The :class:`~app.core.designs.DesignRepository` protocol on a database; thread-safe
     (one pooled connection per call) and safe to share the database between processes."""
 
-    def __init__(self, engine: Engine, *, max_designs: int = 10_000, max_revisions: int = 1000) -> None:
+    def __init__(
+        self, engine: Engine, *, max_designs: int = 10_000, max_revisions: int = 1000
+    ) -> None:
         self.engine = engine
         self.max_designs = max_designs
         self.max_revisions = max_revisions
 
     @classmethod
-    def open(cls, url: str, *, max_designs: int = 10_000, max_revisions: int = 1000) -> SqlDesignRepository:
+    def open(
+        cls, url: str, *, max_designs: int = 10_000, max_revisions: int = 1000
+    ) -> SqlDesignRepository:
         """Connect to ``url`` and migrate it to the newest schema."""
         engine = make_engine(url)
         migrate(engine)
@@ -276,9 +280,7 @@ class SqlDesignRepository:
         with self._write() as conn:
             old = _load(self._revision_document(conn, design_id, revision))
             current = conn.execute(
-                sa.select(t_designs.c.revision)
-                .where(t_designs.c.id == design_id)
-                .with_for_update()
+                sa.select(t_designs.c.revision).where(t_designs.c.id == design_id).with_for_update()
             ).scalar_one()
             return self._save(conn, old, current)
 

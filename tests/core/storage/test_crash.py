@@ -99,7 +99,9 @@ def test_sigkill_mid_stream_loses_no_acknowledged_save(tmp_path):
                 else:
                     notes = f"w{index} save {n}"
                     status, body = studio.request(
-                        "PUT", f"/api/designs/{design['id']}", {"revision": design["revision"], "notes": notes}
+                        "PUT",
+                        f"/api/designs/{design['id']}",
+                        {"revision": design["revision"], "notes": notes},
                     )
                     expect = 200
             except (OSError, http.client.HTTPException):

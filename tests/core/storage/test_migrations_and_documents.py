@@ -154,5 +154,10 @@ def test_design_file_round_trip_and_checks():
     with pytest.raises(DocumentError, match="not a design file"):
         read_design_file(bare)
     assert read_design_file(bare, bare_ok=True) == design
-    old = {"format": FILE_FORMAT, "format_version": 1, "schema_version": 1, "design": _v1_document()}
+    old = {
+        "format": FILE_FORMAT,
+        "format_version": 1,
+        "schema_version": 1,
+        "design": _v1_document(),
+    }
     assert read_design_file(old).notes == "from version 1"

@@ -50,7 +50,11 @@ def test_values_come_back_exactly(any_repo):
         update={
             "notes": "line 1\nline 2 \u00e9\u4e2d",
             "tracked": awkward.tracked.model_copy(
-                update={"simulation": SimulationSetup(torques=("0.2*sin(time)", 1e-17), t_end=0.3, dt=1e-3)}
+                update={
+                    "simulation": SimulationSetup(
+                        torques=("0.2*sin(time)", 1e-17), t_end=0.3, dt=1e-3
+                    )
+                }
             ),
         }
     )
@@ -109,9 +113,7 @@ def test_revisions_restore_and_pruning(any_repo):
 
 def test_fork(any_repo):
     d = any_repo.create(_design("base", H=0.1))
-    d2 = any_repo.update(
-        d.model_copy(update={"tracked": _design(H=0.2).tracked}), base_revision=1
-    )
+    d2 = any_repo.update(d.model_copy(update={"tracked": _design(H=0.2).tracked}), base_revision=1)
     fork = any_repo.fork(d.id)
     assert fork.id != d.id and fork.revision == 1 and fork.forked_from == d.id
     assert fork.name == "base (fork)" and fork.tracked == d2.tracked
