@@ -251,6 +251,22 @@ class FitScene:
             return {"opacity": CUT_PIPE_OPACITY, "side": "front"}
         return {"opacity": PIPE_OPACITY, "side": "front"}
 
+    def _add_wall(self, node: str, vertices, faces, color, visible: bool) -> viser.MeshHandle:
+        """A pipe wall mesh (core world coordinates, drawn in the scene frame)."""
+        wxyz, position = wxyz_position(CORE_TO_SCENE)
+        return self._scene.add_mesh_simple(
+            node,
+            vertices,
+            faces,
+            color=color,
+            **self._look(),
+            cast_shadow=False,
+            receive_shadow=False,
+            wxyz=wxyz,
+            position=position,
+            visible=visible,
+        )
+
     def set_cut(self, cut: bool) -> None:
         """Cut the pipe and the elbow open (lower half of the wall) or draw them whole."""
         if bool(cut) == self.cut:
@@ -270,19 +286,7 @@ class FitScene:
         if self._pipe_key is not None and key[:4] == self._pipe_key[:4]:
             return
         vertices, faces = pipe_geometry(pipe, start, end, cut=self.cut)
-        wxyz, position = wxyz_position(CORE_TO_SCENE)
-        self.pipe = self._scene.add_mesh_simple(
-            NODE_PIPE,
-            vertices,
-            faces,
-            color=PIPE_COLOR,
-            **self._look(),
-            cast_shadow=False,
-            receive_shadow=False,
-            wxyz=wxyz,
-            position=position,
-            visible=not self.elbow_shown,
-        )
+        self.pipe = self._add_wall(NODE_PIPE, vertices, faces, PIPE_COLOR, not self.elbow_shown)
         self._pipe_key = key
         self.pipe_bottom = float(vertices[:, 2].min())
 
@@ -299,19 +303,7 @@ class FitScene:
         if self._elbow_key is not None and key[:4] == self._elbow_key[:4]:
             return
         vertices, faces = elbow_geometry(pipe, setup, straight, cut=self.cut)
-        wxyz, position = wxyz_position(CORE_TO_SCENE)
-        self.elbow = self._scene.add_mesh_simple(
-            NODE_ELBOW,
-            vertices,
-            faces,
-            color=ELBOW_COLOR,
-            **self._look(),
-            cast_shadow=False,
-            receive_shadow=False,
-            wxyz=wxyz,
-            position=position,
-            visible=self.elbow_shown,
-        )
+        self.elbow = self._add_wall(NODE_ELBOW, vertices, faces, ELBOW_COLOR, self.elbow_shown)
         self._elbow_key = key
 
     def show_elbow(self, shown: bool) -> None:
