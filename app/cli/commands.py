@@ -45,7 +45,12 @@ from app.cli.registry import CliError, arg, command
     arg("--dt", type=float, metavar="S", help="output step (s)"),
     arg("--variant", choices=("consistent", "published"), help="equations of motion"),
     arg("--slope-form", choices=("printed", "corrected"), help="eq. 3.2 as printed or corrected"),
-    arg("--max-samples", type=int, metavar="N", help="bound on output samples (default: the settings')"),
+    arg(
+        "--max-samples",
+        type=int,
+        metavar="N",
+        help="bound on output samples (default: the settings')",
+    ),
     arg("--timeout", type=float, metavar="S", help="wall-clock budget (s; default: the settings')"),
     PROGRESS,
 )
@@ -91,7 +96,13 @@ def simulate(args: argparse.Namespace) -> None:
 
     def go():
         if sim.mode == "profile":
-            return run(model, profile=sim.profile, dt=sim.dt, max_samples=max_samples, timeout_s=timeout or None)
+            return run(
+                model,
+                profile=sim.profile,
+                dt=sim.dt,
+                max_samples=max_samples,
+                timeout_s=timeout or None,
+            )
         return run(
             model,
             torques=tuple(sim.torques),
@@ -134,7 +145,11 @@ _SUFFIX_FORMAT = {".urdf": "urdf", ".xml": "mjcf", ".mjcf": "mjcf", ".stl": "stl
     "write a design as a normalized design file, or its robot as URDF, MJCF, STL or GLB",
     DESIGN,
     OUTPUT,
-    arg("--bare", action="store_true", help="write the design document alone, without the file header"),
+    arg(
+        "--bare",
+        action="store_true",
+        help="write the design document alone, without the file header",
+    ),
     arg(
         "--format",
         choices=_ROBOT_FORMATS,
@@ -145,7 +160,9 @@ _SUFFIX_FORMAT = {".urdf": "urdf", ".xml": "mjcf", ".mjcf": "mjcf", ".stl": "stl
     ),
     arg("--in-pipe", action="store_true", help="stl/glb: place the robot in the design's pipe"),
     arg("--floating", action="store_true", help="mjcf: give the body a free joint"),
-    arg("--servo", default=None, help="servo of the drives' limits (catalog key, see drive-torques)"),
+    arg(
+        "--servo", default=None, help="servo of the drives' limits (catalog key, see drive-torques)"
+    ),
     arg("--pipe-length", type=float, default=1.0, metavar="M", help="pipe-stl/pipe-glb length (m)"),
 )
 def export(args: argparse.Namespace) -> None:
@@ -207,7 +224,12 @@ def _tracked(design, name: str):
         default="lift_track",
         help="load case (default lift_track: body horizontal, tracks in the air)",
     ),
-    arg("--payload", type=float, metavar="N", help="force per track of vertical_press/axial_gravity (N)"),
+    arg(
+        "--payload",
+        type=float,
+        metavar="N",
+        help="force per track of vertical_press/axial_gravity (N)",
+    ),
     arg(
         "--drive",
         nargs=2,
@@ -215,30 +237,49 @@ def _tracked(design, name: str):
         metavar=("NAME", "EXPR"),
         help="impose a motion function of time (rad) on a drive; repeatable; with --t-end",
     ),
-    arg("--trajectory", metavar="FILE", help="a trajectory as JSON: {t_end, dt, drives: {NAME: {expression|table}}}"),
-    arg("--demo", action="store_true", help="the studio's Fig. 4-like trajectory of the left track"),
+    arg(
+        "--trajectory",
+        metavar="FILE",
+        help="a trajectory as JSON: {t_end, dt, drives: {NAME: {expression|table}}}",
+    ),
+    arg(
+        "--demo", action="store_true", help="the studio's Fig. 4-like trajectory of the left track"
+    ),
     arg("--t-end", type=float, metavar="S", help="trajectory duration (s), with --drive"),
     arg("--dt", type=float, default=0.01, metavar="S", help="trajectory step (s), with --drive"),
     arg("--servo", default=None, help="servo of every drive (catalog key; default hitec_hs7950th)"),
     arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
-    arg("--max-samples", type=int, metavar="N", help="bound on trajectory samples (default: the settings')"),
+    arg(
+        "--max-samples",
+        type=int,
+        metavar="N",
+        help="bound on trajectory samples (default: the settings')",
+    ),
+    arg(
+        "--table",
+        choices=("time_series", "drives"),
+        default="time_series",
+        help="CSV: t and the six torques per sample (default), or one row per drive with its "
+        "peak, rated torque and margin",
+    ),
 )
 def drive_torques(args: argparse.Namespace) -> None:
     """Holding torques of the six positioning drives in the design's joints, and with a
     trajectory the torques over time, peaks, servo margins and the limiting drive - the
     result of POST /api/tracked/drive-torques.  CSV: t and the six torques (N·m), one row per
-    sample (one row without a trajectory)."""
+    sample (one row without a trajectory); with --table drives one row per drive."""
     import json
     from pathlib import Path
 
+    from app.core import tables
     from app.core.config import Settings
-    from app.core.results import columns_csv
     from app.core.tracked.drives import DriveMotion, Trajectory, demo_trajectory
     from app.core.tracked.drives import drive_torques as run
-    from app.core.tracked.mechanism import JOINT_NAMES
 
     tracked = _tracked(read_design(args.design), "drive-torques")
-    given = sum(x is not None and x is not False for x in (args.drive, args.trajectory, args.demo or None))
+    given = sum(
+        x is not None and x is not False for x in (args.drive, args.trajectory, args.demo or None)
+    )
     if given > 1:
         raise CliError("give one of --drive, --trajectory or --demo")
     traj = None
@@ -282,12 +323,8 @@ def drive_torques(args: argparse.Namespace) -> None:
         for w in result.series.warnings:
             warn(w)
     if output_format(args) == "csv":
-        if result.series is not None:
-            cols = {"t": result.series.t.tolist()}
-            cols |= {n: result.series.torque[:, k].tolist() for k, n in enumerate(JOINT_NAMES)}
-        else:
-            cols = {"t": [0.0]} | {n: [float(result.torque[k])] for k, n in enumerate(JOINT_NAMES)}
-        text = columns_csv(cols)
+        table = tables.drives_table if args.table == "drives" else tables.drive_series_table
+        text = table(result.to_dict()).csv()
     else:
         text = dump_json(result.to_dict())
     write_text(text, args.output)
@@ -298,12 +335,30 @@ def drive_torques(args: argparse.Namespace) -> None:
     "can the design hold / climb its pipe: press force, drive and sprocket torques, the limit",
     DESIGN,
     OUTPUT,
+    FORMAT,
     arg("--surface", default=None, help="wall surface preset (default: the pipe's surface)"),
     arg("--mu", type=float, default=None, help="friction coefficient (instead of --surface)"),
-    arg("--safety-factor", type=float, default=1.5, metavar="SF", help="multiplies the loads (default 1.5)"),
-    arg("--mode", choices=("auto", "resting", "pressing"), default="auto", help="placement in the pipe"),
-    arg("--autofit", action="store_true", help="use auto-fit's pose instead of the design's joints"),
-    arg("--design-params", action="store_true", help="use the design's dynamics parameters (default: its masses, dry)"),
+    arg(
+        "--safety-factor",
+        type=float,
+        default=1.5,
+        metavar="SF",
+        help="multiplies the loads (default 1.5)",
+    ),
+    arg(
+        "--mode",
+        choices=("auto", "resting", "pressing"),
+        default="auto",
+        help="placement in the pipe",
+    ),
+    arg(
+        "--autofit", action="store_true", help="use auto-fit's pose instead of the design's joints"
+    ),
+    arg(
+        "--design-params",
+        action="store_true",
+        help="use the design's dynamics parameters (default: its masses, dry)",
+    ),
     arg("--servo", default=None, help="servo of the positioning drives (catalog key)"),
     arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
     arg("--sprocket-torque-limit", type=float, metavar="NM", help="track motor torque (N·m)"),
@@ -311,7 +366,7 @@ def drive_torques(args: argparse.Namespace) -> None:
 def traction(args: argparse.Namespace) -> None:
     """Wall-press force to hold and to climb the design's pipe, the positioning-drive torque
     that produces it, the sprocket torque to climb, and what limits the design - the result
-    of POST /api/tracked/traction (JSON)."""
+    of POST /api/tracked/traction (JSON; CSV: quantity,value rows, the notes left out)."""
     from app.core.tracked.servos import DEFAULT_SERVO
     from app.core.tracked.traction import traction as run
 
@@ -332,7 +387,13 @@ def traction(args: argparse.Namespace) -> None:
         )
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    write_text(dump_json(result.to_dict()), args.output)
+    data = result.to_dict()
+    if output_format(args) == "csv":
+        from app.core.tables import traction_table
+
+        write_text(traction_table(data).csv(), args.output)
+    else:
+        write_text(dump_json(data), args.output)
 
 
 @command("presets", "list the presets a design can start from")

@@ -109,7 +109,9 @@ def write_bytes(data: bytes, output: str | None) -> None:
     if path.is_dir():
         raise CliError(f"{output}: is a directory")
     try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.")
+        fd, tmp = tempfile.mkstemp(
+            dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}."
+        )
     except OSError as exc:
         raise CliError(f"{output}: {exc.strerror or exc}") from None
     try:

@@ -2,25 +2,36 @@
 
 Each reads a tracked design (its mechanism, joints, pipe and elbow set-up) and writes the
 same JSON as the matching ``POST /api/tracked/...`` endpoint; ``--format csv`` writes the
-per-part clearances (fit, autofit) or the result's scalar entries (envelope, elbow).
+per-part clearances (fit, autofit; ``--table`` for the other tables) or the result's scalar
+entries (envelope, elbow): the tables of ``app.core.tables``, as ``?format=csv`` does.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import io
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from app.cli.files import DESIGN, FORMAT, OUTPUT, dump_json, output_format, read_design, write_text
 from app.cli.registry import CliError, arg, command
+from app.core import tables
 from app.core.errors import error_message
+from app.core.tables import Table
 
 MODE = arg(
     "--mode",
     choices=("auto", "resting", "pressing"),
     default="auto",
     help="resting on the lower wall, pressing opposite walls; auto: pressing when vertical",
+)
+
+
+FIT_TABLE = arg(
+    "--table",
+    choices=tables.FIT_TABLES,
+    default="parts",
+    help="CSV: one row per part (default), per track, per pair of parts, or the scalar entries",
 )
 
 
@@ -31,30 +42,11 @@ def _tracked(source: str):
     return design.tracked
 
 
-def _rows_csv(rows: list[dict[str, Any]]) -> str:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]) if rows else ["name"], lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
-
-
-def _scalars(result: dict[str, Any], prefix: str = "") -> list[dict[str, Any]]:
-    """Flatten nested entries into ``quantity,value`` rows (lists get their index)."""
-    rows: list[dict[str, Any]] = []
-    for key, value in result.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            rows += _scalars(value, name + ".")
-        elif isinstance(value, list | tuple) and all(not isinstance(v, dict | list) for v in value):
-            rows += [{"quantity": f"{name}[{i}]", "value": v} for i, v in enumerate(value)]
-        elif not isinstance(value, list | tuple):
-            rows.append({"quantity": name, "value": value})
-    return rows
-
-
-def _write(result: dict[str, Any], args: argparse.Namespace, table: list[dict[str, Any]]) -> None:
-    text = _rows_csv(table) if output_format(args) == "csv" else dump_json(result)
+def _write(
+    result: dict[str, Any], args: argparse.Namespace, table: Callable[[dict], Table]
+) -> None:
+    """JSON, or with ``--format csv`` the analysis' table (``app.core.tables``, as the API's)."""
+    text = table(result).csv() if output_format(args) == "csv" else dump_json(result)
     write_text(text, args.output)
 
 
@@ -69,7 +61,15 @@ def _mode(args: argparse.Namespace) -> str | None:
     return None if args.mode == "auto" else args.mode
 
 
-@command("fit", "check the design's joints in its pipe: clearances, contacts, reasons", DESIGN, OUTPUT, FORMAT, MODE)
+@command(
+    "fit",
+    "check the design's joints in its pipe: clearances, contacts, reasons",
+    DESIGN,
+    OUTPUT,
+    FORMAT,
+    MODE,
+    FIT_TABLE,
+)
 def fit(args: argparse.Namespace) -> None:
     """Per-part clearance (m, negative = interference), track contacts and the reasons of a
     misfit, as POST /api/tracked/fit."""
@@ -77,10 +77,18 @@ def fit(args: argparse.Namespace) -> None:
 
     t = _tracked(args.design)
     result = _call(check_fit, t.mechanism, t.joints, t.pipe, mode=_mode(args)).to_dict()
-    _write(result, args, result["parts"])
+    _write(result, args, partial(tables.fit_table, table=args.table))
 
 
-@command("autofit", "find the joints that put both tracks on the design's pipe wall", DESIGN, OUTPUT, FORMAT, MODE)
+@command(
+    "autofit",
+    "find the joints that put both tracks on the design's pipe wall",
+    DESIGN,
+    OUTPUT,
+    FORMAT,
+    MODE,
+    FIT_TABLE,
+)
 def autofit(args: argparse.Namespace) -> None:
     """The widest resting stance (horizontal) or the parallel extension pressing opposite
     walls (vertical), as POST /api/tracked/autofit; `joints` is null if none exists."""
@@ -88,16 +96,22 @@ def autofit(args: argparse.Namespace) -> None:
 
     t = _tracked(args.design)
     result = _call(run, t.mechanism, t.pipe, mode=_mode(args)).to_dict()
-    _write(result, args, result.get("parts", []))
+    _write(result, args, partial(tables.fit_table, table=args.table))
 
 
-@command("envelope", "smallest pipe and duct, vertical and parallel-extension ranges", DESIGN, OUTPUT, FORMAT)
+@command(
+    "envelope",
+    "smallest pipe and duct, vertical and parallel-extension ranges",
+    DESIGN,
+    OUTPUT,
+    FORMAT,
+)
 def envelope(args: argparse.Namespace) -> None:
     """The mechanism's envelope beside the paper's figures, as POST /api/tracked/envelope."""
     from app.core.tracked.envelope import envelope as run
 
     result = _call(run, _tracked(args.design).mechanism).to_dict()
-    _write(result, args, _scalars(result))
+    _write(result, args, tables.envelope_table)
 
 
 @command(
@@ -107,9 +121,18 @@ def envelope(args: argparse.Namespace) -> None:
     OUTPUT,
     FORMAT,
     MODE,
-    arg("--bend-radius", type=float, metavar="M", help="centreline radius (m; default: the design's)"),
+    arg(
+        "--bend-radius",
+        type=float,
+        metavar="M",
+        help="centreline radius (m; default: the design's)",
+    ),
     arg("--plane", choices=("horizontal", "vertical"), help="bend plane (default: the design's)"),
-    arg("--fixed", action="store_true", help="keep the design's joints (default: auto-fit along the bend)"),
+    arg(
+        "--fixed",
+        action="store_true",
+        help="keep the design's joints (default: auto-fit along the bend)",
+    ),
 )
 def elbow(args: argparse.Namespace) -> None:
     """Worst clearance along the bend and where, and the smallest bend radius passed, as
@@ -120,5 +143,7 @@ def elbow(args: argparse.Namespace) -> None:
     radius = t.elbow.bend_radius if args.bend_radius is None else args.bend_radius
     plane = args.plane or t.elbow.plane
     joints = t.joints if args.fixed else None
-    result = _call(elbow_passage, t.mechanism, joints, t.pipe, radius, plane, mode=_mode(args)).to_dict()
-    _write(result, args, _scalars(result))
+    result = _call(
+        elbow_passage, t.mechanism, joints, t.pipe, radius, plane, mode=_mode(args)
+    ).to_dict()
+    _write(result, args, tables.elbow_table)

@@ -27,7 +27,9 @@ def enabled(choice: bool | None) -> bool:
 
 
 @contextmanager
-def progress(desc: str, total: float | None = None, *, show: bool = True, unit: str = "it") -> Iterator[tqdm]:
+def progress(
+    desc: str, total: float | None = None, *, show: bool = True, unit: str = "it"
+) -> Iterator[tqdm]:
     bar = tqdm(
         total=total,
         desc=desc,

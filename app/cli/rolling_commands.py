@@ -1,6 +1,7 @@
 """``sqr``: the rolling quadrupeds without the browser (paper ``rolling-quadrupeds-sqr-cqr``).
 
-``python -m app sqr DESIGN`` prints the analysis of POST /api/rolling/sqr/analyze;
+``python -m app sqr DESIGN`` prints the analysis of POST /api/rolling/sqr/analyze (``--format
+csv``: ``quantity,value`` rows);
 ``--run constant|square|circle`` runs a trajectory instead (the arrays of
 POST /api/rolling/sqr/simulate; ``--format csv`` writes one row per sample).
 """
@@ -33,22 +34,48 @@ from app.core.errors import error_message
     OUTPUT,
     FORMAT,
     arg("--model", choices=("rigorous", "paper"), default="rigorous", help="rolling model"),
-    arg("--gamma", type=float, default=0.0, metavar="RAD", help="incline (rad, > 0 uphill towards +x)"),
-    arg("--T-c", dest="T_c", type=float, default=0.0, metavar="N·M", help="Coulomb friction torque"),
-    arg("--gamma-v", dest="gamma_v", type=float, default=0.0, metavar="N·M·S", help="viscous friction coefficient"),
+    arg(
+        "--gamma",
+        type=float,
+        default=0.0,
+        metavar="RAD",
+        help="incline (rad, > 0 uphill towards +x)",
+    ),
+    arg(
+        "--T-c", dest="T_c", type=float, default=0.0, metavar="N·M", help="Coulomb friction torque"
+    ),
+    arg(
+        "--gamma-v",
+        dest="gamma_v",
+        type=float,
+        default=0.0,
+        metavar="N·M·S",
+        help="viscous friction coefficient",
+    ),
     arg("--omega", type=float, default=0.0, metavar="RAD/S", help="shell angular velocity"),
-    arg("--run", dest="trajectory", choices=("constant", "square", "circle"), help="run a trajectory instead of analyze"),
+    arg(
+        "--run",
+        dest="trajectory",
+        choices=("constant", "square", "circle"),
+        help="run a trajectory instead of analyze",
+    ),
     arg("--speed", default="medium", help="constant run: motor speed (rad/s) or low|medium|fast"),
-    arg("--lam", type=float, default=math.radians(15.3), metavar="RAD", help="circle run: lateral tilt λ"),
+    arg(
+        "--lam",
+        type=float,
+        default=math.radians(15.3),
+        metavar="RAD",
+        help="circle run: lateral tilt λ",
+    ),
     arg("--t-end", type=float, metavar="S", help="run duration (s)"),
     arg("--dt", type=float, default=0.02, metavar="S", help="run output step (s)"),
     PROGRESS,
 )
 def sqr(args: argparse.Namespace) -> None:
     """Eqs 26–39 (`paper`) or the derived rigorous model; runs use the 3-D rolling model."""
-    from app.core.results import columns_csv, numeric_columns
     from app.core.rolling import analyze
     from app.core.rolling import trajectories as traj
+    from app.core.tables import sqr_analysis_table, sqr_run_table
 
     design = read_design(args.design)
     if design.family not in ("sqr", "cqr") or design.rolling is None:
@@ -57,9 +84,19 @@ def sqr(args: argparse.Namespace) -> None:
     try:
         if args.trajectory is None:
             result = analyze(
-                rolling, model=args.model, gamma=args.gamma, T_c=args.T_c, gamma_v=args.gamma_v, omega=args.omega
+                rolling,
+                model=args.model,
+                gamma=args.gamma,
+                T_c=args.T_c,
+                gamma_v=args.gamma_v,
+                omega=args.omega,
             )
-            write_text(dump_json(result), args.output)
+            text = (
+                sqr_analysis_table(result).csv()
+                if output_format(args) == "csv"
+                else dump_json(result)
+            )
+            write_text(text, args.output)
             return
         kw = {"dt": args.dt, "T_c": args.T_c}
         if args.t_end is not None:
@@ -78,7 +115,9 @@ def sqr(args: argparse.Namespace) -> None:
             def go():
                 return traj.circle_path(rolling, args.lam, **kw)
 
-        run = run_with_progress(go, f"{args.trajectory} run of {design.name}", show=enabled(args.progress))
+        run = run_with_progress(
+            go, f"{args.trajectory} run of {design.name}", show=enabled(args.progress)
+        )
     except ValueError as exc:
         raise CliError(error_message(exc)) from None
     data = run.as_dict()
@@ -86,12 +125,6 @@ def sqr(args: argparse.Namespace) -> None:
         warn(str(w))
     if output_format(args) == "csv":
         # One row per sample: the per-sample scalar series (per-motor series get a column each).
-        n = len(data["t"])
-        cols = {k: v for k, v in numeric_columns(data).items() if len(v) == n and not isinstance(v[0], list | tuple)}
-        for name in ("motor_speeds", "motor_angles", "motor_torques"):
-            for k, series in enumerate(data.get(name) or []):
-                if len(series) == n:
-                    cols[f"{name}[{k}]"] = series
-        write_text(columns_csv(cols), args.output)
+        write_text(sqr_run_table(data).csv(), args.output)
     else:
         write_text(dump_json(data), args.output)

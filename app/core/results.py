@@ -3,7 +3,8 @@
 Numbers are written with Python's shortest round-trip ``repr`` (``float(text) == value``
 exactly), so a CSV carries the same values as the JSON of the same result. The header row
 names the columns (SI units, as in the JSON); non-numeric entries (e.g. a result's
-``warnings``) are not columns and travel separately.
+``warnings``) are not columns and travel separately.  The tables of the other analyses
+(scalar results, per-part and per-drive lists, series of vectors) are in :mod:`app.core.tables`.
 """
 
 from __future__ import annotations
@@ -33,7 +34,9 @@ def columns_csv(columns: Mapping[str, Sequence[float]]) -> str:
     return buffer.getvalue()
 
 
-def numeric_columns(result: Mapping[str, object], skip: Iterable[str] = ("warnings",)) -> dict[str, Sequence[float]]:
+def numeric_columns(
+    result: Mapping[str, object], skip: Iterable[str] = ("warnings",)
+) -> dict[str, Sequence[float]]:
     """The list-of-number entries of a result dict (e.g. ``SimulationResult.as_dict()``)."""
     skipped = set(skip)
     return {k: v for k, v in result.items() if k not in skipped and isinstance(v, list | tuple)}  # type: ignore[misc]

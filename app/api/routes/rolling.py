@@ -1,11 +1,19 @@
 """Rolling quadrupeds SQR/CQR: analysis (eqs 28–39), trajectories (constant speed, square,
-circle, four motion functions), CQR leg torque (eqs 15, 18, complete) and the crawl gait."""
+circle, four motion functions), CQR leg torque (eqs 15, 18, complete) and the crawl gait.
+
+``?format=csv``: analysis and leg torque ``quantity,value`` rows; a run one row per sample
+(t, x, y, heading, speed, omega_shell and each motor's speed, angle, torque; its warnings in
+``X-Studio-Warnings``); the gait one row per sample (t, body, each leg's hip, knee, foot,
+joint angles and stance, the mass centre and the stability margin; ``table=steps`` one row per
+step).
+"""
 
 from __future__ import annotations
 
 import math
 
 from fastapi import APIRouter
+from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError
@@ -21,6 +29,8 @@ from app.api.schemas.rolling import (
     SimulateRequest,
     SimulateResponse,
 )
+from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.core import tables
 from app.core.rolling import analyze as core_analyze
 from app.core.rolling import cqr
 from app.core.rolling.design import PRESETS, RollingDesign, get_preset
@@ -44,6 +54,8 @@ T_END = {"constant": 20.0, "square": 80.0, "circle": 40.0, "motors": 20.0}
 #: the size (~40 MB) and time of the other runs' (at 200 000 samples it was 140 MB, over 20 s).
 GAIT_SAMPLE_SHARE = 4
 
+GaitTable = table_query(tables.GAIT_TABLES, "samples")
+
 
 def _design(req) -> RollingDesign:
     if req.design is not None:
@@ -66,8 +78,10 @@ def _value_error(exc: ValueError, default: tuple) -> FieldError:
     return FieldError(default, msg)
 
 
-@router.post("/sqr/analyze", response_model=AnalyzeResponse)
-def analyze(req: AnalyzeRequest) -> AnalyzeResponse:
+@router.post(
+    "/sqr/analyze", response_model=AnalyzeResponse, responses=csv_responses("quantity,value rows")
+)
+def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeResponse | Response:
     """Mass properties, rolling acceleration and slope limit (`paper` or `rigorous`)."""
     design = _design(req)
     try:
@@ -83,11 +97,24 @@ def analyze(req: AnalyzeRequest) -> AnalyzeResponse:
         raise _value_error(exc, ("body",)) from None
     if not all(math.isfinite(v) for v in out.values()):
         raise FieldError(("body", "design"), "the design gives non-finite mass properties")
+    if format == "csv":
+        return csv_response(
+            tables.sqr_analysis_table(AnalyzeResponse(**out).model_dump()), "sqr-analyze"
+        )
     return AnalyzeResponse(**out)
 
 
-@router.post("/sqr/simulate", response_model=SimulateResponse)
-def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
+@router.post(
+    "/sqr/simulate",
+    response_model=SimulateResponse,
+    responses=csv_responses(
+        "one row per sample: t, x, y, heading, speed, omega_shell, motor_speeds[k], "
+        "motor_angles[k], motor_torques[k] (the 3-vectors omega, quat, com are JSON only)"
+    ),
+)
+def simulate(
+    req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
+) -> SimulateResponse | Response:
     """A run over time: the paper's constant-speed, square and circular runs, or four
     motion functions on the four-motor rig.  Bounded by ``max_samples``, ``t_end`` ≤ 600 s
     and the wall-clock budget ``simulation_timeout_s``."""
@@ -134,11 +161,18 @@ def simulate(req: SimulateRequest, settings: SettingsDep) -> SimulateResponse:
         raise _value_error(exc, drive) from None
     if not traj.is_finite():
         raise FieldError(drive, "simulation diverged (non-finite state)", "diverged")
-    return SimulateResponse(**traj.as_dict())
+    data = traj.as_dict()
+    if format == "csv":
+        return csv_response(tables.sqr_run_table(data), "sqr-simulate")
+    return SimulateResponse(**data)
 
 
-@router.post("/cqr/leg-torque", response_model=LegTorqueResponse)
-def leg_torque(req: LegTorqueRequest) -> LegTorqueResponse:
+@router.post(
+    "/cqr/leg-torque",
+    response_model=LegTorqueResponse,
+    responses=csv_responses("quantity,value rows (params.m, ..., eq15, eq18, complete, ...)"),
+)
+def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorqueResponse | Response:
     """Leg-1 motor torque of the CQR: eq. 15 and eq. 18 as printed, eq. 15 corrected, and
     the complete derivation (with and without the leg's own inertia), side by side."""
     design = _design(req)
@@ -159,11 +193,26 @@ def leg_torque(req: LegTorqueRequest) -> LegTorqueResponse:
         complete=float(cqr.torque_complete(**geo, **st, J=p["J"])),
         complete_point_mass=float(cqr.torque_complete(**geo, **st, J=0.0)),
     )
+    if format == "csv":
+        return csv_response(tables.leg_torque_table(out.model_dump()), "leg-torque")
     return out
 
 
-@router.post("/gait", response_model=GaitResponse)
-def gait(req: GaitRequest, settings: SettingsDep) -> GaitResponse:
+@router.post(
+    "/gait",
+    response_model=GaitResponse,
+    responses=csv_responses(
+        "table=samples (default): one row per sample: t, body[axis], hips/knees/feet[leg][axis], "
+        "joint_angles[leg][joint], stance[leg], cm[axis], margin (legs in leg_names order); "
+        "table=steps: one row per step (kind, t0, t1, leg, x0, x1)"
+    ),
+)
+def gait(
+    req: GaitRequest,
+    settings: SettingsDep,
+    format: FormatQuery = "json",
+    table: GaitTable = None,
+) -> GaitResponse | Response:
     """A statically stable crawl gait: feet, joints, mass centre and stability margin."""
     design = _design(req)
     try:
@@ -188,7 +237,7 @@ def gait(req: GaitRequest, settings: SettingsDep) -> GaitResponse:
             raise FieldError(("body", "design", "legs"), msg) from None
         raise _value_error(exc, ("body",)) from None
     i = int(g.margin.argmin())
-    return GaitResponse(
+    out = GaitResponse(
         state=g.state,
         leg_names=[leg.name for leg in design.legs],
         t=g.t.tolist(),
@@ -206,3 +255,6 @@ def gait(req: GaitRequest, settings: SettingsDep) -> GaitResponse:
         steps=[GaitStepOut(**s.__dict__) for s in g.steps],
         params=g.params,
     )
+    if format == "csv":
+        return csv_response(tables.gait_table(out.model_dump(), table or "samples"), "gait")
+    return out

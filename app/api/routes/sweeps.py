@@ -4,7 +4,8 @@
 has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured);
 ``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels;
 ``GET /sweeps/analyses`` lists the registered analyses (families, outputs, descriptions);
-``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /optimize`` runs scipy.optimize.
+``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /optimize`` runs scipy.optimize
+(``?format=csv``: one row per evaluation).
 """
 
 from __future__ import annotations
@@ -27,14 +28,17 @@ from app.api.schemas.sweeps import (
     SweepRequest,
     SweepStatus,
 )
+from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
 from app.core.designs import DesignNotFound
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
+from app.core.tables import OPTIMIZE_TABLES, optimize_table
 
 router = APIRouter(tags=["sweeps"], route_class=StudioRoute)
 _lock = threading.Lock()
 ROWS_LIMIT = 100_000
+OptimizeTable = table_query(OPTIMIZE_TABLES, "evaluations")
 
 
 def manager(request: Request) -> JobManager:
@@ -194,11 +198,28 @@ def result_parquet(sweep_id: str, request: Request) -> Response:
     return _download(request, sweep_id, "parquet")
 
 
-@router.post("/optimize")
-async def run_optimize(req: OptimizeRequest, designs: DesignsDep) -> dict[str, Any]:
+@router.post(
+    "/optimize",
+    response_model=dict[str, Any],
+    responses=csv_responses(
+        "table=evaluations (default): one row per evaluation: point.<field>, objective, "
+        "constraints[k], error; table=summary: quantity,value rows of the rest (success, "
+        "optimum, objective, constraints, ...). The message in X-Studio-Warnings when the "
+        "optimisation did not succeed"
+    ),
+)
+async def run_optimize(
+    req: OptimizeRequest,
+    designs: DesignsDep,
+    format: FormatQuery = "json",
+    table: OptimizeTable = None,
+) -> dict[str, Any] | Response:
     """scipy.optimize (COBYLA) over design parameters with output constraints."""
     stored = _stored(designs, req.design_id)
     try:
-        return await run_in_threadpool(optimize, req, stored)
+        result = await run_in_threadpool(optimize, req, stored)
     except SweepSpecError as exc:
         raise _spec_error(exc) from None
+    if format == "csv":
+        return csv_response(optimize_table(result, table or "evaluations"), "optimize")
+    return result

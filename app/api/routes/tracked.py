@@ -1,16 +1,16 @@
 """Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20) and simulation.
 
-``POST /tracked/simulate?format=csv`` returns the same run as CSV (one row per sample, the
-JSON's columns; its warnings in the ``X-Studio-Warnings`` header, JSON-encoded).
+Every route takes ``?format=csv`` (:mod:`app.api.tabular`): ``/simulate`` returns the same run
+as CSV (one row per sample, the JSON's columns; its warnings in the ``X-Studio-Warnings``
+header, JSON-encoded), ``/kinematics`` and ``/torques`` ``quantity,value`` rows.
 """
 
 from __future__ import annotations
 
 import json
-from typing import Annotated, Literal
 
 import numpy as np
-from fastapi import APIRouter, Query
+from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
@@ -24,6 +24,8 @@ from app.api.schemas.tracked import (
     TorquesRequest,
     TorquesResponse,
 )
+from app.api.tabular import CSV_MEDIA_TYPE, FormatQuery, csv_response, csv_responses
+from app.core import tables
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.results import result_csv
 from app.core.tracked.dynamics import TrackedModel
@@ -33,8 +35,14 @@ from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, sim
 router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
 
 
-@router.post("/kinematics", response_model=KinematicsResponse)
-def kinematics(req: KinematicsRequest) -> KinematicsResponse:
+@router.post(
+    "/kinematics",
+    response_model=KinematicsResponse,
+    responses=csv_responses("quantity,value rows"),
+)
+def kinematics(
+    req: KinematicsRequest, format: FormatQuery = "json"
+) -> KinematicsResponse | Response:
     """Velocities of C, F and G (eqs 3.1, 3.2, 3.4–3.6) for given sprocket speeds."""
     v = body_velocities(
         req.params,
@@ -44,33 +52,41 @@ def kinematics(req: KinematicsRequest) -> KinematicsResponse:
         req.gamma,
         slope_form=req.slope_form,
     )
-    return KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
+    out = KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
+    if format == "csv":
+        return csv_response(tables.kinematics_table(out.model_dump()), "kinematics")
+    return out
 
 
-@router.post("/torques", response_model=TorquesResponse)
-def torques(req: TorquesRequest) -> TorquesResponse:
+@router.post(
+    "/torques",
+    response_model=TorquesResponse,
+    responses=csv_responses("quantity,value rows (M_n[0], mass_matrix[0][1], ...)"),
+)
+def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesResponse | Response:
     """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20)."""
     model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
     inv = model.inverse_dynamics(
         np.asarray(req.alpha_dot), np.asarray(req.alpha_ddot), req.beta, req.gamma
     )
-    return TorquesResponse(
+    out = TorquesResponse(
         M_n=np.asarray(inv.M_n).tolist(),
         mass_matrix=np.asarray(inv.mass_matrix).tolist(),
         velocity_terms=np.asarray(inv.velocity_terms).tolist(),
         generalized_forces=np.asarray(inv.generalized_forces).tolist(),
     )
+    if format == "csv":
+        return csv_response(tables.torques_table(out.model_dump()), "torques")
+    return out
 
 
 @router.post(
     "/simulate",
     response_model=SimulateResponse,
-    responses={200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with format=csv."}},
+    responses=csv_responses("one row per sample, the JSON's columns"),
 )
 def run_simulation(
-    req: SimulateRequest,
-    settings: SettingsDep,
-    format: Annotated[Literal["json", "csv"], Query(description="Response format.")] = "json",
+    req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
 ) -> SimulateResponse | Response:
     """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques."""
     if (req.torques is None) == (req.profile is None):
@@ -116,7 +132,7 @@ def run_simulation(
     if format == "csv":
         return Response(
             result_csv(data),
-            media_type="text/csv; charset=utf-8",
+            media_type=CSV_MEDIA_TYPE,
             headers={
                 "Content-Disposition": 'attachment; filename="simulation.csv"',
                 "X-Studio-Warnings": json.dumps(data["warnings"], ensure_ascii=True),

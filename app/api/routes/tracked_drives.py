@@ -1,4 +1,10 @@
-"""Tracked robot: positioning-drive torques, traction in pipes, robot export (issue 4)."""
+"""Tracked robot: positioning-drive torques, traction in pipes, robot export (issue 4).
+
+``?format=csv``: ``/drive-torques`` the per-drive table or the torques over time
+(``table=drives|time_series``; default time_series with a trajectory, else drives; the
+trajectory's warnings in ``X-Studio-Warnings``), ``/traction`` ``quantity,value`` rows (its
+notes in ``X-Studio-Warnings``).
+"""
 
 from __future__ import annotations
 
@@ -19,6 +25,8 @@ from app.api.schemas.tracked_drives import (
     TractionRequest,
     TractionResponse,
 )
+from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.core import tables
 from app.core.motion import MotionEvaluationError, MotionSyntaxError
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, pipe_file, robot_file
@@ -74,8 +82,26 @@ def _field_error(exc: Exception, *, trajectory: bool = False) -> FieldError:
     return FieldError(loc, msg)
 
 
-@router.post("/drive-torques", response_model=DriveTorquesResponse)
-def run_drive_torques(req: DriveTorquesRequest, settings: SettingsDep) -> DriveTorquesResponse:
+DriveTable = table_query(tables.DRIVE_TABLES, "time_series with a trajectory, else drives")
+_DRIVE_ROWS = (
+    "table=drives: one row per drive (name, kind, torque, peak_torque, rated_torque, "
+    "stall_torque, margin, ok, servo); table=time_series: t and the six torques (N·m), one "
+    "row per sample (without a trajectory one row at t = 0, the holding torques). Default: "
+    "time_series with a trajectory, else drives"
+)
+
+
+@router.post(
+    "/drive-torques",
+    response_model=DriveTorquesResponse,
+    responses=csv_responses(_DRIVE_ROWS),
+)
+def run_drive_torques(
+    req: DriveTorquesRequest,
+    settings: SettingsDep,
+    format: FormatQuery = "json",
+    table: DriveTable = None,
+) -> DriveTorquesResponse | Response:
     """Holding torques of the six positioning drives for a load case (paper section 5), the
     torques along imposed drive motions, peaks and servo margins."""
     try:
@@ -106,11 +132,20 @@ def run_drive_torques(req: DriveTorquesRequest, settings: SettingsDep) -> DriveT
         raise FieldError(("body", "trajectory"), str(exc), "motion") from None
     except ValueError as exc:
         raise _field_error(exc, trajectory=req.trajectory is not None) from None
+    if format == "csv":
+        if table is None:
+            table = "time_series" if req.trajectory is not None else "drives"
+        data = result.to_dict(series=True)
+        return csv_response(tables.drive_torques_table(data, table), "drive-torques")
     return DriveTorquesResponse(**result.to_dict(series=req.include_series))
 
 
-@router.post("/traction", response_model=TractionResponse)
-def run_traction(req: TractionRequest) -> TractionResponse:
+@router.post(
+    "/traction",
+    response_model=TractionResponse,
+    responses=csv_responses("quantity,value rows; the notes in X-Studio-Warnings"),
+)
+def run_traction(req: TractionRequest, format: FormatQuery = "json") -> TractionResponse | Response:
     """Can the design hold / climb this pipe: press force, drive and sprocket torques, limit."""
     try:
         result = traction(
@@ -129,7 +164,10 @@ def run_traction(req: TractionRequest) -> TractionResponse:
         )
     except ValueError as exc:
         raise _field_error(exc) from None
-    return TractionResponse(**result.to_dict())
+    data = result.to_dict()
+    if format == "csv":
+        return csv_response(tables.traction_table(data), "traction")
+    return TractionResponse(**data)
 
 
 def _download(data: bytes, media_type: str, filename: str) -> Response:

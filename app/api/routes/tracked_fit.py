@@ -1,14 +1,23 @@
-"""Tracked robot in a pipe: fit check, auto-fit, envelope, elbow passage (issue 3)."""
+"""Tracked robot in a pipe: fit check, auto-fit, envelope, elbow passage (issue 3).
+
+``?format=csv``: fit and auto-fit one row per part (``name,clearance``; ``table=tracks``,
+``self_clearance`` or ``summary`` the other tables; the reasons, and auto-fit's message, in
+``X-Studio-Warnings``), envelope and elbow ``quantity,value`` rows.
+"""
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 from fastapi import APIRouter
+from fastapi.responses import Response
 
 from app.api.errors import FieldError
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
+from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.core import tables
 from app.core.errors import error_message
 from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
@@ -40,39 +49,66 @@ def _mode(mode: str) -> str | None:
     return None if mode == "auto" else mode
 
 
-@router.post("/fit")
-def fit(req: FitRequest) -> dict[str, Any]:
+def _out(result: dict[str, Any], format: str, table, name: str) -> dict[str, Any] | Response:
+    return csv_response(table(result), name) if format == "csv" else result
+
+
+FitTable = table_query(tables.FIT_TABLES, "parts")
+_PARTS = (
+    "table=parts (default): one row per part, name, clearance (m, negative = interference); "
+    "tracks: one row per track; self_clearance: one row per pair of parts; summary: "
+    "quantity,value rows of the scalar entries. The reasons in X-Studio-Warnings"
+)
+_SCALARS = "quantity,value rows (nested entries as dotted names)"
+
+
+@router.post("/fit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
+def fit(
+    req: FitRequest, format: FormatQuery = "json", table: FitTable = None
+) -> dict[str, Any] | Response:
     """Does the robot in this configuration fit the pipe, and do both tracks touch the wall?"""
     try:
-        return check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode)).to_dict()
+        result = check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode)).to_dict()
     except ValueError as exc:
         raise _field_error(exc) from None
+    fit_table = partial(tables.fit_table, table=table or "parts")
+    return _out(result, format, fit_table, "fit")
 
 
-@router.post("/autofit")
-def run_autofit(req: AutofitRequest) -> dict[str, Any]:
+@router.post("/autofit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
+def run_autofit(
+    req: AutofitRequest, format: FormatQuery = "json", table: FitTable = None
+) -> dict[str, Any] | Response:
     """Joint angles that put both tracks on the wall (widest resting stance, or pressing)."""
     try:
-        return autofit(req.mechanism, req.pipe, mode=_mode(req.mode)).to_dict()
+        result = autofit(req.mechanism, req.pipe, mode=_mode(req.mode)).to_dict()
     except ValueError as exc:
         raise _field_error(exc) from None
+    fit_table = partial(tables.fit_table, table=table or "parts")
+    return _out(result, format, fit_table, "autofit")
 
 
-@router.post("/envelope")
-def run_envelope(req: EnvelopeRequest) -> dict[str, Any]:
+@router.post("/envelope", response_model=dict[str, Any], responses=csv_responses(_SCALARS))
+def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
     """Smallest round pipe and duct, vertical-pipe range and parallel-extension range."""
     try:
-        return envelope(req.mechanism).to_dict()
+        result = envelope(req.mechanism).to_dict()
     except ValueError as exc:
         raise _field_error(exc) from None
+    return _out(result, format, tables.envelope_table, "envelope")
 
 
-@router.post("/elbow")
-def elbow(req: ElbowRequest) -> dict[str, Any]:
+@router.post(
+    "/elbow",
+    response_model=dict[str, Any],
+    responses=csv_responses(_SCALARS + "; the worst pose's transform is JSON only"),
+)
+def elbow(req: ElbowRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
     """Can the robot pass a 90° elbow, the worst clearance and where, the smallest radius."""
     try:
-        return elbow_passage(
+        result = elbow_passage(
             req.mechanism, req.joints, req.pipe, req.bend_radius, req.plane, mode=_mode(req.mode)
         ).to_dict()
     except ValueError as exc:
         raise _field_error(exc) from None
+    return _out(result, format, tables.elbow_table, "elbow")
