@@ -1,35 +1,64 @@
-"""MuJoCo model of an SQR for the validation tests (independent physics reference).
+"""MuJoCo reference models of the rolling robots (an independent physics reference).
 
-The shell is a sphere of radius R1 with planar joints (slide x, slide z, hinge y) that
-rolls on a plane with a stiff, no-slip contact (settings of ``/work/shared/notes/mujoco.md``).
-The internal masses hang from hinges on the rolling axis inside the shell and are driven by
-motors between shell and internal body:
+A test-support module, not a test module (pytest collects only ``test_*.py``): the
+validation tests (``test_mujoco_validation.py``, ``test_spatial.py``) and
+``bench/bench_rolling.py`` build their MuJoCo models and run them from here, so each robot
+is written once.  MuJoCo (package ``mujoco``, from ``mujoco-core``) is a test dependency:
+this module imports without it (``HAVE_MUJOCO`` is then false) and only building or running
+a model needs it; nothing in ``app/`` imports this module.
+
+Every model is a sphere of radius R1 rolling on a plane with a stiff, no-slip contact
+(``SETTINGS``, as in ``/work/shared/notes/mujoco.md``); the legs are thin cylinders (links)
+and tiny spheres (knee motors, end weights) at the design-pose positions (:func:`leg_geoms`),
+their inertia computed by MuJoCo.
+
+**Planar SQR** (:func:`sqr_xml`, :class:`SQRSim`): the shell has planar joints (slide x,
+slide z, hinge y); the internal masses hang from hinges on the rolling axis inside the shell
+and are driven by motors between shell and internal body:
 
 * ``kind="pendulums"``: one body per leg (the prototype's four pendulums, Fig. 4b), each with
-  its own hinge and motor; the bodies' inertia is computed by MuJoCo from thin cylinders
-  (links) and tiny spheres (motors, end weights) placed at the design-pose positions;
+  its own hinge and motor;
 * ``kind="assembly"``: all leg elements in one body on one hinge (legs locked to each other).
 
 An incline γ (rising towards +x) is made by tilting gravity, ``g = (−g sin γ, 0, −g cos γ)``,
 so MuJoCo's x axis runs along the plane.  The motor hinges have the axis −y so that the
 motor angle is the studio's α = θ + φ (θ measured in the plane's frame, θ_plane = θ − γ).
-
 Rolling resistance: viscous ``damping`` and Coulomb ``frictionloss`` on the shell's hinge
 (a torque on the shell about its centre, conjugate to φ).
 
+**3-D rigs** (:func:`pendulum_xml`, :func:`cross_xml`): the shell has slide x, y, z and a
+ball joint whose damping is the viscous rolling resistance γ_v, carrying
+
+* the pendulum rig: one body on two hinges (drive about the shell's −y, tilt about x) with
+  a velocity servo and a position servo, run by MuJoCo's own stepping
+  (:func:`run_pendulum_mujoco`, no Python controller);
+* the cross rig: four point masses on slide joints in the shell, pushed by internal forces
+  (actuators between shell and mass) from a PD controller that makes them follow the motor
+  law θ̇_k = u_k − a_k·Ω in the non-rotating frame (:func:`run_cross_mujoco`).
+
 Nothing here imports the model under test except the design's geometry (leg positions,
-masses, radii); the shell inertia is passed in explicitly.
+masses, radii, the pendulum rig's design tilt and the cross rig's arms and axes); the shell
+inertia is passed in explicitly or taken from eq. 28.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from app.core.rolling.design import RollingDesign
+from app.core.rolling.mass import shell_inertia_eq28
+from app.core.rolling.spatial import CrossRig, SphereParams, pendulum_rig
+
+try:
+    import mujoco
+except ImportError:  # pragma: no cover - mujoco is a test dependency
+    mujoco = None
+
+HAVE_MUJOCO = mujoco is not None
 
 G = 9.81
 SETTINGS = dict(
@@ -40,11 +69,60 @@ SETTINGS = dict(
 )
 
 
-def _leg_geoms(design: RollingDesign, legs, indent: str) -> list[str]:
-    """XML geoms of the given legs (design pose, relative to the centre)."""
+def _mj():
+    """The mujoco module, or a clear error where the test dependency is missing."""
+    if mujoco is None:
+        raise ModuleNotFoundError("mujoco is a test dependency: pip install -e '.[test]'")
+    return mujoco
+
+
+# ==================================================================== MJCF builders
+def _mjcf(
+    name: str,
+    *,
+    R1: float,
+    M_s: float,
+    I_s: float,
+    ts: float,
+    gravity: str,
+    floor_size: str,
+    shell_joints: str,
+    inner: str,
+    acts: str,
+) -> str:
+    """A sphere (mass M_s, inertia I_s) on the floor with the given shell joints, carrying
+    the ``inner`` bodies; ``acts`` are the actuators."""
+    s = SETTINGS
+    contact = f'friction="{s["friction"]}" solref="{s["solref"]}" solimp="{s["solimp"]}"'
+    return f"""<mujoco model="{name}">
+  <compiler angle="radian" inertiafromgeom="auto"/>
+  <option timestep="{ts}" integrator="implicitfast" cone="elliptic" impratio="10"
+          gravity="{gravity}"/>
+  <default><geom contype="0" conaffinity="0" condim="3"/></default>
+  <worldbody>
+    <geom name="floor" type="plane" size="{floor_size}" contype="1" conaffinity="1" condim="3"
+          {contact}/>
+    <body name="shell" pos="0 0 {R1:.15g}">
+{shell_joints}
+      <inertial pos="0 0 0" mass="{M_s:.15g}" diaginertia="{I_s:.15g} {I_s:.15g} {I_s:.15g}"/>
+      <geom name="ball" type="sphere" size="{R1:.15g}" contype="1" conaffinity="1" condim="3"
+            {contact}/>
+{inner}
+    </body>
+  </worldbody>
+  <actuator>
+{acts}
+  </actuator>
+</mujoco>
+"""
+
+
+def leg_geoms(design: RollingDesign, indent: str, legs: Iterable[int] | None = None) -> str:
+    """XML geoms of the given legs (all by default; design pose, relative to the centre):
+    thin cylinders (links) and tiny spheres (knee motors, end weights)."""
     joints = design.joint_positions()
     out = []
-    for i in legs:
+    for i in range(len(design.legs)) if legs is None else legs:
         leg = design.legs[i]
         hip, knee, foot = joints[i]
         for a, b, m in ((hip, knee, leg.m1), (knee, foot, leg.m2)):
@@ -59,7 +137,7 @@ def _leg_geoms(design: RollingDesign, legs, indent: str) -> list[str]:
                 out.append(
                     f'{indent}<geom type="sphere" size="0.0005" pos="{pos}" mass="{m:.12g}"/>'
                 )
-    return out
+    return "\n".join(out)
 
 
 def sqr_xml(
@@ -73,53 +151,189 @@ def sqr_xml(
     damping: float = 0.0,
     frictionloss: float = 0.0,
 ) -> str:
-    """MJCF text of the SQR. ``actuator``: ``motor`` (torque) or ``velocity`` (speed servo)."""
-    R1 = design.shell.R1
-    M = design.shell.M_ball
+    """MJCF text of the planar SQR. ``actuator``: ``motor`` (torque) or ``velocity`` (speed
+    servo)."""
     gx, gz = -G * math.sin(gamma), -G * math.cos(gamma)
     groups = [[i] for i in range(4)] if kind == "pendulums" else [[0, 1, 2, 3]]
     bodies, acts = [], []
     for k, legs in enumerate(groups):
-        geoms = "\n".join(_leg_geoms(design, legs, "        "))
         bodies.append(
             f"""      <body name="int{k}">
         <joint name="m{k}" type="hinge" axis="0 -1 0" pos="0 0 0"/>
-{geoms}
+{leg_geoms(design, "        ", legs)}
       </body>"""
         )
         if actuator == "motor":
             acts.append(f'    <motor name="a{k}" joint="m{k}" gear="1"/>')
         else:
             acts.append(f'    <velocity name="a{k}" joint="m{k}" kv="{kv:.12g}"/>')
-    s = SETTINGS
-    return f"""<mujoco model="sqr">
-  <compiler angle="radian" inertiafromgeom="auto"/>
-  <option timestep="{s["timestep"]}" integrator="implicitfast" cone="elliptic" impratio="10"
-          gravity="{gx:.15g} 0 {gz:.15g}"/>
-  <default>
-    <geom contype="0" conaffinity="0" condim="3"/>
-  </default>
-  <worldbody>
-    <geom name="floor" type="plane" size="50 1 0.1" contype="1" conaffinity="1" condim="3"
-          friction="{s["friction"]}" solref="{s["solref"]}" solimp="{s["solimp"]}"/>
-    <body name="shell" pos="0 0 {R1:.15g}">
-      <joint name="sx" type="slide" axis="1 0 0"/>
+    joints = f"""      <joint name="sx" type="slide" axis="1 0 0"/>
       <joint name="sz" type="slide" axis="0 0 1"/>
       <joint name="roll" type="hinge" axis="0 1 0" damping="{damping:.12g}"
-             frictionloss="{frictionloss:.12g}"/>
-      <inertial pos="0 0 0" mass="{M:.15g}" diaginertia="{I_ball:.15g} {I_ball:.15g} {I_ball:.15g}"/>
-      <geom name="ball" type="sphere" size="{R1:.15g}" contype="1" conaffinity="1" condim="3"
-            friction="{s["friction"]}" solref="{s["solref"]}" solimp="{s["solimp"]}"/>
-{chr(10).join(bodies)}
-    </body>
-  </worldbody>
-  <actuator>
-{chr(10).join(acts)}
-  </actuator>
-</mujoco>
-"""
+             frictionloss="{frictionloss:.12g}"/>"""
+    return _mjcf(
+        "sqr",
+        R1=design.shell.R1,
+        M_s=design.shell.M_ball,
+        I_s=I_ball,
+        ts=SETTINGS["timestep"],
+        gravity=f"{gx:.15g} 0 {gz:.15g}",
+        floor_size="50 1 0.1",
+        shell_joints=joints,
+        inner="\n".join(bodies),
+        acts="\n".join(acts),
+    )
 
 
+def _shell3d_xml(
+    R1: float, M_s: float, I_s: float, gamma_v: float, inner: str, acts: str, ts: float
+) -> str:
+    """The 3-D shell: slide x, y, z and a ball joint damped by γ_v, level ground."""
+    joints = f"""      <joint name="sx" type="slide" axis="1 0 0"/>
+      <joint name="sy" type="slide" axis="0 1 0"/>
+      <joint name="sz" type="slide" axis="0 0 1"/>
+      <joint name="rot" type="ball" damping="{gamma_v:.12g}"/>"""
+    return _mjcf(
+        "sqr3d",
+        R1=R1,
+        M_s=M_s,
+        I_s=I_s,
+        ts=ts,
+        gravity=f"0 0 {-G}",
+        floor_size="50 50 0.1",
+        shell_joints=joints,
+        inner=inner,
+        acts=acts,
+    )
+
+
+# ============================================================ 3-D rigs
+def pendulum_xml(design: RollingDesign, *, gamma_v: float, ts: float = 1e-4) -> str:
+    """The pendulum rig: the legs (design pose, turned back by their tilt θ_mc so that the
+    mass centre hangs below the axle) on a drive hinge (axis −y: angle α) and a tilt hinge
+    (axis x: angle λ) at the centre.  MuJoCo composes body rotations as R_s R_{−y}(α) R_x(λ)."""
+    mc = design.joint_positions()  # only to check legs exist
+    assert mc.shape == (4, 3, 3)
+    el_theta = pendulum_rig(design).pose_angle  # the design tilt (geometry, not dynamics)
+    R1 = design.shell.R1
+    I_s = float(shell_inertia_eq28(design.shell.M_ball, R1, design.shell.R2))
+    inner = f"""      <body name="pend">
+        <joint name="drive" type="hinge" axis="0 -1 0"/>
+        <joint name="tilt" type="hinge" axis="1 0 0"/>
+        <frame euler="0 {el_theta:.15g} 0">
+{leg_geoms(design, "          ")}
+        </frame>
+      </body>"""
+    acts = """    <velocity name="drive" joint="drive" kv="1000"/>
+    <position name="tilt" joint="tilt" kp="2000" kv="5"/>"""
+    return _shell3d_xml(R1, design.shell.M_ball, I_s, gamma_v, inner, acts, ts)
+
+
+def run_pendulum_mujoco(design, lam, omega, t_end, *, gamma_v, ts=1e-4, every=100):
+    """Start at rest, legs hanging with the tilt λ, drive at ω; (t, x, y) every ``every``
+    steps (MuJoCo's C stepping)."""
+    _mj()
+    m = mujoco.MjModel.from_xml_string(pendulum_xml(design, gamma_v=gamma_v, ts=ts))
+    d = mujoco.MjData(m)
+    d.qpos[8] = lam
+    d.ctrl[:] = [0.0, lam]
+    for _ in range(2000):  # settle into the contact
+        d.qvel[:] = 0.0
+        mujoco.mj_step(m, d)
+    sink = float(d.qpos[2])
+    mujoco.mj_resetData(m, d)
+    d.qpos[2] = sink
+    d.qpos[8] = lam
+    d.qvel[6] = omega
+    d.ctrl[:] = [omega, lam]
+    mujoco.mj_forward(m, d)
+    n = int(round(t_end / (every * ts)))
+    out = np.empty((n + 1, 3))
+    out[0] = 0.0, d.qpos[0], d.qpos[1]
+    for i in range(n):
+        mujoco.mj_step(m, d, nstep=every)
+        out[i + 1] = d.time, d.qpos[0], d.qpos[1]
+    return out, sink
+
+
+def cross_xml(sp: SphereParams, rig: CrossRig, *, gamma_v: float, ts: float = 1e-4) -> str:
+    legs, acts = [], []
+    for k in range(rig.n):
+        legs.append(
+            f"""      <body name="leg{k}" pos="0 0 {-rig.arm[k]:.15g}">
+        <joint name="l{k}x" type="slide" axis="1 0 0"/>
+        <joint name="l{k}y" type="slide" axis="0 1 0"/>
+        <joint name="l{k}z" type="slide" axis="0 0 1"/>
+        <geom type="sphere" size="0.0005" mass="{rig.mass[k]:.15g}"/>
+      </body>"""
+        )
+        acts += [f'    <motor joint="l{k}{a}" gear="1"/>' for a in "xyz"]
+    return _shell3d_xml(sp.R1, sp.M_s, sp.I_s, gamma_v, "\n".join(legs), "\n".join(acts), ts)
+
+
+def run_cross_mujoco(
+    sp: SphereParams, rig: CrossRig, speeds, t_end, *, gamma_v, ts=2e-4, kp=1e5, every=50
+):
+    """Point-mass legs made to follow θ̇_k = u_k − a_k·Ω (``speeds(t)`` → 4 values) by a PD
+    controller whose forces act between shell and mass (internal); (t, x, y) samples."""
+    _mj()
+    m = mujoco.MjModel.from_xml_string(cross_xml(sp, rig, gamma_v=gamma_v, ts=ts))
+    d = mujoco.MjData(m)
+    kd = 2 * math.sqrt(kp * float(rig.mass[0]))
+    e = np.cross(rig.axes, [0.0, 0.0, 1.0])
+    legs = [
+        (float(rig.mass[k]), float(rig.arm[k]), *rig.axes[k, :2].tolist(), *e[k, :2].tolist())
+        for k in range(rig.n)
+    ]
+    u0 = speeds(0.0)
+    for k, (_, r, _, _, ex, ey) in enumerate(legs):  # legs start moving with the motors
+        d.qvel[6 + 3 * k : 9 + 3 * k] = [r * u0[k] * ex, r * u0[k] * ey, 0.0]
+    mujoco.mj_forward(m, d)
+    th = [0.0] * rig.n
+    n = int(round(t_end / ts))
+    out = [(0.0, 0.0, 0.0)]
+    qpos, qvel = d.qpos, d.qvel
+    Rb = np.empty(9)
+    for i in range(n):
+        mujoco.mju_quat2Mat(Rb, qpos[3:7])
+        R = Rb.tolist()
+        w0, w1, w2 = qvel[3], qvel[4], qvel[5]
+        Ox = R[0] * w0 + R[1] * w1 + R[2] * w2
+        Oy = R[3] * w0 + R[4] * w1 + R[5] * w2
+        Oz = R[6] * w0 + R[7] * w1 + R[8] * w2
+        u = speeds(d.time + 0.5 * ts)
+        P, V = qpos[7:19].tolist(), qvel[6:18].tolist()
+        ctrl = []
+        for k, (mk, r, ax, ay, ex, ey) in enumerate(legs):
+            thd = u[k] - (ax * Ox + ay * Oy)
+            s, c = math.sin(th[k]), math.cos(th[k])
+            tx, ty, tz = r * s * ex, r * s * ey, -r * c  # target ρ (world)
+            vx, vy, vz = r * thd * c * ex, r * thd * c * ey, r * thd * s
+            lx, ly, lz = P[3 * k], P[3 * k + 1], P[3 * k + 2] - r
+            px = R[0] * lx + R[1] * ly + R[2] * lz
+            py = R[3] * lx + R[4] * ly + R[5] * lz
+            pz = R[6] * lx + R[7] * ly + R[8] * lz
+            a0, a1, a2 = V[3 * k], V[3 * k + 1], V[3 * k + 2]
+            qx = R[0] * a0 + R[1] * a1 + R[2] * a2 + (Oy * pz - Oz * py)
+            qy = R[3] * a0 + R[4] * a1 + R[5] * a2 + (Oz * px - Ox * pz)
+            qz = R[6] * a0 + R[7] * a1 + R[8] * a2 + (Ox * py - Oy * px)
+            Fx = kp * (tx - px) + kd * (vx - qx)
+            Fy = kp * (ty - py) + kd * (vy - qy)
+            Fz = kp * (tz - pz) + kd * (vz - qz) + mk * G
+            ctrl += [
+                R[0] * Fx + R[3] * Fy + R[6] * Fz,
+                R[1] * Fx + R[4] * Fy + R[7] * Fz,
+                R[2] * Fx + R[5] * Fy + R[8] * Fz,
+            ]
+            th[k] += ts * thd
+        d.ctrl[:] = ctrl
+        mujoco.mj_step(m, d)
+        if (i + 1) % every == 0:
+            out.append((d.time, qpos[0], qpos[1]))
+    return np.array(out)
+
+
+# ====================================================== planar SQR helpers
 @dataclass
 class SQRSim:
     """A MuJoCo SQR with helpers for the studio's angles."""
@@ -133,6 +347,7 @@ class SQRSim:
 
     @classmethod
     def build(cls, design: RollingDesign, *, I_ball: float, gamma: float = 0.0, **kw) -> SQRSim:
+        _mj()
         m = mujoco.MjModel.from_xml_string(sqr_xml(design, I_ball=I_ball, gamma=gamma, **kw))
         d = mujoco.MjData(m)
         n_int = 4 if kw.get("kind", "pendulums") == "pendulums" else 1

@@ -6,14 +6,11 @@
   definition; the pendulum rig's reported motor torques must close the energy balance.
 * Kinematics of rolling: a steady circle has the radius ``R1 |Ω_h| / |Ψ̇|`` (Ω = s a + Ψ̇ ẑ),
   and at low speed ``R1 / tan λ`` (the legs hang straight down: worked by hand).
-* MuJoCo builds the same robots: a sphere on a stiff no-slip contact (settings of
-  mujoco_sqr.py / shared notes) with a ball joint whose damping is the viscous rolling
-  resistance γ_v, carrying
-  - the pendulum rig: one body on two hinges (drive about the shell's −y, tilt about x) with
-    a velocity servo and a position servo — MuJoCo's own stepping, no Python controller;
-  - the cross rig: four point masses on slide joints in the shell, pushed by internal forces
-    (actuators between shell and mass) from a PD controller that makes them follow the motor
-    law θ̇_k = u_k − a_k·Ω in the non-rotating frame.
+* MuJoCo builds the same robots (``mujoco_sqr.py``, shared with ``bench/bench_rolling.py``):
+  a sphere on a stiff no-slip contact with a ball joint whose damping is the viscous rolling
+  resistance γ_v, carrying the pendulum rig (one body on a drive and a tilt hinge, MuJoCo's
+  own servos and stepping) or the cross rig (four point masses pushed by internal forces
+  from a PD controller that makes them follow the motor law θ̇_k = u_k − a_k·Ω).
 
 Agreement reached (one run, asserted with margin): circle radius for the paper's four λ within
 1.7·10⁻⁵ (relative), path within 0.4 mm over 20 s; compressed square within 0.13 mm.
@@ -30,11 +27,9 @@ import numpy as np
 import pytest
 
 from app.core.motion import compile_expression
-from app.core.rolling.design import RollingDesign, get_preset
+from app.core.rolling.design import get_preset
 from app.core.rolling.dynamics import simulate as planar_simulate
-from app.core.rolling.mass import shell_inertia_eq28
 from app.core.rolling.spatial import (
-    CrossRig,
     Law,
     _quat_mats,
     circle_fit,
@@ -46,189 +41,12 @@ from app.core.rolling.spatial import (
     tilt_ramp,
 )
 from app.core.rolling.trajectories import PAPER_TILTS_DEG
+from tests.core.rolling.mujoco_sqr import HAVE_MUJOCO, run_cross_mujoco, run_pendulum_mujoco
 
-try:
-    import mujoco
-except ImportError:  # pragma: no cover
-    mujoco = None
-
-needs_mujoco = pytest.mark.skipif(mujoco is None, reason="mujoco not installed")
+needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason="mujoco not installed")
 
 G = 9.81
 DEFAULT = get_preset("sqr-default")
-SETTINGS = dict(  # as tests/core/rolling/mujoco_sqr.py and ../shared/notes/mujoco.md
-    friction="1 0.005 0.0001",
-    solref="0.002 1",
-    solimp="0.95 0.99 0.001",
-)
-
-
-# ==================================================================== MuJoCo models
-def _shell_xml(R1: float, M_s: float, I_s: float, gamma_v: float, inner: str, acts: str, ts: float):
-    s = SETTINGS
-    return f"""<mujoco model="sqr3d">
-  <compiler angle="radian" inertiafromgeom="auto"/>
-  <option timestep="{ts}" integrator="implicitfast" cone="elliptic" impratio="10"
-          gravity="0 0 {-G}"/>
-  <default><geom contype="0" conaffinity="0" condim="3"/></default>
-  <worldbody>
-    <geom name="floor" type="plane" size="50 50 0.1" contype="1" conaffinity="1" condim="3"
-          friction="{s["friction"]}" solref="{s["solref"]}" solimp="{s["solimp"]}"/>
-    <body name="shell" pos="0 0 {R1:.15g}">
-      <joint name="sx" type="slide" axis="1 0 0"/>
-      <joint name="sy" type="slide" axis="0 1 0"/>
-      <joint name="sz" type="slide" axis="0 0 1"/>
-      <joint name="rot" type="ball" damping="{gamma_v:.12g}"/>
-      <inertial pos="0 0 0" mass="{M_s:.15g}" diaginertia="{I_s:.15g} {I_s:.15g} {I_s:.15g}"/>
-      <geom name="ball" type="sphere" size="{R1:.15g}" contype="1" conaffinity="1" condim="3"
-            friction="{s["friction"]}" solref="{s["solref"]}" solimp="{s["solimp"]}"/>
-{inner}
-    </body>
-  </worldbody>
-  <actuator>
-{acts}
-  </actuator>
-</mujoco>"""
-
-
-def _leg_geoms(design: RollingDesign, indent: str) -> str:
-    """Thin cylinders (links) and tiny spheres (knee motors, end weights), design pose."""
-    out = []
-    for leg, (hip, knee, foot) in zip(design.legs, design.joint_positions(), strict=True):
-        for a, b, m in ((hip, knee, leg.m1), (knee, foot, leg.m2)):
-            if m > 0 and np.linalg.norm(b - a) > 0:
-                ft = " ".join(f"{v:.12g}" for v in (*a, *b))
-                out.append(
-                    f'{indent}<geom type="cylinder" size="0.0002" fromto="{ft}" mass="{m:.12g}"/>'
-                )
-        for p, m in ((knee, leg.m_knee), (foot, leg.m_end)):
-            if m > 0:
-                pos = " ".join(f"{v:.12g}" for v in p)
-                out.append(
-                    f'{indent}<geom type="sphere" size="0.0005" pos="{pos}" mass="{m:.12g}"/>'
-                )
-    return "\n".join(out)
-
-
-def pendulum_xml(design: RollingDesign, *, gamma_v: float, ts: float = 1e-4) -> str:
-    """The pendulum rig: the legs (design pose, turned back by their tilt θ_mc so that the
-    mass centre hangs below the axle) on a drive hinge (axis −y: angle α) and a tilt hinge
-    (axis x: angle λ) at the centre.  MuJoCo composes body rotations as R_s R_{−y}(α) R_x(λ)."""
-    mc = design.joint_positions()  # only to check legs exist
-    assert mc.shape == (4, 3, 3)
-    el_theta = pendulum_rig(design).pose_angle  # the design tilt (geometry, not dynamics)
-    R1 = design.shell.R1
-    I_s = float(shell_inertia_eq28(design.shell.M_ball, R1, design.shell.R2))
-    inner = f"""      <body name="pend">
-        <joint name="drive" type="hinge" axis="0 -1 0"/>
-        <joint name="tilt" type="hinge" axis="1 0 0"/>
-        <frame euler="0 {el_theta:.15g} 0">
-{_leg_geoms(design, "          ")}
-        </frame>
-      </body>"""
-    acts = """    <velocity name="drive" joint="drive" kv="1000"/>
-    <position name="tilt" joint="tilt" kp="2000" kv="5"/>"""
-    return _shell_xml(R1, design.shell.M_ball, I_s, gamma_v, inner, acts, ts)
-
-
-def run_pendulum_mujoco(design, lam, omega, t_end, *, gamma_v, ts=1e-4, every=100):
-    """Start at rest, legs hanging with the tilt λ, drive at ω; (t, x, y) every ``every``
-    steps (MuJoCo's C stepping)."""
-    m = mujoco.MjModel.from_xml_string(pendulum_xml(design, gamma_v=gamma_v, ts=ts))
-    d = mujoco.MjData(m)
-    d.qpos[8] = lam
-    d.ctrl[:] = [0.0, lam]
-    for _ in range(2000):  # settle into the contact
-        d.qvel[:] = 0.0
-        mujoco.mj_step(m, d)
-    sink = float(d.qpos[2])
-    mujoco.mj_resetData(m, d)
-    d.qpos[2] = sink
-    d.qpos[8] = lam
-    d.qvel[6] = omega
-    d.ctrl[:] = [omega, lam]
-    mujoco.mj_forward(m, d)
-    n = int(round(t_end / (every * ts)))
-    out = np.empty((n + 1, 3))
-    out[0] = 0.0, d.qpos[0], d.qpos[1]
-    for i in range(n):
-        mujoco.mj_step(m, d, nstep=every)
-        out[i + 1] = d.time, d.qpos[0], d.qpos[1]
-    return out, sink
-
-
-def cross_xml(sp, rig: CrossRig, *, gamma_v: float, ts: float = 1e-4) -> str:
-    legs, acts = [], []
-    for k in range(rig.n):
-        legs.append(
-            f"""      <body name="leg{k}" pos="0 0 {-rig.arm[k]:.15g}">
-        <joint name="l{k}x" type="slide" axis="1 0 0"/>
-        <joint name="l{k}y" type="slide" axis="0 1 0"/>
-        <joint name="l{k}z" type="slide" axis="0 0 1"/>
-        <geom type="sphere" size="0.0005" mass="{rig.mass[k]:.15g}"/>
-      </body>"""
-        )
-        acts += [f'    <motor joint="l{k}{a}" gear="1"/>' for a in "xyz"]
-    return _shell_xml(sp.R1, sp.M_s, sp.I_s, gamma_v, "\n".join(legs), "\n".join(acts), ts)
-
-
-def run_cross_mujoco(sp, rig: CrossRig, speeds, t_end, *, gamma_v, ts=2e-4, kp=1e5, every=50):
-    """Point-mass legs made to follow θ̇_k = u_k − a_k·Ω (``speeds(t)`` → 4 values) by a PD
-    controller whose forces act between shell and mass (internal); (t, x, y) samples."""
-    m = mujoco.MjModel.from_xml_string(cross_xml(sp, rig, gamma_v=gamma_v, ts=ts))
-    d = mujoco.MjData(m)
-    kd = 2 * math.sqrt(kp * float(rig.mass[0]))
-    e = np.cross(rig.axes, [0.0, 0.0, 1.0])
-    legs = [
-        (float(rig.mass[k]), float(rig.arm[k]), *rig.axes[k, :2].tolist(), *e[k, :2].tolist())
-        for k in range(rig.n)
-    ]
-    u0 = speeds(0.0)
-    for k, (_, r, _, _, ex, ey) in enumerate(legs):  # legs start moving with the motors
-        d.qvel[6 + 3 * k : 9 + 3 * k] = [r * u0[k] * ex, r * u0[k] * ey, 0.0]
-    mujoco.mj_forward(m, d)
-    th = [0.0] * rig.n
-    n = int(round(t_end / ts))
-    out = [(0.0, 0.0, 0.0)]
-    qpos, qvel = d.qpos, d.qvel
-    Rb = np.empty(9)
-    for i in range(n):
-        mujoco.mju_quat2Mat(Rb, qpos[3:7])
-        R = Rb.tolist()
-        w0, w1, w2 = qvel[3], qvel[4], qvel[5]
-        Ox = R[0] * w0 + R[1] * w1 + R[2] * w2
-        Oy = R[3] * w0 + R[4] * w1 + R[5] * w2
-        Oz = R[6] * w0 + R[7] * w1 + R[8] * w2
-        u = speeds(d.time + 0.5 * ts)
-        P, V = qpos[7:19].tolist(), qvel[6:18].tolist()
-        ctrl = []
-        for k, (mk, r, ax, ay, ex, ey) in enumerate(legs):
-            thd = u[k] - (ax * Ox + ay * Oy)
-            s, c = math.sin(th[k]), math.cos(th[k])
-            tx, ty, tz = r * s * ex, r * s * ey, -r * c  # target ρ (world)
-            vx, vy, vz = r * thd * c * ex, r * thd * c * ey, r * thd * s
-            lx, ly, lz = P[3 * k], P[3 * k + 1], P[3 * k + 2] - r
-            px = R[0] * lx + R[1] * ly + R[2] * lz
-            py = R[3] * lx + R[4] * ly + R[5] * lz
-            pz = R[6] * lx + R[7] * ly + R[8] * lz
-            a0, a1, a2 = V[3 * k], V[3 * k + 1], V[3 * k + 2]
-            qx = R[0] * a0 + R[1] * a1 + R[2] * a2 + (Oy * pz - Oz * py)
-            qy = R[3] * a0 + R[4] * a1 + R[5] * a2 + (Oz * px - Ox * pz)
-            qz = R[6] * a0 + R[7] * a1 + R[8] * a2 + (Ox * py - Oy * px)
-            Fx = kp * (tx - px) + kd * (vx - qx)
-            Fy = kp * (ty - py) + kd * (vy - qy)
-            Fz = kp * (tz - pz) + kd * (vz - qz) + mk * G
-            ctrl += [
-                R[0] * Fx + R[3] * Fy + R[6] * Fz,
-                R[1] * Fx + R[4] * Fy + R[7] * Fz,
-                R[2] * Fx + R[5] * Fy + R[8] * Fz,
-            ]
-            th[k] += ts * thd
-        d.ctrl[:] = ctrl
-        mujoco.mj_step(m, d)
-        if (i + 1) % every == 0:
-            out.append((d.time, qpos[0], qpos[1]))
-    return np.array(out)
 
 
 # ================================================================ model identities
