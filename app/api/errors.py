@@ -6,9 +6,11 @@ with the field they concern, so that a client never sees a 500 for a bad input.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import re
+from collections.abc import Mapping
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -16,6 +18,7 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
+from app.core.errors import error_message
 from app.core.tracked.mechanism import JOINT_NAMES
 
 log = logging.getLogger(__name__)
@@ -60,6 +63,37 @@ def _clean(value: Any) -> Any:
     return value
 
 
+# An error echoes the input at fault, cut to this size: a 10⁶-item array echoed whole (and
+# encoded item by item) took seconds and megabytes.
+MAX_ECHO_ITEMS = 20
+MAX_ECHO_CHARS = 200
+MAX_ECHO_DEPTH = 4
+
+
+def _brief(value: Any, depth: int = 0) -> Any:
+    """``value`` (an error's ``input``) with long strings, lists and objects cut short."""
+    if isinstance(value, str):
+        return value if len(value) <= MAX_ECHO_CHARS else value[:MAX_ECHO_CHARS] + "…"
+    if isinstance(value, dict):
+        if depth >= MAX_ECHO_DEPTH:
+            return "{…}"
+        out = {
+            _brief(str(k)): _brief(v, depth + 1)
+            for k, v in itertools.islice(value.items(), MAX_ECHO_ITEMS)
+        }
+        if len(value) > MAX_ECHO_ITEMS:
+            out["…"] = f"{len(value) - MAX_ECHO_ITEMS} more entries"
+        return out
+    if isinstance(value, list | tuple):
+        if depth >= MAX_ECHO_DEPTH:
+            return "[…]"
+        items = [_brief(v, depth + 1) for v in value[:MAX_ECHO_ITEMS]]
+        if len(value) > MAX_ECHO_ITEMS:
+            items.append(f"… {len(value) - MAX_ECHO_ITEMS} more items")
+        return items
+    return value
+
+
 # Core validators raise "<field>: <why>" for cross-field rules (a model-level error, whose loc
 # pydantic gives as the model): move the named field into loc so the 422 names it.
 # "legs[0] (front-left): ..." names legs[0] too.
@@ -84,6 +118,26 @@ def named_loc(loc: tuple[str | int, ...], msg: str) -> tuple[str | int, ...]:
     return (*loc, *tail)
 
 
+def core_field_error(
+    exc: ValueError,
+    *,
+    parents: Mapping[str, tuple[str, ...]] | None = None,
+    default: tuple[str | int, ...] = ("body",),
+) -> FieldError:
+    """A core error "<field>: <why>" (also "<field>[i]: ..." and "<field>[i] (label): ...") as
+    a 422 at that field of the request body.  ``parents`` says under which entries a field
+    lives (a joint under ``joints``); any other field is a top-level one; a message that names
+    no field gets ``default``."""
+    msg = error_message(exc)
+    m = _NAMED.match(msg)
+    if m is None:
+        return FieldError(default, msg)
+    name, index = m.group(1), m.group(2)
+    under = (parents or {}).get(name, ())
+    loc = ("body", *under, name) if index is None else ("body", *under, name, int(index))
+    return FieldError(loc, msg)
+
+
 # A 422 lists at most this many errors (an array of 10⁶ bad items would otherwise echo 10⁶).
 MAX_ERRORS = 50
 
@@ -95,6 +149,8 @@ def install_error_handlers(app: FastAPI) -> None:
         for err in exc.errors()[:MAX_ERRORS]:
             err = dict(err)
             err.pop("url", None)
+            if "input" in err:
+                err["input"] = _brief(err["input"])
             ctx = err.get("ctx")
             if ctx:
                 err["ctx"] = {k: str(v) if isinstance(v, Exception) else v for k, v in ctx.items()}

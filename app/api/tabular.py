@@ -8,10 +8,12 @@ reasons) travel in the ``X-Studio-Warnings`` header as a JSON list (ASCII-escape
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Iterable, Mapping
 from typing import Annotated, Any, Literal
 
 from fastapi import Query
 from fastapi.responses import Response
+from pydantic import BaseModel
 
 from app.core.tables import Table
 
@@ -48,12 +50,31 @@ def csv_responses(rows: str) -> dict[int | str, dict[str, Any]]:
     }
 
 
-def csv_response(table: Table, name: str) -> Response:
+def csv_text_response(text: str, name: str, texts: Iterable[Any] = ()) -> Response:
+    """The CSV ``text`` as the download ``<name>.csv``, ``texts`` in ``X-Studio-Warnings``."""
     return Response(
-        table.csv(),
+        text,
         media_type=CSV_MEDIA_TYPE,
         headers={
             "Content-Disposition": f'attachment; filename="{name}.csv"',
-            "X-Studio-Warnings": json.dumps([str(t) for t in table.texts], ensure_ascii=True),
+            "X-Studio-Warnings": json.dumps([str(t) for t in texts], ensure_ascii=True),
         },
     )
+
+
+def csv_response(table: Table, name: str) -> Response:
+    return csv_text_response(table.csv(), name, table.texts)
+
+
+def json_or_csv(
+    result: BaseModel | dict[str, Any],
+    format: str,
+    table: Callable[[Mapping[str, Any]], Table],
+    name: str,
+) -> Any:
+    """``result`` as it is (JSON), or with ``format`` csv its ``table`` as ``<name>.csv``: the
+    table of the JSON's own values (a response model is dumped first)."""
+    if format != "csv":
+        return result
+    data = result.model_dump() if isinstance(result, BaseModel) else result
+    return csv_response(table(data), name)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from functools import partial
 
 from pydantic import ValidationError
 
@@ -19,9 +20,11 @@ from app.cli.files import (
     dump_json,
     output_format,
     read_design,
+    tracked_of,
     validation_message,
     warn,
     write_bytes,
+    write_result,
     write_text,
 )
 from app.cli.progress import enabled, run_with_progress
@@ -67,9 +70,7 @@ def simulate(args: argparse.Namespace) -> None:
     from app.core.tracked.simulate import simulate as run
 
     design = read_design(args.design)
-    if design.family != "tracked":
-        raise CliError(f"simulate: the {design.family} family has no simulation yet")
-    tracked = design.tracked
+    tracked = tracked_of(design, "simulate", "simulation yet")
     setup = tracked.simulation.model_dump()
     for key in ("mode", "t_end", "dt"):
         if getattr(args, key) is not None:
@@ -186,9 +187,7 @@ def export(args: argparse.Namespace) -> None:
     from app.core.tracked.export import pipe_file, robot_file
     from app.core.tracked.servos import DEFAULT_SERVO
 
-    if design.family != "tracked":
-        raise CliError(f"export: the {design.family} family has no robot export")
-    tracked = design.tracked
+    tracked = tracked_of(design, "export", "robot export")
     try:
         if fmt.startswith("pipe-"):
             data = pipe_file(tracked.pipe, fmt.removeprefix("pipe-"), args.pipe_length)
@@ -204,12 +203,6 @@ def export(args: argparse.Namespace) -> None:
     except ValueError as exc:
         raise CliError(str(exc)) from None
     write_bytes(data, args.output)
-
-
-def _tracked(design, name: str):
-    if design.family != "tracked":
-        raise CliError(f"{name}: the {design.family} family has no positioning drives")
-    return design.tracked
 
 
 @command(
@@ -276,7 +269,7 @@ def drive_torques(args: argparse.Namespace) -> None:
     from app.core.tracked.drives import DriveMotion, Trajectory, demo_trajectory
     from app.core.tracked.drives import drive_torques as run
 
-    tracked = _tracked(read_design(args.design), "drive-torques")
+    tracked = tracked_of(read_design(args.design), "drive-torques", "positioning drives")
     given = sum(
         x is not None and x is not False for x in (args.drive, args.trajectory, args.demo or None)
     )
@@ -322,12 +315,7 @@ def drive_torques(args: argparse.Namespace) -> None:
     if result.series is not None:
         for w in result.series.warnings:
             warn(w)
-    if output_format(args) == "csv":
-        table = tables.drives_table if args.table == "drives" else tables.drive_series_table
-        text = table(result.to_dict()).csv()
-    else:
-        text = dump_json(result.to_dict())
-    write_text(text, args.output)
+    write_result(result.to_dict(), args, partial(tables.drive_torques_table, table=args.table))
 
 
 @command(
@@ -370,7 +358,7 @@ def traction(args: argparse.Namespace) -> None:
     from app.core.tracked.servos import DEFAULT_SERVO
     from app.core.tracked.traction import traction as run
 
-    tracked = _tracked(read_design(args.design), "traction")
+    tracked = tracked_of(read_design(args.design), "traction", "positioning drives")
     try:
         result = run(
             tracked.mechanism,
@@ -387,13 +375,9 @@ def traction(args: argparse.Namespace) -> None:
         )
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    data = result.to_dict()
-    if output_format(args) == "csv":
-        from app.core.tables import traction_table
+    from app.core.tables import traction_table
 
-        write_text(traction_table(data).csv(), args.output)
-    else:
-        write_text(dump_json(data), args.output)
+    write_result(result.to_dict(), args, traction_table)
 
 
 @command("presets", "list the presets a design can start from")

@@ -8,12 +8,16 @@ import json
 import os
 import sys
 import tempfile
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
 from app.cli.registry import CliError, arg
+
+if TYPE_CHECKING:
+    from app.core.tables import Table
 
 MAX_DESIGN_BYTES = 16 * 1024 * 1024
 
@@ -81,6 +85,13 @@ def read_design(source: str):  # -> Design (imported lazily: keeps `--help` fast
         raise CliError(f"{label}: invalid design: {validation_message(exc)}") from None
 
 
+def tracked_of(design, command: str, what: str):
+    """The design's tracked part; a ``CliError`` when the design is of a rolling family."""
+    if design.family != "tracked":
+        raise CliError(f"{command}: the {design.family} family has no {what}")
+    return design.tracked
+
+
 def output_format(args: argparse.Namespace) -> str:
     if getattr(args, "format", None):
         return args.format
@@ -90,6 +101,17 @@ def output_format(args: argparse.Namespace) -> str:
 
 def dump_json(value: Any, *, indent: int | None = None) -> str:
     return json.dumps(value, indent=indent, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def write_result(
+    result: Mapping[str, Any],
+    args: argparse.Namespace,
+    table: Callable[[Mapping[str, Any]], Table],
+) -> None:
+    """``result`` as JSON, or with ``--format csv`` (or a ``.csv`` output) its ``table`` (one of
+    ``app.core.tables``, the CSV of ``?format=csv``), to ``--output`` or stdout."""
+    text = table(result).csv() if output_format(args) == "csv" else dump_json(result)
+    write_text(text, args.output)
 
 
 def write_text(text: str, output: str | None) -> None:

@@ -9,15 +9,12 @@ entries (envelope, elbow): the tables of ``app.core.tables``, as ``?format=csv``
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 from functools import partial
-from typing import Any
 
-from app.cli.files import DESIGN, FORMAT, OUTPUT, dump_json, output_format, read_design, write_text
+from app.cli.files import DESIGN, FORMAT, OUTPUT, read_design, tracked_of, write_result
 from app.cli.registry import CliError, arg, command
 from app.core import tables
 from app.core.errors import error_message
-from app.core.tables import Table
 
 MODE = arg(
     "--mode",
@@ -35,19 +32,8 @@ FIT_TABLE = arg(
 )
 
 
-def _tracked(source: str):
-    design = read_design(source)
-    if design.family != "tracked":
-        raise CliError(f"the {design.family} family has no pipe fit")
-    return design.tracked
-
-
-def _write(
-    result: dict[str, Any], args: argparse.Namespace, table: Callable[[dict], Table]
-) -> None:
-    """JSON, or with ``--format csv`` the analysis' table (``app.core.tables``, as the API's)."""
-    text = table(result).csv() if output_format(args) == "csv" else dump_json(result)
-    write_text(text, args.output)
+def _tracked(source: str, command: str):
+    return tracked_of(read_design(source), command, "pipe fit")
 
 
 def _call(fn, *a, **kw):
@@ -75,9 +61,9 @@ def fit(args: argparse.Namespace) -> None:
     misfit, as POST /api/tracked/fit."""
     from app.core.tracked.fit import check_fit
 
-    t = _tracked(args.design)
+    t = _tracked(args.design, "fit")
     result = _call(check_fit, t.mechanism, t.joints, t.pipe, mode=_mode(args)).to_dict()
-    _write(result, args, partial(tables.fit_table, table=args.table))
+    write_result(result, args, partial(tables.fit_table, table=args.table))
 
 
 @command(
@@ -94,9 +80,9 @@ def autofit(args: argparse.Namespace) -> None:
     walls (vertical), as POST /api/tracked/autofit; `joints` is null if none exists."""
     from app.core.tracked.autofit import autofit as run
 
-    t = _tracked(args.design)
+    t = _tracked(args.design, "autofit")
     result = _call(run, t.mechanism, t.pipe, mode=_mode(args)).to_dict()
-    _write(result, args, partial(tables.fit_table, table=args.table))
+    write_result(result, args, partial(tables.fit_table, table=args.table))
 
 
 @command(
@@ -110,8 +96,8 @@ def envelope(args: argparse.Namespace) -> None:
     """The mechanism's envelope beside the paper's figures, as POST /api/tracked/envelope."""
     from app.core.tracked.envelope import envelope as run
 
-    result = _call(run, _tracked(args.design).mechanism).to_dict()
-    _write(result, args, tables.envelope_table)
+    result = _call(run, _tracked(args.design, "envelope").mechanism).to_dict()
+    write_result(result, args, tables.envelope_table)
 
 
 @command(
@@ -139,11 +125,11 @@ def elbow(args: argparse.Namespace) -> None:
     POST /api/tracked/elbow."""
     from app.core.tracked.elbow import elbow_passage
 
-    t = _tracked(args.design)
+    t = _tracked(args.design, "elbow")
     radius = t.elbow.bend_radius if args.bend_radius is None else args.bend_radius
     plane = args.plane or t.elbow.plane
     joints = t.joints if args.fixed else None
     result = _call(
         elbow_passage, t.mechanism, joints, t.pipe, radius, plane, mode=_mode(args)
     ).to_dict()
-    _write(result, args, tables.elbow_table)
+    write_result(result, args, tables.elbow_table)

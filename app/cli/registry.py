@@ -7,7 +7,7 @@
     def envelope(args: argparse.Namespace) -> None:
         design = read_design(args.design)
         ...
-        write_output(result_dict, args)
+        write_result(result_dict, args, tables.envelope_table)  # JSON or --format csv
 
 Raise :class:`CliError` for anything the user can fix: ``python -m app`` prints it as one
 line on stderr and exits with 1 (usage errors: argparse, exit 2).

@@ -16,11 +16,9 @@ from app.cli.files import (
     FORMAT,
     OUTPUT,
     PROGRESS,
-    dump_json,
-    output_format,
     read_design,
     warn,
-    write_text,
+    write_result,
 )
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command
@@ -91,12 +89,7 @@ def sqr(args: argparse.Namespace) -> None:
                 gamma_v=args.gamma_v,
                 omega=args.omega,
             )
-            text = (
-                sqr_analysis_table(result).csv()
-                if output_format(args) == "csv"
-                else dump_json(result)
-            )
-            write_text(text, args.output)
+            write_result(result, args, sqr_analysis_table)
             return
         kw = {"dt": args.dt, "T_c": args.T_c}
         if args.t_end is not None:
@@ -123,8 +116,5 @@ def sqr(args: argparse.Namespace) -> None:
     data = run.as_dict()
     for w in data.get("warnings", []):
         warn(str(w))
-    if output_format(args) == "csv":
-        # One row per sample: the per-sample scalar series (per-motor series get a column each).
-        write_text(sqr_run_table(data).csv(), args.output)
-    else:
-        write_text(dump_json(data), args.output)
+    # CSV: one row per sample, the per-sample scalar series and a column per motor series.
+    write_result(data, args, sqr_run_table)

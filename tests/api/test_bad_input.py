@@ -836,3 +836,18 @@ def test_a_422_lists_a_bounded_number_of_errors(client):
     r = client.post("/api/tracked/torques", json=body)
     assert r.status_code == 422
     assert 1 <= len(r.json()["detail"]) <= 50
+
+
+def test_a_422_echoes_a_bounded_input(client):
+    # A 10⁶-item array was echoed whole: megabytes, and seconds to encode it.
+    raw = b'{"torques": ' + _HUGE + b', "t_end": 0.2, "dt": 0.05}'
+    r = client.post(
+        "/api/tracked/simulate", content=raw, headers={"content-type": "application/json"}
+    )
+    assert r.status_code == 422
+    assert len(r.content) < 2_000
+    first = r.json()["detail"][0]
+    assert first["loc"] == ["body", "torques"]
+    assert first["input"][:20] == [0] * 20 and first["input"][20] == "… 999980 more items"
+    r = client.post("/api/motion/evaluate", json={"expr": 7 * [BIG_STRING], "t": [0]})
+    assert r.status_code == 422 and len(r.content) < 2_000

@@ -33,6 +33,19 @@ def test_tracked_design_scene_is_the_robot_in_its_pipe(client):
     direct = trimesh.load(io.BytesIO(robot_glb(t.mechanism, t.joints, t.pipe)), file_type="glb")
     assert nodes == set(direct.graph.nodes_geometry)
     np.testing.assert_allclose(scene.bounds, direct.bounds, atol=1e-7)
+    # Placed in its pipe (axis x): the pipe's bore is the design's diameter, every part is
+    # inside it and both tracks of the default design rest on the wall (float32 meshes).
+    radius = d["tracked"]["pipe"]["diameter"] / 2
+    reach = {}
+    for name in nodes:
+        transform, geometry = scene.graph[name]
+        v = trimesh.transform_points(scene.geometry[geometry].vertices, transform)
+        r = np.hypot(v[:, 1], v[:, 2])
+        reach[name] = (r.min(), r.max())
+    assert reach.pop("pipe")[0] == pytest.approx(radius, abs=1e-6)
+    assert max(hi for _, hi in reach.values()) <= radius + 1e-6
+    for track in ("left_track", "right_track"):
+        assert reach[track][1] == pytest.approx(radius, abs=1e-6)
 
 
 def test_sqr_design_scene(client):

@@ -196,6 +196,14 @@ def test_analyses_are_listed_with_descriptions(client):
     assert "/api/sweeps/analyses" in client.get("/static/js/sweeps.js").text
 
 
+def test_analyses_of_an_unknown_family_is_a_422_naming_it(client):
+    r = client.get("/api/sweeps/analyses", params={"family": "hovercraft"})
+    assert r.status_code == 422
+    assert field_of(r) == ["query", "family"]
+    rolling = client.get("/api/sweeps/analyses", params={"family": "sqr"}).json()["items"]
+    assert rolling and all("sqr" in a["families"] for a in rolling)
+
+
 def test_drives_and_traction_sweep_end_to_end(client):
     from app.core.designs import new_design
     from app.core.sweeps.analyses import LIMITED_BY_CODES

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import io
 import json
 
@@ -88,3 +89,54 @@ def test_export_robot_formats(tmp_path, capsys):
     # the design file stays the default
     code, out, _ = _run(capsys, "export", "paper-section-8")
     assert code == 0 and json.loads(out)["format"] == "locomotion-studio/design"
+
+
+def _leaves(value, prefix=""):
+    """``name → value`` of every leaf of nested JSON, named as the CSV names them."""
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            out |= _leaves(v, f"{prefix}.{k}" if prefix else k)
+        return out
+    if isinstance(value, list):
+        out = {}
+        for i, v in enumerate(value):
+            out |= _leaves(v, f"{prefix}[{i}]")
+        return out
+    return {prefix: value}
+
+
+def _cell(value) -> str:
+    return "" if value is None else str(value) if isinstance(value, bool | str) else repr(value)
+
+
+def test_traction_csv_is_the_json_but_its_notes(capsys):
+    code, out, err = _run(capsys, "traction", "paper-section-8", "--mu", "0.6")
+    assert code == 0, err
+    got = json.loads(out)
+    code, out, err = _run(capsys, "traction", "paper-section-8", "--mu", "0.6", "--format", "csv")
+    assert code == 0, err
+    header, *rows = list(csv.reader(io.StringIO(out)))
+    assert header == ["quantity", "value"]
+    notes = got.pop("notes")
+    assert notes  # left out of the table
+    assert dict(rows) == {k: _cell(v) for k, v in _leaves(got).items()}
+
+
+def test_drive_torques_table_drives_is_one_row_per_drive(capsys):
+    argv = ("drive-torques", "paper-section-8", "--demo")
+    code, out, _ = _run(capsys, *argv)
+    drives = json.loads(out)["drives"]
+    code, out, err = _run(capsys, *argv, "--format", "csv", "--table", "drives")
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [r["name"] for r in rows] == list(JOINT_NAMES)
+    for row, drive in zip(rows, drives, strict=True):
+        assert row == {k: _cell(v) for k, v in _leaves(drive).items()}
+
+
+@pytest.mark.parametrize("command", ["drive-torques", "traction", "fit", "simulate"])
+def test_a_rolling_design_is_refused_by_name(capsys, command):
+    code, out, err = _run(capsys, command, "sqr-default")
+    assert code == 1 and out == ""
+    assert err.startswith(f"error: {command}: the sqr family has no ") and err.count("\n") == 1

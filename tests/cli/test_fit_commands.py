@@ -63,3 +63,16 @@ def test_elbow_and_a_one_line_error(capsys, tmp_path):
     code, out, err = _run(capsys, "elbow", "paper-section-8", "--bend-radius", "0.05")
     assert code == 1 and out == ""
     assert err.startswith("error: bend_radius") and err.count("\n") == 1
+
+
+def test_fit_tables_are_the_json_items(capsys):
+    _, out, _ = _run(capsys, "fit", "paper-section-8")
+    result = json.loads(out)
+    code, out, err = _run(capsys, "fit", "paper-section-8", "--format", "csv", "--table", "tracks")
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [r["side"] for r in rows] == [t["side"] for t in result["tracks"]] == ["left", "right"]
+    code, out, _ = _run(capsys, "fit", "paper-section-8", "--format", "csv", "--table", "summary")
+    summary = {r["quantity"]: r["value"] for r in csv.DictReader(io.StringIO(out))}
+    assert summary["fits"] == "True" and float(summary["min_clearance"]) == result["min_clearance"]
+    assert "reasons" not in summary and not any(q.startswith("parts") for q in summary)

@@ -56,3 +56,12 @@ def test_paper_slope_limit_eq_39_is_r_mc_over_r1(capsys):
     _, out, _ = _run(capsys, "sqr", "sqr-default", "--model", "paper")
     result = json.loads(out)
     assert result["max_slope"] == pytest.approx(math.asin(result["r_mc"] / 0.12), rel=1e-9)
+
+
+def test_analyze_csv_is_the_json(capsys):
+    _, out, _ = _run(capsys, "sqr", "sqr-default", "--gamma", "0.1")
+    result = json.loads(out)
+    code, out, err = _run(capsys, "sqr", "sqr-default", "--gamma", "0.1", "--format", "csv")
+    assert code == 0, err
+    rows = {r["quantity"]: float(r["value"]) for r in csv.DictReader(io.StringIO(out))}
+    assert rows == result  # every entry, exactly (shortest round-trip repr)

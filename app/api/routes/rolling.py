@@ -11,12 +11,13 @@ step).
 from __future__ import annotations
 
 import math
+from functools import partial
 
 from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
-from app.api.errors import FieldError
+from app.api.errors import FieldError, core_field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.rolling import (
     AnalyzeRequest,
@@ -29,7 +30,7 @@ from app.api.schemas.rolling import (
     SimulateRequest,
     SimulateResponse,
 )
-from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
 from app.core import tables
 from app.core.rolling import analyze as core_analyze
 from app.core.rolling import cqr
@@ -67,15 +68,13 @@ def _design(req) -> RollingDesign:
     return get_preset(req.preset)
 
 
+#: The design's fields that the rolling core's errors name (the others: the request's).
+_DESIGN_FIELDS = {"state": ("design",), "family": ("design",), "legs": ("design",)}
+
+
 def _value_error(exc: ValueError, default: tuple) -> FieldError:
     """A core ``ValueError`` whose message starts with ``name:`` → 422 at that field."""
-    msg = str(exc)
-    head = msg.split(":", 1)[0].strip()
-    if head == "state" or head == "family":
-        return FieldError(("body", "design", head), msg)
-    if head.isidentifier():
-        return FieldError(("body", head), msg)
-    return FieldError(default, msg)
+    return core_field_error(exc, parents=_DESIGN_FIELDS, default=default)
 
 
 @router.post(
@@ -97,11 +96,7 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
         raise _value_error(exc, ("body",)) from None
     if not all(math.isfinite(v) for v in out.values()):
         raise FieldError(("body", "design"), "the design gives non-finite mass properties")
-    if format == "csv":
-        return csv_response(
-            tables.sqr_analysis_table(AnalyzeResponse(**out).model_dump()), "sqr-analyze"
-        )
-    return AnalyzeResponse(**out)
+    return json_or_csv(AnalyzeResponse(**out), format, tables.sqr_analysis_table, "sqr-analyze")
 
 
 @router.post(
@@ -123,11 +118,6 @@ def simulate(
     design = _design(req)
     kind = "motors" if req.trajectory is None else req.trajectory.kind
     t_end = req.t_end if req.t_end is not None else T_END[kind]
-    n = max(int(round(t_end / req.dt)), 1) + 1
-    if n > settings.max_samples:
-        raise FieldError(
-            ("body", "dt"), f"t_end/dt gives {n} samples; at most {settings.max_samples}"
-        )
     common = dict(
         t_end=t_end,
         dt=req.dt,
@@ -193,9 +183,7 @@ def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorque
         complete=float(cqr.torque_complete(**geo, **st, J=p["J"])),
         complete_point_mass=float(cqr.torque_complete(**geo, **st, J=0.0)),
     )
-    if format == "csv":
-        return csv_response(tables.leg_torque_table(out.model_dump()), "leg-torque")
-    return out
+    return json_or_csv(out, format, tables.leg_torque_table, "leg-torque")
 
 
 @router.post(
@@ -231,10 +219,6 @@ def gait(
             max_samples=max(1, settings.max_samples // GAIT_SAMPLE_SHARE),
         )
     except ValueError as exc:
-        msg = str(exc)
-        head = msg.split(":", 1)[0].strip()
-        if head.startswith("legs"):
-            raise FieldError(("body", "design", "legs"), msg) from None
         raise _value_error(exc, ("body",)) from None
     i = int(g.margin.argmin())
     out = GaitResponse(
@@ -255,6 +239,4 @@ def gait(
         steps=[GaitStepOut(**s.__dict__) for s in g.steps],
         params=g.params,
     )
-    if format == "csv":
-        return csv_response(tables.gait_table(out.model_dump(), table or "samples"), "gait")
-    return out
+    return json_or_csv(out, format, partial(tables.gait_table, table=table or "samples"), "gait")

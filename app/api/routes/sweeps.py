@@ -11,9 +11,10 @@ has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is config
 from __future__ import annotations
 
 import threading
+from functools import partial
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
 
@@ -28,8 +29,8 @@ from app.api.schemas.sweeps import (
     SweepRequest,
     SweepStatus,
 )
-from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
-from app.core.designs import DesignNotFound
+from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
+from app.core.designs import DesignNotFound, Family
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
@@ -39,6 +40,7 @@ router = APIRouter(tags=["sweeps"], route_class=StudioRoute)
 _lock = threading.Lock()
 ROWS_LIMIT = 100_000
 OptimizeTable = table_query(OPTIMIZE_TABLES, "evaluations")
+SweepId = Annotated[str, Path(min_length=1, max_length=100)]
 
 
 def manager(request: Request) -> JobManager:
@@ -113,7 +115,9 @@ def list_sweeps(
 
 
 @router.get("/sweeps/analyses", response_model=AnalysisList)
-def list_analyses(family: str | None = None) -> dict[str, Any]:
+def list_analyses(
+    family: Annotated[Family | None, Query(description="Only the analyses of this family.")] = None,
+) -> dict[str, Any]:
     """The analyses a sweep can run (of one family with ``family``): outputs and kinds."""
     return {
         "items": [
@@ -134,7 +138,7 @@ def list_analyses(family: str | None = None) -> dict[str, Any]:
 
 @router.get("/sweeps/{sweep_id}", response_model=SweepStatus)
 def get_sweep(
-    sweep_id: str,
+    sweep_id: SweepId,
     request: Request,
     offset: Annotated[int, Query(ge=0)] = 0,
     limit: Annotated[int, Query(ge=0, le=ROWS_LIMIT)] = 10_000,
@@ -161,7 +165,7 @@ def get_sweep(
 
 
 @router.delete("/sweeps/{sweep_id}")
-def cancel_sweep(sweep_id: str, request: Request) -> dict[str, Any]:
+def cancel_sweep(sweep_id: SweepId, request: Request) -> dict[str, Any]:
     """Cancel a queued or running sweep (the rows done so far are kept)."""
     _job(request, sweep_id)
     job = manager(request).cancel(sweep_id)
@@ -189,12 +193,12 @@ def _download(request: Request, sweep_id: str, kind: str) -> Response:
 
 
 @router.get("/sweeps/{sweep_id}/result.csv")
-def result_csv(sweep_id: str, request: Request) -> Response:
+def result_csv(sweep_id: SweepId, request: Request) -> Response:
     return _download(request, sweep_id, "csv")
 
 
 @router.get("/sweeps/{sweep_id}/result.parquet")
-def result_parquet(sweep_id: str, request: Request) -> Response:
+def result_parquet(sweep_id: SweepId, request: Request) -> Response:
     return _download(request, sweep_id, "parquet")
 
 
@@ -220,6 +224,5 @@ async def run_optimize(
         result = await run_in_threadpool(optimize, req, stored)
     except SweepSpecError as exc:
         raise _spec_error(exc) from None
-    if format == "csv":
-        return csv_response(optimize_table(result, table or "evaluations"), "optimize")
-    return result
+    evaluations = partial(optimize_table, table=table or "evaluations")
+    return json_or_csv(result, format, evaluations, "optimize")

@@ -7,14 +7,12 @@ header, JSON-encoded), ``/kinematics`` and ``/torques`` ``quantity,value`` rows.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
-from app.api.errors import FieldError, named_loc
+from app.api.errors import FieldError, core_field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
     KinematicsRequest,
@@ -24,7 +22,7 @@ from app.api.schemas.tracked import (
     TorquesRequest,
     TorquesResponse,
 )
-from app.api.tabular import CSV_MEDIA_TYPE, FormatQuery, csv_response, csv_responses
+from app.api.tabular import FormatQuery, csv_responses, csv_text_response, json_or_csv
 from app.core import tables
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.results import result_csv
@@ -53,9 +51,7 @@ def kinematics(
         slope_form=req.slope_form,
     )
     out = KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
-    if format == "csv":
-        return csv_response(tables.kinematics_table(out.model_dump()), "kinematics")
-    return out
+    return json_or_csv(out, format, tables.kinematics_table, "kinematics")
 
 
 @router.post(
@@ -75,9 +71,7 @@ def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesRespons
         velocity_terms=np.asarray(inv.velocity_terms).tolist(),
         generalized_forces=np.asarray(inv.generalized_forces).tolist(),
     )
-    if format == "csv":
-        return csv_response(tables.torques_table(out.model_dump()), "torques")
-    return out
+    return json_or_csv(out, format, tables.torques_table, "torques")
 
 
 @router.post(
@@ -125,17 +119,8 @@ def run_simulation(
         # What drives the run (the torques or the profile) made it diverge.
         raise FieldError(drive, f"simulation diverged: {exc}", "diverged") from None
     except ValueError as exc:
-        msg = str(exc)
-        loc = named_loc(("body",), msg)
-        raise FieldError(loc if len(loc) > 1 else drive, msg) from None
+        raise core_field_error(exc, default=drive) from None
     data = result.as_dict()
     if format == "csv":
-        return Response(
-            result_csv(data),
-            media_type=CSV_MEDIA_TYPE,
-            headers={
-                "Content-Disposition": 'attachment; filename="simulation.csv"',
-                "X-Studio-Warnings": json.dumps(data["warnings"], ensure_ascii=True),
-            },
-        )
+        return csv_text_response(result_csv(data), "simulation", data["warnings"])
     return SimulateResponse(**data)

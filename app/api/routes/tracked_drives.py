@@ -12,11 +12,11 @@ from typing import Literal
 
 from fastapi import APIRouter
 from fastapi.responses import Response
-from pydantic import ValidationError
 
 from app.api.deps import SettingsDep
-from app.api.errors import FieldError
+from app.api.errors import core_field_error
 from app.api.requests import StudioRoute
+from app.api.routes.tracked_fit import PARENTS, field_error
 from app.api.schemas.tracked_drives import (
     DriveTorquesRequest,
     DriveTorquesResponse,
@@ -25,61 +25,21 @@ from app.api.schemas.tracked_drives import (
     TractionRequest,
     TractionResponse,
 )
-from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
 from app.core import tables
-from app.core.motion import MotionEvaluationError, MotionSyntaxError
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, pipe_file, robot_file
-from app.core.tracked.mechanism import JOINT_NAMES
+from app.core.tracked.mechanism import JOINT_NAMES, check_joints
 from app.core.tracked.traction import traction
 
 router = APIRouter(prefix="/tracked", tags=["tracked drives"], route_class=StudioRoute)
 
-_PIPE_FIELDS = {"diameter", "width", "height", "inclination", "shape", "orientation"}
-_TOP = {
-    "load_case",
-    "payload",
-    "loads",
-    "servo",
-    "servos",
-    "rated_fraction",
-    "surface",
-    "mu",
-    "safety_factor",
-    "sprocket_torque_limit",
-    "mode",
-    "format",
-    "length",
-    "gravity",
-    "margin",
+#: With a trajectory, a drive's name or dt in a core error is the trajectory's.
+_TRAJECTORY_PARENTS = {
+    **PARENTS,
+    **dict.fromkeys(JOINT_NAMES, ("trajectory", "drives")),
+    "dt": ("trajectory",),
 }
-
-
-def _message(exc: Exception) -> str:
-    if isinstance(exc, ValidationError):
-        return exc.errors(include_url=False)[0]["msg"].removeprefix("Value error, ")
-    return str(exc)
-
-
-def _field_error(exc: Exception, *, trajectory: bool = False) -> FieldError:
-    """Core errors read "<field>: <why>"; put the field where it lives in the request."""
-    msg = _message(exc)
-    name = msg.split(":", 1)[0].strip() if ":" in msg else ""
-    if name in JOINT_NAMES:
-        loc: tuple = (
-            ("body", "trajectory", "drives", name) if trajectory else ("body", "joints", name)
-        )
-    elif name == "dt" and trajectory:
-        loc = ("body", "trajectory", "dt")
-    elif name in _PIPE_FIELDS:
-        loc = ("body", "pipe", name)
-    elif name in _TOP:
-        loc = ("body", name)
-    elif name.isidentifier():
-        loc = ("body", name)
-    else:
-        loc = ("body",)
-    return FieldError(loc, msg)
 
 
 DriveTable = table_query(tables.DRIVE_TABLES, "time_series with a trajectory, else drives")
@@ -105,16 +65,10 @@ def run_drive_torques(
     """Holding torques of the six positioning drives for a load case (paper section 5), the
     torques along imposed drive motions, peaks and servo margins."""
     try:
-        from app.core.tracked.mechanism import check_joints
-
+        # The design's joints first: with a trajectory a joint named by the run is its drive's.
         check_joints(req.mechanism, req.joints)
     except ValueError as exc:
-        raise _field_error(exc) from None
-    if req.trajectory is not None and req.trajectory.samples > settings.max_samples:
-        raise FieldError(
-            ("body", "trajectory", "dt"),
-            f"t_end/dt gives {req.trajectory.samples} samples; at most {settings.max_samples}",
-        )
+        raise field_error(exc) from None
     try:
         result = drive_torques(
             req.mechanism,
@@ -128,10 +82,9 @@ def run_drive_torques(
             rated_fraction=req.rated_fraction,
             max_samples=settings.max_samples,
         )
-    except (MotionSyntaxError, MotionEvaluationError) as exc:  # pragma: no cover - wrapped below
-        raise FieldError(("body", "trajectory"), str(exc), "motion") from None
-    except ValueError as exc:
-        raise _field_error(exc, trajectory=req.trajectory is not None) from None
+    except ValueError as exc:  # a trajectory's motion errors too, named by their drive
+        parents = PARENTS if req.trajectory is None else _TRAJECTORY_PARENTS
+        raise core_field_error(exc, parents=parents) from None
     if format == "csv":
         if table is None:
             table = "time_series" if req.trajectory is not None else "drives"
@@ -163,11 +116,10 @@ def run_traction(req: TractionRequest, format: FormatQuery = "json") -> Traction
             mode=None if req.mode == "auto" else req.mode,
         )
     except ValueError as exc:
-        raise _field_error(exc) from None
-    data = result.to_dict()
-    if format == "csv":
-        return csv_response(tables.traction_table(data), "traction")
-    return TractionResponse(**data)
+        raise field_error(exc) from None
+    return json_or_csv(
+        TractionResponse(**result.to_dict()), format, tables.traction_table, "traction"
+    )
 
 
 def _download(data: bytes, media_type: str, filename: str) -> Response:
@@ -188,7 +140,7 @@ def export_pipe(req: PipeExportRequest) -> Response:
     try:
         data = pipe_file(req.pipe, req.format, req.length)
     except ValueError as exc:
-        raise _field_error(exc) from None
+        raise field_error(exc) from None
     return _download(data, MEDIA_TYPES[req.format], f"pipe{SUFFIXES[req.format]}")
 
 
@@ -213,7 +165,7 @@ def export_robot(fmt: Literal["urdf", "mjcf", "stl", "glb"], req: ExportRequest)
             fmt, req.mechanism, req.joints, pipe=req.pipe, servo=req.servo, floating=req.floating
         )
     except ValueError as exc:
-        raise _field_error(exc) from None
+        raise field_error(exc) from None
     name = "tracked_robot" + (".mjcf.xml" if fmt == "mjcf" else SUFFIXES[fmt])
     media = MEDIA_TYPES[fmt]
     if fmt in ("urdf", "mjcf"):

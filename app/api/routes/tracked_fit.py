@@ -13,12 +13,11 @@ from typing import Any
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from app.api.errors import FieldError
+from app.api.errors import FieldError, core_field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
-from app.api.tabular import FormatQuery, csv_response, csv_responses, table_query
+from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
 from app.core import tables
-from app.core.errors import error_message
 from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
 from app.core.tracked.envelope import envelope
@@ -27,30 +26,18 @@ from app.core.tracked.mechanism import JOINT_NAMES
 
 router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
 
-_PIPE_FIELDS = {"diameter", "width", "height", "inclination", "shape", "orientation"}
+PIPE_FIELDS = ("diameter", "width", "height", "inclination", "shape", "orientation")
+#: Where the fields that the tracked robot's core errors name live in a request.
+PARENTS = {**dict.fromkeys(JOINT_NAMES, ("joints",)), **dict.fromkeys(PIPE_FIELDS, ("pipe",))}
 
 
-def _field_error(exc: ValueError) -> FieldError:
+def field_error(exc: ValueError) -> FieldError:
     """Core errors read "<field>: <why>"; put the field where it lives in the request."""
-    msg = error_message(exc)
-    name = msg.split(":", 1)[0].strip() if ":" in msg else ""
-    if name in JOINT_NAMES:
-        loc: tuple[str, ...] = ("body", "joints", name)
-    elif name in _PIPE_FIELDS:
-        loc = ("body", "pipe", name)
-    elif name.isidentifier():
-        loc = ("body", name)
-    else:
-        loc = ("body",)
-    return FieldError(loc, msg)
+    return core_field_error(exc, parents=PARENTS)
 
 
 def _mode(mode: str) -> str | None:
     return None if mode == "auto" else mode
-
-
-def _out(result: dict[str, Any], format: str, table, name: str) -> dict[str, Any] | Response:
-    return csv_response(table(result), name) if format == "csv" else result
 
 
 FitTable = table_query(tables.FIT_TABLES, "parts")
@@ -70,9 +57,9 @@ def fit(
     try:
         result = check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode)).to_dict()
     except ValueError as exc:
-        raise _field_error(exc) from None
+        raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
-    return _out(result, format, fit_table, "fit")
+    return json_or_csv(result, format, fit_table, "fit")
 
 
 @router.post("/autofit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
@@ -83,9 +70,9 @@ def run_autofit(
     try:
         result = autofit(req.mechanism, req.pipe, mode=_mode(req.mode)).to_dict()
     except ValueError as exc:
-        raise _field_error(exc) from None
+        raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
-    return _out(result, format, fit_table, "autofit")
+    return json_or_csv(result, format, fit_table, "autofit")
 
 
 @router.post("/envelope", response_model=dict[str, Any], responses=csv_responses(_SCALARS))
@@ -94,8 +81,8 @@ def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str
     try:
         result = envelope(req.mechanism).to_dict()
     except ValueError as exc:
-        raise _field_error(exc) from None
-    return _out(result, format, tables.envelope_table, "envelope")
+        raise field_error(exc) from None
+    return json_or_csv(result, format, tables.envelope_table, "envelope")
 
 
 @router.post(
@@ -110,5 +97,5 @@ def elbow(req: ElbowRequest, format: FormatQuery = "json") -> dict[str, Any] | R
             req.mechanism, req.joints, req.pipe, req.bend_radius, req.plane, mode=_mode(req.mode)
         ).to_dict()
     except ValueError as exc:
-        raise _field_error(exc) from None
-    return _out(result, format, tables.elbow_table, "elbow")
+        raise field_error(exc) from None
+    return json_or_csv(result, format, tables.elbow_table, "elbow")
