@@ -169,7 +169,8 @@ def parse_json(raw: bytes | str, *, max_bytes: int) -> Any:
     if size == 0:
         raise DocumentError("the design file is empty", (), "json_invalid")
     try:
-        # Strict: no NaN, no lone surrogates (a name that cannot be stored or sent back).
+        # Strict: no lone surrogates (a name that cannot be stored or sent back), no bytes
+        # that are not UTF-8, no nesting past its limit (NaN: refused by the models' fields).
         value = jsontext.loads(raw)
     except jsontext.JSONTextError as exc:
         if exc.kind == "too_deep":

@@ -27,6 +27,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from app.core.results import numeric_columns
 
 
@@ -46,11 +48,13 @@ class Table:
 
 def cell(value: Any) -> str:
     """The CSV text of one value (see the module docstring)."""
+    if type(value) is float:  # the common case first: series of thousands of samples
+        return "nan" if value != value else repr(value)
     if value is None:
         return ""
     if isinstance(value, str):
         return value
-    if isinstance(value, bool) or type(value).__name__ == "bool_":
+    if isinstance(value, bool | np.bool_):
         return str(bool(value))
     if isinstance(value, int):
         return str(value)
@@ -105,19 +109,31 @@ def item_table(
     return Table(names, [[f.get(n) for n in names] for f in flats], list(texts))
 
 
+def _series_columns(name: str, series: Sequence[Any]) -> dict[str, Sequence[Any]]:
+    """The columns of one series: itself when its samples are scalars, else one column per
+    component (names as :func:`flatten` gives them for the first sample)."""
+    if not _is_list(series[0]):
+        return {name: series}
+    names = list(flatten(series[0], name))
+    leaves = np.asarray(series, dtype=object)  # rectangular nesting: (n, ...) of the leaves
+    if leaves.ndim > 1 and leaves[0].size == len(names) and not isinstance(leaves.flat[0], dict):
+        return dict(zip(names, leaves.reshape(len(series), -1).T.tolist(), strict=True))
+    flats = [list(flatten(sample, name).values()) for sample in series]  # ragged or dicts
+    return dict(zip(names, zip(*flats, strict=False), strict=False))
+
+
 def series_table(columns: Mapping[str, Sequence[Any]], *, texts=()) -> Table:
     """One row per sample of equally long series (``ValueError`` if their lengths differ);
     a sample that is a vector (or a list of vectors) gets a column per component."""
     lengths = {len(v) for v in columns.values()}
     if len(lengths) > 1:
         raise ValueError(f"columns of different lengths: {sorted(lengths)}")
-    n = lengths.pop() if lengths else 0
-    flats = [{name: flatten(series[i], name) for name, series in columns.items()} for i in range(n)]
-    names: list[str] = []
+    if not lengths or lengths == {0}:
+        return Table(list(columns), [], list(texts))
+    flat: dict[str, Sequence[Any]] = {}
     for name, series in columns.items():
-        names += list(flatten(series[0], name)) if n else [name]
-    rows = [[v for name in columns for v in flats[i][name].values()] for i in range(n)]
-    return Table(names, rows, list(texts))
+        flat.update(_series_columns(name, series))
+    return Table(list(flat), [list(row) for row in zip(*flat.values(), strict=True)], list(texts))
 
 
 # --------------------------------------------------------------------------- per analysis

@@ -38,7 +38,7 @@ import numpy as np
 
 from .design import RollingDesign
 from .dynamics import G_STD
-from .mass import LegElements, leg_elements
+from .mass import leg_elements
 
 __all__ = [
     "leg_parameters",
@@ -53,28 +53,25 @@ def _a(*xs):
     return (np.asarray(x, dtype=float) for x in xs)
 
 
-def torque_eq15(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g=G_STD):  # noqa: E741
-    """Leg-1 motor torque, eq. 15 as printed (ϑ = θ_1 + φ).  Vectorized."""
+def _eq15_form(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g, *, k):  # noqa: E741
+    """Eq. 15's form (as :func:`.derivation._eq15_form`), ``k(Cβ, Sβ) = (k_a1, k_a2, k_w1,
+    k_w2)`` the β factors of the last two terms of each bracket, where the printed and the
+    corrected eq. 15 differ."""
     m, l, R, R1, phi, theta1, a_s, a_1, w_s, w_1, b = _a(  # noqa: E741
         m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta
     )
     vt = theta1 + phi
     Cb, Sb, Sp, Cp, Sv, Cv = np.cos(b), np.sin(b), np.sin(phi), np.cos(phi), np.sin(vt), np.cos(vt)
-    br_a = (
-        R1 * Cb**2 * Sv
-        - R * Cb**2 * Sp * Sv
-        - R * Cp * Cv
-        + R1 * Sb * Cb * Sv
-        - R * Sb * Sp * Cb * Sv
-    )
-    br_w = (
-        R1 * Cb**2 * Cv
-        - R * Cb**2 * Sp * Cv
-        + R * Cp * Sv
-        + R1 * Sb * Cb * Cv
-        - R * Cb**2 * Sp * Cv
-    )
+    k_a1, k_a2, k_w1, k_w2 = k(Cb, Sb)
+    br_a = R1 * Cb**2 * Sv - R * Cb**2 * Sp * Sv - R * Cp * Cv + k_a1 * R1 * Sv - k_a2 * R * Sp * Sv
+    br_w = R1 * Cb**2 * Cv - R * Cb**2 * Sp * Cv + R * Cp * Sv + k_w1 * R1 * Cv - k_w2 * R * Sp * Cv
     return m * l * (a_s * br_a + a_1 * l + g * Cv - w_s * w_1 * br_w)
+
+
+def torque_eq15(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g=G_STD):  # noqa: E741
+    """Leg-1 motor torque, eq. 15 as printed (ϑ = θ_1 + φ).  Vectorized."""
+    args = (m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g)
+    return _eq15_form(*args, k=lambda C, S: (S * C, S * C, S * C, C**2))
 
 
 def torque_eq15_corrected(
@@ -93,18 +90,8 @@ def torque_eq15_corrected(
 ):
     """Eq. 15 with ``Sβ Cβ → Sβ²`` and its last term read ``− R Sβ² Sφ Cϑ``: independent
     of β and equal to eq. 18."""
-    m, l, R, R1, phi, theta1, a_s, a_1, w_s, w_1, b = _a(  # noqa: E741
-        m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta
-    )
-    vt = theta1 + phi
-    Cb, Sb, Sp, Cp, Sv, Cv = np.cos(b), np.sin(b), np.sin(phi), np.cos(phi), np.sin(vt), np.cos(vt)
-    br_a = (
-        R1 * Cb**2 * Sv - R * Cb**2 * Sp * Sv - R * Cp * Cv + R1 * Sb**2 * Sv - R * Sb**2 * Sp * Sv
-    )
-    br_w = (
-        R1 * Cb**2 * Cv - R * Cb**2 * Sp * Cv + R * Cp * Sv + R1 * Sb**2 * Cv - R * Sb**2 * Sp * Cv
-    )
-    return m * l * (a_s * br_a + a_1 * l + g * Cv - w_s * w_1 * br_w)
+    args = (m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, beta, g)
+    return _eq15_form(*args, k=lambda C, S: (S**2,) * 4)
 
 
 def torque_eq18(m, l, R, R1, phi, theta1, alpha_s, alpha_1, omega_s, omega_1, g=G_STD):  # noqa: E741
@@ -160,20 +147,6 @@ def torque_complete(
     ) + J * (a_1 + a_s)
 
 
-def _one_leg(el: LegElements, leg: int) -> LegElements:
-    """The point masses and rods of leg ``leg`` alone."""
-    sel_p, sel_r = el.point_leg == leg, el.rod_leg == leg
-    return LegElements(
-        el.point_mass[sel_p],
-        el.point_pos[sel_p],
-        el.point_leg[sel_p],
-        el.rod_mass[sel_r],
-        el.rod_a[sel_r],
-        el.rod_b[sel_r],
-        el.rod_leg[sel_r],
-    )
-
-
 def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -> dict[str, float]:
     """The paper's leg data of a design's leg (joint-angle legs, design state).
 
@@ -190,7 +163,7 @@ def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -
     m, c = el.mass_centres(4)
     hip = np.asarray(design.legs[leg].hip, dtype=float)
     d = c[leg] - hip
-    J = _one_leg(el, leg).inertia_about_axis((0.0, 1.0, 0.0), c[leg])
+    J = el.of_leg(leg).inertia_about_axis((0.0, 1.0, 0.0), c[leg])
     phi = math.atan2(-hip[2], hip[0]) + phi_roll
     psi = math.atan2(-d[2], d[0]) + phi_roll
     return {

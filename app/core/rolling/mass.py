@@ -23,6 +23,7 @@ For the CQR the shell is a thick hollow cylinder, ``I = ½ M (R1² + R2²)`` (no
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,9 +35,11 @@ __all__ = [
     "MassProperties",
     "hemi_cylinder_mass_centre",
     "hemisphere_mass_centre",
+    "hinge_transform",
     "inner_inertia_eq29",
     "leg_elements",
     "leg_mass_centres",
+    "lid_opening",
     "mass_centre_eq26",
     "mass_properties",
     "r_mc_eq27",
@@ -87,26 +90,36 @@ def hemi_cylinder_mass_centre(R1, R2):
     return 4.0 / (3.0 * np.pi) * (R1**3 - R2**3) / (R1**2 - R2**2)
 
 
+def lid_opening(design: RollingDesign) -> float:
+    """The lid's opening δ_open: ``shell.open_angle`` in the open state, 0 closed."""
+    return float(design.shell.open_angle) if design.state == "open" else 0.0
+
+
+def hinge_transform(R1: float, angle: float) -> np.ndarray:
+    """4×4 turn of the lid about the rear hinge line ``(−R1, ·, 0)`` by ``angle`` (front
+    edge up): ``p ↦ h + R_y(−angle)(p − h)``, ``h = (−R1, 0, 0)``."""
+    c, s = math.cos(angle), math.sin(angle)
+    rot = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+    h = np.array([-R1, 0.0, 0.0])
+    out = np.eye(4)
+    out[:3, :3] = rot
+    out[:3, 3] = h - rot @ h
+    return out
+
+
 def shell_half_mass_centres(design: RollingDesign) -> np.ndarray:
     """(2, 3) mass centres of the lower half (frame) and the upper half (lid).
 
     The lid turns about the rear hinge line ``(−R1, ·, 0)`` by ``shell.open_angle`` in the
-    open state (front edge up); closed, the two centres are symmetric about the centre.
+    open state (front edge up, :func:`hinge_transform`); closed, the two centres are
+    symmetric about the centre.
     """
     s = design.shell
     f = hemisphere_mass_centre if design.family == "sqr" else hemi_cylinder_mass_centre
     d = float(f(s.R1, s.R2))
-    lower = np.array([0.0, 0.0, -d])
-    upper = np.array([0.0, 0.0, d])
-    if design.state == "open" and s.open_angle:
-        a = s.open_angle
-        hinge = np.array([-s.R1, 0.0, 0.0])
-        rel = upper - hinge
-        # rotation about −y by a (lifts the front edge)
-        c, sn = np.cos(a), np.sin(a)
-        rot = np.array([rel[0] * c - rel[2] * sn, rel[1], rel[0] * sn + rel[2] * c])
-        upper = hinge + rot
-    return np.stack([lower, upper])
+    turn = hinge_transform(s.R1, lid_opening(design))
+    upper = turn[:3, :3] @ np.array([0.0, 0.0, d]) + turn[:3, 3]
+    return np.stack([np.array([0.0, 0.0, -d]), upper])
 
 
 # ------------------------------------------------------------------- legs
@@ -138,6 +151,19 @@ class LegElements:
         with np.errstate(invalid="ignore", divide="ignore"):
             c = np.where(m[:, None] > 0, s / np.where(m > 0, m, 1.0)[:, None], 0.0)
         return m, c
+
+    def of_leg(self, leg: int) -> LegElements:
+        """The point masses and rods of leg ``leg`` alone."""
+        sel_p, sel_r = self.point_leg == leg, self.rod_leg == leg
+        return LegElements(
+            self.point_mass[sel_p],
+            self.point_pos[sel_p],
+            self.point_leg[sel_p],
+            self.rod_mass[sel_r],
+            self.rod_a[sel_r],
+            self.rod_b[sel_r],
+            self.rod_leg[sel_r],
+        )
 
     def inertia_about_axis(self, axis=(0.0, 1.0, 0.0), point=(0.0, 0.0, 0.0)) -> float:
         """Moment of inertia about the line through *point* along *axis* (unit vector)."""

@@ -25,8 +25,9 @@ at rest):
 * ``shell_upper`` — the upper half (lid): the lower half turned by π about ``x`` (so
   ``z ≥ 0``), then, in the open state, turned about the rear hinge line ``(−R1, ·, 0)``
   (parallel to ``y``) by ``shell.open_angle`` δ_open, front edge up: a point ``p`` goes to
-  ``h + R_y(−δ)(p − h)``, ``h = (−R1, 0, 0)`` — the viewer's ``set_opening`` and the lid's
-  mass centre in ``mass.shell_half_mass_centres``.  Closed: no rotation.
+  ``h + R_y(−δ)(p − h)``, ``h = (−R1, 0, 0)`` (``mass.hinge_transform``, which also turns
+  the lid's mass centre in ``mass.shell_half_mass_centres``; the viewer's ``set_opening``).
+  Closed: no rotation.
 * ``leg_<name>_thigh``, ``leg_<name>_shank`` — link 1 (hip → knee) and link 2 (knee →
   foot) as cylinders whose end faces are centred on the core's joint positions
   (``RollingDesign.joint_positions()``: ``knee = hip + l1 u(q_h)``,
@@ -52,7 +53,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .design import RollingDesign
-from .mass import mass_properties
+from .mass import hinge_transform, lid_opening, mass_properties
 
 if TYPE_CHECKING:
     import trimesh
@@ -198,23 +199,6 @@ def shell_half(design: RollingDesign, half: str = "lower") -> trimesh.Trimesh:
     return _mesh(v, f, SHELL_COLOR)
 
 
-def open_angle(design: RollingDesign) -> float:
-    """The lid's opening δ_open: ``shell.open_angle`` in the open state, 0 closed."""
-    return float(design.shell.open_angle) if design.state == "open" else 0.0
-
-
-def hinge_transform(R1: float, angle: float) -> np.ndarray:
-    """4×4 turn of the lid about the rear hinge line ``(−R1, ·, 0)`` by ``angle`` (front
-    edge up): ``p ↦ h + R_y(−angle)(p − h)``, ``h = (−R1, 0, 0)``."""
-    c, s = math.cos(angle), math.sin(angle)
-    rot = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
-    h = np.array([-R1, 0.0, 0.0])
-    out = np.eye(4)
-    out[:3, :3] = rot
-    out[:3, 3] = h - rot @ h
-    return out
-
-
 # ------------------------------------------------------------------------------- legs
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", name) or "leg"
@@ -279,7 +263,9 @@ def rolling_scene(design: RollingDesign, *, link_radius: float = LINK_RADIUS) ->
             scene.add_geometry(mesh, node_name=name, geom_name=name, transform=transform)
 
     add("shell_lower", shell_half(design, "lower"))
-    add("shell_upper", shell_half(design, "upper"), place @ hinge_transform(R1, open_angle(design)))
+    add(
+        "shell_upper", shell_half(design, "upper"), place @ hinge_transform(R1, lid_opening(design))
+    )
     names = leg_node_names(design)
     if design.legs is not None:
         joints = design.joint_positions()  # (4, 3, 3): hip, knee, foot

@@ -33,7 +33,6 @@ import numpy as np
 
 from app.core.motion import MotionFunction, compile_expression
 
-from .cqr import _one_leg
 from .design import RollingDesign
 from .dynamics import PlanarParams
 from .dynamics import simulate as planar_simulate
@@ -265,7 +264,7 @@ def _leg_split(design: RollingDesign):
     m, c = el.mass_centres(4)
     C = np.zeros(4)
     for k in range(4):
-        C[k] = _one_leg(el, k).inertia_about_axis()
+        C[k] = el.of_leg(k).inertia_about_axis()
     r = np.hypot(c[:, 0], c[:, 2])
     th = np.arctan2(c[:, 0], -c[:, 2])
     return m, r, th, C

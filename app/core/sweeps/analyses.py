@@ -178,18 +178,10 @@ def _drives(d: Design, cache: dict) -> dict:
     from app.core.tracked.design import design_drive_torques
 
     r = design_drive_torques(d.tracked)
-    peak = np.array([[x.peak for x in r.ratings]])
-    margin = np.array([x.margin for x in r.ratings])
-    least = float(margin.min())
-    out: dict[str, Any] = {}
-    for j, name in enumerate(JOINT_NAMES):
-        out[f"{name}_torque"] = float(peak[0, j])
-        out[f"{name}_margin"] = float(margin[j])
-    out["min_margin"] = least
-    out["ok"] = all(x.ok for x in r.ratings)
-    out["limiting_drive_index"] = float(np.argmax(margin <= least + LIMITING_TIE))
-    out["rated_torque"] = float(max(x.rated_torque for x in r.ratings))
-    return out
+    cols = _drive_columns(
+        np.array([[x.peak for x in r.ratings]]), np.array([x.rated_torque for x in r.ratings])
+    )
+    return {k: (bool(v[0]) if k == "ok" else float(v[0])) for k, v in cols.items()}
 
 
 def _drives_batch(d: Design, q: np.ndarray) -> dict[str, np.ndarray]:
@@ -201,8 +193,7 @@ def _drives_batch(d: Design, q: np.ndarray) -> dict[str, np.ndarray]:
 
     t = d.tracked
     s = t.drives
-    payload = s.payload if s.load_case != "lift_track" else None
-    loads = load_case(s.load_case, t.mechanism, payload)
+    loads = load_case(s.load_case, t.mechanism, s.case_payload)
     peak = np.abs(holding_torques(t.mechanism, q, loads))
     rated = np.array(
         [r.rated_torque for r in rate_drives(np.zeros(6), s.servo, None, s.rated_fraction)]
@@ -361,7 +352,6 @@ def _vectorized(
     joint rows within limits ``q`` (k, 6) at once.  Returns the outputs aligned with ``rows``
     (``"<name>.<output>"``; booleans False and floats NaN where ``_ok`` is False) and a list of
     ``(position in rows, error)``."""
-    from app.core.errors import error_message
     from app.core.tracked.mechanism import Mechanism, joints_within_limits
     from app.core.tracked.pipes import Pipe
 
@@ -414,8 +404,7 @@ def _vectorized(
                 doc["tracked"]["joints"][jn] = float(q[k0, j])
             res = compute(Design.model_validate(doc), q[valid])
         except Exception as exc:  # noqa: BLE001 - a failing group is row errors, as per point
-            msg = error_message(exc) if isinstance(exc, ValueError) else _err(exc)
-            errors.extend((int(m), msg) for m in members)
+            errors.extend((int(m), _err(exc)) for m in members)
             continue
         good = members[valid]
         for k in kinds:

@@ -129,6 +129,11 @@ class DriveSetup(BaseModel):
             raise ValueError(f"servo: unknown servo {self.servo!r}; known: {', '.join(SERVOS)}")
         return self
 
+    @property
+    def case_payload(self) -> float | None:
+        """``payload`` for the load cases that use it, ``None`` for ``lift_track``."""
+        return self.payload if self.load_case != "lift_track" else None
+
 
 def _default_pipe() -> Pipe:
     return Pipe(shape="circular", diameter=0.25, orientation="horizontal")
@@ -159,12 +164,11 @@ class TrackedDesign(BaseModel):
 def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
     """Holding torques and servo ratings of a configuration under ``setup``
     (``drives.drive_torques``; the payload is passed only to the load cases that use it)."""
-    payload = setup.payload if setup.load_case != "lift_track" else None
     return drive_torques(
         mech,
         joints,
         setup.load_case,
-        payload=payload,
+        payload=setup.case_payload,
         servo=setup.servo,
         rated_fraction=setup.rated_fraction,
     )

@@ -101,6 +101,27 @@ def test_grid_and_lhs_points():
             {"parameters": {"pipe.diameter": {"values": [0.3]}}, "fixed": {"pipe.diameter": 0.3}},
             ("fixed", "pipe.diameter"),
         ),
+        # a fixed value the design refuses: the key at fault, by the field's own check (s1 < 1)
+        # or by a model rule naming the field (the joint limits, checked by TrackedDesign)
+        (
+            {"parameters": {"pipe.diameter": {"values": [0.3]}}, "fixed": {"params.s1": 1.5}},
+            ("fixed", "params.s1"),
+        ),
+        (
+            {
+                "parameters": {"pipe.diameter": {"values": [0.3]}},
+                "fixed": {"params.s1": 0.0, "joints.left_arm": 9.0},
+            },
+            ("fixed", "joints.left_arm"),
+        ),
+        # a rule across two fields names neither
+        (
+            {
+                "parameters": {"pipe.diameter": {"values": [0.3]}},
+                "fixed": {"mechanism.ring_radius": 0.06},
+            },
+            ("fixed",),
+        ),
         (
             {
                 "parameters": {
