@@ -168,6 +168,11 @@ def parse_json(raw: bytes | str, *, max_bytes: int) -> Any:
         )
     if size == 0:
         raise DocumentError("the design file is empty", (), "json_invalid")
+    # Editors on Windows save UTF-8 with a byte-order mark; a file the user saved must load.
+    if isinstance(raw, str):
+        raw = raw.removeprefix("\ufeff")
+    else:
+        raw = bytes(raw).removeprefix(b"\xef\xbb\xbf")
     try:
         # Strict: no lone surrogates (a name that cannot be stored or sent back), no bytes
         # that are not UTF-8, no nesting past its limit (NaN: refused by the models' fields).

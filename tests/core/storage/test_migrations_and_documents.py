@@ -19,6 +19,7 @@ from app.core.documents import (
     DocumentError,
     export_file,
     load_design,
+    parse_json,
     read_design_file,
     upgrade,
 )
@@ -161,3 +162,12 @@ def test_design_file_round_trip_and_checks():
         "design": _v1_document(),
     }
     assert read_design_file(old).notes == "from version 1"
+
+
+def test_a_design_file_with_a_byte_order_mark_loads():
+    design = Design(name="saved on Windows")
+    text = json.dumps(export_file(design))
+    for raw in (b"\xef\xbb\xbf" + text.encode(), "\ufeff" + text):
+        assert read_design_file(parse_json(raw, max_bytes=10**6)) == design
+    with pytest.raises(DocumentError, match="not UTF-8"):
+        parse_json(b"\xff\xfe" + text.encode("utf-16-le"), max_bytes=10**6)
