@@ -169,20 +169,19 @@ def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorque
     if design.legs is None:
         raise FieldError(("body", "design", "legs"), "the leg torque needs joint-angle legs")
     p = cqr.leg_parameters(design, req.leg, req.phi_roll)
-    for name in ("m", "l", "R", "R1", "phi", "theta1", "J"):
+    for name in (*cqr.LEG_GEOMETRY, "J"):
         v = getattr(req, name)
         if v is not None:
             p[name] = float(v)
-    st = dict(alpha_s=req.alpha_s, alpha_1=req.alpha_1, omega_s=req.omega_s, omega_1=req.omega_1)
-    geo = {k: p[k] for k in ("m", "l", "R", "R1", "phi", "theta1")}
-    out = LegTorqueResponse(
-        params=p,
-        eq15=float(cqr.torque_eq15(**geo, **st, beta=req.beta)),
-        eq15_corrected=float(cqr.torque_eq15_corrected(**geo, **st, beta=req.beta)),
-        eq18=float(cqr.torque_eq18(**geo, **st)),
-        complete=float(cqr.torque_complete(**geo, **st, J=p["J"])),
-        complete_point_mass=float(cqr.torque_complete(**geo, **st, J=0.0)),
+    torques = cqr.leg_torques(
+        p,
+        alpha_s=req.alpha_s,
+        alpha_1=req.alpha_1,
+        omega_s=req.omega_s,
+        omega_1=req.omega_1,
+        beta=req.beta,
     )
+    out = LegTorqueResponse(params=p, **torques)
     return json_or_csv(out, format, tables.leg_torque_table, "leg-torque")
 
 

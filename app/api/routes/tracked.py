@@ -87,11 +87,6 @@ def run_simulation(
         raise FieldError(("body", "torques"), "give exactly one of 'torques' or 'profile'")
     if req.torques is not None and req.t_end is None:
         raise FieldError(("body", "t_end"), "t_end is required with torques")
-    if req.t_end is not None and round(req.t_end / req.dt) + 1 > settings.max_samples:
-        raise FieldError(
-            ("body", "dt"),
-            f"t_end/dt gives {round(req.t_end / req.dt) + 1} samples; at most {settings.max_samples}",
-        )
     for i, value in enumerate(req.torques or ()):
         if isinstance(value, str):
             try:

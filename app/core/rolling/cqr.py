@@ -13,6 +13,7 @@ Functions:
 
 * :func:`torque_eq15` — eq. 15 as printed (general heading β);
 * :func:`torque_eq18` — eq. 18 as printed (straight motion, β = 0);
+* :func:`leg_torques` — all of them side by side for one leg of a design;
 * :func:`torque_complete` — eq. 14 with the exact velocities (sympy:
   :func:`.derivation.cqr_leg_torque`)::
 
@@ -41,7 +42,9 @@ from .dynamics import G_STD
 from .mass import leg_elements
 
 __all__ = [
+    "LEG_GEOMETRY",
     "leg_parameters",
+    "leg_torques",
     "torque_complete",
     "torque_eq15",
     "torque_eq15_corrected",
@@ -174,4 +177,30 @@ def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -
         "phi": phi,
         "theta1": psi - phi,
         "J": float(J),
+    }
+
+
+LEG_GEOMETRY = ("m", "l", "R", "R1", "phi", "theta1")  # the printed forms' leg data
+
+
+def leg_torques(
+    params: dict[str, float],
+    *,
+    alpha_s: float,
+    alpha_1: float,
+    omega_s: float,
+    omega_1: float,
+    beta: float = 0.0,
+) -> dict[str, float]:
+    """Leg-1 motor torque in every form, for the leg data ``params`` (as
+    :func:`leg_parameters` gives them, ``J`` included): eq. 15 as printed and corrected,
+    eq. 18 as printed, and eq. 14 complete with and without the leg's own inertia."""
+    geo = {k: params[k] for k in LEG_GEOMETRY}
+    st = dict(alpha_s=alpha_s, alpha_1=alpha_1, omega_s=omega_s, omega_1=omega_1)
+    return {
+        "eq15": float(torque_eq15(**geo, **st, beta=beta)),
+        "eq15_corrected": float(torque_eq15_corrected(**geo, **st, beta=beta)),
+        "eq18": float(torque_eq18(**geo, **st)),
+        "complete": float(torque_complete(**geo, **st, J=params["J"])),
+        "complete_point_mass": float(torque_complete(**geo, **st, J=0.0)),
     }

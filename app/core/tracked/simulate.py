@@ -225,16 +225,16 @@ def _torque(spec: TorqueSpec, label: str, t_end: float) -> tuple[_Torque, list[f
 
 def _grid(t_end: float, dt: float, max_samples: int) -> tuple[np.ndarray, list[str]]:
     if not (isinstance(dt, numbers.Real) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be finite and > 0, got {dt!r}")
+        raise ValueError(f"dt: must be finite and > 0, got {dt!r}")
     if not (isinstance(t_end, numbers.Real) and math.isfinite(t_end) and t_end >= 0):
-        raise ValueError(f"t_end must be finite and >= 0, got {t_end!r}")
+        raise ValueError(f"t_end: must be finite and >= 0, got {t_end!r}")
     steps = round(t_end / dt)
     if t_end > 0:
         steps = max(steps, 1)
     n = steps + 1
     if n > max_samples:
         raise ValueError(
-            f"t_end = {t_end:g} s with dt = {dt:g} s gives {n} output samples; at most "
+            f"dt: t_end = {t_end:g} s with dt = {dt:g} s gives {n} output samples; at most "
             f"{max_samples} are allowed: increase dt or shorten t_end"
         )
     if steps == 0:

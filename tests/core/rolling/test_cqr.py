@@ -10,6 +10,7 @@ import sympy as sp
 from app.core.rolling import derivation as D
 from app.core.rolling.cqr import (
     leg_parameters,
+    leg_torques,
     torque_complete,
     torque_eq15,
     torque_eq15_corrected,
@@ -17,6 +18,7 @@ from app.core.rolling.cqr import (
 )
 from app.core.rolling.derivation import C
 from app.core.rolling.design import get_preset
+from app.core.rolling.dynamics import G_STD
 
 G = 9.81
 ARGS = dict(
@@ -153,3 +155,17 @@ def test_leg_parameters_of_the_default_cqr():
     assert lp["l"] == pytest.approx(s)
     assert lp["theta1"] + lp["phi"] == pytest.approx(math.radians(60))
     assert lp["m"] == pytest.approx(0.15) and lp["J"] > 0
+
+
+def test_leg_torques_side_by_side_keep_the_documented_relations():
+    # Closed forms of the module's findings: eq. 15 with Sβ² (corrected) is eq. 18 for any
+    # constant heading; the complete torque's inertia term is J (α_1 + α_s); eq. 18 is
+    # the printed expression evaluated by hand here.
+    p = {k: ARGS[k] for k in ("m", "l", "R", "R1", "phi", "theta1")} | {"J": 2e-4}
+    st = {k: ARGS[k] for k in ("alpha_s", "alpha_1", "omega_s", "omega_1")}
+    out = leg_torques(p, **st, beta=0.9)
+    assert out["eq15_corrected"] == pytest.approx(out["eq18"], rel=1e-12)
+    assert out["complete"] - out["complete_point_mass"] == pytest.approx(
+        2e-4 * (ARGS["alpha_1"] + ARGS["alpha_s"]), rel=1e-9
+    )
+    assert out["complete_point_mass"] == pytest.approx(_num(D.cqr_leg_torque(), g=G_STD), rel=1e-12)
