@@ -42,6 +42,7 @@ from app.core.designs import (
     new_design,
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
+from app.core.scene import design_scene_glb
 
 router = APIRouter(prefix="/designs", tags=["designs"], route_class=StudioRoute)
 
@@ -266,21 +267,6 @@ def export_design(design_id: DesignId, designs: DesignsDep) -> JSONResponse:
             "Cache-Control": "no-store",
         },
     )
-
-
-def design_scene_glb(design: Design) -> bytes:
-    """The design's scene as GLB: the tracked robot at its joints placed in its pipe as the
-    fit check places it, with the pipe (``robot_glb``); a rolling quadruped in its shell
-    frame at rest (``app.core.rolling.meshes.scene_glb``)."""
-    if design.family == "tracked":
-        from app.core.tracked.export import robot_glb
-
-        t = design.tracked
-        return robot_glb(t.mechanism, t.joints, t.pipe)
-    from app.core.rolling.meshes import scene_glb
-
-    assert design.rolling is not None  # the Design model requires it for sqr/cqr
-    return scene_glb(design.rolling)
 
 
 @router.get(
