@@ -251,16 +251,16 @@ def export(args: argparse.Namespace) -> None:
     arg(
         "--table",
         choices=("time_series", "drives"),
-        default="time_series",
-        help="CSV: t and the six torques per sample (default), or one row per drive with its "
-        "peak, rated torque and margin",
+        default=None,
+        help="CSV: t and the six torques per sample (the default with a trajectory), or one "
+        "row per drive with its peak, rated torque and margin (the default without)",
     ),
 )
 def drive_torques(args: argparse.Namespace) -> None:
     """Holding torques of the six positioning drives in the design's joints, and with a
     trajectory the torques over time, peaks, servo margins and the limiting drive - the
-    result of POST /api/tracked/drive-torques.  CSV: t and the six torques (N·m), one row per
-    sample (one row without a trajectory); with --table drives one row per drive."""
+    result of POST /api/tracked/drive-torques.  CSV as the API's: with a trajectory t and the
+    six torques (N·m) per sample, without one a row per drive; --table chooses."""
     import json
     from pathlib import Path
 

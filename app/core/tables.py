@@ -215,8 +215,11 @@ def drive_series_table(result: Mapping[str, Any]) -> Table:
     return series_table(cols, texts=_series_warnings(result))
 
 
-def drive_torques_table(result: Mapping[str, Any], table: str) -> Table:
-    """``drives`` (:func:`drives_table`) or ``time_series`` (:func:`drive_series_table`)."""
+def drive_torques_table(result: Mapping[str, Any], table: str | None = None) -> Table:
+    """``drives`` (:func:`drives_table`) or ``time_series`` (:func:`drive_series_table`);
+    without a choice the torques over time when the result has a trajectory, else the drives."""
+    if table is None:
+        table = "time_series" if result.get("time_series") is not None else "drives"
     if table not in DRIVE_TABLES:
         raise ValueError(f"table: one of {', '.join(DRIVE_TABLES)}, not {table!r}")
     return drives_table(result) if table == "drives" else drive_series_table(result)

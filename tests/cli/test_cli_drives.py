@@ -135,6 +135,14 @@ def test_drive_torques_table_drives_is_one_row_per_drive(capsys):
         assert row == {k: _cell(v) for k, v in _leaves(drive).items()}
 
 
+def test_drive_torques_csv_without_a_trajectory_is_the_drives_table(capsys):
+    # as the API's default: no time series to write, so one row per drive
+    code, out, err = _run(capsys, "drive-torques", "paper-section-8", "--format", "csv")
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [r["name"] for r in rows] == list(JOINT_NAMES)
+
+
 @pytest.mark.parametrize("command", ["drive-torques", "traction", "fit", "simulate"])
 def test_a_rolling_design_is_refused_by_name(capsys, command):
     code, out, err = _run(capsys, command, "sqr-default")

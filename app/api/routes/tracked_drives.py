@@ -86,8 +86,6 @@ def run_drive_torques(
         parents = PARENTS if req.trajectory is None else _TRAJECTORY_PARENTS
         raise core_field_error(exc, parents=parents) from None
     if format == "csv":
-        if table is None:
-            table = "time_series" if req.trajectory is not None else "drives"
         data = result.to_dict(series=True)
         return csv_response(tables.drive_torques_table(data, table), "drive-torques")
     return DriveTorquesResponse(**result.to_dict(series=req.include_series))
