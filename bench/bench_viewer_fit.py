@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -32,17 +31,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from app.core.config import Settings  # noqa: E402
 from app.core.designs import Design  # noqa: E402
-from app.core.storage import SqlDesignRepository  # noqa: E402
 from app.core.tracked.design import TrackedDesign  # noqa: E402
 from app.core.tracked.mechanism import Joints, Mechanism  # noqa: E402
 from app.core.tracked.pipes import Pipe  # noqa: E402
 from app.viewer import tracked_fit_scene as fs  # noqa: E402
 from app.viewer import tracked_run as run  # noqa: E402
 from app.viewer.headless import open_session  # noqa: E402
+from app.viewer.live import sqlite_viewer  # noqa: E402
 from app.viewer.routing import upstream_path  # noqa: E402
-from app.viewer.server import StudioViewer  # noqa: E402
 from bench._timing import spread  # noqa: E402
 
 
@@ -67,76 +64,74 @@ def core_part(n: int = 300) -> None:
 
 def over_the_websocket(moves: int) -> None:
     print(f"2. slider → check → redraw on a real viser server, {moves} moves of the left arm")
-    data = tempfile.mkdtemp(prefix="bench-viewer-fit-")
-    repo = SqlDesignRepository.open(f"sqlite:///{data}/designs.sqlite")
-    viewer = StudioViewer(settings=Settings(viser_port=0), designs=repo)
-    viewer.start()
     client = None
-    try:
-        design = repo.create(Design(name="bench", tracked=TrackedDesign()))
-        # record=True: every window the server sends is decoded and timestamped
-        client, session = open_session(viewer, upstream_path(design.id), record=True, timeout=20)
-        studio = session.view
-        slider = studio.gui.fit.joints["left_arm"]
-        verdict = studio.gui.fit.verdict._impl.uuid
-        part_prefix = studio.scene.fit.node_mech + "/"
-        values = np.concatenate(
-            [np.linspace(20.0, 85.0, moves // 2), np.linspace(85.0, 20.0, moves - moves // 2)]
-        )
-        first_pose, verdicts, missed = [], [], 0
-        red = 0
-        studio.fitting.timings.clear()
-        for value in values:
-            before = studio.fitting.checks
-            t0 = time.perf_counter()
-            client.set_value(slider, float(round(value, 1)))
-            end = None
-            limit = time.monotonic() + 5
-            while end is None and time.monotonic() < limit:
-                end = client.first_after(
-                    t0, lambda k, key: key == verdict and k == "GuiUpdateMessage"
-                )
-                if end is None:
-                    time.sleep(0.0002)
-            while studio.fitting.checks == before and time.monotonic() < limit:
-                time.sleep(0.0002)  # the verdict is sent just before the count goes up
-            if end is None or studio.fitting.checks == before:
-                missed += 1  # e.g. the same value twice at the turn of the sweep
-                continue
-            pose = client.first_after(t0, lambda k, key: key.startswith(part_prefix))
-            first_pose.append((pose or end) - t0)
-            verdicts.append(end - t0)
-            red += fs.RED in {studio.scene.fit.colour_of(n) for n in studio.scene.fit.parts}
-        spread("send → first part update received", first_pose)
-        spread("send → whole redraw received (verdict last)", verdicts)
-        print(f"  moves measured {len(verdicts)} (missed {missed}); with a red part: {red}")
-        print("3. server side, same moves (FitPanel.timings)")
-        t = np.array(studio.fitting.timings)
-        spread("check (robot_parts + check_fit)", list(t[:, 0]))
-        spread("handle updates (poses, colours, contacts)", list(t[:, 1]))
-        spread("check + handle updates", list(t.sum(axis=1)))
-        time.sleep(0.5)  # the throttled save of the last move
-        print(
-            f"  revisions stored for {len(verdicts)} moves: {repo.get(design.id).revision - 1} "
-            "(saves are throttled, the last value is stored)"
-        )
-    finally:
-        if client is not None:
-            client.close()
-        viewer.stop()
+    with sqlite_viewer("bench-viewer-fit-") as (viewer, repo):
+        try:
+            design = repo.create(Design(name="bench", tracked=TrackedDesign()))
+            # record=True: every window the server sends is decoded and timestamped
+            client, session = open_session(
+                viewer, upstream_path(design.id), record=True, timeout=20
+            )
+            studio = session.view
+            slider = studio.gui.fit.joints["left_arm"]
+            verdict = studio.gui.fit.verdict._impl.uuid
+            part_prefix = studio.scene.fit.node_mech + "/"
+            values = np.concatenate(
+                [np.linspace(20.0, 85.0, moves // 2), np.linspace(85.0, 20.0, moves - moves // 2)]
+            )
+            first_pose, verdicts, missed = [], [], 0
+            red = 0
+            studio.fitting.timings.clear()
+            for value in values:
+                before = studio.fitting.checks
+                t0 = time.perf_counter()
+                client.set_value(slider, float(round(value, 1)))
+                end = None
+                limit = time.monotonic() + 5
+                while end is None and time.monotonic() < limit:
+                    end = client.first_after(
+                        t0, lambda k, key: key == verdict and k == "GuiUpdateMessage"
+                    )
+                    if end is None:
+                        time.sleep(0.0002)
+                while studio.fitting.checks == before and time.monotonic() < limit:
+                    time.sleep(0.0002)  # the verdict is sent just before the count goes up
+                if end is None or studio.fitting.checks == before:
+                    missed += 1  # e.g. the same value twice at the turn of the sweep
+                    continue
+                pose = client.first_after(t0, lambda k, key: key.startswith(part_prefix))
+                first_pose.append((pose or end) - t0)
+                verdicts.append(end - t0)
+                red += fs.RED in {studio.scene.fit.colour_of(n) for n in studio.scene.fit.parts}
+            spread("send → first part update received", first_pose)
+            spread("send → whole redraw received (verdict last)", verdicts)
+            print(f"  moves measured {len(verdicts)} (missed {missed}); with a red part: {red}")
+            print("3. server side, same moves (FitPanel.timings)")
+            t = np.array(studio.fitting.timings)
+            spread("check (robot_parts + check_fit)", list(t[:, 0]))
+            spread("handle updates (poses, colours, contacts)", list(t[:, 1]))
+            spread("check + handle updates", list(t.sum(axis=1)))
+            time.sleep(0.5)  # the throttled save of the last move
+            print(
+                f"  revisions stored for {len(verdicts)} moves: {repo.get(design.id).revision - 1} "
+                "(saves are throttled, the last value is stored)"
+            )
+        finally:
+            if client is not None:
+                client.close()
 
 
 def in_chromium(moves: int) -> None:
     print(f"4. in Chromium (software WebGL), {moves} slider values typed into the text box")
     from playwright.sync_api import sync_playwright
 
-    from tests.browser.conftest import CHROMIUM_ARGS, viewer_frame, wait_for_scene
-    from tests.viewer.live_app import serve_app
+    from app.viewer.browser_support import VIEWPORT, launch, viewer_frame, wait_for_scene
+    from app.viewer.live import serve_app
 
     name = "/robot/mech/left_track"
     with serve_app() as live, sync_playwright() as p:
-        browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-        page = browser.new_context(viewport={"width": 1280, "height": 800}).new_page()
+        browser = launch(p)
+        page = browser.new_context(viewport=VIEWPORT).new_page()
         design = live.create_design("bench")
         page.goto(f"{live.base_url}/studio/{design['id']}")
         frame = viewer_frame(page)

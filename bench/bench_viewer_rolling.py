@@ -12,52 +12,47 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from app.core.config import Settings  # noqa: E402
 from app.core.designs import new_design  # noqa: E402
-from app.core.storage import SqlDesignRepository  # noqa: E402
 from app.viewer.headless import open_session, wait_for  # noqa: E402
+from app.viewer.live import sqlite_viewer  # noqa: E402
 from app.viewer.routing import upstream_path  # noqa: E402
-from app.viewer.server import StudioViewer  # noqa: E402
 from bench._timing import spread  # noqa: E402
 
 
 def edits(n: int, family: str) -> None:
     print(f"{family.upper()}: {n} hip-slider edits on a real viser server")
-    data = tempfile.mkdtemp(prefix="bench-viewer-rolling-")
-    repo = SqlDesignRepository.open(f"sqlite:///{data}/designs.sqlite")
-    viewer = StudioViewer(settings=Settings(viser_port=0), designs=repo)
-    viewer.start()
     client = None
-    try:
-        design = repo.create(new_design(family, None, name="bench"))
-        client, session = open_session(viewer, upstream_path(design.id), timeout=20)
-        studio = session.view
-        timings, round_trips = [], []
-        for k in range(n):
-            before = studio.last_timing
-            t0 = time.perf_counter()
-            client.set_value(studio.gui.hips[2], float(31 + k % 20))
-            limit = time.monotonic() + 5
-            while studio.last_timing is before and time.monotonic() < limit:
-                time.sleep(0.0002)  # a tight poll: wait_for's 20 ms step would be the figure
-            round_trips.append(time.perf_counter() - t0)
-            timing = wait_for(lambda b=before: studio.last_timing is not b and studio.last_timing)
-            timings.append(timing)
-        spread("send → shown (session side, incl. the socket)", round_trips)
-        spread("validate + analyze + redraw (shown)", [t.shown for t in timings])
-        spread("analyze (both models)", [t.analyze for t in timings])
-        spread("save (SQLite, after the redraw)", [t.save for t in timings])
-        print(f"  revisions stored: {repo.get(design.id).revision - 1} for {n} edits")
-    finally:
-        if client is not None:
-            client.close()
-        viewer.stop()
+    with sqlite_viewer("bench-viewer-rolling-") as (viewer, repo):
+        try:
+            design = repo.create(new_design(family, None, name="bench"))
+            client, session = open_session(viewer, upstream_path(design.id), timeout=20)
+            studio = session.view
+            timings, round_trips = [], []
+            for k in range(n):
+                before = studio.last_timing
+                t0 = time.perf_counter()
+                client.set_value(studio.gui.hips[2], float(31 + k % 20))
+                limit = time.monotonic() + 5
+                while studio.last_timing is before and time.monotonic() < limit:
+                    time.sleep(0.0002)  # a tight poll: wait_for's 20 ms step would be the figure
+                round_trips.append(time.perf_counter() - t0)
+                timing = wait_for(
+                    lambda b=before: studio.last_timing is not b and studio.last_timing
+                )
+                timings.append(timing)
+            spread("send → shown (session side, incl. the socket)", round_trips)
+            spread("validate + analyze + redraw (shown)", [t.shown for t in timings])
+            spread("analyze (both models)", [t.analyze for t in timings])
+            spread("save (SQLite, after the redraw)", [t.save for t in timings])
+            print(f"  revisions stored: {repo.get(design.id).revision - 1} for {n} edits")
+        finally:
+            if client is not None:
+                client.close()
 
 
 def main() -> None:

@@ -187,6 +187,15 @@ def _segments_of(points: np.ndarray) -> np.ndarray:
     return np.stack([pts[:-1], pts[1:]], axis=1)
 
 
+def _screen_lines(
+    scene: viser.SceneApi, node: str, points: np.ndarray, colour: tuple, thickness: float, **kw
+) -> viser.LineSegmentsHandle:
+    """Line segments (N, 2, 3) ``thickness`` pixels wide at any distance."""
+    return scene.add_line_segments(
+        node, points=points, colors=colour, thickness=thickness, thickness_units="screen", **kw
+    )
+
+
 class _Rod:
     """A drawn link between two points (a unit rod mesh scaled and turned)."""
 
@@ -252,39 +261,27 @@ class RollingScene:
             receive_shadow=False,
         )
         self.lower = scene.add_mesh_simple(NODE_LOWER, lower_v, lower_f, **common)
-        self.lower_lines = scene.add_line_segments(
-            NODE_LOWER_LINES,
-            points=lines_lower,
-            colors=SHELL_LINE_COLOR,
-            thickness=1.5,
-            thickness_units="screen",
+        self.lower_lines = _screen_lines(
+            scene, NODE_LOWER_LINES, lines_lower, SHELL_LINE_COLOR, 1.5
         )
         self.hinge = scene.add_frame(NODE_HINGE, show_axes=False)
         self.upper = scene.add_mesh_simple(NODE_UPPER, upper_v, upper_f, **common)
-        self.upper_lines = scene.add_line_segments(
-            NODE_UPPER_LINES,
-            points=lines_upper,
-            colors=SHELL_LINE_COLOR,
-            thickness=1.5,
-            thickness_units="screen",
+        self.upper_lines = _screen_lines(
+            scene, NODE_UPPER_LINES, lines_upper, SHELL_LINE_COLOR, 1.5
         )
-        self.axle = scene.add_line_segments(
+        self.axle = _screen_lines(
+            scene,
             NODE_AXLE,
-            points=np.array([[[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]]], np.float32),
-            colors=(120, 120, 130),
-            thickness=1.0,
-            thickness_units="screen",
+            np.array([[[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]]], np.float32),
+            (120, 120, 130),
+            1.0,
         )
         self.legs = scene.add_frame(NODE_LEGS, show_axes=False)
         self.centre = scene.add_icosphere(NODE_CENTRE, radius=0.006, color=(40, 40, 40))
         self._build_legs(geometry)
         self.cm = scene.add_icosphere(NODE_CM, radius=CM_RADIUS, color=CM_COLOR, subdivisions=3)
-        self.cm_arm = scene.add_line_segments(
-            NODE_CM_ARM,
-            points=np.zeros((2, 2, 3), np.float32),
-            colors=CM_COLOR,
-            thickness=3.0,
-            thickness_units="screen",
+        self.cm_arm = _screen_lines(
+            scene, NODE_CM_ARM, np.zeros((2, 2, 3), np.float32), CM_COLOR, 3.0
         )
         self.cm_label = scene.add_label(
             NODE_CM_LABEL, "CM", font_screen_scale=0.9, anchor="bottom-left", depth_test=False
@@ -294,13 +291,8 @@ class RollingScene:
         self.cm_ground = scene.add_icosphere(
             NODE_CM_GROUND, radius=0.008, color=CM_COLOR, visible=False
         )
-        self.cm_drop = scene.add_line_segments(
-            NODE_CM_DROP,
-            points=np.zeros((1, 2, 3), np.float32),
-            colors=CM_COLOR,
-            thickness=1.5,
-            thickness_units="screen",
-            visible=False,
+        self.cm_drop = _screen_lines(
+            scene, NODE_CM_DROP, np.zeros((1, 2, 3), np.float32), CM_COLOR, 1.5, visible=False
         )
         self.set_geometry(geometry)
 
@@ -438,12 +430,12 @@ class RollingScene:
         xy = xy[:: max(1, len(xy) // 2000)]
         pts = np.concatenate([xy, np.full((len(xy), 1), 0.001)], -1)
         if len(pts) >= 2:
-            self._path = self._scene.add_line_segments(
+            self._path = _screen_lines(
+                self._scene,
                 NODE_PATH,
-                points=_segments_of(pts),
-                colors=PATH_COLOR,
-                thickness=2.0,
-                thickness_units="screen",
+                _segments_of(pts),
+                PATH_COLOR,
+                2.0,
                 visible=self._path_visible,
             )
         self._trace_xy = np.stack([x, y], -1)
@@ -473,13 +465,8 @@ class RollingScene:
             pts = np.concatenate([pts, pts])
         segments = _segments_of(pts)
         if self._trace is None:
-            self._trace = self._scene.add_line_segments(
-                NODE_TRACE,
-                points=segments,
-                colors=TRACE_COLOR,
-                thickness=4.0,
-                thickness_units="screen",
-                visible=self._path_visible,
+            self._trace = _screen_lines(
+                self._scene, NODE_TRACE, segments, TRACE_COLOR, 4.0, visible=self._path_visible
             )
         else:
             self._trace.points = segments
@@ -569,13 +556,7 @@ class RollingScene:
         else:
             segments = np.zeros((1, 2, 3), np.float32)
         if self._support is None:
-            self._support = self._scene.add_line_segments(
-                NODE_SUPPORT,
-                points=segments,
-                colors=SUPPORT_COLOR,
-                thickness=4.0,
-                thickness_units="screen",
-            )
+            self._support = _screen_lines(self._scene, NODE_SUPPORT, segments, SUPPORT_COLOR, 4.0)
         else:
             self._support.points = segments
             self._support.visible = True

@@ -21,9 +21,10 @@ from app.core.tracked.design import DriveSetup, ElbowSetup
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
 from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeShape
 from app.core.tracked.servos import SERVOS
+from app.viewer.markdown import md_escape, set_message
 from app.viewer.tracked_fit_scene import AMBER, GREEN, GREY, MARGIN_AMBER_BELOW, RED
-from app.viewer.tracked_gui import Display, md_escape
 from app.viewer.tracked_run import limits_of
+from app.viewer.units import Display
 
 ANGLE = Display("°", 180.0 / math.pi, 0.1, 1)
 LENGTH = Display("mm", 1e3, 0.5, 1)
@@ -266,8 +267,7 @@ class FitGui:
         return ANGLE.store(self.joints[name].value)
 
     def set_joint_message(self, text: str) -> None:
-        self.joint_message.content = text
-        self.joint_message.visible = bool(text)
+        set_message(self.joint_message, text)
 
     # -- colours -------------------------------------------------------------------------
 
@@ -305,8 +305,7 @@ class FitGui:
         }
 
     def set_drives_message(self, text: str) -> None:
-        self.drives_message.content = text
-        self.drives_message.visible = bool(text)
+        set_message(self.drives_message, text)
 
     def show_drives(self, result) -> None:
         """The six drives' holding torques beside the servo's rated torque, margins, and the
@@ -385,8 +384,7 @@ class FitGui:
         return fields
 
     def set_pipe_message(self, text: str) -> None:
-        self.pipe_message.content = text
-        self.pipe_message.visible = bool(text)
+        set_message(self.pipe_message, text)
 
     # -- elbow ---------------------------------------------------------------------------
 
@@ -401,8 +399,7 @@ class FitGui:
         self.straight.visible = shown
 
     def set_elbow_result(self, text: str) -> None:
-        self.elbow_result.content = text
-        self.elbow_result.visible = bool(text)
+        set_message(self.elbow_result, text)
 
     # -- results -------------------------------------------------------------------------
 
@@ -444,8 +441,7 @@ class FitGui:
         self.verdict.content = f"**⚠ No check:** {md_escape(message)}"
 
     def set_autofit_message(self, text: str) -> None:
-        self.autofit_message.content = text
-        self.autofit_message.visible = bool(text)
+        set_message(self.autofit_message, text)
 
     def show_envelope(self, env) -> None:
         """The envelope figures beside the paper's (section 6)."""

@@ -1,7 +1,8 @@
 """The tracked studio's Fit tab for one session: joints, pipe and elbow edits, drive margins.
 
-A joint, pipe, elbow or drive set-up change is validated by the core, re-checked (``check_fit``) and
-redrawn at once (poses and colours of the existing handles, in one atomic update); the
+A joint, pipe or elbow change is validated by the core, re-checked (``check_fit``) and
+redrawn at once (poses and colours of the existing handles, in one atomic update); a drive
+set-up or colour choice changes no pose, so it only recolours the parts checked last. The
 design is saved through the studio's save path, throttled to one save per
 :data:`SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
 the tab closes), so a drag does not make hundreds of revisions.
@@ -29,10 +30,10 @@ from app.core.tracked.mechanism import Joints
 from app.core.tracked.pipes import Pipe
 from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
+from app.viewer.markdown import md_escape
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.tracked_fit_gui import ANGLE, COLOUR_CLEARANCE, COLOUR_MARGIN, set_slider
 from app.viewer.tracked_fit_scene import clearance_colour, drive_colours, part_colours
-from app.viewer.tracked_gui import md_escape
 from app.viewer.tracked_scene import TrackedScene
 
 if TYPE_CHECKING:
@@ -69,6 +70,8 @@ class FitPanel:
         self.animation: run.ElbowAnimation | None = None
         self.envelope: run.Envelope | None = None
         self.checks = 0  # fit checks shown (tests wait on it)
+        self.updates = 0  # redraws shown: the fit checks and the recolourings without one
+        self._checked_joints: Joints | None = None  # the joints of ``view`` and ``margins``
         self.timings: deque[tuple[float, float]] = deque(maxlen=200)  # (check s, redraw s)
         self.saves = 0  # fit saves done
         self._pending = False
@@ -190,7 +193,7 @@ class FitPanel:
         with self.studio.client.atomic():
             self.scene.show_fit(view.parts, view.fit.body_transform, points, colours)
         drawn = time.perf_counter()
-        self.view = view
+        self.view, self._checked_joints = view, joints
         self.timings.append((checked - started, drawn - checked))
         self.gui.show_fit(
             view.fit,
@@ -201,6 +204,21 @@ class FitPanel:
         self.studio.show_track_spacing()  # the Parameters tab's note beside H
         self.studio.client.flush()  # send now, not at the end of viser's 1/60 s window
         self.checks += 1  # last: everything of this check is shown
+        self.updates += 1
+
+    def recolour(self) -> None:
+        """Colour the parts checked last anew (colour mode or drive margins changed: no pose
+        moves, so no re-check); the elbow's worst part keeps its colour."""
+        if self.view is None:
+            self.refresh()
+            return
+        with self.studio.client.atomic():
+            self.scene.set_colours(self._colours(self.view))
+            if self.scene.elbow_shown and self._worst_shown:
+                self._worst_shown = False
+                self._colour_worst()
+        self.studio.client.flush()
+        self.updates += 1
 
     def _drive_margins(self, joints: Joints) -> run.DriveTorqueResult | None:
         """The drives' torques and margins at ``joints`` (shown in the table)."""
@@ -221,7 +239,7 @@ class FitPanel:
 
     def _on_colours(self) -> None:
         self.gui.show_legend(self.gui.colour_mode())
-        self.refresh()
+        self.recolour()
 
     def _on_drives(self) -> None:
         g = self.gui
@@ -239,7 +257,11 @@ class FitPanel:
             return
         g.set_drives_message("")
         self.drives = setup
-        self.refresh()
+        if self._checked_joints is None:  # no check shown yet (the last one failed)
+            self.refresh()
+        else:  # the torques at the joints shown; the fit itself does not change
+            self.margins = self._drive_margins(self._checked_joints)
+            self.recolour()
         self.schedule_save()
 
     def _joint_callback(self, name: str):

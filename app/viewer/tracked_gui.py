@@ -29,7 +29,6 @@ from app.core.tracked.params import (
 )
 from app.core.tracked.profiles import ArcProfile, StraightProfile, TurnProfile
 from app.core.tracked.simulate import SimulationResult
-from app.viewer.markdown import expression_message as expression_message  # for callers
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots

@@ -20,9 +20,12 @@ frame (x along the pipe axis, y left, z up).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -247,9 +250,11 @@ def track_spacing_of(mech: Mechanism, joints: Joints) -> float | None:
         return None
 
 
-def driven_links(mech: Mechanism) -> dict[str, str]:
-    """Drive name → the link it turns (ring drives their ring, arm drives the track)."""
-    return {j.name: j.child for j in kinematic_tree(mech) if j.actuated}
+@functools.lru_cache(maxsize=16)
+def driven_links(mech: Mechanism) -> Mapping[str, str]:
+    """Drive name → the link it turns (ring drives their ring, arm drives the track); one
+    kinematic tree per mechanism (cached: the colouring asks at every redraw)."""
+    return MappingProxyType({j.name: j.child for j in kinematic_tree(mech) if j.actuated})
 
 
 def autofit_design(mech: Mechanism, pipe: Pipe) -> AutofitResult:

@@ -93,6 +93,7 @@ class TrackedStudio(StudioBase):
         self._profiles: dict[str, Any] = {kind: model() for kind, model in PROFILE_MODELS.items()}
         self._constants = (0.2, 0.2)
         self._texts = ("0.2", "0.2")
+        self._spacing_shown: tuple | None = None  # (mechanism, joints, H) of the note shown
         self.worker = RunWorker(
             session,
             name=f"studio-run-{session.client_id}",
@@ -182,7 +183,6 @@ class TrackedStudio(StudioBase):
         g.slope_form.value = d.slope_form
         g.set_params(d.params)
         g.set_param_message("")
-        self.show_track_spacing()
         setup = d.simulation
         if setup.profile is not None:
             self._profiles[setup.profile.kind] = setup.profile
@@ -211,6 +211,7 @@ class TrackedStudio(StudioBase):
         g.dt.value = DT.show(setup.dt)
         self._show_duration()
         self.fitting.reload()
+        self.show_track_spacing()  # also when the fit check of the stored joints failed
 
     # -- design edits --------------------------------------------------------------------
 
@@ -284,8 +285,13 @@ class TrackedStudio(StudioBase):
         return self.fitting.joints if self.fitting.joints is not None else self.tracked.joints
 
     def show_track_spacing(self) -> None:
-        spacing = track_spacing_of(self.tracked.mechanism, self._shown_joints())
-        self.gui.show_track_spacing(spacing, self.tracked.params.H)
+        """The note beside H; computed again only when the joints, the mechanism or H changed
+        (every fit check asks, most of them for a pipe or the same joints)."""
+        key = (self.tracked.mechanism, self._shown_joints(), self.tracked.params.H)
+        if key == self._spacing_shown:
+            return
+        self._spacing_shown = key
+        self.gui.show_track_spacing(track_spacing_of(key[0], key[1]), key[2])
 
     def use_track_spacing(self) -> None:
         """Set H to the mechanism's track spacing, through the parameter's own edit path."""

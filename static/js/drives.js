@@ -49,17 +49,8 @@
   const yesNo = (b) => h("span", { class: b ? "dp-pass" : "dp-fail" }, b ? "yes" : "no");
 
   // ------------------------------------------------------------------ requests and errors
+  // An API error response, its text from common.js's apiErrorText ("status: field: message").
   class ApiError extends Error {}
-
-  function errorText(status, body, fallback) {
-    const first = body && Array.isArray(body.detail) ? body.detail[0] : null;
-    if (first) {
-      const loc = Array.isArray(first.loc) ? first.loc.filter((p) => p !== "body").join(".") : "";
-      return `${status}: ${loc ? `${loc}: ` : ""}${first.msg}`;
-    }
-    if (body && typeof body.detail === "string") return `${status}: ${body.detail}`;
-    return `${status}: ${fallback}`;
-  }
 
   async function post(path, payload) {
     const response = await fetch(path, {
@@ -69,7 +60,7 @@
     });
     if (!response.ok) {
       const body = await response.json().catch(() => null);
-      throw new ApiError(errorText(response.status, body, response.statusText));
+      throw new ApiError(apiErrorText(response.status, body, response.statusText));
     }
     return response;
   }
@@ -79,7 +70,7 @@
       headers: { Accept: "application/json" },
     });
     const body = await response.json().catch(() => null);
-    if (!response.ok) throw new ApiError(errorText(response.status, body, response.statusText));
+    if (!response.ok) throw new ApiError(apiErrorText(response.status, body, response.statusText));
     if (!body || !body.tracked) throw new ApiError("this design has no tracked-robot mechanism");
     return body.tracked;
   }

@@ -1,6 +1,7 @@
 // Sweeps page: define a sweep (POST /api/sweeps), follow its progress, plot the rows (SVG),
 // open a point in the studio (POST /api/designs + PUT with the point's values).
 "use strict";
+// api (errors "status: field: message"): common.js
 (() => {
   const $ = (id) => document.getElementById(id);
   const NS = "http://www.w3.org/2000/svg";
@@ -15,16 +16,6 @@
   let rows = [];
   let selected = null;
   let timer = null;
-
-  async function api(path, options = {}) {
-    const r = await fetch(path, { headers: { "Content-Type": "application/json" }, ...options });
-    const body = r.headers.get("content-type")?.includes("json") ? await r.json() : null;
-    if (!r.ok) {
-      const d = body?.detail?.[0];
-      throw new Error(d ? `${(d.loc || []).join(".")}: ${d.msg}` : `HTTP ${r.status}`);
-    }
-    return body;
-  }
 
   function addAnalysis(name) {
     const list = $("analyses").value.split(",").map((x) => x.trim()).filter(Boolean);

@@ -10,7 +10,6 @@ a failed test.
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -18,23 +17,20 @@ from typing import Any
 
 import pytest
 
-from tests.viewer.live_app import LiveApp, serve_app
+from app.viewer.browser_support import (  # noqa: F401 - the tests import them from here
+    VIEWPORT,
+    chromium_path,
+    close_webgl_notice,
+    launch,
+    node_position,
+    viewer_frame,
+    wait_for_scene,
+    wait_js,
+)
+from app.viewer.live import LiveApp, serve_app
 
 CHROMIUM = os.environ.get("STUDIO_CHROMIUM", "")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    # Chromium's own calls home are refused on this closed network; keep it on localhost.
-    "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
-]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "browser"
-VIEWPORT = {"width": 1280, "height": 800}
 
 
 def _unavailable(reason: str) -> None:
@@ -50,12 +46,11 @@ def _unavailable(reason: str) -> None:
 @pytest.fixture(scope="session")
 def chromium_executable() -> str:
     # STUDIO_CHROMIUM names the binary explicitly; otherwise Debian's package.
-    path = CHROMIUM or ("/usr/bin/chromium" if os.path.isfile("/usr/bin/chromium") else None)
-    path = path or shutil.which("chromium")
-    if not path or not (os.path.isfile(path) and os.access(path, os.X_OK)):
+    path = chromium_path()
+    if path is None:
         _unavailable(
-            f"Chromium is not installed ({path or '/usr/bin/chromium'} not found; install it "
-            "with: apt-get update && apt-get install -y chromium)"
+            f"Chromium is not installed ({CHROMIUM or '/usr/bin/chromium'} not found; install "
+            "it with: apt-get update && apt-get install -y chromium)"
         )
     try:
         import playwright.sync_api  # noqa: F401
@@ -75,7 +70,7 @@ def browser(chromium_executable: str) -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=chromium_executable, args=CHROMIUM_ARGS)
+        b = launch(p, chromium_executable)
         try:
             yield b
         finally:
@@ -106,73 +101,6 @@ def artifacts() -> Path:
 
 
 # -- helpers used by the tests -------------------------------------------------------------
-
-
-def viewer_frame(page: Any, timeout: float = 20.0) -> Any:
-    """The iframe running viser's client, once its scene tree exists."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        for frame in page.frames:
-            if "/viewer/" in frame.url:
-                try:
-                    if frame.evaluate("() => !!window.__viserSceneTree"):
-                        return frame
-                except Exception:  # navigating
-                    pass
-        time.sleep(0.1)
-    raise AssertionError("the viewer frame did not come up")
-
-
-def wait_js(frame: Any, expression: str, timeout: float = 20.0, what: str = "") -> Any:
-    deadline = time.monotonic() + timeout
-    last: Any = None
-    while time.monotonic() < deadline:
-        try:
-            last = frame.evaluate(expression)
-        except Exception as exc:  # page still loading
-            last = exc
-        if last and not isinstance(last, Exception):
-            return last
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what or expression!r} (last: {last!r})")
-
-
-def scene_names(frame: Any) -> list[str]:
-    return frame.evaluate("() => Object.keys(window.__viserSceneTree.getState())")
-
-
-def wait_for_scene(frame: Any, names: tuple[str, ...], frames: int = 2) -> None:
-    """Robot nodes in the tree, then ``frames`` more frames rendered with them."""
-    js_names = "[" + ",".join(f"'{n}'" for n in names) + "]"
-    wait_js(
-        frame,
-        f"() => {{ const s = window.__viserSceneTree.getState();"
-        f" return {js_names}.every((n) => n in s && window.__viserMutable.nodeRefFromName[n]); }}",
-        what="the robot's scene nodes",
-    )
-    start = frame.evaluate("() => window.__viserTestpoints.rendererInfo.render.frame")
-    wait_js(
-        frame,
-        f"() => window.__viserTestpoints.rendererInfo.render.frame >= {start + frames}",
-        what=f"{frames} rendered frames",
-    )
-
-
-def node_position(frame: Any, name: str) -> list[float]:
-    return frame.evaluate(
-        f"() => Array.from(window.__viserMutable.nodeRefFromName['{name}'].position.toArray())"
-    )
-
-
-def close_webgl_notice(frame: Any) -> None:
-    """Close viser's "Software WebGL rendering detected" notification, if it is shown."""
-    frame.evaluate(
-        """() => document.querySelectorAll('.mantine-Notification-root').forEach((n) => {
-            if (!n.textContent.includes('Software WebGL')) return;
-            n.querySelector('button')?.click();
-            n.style.display = 'none';  // skip the closing animation
-        })"""
-    )
 
 
 def _scene_problem(path: Path, box: tuple[int, int, int, int], robot: bool) -> str | None:

@@ -122,6 +122,9 @@ def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
     assert session.errors == []
 
     y0 = node_position(frame, ts.NODE_ROBOT)[1]
+    # a quarter speed: the 3 s run plays for 12 s, so that a loaded machine still pauses it
+    # mid-run (Play reads the speed widget, also when it was set from Python)
+    session.view.gui.speed.value = "0.25×"
     frame.get_by_role("button", name="Play").click()
     wait_js(
         frame,

@@ -54,6 +54,12 @@ def _open_fit_tab(live, new_page, name: str):
     session = _session_of(live, design["id"])
     frame.get_by_role("tab", name="Fit").click()
     close_webgl_notice(frame)
+    parts = len(session.view.scene.fit.parts)
+    wait_js(
+        frame,
+        f"() => Object.keys(({_PART_COLOURS_JS})()).length === {parts}",
+        what="all part nodes",
+    )
     return design, page, frame, session
 
 
@@ -81,11 +87,6 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_p
     design, page, frame, session = _open_fit_tab(live, new_page, "Fit test")
     studio = session.view
     names = set(studio.scene.fit.parts)
-    wait_js(
-        frame,
-        f"() => Object.keys(({_PART_COLOURS_JS})()).length === {len(names)}",
-        what="all part nodes",
-    )
     assert set(_browser_colours(frame).values()) == {fs.GREEN}
     frame.get_by_text("✓ Fits").wait_for()
     path = capture_scene(page, frame, artifacts, "20-fit-default", SCENE_BOX, robot=False)
@@ -222,12 +223,6 @@ def test_colour_by_drive_margin_in_the_browser(live, new_page, artifacts):
     browser's scene; a rated share of 10 % of stall turns the loaded front rings red."""
     design, page, frame, session = _open_fit_tab(live, new_page, "Drive margin colours")
     studio = session.view
-    names = set(studio.scene.fit.parts)
-    wait_js(
-        frame,
-        f"() => Object.keys(({_PART_COLOURS_JS})()).length === {len(names)}",
-        what="all part nodes",
-    )
     frame.get_by_label("Colour parts by").click()
     frame.get_by_role("option", name="drive margin").click()
     grey = ",".join(map(str, fs.GREY))

@@ -10,8 +10,10 @@ import pytest
 import viser.transforms as tf
 
 from app.viewer import tracked_scene as ts
+from app.viewer.markdown import expression_message
 from app.viewer.playback import Playback, Trajectory
-from app.viewer.tracked_gui import decimate, expression_message, param_display, pretty_symbol
+from app.viewer.plots import decimate
+from app.viewer.tracked_gui import param_display, pretty_symbol
 from tests.viewer.fake_browser import wait_for
 
 

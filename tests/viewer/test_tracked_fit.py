@@ -44,10 +44,11 @@ def _checks(studio) -> int:
 
 
 def _edit(browser, studio, handle, value) -> None:
-    """Change a widget as the browser does and wait until the re-check is shown."""
-    before = _checks(studio)
+    """Change a widget as the browser does and wait until its redraw is shown (a re-check,
+    or for a colour or drive set-up change the new colours)."""
+    before = studio.fitting.updates
     browser.set_value(handle, value)
-    wait_for(lambda: _checks(studio) > before, what=f"the re-check after {handle.label}")
+    wait_for(lambda: studio.fitting.updates > before, what=f"the redraw after {handle.label}")
 
 
 # -- pure helpers ---------------------------------------------------------------------------
@@ -522,7 +523,9 @@ def test_drive_margins_colour_the_drives_and_follow_the_set_up(
     )
     assert "Limiting drive" in gui.drives_table.content
 
-    # colour by drive margin: every driven link takes its drive's colour, the rest grey
+    # colour by drive margin: every driven link takes its drive's colour, the rest grey;
+    # neither this nor a drive set-up change moves a part, so the fit is not checked again
+    checks = _checks(studio)
     _edit(browser, studio, gui.colour_by, "drive margin")
     colours = _colours(studio)
     links = run.driven_links(mech)
@@ -543,6 +546,7 @@ def test_drive_margins_colour_the_drives_and_follow_the_set_up(
     assert over, "expected a ring drive over 0.34 N·m"
     for name in over:
         assert _colours(studio)[links[name]] == RED
+    assert _checks(studio) == checks
     wait_for(
         lambda: repo.get(design.id).tracked.drives.rated_fraction == pytest.approx(0.1),
         what="the drive set-up saved",
@@ -598,9 +602,9 @@ def test_h_from_the_mechanism_follows_the_fit_joints(viewer, repo, make_design, 
     wait_for(lambda: f"{moved * 1e3:.1f} mm apart" in note.content, what="the note updated")
     browser.click(studio.gui.use_spacing)
     wait_for(
-        lambda: repo.get(design.id).tracked.params.H == pytest.approx(moved, abs=5e-5),
+        lambda: repo.get(design.id).tracked.params.H == pytest.approx(moved, rel=1e-9),
         what="H saved from the mechanism",
     )
-    assert studio.gui.params["H"].value == pytest.approx(moved * 1e3, abs=0.05)
+    assert studio.gui.params["H"].value == pytest.approx(moved * 1e3, rel=1e-9)
     wait_for(lambda: "the same" in note.content, what="the note saying H is the same")
     assert studio.gui.use_spacing.disabled and session.errors == []
