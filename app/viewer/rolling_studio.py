@@ -227,10 +227,10 @@ class RollingStudio(StudioBase):
         try:
             new = rr.validate(change(data))
         except rr.DesignError as exc:
+            revert()  # before the message: it says the stored design is kept
             self.gui.set_design_message(
                 "⚠ " + md_escape(f"{what}: {exc}") + " — kept the stored design."
             )
-            revert()
             return False
         validated = time.perf_counter()
         self.gui.set_design_message("")

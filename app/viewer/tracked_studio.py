@@ -263,6 +263,7 @@ class TrackedStudio(StudioBase):
             params = TrackedParams.model_validate({**self.tracked.params.model_dump(), name: value})
         except ValidationError as exc:
             shown = _format_number(handle.value)
+            handle.value = display.show(current)  # before the message: it says what is kept
             self.gui.set_param_message(
                 "⚠ "
                 + md_escape(
@@ -270,7 +271,6 @@ class TrackedStudio(StudioBase):
                 )
                 + f" - kept {_format_number(display.show(current))} {display.unit}."
             )
-            handle.value = display.show(current)
             return
         if not self._save_tracked(params=params.model_dump()):
             return
