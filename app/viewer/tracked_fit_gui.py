@@ -285,7 +285,7 @@ class FitGui:
         self.payload.value = "" if setup.payload is None else f"{setup.payload:.6g}"
         self.servo.value = SERVO_LABELS[setup.servo]
         set_slider(self.rated_fraction, 100.0 * setup.rated_fraction)
-        self.payload.visible = setup.load_case != "lift_track"
+        self.payload.visible = setup.uses_payload(setup.load_case)
 
     def drives_fields(self) -> dict:
         """The drive set-up the widgets describe, as ``DriveSetup`` fields (SI); an

@@ -244,7 +244,7 @@ class FitPanel:
     def _on_drives(self) -> None:
         g = self.gui
         fields = g.drives_fields()
-        g.payload.visible = fields["load_case"] != "lift_track"
+        g.payload.visible = DriveSetup.uses_payload(fields["load_case"])
         try:
             setup = run.validate_drives(fields)
         except ValueError as exc:

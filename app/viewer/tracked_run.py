@@ -8,7 +8,7 @@ on (:class:`RunError`, ``ValueError`` with the core's own "<field>: <why>" text)
 
 Drive margins (issue 4 §5): :func:`drive_margins` (the core's ``drive_torques_for``: the
 paper's load cases at the shown configuration, rated by the servo catalog) and
-:func:`driven_links` (which link each positioning drive turns, from the kinematic tree).
+:func:`driven_links` (which link each positioning drive turns, from the core's kinematic tree).
 
 Fit view (issue 3 §5): :func:`fit_design` = ``robot_parts`` + ``check_fit`` (what the scene
 draws is exactly what the checker tested), :func:`autofit_design`, :func:`design_envelope`,
@@ -20,12 +20,9 @@ frame (x along the pipe axis, y left, z up).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 import time
-from collections.abc import Mapping
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
@@ -50,8 +47,8 @@ from app.core.tracked.mechanism import (
     Joints,
     Mechanism,
     check_joints,
+    driven_links,
     joint_limits,
-    kinematic_tree,
     robot_parts,
 )
 from app.core.tracked.pipes import (
@@ -248,13 +245,6 @@ def track_spacing_of(mech: Mechanism, joints: Joints) -> float | None:
         return track_spacing(mech, joints)
     except ValueError:
         return None
-
-
-@functools.lru_cache(maxsize=16)
-def driven_links(mech: Mechanism) -> Mapping[str, str]:
-    """Drive name → the link it turns (ring drives their ring, arm drives the track); one
-    kinematic tree per mechanism (cached: the colouring asks at every redraw)."""
-    return MappingProxyType({j.name: j.child for j in kinematic_tree(mech) if j.actuated})
 
 
 def autofit_design(mech: Mechanism, pipe: Pipe) -> AutofitResult:

@@ -129,10 +129,15 @@ class DriveSetup(BaseModel):
             raise ValueError(f"servo: unknown servo {self.servo!r}; known: {', '.join(SERVOS)}")
         return self
 
+    @staticmethod
+    def uses_payload(load_case: str) -> bool:
+        """Whether a load case presses the tracks (all but ``lift_track``: tracks in the air)."""
+        return load_case != "lift_track"
+
     @property
     def case_payload(self) -> float | None:
         """``payload`` for the load cases that use it, ``None`` for ``lift_track``."""
-        return self.payload if self.load_case != "lift_track" else None
+        return self.payload if self.uses_payload(self.load_case) else None
 
 
 def _default_pipe() -> Pipe:

@@ -35,8 +35,11 @@ values give a mirror-symmetric robot.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
@@ -63,6 +66,7 @@ __all__ = [
     "LoopState",
     "Mechanism",
     "check_joints",
+    "driven_links",
     "joint_limits",
     "joints_for_track_pose",
     "kinematic_tree",
@@ -555,6 +559,14 @@ def kinematic_tree(mech: Mechanism) -> list[JointSpec]:
             )
         )
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def driven_links(mech: Mechanism) -> Mapping[str, str]:
+    """Drive name → the link it turns (ring drives their ring, arm drives the track), from
+    :func:`kinematic_tree`; cached per mechanism (a scene coloured by drive asks at every
+    redraw), read-only."""
+    return MappingProxyType({j.name: j.child for j in kinematic_tree(mech) if j.actuated})
 
 
 def _beta_plus_delta(mech: Mechanism, delta: float) -> float:

@@ -12,6 +12,7 @@ from app.core.tracked.mechanism import (
     Joints,
     Mechanism,
     check_joints,
+    driven_links,
     joint_limits,
     joints_for_track_pose,
     joints_within_limits,
@@ -255,3 +256,19 @@ def test_surface_points_lie_on_the_part():
     pts = part_surface_points(roller, 0.01)
     np.testing.assert_allclose(np.hypot(pts[:, 0], pts[:, 1]), roller.size[0])
     assert len(pts) < 2000
+
+
+def test_each_drive_turns_its_ring_or_its_track():
+    # By the paper's layout: a ring drive turns its ring about the body axis; the arm drive
+    # (the one servo per side on the arms) turns the track carried by the two arms.
+    links = driven_links(Mechanism())
+    assert dict(links) == {
+        "left_front_ring": "left_front_ring",
+        "left_rear_ring": "left_rear_ring",
+        "left_arm": "left_track",
+        "right_front_ring": "right_front_ring",
+        "right_rear_ring": "right_rear_ring",
+        "right_arm": "right_track",
+    }
+    with pytest.raises(TypeError):
+        links["left_arm"] = "body"  # type: ignore[index]  # shared by every caller: read-only
