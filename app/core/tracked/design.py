@@ -16,6 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
+from app.core.tracked.environment import Environment
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
@@ -159,6 +160,12 @@ class TrackedDesign(BaseModel):
     pipe: Pipe = Field(default_factory=_default_pipe, description="The pipe the robot is in.")
     elbow: ElbowSetup = Field(default_factory=ElbowSetup)
     drives: DriveSetup = Field(default_factory=DriveSetup)
+    environment: Environment | None = Field(
+        None,
+        description="The physical inputs (fluid, volume, drag, rolling and transverse "
+        "resistance) the studio last computed the params' F_w, F_D, W_t1, W_t2 and M_p from "
+        "(apply_environment); the params hold the forces in use.",
+    )
 
     @model_validator(mode="after")
     def _joints_within_limits(self) -> TrackedDesign:
