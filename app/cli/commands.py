@@ -30,6 +30,89 @@ from app.cli.files import (
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command
 
+#: ``simulate``'s environment options: (flag, Environment field, argparse options).
+_ENVIRONMENT_OPTIONS = (
+    ("--fluid", "fluid", {"choices": ("air", "water", "seawater", "sewage", "oil")}),
+    ("--density", "density", {"type": float, "metavar": "KG_M3"}),
+    ("--gravity", "g", {"type": float, "metavar": "M_S2"}),
+    ("--volume", "displaced_volume", {"type": float, "metavar": "M3"}),
+    ("--drag-coefficient", "drag_coefficient", {"type": float, "metavar": "C_D"}),
+    ("--frontal-area", "frontal_area", {"type": float, "metavar": "M2"}),
+    ("--speed", "speed", {"type": float, "metavar": "M_S"}),
+    ("--rolling-coefficient", "rolling_coefficient", {"type": float, "metavar": "F"}),
+    ("--transverse-coefficient", "transverse_coefficient", {"type": float, "metavar": "MU_T"}),
+    ("--contact-length", "contact_length", {"type": float, "metavar": "M"}),
+    ("--normal-load", "normal_load", {"choices": ("net", "gross")}),
+)
+_ENVIRONMENT_HELP = {
+    "fluid": "fluid preset giving the density (air 1.204, water 998.2, seawater 1025, "
+    "sewage 1010, oil 850 kg/m³)",
+    "density": "fluid density (kg/m³; wins over --fluid)",
+    "g": "gravitational acceleration (m/s², default 9.81)",
+    "displaced_volume": "displaced volume V of the buoyancy F_w = ρ g V (m³, default 0.0019)",
+    "drag_coefficient": "drag coefficient C_d of F_D = ½ ρ C_d A v²",
+    "frontal_area": "frontal area A of the drag (m²)",
+    "speed": "speed v at which the constant drag is evaluated (m/s)",
+    "rolling_coefficient": "rolling resistance coefficient f of W_t = f N per track",
+    "transverse_coefficient": "lateral resistance coefficient μ_t of M_p = μ_t W L / 4",
+    "contact_length": "track contact length L of M_p (m)",
+    "normal_load": "load on the tracks: net = G − F_w (default), gross = G",
+}
+_FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
+
+
+def _environment_args():
+    return tuple(
+        arg(flag, dest=f"env_{name}", help=_ENVIRONMENT_HELP[name], **options)
+        for flag, name, options in _ENVIRONMENT_OPTIONS
+    ) + (
+        arg(
+            "--force",
+            nargs=2,
+            action="append",
+            metavar=("NAME", "VALUE"),
+            help="an environment force as a number, winning over the computed one: "
+            + ", ".join(_FORCES)
+            + " (N; M_p N·m); repeatable",
+        ),
+    )
+
+
+def _environment_of(args: argparse.Namespace, tracked):
+    """The environment the options describe, on top of the design's (``None``: no option).
+
+    A design's ``tracked.environment`` is what its params' forces were computed from; the
+    options replace its entries (``--fluid`` also its ``density``), so a force whose inputs
+    the options change is computed anew and the others come out as the params hold them."""
+    from app.core.tracked.environment import Environment
+
+    given = {
+        name: getattr(args, f"env_{name}")
+        for _, name, _ in _ENVIRONMENT_OPTIONS
+        if getattr(args, f"env_{name}") is not None
+    }
+    for name, value in args.force or ():
+        if name not in _FORCES:
+            raise CliError(f"--force: unknown force {name!r}; known: {', '.join(_FORCES)}")
+        try:
+            given[name] = float(value)
+        except ValueError:
+            raise CliError(f"--force {name}: not a number: {value!r}") from None
+    if not given:
+        return None
+    base = tracked.environment.model_dump(exclude_unset=True) if tracked.environment else {}
+    if "fluid" in given and "density" not in given:
+        base.pop("density", None)
+    flags = {name: flag for flag, name, _ in _ENVIRONMENT_OPTIONS}
+    try:
+        return Environment.model_validate({**base, **given})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        name = str(err["loc"][0]) if err.get("loc") else "environment"
+        where = flags.get(name, f"--force {name}" if name in _FORCES else name)
+        msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
+        raise CliError(f"invalid environment: {where}: {msg}") from None
+
 
 @command(
     "simulate",
@@ -55,17 +138,26 @@ from app.cli.registry import CliError, arg, command
         help="bound on output samples (default: the settings')",
     ),
     arg("--timeout", type=float, metavar="S", help="wall-clock budget (s; default: the settings')"),
+    *_environment_args(),
     PROGRESS,
 )
 def simulate(args: argparse.Namespace) -> None:
     """Forward dynamics under the design's sprocket torques, or its motion profile with the
     torques from inverse dynamics. The output has the columns of POST /api/tracked/simulate
-    (SI units); warnings go to stderr."""
+    (SI units); warnings go to stderr.
+
+    The environment options (--fluid, --volume, --drag-coefficient, ..., --force NAME VALUE)
+    set the params' forces F_w, F_D, W_t1, W_t2, M_p as POST /api/tracked/environment does,
+    before the run.  A design's params already hold the forces of its own environment
+    (tracked.environment); the options apply on top of it: they replace its inputs, a force
+    whose inputs are incomplete keeps the params' value.  The forces used and how they were
+    set are the JSON's "environment" entry (CSV: one line each on stderr)."""
     from app.core.config import Settings
     from app.core.motion import MotionEvaluationError, MotionSyntaxError
     from app.core.results import result_csv
     from app.core.tracked.design import SimulationSetup, TrackedDesign
     from app.core.tracked.dynamics import TrackedModel
+    from app.core.tracked.environment import apply_environment
     from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout
     from app.core.tracked.simulate import simulate as run
 
@@ -89,6 +181,15 @@ def simulate(args: argparse.Namespace) -> None:
     except ValidationError as exc:
         raise CliError(f"invalid simulation set-up: {validation_message(exc)}") from None
     sim: SimulationSetup = tracked.simulation
+    env = _environment_of(args, tracked)
+    used = None
+    if env is not None:
+        try:
+            params, how = apply_environment(tracked.params, env)
+        except ValueError as exc:
+            raise CliError(f"invalid environment: {_validation_or_text(exc)}") from None
+        tracked = tracked.model_copy(update={"params": params})
+        used = {"forces": {k: getattr(params, k) for k in _FORCES}, "how": how}
 
     settings = Settings()
     max_samples = args.max_samples or settings.max_samples
@@ -126,8 +227,19 @@ def simulate(args: argparse.Namespace) -> None:
     data = result.as_dict()
     for w in data["warnings"]:
         warn(str(w))
-    text = result_csv(data) if output_format(args) == "csv" else dump_json(data)
+    csv_out = output_format(args) == "csv"
+    if used is not None:
+        if csv_out:
+            for k, v in used["how"].items():
+                print(f"environment: {k} = {used['forces'][k]:.6g}: {v}", file=sys.stderr)
+        else:
+            data["environment"] = used
+    text = result_csv(data) if csv_out else dump_json(data)
     write_text(text, args.output)
+
+
+def _validation_or_text(exc: ValueError) -> str:
+    return validation_message(exc) if isinstance(exc, ValidationError) else str(exc)
 
 
 def _number_or_text(value: str) -> float | str:

@@ -52,7 +52,22 @@ DESIGN_ID = "{design_id}"  # replaced by the fixture's design
 BASES: dict[tuple[str, str], Any] = {
     ("post", "/api/motion/evaluate"): {"expr": "IF(time-1: 1, 5, 0)", "t": [0.0, 1.0]},
     ("post", "/api/tracked/kinematics"): {"alpha_dot": [1.0, 1.2], "beta": 0.1, "gamma": 0.0},
-    ("post", "/api/tracked/torques"): {"alpha_dot": [1.0, 1.2], "alpha_ddot": [0.0, 0.1]},
+    ("post", "/api/tracked/torques"): {
+        "alpha_dot": [1.0, 1.2],
+        "alpha_ddot": [0.0, 0.1],
+        "environment": {"fluid": "water", "rolling_coefficient": 0.05},
+    },
+    ("post", "/api/tracked/environment"): {
+        "environment": {
+            "fluid": "water",
+            "drag_coefficient": 1.0,
+            "frontal_area": 0.02,
+            "speed": 0.2,
+            "rolling_coefficient": 0.05,
+            "transverse_coefficient": 0.5,
+            "contact_length": 0.2,
+        }
+    },
     ("post", "/api/tracked/simulate"): {
         "torques": [0.1, "0.1*SIN(time)"],
         "t_end": 0.2,
@@ -681,6 +696,30 @@ REGRESSIONS = [
         {"alpha_dot": [1, 1], "alpha_ddot": [0, 0], "params": {"H": 1e308}},
         422,
         ["body", "params", "H"],
+    ),
+    # A computed force beyond the parameters' bound (1e8 N) names the force.
+    (
+        "post",
+        "/api/tracked/environment",
+        {"environment": {"density": 25000, "g": 100, "displaced_volume": 100}},
+        422,
+        ["body", "environment", "F_w"],
+    ),
+    (
+        "post",
+        "/api/tracked/simulate",
+        {
+            "torques": [0, 0],
+            "t_end": 0.1,
+            "environment": {
+                "density": 25000,
+                "drag_coefficient": 100,
+                "frontal_area": 100,
+                "speed": 100,
+            },
+        },
+        422,
+        ["body", "environment", "F_D"],
     ),
     (
         "post",

@@ -1,11 +1,18 @@
-"""Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20) and simulation.
+"""Tracked robot: kinematics (eqs 3.1–3.6), inverse dynamics (eqs 4.16–4.20), simulation and
+the environment's forces (buoyancy, drag, rolling and transverse resistance).
 
-Every route takes ``?format=csv`` (:mod:`app.api.tabular`): ``/simulate`` returns the same run
-as CSV (one row per sample, the JSON's columns; its warnings in the ``X-Studio-Warnings``
-header, JSON-encoded), ``/kinematics`` and ``/torques`` ``quantity,value`` rows.
+Every analysis route takes ``?format=csv`` (:mod:`app.api.tabular`): ``/simulate`` returns the
+same run as CSV (one row per sample, the JSON's columns; its warnings in the
+``X-Studio-Warnings`` header, JSON-encoded), ``/kinematics`` and ``/torques``
+``quantity,value`` rows.  With an ``environment``, ``/torques`` and ``/simulate`` apply it to
+the params first (:func:`app.core.tracked.environment.apply_environment`); the CSV carries the
+forces' provenance in ``X-Studio-Warnings`` (``"F_w: ρ g V = ..."``), ``/torques`` the forces as
+``environment.forces.<name>`` rows.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 from fastapi import APIRouter
@@ -15,6 +22,11 @@ from app.api.deps import SettingsDep
 from app.api.errors import FieldError, core_field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
+    ENVIRONMENT_FORCES,
+    EnvironmentForces,
+    EnvironmentRequest,
+    EnvironmentResponse,
+    EnvironmentUsed,
     KinematicsRequest,
     KinematicsResponse,
     SimulateRequest,
@@ -22,15 +34,89 @@ from app.api.schemas.tracked import (
     TorquesRequest,
     TorquesResponse,
 )
-from app.api.tabular import FormatQuery, csv_responses, csv_text_response, json_or_csv
+from app.api.tabular import (
+    FormatQuery,
+    csv_response,
+    csv_responses,
+    csv_text_response,
+    json_or_csv,
+)
 from app.core import tables
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.results import result_csv
 from app.core.tracked.dynamics import TrackedModel
+from app.core.tracked.environment import Environment, apply_environment
 from app.core.tracked.kinematics import body_velocities
+from app.core.tracked.params import TrackedParams
 from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
 
 router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
+
+#: A computed force out of the parameters' bounds is the environment's fault.
+_FORCE_PARENTS = dict.fromkeys(ENVIRONMENT_FORCES, ("environment",))
+
+
+def _apply(
+    params: TrackedParams, env: Environment, gamma: float | None = None
+) -> tuple[TrackedParams, EnvironmentUsed]:
+    """``params`` with the environment's forces (the normal load at ``gamma`` if given, else
+    at ``params.gamma``; the params keep their own γ), and what was used; a computed force
+    beyond the parameters' bounds is a 422 at ``environment.<force>``."""
+    base = params if gamma is None else params.model_copy(update={"gamma": gamma})
+    try:
+        new, how = apply_environment(base, env)
+    except ValueError as exc:
+        raise core_field_error(
+            exc, parents=_FORCE_PARENTS, default=("body", "environment")
+        ) from None
+    if gamma is not None:
+        new = new.model_copy(update={"gamma": params.gamma})
+    forces = EnvironmentForces(**{k: getattr(new, k) for k in ENVIRONMENT_FORCES})
+    return new, EnvironmentUsed(forces=forces, how=how)
+
+
+def _how_texts(used: EnvironmentUsed | None) -> list[str]:
+    """The provenance as texts of a CSV's ``X-Studio-Warnings``: ``"<force>: <how>"``."""
+    return [] if used is None else [f"{k}: {v}" for k, v in used.how.items()]
+
+
+@router.post(
+    "/environment",
+    response_model=EnvironmentResponse,
+    responses=csv_responses(
+        "quantity,value rows (params.F_w, ..., forces.F_w, ...); the provenance in "
+        "X-Studio-Warnings"
+    ),
+)
+def environment(
+    req: EnvironmentRequest, format: FormatQuery = "json"
+) -> EnvironmentResponse | Response:
+    """The resistive forces of eq. 4.19 from physical inputs, each overridable by a number.
+
+    * buoyancy ``F_w = ρ g V`` (ρ from ``density`` or the ``fluid`` preset: air 1.204, water
+      998.2, seawater 1025, sewage 1010, oil 850 kg/m³; V ``displaced_volume``, default
+      0.0019 m³);
+    * drag at a constant speed ``F_D = ½ ρ C_d A v²`` (``drag_coefficient``,
+      ``frontal_area``, ``speed``);
+    * rolling resistance per track ``W_ti = f N`` with ``N = W cos γ / 2``, ``W = G − F_w``
+      (``normal_load`` ``net``, default, clamped at 0) or ``G`` (``gross``);
+    * skid-steer moment ``M_p = μ_t W L / 4`` (``transverse_coefficient``, ``contact_length``).
+
+    A force is computed when all its inputs are given, else the value of ``params`` is kept;
+    an explicit ``F_w``, ``F_D``, ``W_t1``, ``W_t2`` or ``M_p`` always wins.  Returns
+    ``params`` with the forces, the five ``forces`` and ``how`` each was set (the formula with
+    its numbers, ``given`` or ``kept from params (no ...)``); ``?format=csv``:
+    ``quantity,value`` rows of params and forces, the provenance in ``X-Studio-Warnings``.
+    A bad input gets a 422 naming the field (``["body", "environment", "density"]``); a
+    computed force beyond the parameters' bounds one naming the force
+    (``["body", "environment", "F_w"]``).
+    """
+    params, used = _apply(req.params, req.environment)
+    out = EnvironmentResponse(params=params, forces=used.forces, how=used.how)
+    if format == "csv":
+        table = tables.scalar_table(out.model_dump(), skip=("how",), texts=_how_texts(used))
+        return csv_response(table, "environment")
+    return out
 
 
 @router.post(
@@ -57,11 +143,20 @@ def kinematics(
 @router.post(
     "/torques",
     response_model=TorquesResponse,
+    response_model_exclude_none=True,
     responses=csv_responses("quantity,value rows (M_n[0], mass_matrix[0][1], ...)"),
 )
 def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesResponse | Response:
-    """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20)."""
-    model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
+    """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20).
+
+    With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
+    ``params`` first (normal load at the request's γ); ``environment`` in the response gives
+    the forces used and how (CSV: ``environment.forces.*`` rows, the provenance in
+    ``X-Studio-Warnings``)."""
+    params, used = req.params, None
+    if req.environment is not None:
+        params, used = _apply(req.params, req.environment, req.gamma)
+    model = TrackedModel(params, variant=req.variant, slope_form=req.slope_form)
     inv = model.inverse_dynamics(
         np.asarray(req.alpha_dot), np.asarray(req.alpha_ddot), req.beta, req.gamma
     )
@@ -70,19 +165,31 @@ def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesRespons
         mass_matrix=np.asarray(inv.mass_matrix).tolist(),
         velocity_terms=np.asarray(inv.velocity_terms).tolist(),
         generalized_forces=np.asarray(inv.generalized_forces).tolist(),
+        environment=used,
     )
-    return json_or_csv(out, format, tables.torques_table, "torques")
+    if format != "csv":
+        return out
+    data = out.model_dump(exclude_none=True)
+    if used is not None:  # the forces as rows, their provenance as texts
+        data["environment"] = {"forces": data["environment"]["forces"]}
+    table = tables.torques_table(data)
+    return csv_response(replace(table, texts=[*table.texts, *_how_texts(used)]), "torques")
 
 
 @router.post(
     "/simulate",
     response_model=SimulateResponse,
+    response_model_exclude_none=True,
     responses=csv_responses("one row per sample, the JSON's columns"),
 )
 def run_simulation(
     req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
 ) -> SimulateResponse | Response:
-    """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques."""
+    """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques.
+
+    With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
+    ``params`` before the model is built; ``environment`` in the response gives the forces
+    used and how (CSV: the provenance after the warnings in ``X-Studio-Warnings``)."""
     if (req.torques is None) == (req.profile is None):
         raise FieldError(("body", "torques"), "give exactly one of 'torques' or 'profile'")
     if req.torques is not None and req.t_end is None:
@@ -93,7 +200,10 @@ def run_simulation(
                 compile_expression(value)
             except MotionSyntaxError as exc:
                 raise FieldError(("body", "torques", i), str(exc), "motion_syntax") from None
-    model = TrackedModel(req.params, variant=req.variant, slope_form=req.slope_form)
+    params, used = req.params, None
+    if req.environment is not None:
+        params, used = _apply(req.params, req.environment)
+    model = TrackedModel(params, variant=req.variant, slope_form=req.slope_form)
     drive = ("body", "torques" if req.torques is not None else "profile")
     try:
         result = simulate(
@@ -117,5 +227,6 @@ def run_simulation(
         raise core_field_error(exc, default=drive) from None
     data = result.as_dict()
     if format == "csv":
-        return csv_text_response(result_csv(data), "simulation", data["warnings"])
-    return SimulateResponse(**data)
+        texts = [*data["warnings"], *_how_texts(used)]
+        return csv_text_response(result_csv(data), "simulation", texts)
+    return SimulateResponse(**data, environment=used)

@@ -6,6 +6,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from app.api.schemas.common import MIN_DT, AccelPair, Angle, Finite, SpeedPair
 from app.core.tracked.design import TorqueValue
+from app.core.tracked.environment import Environment
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.profiles import Profile
 from app.core.tracked.simulate import InitialState
@@ -22,8 +23,52 @@ _GAMMA = Field(
 )
 
 
+_ENVIRONMENT = Field(
+    None,
+    description="Physical surroundings (fluid, displaced volume, drag, rolling and transverse "
+    "resistance): the forces F_w, F_D, W_t1, W_t2, M_p computed from them replace those of "
+    "`params` before the model is built (a force whose inputs are incomplete keeps the "
+    "params' value; an explicit force in the environment wins). The response's "
+    "`environment` says which forces were used and how.",
+)
+
+#: The force fields of the parameters an environment sets (eq. 4.19).
+ENVIRONMENT_FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
+
+
 class _Request(BaseModel):
     model_config = ConfigDict(extra="forbid")
+
+
+class EnvironmentForces(BaseModel):
+    """The resistive forces of eq. 4.19 in use (SI)."""
+
+    F_w: float = Field(description="Buoyant force (N).")
+    F_D: float = Field(description="Hydrodynamic resistance force (N).")
+    W_t1: float = Field(description="Rolling resistance of track 1 (N).")
+    W_t2: float = Field(description="Rolling resistance of track 2 (N).")
+    M_p: float = Field(description="Moment of transverse resistance (N·m).")
+
+
+class EnvironmentUsed(BaseModel):
+    """The forces an environment gave the model, and per force how it was set: the formula
+    with its numbers (e.g. ``ρ g V = 998.2·9.81·0.0019 (ρ from fluid 'water')``), ``given``
+    (an explicit number of the environment) or ``kept from params (no ...)``."""
+
+    forces: EnvironmentForces
+    how: dict[str, str] = Field(description="Per force field: how its value was set.")
+
+
+class EnvironmentRequest(_Request):
+    params: TrackedParams = _PARAMS
+    environment: Environment = Field(
+        description="Physical surroundings; every force can also be given as a number "
+        "(`F_w`, `F_D`, `W_t1`, `W_t2`, `M_p`), which wins over the computed one."
+    )
+
+
+class EnvironmentResponse(EnvironmentUsed):
+    params: TrackedParams = Field(description="`params` with the environment's forces.")
 
 
 class KinematicsRequest(_Request):
@@ -54,6 +99,7 @@ class TorquesRequest(_Request):
     alpha_ddot: AccelPair = Field(description="[α̈1, α̈2] (rad/s²).")
     beta: Angle = 0.0
     gamma: Finite | None = _GAMMA
+    environment: Environment | None = _ENVIRONMENT
 
 
 class TorquesResponse(BaseModel):
@@ -61,6 +107,9 @@ class TorquesResponse(BaseModel):
     mass_matrix: list[list[float]]
     velocity_terms: list[float]
     generalized_forces: list[float] = Field(description="θ of eq. 4.19 at M_n = 0.")
+    environment: EnvironmentUsed | None = Field(
+        None, description="With a request's `environment`: the forces used and how."
+    )
 
 
 class SimulateRequest(_Request):
@@ -82,6 +131,7 @@ class SimulateRequest(_Request):
     )
     dt: float = Field(0.01, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     initial: InitialState | None = None
+    environment: Environment | None = _ENVIRONMENT
 
 
 class SimulateResponse(BaseModel):
@@ -98,3 +148,6 @@ class SimulateResponse(BaseModel):
     M_n1: list[float]
     M_n2: list[float]
     warnings: list[str]
+    environment: EnvironmentUsed | None = Field(
+        None, description="With a request's `environment`: the forces used and how."
+    )
