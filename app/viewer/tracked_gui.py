@@ -4,7 +4,9 @@ This module creates the widgets and converts between what they show (mm, degrees
 what the core stores (SI: m, rad). What happens when a widget changes is
 ``tracked_studio``'s business: it wires the callbacks.
 
-Tabs: *Design* (preset, equation variant, slope form, every ``TrackedParams`` field),
+Tabs: *Design* (preset, equation variant, slope form, every ``TrackedParams`` field and the
+*Environment* folder that computes the forces:
+:class:`~app.viewer.tracked_env_gui.EnvironmentGui`),
 *Fit* (positioning joints, pipe, elbow, fit verdict, auto-fit, envelope:
 :class:`~app.viewer.tracked_fit_gui.FitGui`), *Simulate* (mode, torques or profile, t_end,
 dt, Run; then playback and the result plots), *View* (pipe cut open, camera, path of C).
@@ -33,6 +35,7 @@ from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots
 from app.viewer.studio_gui import StudioGui
+from app.viewer.tracked_env_gui import EnvironmentGui
 from app.viewer.units import Display, number_input
 
 DEG = 180.0 / math.pi
@@ -188,6 +191,8 @@ class TrackedGui(StudioGui):
                 "centres at the Fit tab's joints. H is the planar model's own parameter "
                 "otherwise: the mechanism does not change it.",
             )
+            self.environment = EnvironmentGui(gui)
+            self.environment.build()
 
     def _build_simulate(self) -> None:
         gui = self.gui

@@ -8,7 +8,8 @@ outside the session lock, so scrubbing and editing stay responsive while the cor
 integrates; requests that arrive during a run are coalesced into one more run with the
 latest design.
 
-The Fit tab is :class:`~app.viewer.tracked_fit_panel.FitPanel`; what both studios share
+The Fit tab is :class:`~app.viewer.tracked_fit_panel.FitPanel`, the Parameters' Environment
+folder :class:`~app.viewer.tracked_env_panel.EnvironmentPanel`; what both studios share
 (camera, playback clock, save state, teardown) is :class:`~app.viewer.studio_base.StudioBase`.
 """
 
@@ -32,6 +33,7 @@ from app.viewer.markdown import md_escape
 from app.viewer.playback import Trajectory
 from app.viewer.run_worker import RunWorker
 from app.viewer.studio_base import StudioBase
+from app.viewer.tracked_env_panel import EnvironmentPanel
 from app.viewer.tracked_fit_panel import FitPanel
 from app.viewer.tracked_gui import (
     DEG,
@@ -103,6 +105,7 @@ class TrackedStudio(StudioBase):
             on_busy=self._set_running,
         )
         self.fitting = FitPanel(self)
+        self.environment = EnvironmentPanel(self)
 
     @property
     def runs(self) -> int:
@@ -132,6 +135,7 @@ class TrackedStudio(StudioBase):
         self.reload()
         self._wire()
         self.fitting.wire()
+        self.environment.wire()
         self.fitting.start_envelope()
         self.reset_camera()
 
@@ -183,6 +187,7 @@ class TrackedStudio(StudioBase):
         g.slope_form.value = d.slope_form
         g.set_params(d.params)
         g.set_param_message("")
+        self.environment.reload()
         setup = d.simulation
         if setup.profile is not None:
             self._profiles[setup.profile.kind] = setup.profile
@@ -232,10 +237,17 @@ class TrackedStudio(StudioBase):
         name = event.target.value
         self.gui.show_preset_note(name)
         if self._save_tracked(preset=name, params=PRESETS[name].model_dump()):
-            self.gui.set_params(self.tracked.params)
-            self.gui.set_param_message("")
-            self._show_duration()
-            self._after_design_change()
+            self.params_changed()
+
+    def params_changed(self) -> None:
+        """After a save that replaced the parameters (preset, environment): the inputs, the
+        notes that depend on them and, once a run exists, a re-run."""
+        self.gui.set_params(self.tracked.params)
+        self.gui.set_param_message("")
+        self._show_duration()
+        self.show_track_spacing()
+        self.environment.show_forces()
+        self._after_design_change()
 
     def _on_variant(self, event: Any) -> None:
         if self._save_tracked(variant=event.target.value):
@@ -278,6 +290,7 @@ class TrackedStudio(StudioBase):
         if name == "H":
             self._show_duration()
             self.show_track_spacing()
+        self.environment.show_forces()
         self._after_design_change()
 
     def _shown_joints(self) -> Joints:
