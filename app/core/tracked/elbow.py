@@ -10,10 +10,15 @@ which are checked against the elbow wall in 3D (:func:`~.pipes.elbow_clearance`)
 
 * Running surfaces.  A straight track cannot follow a curved wall: its ends (outer wall) or
   its middle (inner wall) would go beyond it.  A *resting* robot rides up on its tracks:
-  at each sample it is lifted along the cross-section's up axis just enough that no point
-  of a track's outer half (belt and rollers) is beyond the wall (closed form per point,
-  three iterations for vertical bends).  A *pressing* robot keeps its joints; its running
-  surfaces may be pushed ``tol`` beyond the wall (tread compliance, as in the fit check).
+  at each sample it is moved in the cross-section (sideways and up) to the lowest pose in
+  which no point of a track's outer half (belt and rollers) is beyond the wall, found
+  within the section (:func:`_settle_shift`, repeated until the shift changes < 1 µm: far
+  along the body the section is rotated).  Where no such pose exists (the tracks span more
+  than the section) the tracks are centred in it instead and the description says so; the
+  worst clearance is then their least penetration, bounded by the section.  Points behind
+  the bend centre belong to the nearer run (:func:`.pipes.elbow_local`).  A *pressing* robot keeps its
+  joints; its running surfaces may be pushed ``tol`` beyond the wall (tread compliance, as
+  in the fit check).
 * ``joints=None`` re-runs auto-fit along the way: resting - at each sample the best of
   four stances of the auto-fit family (the widest that fits the straight pipe and
   narrower ones); pressing - each track is retracted (ρ reduced) by its running
@@ -63,6 +68,9 @@ MAX_SAMPLES = 201
 MAX_BEND_RADIUS = 20.0
 _SPACING = 0.015
 _N_STANCES = 4
+_SETTLE_ITERATIONS = 8
+_HULL_DIRECTIONS = 64
+_SETTLE_TOL = 1e-6  # m, the settling iteration stops when the shift changes less
 
 
 @dataclass(frozen=True)
@@ -178,45 +186,86 @@ def _stack(robots: list[_Robot]):
     return np.stack([r.points for r in robots]), np.stack([r.pose for r in robots])
 
 
-def _settle_shift(pipe: Pipe, yl: np.ndarray, zl: np.ndarray):
-    """Translation (dy, dz) (…,) of the cross-section that puts contact points (…, K) at
-    the lowest position with none beyond the wall, free to move sideways.  Round pipes: the
-    lift needed for a sideways shift, max_k(−√(R² − (y_k + dy)²) − z_k), is convex in dy, so
-    a golden-section search (25 steps over ±0.3 R) finds the best shift."""
-    hw, hh = pipe.half_extents
-    if pipe.shape == "rectangular":
-        dz = (-hh - zl).max(-1)
-        lo = (-hw - yl).max(-1)
-        hi = (hw - yl).min(-1)
-        dy = np.where(lo > 0, lo, np.where(hi < 0, hi, 0.0))
-        dy = np.where(lo > hi, 0.5 * (lo + hi), dy)
-        return dy, dz
-    R = pipe.diameter / 2
-
-    def need(dy):
-        y = yl + dy[..., None]
-        lift = -np.sqrt(np.maximum(R**2 - y**2, 0.0)) - zl + 10.0 * np.maximum(np.abs(y) - R, 0.0)
-        return lift.max(-1) + 1e-3 * np.abs(dy)  # tie-break: the smallest shift
-
+def _golden_min(f, a: np.ndarray, b: np.ndarray, steps: int) -> np.ndarray:
+    """Minimiser (…,) of a convex function f on [a, b] (elementwise) by golden section."""
     g = (math.sqrt(5) - 1) / 2
-    a = np.full(yl.shape[:-1], -0.3 * R)
-    b = -a
     c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = need(c), need(d)
-    for _ in range(25):
+    fc, fd = f(c), f(d)
+    for _ in range(steps):
         left = fc < fd
         b, a = np.where(left, d, b), np.where(left, a, c)
         c_new = np.where(left, b - g * (b - a), d)
         d_new = np.where(left, c, a + g * (b - a))
-        fx = need(np.where(left, c_new, d_new))
+        fx = f(np.where(left, c_new, d_new))
         fc, fd = np.where(left, fx, fd), np.where(left, fc, fx)
         c, d = c_new, d_new
-    dy = 0.5 * (a + b)
-    y = yl + dy[..., None]
-    dz = (-np.sqrt(np.maximum(R**2 - y**2, 0.0)) - zl + 10.0 * np.maximum(np.abs(y) - R, 0.0)).max(
-        -1
-    )
-    return dy, dz
+    return 0.5 * (a + b)
+
+
+def _settle_shift(pipe: Pipe, yl: np.ndarray, zl: np.ndarray):
+    """Translation (dy, dz) (…,) of the cross-section that puts the track points (…, K) at
+    the lowest position with none beyond the wall, free to move sideways, and whether such
+    a pose exists (…,) bool.
+
+    Round pipes: the shift must lie in every disc of radius R about −(y_k, z_k), so
+    |y_k + dy| ≤ R: dy ∈ [−R − min y, R − max y] (empty: the points span more than the
+    diameter).  There the lowest lift, max_k(−√(R² − (y_k + dy)²) − z_k), is convex in dy
+    (golden-section search, 30 steps); the pose exists if no point is then above the upper
+    arc, z_k + dz ≤ √(R² − (y_k + dy)²).  Ducts: the floor, dy clipped into
+    [−hw − min y, hw − max y].  Where no pose exists the points are centred in the section
+    instead - the centre of their smallest enclosing circle (round; nested golden-section
+    searches) or box (duct) - so the worst penetration is the least possible one, bounded by
+    the points' own extent, not an arbitrary lift."""
+    hw, hh = pipe.half_extents
+    if yl.shape[-1] == 0:
+        z = np.zeros(yl.shape[:-1])
+        return z, z, np.ones(yl.shape[:-1], dtype=bool)
+    ymin, ymax = yl.min(-1), yl.max(-1)
+    zmin, zmax = zl.min(-1), zl.max(-1)
+    if pipe.shape == "rectangular":
+        dz = -hh - zmin
+        lo, hi = -hw - ymin, hw - ymax
+        ok = (lo <= hi) & (zmax - zmin <= 2 * hh)
+        dy = np.where(lo <= hi, np.clip(0.0, lo, hi), -0.5 * (ymin + ymax))
+        dz = np.where(zmax - zmin <= 2 * hh, dz, -0.5 * (zmin + zmax))
+        return dy, dz, ok
+    R = pipe.diameter / 2
+    lo, hi = -R - ymin, R - ymax
+    span = lo <= hi
+    lo_s = np.where(span, lo, 0.0)
+    hi_s = np.where(span, hi, 0.0)
+
+    def half_chord(dy):
+        return np.sqrt(np.maximum(R**2 - (yl + dy[..., None]) ** 2, 0.0))
+
+    def need(dy):  # + tie-break: the smallest shift
+        return (-half_chord(dy) - zl).max(-1) + 1e-3 * np.abs(dy)
+
+    dy = _golden_min(need, lo_s, hi_s, 30)
+    h = half_chord(dy)
+    dz = (-h - zl).max(-1)
+    ok = span & ((zl + dz[..., None] - h).max(-1) <= 1e-9)
+    if not ok.all():
+        bad = ~ok
+        # the enclosing circle of the points' extremes in 64 directions (the support points
+        # of the hull; the radius is at most ρ(1/cos(π/64) − 1) < 0.1 % short of the exact)
+        a = np.linspace(0.0, 2 * math.pi, _HULL_DIRECTIONS, endpoint=False)
+        proj = yl[bad][..., None] * np.cos(a) + zl[bad][..., None] * np.sin(a)
+        far = proj.argmax(-2)  # (B, directions)
+        y = np.take_along_axis(yl[bad], far, -1)
+        z = np.take_along_axis(zl[bad], far, -1)
+
+        def radius_at(cy):  # smallest enclosing radius about (−cy, ·): inner search on dz
+            def r2(cz):
+                return ((y + cy[..., None]) ** 2 + (z + cz[..., None]) ** 2).max(-1)
+
+            cz = _golden_min(r2, -z.max(-1), -z.min(-1), 22)
+            return r2(cz), cz
+
+        cy = _golden_min(lambda c: radius_at(c)[0], -y.max(-1), -y.min(-1), 22)
+        dy, dz = dy.copy(), dz.copy()
+        dy[bad], dz[bad] = cy, radius_at(cy)[1]
+    return dy, dz, ok
 
 
 def _evaluate(
@@ -231,13 +280,15 @@ def _evaluate(
     half_span: float,
 ):
     """Margins (R, N) of the candidate robots at the samples s, the worst point (R, N), the
-    settling shift (R, N, 2) and the local coordinates (R, N, K) of all points."""
+    settling shift (R, N, 2), the local coordinates (R, N, K) of all points and whether a
+    resting pose with no running point beyond the wall exists (R, N)."""
     pts, poses = _stack(robots)
     T = np.stack([elbow_pose(s, pose, Rb, plane, half_span) for pose in poses])  # (R, N, 4, 4)
     P = transform_points(T, pts[:, None, :, :])  # (R, N, K, 3)
-    run, contact, side = robots[0].running, robots[0].contact, robots[0].side
+    run, side = robots[0].running, robots[0].side
     _, _, left, up = elbow_centreline(s, Rb, plane)  # cross-section axes at the body centre
     shift = np.zeros(T.shape[:2] + (2,))
+    rests = np.ones(T.shape[:2], dtype=bool)
 
     def move(d):
         nonlocal P
@@ -247,15 +298,21 @@ def _evaluate(
             + d[..., 1, None, None] * up[None, :, None, :]
         )
 
-    if mode == "resting":
-        for _ in range(1 if plane == "horizontal" else 3):
-            yl, zl, _ = elbow_local(P[:, :, contact], Rb, plane)
-            d = np.stack(_settle_shift(pipe, yl, zl), -1)
+    if mode == "resting" and run.any():
+        # the shift is along the cross-section axes at the body centre; points far along
+        # the body see a rotated section, so repeat until the shift settles (fixed point)
+        for _ in range(_SETTLE_ITERATIONS):
+            yl, zl, _ = elbow_local(P[:, :, run], Rb, plane)
+            dy, dz, rests = _settle_shift(pipe, yl, zl)
+            d = np.stack([dy, dz], -1)
             shift += d
             move(d)
+            # converged: resting poses to 1 µm, centred ones (searched to ~10 µm) to 0.1 mm
+            if np.all(np.abs(d).max(-1) < np.where(rests, _SETTLE_TOL, 1e-4)):
+                break
     yl, zl, _ = elbow_local(P, Rb, plane)
     cl = point_clearance(pipe, np.stack([yl, zl], -1))  # (R, N, K)
-    if mode == "pressing":
+    if mode == "pressing" and run.any():
         for _ in range(2):  # the robot centres itself between the walls it presses
             ex = [np.maximum(-cl[..., run & (side == k)].min(-1), 0.0) for k in range(2)]
             d = np.stack([0.5 * (ex[1] - ex[0]), np.zeros_like(ex[0])], -1)
@@ -279,7 +336,7 @@ def _evaluate(
     m_run = running.min(-1)
     m_run = np.where(m_run < 0, m_run, np.inf)  # counts only beyond the tread allowance
     worst = np.where(m_other <= m_run, other.argmin(-1), running.argmin(-1))
-    return np.minimum(m_other, m_run), worst, shift, (yl, zl)
+    return np.minimum(m_other, m_run), worst, shift, (yl, zl), rests
 
 
 def _half_span(mech: Mechanism) -> float:
@@ -296,7 +353,7 @@ class _Passage:
         self.reach = float(np.abs(robots[0].points[:, 0]).max()) + 0.01
 
     def margins(self, Rb: float, s: np.ndarray):
-        m, w, lift, loc = _evaluate(
+        m, w, lift, loc, rests = _evaluate(
             self.robots,
             self.pipe,
             Rb,
@@ -307,7 +364,7 @@ class _Passage:
             self.retract,
             self.half_span,
         )
-        return m.max(0), m, w, lift, loc  # the best candidate at every sample
+        return m.max(0), m, w, lift, loc, rests  # the best candidate at every sample
 
     def samples(self, Rb: float, n: int | None = None) -> np.ndarray:
         arc = Rb * math.pi / 2
@@ -348,7 +405,7 @@ class _Passage:
         return self.worst(Rb)[0] >= -EPS
 
     def describe(self, Rb: float, s_w: float, margin: float) -> dict:
-        best, m, w, lift, (yl, zl) = self.margins(Rb, np.array([s_w]))
+        best, m, w, lift, (yl, zl), rests = self.margins(Rb, np.array([s_w]))
         k = int(np.argmax(m[:, 0]))
         i = int(w[k, 0])
         rb = self.robots[k]
@@ -365,7 +422,12 @@ class _Passage:
         verb = "clears the" if margin >= 0 else "is beyond the"
         desc = f"{label} {verb} {wall} wall by {abs(margin) * 1e3:.1f} mm, body centre {at}"
         dy, dz = lift[k, 0]
-        if self.mode == "resting" and math.hypot(dy, dz) > 1e-4:
+        if self.mode == "resting" and not rests[k, 0]:
+            desc += (
+                " (no pose rests on its tracks within the section here; centred in it,"
+                f" {dz * 1e3:+.1f} mm up, {dy * 1e3:+.1f} mm left)"
+            )
+        elif self.mode == "resting" and math.hypot(dy, dz) > 1e-4:
             desc += f" (settled on its tracks {dz * 1e3:+.1f} mm up, {dy * 1e3:+.1f} mm left)"
         elif self.mode == "pressing" and abs(dy) > 1e-4:
             desc += f" (centred {dy * 1e3:+.1f} mm left between the walls)"

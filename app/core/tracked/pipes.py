@@ -253,6 +253,12 @@ def elbow_local(points: np.ndarray, bend_radius: float, plane: str):
     elbow: returns ``(y_loc, z_loc, s)`` - the cross-section coordinates relative to the
     nearest centreline point (y_loc to the left of the travel direction, z_loc up) and the
     arc length ``s`` of that point (s < 0: incoming run, 0…πR/2: the arc, beyond: outgoing).
+
+    A point is assigned by its angle about the bend centre, except behind the centre
+    (x < 0 and c > Rb, c the in-plane coordinate towards the centre): there both straight
+    runs are candidates and the nearer centreline wins (distance c to the incoming one,
+    Rb − x to the outgoing one) — the bore is their union, so a track end poking 1 mm
+    through the inner corner of a tight bend is 1 mm out, not 50 mm beyond the incoming wall.
     """
     p = np.asarray(points, dtype=float)
     Rb = float(bend_radius)
@@ -261,8 +267,9 @@ def elbow_local(points: np.ndarray, bend_radius: float, plane: str):
     c = y if plane == "horizontal" else z
     alpha = np.arctan2(x, Rb - c)  # angle turned, 0 at the start of the arc
     arc_len = Rb * math.pi / 2
-    before = alpha < 0
-    after = alpha > math.pi / 2
+    behind = (x < 0) & (c > Rb) & (Rb - x < c)  # nearer to the outgoing run
+    before = (alpha < 0) & ~behind
+    after = (alpha > math.pi / 2) | behind
     inward = np.where(before, c, np.where(after, Rb - x, Rb - np.hypot(x, Rb - c)))
     s = np.where(before, x, np.where(after, arc_len + (c - Rb), Rb * alpha))
     if plane == "horizontal":  # the centre is to the left: inward = y_loc
