@@ -66,47 +66,95 @@ async function loadPresets() {
   rolling.replaceChildren(...listed.map((preset) => presetItem(preset, rollingFamily(preset))));
 }
 
+const PAGE_SIZE = 50;
+const listing = { offset: 0, query: "", family: "" };
+let listingRequest = 0; // only the newest answer is shown (typing sends several)
+
+function designRow(d) {
+  return el(
+    "tr",
+    { "data-design-id": d.id },
+    el("td", {}, d.name),
+    el("td", {}, d.family),
+    el("td", {}, (d.family === "tracked" && d.tracked && d.tracked.preset) || ""),
+    el("td", {}, String(d.revision)),
+    el("td", {}, new Date(d.updated).toLocaleString()),
+    el(
+      "td",
+      {},
+      el("a", { class: "button secondary", href: `/studio/${encodeURIComponent(d.id)}` }, "Open"),
+      el(
+        "a",
+        { class: "button secondary", href: `/api/designs/${encodeURIComponent(d.id)}/export`, download: "" },
+        "Download",
+      ),
+    ),
+  );
+}
+
 async function loadDesigns() {
   const status = $("#designs-status");
   const table = $("#designs");
+  const pager = $("#designs-pager");
+  const params = new URLSearchParams({ offset: String(listing.offset), limit: String(PAGE_SIZE) });
+  if (listing.query) params.set("q", listing.query);
+  if (listing.family) params.set("family", listing.family);
+  const request = ++listingRequest;
   try {
-    const data = await api("/api/designs?limit=200");
+    const data = await api(`/api/designs?${params}`);
+    if (request !== listingRequest) return;
+    status.className = "muted";
+    const filtered = Boolean(listing.query || listing.family);
+    if (!data.items.length && listing.offset > 0 && data.total > 0) {
+      // the page emptied (designs deleted elsewhere): show the last one that has designs
+      listing.offset = Math.max(0, (Math.ceil(data.total / PAGE_SIZE) - 1) * PAGE_SIZE);
+      return loadDesigns();
+    }
     if (!data.items.length) {
-      status.textContent = "No designs yet: open a preset in the studio to create one.";
+      status.textContent = filtered
+        ? "No design matches."
+        : "No designs yet: open a preset in the studio to create one.";
+      status.hidden = false;
       table.hidden = true;
+      pager.hidden = true;
       return;
     }
-    status.textContent = data.total > data.items.length ? `Showing ${data.items.length} of ${data.total}.` : "";
+    const first = data.offset + 1;
+    const last = data.offset + data.items.length;
+    status.textContent = data.total > data.items.length ? `Designs ${first}–${last} of ${data.total}.` : "";
     status.hidden = !status.textContent;
-    table.tBodies[0].replaceChildren(
-      ...data.items.map((d) =>
-        el(
-          "tr",
-          { "data-design-id": d.id },
-          el("td", {}, d.name),
-          el("td", {}, d.family),
-          el("td", {}, (d.family === "tracked" && d.tracked && d.tracked.preset) || ""),
-          el("td", {}, String(d.revision)),
-          el("td", {}, new Date(d.updated).toLocaleString()),
-          el(
-            "td",
-            {},
-            el("a", { class: "button secondary", href: `/studio/${encodeURIComponent(d.id)}` }, "Open"),
-            el(
-              "a",
-              { class: "button secondary", href: `/api/designs/${encodeURIComponent(d.id)}/export`, download: "" },
-              "Download",
-            ),
-          ),
-        ),
-      ),
-    );
+    table.tBodies[0].replaceChildren(...data.items.map(designRow));
     table.hidden = false;
+    pager.hidden = data.total <= PAGE_SIZE;
+    $("#designs-prev").disabled = data.offset === 0;
+    $("#designs-next").disabled = last >= data.total;
+    $("#designs-page").textContent = `page ${Math.floor(data.offset / PAGE_SIZE) + 1} of ${Math.ceil(data.total / PAGE_SIZE)}`;
   } catch (err) {
+    if (request !== listingRequest) return;
     status.textContent = `Could not load the designs: ${err.message}`;
     status.className = "error";
+    status.hidden = false;
   }
 }
+
+function filterDesigns() {
+  listing.query = $("#design-search").value.trim();
+  listing.family = $("#design-family").value;
+  listing.offset = 0;
+  loadDesigns();
+}
+
+$("#design-filter").addEventListener("submit", (e) => e.preventDefault());
+$("#design-search").addEventListener("input", filterDesigns);
+$("#design-family").addEventListener("change", filterDesigns);
+$("#designs-prev").addEventListener("click", () => {
+  listing.offset = Math.max(0, listing.offset - PAGE_SIZE);
+  loadDesigns();
+});
+$("#designs-next").addEventListener("click", () => {
+  listing.offset += PAGE_SIZE;
+  loadDesigns();
+});
 
 function showImport(message, ok) {
   const box = $("#import-status");
@@ -123,6 +171,7 @@ async function importFile(input) {
     const text = await file.text();
     const design = await api("/api/designs/import", { method: "POST", body: text });
     showImport(`Imported “${design.name}” as a new design.`, true);
+    listing.offset = 0; // the newest design is on the first page
     await loadDesigns();
   } catch (err) {
     showImport(`Could not import ${file.name}: ${err.message}`, false);
