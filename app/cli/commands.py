@@ -7,6 +7,7 @@ are added here with their core modules.
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from functools import partial
 
@@ -59,6 +60,8 @@ _ENVIRONMENT_HELP = {
     "normal_load": "load on the tracks: net = G − F_w (default), gross = G",
 }
 _FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
+#: The rolling families' runs are ``sqr DESIGN --run ...`` (the CQR has constant-speed runs only).
+_ROLLING_RUNS = {"sqr": "constant|square|circle", "cqr": "constant"}
 
 
 def _environment_args():
@@ -162,7 +165,13 @@ def simulate(args: argparse.Namespace) -> None:
     from app.core.tracked.simulate import simulate as run
 
     design = read_design(args.design)
-    tracked = tracked_of(design, "simulate", "simulation yet")
+    if design.family in _ROLLING_RUNS:
+        raise CliError(
+            f"simulate: the {design.family} family runs with "
+            f"`sqr {shlex.quote(args.design)} --run {_ROLLING_RUNS[design.family]}` "
+            "(simulate runs the tracked robot)"
+        )
+    tracked = tracked_of(design, "simulate", "simulation")
     setup = tracked.simulation.model_dump()
     for key in ("mode", "t_end", "dt"):
         if getattr(args, key) is not None:

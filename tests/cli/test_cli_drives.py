@@ -143,7 +143,7 @@ def test_drive_torques_csv_without_a_trajectory_is_the_drives_table(capsys):
     assert [r["name"] for r in rows] == list(JOINT_NAMES)
 
 
-@pytest.mark.parametrize("command", ["drive-torques", "traction", "fit", "simulate"])
+@pytest.mark.parametrize("command", ["drive-torques", "traction", "fit"])
 def test_a_rolling_design_is_refused_by_name(capsys, command):
     code, out, err = _run(capsys, command, "sqr-default")
     assert code == 1 and out == ""

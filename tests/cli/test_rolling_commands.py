@@ -65,3 +65,21 @@ def test_analyze_csv_is_the_json(capsys):
     assert code == 0, err
     rows = {r["quantity"]: float(r["value"]) for r in csv.DictReader(io.StringIO(out))}
     assert rows == result  # every entry, exactly (shortest round-trip repr)
+
+
+@pytest.mark.parametrize(
+    ("design", "runs"), [("sqr-default", "constant|square|circle"), ("cqr-default", "constant")]
+)
+def test_simulate_of_a_rolling_design_points_at_the_sqr_command(capsys, design, runs):
+    code, out, err = _run(capsys, "simulate", design)
+    assert code == 1 and out == "" and err.count("\n") == 1
+    assert err == (
+        f"error: simulate: the {design[:3]} family runs with `sqr {design} --run {runs}` "
+        "(simulate runs the tracked robot)\n"
+    )
+    # The command it names works: its first run kind on the same design.
+    hint = err.split("`")[1].split()
+    argv = [*hint[:-1], runs.split("|")[0], "--t-end", "0.1"]
+    code, out, err = _run(capsys, *argv)
+    assert code == 0, err
+    assert json.loads(out)["t"][0] == 0

@@ -10,6 +10,7 @@ middleware), a design file over ``max_import_bytes`` or with bad content 422 wit
 from __future__ import annotations
 
 import re
+from datetime import datetime
 from typing import Annotated
 from urllib.parse import quote
 
@@ -18,6 +19,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import ValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError
@@ -102,6 +104,14 @@ def list_designs(
     return DesignList(items=items, total=total, offset=offset, limit=limit)
 
 
+_UPLOAD_FIELD = "file"
+_UPLOAD_SCHEMA = {
+    "type": "object",
+    "properties": {_UPLOAD_FIELD: {"type": "string", "format": "binary"}},
+    "required": [_UPLOAD_FIELD],
+}
+
+
 @router.post(
     "/import",
     response_model=Design,
@@ -110,23 +120,34 @@ def list_designs(
         "requestBody": {
             "required": True,
             "description": f"A design file (`format: {FILE_FORMAT}`), as written by "
-            "`GET /api/designs/{id}/export`.",
-            "content": {"application/json": {"schema": {"type": "object"}}},
+            "`GET /api/designs/{id}/export`: the body itself (JSON), or a multipart/form-data "
+            f"upload with one file field `{_UPLOAD_FIELD}` (`curl -F {_UPLOAD_FIELD}=@x.design.json`).",
+            "content": {
+                "application/json": {"schema": {"type": "object"}},
+                "multipart/form-data": {"schema": _UPLOAD_SCHEMA},
+            },
         }
     },
 )
 async def import_design(request: Request, designs: DesignsDep, settings: SettingsDep) -> Design:
-    """Make a new design (new id, revision 1, new times) from a design file."""
-    raw = await request.body()
+    """Make a new design (new id, revision 1, new times) from a design file: the request body,
+    or the file field ``file`` of a multipart/form-data upload. Both are bounded by
+    ``max_import_bytes`` (422) and the whole request by ``max_request_bytes`` (413)."""
+    content_type = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if content_type == "multipart/form-data":
+        raw, loc, label = await _uploaded_file(request, settings.max_import_bytes)
+    else:
+        raw, loc, label = await request.body(), ("body",), None
     try:
         design = read_design_file(parse_json(raw, max_bytes=settings.max_import_bytes))
     except DocumentError as exc:
-        raise FieldError(("body", *exc.loc), exc.msg, exc.type) from None
+        msg = exc.msg if label is None else f"{label}: {exc.msg}"
+        raise FieldError((*loc, *exc.loc), msg, exc.type) from None
     except ValidationError as exc:
         errors = []
         for err in exc.errors():
             err = dict(err)
-            err["loc"] = ("body", "design", *err["loc"])
+            err["loc"] = (*loc, "design", *err["loc"])
             errors.append(err)
         raise RequestValidationError(errors) from None
     fresh = Design(**design.model_dump(exclude={"id", "created", "updated", "revision"}))
@@ -136,15 +157,100 @@ async def import_design(request: Request, designs: DesignsDep, settings: Setting
         raise _store_full(exc) from None
 
 
+async def _uploaded_file(request: Request, max_bytes: int) -> tuple[bytes, tuple[str, ...], str]:
+    """The content of a multipart upload's one field ``file``, its loc and a label naming it
+    (the file name) for error messages. The parser spools a file to disk as it arrives (the
+    request is bounded by the size middleware); its size is checked before it is read."""
+    loc = ("body", _UPLOAD_FIELD)
+    try:
+        form = await request.form(max_files=1, max_fields=1, max_part_size=max_bytes + 1)
+    except StarletteHTTPException as exc:  # the parser's MultiPartException
+        too_large = "maximum size" in str(exc.detail)  # a text field over the bound
+        raise FieldError(
+            ("body",),
+            f"not a valid multipart upload: {exc.detail}",
+            "too_large" if too_large else "multipart_invalid",
+        ) from None
+    try:
+        unknown = sorted(set(form.keys()) - {_UPLOAD_FIELD})
+        if unknown:
+            raise FieldError(
+                ("body", unknown[0]),
+                f"unknown field {unknown[0]!r}: the upload has one file field, {_UPLOAD_FIELD!r}",
+                "extra_forbidden",
+            )
+        values = form.getlist(_UPLOAD_FIELD)
+        if not values:
+            raise FieldError(
+                loc, f"the upload has no file field {_UPLOAD_FIELD!r} (the design file)", "missing"
+            )
+        if len(values) > 1:
+            raise FieldError(
+                loc, f"the upload has {len(values)} fields {_UPLOAD_FIELD!r}; one design file"
+            )
+        value = values[0]
+        if isinstance(value, str):  # a text field (curl -F 'file=<x.design.json')
+            return value.encode(), loc, f"field {_UPLOAD_FIELD!r}"
+        label = f"file {value.filename!r}" if value.filename else f"field {_UPLOAD_FIELD!r}"
+        if value.size is not None and value.size > max_bytes:
+            raise FieldError(
+                loc,
+                f"{label}: the design file is {value.size} bytes; at most {max_bytes} are accepted",
+                "too_large",
+            )
+        raw = await value.read(max_bytes + 1)
+        if len(raw) > max_bytes:
+            raise FieldError(
+                loc,
+                f"{label}: the design file is over {max_bytes} bytes; at most {max_bytes} are "
+                "accepted",
+                "too_large",
+            )
+        return raw, loc, label
+    finally:
+        await form.close()
+
+
 @router.get("/{design_id}", response_model=Design)
 def get_design(design_id: DesignId, designs: DesignsDep) -> Design:
     return _get(designs, design_id)
 
 
+def _check_read_only(req: DesignUpdate, current: Design) -> None:
+    """The read-only fields a body gives (a design as GET returned it) must be the stored
+    ones: a 422 naming the first that differs."""
+    for name in req.READ_ONLY:
+        if name not in req.model_fields_set:
+            continue
+        given, stored = getattr(req, name), getattr(current, name)
+        if given == stored:
+            continue
+        if name == "id":
+            msg = (
+                f"id: the body is design {given!r}, not {stored!r} (the id in the path); "
+                "a design's id cannot change"
+            )
+        elif name == "family":
+            msg = (
+                f"family: the design is a {stored} design, the body says {given!r}; a design's "
+                "family cannot change (create a new design of that family instead)"
+            )
+        else:
+            shown = {"given": given, "stored": stored}
+            for key, value in shown.items():
+                shown[key] = value.isoformat() if isinstance(value, datetime) else repr(value)
+            msg = (
+                f"{name} is read-only: the stored design has {shown['stored']}, the body "
+                f"{shown['given']}"
+            )
+        raise FieldError(("body", name), msg, "read_only")
+
+
 @router.put("/{design_id}", response_model=Design)
 def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
     current = _get(designs, design_id)
-    changes = req.model_dump(exclude_unset=True, exclude={"revision"})
+    _check_read_only(req, current)
+    changes = req.model_dump(exclude_unset=True, exclude={"revision", *req.READ_ONLY, *req.IGNORED})
     try:
         # Re-validate the whole design: a change may break a cross-field rule (family ↔ model).
         updated = Design.model_validate({**current.model_dump(), **changes})

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
-from typing import Annotated
+from datetime import datetime
+from typing import Annotated, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -25,8 +26,29 @@ class DesignCreate(BaseModel):
     notes: Notes = ""
 
 
+_READ_ONLY = "Read-only: accepted (and ignored) when it equals the stored design's, else 422."
+
+
 class DesignUpdate(BaseModel):
+    """A change of a design: the fields to change and the revision it was based on.
+
+    The whole design as ``GET /api/designs/{id}`` returned it is a valid update too: its
+    read-only fields (``id``, ``family``, ``schema_version``, ``created``, ``forked_from``) are
+    accepted when they equal the stored design's and refused with a 422 naming the field when
+    they differ; ``updated`` is ignored (it changes with every save; ``revision`` is what
+    detects a concurrent save). Any other field is refused.
+    """
+
     model_config = ConfigDict(extra="forbid")
+
+    READ_ONLY: ClassVar[tuple[str, ...]] = (
+        "id",
+        "family",
+        "schema_version",
+        "created",
+        "forked_from",
+    )
+    IGNORED: ClassVar[tuple[str, ...]] = ("updated",)
 
     revision: int = Field(
         ge=1, le=MAX_REVISION, description="The revision this change was based on."
@@ -35,6 +57,14 @@ class DesignUpdate(BaseModel):
     notes: Notes | None = None
     tracked: TrackedDesign | None = None
     rolling: RollingDesign | None = None
+    id: str | None = Field(None, max_length=100, description=_READ_ONLY)
+    family: Family | None = Field(
+        None, description=f"{_READ_ONLY} A design's family cannot change."
+    )
+    schema_version: int | None = Field(None, description=_READ_ONLY)
+    created: datetime | None = Field(None, description=_READ_ONLY)
+    forked_from: str | None = Field(None, max_length=100, description=_READ_ONLY)
+    updated: datetime | None = Field(None, description="Ignored (set by every save).")
 
 
 class DesignFork(BaseModel):
