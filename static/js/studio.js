@@ -1,5 +1,5 @@
 // Studio page header: download the design file and the 3D scene (GLB), fork the design, list
-// revisions and restore one.
+// revisions and restore one, open the Sweeps page on this design.
 // Edits themselves autosave from the 3D viewer (its panel shows "Saved · revision N").
 "use strict";
 // $, el and api: common.js
@@ -137,6 +137,9 @@ api(`/api/designs/${encodeURIComponent(designId)}`)
     if (what) $("#download-scene").title = `Download the 3D scene as a GLB file: ${what}`;
   })
   .catch(() => {}); // the link works without its tooltip
+
+// The Sweeps page opens with this design as the base of a new sweep, listing its sweeps.
+$("#open-sweeps").href = `/static/sweeps.html?design=${encodeURIComponent(designId)}`;
 
 $("#fork").addEventListener("click", (e) => fork(e.currentTarget));
 $("#rename").addEventListener("click", (e) => rename(e.currentTarget));

@@ -1,5 +1,10 @@
-// Sweeps page: define a sweep (POST /api/sweeps), follow its progress, plot the rows (SVG),
-// open a point in the studio (POST /api/designs + PUT with the point's values).
+// Sweeps page: define a sweep (POST /api/sweeps) of a base design (`?design=<id>`, preselected
+// from the studio's "Sweeps" button), list the design's earlier sweeps (GET /api/sweeps?design_id=),
+// follow a sweep's progress (`?id=<sweep>`), plot its rows (SVG; "plotted N of M" when only the
+// first rows are fetched), show its summary statistics (`?summary=true`) and open a point in the
+// studio: a design made once per point (named "Sweep <id> · point <i>", reused on later clicks)
+// from the base design as it was swept (the design's revision saved last before the sweep
+// started: fork of that revision) or the family's default, with the fixed and the point's values.
 "use strict";
 // api (errors "status: field: message"): common.js
 (() => {
@@ -11,11 +16,25 @@
     sqr: ["sqr"],
     cqr: ["cqr"],
   };
+  // Default parameters, fixed values and analyses of a new sweep, per family.
+  const DEFAULTS = {
+    tracked: {
+      parameters: '{\n  "pipe.diameter": {"grid": [0.2, 0.32, 25]},\n  "joints.left_front_ring": {"grid": [1.4, 2.1, 25]}\n}',
+      fixed: '{"pipe.shape": "circular"}',
+      analyses: "fit",
+    },
+    sqr: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}", analyses: "sqr" },
+    cqr: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}", analyses: "cqr" },
+  };
+  const ROWS = 20000; // rows fetched (and plotted) per poll: the first ones
   let analyses = null; // [{name, families, description, outputs}] once loaded
-  let current = null; // {id, spec}
+  let current = null; // {id, spec, created}
   let rows = [];
+  let rowsTotal = 0;
   let selected = null;
   let timer = null;
+  let base = null; // the stored base design shown ({id, name, family}) or null
+  const opened = new Map(); // "<sweep id>:<point index>" → design id made for that point
 
   function addAnalysis(name) {
     const list = $("analyses").value.split(",").map((x) => x.trim()).filter(Boolean);
@@ -43,15 +62,100 @@
     );
   }
   api("/api/sweeps/analyses").then((body) => { analyses = body.items; showKnown(); }).catch(() => {});
-  $("family").addEventListener("change", () => {
-    if ($("family").value !== "tracked") {
-      $("parameters").value = '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}';
-      $("fixed").value = "{}";
-      $("analyses").value = $("family").value;
-    }
+  function setFamily(family) {
+    const d = DEFAULTS[family];
+    $("family").value = family;
+    $("parameters").value = d.parameters;
+    $("fixed").value = d.fixed;
+    $("analyses").value = d.analyses;
     showKnown();
-  });
+  }
+  $("family").addEventListener("change", () => setFamily($("family").value));
   showKnown();
+
+  // ------------------------------------------------------------------ base design, history
+  const when = (iso) => { const d = new Date(iso); return Number.isNaN(d.getTime()) ? String(iso) : d.toLocaleString(); };
+
+  async function loadDesign(id, { keepForm = false } = {}) {
+    const info = $("design-info");
+    base = null;
+    if (!id) { info.textContent = ""; $("history-box").hidden = true; return; }
+    try {
+      const d = await api(`/api/designs/${encodeURIComponent(id)}`);
+      base = { id: d.id, name: d.name, family: d.family };
+      info.textContent = `base: “${d.name}” (${d.family}, revision ${d.revision})`;
+      if (!keepForm && $("family").value !== d.family) setFamily(d.family);
+    } catch (e) {
+      info.textContent = "";
+      $("error").textContent = `Base design: ${e.message}`;
+      $("history-box").hidden = true;
+      return;
+    }
+    await loadHistory();
+  }
+
+  async function loadHistory() {
+    if (!base) return;
+    let items;
+    try { items = (await api(`/api/sweeps?design_id=${encodeURIComponent(base.id)}`)).items; } catch (e) { $("error").textContent = e.message; return; }
+    $("history-box").hidden = false;
+    $("history-empty").hidden = items.length > 0;
+    $("history").hidden = items.length === 0;
+    $("history").tBodies[0].replaceChildren(...items.map((j) => {
+      const tr = document.createElement("tr");
+      tr.dataset.sweepId = j.id;
+      if (current && current.id === j.id) { tr.className = "current"; current.created = j.created; }
+      const p = j.progress;
+      const size = p.done === p.total ? `${p.total} points` : `${p.done} / ${p.total} points`;
+      const link = Object.assign(document.createElement("a"), {
+        href: `?design=${encodeURIComponent(base.id)}&id=${encodeURIComponent(j.id)}`,
+        textContent: "open",
+      });
+      link.addEventListener("click", (ev) => { ev.preventDefault(); openSweep(j.id, j.created); });
+      const cell = (text) => Object.assign(document.createElement("td"), { textContent: text });
+      const open = document.createElement("td");
+      open.append(link);
+      tr.append(cell(j.status), cell(size), cell(when(j.created)), open);
+      return tr;
+    }));
+  }
+
+  function openSweep(id, created) {
+    current = { id, spec: null, created: created || null, fill: true };
+    selected = null;
+    $("point").hidden = true;
+    updateUrl();
+    follow();
+    loadHistory();
+  }
+
+  function updateUrl() {
+    const q = new URLSearchParams();
+    const d = $("design-id").value.trim();
+    if (d) q.set("design", d);
+    if (current) q.set("id", current.id);
+    const s = q.toString();
+    history.replaceState(null, "", s ? `?${s}` : location.pathname);
+  }
+
+  $("design-id").addEventListener("change", () => { $("error").textContent = ""; updateUrl(); loadDesign($("design-id").value.trim()); });
+
+  function fillForm(spec) {
+    // the form shows the sweep followed (to start a variant of it)
+    $("family").value = spec.family;
+    showKnown();
+    $("parameters").value = JSON.stringify(spec.parameters, (k, v) => (v === null ? undefined : v), 2);
+    $("fixed").value = JSON.stringify(spec.fixed || {});
+    $("analyses").value = spec.analyses.join(", ");
+    $("sampling").value = spec.sampling;
+    $("n").value = spec.n != null ? spec.n : "";
+    $("seed").value = spec.seed != null ? spec.seed : "";
+    if (spec.design_id && $("design-id").value.trim() !== spec.design_id) {
+      $("design-id").value = spec.design_id;
+      updateUrl();
+      loadDesign(spec.design_id, { keepForm: true });
+    }
+  }
 
   function parse(id) {
     try { return JSON.parse($(id).value || "{}"); } catch (e) { throw new Error(`${id}: not valid JSON (${e.message})`); }
@@ -72,9 +176,12 @@
       if ($("n").value) spec.n = Number($("n").value);
       if ($("seed").value) spec.seed = Number($("seed").value);
       const created = await api("/api/sweeps", { method: "POST", body: JSON.stringify(spec) });
-      current = { id: created.id, spec };
-      history.replaceState(null, "", `?id=${created.id}`);
+      current = { id: created.id, spec, created: null };
+      selected = null;
+      $("point").hidden = true;
+      updateUrl();
       follow();
+      loadHistory();
     } catch (e) { $("error").textContent = e.message; }
   });
 
@@ -85,9 +192,12 @@
   async function follow() {
     clearTimeout(timer);
     if (!current) return;
+    const job = current;
     let body;
-    try { body = await api(`/api/sweeps/${current.id}?limit=20000`); } catch (e) { $("error").textContent = e.message; return; }
+    try { body = await api(`/api/sweeps/${encodeURIComponent(job.id)}?limit=${ROWS}&summary=true`); } catch (e) { $("error").textContent = e.message; return; }
+    if (current !== job) return; // another sweep was opened meanwhile
     current.spec = body.spec;
+    if (current.fill) { current.fill = false; fillForm(body.spec); }
     const p = body.progress;
     $("progress").value = p.fraction;
     const eta = p.eta_s != null ? `, ETA ${p.eta_s.toFixed(1)} s` : "";
@@ -99,9 +209,31 @@
     $("csv").href = `/api/sweeps/${current.id}/result.csv`;
     $("parquet").href = `/api/sweeps/${current.id}/result.parquet`;
     rows = body.rows;
+    rowsTotal = body.rows_total;
     axes(body.columns.filter((c) => c !== "index" && c !== "error"));
     plot();
-    if (running) timer = setTimeout(follow, 500);
+    showSummary(body.summary);
+    if (running) { current.running = true; timer = setTimeout(follow, 500); }
+    else if (current.running) { current.running = false; loadHistory(); } // its final status
+  }
+
+  const fmt = (v) => (v == null ? "" : typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toPrecision(4)) : String(v));
+
+  function showSummary(summary) {
+    const box = $("summary-box");
+    if (!summary) { box.hidden = true; return; }
+    box.hidden = false;
+    const names = Object.keys(summary).filter((k) => k !== "errors");
+    $("summary").tBodies[0].replaceChildren(...names.map((k) => {
+      const s = summary[k];
+      const tr = document.createElement("tr");
+      tr.dataset.column = k;
+      const cells = [k, s.count, s.min, s.max, s.mean, s.std, s.true_fraction != null ? `${(100 * s.true_fraction).toFixed(1)} %` : null];
+      tr.append(...cells.map((v, i) => Object.assign(document.createElement("td"), { textContent: i === 0 ? v : fmt(v), className: i === 0 ? "" : "num" })));
+      return tr;
+    }));
+    const errors = summary.errors ? summary.errors.count : 0;
+    $("summary-errors").textContent = `rows with an error: ${errors}`;
   }
 
   function axes(cols) {
@@ -133,6 +265,11 @@
     svg.replaceChildren();
     const [xk, yk, ck] = [$("x").value, $("y").value, $("c").value];
     const pts = rows.filter((r) => Number.isFinite(num(r[xk])) && Number.isFinite(num(r[yk])));
+    const plotted = $("plotted");
+    plotted.className = rows.length < rowsTotal ? "note" : "muted";
+    plotted.textContent = !rowsTotal ? "" : rows.length < rowsTotal
+      ? `plotted ${pts.length} of ${rowsTotal} points: only the first ${rows.length} rows are fetched (download CSV or Parquet for all)`
+      : `plotted ${pts.length} of ${rowsTotal} points` + (pts.length < rowsTotal ? ` (${rowsTotal - pts.length} without a numeric ${xk} or ${yk})` : "");
     if (!pts.length) return;
     const W = 800, H = 480, L = 70, B = 40, T = 10, R = 10;
     const ext = (k) => { const v = pts.map((r) => num(r[k])); let a = Math.min(...v), b = Math.max(...v); if (a === b) { a -= 0.5; b += 0.5; } return [a, b]; };
@@ -185,29 +322,85 @@
     node[parts[parts.length - 1]] = value;
   }
 
-  $("open").addEventListener("click", async () => {
-    if (!selected || !current) return;
-    $("error").textContent = "";
-    try {
-      const spec = current.spec;
-      const name = `Sweep point ${selected.index}`;
-      let source = null;
-      if (spec.design_id) source = await api(`/api/designs/${spec.design_id}`);
-      const made = await api("/api/designs", { method: "POST", body: JSON.stringify({ family: spec.family, name }) });
-      const doc = { tracked: (source || made).tracked, rolling: (source || made).rolling };
+  async function sweepCreated(job) {
+    if (job.created) return job.created;
+    const q = job.spec.design_id ? `?design_id=${encodeURIComponent(job.spec.design_id)}` : "";
+    const item = (await api(`/api/sweeps${q}`)).items.find((j) => j.id === job.id);
+    if (!item) throw new Error(`sweep ${job.id} is no longer listed`);
+    job.created = item.created;
+    return item.created;
+  }
+
+  // The revision of the base design the sweep used: the last one saved before it started.
+  async function sweptRevision(designId, createdIso) {
+    const started = new Date(createdIso).getTime();
+    for (let offset = 0; ; offset += 200) {
+      const page = await api(`/api/designs/${encodeURIComponent(designId)}/revisions?limit=200&offset=${offset}`);
+      const hit = page.items.find((r) => new Date(r.created).getTime() <= started);
+      if (hit) return hit.revision;
+      if (offset + page.items.length >= page.total || !page.items.length) break;
+    }
+    throw new Error("the revision of the base design this sweep used is no longer kept (older revisions are pruned)");
+  }
+
+  async function existing(name, family) {
+    const found = await api(`/api/designs?q=${encodeURIComponent(name)}&family=${family}&limit=200`);
+    const d = found.items.find((x) => x.name === name);
+    return d ? d.id : null;
+  }
+
+  async function pointDesign(job, row) {
+    const spec = job.spec;
+    const key = `${job.id}:${row.index}`;
+    if (opened.has(key)) return opened.get(key);
+    const name = `Sweep ${job.id.slice(0, 8)} · point ${row.index}`;
+    let id = await existing(name, spec.family);
+    if (!id) {
+      let made;
+      if (spec.design_id) {
+        const revision = await sweptRevision(spec.design_id, await sweepCreated(job));
+        made = await api(`/api/designs/${encodeURIComponent(spec.design_id)}/fork`, { method: "POST", body: JSON.stringify({ name, revision }) });
+      } else {
+        made = await api("/api/designs", { method: "POST", body: JSON.stringify({ family: spec.family, name }) });
+      }
+      const doc = { tracked: made.tracked, rolling: made.rolling };
       for (const [k, v] of Object.entries(spec.fixed || {})) setPath(doc, spec.family, k, v);
-      for (const k of Object.keys(spec.parameters)) setPath(doc, spec.family, k, selected[k]);
-      const update = { revision: made.revision, name };
+      for (const k of Object.keys(spec.parameters)) setPath(doc, spec.family, k, row[k]);
+      const update = { revision: made.revision };
       if (spec.family === "tracked") update.tracked = doc.tracked; else update.rolling = doc.rolling;
-      await api(`/api/designs/${made.id}`, { method: "PUT", body: JSON.stringify(update) });
+      try {
+        await api(`/api/designs/${made.id}`, { method: "PUT", body: JSON.stringify(update) });
+      } catch (e) {
+        // an invalid point: no half-made design left behind (it would be reused by name)
+        await api(`/api/designs/${made.id}`, { method: "DELETE" }).catch(() => {});
+        throw e;
+      }
+      id = made.id;
+    }
+    opened.set(key, id);
+    return id;
+  }
+
+  $("open").addEventListener("click", async () => {
+    if (!selected || !current || !current.spec) return;
+    $("error").textContent = "";
+    const button = $("open");
+    button.disabled = true; // one design per point: no second request while the first runs
+    try {
+      const designId = await pointDesign(current, selected);
       const a = $("studio-link");
-      a.href = `/studio/${made.id}`;
-      a.textContent = `/studio/${made.id}`;
+      a.href = `/studio/${designId}`;
+      a.textContent = `/studio/${designId}`;
       a.hidden = false;
       window.open(a.href, "_blank");
     } catch (e) { $("error").textContent = e.message; }
+    finally { button.disabled = false; }
   });
 
-  const id = new URLSearchParams(location.search).get("id");
-  if (id) { current = { id, spec: null }; follow(); }
+  const params = new URLSearchParams(location.search);
+  const designParam = params.get("design");
+  const id = params.get("id");
+  if (designParam) { $("design-id").value = designParam; }
+  if (id) { current = { id, spec: null, created: null, fill: true }; follow(); }
+  if (designParam) loadDesign(designParam, { keepForm: Boolean(id) });
 })();

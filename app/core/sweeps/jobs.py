@@ -2,10 +2,14 @@
 
 Persistence (chosen over a table: the result tables are columnar and can be large): one
 directory ``<data_dir>/sweeps/``, per job ``<id>.json`` (spec, status, progress, design id,
-timestamps; rewritten at most once a second while running) and, once the job ends (done,
-failed or cancelled), ``<id>.parquet`` with the rows computed.  A manager started later (page
-reload, server restart) loads them; a job still ``queued``/``running`` in its JSON was cut by
-a stop of the server and is reported ``failed`` ("interrupted").
+timestamps; rewritten at most once a second while running), while it runs
+``<id>.parts/part-<k>.parquet`` (the rows completed since the previous part, written at most
+every ``FLUSH_S`` seconds, each file written to a temporary name and renamed, so a stop leaves
+only whole parts) and, once the job ends (done, failed or cancelled), ``<id>.parquet`` with
+all the rows computed (the parts are then removed).  A manager started later (page reload,
+server restart) loads them; a job still ``queued``/``running`` in its JSON was cut by a stop
+of the server and is reported ``failed`` ("interrupted"), with the rows of its parts (merged
+into ``<id>.parquet``).
 
 A job runs in a thread: the vectorized analyses (``Analysis.batch``: fit, drives) in-process
 in blocks, then the per-point analyses in chunks on the executor
@@ -18,6 +22,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import shutil
 import threading
 import time
 import uuid
@@ -36,6 +41,8 @@ log = logging.getLogger(__name__)
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 VECTOR_BLOCK = 20_000
 POLL_S = 0.05
+FLUSH_S = 1.0
+"""Completed rows are appended to the job's parts at most this often (seconds)."""
 
 
 class JobNotFound(KeyError):
@@ -63,14 +70,18 @@ class SweepJob:
         self.cancel_event = threading.Event()
         self.thread: threading.Thread | None = None
         self._saved = 0.0
+        self._done_stored: int | None = None  # "done" of the JSON, until the rows are loaded
+        self._unflushed: list[np.ndarray] = []  # indices completed since the last part
+        self._flushed = 0.0
+        self._parts = 0
 
     @property
     def done_points(self) -> int:
-        return (
-            self.table.n_done
-            if self.table is not None
-            else (self.total if self.status == "done" else 0)
-        )
+        if self.table is not None:
+            return self.table.n_done
+        if self._done_stored is not None:
+            return self._done_stored
+        return self.total if self.status == "done" else 0
 
     def progress(self) -> dict[str, Any]:
         done = self.done_points
@@ -135,11 +146,60 @@ class JobManager:
             job.created, job.finished = m.get("created", job.created), m.get("finished")
             job.elapsed_s = float(m.get("elapsed_s") or 0.0)
             job.executor_kind = m.get("executor")
+            if isinstance(m.get("done"), int):
+                job._done_stored = m["done"]
             if job.status in ("queued", "running"):
-                job.status = "failed"
-                job.error = "interrupted: the server stopped while the sweep ran"
-                self._save(job)
+                self._recover(job)
             self._jobs[job.id] = job
+
+    def _parts_dir(self, job: SweepJob) -> Path:
+        return self.dir / f"{job.id}.parts"
+
+    def _part_files(self, job: SweepJob) -> list[Path]:
+        d = self._parts_dir(job)
+        return sorted(d.glob("part-*.parquet")) if d.is_dir() else []
+
+    def _recover(self, job: SweepJob) -> None:
+        """A job cut by a stop of the server: ``failed``, with the rows of its parts."""
+        job.status = "failed"
+        job._done_stored = None
+        table = None
+        try:
+            table = self.table(job)
+        except Exception:  # noqa: BLE001 - the job is still listed, without rows
+            log.exception("could not read the stored rows of sweep %s", job.id)
+        kept = table.n_done if table is not None else 0
+        job.error = (
+            "interrupted: the server stopped while the sweep ran "
+            f"({kept} of {job.total} points kept)"
+        )
+        if table is not None and self._part_files(job):
+            try:
+                self._write_final(job)
+            except Exception:  # noqa: BLE001 - the parts stay and are read instead
+                log.exception("could not merge the parts of sweep %s", job.id)
+        self._save(job)
+
+    def _write_final(self, job: SweepJob) -> None:
+        """All done rows as ``<id>.parquet``; then the parts are removed."""
+        tmp = self.dir / f"{job.id}.parquet.tmp"
+        job.table.to_parquet(tmp)
+        tmp.replace(self.dir / f"{job.id}.parquet")
+        shutil.rmtree(self._parts_dir(job), ignore_errors=True)
+
+    def _flush(self, job: SweepJob, *, force: bool = False) -> None:
+        """Append the rows completed since the last part as a new part file."""
+        if not job._unflushed or (not force and time.monotonic() - job._flushed < FLUSH_S):
+            return
+        rows = np.concatenate(job._unflushed)
+        d = self._parts_dir(job)
+        d.mkdir(exist_ok=True)
+        tmp = d / f"part-{job._parts:06d}.parquet.tmp"
+        job.table.to_parquet(tmp, rows=rows)
+        tmp.replace(d / f"part-{job._parts:06d}.parquet")
+        job._parts += 1
+        job._unflushed = []
+        job._flushed = time.monotonic()
 
     def _save(self, job: SweepJob) -> None:
         tmp = self.dir / f"{job.id}.json.tmp"
@@ -148,12 +208,16 @@ class JobManager:
         job._saved = time.monotonic()
 
     def table(self, job: SweepJob) -> Table | None:
-        """The job's rows (loaded from its Parquet file after a restart)."""
+        """The job's rows (loaded after a restart from its Parquet file, or from the parts
+        written so far when the job was interrupted)."""
         if job.table is None:
             path = self.dir / f"{job.id}.parquet"
-            if path.exists():
+            source: Path | list[Path] | None = path if path.exists() else None
+            if source is None:
+                source = self._part_files(job) or None
+            if source is not None:
                 cols = output_columns(job.spec.analyses)
-                job.table = Table.from_parquet(path, list(job.spec.parameters), cols, job.total)
+                job.table = Table.from_parquet(source, list(job.spec.parameters), cols, job.total)
         return job.table
 
     # ------------------------------------------------------------------ API
@@ -217,12 +281,26 @@ class JobManager:
         job.elapsed_s = time.monotonic() - job.started
         job.finished = _now()
         try:
-            job.table.to_parquet(self.dir / f"{job.id}.parquet")
+            self._write_final(job)
         except Exception:  # noqa: BLE001
             log.exception("could not store the rows of sweep %s", job.id)
+            try:
+                self._flush(job, force=True)  # the parts then hold them all
+            except Exception:  # noqa: BLE001
+                log.exception("could not store the last rows of sweep %s", job.id)
         self._save(job)
 
+    def _completed(self, job: SweepJob, rows) -> None:
+        """Rows just computed (``table.done`` set): stored with the next part."""
+        rows = np.asarray(rows, dtype=np.int64)
+        if rows.size:
+            job._unflushed.append(rows)
+
     def _tick(self, job: SweepJob) -> None:
+        try:
+            self._flush(job)
+        except Exception:  # noqa: BLE001 - the rows stay in memory and in the final file
+            log.exception("could not append rows of sweep %s", job.id)
         if time.monotonic() - job._saved > 1.0:
             self._save(job)
 
@@ -249,6 +327,7 @@ class JobManager:
                     table.add_error(int(rows[pos]), f"{name}: {msg}")
             if not per_point:
                 table.done[rows] = True
+                self._completed(job, rows)
             self._tick(job)
         if not per_point:
             return
@@ -291,6 +370,7 @@ class JobManager:
             for f in finished:
                 idx = pending.pop(f)
                 result = f.result()  # a lost worker is retried by Dask; other errors fail the job
+                new = []
                 for i, out, err in result:
                     if table.done[i]:
                         continue  # never twice
@@ -298,6 +378,8 @@ class JobManager:
                         table.set_value(i, k, v)
                     table.add_error(i, err)
                     table.done[i] = True
+                    new.append(i)
+                self._completed(job, new)
             self._tick(job)
 
     def _executor(self):

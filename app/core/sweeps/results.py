@@ -68,10 +68,15 @@ class Table:
             for i in idx
         ]
 
-    def arrow(self, *, done_only: bool = True):
+    def arrow(self, *, done_only: bool = True, rows: np.ndarray | None = None):
+        """The rows as a pyarrow table: the done rows (``done_only``), all rows, or the rows
+        ``rows`` (indices, e.g. a chunk just finished)."""
         import pyarrow as pa
 
-        sel = np.flatnonzero(self.done) if done_only else np.arange(self.n)
+        if rows is not None:
+            sel = np.asarray(rows, dtype=np.int64)
+        else:
+            sel = np.flatnonzero(self.done) if done_only else np.arange(self.n)
         cols: dict[str, Any] = {"index": pa.array(sel.astype(np.int64))}
         for k, v in self.inputs.items():
             vv = v[sel]
@@ -85,10 +90,11 @@ class Table:
         cols["error"] = pa.array(self.error[sel].tolist(), type=pa.string())
         return pa.table(cols)
 
-    def to_parquet(self, path_or_buf) -> None:
+    def to_parquet(self, path_or_buf, *, rows: np.ndarray | None = None) -> None:
+        """The done rows (or the rows ``rows``) as a Parquet file."""
         import pyarrow.parquet as pq
 
-        pq.write_table(self.arrow(), path_or_buf)
+        pq.write_table(self.arrow(rows=rows), path_or_buf)
 
     def parquet_bytes(self) -> bytes:
         buf = io.BytesIO()
@@ -103,14 +109,23 @@ class Table:
         return buf.getvalue()
 
     @classmethod
-    def from_parquet(cls, path: Path, inputs: list[str], outputs: dict[str, str], n: int) -> Table:
+    def from_parquet(
+        cls, path: Path | list[Path], inputs: list[str], outputs: dict[str, str], n: int
+    ) -> Table:
+        """The table of one Parquet file, or of several (the parts of a job written chunk by
+        chunk: read back as one table; a row in two parts takes the later part's values)."""
         import pyarrow.parquet as pq
 
-        t = pq.read_table(path)
-        idx = t.column("index").to_numpy()
+        paths = [path] if isinstance(path, (str, Path)) else list(path)
+        parts = [pq.read_table(p) for p in paths]
+        idx = (
+            np.concatenate([t.column("index").to_numpy() for t in parts]).astype(np.int64)
+            if parts
+            else np.zeros(0, dtype=np.int64)
+        )
         cols_in = {}
         for k in inputs:
-            vals = t.column(k).to_pylist()
+            vals = [v for t in parts for v in t.column(k).to_pylist()]
             arr = np.asarray(vals)
             if arr.dtype.kind not in "fiub":
                 arr = np.asarray(vals, dtype=object)
@@ -121,17 +136,22 @@ class Table:
             cols_in[k] = full
         table = cls(cols_in, outputs, n)
         for k, kind in outputs.items():
-            if k not in t.column_names:
-                continue
-            col = t.column(k)
-            if kind == BOOL:
-                vals = np.array(
-                    [-1 if v is None else int(v) for v in col.to_pylist()], dtype=np.int8
-                )
-            else:
-                vals = col.cast("float64").fill_null(float("nan")).to_numpy()
-            table.outputs[k][idx] = vals
-        for i, e in zip(idx, t.column("error").to_pylist(), strict=True):
+            chunks = []
+            for t in parts:
+                m = t.num_rows
+                if k not in t.column_names:
+                    chunks.append(np.full(m, -1 if kind == BOOL else np.nan))
+                    continue
+                col = t.column(k)
+                if kind == BOOL:
+                    chunks.append(np.array([-1 if v is None else int(v) for v in col.to_pylist()]))
+                else:
+                    chunks.append(col.cast("float64").fill_null(float("nan")).to_numpy())
+            if chunks:
+                vals = np.concatenate(chunks)
+                table.outputs[k][idx] = vals.astype(table.outputs[k].dtype)
+        errors = [e for t in parts for e in t.column("error").to_pylist()]
+        for i, e in zip(idx, errors, strict=True):
             table.error[int(i)] = e
         table.done[idx] = True
         return table
