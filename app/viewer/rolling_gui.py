@@ -51,8 +51,10 @@ RUN_LABELS = {
     KIND_FUNCTIONS: "Motor functions",
 }
 RUN_KINDS = {label: kind for kind, label in RUN_LABELS.items()}
-SPEED_CHOICES = (*CONSTANT_SPEEDS, "custom")
+SPEED_CUSTOM = "custom"
+SPEED_CHOICES = (*CONSTANT_SPEEDS, SPEED_CUSTOM)
 TILT_CHOICES = tuple(f"{v:g}°" for v in PAPER_TILTS_DEG)
+GAIT_STATES = ("open", "closed")
 PLAY_SPEEDS = ("0.5×", "1×", "2×", "4×", "8×", "16×")
 STATES = ("closed", "open")
 CUSTOM = "(modified)"
@@ -70,6 +72,23 @@ LINK_FIELDS = {
     "m2": ("m2 link 2 [kg]", Display("kg", 1.0, 0.005, 4)),
     "m_knee": ("m_k knee motor [kg]", Display("kg", 1.0, 0.005, 4)),
     "m_end": ("m_e end weight [kg]", Display("kg", 1.0, 0.005, 4)),
+}
+SETUP_FIELDS = {  # (part of RollingSetup, field) → (label in messages, display)
+    ("analysis", "gamma"): ("incline γ", Display("°", DEG)),
+    ("analysis", "T_c"): ("T_c", Display("N·m")),
+    ("analysis", "gamma_v"): ("γ_v", Display("N·m·s")),
+    ("analysis", "omega"): ("ω", Display("rad/s")),
+    ("run", "omega"): ("motor speed", Display("rad/s")),
+    ("run", "drive"): ("drive α̇", Display("rad/s")),
+    ("run", "t_end"): ("t_end", Display("s")),
+    ("run", "dt"): ("dt", Display("s")),
+    ("run", "T_c"): ("run T_c", Display("N·m")),
+    ("run", "gamma_v"): ("run γ_v", Display("N·m·s")),
+    ("gait", "stride"): ("stride", Display("mm", 1e3)),
+    ("gait", "step_height"): ("step height", Display("mm", 1e3)),
+    ("gait", "t_shift"): ("body shift phase", Display("s")),
+    ("gait", "t_swing"): ("swing phase", Display("s")),
+    ("gait", "cycles"): ("cycles", Display("")),
 }
 ANALYSIS_ROWS = (  # key, label, factor, format
     ("I_ball", "I_ball [kg·m²]", 1.0, ".4e"),
@@ -97,6 +116,8 @@ class RollingGui(StudioGui):
         self.link_inputs: dict[str, viser.GuiNumberHandle] = {}
         self.run_plots: dict[str, viser.GuiUplotHandle] = {}
         self.walk_plots: dict[str, viser.GuiUplotHandle] = {}
+        self.setup_inputs: dict[tuple[str, str], Any] = {}  # SETUP_FIELDS → widget
+        self.setup_messages: dict[str, viser.GuiMarkdownHandle] = {}  # part → message
 
     # -- construction ----------------------------------------------------------------------
 
@@ -183,6 +204,15 @@ class RollingGui(StudioGui):
         self.gamma_v = gui.add_number("γ_v viscous [N·m·s]", 0.0, min=0.0, step=0.0005)
         self.omega = gui.add_number("ω shell speed [rad/s]", 0.0, step=0.1)
         self.T_c.precision = self.gamma_v.precision = 4
+        self.setup_messages["analysis"] = gui.add_markdown("", visible=False)
+        self.setup_inputs.update(
+            {
+                ("analysis", "gamma"): self.gamma,
+                ("analysis", "T_c"): self.T_c,
+                ("analysis", "gamma_v"): self.gamma_v,
+                ("analysis", "omega"): self.omega,
+            }
+        )
         self.analysis = gui.add_markdown("")
         self.analysis_note = gui.add_markdown("")
         self.timing = gui.add_markdown("")
@@ -237,6 +267,17 @@ class RollingGui(StudioGui):
             self.run_T_c = gui.add_number("T_c [N·m]", 0.0, min=0.0, step=0.001)
             self.run_gamma_v = gui.add_number("γ_v [N·m·s]", DEFAULT_GAMMA_V, min=0.0, step=0.0005)
             self.run_T_c.precision = self.run_gamma_v.precision = 4
+        self.setup_messages["run"] = gui.add_markdown("", visible=False)
+        self.setup_inputs.update(
+            {
+                ("run", "omega"): self.motor_speed,
+                ("run", "drive"): self.drive,
+                ("run", "t_end"): self.t_end,
+                ("run", "dt"): self.dt,
+                ("run", "T_c"): self.run_T_c,
+                ("run", "gamma_v"): self.run_gamma_v,
+            }
+        )
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
         r = ResultPanel(gui, PLAY_SPEEDS, playback="Playback", results="Results")
         self.run_message, self.run_playback = r.message, r.playback
@@ -244,12 +285,22 @@ class RollingGui(StudioGui):
 
     def _build_walk(self) -> None:
         gui = self.gui
-        self.walk_state = gui.add_dropdown("Gait state", ("open", "closed"))
+        self.walk_state = gui.add_dropdown("Gait state", GAIT_STATES)
         self.stride = gui.add_number("Stride [mm]", 60.0, min=1.0, step=5.0)
         self.step_height = gui.add_number("Step height [mm]", 20.0, min=1.0, step=1.0)
         self.t_shift = gui.add_number("Body shift phase [s]", 0.5, min=0.01, step=0.1)
         self.t_swing = gui.add_number("Swing phase [s]", 0.5, min=0.01, step=0.1)
         self.cycles = gui.add_number("Cycles", 2, min=1, max=50, step=1)
+        self.setup_messages["gait"] = gui.add_markdown("", visible=False)
+        self.setup_inputs.update(
+            {
+                ("gait", "stride"): self.stride,
+                ("gait", "step_height"): self.step_height,
+                ("gait", "t_shift"): self.t_shift,
+                ("gait", "t_swing"): self.t_swing,
+                ("gait", "cycles"): self.cycles,
+            }
+        )
         self.walk = gui.add_button("Walk", icon=viser.Icon.WALK, color="green")
         r = ResultPanel(gui, PLAY_SPEEDS, playback="Gait playback", results="Gait")
         self.walk_message, self.walk_playback = r.message, r.playback
@@ -310,6 +361,56 @@ class RollingGui(StudioGui):
 
     def set_design_message(self, text: str) -> None:
         set_message(self.design_message, text)
+
+    # -- set-up <-> widgets ----------------------------------------------------------------
+
+    def set_setup(self, setup: Any) -> None:
+        """Show a RollingSetup (core, SI) in the Rolling, Runs and Walk tabs."""
+        for (part, name), handle in self.setup_inputs.items():
+            handle.value = self.setup_shown(part, name, getattr(getattr(setup, part), name))
+        run = setup.run
+        label = RUN_LABELS[run.kind]
+        self.run_kind.value = label if label in self.run_kind.options else self.run_kind.options[0]
+        self.show_run_kind(RUN_KINDS[self.run_kind.value])
+        self.show_speed_choice(run.omega)
+        self.tilt.value = self._tilt_option(run.lam)
+        for handle, text in zip(self.function_texts, run.functions, strict=True):
+            handle.value = text
+        self.walk_state.value = setup.gait.state
+        for message in self.setup_messages.values():
+            set_message(message, "")
+
+    @staticmethod
+    def setup_shown(part: str, name: str, si: float) -> float:
+        """A stored set-up value in its widget's unit (the Incline slider: within ±45°)."""
+        shown = SETUP_FIELDS[(part, name)][1].show(si)
+        if (part, name) == ("analysis", "gamma"):
+            shown = float(np.clip(round(shown, 9), -45.0, 45.0))
+        elif (part, name) == ("gait", "cycles"):
+            shown = int(round(shown))
+        return shown
+
+    def show_speed_choice(self, omega: float) -> None:
+        """The speed level that ``omega`` (rad/s) is, or *custom*."""
+        level = next(
+            (k for k, v in CONSTANT_SPEEDS.items() if math.isclose(v, omega, abs_tol=1e-12)),
+            SPEED_CUSTOM,
+        )
+        self.speed_choice.value = level
+
+    def _tilt_option(self, lam: float) -> str:
+        """The tilt dropdown's option for ``lam`` (rad); a tilt that is none of the paper's
+        (set through the API) becomes an option of its own, so it is shown as stored."""
+        deg = math.degrees(lam)
+        for option in self.tilt.options:
+            if math.isclose(tilt_degrees(option), deg, abs_tol=1e-9):
+                return option
+        option = f"{deg:.6g}°"
+        self.tilt.options = (*TILT_CHOICES, option)
+        return option
+
+    def set_setup_message(self, part: str, text: str) -> None:
+        set_message(self.setup_messages[part], text)
 
     # -- analysis --------------------------------------------------------------------------
 
@@ -419,6 +520,11 @@ class RollingGui(StudioGui):
     def _fill_plots(self, plots: dict, folder: Any, series: dict) -> None:
         coloured = {key: (*entry, COLORS) for key, entry in series.items()}
         fill_plots(self.gui, plots, folder, coloured)
+
+
+def tilt_degrees(option: str) -> float:
+    """The tilt (degrees) an option of the Lateral tilt dropdown stands for ("8.3°" → 8.3)."""
+    return float(option.removesuffix("°"))
 
 
 def _slider_value(deg: float) -> float:

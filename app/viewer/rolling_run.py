@@ -79,10 +79,12 @@ def preset(name: str) -> RollingDesign:
 
 
 def matching_preset(design: RollingDesign) -> str | None:
-    """The preset this design equals (unchanged since it was started), if any."""
-    data = design.model_dump()
+    """The preset this design's robot equals (unchanged since it was started), if any; the
+    set-up of the Rolling, Runs and Walk tabs (``setup``) is not part of the robot."""
+    keep = {"setup"}
+    data = design.model_dump(exclude=keep)
     for name, candidate in core_design.PRESETS.items():
-        if candidate.family == design.family and candidate.model_dump() == data:
+        if candidate.family == design.family and candidate.model_dump(exclude=keep) == data:
             return name
     return None
 

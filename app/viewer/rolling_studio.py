@@ -2,11 +2,19 @@
 
 Flow of an edit (a slider, a dropdown, a number; guarded by the session): the new design
 is validated by the core (``RollingDesign``), the core's geometry and ``analyze`` (both
-models) are shown (the legs, the CM marker, the readout and the table), then it is saved
-(``designs.update(..., base_revision=...)``; a conflict reloads the stored design).
-That path does no integration, so it stays well under a frame; the new design is drawn
-before it is saved, so the disk never delays what the user sees (the timings are shown in
-the *Rolling* tab and kept in :attr:`RollingStudio.last_timing`).
+models) are shown (the legs, the CM marker, the readout and the table) at once, then its
+save is scheduled: a :class:`~app.viewer.save_throttle.SaveThrottle` stores the design
+shown (``designs.update(..., base_revision=...)``; a conflict reloads the stored design)
+at most once per ``SAVE_DELAY_S`` while a slider is dragged, and the last value is always
+saved — when the timer fires, or when the tab closes. So a drag makes a few revisions, not
+one per slider event, and the disk never delays what the user sees (the timings are shown
+in the *Rolling* tab and kept in :attr:`RollingStudio.last_timing`).
+
+The *Rolling*, *Runs* and *Walk* tabs' inputs are the design's ``setup``
+(:class:`~app.core.rolling.design.RollingSetup`): an edit is validated by the core the
+same way (a refused value shows a message naming the field and the widget shows the
+stored value again) and saved through the same throttle; a reload shows them as stored.
+A set-up edit leaves the results alone (they belong to the robot, not to its set-up).
 
 Runs and gaits happen on the session's own worker thread
 (:class:`~app.viewer.run_worker.RunWorker`), outside the session lock, so editing and
@@ -18,6 +26,7 @@ plays whichever result was loaded last (a run or a gait). A design edit leaves t
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import threading
@@ -30,7 +39,7 @@ import numpy as np
 
 from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
-from app.viewer.callbacks import named
+from app.viewer.callbacks import named, same_value
 from app.viewer.expressions import check_feedback
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Trajectory
@@ -40,12 +49,14 @@ from app.viewer.rolling_gui import (
     LINK_FIELDS,
     RUN_KINDS,
     RUN_LABELS,
+    SETUP_FIELDS,
     SHELL_FIELDS,
-    TILT_CHOICES,
     RollingGui,
+    tilt_degrees,
 )
 from app.viewer.rolling_scene import RollingScene
 from app.viewer.run_worker import RunWorker
+from app.viewer.save_throttle import SaveThrottle
 from app.viewer.studio_base import StudioBase
 
 log = logging.getLogger(__name__)
@@ -78,7 +89,8 @@ def _condensed(warnings: tuple[str, ...]) -> str:
 @dataclass(frozen=True)
 class Timing:
     """Wall-clock times (s) of the last design edit: validate, save, analyze, redraw.
-    What the user waits for is validate + analyze + redraw (the save comes after)."""
+    What the user waits for is validate + analyze + redraw (the save comes after, throttled:
+    ``save`` is 0 until the save that stores the edit is done)."""
 
     validate: float
     save: float
@@ -126,6 +138,16 @@ class RollingStudio(StudioBase):
         self.last_timing: Timing | None = None
         self._redraw_s = 0.0
         self._texts = list(rr.PAPER_SQUARE_MOTORS)
+        # what the widgets and the scene show: the stored design plus the edits whose
+        # (throttled) save is still pending
+        self.current: RollingDesign | None = None
+        self.saves = 0  # saves done (tests count them)
+        self.saver = SaveThrottle(
+            session,
+            self._save_now,
+            what="saving the design",
+            on_schedule=lambda: self.show_save_state("saving"),
+        )
         self._presets = rr.presets_for(self.rolling.family)
         self.worker = RunWorker(
             session,
@@ -148,6 +170,12 @@ class RollingStudio(StudioBase):
 
     @property
     def rolling(self) -> RollingDesign:
+        """The design shown (the stored one plus any edit not saved yet)."""
+        return self.current if self.current is not None else self.stored
+
+    @property
+    def stored(self) -> RollingDesign:
+        """The design as stored (the session's copy of the last save)."""
         return self.session.design.rolling
 
     # -- construction ----------------------------------------------------------------------
@@ -164,7 +192,6 @@ class RollingStudio(StudioBase):
         self.geometry = rr.geometry(d)
         self.scene = RollingScene(self.client.scene, self.geometry)
         self.show_save_state("saved")
-        self.gui.show_run_kind(rr.KIND_CONSTANT)
         self.reload()
         self._wire()
         self.reset_camera()
@@ -184,10 +211,12 @@ class RollingStudio(StudioBase):
             handle.on_update(guard(self._shell_callback(name)))
         for name, handle in g.link_inputs.items():
             handle.on_update(guard(self._link_callback(name)))
-        for handle in (g.gamma, g.T_c, g.gamma_v, g.omega):
-            handle.on_update(guard(named("updating the analysis", lambda _e: self.refresh())))
+        for (part, name), handle in g.setup_inputs.items():
+            handle.on_update(guard(self._setup_callback(part, name)))
         g.run_kind.on_update(guard(self._on_run_kind))
         g.speed_choice.on_update(guard(self._on_speed_choice))
+        g.tilt.on_update(guard(named("changing the tilt", self._on_tilt)))
+        g.walk_state.on_update(guard(named("changing the gait state", self._on_walk_state)))
         for i, handle in enumerate(g.function_texts):
             handle.on_update(guard(self._function_callback(i)))
         g.load_square.on_click(guard(named("loading the square path", self._on_load_square)))
@@ -206,20 +235,31 @@ class RollingStudio(StudioBase):
         )
 
     def reload(self) -> None:
-        """Show the stored design in every widget and in the scene (connect, conflict)."""
+        """Show the stored design in every widget and in the scene (connect, conflict): an
+        edit whose save was pending is dropped (the conflict notice says so)."""
+        self.saver.drop()
+        self.current = self.stored
         self._show_preset()
         self.gui.set_design_message("")
+        self._show_setup()
         self._leave_results()
         self._show_design(self.rolling)
         self._show_timing(Timing(0.0, 0.0, self.analysis.elapsed_s, self._redraw_s), None)
 
+    def _show_setup(self) -> None:
+        setup = self.rolling.setup
+        self.gui.set_setup(setup)
+        self._texts = list(setup.run.functions)  # stored ones parse: no error to show
+        for i in range(len(self._texts)):
+            self.gui.set_function_message(i, "")
+
     # -- design edits ----------------------------------------------------------------------
 
     def _edit(self, what: str, change: Any, revert: Any) -> bool:
-        """Validate ``change(data)`` of the stored design with the core, show it, save it.
+        """Validate ``change(data)`` of the shown design with the core, show it, save it soon.
 
-        The new design is drawn and analysed before it is saved: what the user sees never
-        waits for the disk. A save that fails reloads the stored design (the session's
+        The new design is drawn and analysed at once; its save is throttled
+        (:meth:`_save_now`). A save that fails reloads the stored design (the session's
         conflict handling) or reports the error, so the view never keeps a design that
         the store refused without saying so."""
         started = time.perf_counter()
@@ -236,15 +276,50 @@ class RollingStudio(StudioBase):
         self.gui.set_design_message("")
         self._leave_results()
         self._show_design(new)
-        shown = time.perf_counter()
-        if not self.session.save(lambda design: design.model_copy(update={"rolling": new})):
-            return False
-        saved = time.perf_counter()
+        self.current = new
+        self.saver.schedule()
         self._show_preset_label()
         self._show_timing(
-            Timing(validated - started, saved - shown, self.analysis.elapsed_s, self._redraw_s),
-            saved - shown,
+            Timing(validated - started, 0.0, self.analysis.elapsed_s, self._redraw_s), None
         )
+        return True
+
+    def _save_now(self) -> None:
+        """Store the shown design (the throttle's save; on the session lock)."""
+        new = self.current
+        closed = self.session.closed.is_set()
+        if new is None or self.session.design is None:
+            return
+        if new.model_dump() == self.stored.model_dump():  # e.g. a slider moved and back
+            if not closed:
+                self.show_save_state("saved")
+            return
+        started = time.perf_counter()
+        if not self.session.save(lambda design: design.model_copy(update={"rolling": new})):
+            return
+        self.saves += 1
+        save_s = time.perf_counter() - started
+        if self.last_timing is not None:
+            self.last_timing = dataclasses.replace(self.last_timing, save=save_s)
+            if not closed:
+                self._show_timing(self.last_timing, save_s)
+
+    def _edit_setup(self, part: str, what: str, updates: dict[str, Any], revert: Any) -> bool:
+        """Validate a change of the set-up's ``part`` (analysis, run, gait) with the core,
+        keep it and save it soon; refused: ``revert()`` and a message naming the field."""
+        data = self.rolling.model_dump()
+        data["setup"][part].update(updates)
+        try:
+            new = rr.validate(data)
+        except rr.DesignError as exc:
+            revert()
+            self.gui.set_setup_message(
+                part, "⚠ " + md_escape(f"{what}: {exc}") + " — kept the stored value."
+            )
+            return False
+        self.gui.set_setup_message(part, "")
+        self.current = new
+        self.saver.schedule()
         return True
 
     def _show_design(self, rolling: RollingDesign) -> None:
@@ -266,18 +341,15 @@ class RollingStudio(StudioBase):
         )
 
     def _analyze(self, rolling: RollingDesign | None = None) -> rr.Analysis:
-        g = self.gui
+        rolling = self.rolling if rolling is None else rolling
+        a = rolling.setup.analysis
         self.analysis = rr.analyze_both(
-            self.rolling if rolling is None else rolling,
-            gamma=math.radians(float(g.gamma.value)),
-            T_c=max(float(g.T_c.value), 0.0),
-            gamma_v=max(float(g.gamma_v.value), 0.0),
-            omega=float(g.omega.value),
+            rolling, gamma=a.gamma, T_c=a.T_c, gamma_v=a.gamma_v, omega=a.omega
         )
         return self.analysis
 
     def refresh(self) -> None:
-        """Re-analyze for new incline/friction inputs (nothing to save)."""
+        """Re-analyze for new incline/friction inputs (the design's ``setup.analysis``)."""
         a = self._analyze()
         t0 = time.perf_counter()
         self.gui.show_analysis(self.geometry, a)
@@ -299,7 +371,12 @@ class RollingStudio(StudioBase):
         if name not in self._presets:  # "(modified)" is a state, not a choice
             self._show_preset_label()
             return
-        self._edit(f"preset {name}", lambda _d: rr.preset(name).model_dump(), lambda: None)
+        # a preset replaces the robot, not the set-up of the Rolling, Runs and Walk tabs
+        self._edit(
+            f"preset {name}",
+            lambda d: rr.preset(name).model_dump() | {"setup": d["setup"]},
+            lambda: None,
+        )
         self._show_preset()
 
     def _edit_widget(
@@ -388,27 +465,109 @@ class RollingStudio(StudioBase):
         on_link.__name__ = f"updating {name}"
         return on_link
 
-    # -- runs ------------------------------------------------------------------------------
+    # -- set-up ----------------------------------------------------------------------------
 
-    def _run_kind(self) -> str:
-        return RUN_KINDS[self.gui.run_kind.value]
+    def _setup_callback(self, part: str, name: str):
+        label, display = SETUP_FIELDS[(part, name)]
+
+        def on_setup(event: Any) -> None:
+            shown = event.target.value
+            value = display.store(shown)
+            stored = getattr(getattr(self.rolling.setup, part), name)
+            if same_value(value, stored):
+                return
+
+            def revert() -> None:
+                event.target.value = self.gui.setup_shown(part, name, stored)
+
+            unit = f" {display.unit}" if display.unit else ""
+            if not self._edit_setup(part, f"{label} = {shown:g}{unit}", {name: value}, revert):
+                return
+            if part == "analysis":
+                self.refresh()
+            elif (part, name) == ("run", "omega"):
+                self.gui.show_speed_choice(value)
+
+        on_setup.__name__ = f"updating setup.{part}.{name}"
+        return on_setup
 
     def _on_run_kind(self, event: Any) -> None:
-        kind = RUN_KINDS[event.target.value]
-        self.gui.show_run_kind(kind)
+        stored = self.rolling.setup.run.kind
+        kind = RUN_KINDS.get(event.target.value)
+        if kind is None or kind == stored:
+            return
         t_end, dt = RUN_DEFAULTS[kind]
+
+        def revert() -> None:
+            event.target.value = RUN_LABELS[stored]
+
+        if not self._edit_setup(
+            "run", f"run {kind}", {"kind": kind, "t_end": t_end, "dt": dt}, revert
+        ):
+            return
+        self.gui.show_run_kind(kind)
         self.gui.t_end.value = t_end
         self.gui.dt.value = dt
 
     def _on_speed_choice(self, event: Any) -> None:
         choice = event.target.value
-        if choice in rr.CONSTANT_SPEEDS:
-            self.gui.motor_speed.value = rr.CONSTANT_SPEEDS[choice]
+        if choice not in rr.CONSTANT_SPEEDS:  # "custom": type the speed below
+            return
+        value = rr.CONSTANT_SPEEDS[choice]
+        stored = self.rolling.setup.run.omega
+
+        def revert() -> None:
+            self.gui.show_speed_choice(stored)
+
+        if self._edit_setup("run", f"speed {choice}", {"omega": value}, revert):
+            self.gui.motor_speed.value = value
+
+    def _on_tilt(self, event: Any) -> None:
+        stored = self.rolling.setup.run.lam
+        try:
+            lam = math.radians(tilt_degrees(event.target.value))
+        except ValueError:
+            lam = math.nan  # refused by the core below
+        if same_value(lam, stored):
+            return
+
+        def revert() -> None:
+            event.target.value = self.gui._tilt_option(stored)
+
+        self._edit_setup("run", f"tilt λ = {event.target.value}", {"lam": lam}, revert)
+
+    def _on_walk_state(self, event: Any) -> None:
+        stored = self.rolling.setup.gait.state
+        state = event.target.value
+        if state == stored:
+            return
+
+        def revert() -> None:
+            event.target.value = stored
+
+        self._edit_setup("gait", f"gait state {state}", {"state": state}, revert)
+
+    def _save_functions(self) -> None:
+        """Store the motor functions shown that parse (one that does not keeps its stored
+        text; its message under the input says why)."""
+        stored = self.rolling.setup.run.functions
+        texts = tuple(
+            text if rr.check_expression(text).ok else old
+            for text, old in zip(self._texts, stored, strict=True)
+        )
+        if texts != stored:
+            self._edit_setup("run", "motor functions", {"functions": texts}, lambda: None)
+
+    # -- runs ------------------------------------------------------------------------------
+
+    def _run_kind(self) -> str:
+        return RUN_KINDS[self.gui.run_kind.value]
 
     def _function_callback(self, index: int):
         def on_text(event: Any) -> None:
             self._texts[index] = event.target.value
-            self._check_function(index)
+            if self._check_function(index):
+                self._save_functions()
 
         on_text.__name__ = f"checking motor {index + 1}'s function"
         return on_text
@@ -425,6 +584,7 @@ class RollingStudio(StudioBase):
             self._texts[i] = text
             self.gui.function_texts[i].value = text
             self._check_function(i)
+        self._save_functions()
 
     def _run_request(self) -> rr.RunRequest | None:
         g = self.gui
@@ -436,13 +596,13 @@ class RollingStudio(StudioBase):
                     "⚠ fix motor " + ", ".join(str(i + 1) for i in bad) + " first (see above)."
                 )
                 return None
-        tilt = TILT_CHOICES.index(g.tilt.value) if g.tilt.value in TILT_CHOICES else 0
+        # the widgets (what the user sees; a refused value was put back to the stored one)
         return rr.RunRequest(
             kind=kind,
             t_end=float(g.t_end.value),
             dt=float(g.dt.value),
             omega=float(g.motor_speed.value),
-            lam=math.radians(rr.PAPER_TILTS_DEG[tilt]),
+            lam=math.radians(tilt_degrees(g.tilt.value)),
             drive=float(g.drive.value),
             functions=tuple(self._texts),
             T_c=float(g.run_T_c.value),
@@ -502,7 +662,9 @@ class RollingStudio(StudioBase):
             self.gui.set_walk_message(text)
 
     def _stale(self, design: RollingDesign) -> bool:
-        return design.model_dump() != self.rolling.model_dump()
+        """The robot changed since the job started (a set-up edit does not count)."""
+        keep = {"setup"}
+        return design.model_dump(exclude=keep) != self.rolling.model_dump(exclude=keep)
 
     def _show_run(self, r: rr.RunResult, design: RollingDesign) -> None:
         if self._stale(design):
@@ -659,6 +821,11 @@ class RollingStudio(StudioBase):
         self.camera.place(self.scene.robot_position(), centre + direction * extent * 1.3, centre)
 
     # -- teardown --------------------------------------------------------------------------
+
+    def _close(self) -> None:
+        """Save an edit still pending (a tab closed right after a drag), then stop."""
+        self.saver.close()
+        super()._close()
 
     def _forget_results(self) -> None:
         self.run_result = None

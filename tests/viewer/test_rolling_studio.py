@@ -10,10 +10,11 @@ import viser.transforms as tf
 
 from app.core.designs import Design, new_design
 from app.core.rolling import analyze
-from app.core.rolling.design import LegMass, RollingDesign
+from app.core.rolling.design import LegMass, RollingDesign, RollingSetup
 from app.core.rolling.mass import mass_properties
 from app.viewer import rolling_run as rr
 from app.viewer import rolling_scene as rs
+from app.viewer.markdown import md_escape
 from app.viewer.rolling_gui import RUN_LABELS
 from app.viewer.rolling_studio import RollingStudio
 from tests.viewer.fake_browser import wait_for
@@ -87,7 +88,7 @@ def test_hip_slider_saves_and_moves_the_cm_at_once(viewer, repo, make_rolling, o
     assert _readout_theta(studio) == pytest.approx(math.degrees(expected["theta_mc"]), abs=0.006)
     assert _joint_handles(studio.scene) == pytest.approx(saved.rolling.joint_positions())
     assert studio.scene.cm.position == pytest.approx(tuple(mass_properties(saved.rolling).mc))
-    assert "Saved · revision 2" in studio.gui.save_state.content
+    wait_for(lambda: "Saved · revision 2" in studio.gui.save_state.content, what="saved state")
     assert studio.gui.preset.value == "(modified)"
     timing = studio.last_timing  # the split the Rolling tab shows (figures: bench/)
     assert timing is not None and 0 < timing.analyze < timing.shown <= timing.total
@@ -255,7 +256,7 @@ def test_motor_function_editor_shows_errors_inline(viewer, make_rolling, open_br
     browser.set_value(gui.run_kind, RUN_LABELS[rr.KIND_FUNCTIONS])
     wait_for(lambda: gui.functions_folder.visible, what="the function editor")
     browser.set_value(gui.function_texts[1], "IF(time-5: 1, 1, 0")
-    wait_for(lambda: gui.function_messages[1].visible, what="the parse error")
+    wait_for(lambda: "^" in gui.function_messages[1].content, what="the parse error")
     assert "column" in gui.function_messages[1].content and "^" in gui.function_messages[1].content
     browser.click(gui.run)
     wait_for(lambda: "fix motor 2" in gui.run_message.content, what="the run refused")
@@ -438,12 +439,38 @@ def test_run_geometry_helpers():
     assert info.value.loc == ("motors", 3)
 
 
-def test_every_edit_is_shown_and_saved(viewer, repo, make_rolling, open_browser):
-    """20 slider edits: each is shown (a new timing split) and saved (20 revisions); the
-    latency figures are bench/bench_viewer_rolling.py's."""
+class _HandTimer:
+    """A save timer the test fires itself (no clock): ``SaveThrottle.timer_factory``."""
+
+    made: list[_HandTimer] = []
+
+    def __init__(self, delay_s: float, fn) -> None:
+        self.delay_s, self.fn, self.cancelled = delay_s, fn, False
+        self.daemon, self.name = True, ""
+        _HandTimer.made.append(self)
+
+    def start(self) -> None:
+        pass
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+    def fire(self) -> None:
+        if not self.cancelled:
+            self.fn()
+
+
+def test_a_slider_drag_is_shown_at_once_and_saved_coalesced(
+    viewer, repo, make_rolling, open_browser
+):
+    """20 hip-slider edits: each is shown at once (a new timing split, the joints drawn),
+    one save stores the last of them; edits still pending when the tab closes are saved
+    then. The latency figures are bench/bench_viewer_rolling.py's."""
     design = make_rolling()
     browser, session = open_browser(design.id)
     studio = session.view
+    _HandTimer.made = []
+    studio.saver.timer_factory = _HandTimer
     for angle in range(31, 51):
         before = studio.last_timing
         browser.set_value(studio.gui.hips[2], float(angle))
@@ -451,5 +478,233 @@ def test_every_edit_is_shown_and_saved(viewer, repo, make_rolling, open_browser)
             lambda b=before: studio.last_timing is not b and studio.last_timing,
             what="the edit to be shown",
         )
-    assert repo.get(design.id).revision == 21
-    assert repo.get(design.id).rolling.legs[2].hip_angle == pytest.approx(math.radians(50.0))
+        shown = studio.rolling.joint_positions()
+        assert _joint_handles(studio.scene) == pytest.approx(shown)  # redrawn at once
+        assert studio.rolling.legs[2].hip_angle == pytest.approx(math.radians(angle))
+    assert len(_HandTimer.made) == 1  # one save for the whole drag, not yet due
+    assert repo.get(design.id).revision == 1 and studio.saver.pending
+    assert "Saving" in studio.gui.save_state.content
+    _HandTimer.made[0].fire()  # the timer's save: on the session lock, the last value
+    saved = _wait_saved(repo, design.id, 2)
+    assert saved.rolling.legs[2].hip_angle == pytest.approx(math.radians(50.0))
+    assert saved.rolling == studio.rolling and studio.saves == 1
+    wait_for(lambda: "Saved · revision 2" in studio.gui.save_state.content, what="saved state")
+    assert studio.last_timing.save > 0
+
+    # a slider moved and back: the save finds nothing to store
+    browser.set_value(studio.gui.hips[2], 45.0)
+    wait_for(lambda: len(_HandTimer.made) == 2, what="the next save scheduled")
+    browser.set_value(studio.gui.hips[2], 50.0)
+    wait_for(lambda: studio.rolling == saved.rolling, what="the slider back")
+    _HandTimer.made[1].fire()
+    wait_for(lambda: not studio.saver.pending, what="the save done")
+    assert repo.get(design.id).revision == 2
+
+    # edits pending when the tab closes are saved by the session's closer
+    for angle in (20.0, 21.0, 22.0):
+        browser.set_value(studio.gui.hips[0], angle)
+    browser.set_value(studio.gui.gamma, 5.0)  # a set-up edit, same throttle
+    wait_for(
+        lambda: (
+            studio.rolling.setup.analysis.gamma == pytest.approx(math.radians(5.0))
+            and studio.rolling.legs[0].hip_angle == pytest.approx(math.radians(22.0))
+        ),
+        what="the last edits shown",
+    )
+    assert repo.get(design.id).revision == 2  # the third timer never fires
+    browser.close()
+    assert session.disposed.wait(10)
+    stored = repo.get(design.id)
+    assert stored.revision == 3
+    assert stored.rolling.legs[0].hip_angle == pytest.approx(math.radians(22.0))
+    assert stored.rolling.setup.analysis.gamma == pytest.approx(math.radians(5.0))
+    assert session.errors == []
+
+
+def test_setup_edits_are_saved_and_restored_on_reload(viewer, repo, make_rolling, open_browser):
+    design = make_rolling()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    g = studio.gui
+    # Rolling tab
+    browser.set_value(g.gamma, 10.0)
+    browser.set_value(g.T_c, 0.002)
+    browser.set_value(g.gamma_v, 0.001)
+    browser.set_value(g.omega, 1.5)
+    # Runs tab: speed (custom), tilt, drive, the motor functions, t_end, dt, friction
+    browser.set_value(g.motor_speed, 3.5)
+    wait_for(lambda: g.speed_choice.value == "custom", what="custom speed")
+    browser.set_value(g.tilt, "8.3°")
+    browser.set_value(g.drive, 1.5)
+    browser.set_value(g.run_kind, RUN_LABELS[rr.KIND_FUNCTIONS])
+    wait_for(lambda: studio.rolling.setup.run.kind == "functions", what="the run kind")
+    assert g.t_end.value == 80.0  # the kind's default duration
+    functions = ("2*sin(time)", "1", "STEP(time, 0, 0, 2, 1)", "-1")
+    for handle, text in zip(g.function_texts, functions, strict=True):
+        browser.set_value(handle, text)
+    wait_for(lambda: studio.rolling.setup.run.functions == functions, what="the functions")
+    browser.set_value(g.function_texts[3], "IF(time-1: 1, 2")  # does not parse: not stored
+    browser.set_value(g.t_end, 12.0)
+    browser.set_value(g.dt, 0.04)
+    browser.set_value(g.run_T_c, 0.001)
+    browser.set_value(g.run_gamma_v, 0.02)
+    # Walk tab
+    browser.set_value(g.walk_state, "closed")
+    browser.set_value(g.stride, 80.0)  # mm
+    browser.set_value(g.step_height, 25.0)
+    browser.set_value(g.t_shift, 0.4)
+    browser.set_value(g.t_swing, 0.7)
+    browser.set_value(g.cycles, 3)
+
+    rad = math.radians
+    expected = {
+        "analysis": {"gamma": rad(10.0), "T_c": 0.002, "gamma_v": 0.001, "omega": 1.5},
+        "run": {
+            "kind": "functions",
+            "omega": 3.5,
+            "lam": rad(8.3),
+            "drive": 1.5,
+            "functions": functions,
+            "t_end": 12.0,
+            "dt": 0.04,
+            "T_c": 0.001,
+            "gamma_v": 0.02,
+        },
+        "gait": {
+            "state": "closed",
+            "stride": 0.08,
+            "step_height": 0.025,
+            "t_shift": 0.4,
+            "t_swing": 0.7,
+            "cycles": 3,
+        },
+    }
+
+    def stored_setup():
+        return repo.get(design.id).rolling.setup.model_dump()
+
+    def matches(setup: dict) -> bool:
+        return all(
+            setup[part][k] == (pytest.approx(v) if isinstance(v, float) else v)
+            for part, fields in expected.items()
+            for k, v in fields.items()
+        )
+
+    wait_for(lambda: matches(stored_setup()), what="the set-up saved")
+    wait_for(lambda: not studio.saver.pending, what="no save pending")
+    assert session.errors == []
+    assert "^" in g.function_messages[3].content  # the bad text's error stays inline
+    revision = repo.get(design.id).revision
+    assert 2 <= revision < 2 + 21  # fewer revisions than edits is the throttle's business
+
+    # the analysis uses the stored incline and friction
+    a = expected["analysis"]
+    rigorous = analyze(design.rolling, model="rigorous", **a)
+    browser.close()  # reload: a new client shows the stored set-up
+    _, again = open_browser(design.id)
+    g2 = again.view.gui
+    assert again.errors == []
+    assert g2.gamma.value == pytest.approx(10.0)
+    assert (g2.T_c.value, g2.gamma_v.value, g2.omega.value) == pytest.approx((0.002, 0.001, 1.5))
+    assert f"{rigorous['phi_ddot']:.4g}" in g2.analysis.content
+    assert g2.run_kind.value == RUN_LABELS[rr.KIND_FUNCTIONS] and g2.functions_folder.visible
+    assert not g2.constant_folder.visible
+    assert g2.motor_speed.value == pytest.approx(3.5) and g2.speed_choice.value == "custom"
+    assert g2.tilt.value == "8.3°" and g2.drive.value == pytest.approx(1.5)
+    assert tuple(h.value for h in g2.function_texts) == functions
+    assert (g2.t_end.value, g2.dt.value) == pytest.approx((12.0, 0.04))
+    assert (g2.run_T_c.value, g2.run_gamma_v.value) == pytest.approx((0.001, 0.02))
+    assert g2.walk_state.value == "closed"
+    assert (g2.stride.value, g2.step_height.value) == pytest.approx((80.0, 25.0))
+    assert (g2.t_shift.value, g2.t_swing.value, g2.cycles.value) == pytest.approx((0.4, 0.7, 3))
+    assert again.view.gui.preset.value == "sqr-default"  # the set-up is not the robot
+    assert again.design.revision == revision  # showing it saved nothing
+
+
+def test_a_stored_level_speed_shows_its_level(viewer, repo, make_rolling, open_browser):
+    design = make_rolling()
+    browser, session = open_browser(design.id)
+    g = session.view.gui
+    browser.set_value(g.speed_choice, "fast")
+    wait_for(lambda: g.motor_speed.value == pytest.approx(4.0), what="the level's speed")
+    saved = wait_for(
+        lambda: (d := repo.get(design.id)).rolling.setup.run.omega == 4.0 and d, what="saved"
+    )
+    browser.close()
+    _, again = open_browser(design.id)
+    assert again.view.gui.speed_choice.value == "fast"
+    assert again.view.gui.motor_speed.value == pytest.approx(4.0)
+    assert saved.rolling.setup.run.kind == "constant"
+
+
+def test_bad_setup_values_are_refused_naming_the_field(viewer, repo, make_rolling, open_browser):
+    design = make_rolling()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    g = studio.gui
+    cases = (  # widget, bad value, tab, field named, value shown again
+        (g.t_end, -1.0, "run", "setup.run.t_end", 20.0),
+        (g.dt, 50.0, "run", "setup.run.dt", 0.02),
+        (g.gamma, 60.0, "analysis", "setup.analysis.gamma", 0.0),
+        (g.T_c, -0.5, "analysis", "setup.analysis.T_c", 0.0),
+        (g.cycles, 0, "gait", "setup.gait.cycles", 2),
+        (g.stride, 0.0, "gait", "setup.gait.stride", 60.0),
+    )
+    for handle, bad, part, field, kept in cases:
+        message = g.setup_messages[part]
+        browser.set_value(handle, bad)
+        named = md_escape(field)  # the message is markdown
+        wait_for(lambda f=named, m=message: f in m.content, what=f"the message naming {field}")
+        assert "kept the stored value" in message.content
+        wait_for(lambda h=handle, k=kept: h.value == pytest.approx(k), what=f"{field} reverted")
+    assert not studio.saver.pending and repo.get(design.id).revision == 1
+    assert studio.rolling.setup == repo.get(design.id).rolling.setup
+    browser.set_value(g.stride, 70.0)  # a good value clears the tab's message
+    wait_for(lambda: not g.setup_messages["gait"].visible, what="the message cleared")
+    wait_for(lambda: repo.get(design.id).rolling.setup.gait.stride == 0.07, what="saved")
+    assert session.errors == []
+
+
+def test_a_design_stored_before_the_setup_loads_with_the_defaults(viewer, repo, open_browser):
+    document = new_design("sqr", "sqr-default", name="Old").model_dump(mode="json")
+    del document["rolling"]["setup"]  # as stored before the set-up existed
+    design = repo.create(Design.model_validate(document))
+    assert design.rolling.setup == RollingSetup()
+    browser, session = open_browser(design.id)
+    g = session.view.gui
+    assert session.errors == []
+    assert g.gamma.value == 0.0 and g.run_kind.value == RUN_LABELS[rr.KIND_CONSTANT]
+    assert g.speed_choice.value == "medium" and g.motor_speed.value == pytest.approx(2.0)
+    assert g.tilt.value == "15.3°" and (g.t_end.value, g.dt.value) == (20.0, 0.02)
+    assert g.run_gamma_v.value == pytest.approx(rr.DEFAULT_GAMMA_V)
+    assert tuple(h.value for h in g.function_texts) == rr.PAPER_SQUARE_MOTORS
+    assert (g.walk_state.value, g.stride.value, g.cycles.value) == ("open", 60.0, 2)
+    browser.set_value(g.cycles, 4)
+    saved = _wait_saved(repo, design.id, 2)
+    assert saved.rolling.setup.gait.cycles == 4
+
+
+def test_a_setup_edit_keeps_the_run_and_a_preset_keeps_the_setup(
+    viewer, repo, make_rolling, open_browser
+):
+    design = make_rolling("sqr", "sqr-prototype")
+    browser, session = open_browser(design.id)
+    studio = session.view
+    g = studio.gui
+    browser.set_value(g.t_end, 2.0)
+    wait_for(lambda: studio.rolling.setup.run.t_end == 2.0, what="t_end")
+    browser.click(g.run)
+    wait_for(lambda: studio.jobs >= 1, what="the run")
+    assert studio.run_result is not None
+    browser.set_value(g.gamma, 5.0)  # the incline is not the robot: the run stays
+    wait_for(lambda: studio.rolling.setup.analysis.gamma > 0, what="the incline")
+    assert studio.run_result is not None and studio.loaded == "run"
+    browser.set_value(g.preset, "sqr-default")
+    wait_for(lambda: studio.rolling.legs[0].name == "front-left", what="the preset")
+    assert studio.rolling.setup.run.t_end == 2.0  # the preset replaced the robot only
+    assert studio.rolling.setup.analysis.gamma == pytest.approx(math.radians(5.0))
+    wait_for(
+        lambda: repo.get(design.id).rolling.legs[0].name == "front-left", what="the preset saved"
+    )
+    assert repo.get(design.id).rolling.setup.run.t_end == 2.0
+    assert g.preset.value == "sqr-default"

@@ -53,7 +53,12 @@ __all__ = [
     "LegMass",
     "PRESETS",
     "PRESET_DESCRIPTIONS",
+    "AnalysisSetup",
+    "GaitSetup",
     "RollingDesign",
+    "RollingSetup",
+    "RunKind",
+    "RunSetup",
     "Shell",
     "State",
     "get_preset",
@@ -243,6 +248,157 @@ class LegMass(BaseModel):
     )
 
 
+# ------------------------------------------------------------------ set-up
+RunKind = Literal["constant", "square", "circle", "functions"]
+"""``constant``: constant motor speed (planar, Fig. 13); ``square``: the paper's square
+path (four motor functions, 3-D model); ``circle``: a circular path at a lateral tilt λ
+(Fig. 15a); ``functions``: four motor functions of ``time`` (3-D model)."""
+
+#: The paper's four motor functions of the square path (section 3), as printed; the same
+#: strings as ``app.core.rolling.trajectories.PAPER_SQUARE_MOTORS`` (which imports this
+#: module, so they cannot be imported from there).
+_PAPER_SQUARE_MOTORS = (
+    "IF( time-19 : 1 , 5 , IF( time-38 : -1 , 5 , IF( time-57 : -1 , 5 , IF( time-76 : 1 , 5 , 0 ) ) ) ) )",
+    "IF( time-19 : 1 , 5 , IF( time-38 : 1 , 5 , IF( time-57 : -1 , 5 , IF( time-76 : -1 , 5 , 0 ) ) ) ) )",
+    "IF( time-19 : -1 , 5 , IF( time-38 : 1 , 5 , IF( time-57 : 1 , 5 , IF( time-76 : -1 , 5 , 0 ) ) ) ) )",
+    "IF( time-19 : -1 , 5 , IF( time-38 : -1 , 5 , IF( time-57 : 1 , 5 , IF( time-76 : 1 , 5 , 0 ) ) ) ) )",
+)
+MotorFunction = Annotated[
+    str,
+    Field(
+        min_length=1,
+        max_length=4000,
+        description="Leg motor speed (rad/s, relative to the shell) as a motion function of "
+        "`time` (docs/motion-language.md).",
+    ),
+]
+
+
+class AnalysisSetup(BaseModel):
+    """The inputs of the rolling analysis (the studio's *Rolling* tab; ``analyze``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    gamma: float = _f(
+        0.0,
+        "Incline of the ground (> 0 uphill towards +x). Bounded by ±45° (π/4), the range "
+        "of the studio's slider. Default 0 (level ground).",
+        "\\gamma",
+        "rad",
+        ge=-_PI / 4,
+        le=_PI / 4,
+    )
+    T_c: float = _f(0.0, "Coulomb rolling-friction torque. Default 0.", "T_c", "N·m", ge=0, le=100)
+    gamma_v: float = _f(
+        0.0, "Viscous rolling-friction coefficient. Default 0.", "\\gamma_v", "N·m·s", ge=0, le=100
+    )
+    omega: float = _f(
+        0.0,
+        "Shell rolling speed at which the viscous friction is evaluated. Default 0.",
+        "\\omega",
+        "rad/s",
+        ge=-1e3,
+        le=1e3,
+    )
+
+
+class RunSetup(BaseModel):
+    """A run of the studio's *Runs* tab (``app.core.rolling.trajectories``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    kind: RunKind = Field(
+        "constant",
+        description="Which run: `constant` motor speed, the paper's `square` path, a "
+        "`circle` at the tilt `lam`, or the four motor `functions` (the CQR: `constant` only).",
+    )
+    omega: float = _f(
+        2.0,
+        "Constant-speed run: speed of the leg motors relative to the shell. Default 2 rad/s "
+        "(the `medium` level).",
+        "\\omega",
+        "rad/s",
+        ge=-1e3,
+        le=1e3,
+    )
+    lam: float = _f(
+        math.radians(15.3),
+        "Circular path: lateral tilt λ of the legs' assembly. Default 15.3°, the first of the "
+        "paper's tilts (Fig. 15a: 15.3°, 12.1°, 8.3°, 5.7°); bounded by ±80° as the core.",
+        "\\lambda",
+        "rad",
+        ge=-math.radians(80.0),
+        le=math.radians(80.0),
+    )
+    drive: float = _f(
+        2.0,
+        "Circular path: drive motor speed relative to the shell. Default 2 rad/s.",
+        "\\dot\\alpha",
+        "rad/s",
+        ge=-1e3,
+        le=1e3,
+    )
+    functions: tuple[MotorFunction, MotorFunction, MotorFunction, MotorFunction] = Field(
+        _PAPER_SQUARE_MOTORS,
+        description="Motor-function run: the four leg motors' speeds as motion functions of "
+        "`time` (rad/s). Default the paper's square path.",
+    )
+    t_end: float = _f(
+        20.0,
+        "Duration of the run (at most 600 s, the core's bound). Default 20 s.",
+        "t_{end}",
+        "s",
+        gt=0,
+        le=600,
+    )
+    dt: float = _f(
+        0.02, "Output step of the run. Default 0.02 s.", "\\Delta t", "s", ge=1e-4, le=10
+    )
+    T_c: float = _f(
+        0.0, "Coulomb rolling-friction torque of the run. Default 0.", "T_c", "N·m", ge=0, le=100
+    )
+    gamma_v: float = _f(
+        0.01,
+        "Viscous rolling resistance of the run. Default 0.01 N·m·s (the core's "
+        "`DEFAULT_GAMMA_V`: the legs' swing dies out in ~10 s on the default SQR).",
+        "\\gamma_v",
+        "N·m·s",
+        ge=0,
+        le=100,
+    )
+
+
+class GaitSetup(BaseModel):
+    """The crawl gait of the studio's *Walk* tab (``app.core.rolling.walking.crawl_gait``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    state: State = Field("open", description="State the robot walks in. Default `open`.")
+    stride: float = _f(0.06, "Stride of a step. Default 0.06 m.", "s", "m", gt=0, le=1)
+    step_height: float = _f(
+        0.02, "Height a swinging foot is lifted. Default 0.02 m.", "h", "m", gt=0, le=0.5
+    )
+    t_shift: float = _f(
+        0.5, "Duration of a body-shift phase. Default 0.5 s.", "t_{shift}", "s", gt=0, le=60
+    )
+    t_swing: float = _f(
+        0.5, "Duration of a swing phase. Default 0.5 s.", "t_{swing}", "s", gt=0, le=60
+    )
+    cycles: int = Field(2, ge=1, le=50, description="Gait cycles planned (1-50). Default 2.")
+
+
+class RollingSetup(BaseModel):
+    """What the studio's *Rolling*, *Runs* and *Walk* tabs are set to, stored with the
+    design so that a reload shows them again. Not part of the robot: presets leave it
+    alone and ``matching_preset`` ignores it."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    analysis: AnalysisSetup = Field(default_factory=AnalysisSetup)
+    run: RunSetup = Field(default_factory=RunSetup)
+    gait: GaitSetup = Field(default_factory=GaitSetup)
+
+
 def _default_legs() -> list[Leg]:
     """The default legged SQR: hips at (±0.03, ±0.04, −0.02) m, all in the drive pose."""
     legs = []
@@ -317,6 +473,11 @@ class RollingDesign(BaseModel):
         max_length=4,
         description="Explicit leg mass centres instead of `legs` (give one of the two).",
     )
+    setup: RollingSetup = Field(
+        default_factory=RollingSetup,
+        description="The studio's analysis, run and gait set-up (stored designs from before "
+        "it existed get the defaults).",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -342,6 +503,11 @@ class RollingDesign(BaseModel):
             field = "leg_masses"
         if not total > 0:
             raise ValueError(f"{field}: the total leg mass must be positive (got {total} kg)")
+        if self.family == "cqr" and self.setup.run.kind != "constant":
+            raise ValueError(
+                f"setup.run.kind: the CQR runs only at constant motor speed, not "
+                f"{self.setup.run.kind!r}"
+            )
         if self.state == "closed":
             self._check_inside()
         return self

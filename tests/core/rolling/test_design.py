@@ -10,9 +10,13 @@ from app.core.rolling.design import (
     DEFAULT_PRESET,
     PRESET_DESCRIPTIONS,
     PRESETS,
+    AnalysisSetup,
+    GaitSetup,
     Leg,
     LegMass,
     RollingDesign,
+    RollingSetup,
+    RunSetup,
     Shell,
     get_preset,
     leg_joint_positions,
@@ -206,3 +210,102 @@ def test_default_inner_radius_is_checked_against_a_smaller_outer_radius():
 
     with pytest.raises(ValidationError, match="R2"):
         Shell(R1=0.05)
+
+
+# ------------------------------------------------------------------ set-up
+def test_setup_defaults_are_what_the_studio_showed_and_the_cores():
+    from app.core.rolling import trajectories
+
+    s = RollingSetup()
+    assert s.analysis == AnalysisSetup(gamma=0.0, T_c=0.0, gamma_v=0.0, omega=0.0)
+    run = s.run
+    assert (run.kind, run.t_end, run.dt, run.drive) == ("constant", 20.0, 0.02, 2.0)
+    assert run.omega == trajectories.SPEED_LEVELS["medium"]
+    assert run.lam == pytest.approx(math.radians(trajectories.PAPER_TILTS_DEG[0]))
+    assert run.functions == tuple(trajectories.PAPER_SQUARE_MOTORS)
+    assert (run.T_c, run.gamma_v) == (0.0, trajectories.DEFAULT_GAMMA_V)
+    assert s.gait == GaitSetup(
+        state="open", stride=0.06, step_height=0.02, t_shift=0.5, t_swing=0.5, cycles=2
+    )
+    assert RollingDesign().setup == s
+    assert all(p.setup == s for p in PRESETS.values())
+
+
+@pytest.mark.parametrize("model", [AnalysisSetup, RunSetup, GaitSetup])
+def test_every_setup_number_is_bounded_and_documented(model):
+    schema = model.model_json_schema()
+    for name, prop in schema["properties"].items():
+        assert prop.get("description"), name
+        if prop.get("type") in ("number", "integer"):
+            lo = prop.get("minimum", prop.get("exclusiveMinimum"))
+            hi = prop.get("maximum", prop.get("exclusiveMaximum"))
+            assert lo is not None and hi is not None, name
+            if prop["type"] == "number":
+                assert prop.get("unit") in {"rad", "rad/s", "N·m", "N·m·s", "s", "m"}, name
+
+
+def test_setup_round_trips_through_json():
+    setup = RollingSetup.model_validate(
+        {
+            "analysis": {"gamma": 0.1, "T_c": 0.002, "gamma_v": 0.001, "omega": 1.5},
+            "run": {
+                "kind": "functions",
+                "omega": 3.5,
+                "lam": math.radians(8.3),
+                "drive": 1.5,
+                "functions": ["2*sin(time)", "1", "-1", "STEP(time, 0, 0, 2, 1)"],
+                "t_end": 12.0,
+                "dt": 0.04,
+                "T_c": 0.001,
+                "gamma_v": 0.02,
+            },
+            "gait": {"state": "closed", "stride": 0.08, "cycles": 3},
+        }
+    )
+    d = RollingDesign(setup=setup)
+    back = RollingDesign.model_validate_json(d.model_dump_json())
+    assert back == d and back.setup == setup
+    assert back.setup.gait.step_height == 0.02  # omitted: the default
+    # the design's copies keep it
+    assert d.opened().setup == setup and d.with_hip_angles(0.2).setup == setup
+
+
+def test_a_design_without_setup_loads_with_the_defaults():
+    data = RollingDesign().model_dump(mode="json")
+    del data["setup"]  # stored before the set-up existed
+    assert RollingDesign.model_validate(data).setup == RollingSetup()
+    from app.core.designs import new_design
+    from app.core.documents import load_design
+
+    doc = new_design("cqr", "cqr-default").model_dump(mode="json")
+    del doc["rolling"]["setup"]
+    assert load_design(doc).rolling.setup == RollingSetup()
+
+
+@pytest.mark.parametrize(
+    ("setup", "field"),
+    [
+        ({"analysis": {"gamma": 1.0}}, "setup.analysis.gamma"),
+        ({"analysis": {"T_c": -1}}, "setup.analysis.T_c"),
+        ({"run": {"kind": "zigzag"}}, "setup.run.kind"),
+        ({"run": {"t_end": 0}}, "setup.run.t_end"),
+        ({"run": {"t_end": 601}}, "setup.run.t_end"),
+        ({"run": {"dt": float("nan")}}, "setup.run.dt"),
+        ({"run": {"functions": ["1", "1", "1"]}}, "setup.run.functions"),
+        ({"run": {"functions": ["1", "1", "1", ""]}}, "setup.run.functions.3"),
+        ({"gait": {"cycles": 0}}, "setup.gait.cycles"),
+        ({"gait": {"state": "half"}}, "setup.gait.state"),
+        ({"gait": {"colour": 1}}, "setup.gait.colour"),
+    ],
+)
+def test_bad_setup_names_the_field(setup, field):
+    with pytest.raises(ValidationError) as e:
+        RollingDesign.model_validate({"setup": setup})
+    assert field in _errors(e.value)
+
+
+def test_the_cqr_runs_only_at_constant_speed():
+    with pytest.raises(ValidationError, match="setup.run.kind: the CQR"):
+        RollingDesign.model_validate({"family": "cqr", "setup": {"run": {"kind": "square"}}})
+    d = RollingDesign.model_validate({"family": "cqr", "setup": {"run": {"t_end": 5}}})
+    assert d.setup.run.t_end == 5
