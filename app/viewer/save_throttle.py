@@ -1,7 +1,7 @@
 """Throttled saving of a session's edits: at most one save per :data:`SAVE_DELAY_S` while a
 slider is dragged, and the last state is always saved (also when the tab closes).
 
-The mechanism of the tracked studio's Fit tab (``tracked_fit_panel.FitPanel.schedule_save``,
+Used by the tracked studio's Fit tab (``tracked_fit_panel.FitPanel.schedule_save``,
 ``flush``, ``close``), as a piece any studio can own: an edit is shown at once and calls
 :meth:`SaveThrottle.schedule`; the first edit of a burst starts a timer, the timer's
 :meth:`flush` (on the session lock, through ``session.call``) saves whatever is current

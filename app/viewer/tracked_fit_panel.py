@@ -4,7 +4,7 @@ A joint, pipe or elbow change is validated by the core, re-checked (``check_fit`
 redrawn at once (poses and colours of the existing handles, in one atomic update); a drive
 set-up or colour choice changes no pose, so it only recolours the parts checked last. The
 design is saved through the studio's save path, throttled to one save per
-:data:`SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
+:data:`~app.viewer.save_throttle.SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
 the tab closes), so a drag does not make hundreds of revisions.
 
 Drive margins (issue 4 §5): every check also computes the six positioning drives' holding
@@ -15,7 +15,6 @@ drive's margin instead of by clearance.
 
 from __future__ import annotations
 
-import logging
 import math
 import threading
 import time
@@ -32,6 +31,7 @@ from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Playback, Trajectory
+from app.viewer.save_throttle import SaveThrottle
 from app.viewer.tracked_fit_gui import ANGLE, COLOUR_CLEARANCE, COLOUR_MARGIN, set_slider
 from app.viewer.tracked_fit_scene import clearance_colour, drive_colours, part_colours
 from app.viewer.tracked_scene import TrackedScene
@@ -39,12 +39,10 @@ from app.viewer.tracked_scene import TrackedScene
 if TYPE_CHECKING:
     from app.viewer.tracked_studio import TrackedStudio
 
-log = logging.getLogger(__name__)
 
 # One worker for the whole process: envelopes are cached per mechanism by the core, so
 # sessions share the computation and own no thread for it.
 _ENVELOPES = ThreadPoolExecutor(max_workers=1, thread_name_prefix="studio-envelope")
-SAVE_DELAY_S = 0.3  # fit edits: at most one save per this while a slider is dragged
 ELBOW_STRAIGHT = 0.5  # m of straight run drawn before and after the elbow
 ELBOW_ANIMATION_S = 4.0  # duration of the drive through the elbow
 
@@ -74,8 +72,12 @@ class FitPanel:
         self._checked_joints: Joints | None = None  # the joints of ``view`` and ``margins``
         self.timings: deque[tuple[float, float]] = deque(maxlen=200)  # (check s, redraw s)
         self.saves = 0  # fit saves done
-        self._pending = False
-        self._timer: threading.Timer | None = None
+        self._saver = SaveThrottle(
+            studio.session,
+            self._store,
+            what="saving the fit",
+            on_schedule=lambda: studio.show_save_state("saving"),
+        )
         self._worst_shown = False
         cid = studio.session.client_id
         self.elbow_clock = Playback(
@@ -153,8 +155,7 @@ class FitPanel:
 
     def reload(self) -> None:
         """Show the stored joints, pipe and elbow (connect, conflict); drops a pending save."""
-        self._cancel_timer()
-        self._pending = False
+        self._saver.drop()
         d = self.studio.tracked
         self.joints, self.pipe, self.elbow, self.drives = d.joints, d.pipe, d.elbow, d.drives
         g = self.gui
@@ -451,20 +452,15 @@ class FitPanel:
 
     def schedule_save(self) -> None:
         """Save soon (throttled while a slider is dragged; the last state is saved)."""
-        self._pending = True
-        self.studio.show_save_state("saving")
-        if self._timer is None:
-            self._timer = threading.Timer(SAVE_DELAY_S, self._flush_from_timer)
-            self._timer.daemon = True
-            self._timer.start()
-
-    def _flush_from_timer(self) -> None:
-        self.session.call(named("saving the fit", lambda: self.flush()))
+        self._saver.schedule()
 
     def flush(self) -> None:
-        """Save the pending joints/pipe/elbow now (through the session's save path)."""
-        self._cancel_timer()
-        self._pending = False
+        """Save the shown joints/pipe/elbow/drives now (autofit, the throttle's timer)."""
+        self._saver.cancel()
+        self._store()
+
+    def _store(self) -> None:
+        """Through the session's save path, unless the design already holds them."""
         if self._matches_design():  # e.g. a slider moved and back: nothing to store
             if not self.session.closed.is_set():
                 self.studio.show_save_state("saved")
@@ -486,22 +482,12 @@ class FitPanel:
             and d.drives == self.drives
         )
 
-    def _cancel_timer(self) -> None:
-        timer, self._timer = self._timer, None
-        if timer is not None:
-            timer.cancel()
-
     # -- teardown ------------------------------------------------------------------------
 
     def close(self) -> None:
         """Save a pending edit (a tab closed right after a drag) and stop the clock."""
         self.elbow_clock.close()
-        self._cancel_timer()
-        if self._pending and self.session.design is not None:
-            try:
-                self.flush()
-            except Exception:
-                log.exception("session %s: saving the last fit edit failed", self.session.client_id)
+        self._saver.close()
         self.view = None
         self.animation = None
 

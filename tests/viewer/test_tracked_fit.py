@@ -17,7 +17,7 @@ from app.core.tracked.pipes import Pipe, pipe_mesh
 from app.viewer import tracked_fit_scene as fs
 from app.viewer import tracked_run as run
 from app.viewer import tracked_scene as ts
-from app.viewer.tracked_fit_panel import SAVE_DELAY_S
+from app.viewer.save_throttle import SAVE_DELAY_S
 from tests.viewer.fake_browser import wait_for
 
 GREEN, AMBER, RED = fs.GREEN, fs.AMBER, fs.RED
