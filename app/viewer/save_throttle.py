@@ -1,8 +1,8 @@
 """Throttled saving of a session's edits: at most one save per :data:`SAVE_DELAY_S` while a
 slider is dragged, and the last state is always saved (also when the tab closes).
 
-Used by the tracked studio's Fit tab (``tracked_fit_panel.FitPanel.schedule_save``,
-``flush``, ``close``), as a piece any studio can own: an edit is shown at once and calls
+Owned by the tracked studio's Fit tab (``tracked_fit_panel.FitPanel``) and the rolling
+studio: an edit is shown at once and calls
 :meth:`SaveThrottle.schedule`; the first edit of a burst starts a timer, the timer's
 :meth:`flush` (on the session lock, through ``session.call``) saves whatever is current
 then, so one drag makes a handful of revisions instead of one per slider event. A burst
