@@ -1,11 +1,11 @@
-"""Benchmark of the rolling studio: a leg slider → validate → save → analyze → redraw (run:
+"""Benchmark of the rolling studio: a leg slider → validate → analyze → redraw → save (run:
 python bench/bench_viewer_rolling.py [--edits N]).
 
 Prints wall-clock figures only; nothing here asserts on them. On a real viser server (port
 0) with the studio's session and the design in a temporary SQLite store (as in production),
 driven by ``app.viewer.headless``'s client: every edit moves one hip slider by a degree and
 waits until the session has shown it; the session's own split (``RollingStudio.last_timing``:
-validate, analyze both models, redraw, save) is what the Rolling tab displays.
+validate, analyze both models, redraw; the throttled save) is what the Rolling tab displays.
 """
 
 from __future__ import annotations
@@ -48,8 +48,12 @@ def edits(n: int, family: str) -> None:
             spread("send → shown (session side, incl. the socket)", round_trips)
             spread("validate + analyze + redraw (shown)", [t.shown for t in timings])
             spread("analyze (both models)", [t.analyze for t in timings])
-            spread("save (SQLite, after the redraw)", [t.save for t in timings])
-            print(f"  revisions stored: {repo.get(design.id).revision - 1} for {n} edits")
+            # The saves are throttled (app/viewer/save_throttle.py): wait for the last one.
+            wait_for(lambda: not studio.saver.pending, timeout=10)
+            saved = [t.save for t in timings if t.save > 0] or [studio.last_timing.save]
+            spread("save (SQLite, throttled, after the redraw)", saved)
+            revisions = repo.get(design.id).revision - 1
+            print(f"  revisions stored: {revisions} for {n} edits (coalesced while dragging)")
         finally:
             if client is not None:
                 client.close()
