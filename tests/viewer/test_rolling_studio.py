@@ -207,7 +207,11 @@ def test_constant_run_plays_traces_and_stops_on_disconnect(viewer, make_rolling,
     browser.set_value(gui.run_playback.time, 2.5)  # scrub: pauses and jumps
     wait_for(lambda: not studio.playback.playing, what="pause on scrub")
     wait_for(lambda: studio.playback.time == pytest.approx(2.5), what="seek")
-    assert studio.scene.robot.position[0] == pytest.approx(np.interp(2.5, r.t, r.x))
+    # the clock's time is set before the seek's frame is drawn: wait for the frame
+    wait_for(
+        lambda: studio.scene.robot.position[0] == pytest.approx(np.interp(2.5, r.t, r.x)),
+        what="the robot drawn at 2.5 s",
+    )
     # the drawn legs' mass centre is the core's: the legs' rotation maps the design's CM
     # onto the run's com
     i = int(np.searchsorted(r.t, 2.5))

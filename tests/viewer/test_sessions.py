@@ -117,7 +117,11 @@ def test_run_play_and_disconnect_releases_the_session(viewer, make_design, open_
     wait_for(lambda: not studio.playback.playing, what="pause on scrub")
     wait_for(lambda: studio.playback.time == pytest.approx(1.0), what="seek")
     expected = studio.trajectory.pose_at(1.0)
-    assert studio.scene.robot.position[1] == pytest.approx(expected.y)
+    # the clock's time is set before the seek's frame is drawn: wait for the frame
+    wait_for(
+        lambda: studio.scene.robot.position[1] == pytest.approx(expected.y),
+        what="the robot drawn at 1 s",
+    )
 
     browser.close()
     wait_for(lambda: session.client_id not in viewer.sessions(), what="session removed")

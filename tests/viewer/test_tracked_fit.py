@@ -447,9 +447,15 @@ def test_playback_moves_the_mechanism(viewer, make_design, open_browser):
     browser.set_value(studio.gui.time, 1.0)
     wait_for(lambda: studio.playback.time == pytest.approx(1.0), what="seek")
     pose = studio.trajectory.pose_at(1.0)
-    body = _world(studio, "body")
-    # the very mechanism moved by C's displacement (heading about the body centre)
-    assert body[:3, 3] - body0[:3, 3] == pytest.approx([pose.x, pose.y, pose.z], abs=1e-9)
+    # the very mechanism moved by C's displacement (heading about the body centre); the
+    # clock's time is set before the seek's frame is drawn: wait for the frame
+    wait_for(
+        lambda: (
+            _world(studio, "body")[:3, 3] - body0[:3, 3]
+            == pytest.approx([pose.x, pose.y, pose.z], abs=1e-9)
+        ),
+        what="the mechanism drawn at 1 s",
+    )
     assert session.client.scene.get_handle_by_name(ts.NODE_PATH) is not None
     assert session.errors == []
 
