@@ -1,6 +1,6 @@
 """The rolling quadrupeds' studio in a real browser: landing page → SQR studio, the scene
-(shell, legs, CM marker), a hip slider moving θ_mc, a square run with its path traced, the
-crawl gait animating. Screenshots in test-artifacts/browser/ (look at them)."""
+(shell, legs, CM marker), a hip slider moving θ_mc, the constant-speed, square and circular
+runs played back (the run set-up surviving a reload), the crawl gait animating. Screenshots in test-artifacts/browser/ (look at them)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from app.viewer import rolling_scene as rs
@@ -201,6 +202,90 @@ def test_square_run_plays_with_the_path_traced(live, new_page, artifacts):
     assert counts["red"] > 150, counts  # the traced path
     frame.locator(".uplot").nth(0).scroll_into_view_if_needed()
     screenshot(page, artifacts, "rolling-05-run-plots")
+
+
+def _choose_run(frame: Any, label: str) -> None:
+    frame.get_by_label("Run", exact=True).click()
+    frame.get_by_role("option", name=label).click()
+
+
+def _robot_x_y(frame: Any) -> tuple[float, float]:
+    x, y, _ = node_position(frame, rs.NODE_ROBOT)
+    return x, y
+
+
+def test_constant_and_circular_runs_play_and_the_run_set_up_survives_a_reload(
+    live, new_page, artifacts
+):
+    page, frame, session = _open_studio(live, new_page, "Constant and circle runs")
+    close_webgl_notice(frame)
+    frame.get_by_role("tab", name="Runs").click()
+
+    # constant motor speed (the default run): rolls straight along +x
+    frame.get_by_role("button", name="Run", exact=True).click()
+    wait_for(lambda: session.view.jobs >= 1, timeout=30, what="the constant run")
+    assert session.errors == [] and session.view.run_result.kind == "constant"
+    frame.get_by_text(re.compile("ω·R1")).first.wait_for()
+    assert frame.locator(".uplot").count() == 5
+    r = session.view.run_result
+    session.call(session.view.playback.seek, float(r.t[-1]))
+    wait_js(
+        frame,
+        f"() => window.__viserMutable.nodeRefFromName['{rs.NODE_ROBOT}'].position.x > "
+        f"{float(r.x[-1]) - 1e-6}",
+        what="the browser to show the end of the constant run",
+    )
+    x, y = _robot_x_y(frame)
+    assert x == pytest.approx(float(r.x[-1]), abs=1e-6) and abs(y) < 1e-3 * x  # straight
+    screenshot(page, artifacts, "rolling-06-constant-run")
+
+    # circular path: the tilted legs turn it
+    _choose_run(frame, "Circular path (tilt λ)")
+    wait_for(lambda: session.view.gui.circle_folder.visible, what="the circle inputs")
+    frame.get_by_role("button", name="Run", exact=True).click()
+    wait_for(lambda: session.view.jobs >= 2, timeout=60, what="the circular run")
+    assert session.errors == [] and session.view.run_result.kind == "circle"
+    frame.get_by_text(re.compile("quasi-static R1/tan λ")).first.wait_for()
+    c = session.view.run_result
+    half = float(c.t[len(c.t) // 2])
+    session.call(session.view.playback.seek, half)
+    i = int(np.searchsorted(c.t, half))
+    wait_js(
+        frame,
+        f"() => Math.abs(window.__viserMutable.nodeRefFromName['{rs.NODE_ROBOT}'].position.y"
+        f" - {float(np.interp(half, c.t, c.y))}) < 1e-6",
+        what="the browser to show the circle run's middle",
+    )
+    # off the straight line by the turned heading (the path bends to one side)
+    assert abs(c.heading[i] - c.heading[0]) > 0.1 and abs(_robot_x_y(frame)[1]) > 1e-3
+    capture_scene(page, frame, artifacts, "rolling-07-circle-run", SCENE_BOX, robot=False)
+
+    # the run set-up is part of the design: a reload shows the circular run again
+    design_id = session.design_id
+    wait_for(
+        lambda: (
+            live.request("GET", f"/api/designs/{design_id}")[1]["rolling"]["setup"]["run"]["kind"]
+            == "circle"
+        ),
+        what="the run kind saved",
+    )
+    page.reload()
+    frame = viewer_frame(page)
+    wait_for_scene(frame, NODES)
+    reloaded = wait_for(
+        lambda: next(
+            (
+                s
+                for s in live.viewer.sessions().values()
+                if s.design_id == design_id and s is not session and s.view
+            ),
+            None,
+        ),
+        what="the reloaded page's session",
+    )
+    assert reloaded.view.gui.run_kind.value == "Circular path (tilt λ)"
+    frame.get_by_role("tab", name="Runs").click()
+    assert frame.get_by_label("Run", exact=True).input_value() == "Circular path (tilt λ)"
 
 
 def test_gait_view_animates(live, new_page, artifacts):
