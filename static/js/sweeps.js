@@ -2,9 +2,8 @@
 // from the studio's "Sweeps" button), list the design's earlier sweeps (GET /api/sweeps?design_id=),
 // follow a sweep's progress (`?id=<sweep>`), plot its rows (SVG; "plotted N of M" when only the
 // first rows are fetched), show its summary statistics (`?summary=true`) and open a point in the
-// studio: a design made once per point (named "Sweep <id> · point <i>", reused on later clicks)
-// from the base design as it was swept (the design's revision saved last before the sweep
-// started: fork of that revision) or the family's default, with the fixed and the point's values.
+// studio: POST /api/sweeps/{id}/points/{index}/design makes the point's design on the server
+// (once per point, from the design as it was swept, with the fixed and the point's values).
 "use strict";
 // api (errors "status: field: message"): common.js
 (() => {
@@ -28,13 +27,12 @@
   };
   const ROWS = 20000; // rows fetched (and plotted) per poll: the first ones
   let analyses = null; // [{name, families, description, outputs}] once loaded
-  let current = null; // {id, spec, created}
+  let current = null; // {id, spec} of the sweep followed
   let rows = [];
   let rowsTotal = 0;
   let selected = null;
   let timer = null;
   let base = null; // the stored base design shown ({id, name, family}) or null
-  const opened = new Map(); // "<sweep id>:<point index>" → design id made for that point
 
   function addAnalysis(name) {
     const list = $("analyses").value.split(",").map((x) => x.trim()).filter(Boolean);
@@ -104,14 +102,14 @@
     $("history").tBodies[0].replaceChildren(...items.map((j) => {
       const tr = document.createElement("tr");
       tr.dataset.sweepId = j.id;
-      if (current && current.id === j.id) { tr.className = "current"; current.created = j.created; }
+      if (current && current.id === j.id) tr.className = "current";
       const p = j.progress;
       const size = p.done === p.total ? `${p.total} points` : `${p.done} / ${p.total} points`;
       const link = Object.assign(document.createElement("a"), {
         href: `?design=${encodeURIComponent(base.id)}&id=${encodeURIComponent(j.id)}`,
         textContent: "open",
       });
-      link.addEventListener("click", (ev) => { ev.preventDefault(); openSweep(j.id, j.created); });
+      link.addEventListener("click", (ev) => { ev.preventDefault(); openSweep(j.id); });
       const cell = (text) => Object.assign(document.createElement("td"), { textContent: text });
       const open = document.createElement("td");
       open.append(link);
@@ -120,8 +118,8 @@
     }));
   }
 
-  function openSweep(id, created) {
-    current = { id, spec: null, created: created || null, fill: true };
+  function openSweep(id) {
+    current = { id, spec: null, fill: true };
     selected = null;
     $("point").hidden = true;
     updateUrl();
@@ -176,7 +174,7 @@
       if ($("n").value) spec.n = Number($("n").value);
       if ($("seed").value) spec.seed = Number($("seed").value);
       const created = await api("/api/sweeps", { method: "POST", body: JSON.stringify(spec) });
-      current = { id: created.id, spec, created: null };
+      current = { id: created.id, spec };
       selected = null;
       $("point").hidden = true;
       updateUrl();
@@ -314,80 +312,16 @@
     plot();
   }
 
-  function setPath(doc, family, path, value) {
-    const root = family === "tracked" ? "tracked" : "rolling";
-    const parts = (path.startsWith("tracked.") || path.startsWith("rolling.") ? path : `${root}.${path}`).split(".");
-    let node = doc;
-    for (const p of parts.slice(0, -1)) node = node[p];
-    node[parts[parts.length - 1]] = value;
-  }
-
-  async function sweepCreated(job) {
-    if (job.created) return job.created;
-    const q = job.spec.design_id ? `?design_id=${encodeURIComponent(job.spec.design_id)}` : "";
-    const item = (await api(`/api/sweeps${q}`)).items.find((j) => j.id === job.id);
-    if (!item) throw new Error(`sweep ${job.id} is no longer listed`);
-    job.created = item.created;
-    return item.created;
-  }
-
-  // The revision of the base design the sweep used: the last one saved before it started.
-  async function sweptRevision(designId, createdIso) {
-    const started = new Date(createdIso).getTime();
-    for (let offset = 0; ; offset += 200) {
-      const page = await api(`/api/designs/${encodeURIComponent(designId)}/revisions?limit=200&offset=${offset}`);
-      const hit = page.items.find((r) => new Date(r.created).getTime() <= started);
-      if (hit) return hit.revision;
-      if (offset + page.items.length >= page.total || !page.items.length) break;
-    }
-    throw new Error("the revision of the base design this sweep used is no longer kept (older revisions are pruned)");
-  }
-
-  async function existing(name, family) {
-    const found = await api(`/api/designs?q=${encodeURIComponent(name)}&family=${family}&limit=200`);
-    const d = found.items.find((x) => x.name === name);
-    return d ? d.id : null;
-  }
-
-  async function pointDesign(job, row) {
-    const spec = job.spec;
-    const key = `${job.id}:${row.index}`;
-    if (opened.has(key)) return opened.get(key);
-    const name = `Sweep ${job.id.slice(0, 8)} · point ${row.index}`;
-    let id = await existing(name, spec.family);
-    if (!id) {
-      let made;
-      if (spec.design_id) {
-        const revision = await sweptRevision(spec.design_id, await sweepCreated(job));
-        made = await api(`/api/designs/${encodeURIComponent(spec.design_id)}/fork`, { method: "POST", body: JSON.stringify({ name, revision }) });
-      } else {
-        made = await api("/api/designs", { method: "POST", body: JSON.stringify({ family: spec.family, name }) });
-      }
-      const doc = { tracked: made.tracked, rolling: made.rolling };
-      for (const [k, v] of Object.entries(spec.fixed || {})) setPath(doc, spec.family, k, v);
-      for (const k of Object.keys(spec.parameters)) setPath(doc, spec.family, k, row[k]);
-      const update = { revision: made.revision };
-      if (spec.family === "tracked") update.tracked = doc.tracked; else update.rolling = doc.rolling;
-      try {
-        await api(`/api/designs/${made.id}`, { method: "PUT", body: JSON.stringify(update) });
-      } catch (e) {
-        // an invalid point: no half-made design left behind (it would be reused by name)
-        await api(`/api/designs/${made.id}`, { method: "DELETE" }).catch(() => {});
-        throw e;
-      }
-      id = made.id;
-    }
-    opened.set(key, id);
-    return id;
-  }
-
   $("open").addEventListener("click", async () => {
-    if (!selected || !current || !current.spec) return;
+    if (!selected || !current) return;
     $("error").textContent = "";
     const button = $("open");
-    button.disabled = true; // one design per point: no second request while the first runs
+    button.disabled = true;
     try {
-      const designId = await pointDesign(current, selected);
+      // the server makes the point's design from the sweep as it ran, once per point (201),
+      // and gives the same design again on later clicks (200)
+      const url = `/api/sweeps/${encodeURIComponent(current.id)}/points/${selected.index}/design`;
+      const designId = (await api(url, { method: "POST" })).id;
       const a = $("studio-link");
       a.href = `/studio/${designId}`;
       a.textContent = `/studio/${designId}`;
@@ -401,6 +335,6 @@
   const designParam = params.get("design");
   const id = params.get("id");
   if (designParam) { $("design-id").value = designParam; }
-  if (id) { current = { id, spec: null, created: null, fill: true }; follow(); }
+  if (id) { current = { id, spec: null, fill: true }; follow(); }
   if (designParam) loadDesign(designParam, { keepForm: Boolean(id) });
 })();

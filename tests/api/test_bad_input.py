@@ -112,6 +112,7 @@ BASES: dict[tuple[str, str], Any] = {
         "parameters": {"pipe.diameter": {"grid": [0.2, 0.3, 2]}},
         "analyses": ["fit"],
     },
+    ("post", "/api/sweeps/{sweep_id}/points/{index}/design"): {"name": "point"},
     ("post", "/api/optimize"): {
         "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.06}},
         "objective": "envelope.round_min_diameter",
@@ -164,6 +165,21 @@ def design(client) -> dict:
     r = client.post("/api/designs", json={"name": "target", "family": "tracked"})
     assert r.status_code == 201, r.text
     return r.json()
+
+
+@pytest.fixture(scope="module")
+def sweep(client) -> dict:
+    """A finished sweep (the routes of its points need one)."""
+    r = client.post("/api/sweeps", json=BASES[("post", "/api/sweeps")])
+    assert r.status_code == 202, r.text
+    deadline = time.monotonic() + 60
+    while (body := client.get(f"/api/sweeps/{r.json()['id']}").json())["status"] in (
+        "queued",
+        "running",
+    ) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert body["status"] == "done", body
+    return body
 
 
 @pytest.fixture(scope="module")
@@ -622,10 +638,11 @@ def _report(route: str, failures: list[str]) -> str:
 @pytest.mark.parametrize(
     ("method", "path"), BODY_ROUTES, ids=[f"{m.upper()} {p}" for m, p in BODY_ROUTES]
 )
-def test_bad_bodies(client, design, openapi, method, path):
+def test_bad_bodies(client, design, sweep, openapi, method, path):
     op = openapi["paths"][path][method]
     base = _base(method, path, client, design)
     url = _resolve(path, design).replace("{fmt}", "urdf")
+    url = url.replace("{sweep_id}", sweep["id"]).replace("{index}", "0")
     if "requestBody" not in op:  # no body (restore): junk bodies must be ignored or refused
         cases = _whole_body_cases(base)
     else:
@@ -671,6 +688,7 @@ def test_bad_parameters(client, design, openapi, method, path):
             url = url.replace("{fmt}", "urdf").replace("{sweep_id}", "0" * 32)
         else:
             params = {name: value}
+        url = url.replace("{index}", "0")
         kw: dict[str, Any] = {"params": params}
         if body is not None:
             kw["json"] = body

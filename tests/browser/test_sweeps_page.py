@@ -1,6 +1,6 @@
 """The sweeps page in a real browser: opened from the studio on the design, a small grid
 sweep, its summary and plot, the design's sweeps, "Open in studio" (one design per point,
-made from the design as it was swept)."""
+made by ``POST /api/sweeps/{id}/points/{index}/design`` from the design as it was swept)."""
 
 from __future__ import annotations
 
@@ -27,11 +27,17 @@ def _designs_named(live, name: str) -> list[dict]:
     return [d for d in body["items"] if d["name"] == name]
 
 
-def _open_point(page):
-    """Click "Open in studio" on the selected point; the studio tab it opens (closed again)
-    and the design id it names."""
-    with page.expect_popup() as info:
+def _open_point(page, sweep_id: str, index: int, status: int):
+    """Click "Open in studio" on the selected point: the page asks the point's route (answered
+    ``status``), opens the studio on the design it gives (the tab is closed again); its id."""
+    route = f"/api/sweeps/{sweep_id}/points/{index}/design"
+    with (
+        page.expect_response(lambda r: r.url.endswith(route)) as answer,
+        page.expect_popup() as info,
+    ):
         page.get_by_role("button", name="Open in studio").click()
+    assert answer.value.request.method == "POST"
+    assert answer.value.status == status
     studio = info.value
     studio.wait_for_url(re.compile(r"/studio/[0-9a-f]{32}$"))
     design_id = studio.url.rsplit("/", 1)[1]
@@ -109,8 +115,8 @@ def test_sweep_from_the_studio(live, new_page, artifacts):
     point = sw.locator("#plot circle[data-index='7']")
     point.click()
     assert "sel" in point.get_attribute("class")
-    first = _open_point(sw)
-    second = _open_point(sw)
+    first = _open_point(sw, sweep_id, 7, 201)
+    second = _open_point(sw, sweep_id, 7, 200)
     assert first == second
     name = f"Sweep {sweep_id[:8]} · point 7"
     assert [d["id"] for d in _designs_named(live, name)] == [first]
@@ -141,7 +147,7 @@ def test_sweep_from_the_studio(live, new_page, artifacts):
     fresh.locator("#status").filter(has_text=f"done: {N} / {N} points").wait_for()
     assert fresh.locator("#plot circle").count() == N
     fresh.locator("#plot circle[data-index='7']").click()
-    assert _open_point(fresh) == first  # found by its name: still no duplicate
+    assert _open_point(fresh, sweep_id, 7, 200) == first  # the sweep remembers it: no duplicate
     assert len(_designs_named(live, name)) == 1
 
 

@@ -4,8 +4,9 @@
 has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured);
 ``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels;
 ``GET /sweeps/analyses`` lists the registered analyses (families, outputs, descriptions);
-``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /optimize`` runs scipy.optimize
-(``?format=csv``: one row per evaluation).
+``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /sweeps/{id}/points/{index}/design``
+stores the configuration of one point as a design (once per point; ``app.core.sweeps.points``);
+``POST /optimize`` runs scipy.optimize (``?format=csv``: one row per evaluation).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import threading
 from functools import partial
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path, Query, Request
+from fastapi import APIRouter, Body, Path, Query, Request
 from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
 
@@ -24,16 +25,18 @@ from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
     AnalysisList,
     OptimizeRequest,
+    PointDesignRequest,
     SweepCreated,
     SweepList,
     SweepRequest,
     SweepStatus,
 )
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
-from app.core.designs import DesignNotFound, Family
+from app.core.designs import Design, DesignNotFound, Family, StoreFull
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
+from app.core.sweeps.points import PointError, open_point
 from app.core.tables import OPTIMIZE_TABLES, optimize_table
 
 router = APIRouter(tags=["sweeps"], route_class=StudioRoute)
@@ -41,6 +44,7 @@ _lock = threading.Lock()
 ROWS_LIMIT = 100_000
 OptimizeTable = table_query(OPTIMIZE_TABLES, "evaluations")
 SweepId = Annotated[str, Path(min_length=1, max_length=100)]
+PointIndex = Annotated[int, Path(ge=0, le=10**12, description="The point's row index.")]
 
 
 def manager(request: Request) -> JobManager:
@@ -154,6 +158,7 @@ def get_sweep(
         "status": job.status,
         "error": job.error,
         "design_id": job.design_id,
+        "design_revision": job.design_revision,
         "progress": job.progress(),
         "spec": job.spec.model_dump(mode="json"),
         "columns": table.columns() if table is not None else [],
@@ -200,6 +205,38 @@ def result_csv(sweep_id: SweepId, request: Request) -> Response:
 @router.get("/sweeps/{sweep_id}/result.parquet")
 def result_parquet(sweep_id: SweepId, request: Request) -> Response:
     return _download(request, sweep_id, "parquet")
+
+
+@router.post(
+    "/sweeps/{sweep_id}/points/{index}/design",
+    response_model=Design,
+    status_code=201,
+    responses={200: {"model": Design, "description": "The design made earlier for the point."}},
+)
+def point_design(
+    sweep_id: SweepId,
+    index: PointIndex,
+    request: Request,
+    response: Response,
+    designs: DesignsDep,
+    req: Annotated[PointDesignRequest | None, Body()] = None,
+) -> Design:
+    """The configuration of point ``index`` as a stored design: the design the sweep started
+    from (as it was swept; the family's default without ``design_id``) with the fixed values
+    and the point's, ``forked_from`` the swept design.  Made once per point: 201 when made
+    now, 200 with the same design while it exists; a new one if it was deleted."""
+    job = _job(request, sweep_id)
+    try:
+        design, made = open_point(
+            manager(request), job, index, designs, name=req.name if req else None
+        )
+    except PointError as exc:
+        raise FieldError(("path", *exc.loc), exc.msg) from None
+    except StoreFull as exc:
+        raise FieldError(("body",), str(exc), "store_full", 507) from None
+    if not made:
+        response.status_code = 200
+    return design
 
 
 @router.post(

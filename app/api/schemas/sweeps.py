@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
+from app.core.designs import NAME_MAX
 from app.core.sweeps.optimize import OptimizeSpec
 from app.core.sweeps.spec import SweepSpec
 
@@ -34,6 +35,9 @@ class SweepStatus(BaseModel):
     status: Status
     error: str | None = None
     design_id: str | None = None
+    design_revision: int | None = Field(
+        None, description="The revision of the stored design swept (None without design_id)."
+    )
     progress: Progress
     spec: dict[str, Any]
     columns: list[str]
@@ -69,3 +73,17 @@ class AnalysisInfo(BaseModel):
 
 class AnalysisList(BaseModel):
     items: list[AnalysisInfo]
+
+
+class PointDesignRequest(BaseModel):
+    """Body of ``POST /api/sweeps/{id}/points/{index}/design`` (optional)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str | None = Field(
+        None,
+        min_length=1,
+        max_length=NAME_MAX,
+        description="Name of the design made for the point (default "
+        "'Sweep <id8> · point <index>'); ignored when the point's design exists already.",
+    )

@@ -2,8 +2,9 @@
 
 :mod:`.spec` (sweep specification, points, applying a point), :mod:`.analyses` (registry,
 vectorized fit and drives, per-point chunks), :mod:`.executor` (local process pool or Dask),
-:mod:`.jobs` (background jobs, persistence), :mod:`.results` (table, CSV, Parquet, summary),
-:mod:`.optimize` (scipy.optimize over design parameters).
+:mod:`.jobs` (background jobs, persistence), :mod:`.points` (a point as a stored design),
+:mod:`.results` (table, CSV, Parquet, summary), :mod:`.optimize` (scipy.optimize over design
+parameters).
 """
 
 from app.core.sweeps.analyses import ANALYSES, evaluate_point

@@ -7,8 +7,10 @@
   Tests and the benchmark start a ``LocalCluster`` and pass its address: the same code path.
 
 Both give futures with ``done() / result() / cancel()``; the job polls them (no scheduler of
-our own).  Dask reschedules the tasks of a lost worker; results are keyed by point index, so a
-retried task can neither lose nor duplicate rows.
+our own).  Dask reschedules the tasks of a lost worker; a local pool whose worker died is
+broken (``BrokenProcessPool``): :func:`get_executor` then makes a fresh one and the job
+submits its unfinished chunks again (``jobs.POOL_RESTARTS`` times at most).  Results are
+keyed by point index, so a retried task can neither lose nor duplicate rows.
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 Persistence (chosen over a table: the result tables are columnar and can be large): one
 directory ``<data_dir>/sweeps/``, per job ``<id>.json`` (spec, status, progress, design id,
+the base design document swept and its revision, the designs made for its points,
 timestamps; rewritten at most once a second while running), while it runs
 ``<id>.parts/part-<k>.parquet`` (the rows completed since the previous part, written at most
 every ``FLUSH_S`` seconds, each file written to a temporary name and renamed, so a stop leaves
@@ -13,8 +14,9 @@ into ``<id>.parquet``).
 
 A job runs in a thread: the vectorized analyses (``Analysis.batch``: fit, drives) in-process
 in blocks, then the per-point analyses in chunks on the executor
-(``app.core.sweeps.executor``).  Cancel sets an event the thread checks at least every 50 ms;
-pending chunks are cancelled and the rows done so far are kept.
+(``app.core.sweeps.executor``; the chunks of a broken local pool run again on a fresh one).
+Cancel sets an event the thread checks at least every 50 ms; pending chunks are cancelled and
+the rows done so far are kept.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ import shutil
 import threading
 import time
 import uuid
+from collections import deque
+from concurrent.futures.process import BrokenProcessPool
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -43,6 +47,8 @@ VECTOR_BLOCK = 20_000
 POLL_S = 0.05
 FLUSH_S = 1.0
 """Completed rows are appended to the job's parts at most this often (seconds)."""
+POOL_RESTARTS = 2
+"""Times a job starts a fresh local process pool after a worker process died."""
 
 
 class JobNotFound(KeyError):
@@ -53,11 +59,34 @@ def _now() -> str:
     return datetime.now(UTC).isoformat()
 
 
+def _int_or_none(value: Any) -> int | None:
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
 class SweepJob:
-    def __init__(self, job_id: str, spec: SweepSpec, n_points: int, *, design_id: str | None):
+    """One sweep.  ``base_doc`` is the design document swept (``SweepPlan.base_doc``: the
+    stored design or the family's default, with ``fixed`` applied) and ``design_revision``
+    the revision of the stored design it was (None without ``design_id``); both None for a
+    job stored before they were kept.  ``point_designs``: point index → id of the design
+    made for that point (``app.core.sweeps.points``)."""
+
+    def __init__(
+        self,
+        job_id: str,
+        spec: SweepSpec,
+        n_points: int,
+        *,
+        design_id: str | None,
+        base_doc: dict[str, Any] | None = None,
+        design_revision: int | None = None,
+    ):
         self.id = job_id
         self.spec = spec
         self.design_id = design_id
+        self.base_doc = base_doc
+        self.design_revision = design_revision
+        self.point_designs: dict[int, str] = {}
+        self.points_lock = threading.Lock()  # one design per point, also for racing requests
         self.status = "queued"
         self.error: str | None = None
         self.total = n_points
@@ -66,6 +95,7 @@ class SweepJob:
         self.finished: str | None = None
         self.elapsed_s = 0.0
         self.executor_kind: str | None = None
+        self.pool_restarts = 0  # fresh local pools started after a worker died
         self.table: Table | None = None
         self.cancel_event = threading.Event()
         self.thread: threading.Thread | None = None
@@ -107,6 +137,9 @@ class SweepJob:
             "status": self.status,
             "error": self.error,
             "design_id": self.design_id,
+            "design_revision": self.design_revision,
+            "base_doc": self.base_doc,
+            "point_designs": {str(k): v for k, v in sorted(self.point_designs.items())},
             "spec": self.spec.model_dump(mode="json"),
             "total": self.total,
             "done": self.done_points,
@@ -126,6 +159,7 @@ class JobManager:
         self.dask_scheduler = dask_scheduler
         self._jobs: dict[str, SweepJob] = {}
         self._lock = threading.Lock()
+        self._save_lock = threading.RLock()  # the run thread and a request may both save
         self._load()
 
     # ------------------------------------------------------------------ persistence
@@ -138,7 +172,12 @@ class JobManager:
                     SweepSpec.model_validate(m["spec"]),
                     int(m["total"]),
                     design_id=m.get("design_id"),
+                    base_doc=m.get("base_doc") if isinstance(m.get("base_doc"), dict) else None,
+                    design_revision=_int_or_none(m.get("design_revision")),
                 )
+                points = m.get("point_designs") or {}
+                if isinstance(points, dict):
+                    job.point_designs = {int(k): v for k, v in points.items() if isinstance(v, str)}
             except Exception:  # noqa: BLE001 - a damaged file is skipped, not fatal
                 log.warning("skipping unreadable sweep job file %s", f)
                 continue
@@ -202,10 +241,17 @@ class JobManager:
         job._flushed = time.monotonic()
 
     def _save(self, job: SweepJob) -> None:
-        tmp = self.dir / f"{job.id}.json.tmp"
-        tmp.write_text(json.dumps(job.meta()))
-        tmp.replace(self.dir / f"{job.id}.json")
-        job._saved = time.monotonic()
+        with self._save_lock:
+            tmp = self.dir / f"{job.id}.json.tmp"
+            tmp.write_text(json.dumps(job.meta()))
+            tmp.replace(self.dir / f"{job.id}.json")
+            job._saved = time.monotonic()
+
+    def remember_point(self, job: SweepJob, index: int, design_id: str) -> None:
+        """Record (and persist) that point ``index`` of ``job`` opened as ``design_id``."""
+        with self._save_lock:
+            job.point_designs[int(index)] = design_id
+            self._save(job)
 
     def table(self, job: SweepJob) -> Table | None:
         """The job's rows (loaded after a restart from its Parquet file, or from the parts
@@ -222,7 +268,14 @@ class JobManager:
 
     # ------------------------------------------------------------------ API
     def submit(self, plan: SweepPlan, *, design_id: str | None = None) -> SweepJob:
-        job = SweepJob(uuid.uuid4().hex, plan.spec, plan.n_points, design_id=design_id)
+        job = SweepJob(
+            uuid.uuid4().hex,
+            plan.spec,
+            plan.n_points,
+            design_id=design_id,
+            base_doc=plan.base_doc,
+            design_revision=plan.base.revision if design_id is not None else None,
+        )
         job.table = Table(plan.inputs, output_columns(plan.spec.analyses), plan.n_points)
         with self._lock:
             self._jobs[job.id] = job
@@ -331,55 +384,116 @@ class JobManager:
             self._tick(job)
         if not per_point:
             return
+        self._run_chunks(job, plan, per_point)
+
+    def _run_chunks(self, job: SweepJob, plan: SweepPlan, per_point: list[str]) -> None:
+        """The per-point analyses in chunks on the executor, at most ``workers * 4`` in flight.
+
+        A local pool whose worker process dies (killed, out of memory) is broken: all its
+        futures fail with ``BrokenProcessPool``.  The chunks not finished then are submitted
+        again on a fresh pool, at most ``POOL_RESTARTS`` times, then the job fails naming the
+        cause.  Rows are keyed by point index and a done row is never written again, so a
+        chunk run twice neither loses nor duplicates rows.  (Dask retries a lost worker's
+        tasks itself.)"""
+        table = job.table
+        n = plan.n_points
         executor = self._executor()
         job.executor_kind = executor.kind
         cap = min(ANALYSES[a].chunk for a in per_point)
         size = max(1, min(cap, math.ceil(n / (executor.workers * 8))))
-        pending = {}
+        pending: dict[Any, list[int]] = {}
         chunks = iter(range(0, n, size))
+        again: deque[list[int]] = deque()  # chunks of a broken pool, to run on the next one
         max_inflight = executor.workers * 4
         exhausted = False
+        restarts = 0
+
+        def store(result) -> None:
+            new = []
+            for i, out, err in result:
+                if table.done[i]:
+                    continue  # never twice
+                for k, v in out.items():
+                    table.set_value(i, k, v)
+                table.add_error(i, err)
+                table.done[i] = True
+                new.append(i)
+            self._completed(job, new)
+
+        def next_chunk() -> list[int] | None:
+            nonlocal exhausted
+            if again:
+                return again.popleft()
+            s = next(chunks, None)
+            if s is None:
+                exhausted = True
+                return None
+            return list(range(s, min(n, s + size)))
+
         while True:
             if job.cancel_event.is_set():
                 for f in pending:
                     f.cancel()
                 return
-            while not exhausted and len(pending) < max_inflight:
-                s = next(chunks, None)
-                if s is None:
-                    exhausted = True
+            broken: BaseException | None = None
+            while broken is None and (again or not exhausted) and len(pending) < max_inflight:
+                idx = next_chunk()
+                if idx is None:
                     break
-                idx = list(range(s, min(n, s + size)))
-                pts = {u: [plain(x) for x in plan.inputs[u][s : s + size]] for u in plan.inputs}
-                f = executor.submit(
-                    run_chunk,
-                    plan.base_doc,
-                    plan.paths,
-                    per_point,
-                    idx,
-                    pts,
-                    key=f"sweep-{job.id}-{s}",
-                )
+                s, e = idx[0], idx[-1] + 1
+                pts = {u: [plain(x) for x in plan.inputs[u][s:e]] for u in plan.inputs}
+                try:
+                    f = executor.submit(
+                        run_chunk,
+                        plan.base_doc,
+                        plan.paths,
+                        per_point,
+                        idx,
+                        pts,
+                        key=f"sweep-{job.id}-{s}-{restarts}",
+                    )
+                except BrokenProcessPool as exc:  # broke since the last poll
+                    again.appendleft(idx)
+                    broken = exc
+                    break
                 pending[f] = idx
-            if not pending:
+            if not pending and broken is None:
                 return
             finished = [f for f in pending if f.done()]
-            if not finished:
+            if not finished and broken is None:
                 time.sleep(POLL_S)
                 continue
             for f in finished:
                 idx = pending.pop(f)
-                result = f.result()  # a lost worker is retried by Dask; other errors fail the job
-                new = []
-                for i, out, err in result:
-                    if table.done[i]:
-                        continue  # never twice
-                    for k, v in out.items():
-                        table.set_value(i, k, v)
-                    table.add_error(i, err)
-                    table.done[i] = True
-                    new.append(i)
-                self._completed(job, new)
+                try:
+                    result = f.result()  # errors other than a lost worker fail the job
+                except BrokenProcessPool as exc:
+                    again.append(idx)
+                    broken = exc
+                    continue
+                store(result)
+            if broken is not None:
+                # every future of a broken pool fails: its unfinished chunks run again
+                again.extend(pending.values())
+                pending.clear()
+                restarts += 1
+                if restarts > POOL_RESTARTS:
+                    raise RuntimeError(
+                        f"the local process pool broke {restarts} times, more than the "
+                        f"{POOL_RESTARTS} restarts allowed (a worker process died: {broken}); "
+                        f"{table.n_done} of {n} points done"
+                    ) from broken
+                log.warning(
+                    "sweep %s: a worker process died (%s); running %d chunks again on a "
+                    "fresh pool (restart %d of %d)",
+                    job.id,
+                    broken,
+                    len(again),
+                    restarts,
+                    POOL_RESTARTS,
+                )
+                job.pool_restarts = restarts
+                executor = self._executor()
             self._tick(job)
 
     def _executor(self):

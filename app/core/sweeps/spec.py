@@ -206,7 +206,9 @@ def _as_column(values: list) -> np.ndarray:
     return np.asarray(values, dtype=object)
 
 
-def _inputs(spec: SweepSpec) -> dict[str, np.ndarray]:
+def sample_inputs(spec: SweepSpec) -> dict[str, np.ndarray]:
+    """The input columns (user path → values of every point); the same again for grid
+    sampling and for random / lhs with a seed."""
     names = list(spec.parameters)
     if spec.sampling == "grid":
         axes = []
@@ -302,4 +304,4 @@ def plan(spec: SweepSpec, *, max_points: int, stored: Design | None = None) -> S
             "(STUDIO_MAX_SWEEP_POINTS); configure a Dask scheduler (STUDIO_DASK_SCHEDULER) "
             "for larger sweeps, or use fewer points",
         )
-    return SweepPlan(spec, base, _inputs(spec))
+    return SweepPlan(spec, base, sample_inputs(spec))
