@@ -93,34 +93,48 @@ async function restore(revision, button) {
   }
 }
 
-async function loadRevisions() {
+const REVISION_PAGE = 50;
+
+function revisionItem(r, current) {
+  const item = el(
+    "li",
+    { "data-revision": String(r.revision) },
+    el("span", { class: "rev" }, `r${r.revision}`),
+    el("span", { class: "when" }, new Date(r.created).toLocaleString()),
+    el("span", { class: "name" }, r.name),
+  );
+  if (r.revision === current) {
+    item.append(el("span", { class: "muted" }, "current"));
+  } else {
+    const button = el("button", { type: "button", class: "secondary" }, "Restore");
+    button.addEventListener("click", () => restore(r.revision, button));
+    item.append(button);
+  }
+  return item;
+}
+
+// The newest page first; "Older revisions" appends the next page (every kept one is reachable).
+async function loadRevisions(offset = 0) {
   const list = $("#revisions-list");
   const status = $("#revisions-status");
+  const older = $("#revisions-older");
   status.textContent = "loading…";
+  older.disabled = true;
   try {
-    const data = await api(`/api/designs/${encodeURIComponent(designId)}/revisions?limit=50`);
-    status.textContent = data.total > data.items.length ? `latest ${data.items.length} of ${data.total}` : "";
-    list.replaceChildren(
-      ...data.items.map((r) => {
-        const item = el(
-          "li",
-          { "data-revision": String(r.revision) },
-          el("span", { class: "rev" }, `r${r.revision}`),
-          el("span", { class: "when" }, new Date(r.created).toLocaleString()),
-          el("span", { class: "name" }, r.name),
-        );
-        if (r.revision === data.current) {
-          item.append(el("span", { class: "muted" }, "current"));
-        } else {
-          const button = el("button", { type: "button", class: "secondary" }, "Restore");
-          button.addEventListener("click", () => restore(r.revision, button));
-          item.append(button);
-        }
-        return item;
-      }),
+    const data = await api(
+      `/api/designs/${encodeURIComponent(designId)}/revisions?limit=${REVISION_PAGE}&offset=${offset}`,
     );
+    const items = data.items.map((r) => revisionItem(r, data.current));
+    if (offset === 0) list.replaceChildren(...items);
+    else list.append(...items);
+    const shown = list.children.length;
+    status.textContent = data.total > shown ? `latest ${shown} of ${data.total}` : "";
+    older.hidden = shown >= data.total;
+    older.disabled = false;
+    older.onclick = () => loadRevisions(shown);
   } catch (err) {
     status.textContent = "";
+    older.disabled = false;
     showError(`Could not load the revisions: ${err.message}`);
   }
 }

@@ -137,3 +137,29 @@ def test_download_the_scene_as_glb_from_the_studio_page(live, new_page, artifact
         assert data[:4] == b"glTF"  # GLB magic bytes
         assert node in data  # the node names are in the JSON chunk
     screenshot(page, artifacts, "13-scene-download")
+
+
+def test_the_revisions_list_reaches_every_kept_revision(live, new_page, artifacts):
+    design = live.create_design("Many revisions")
+    revision = design["revision"]
+    for i in range(54):  # 55 revisions: more than one page of 50
+        status, body = live.request(
+            "PUT",
+            f"/api/designs/{design['id']}",
+            {"revision": revision, "notes": f"edit {i}"},
+        )
+        assert status == 200, body
+        revision = body["revision"]
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    page.get_by_role("button", name="Revisions").click()
+    items = page.locator("#revisions-list li")
+    page.get_by_text("latest 50 of 55").wait_for()
+    assert items.count() == 50 and items.first.get_attribute("data-revision") == "55"
+    assert items.first.inner_text().endswith("current")
+    page.get_by_role("button", name="Older revisions").click()
+    page.locator("#revisions-list li[data-revision='1']").wait_for()
+    assert items.count() == 55
+    assert page.locator("#revisions-older").is_hidden()
+    assert page.locator("#revisions-status").inner_text() == ""
+    screenshot(page, artifacts, "13-all-revisions")
