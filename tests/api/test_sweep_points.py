@@ -224,3 +224,18 @@ def test_an_old_job_without_its_base_design_is_a_clear_422(tmp_path):
         assert r.status_code == 422, r.text
         assert field_of(r) == ["path", "sweep_id"]
         assert "stored before sweeps kept the design" in r.json()["detail"][0]["msg"]
+
+
+def test_a_base_design_that_no_longer_validates_is_a_clear_422(tmp_path):
+    # e.g. a rule added since the sweep ran: the stored document is refused today
+    with _app(tmp_path) as c:
+        sid = _sweep(c)["id"]
+    path = tmp_path / "sweeps" / f"{sid}.json"
+    stored = json.loads(path.read_text())
+    stored["base_doc"]["tracked"]["params"]["H"] = -1.0  # H > 0 is required
+    path.write_text(json.dumps(stored))
+    with _app(tmp_path) as c:
+        r = c.post(_url(sid, 0))
+        assert r.status_code == 422, r.text
+        assert field_of(r) == ["path", "sweep_id"]
+        assert "no longer valid" in r.json()["detail"][0]["msg"]

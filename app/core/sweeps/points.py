@@ -15,7 +15,10 @@ from __future__ import annotations
 
 import uuid
 
+from pydantic import ValidationError
+
 from app.core.designs import Design, DesignNotFound, DesignRepository
+from app.core.errors import error_message
 from app.core.sweeps.jobs import JobManager, SweepJob
 from app.core.sweeps.results import Table
 from app.core.sweeps.spec import SweepPlan, sample_inputs
@@ -51,7 +54,14 @@ def job_plan(job: SweepJob, table: Table | None, index: int) -> SweepPlan:
             "this sweep was stored before sweeps kept the design they swept: its points "
             "cannot be opened as designs (run the sweep again)",
         )
-    base = Design.model_validate(job.base_doc)
+    try:
+        base = Design.model_validate(job.base_doc)
+    except ValidationError as exc:  # stored under older rules than today's
+        raise PointError(
+            ("sweep_id",),
+            f"the design this sweep ran on is no longer valid ({error_message(exc)}): "
+            "run the sweep again on the current design",
+        ) from None
     if table is not None and index < table.n and table.done[index]:
         inputs = table.inputs
     elif job.spec.sampling == "grid" or job.spec.seed is not None:
