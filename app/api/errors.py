@@ -138,6 +138,11 @@ def core_field_error(
     return FieldError(loc, msg)
 
 
+def store_full_error(exc: Exception) -> FieldError:
+    """The design store refused a new design or revision (StoreFull): 507, not a 500."""
+    return FieldError(("body",), str(exc), "store_full", 507)
+
+
 # A 422 lists at most this many errors (an array of 10⁶ bad items would otherwise echo 10⁶).
 MAX_ERRORS = 50
 

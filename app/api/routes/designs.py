@@ -22,7 +22,7 @@ from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError
+from app.api.errors import FieldError, store_full_error
 from app.api.requests import StudioRoute
 from app.api.schemas.designs import (
     MAX_REVISION,
@@ -74,10 +74,6 @@ def _conflict(exc: RevisionConflict) -> FieldError:
     )
 
 
-def _store_full(exc: StoreFull) -> FieldError:
-    return FieldError(("body",), str(exc), "store_full", 507)
-
-
 @router.post("", response_model=Design, status_code=201)
 def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
     try:
@@ -87,7 +83,7 @@ def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
     try:
         return designs.create(design)
     except StoreFull as exc:
-        raise _store_full(exc) from None
+        raise store_full_error(exc) from None
 
 
 @router.get("", response_model=DesignList)
@@ -154,7 +150,7 @@ async def import_design(request: Request, designs: DesignsDep, settings: Setting
     try:
         return await run_in_threadpool(designs.create, fresh)
     except StoreFull as exc:
-        raise _store_full(exc) from None
+        raise store_full_error(exc) from None
 
 
 async def _uploaded_file(request: Request, max_bytes: int) -> tuple[bytes, tuple[str, ...], str]:
@@ -343,7 +339,7 @@ def fork_design(
     except RevisionNotFound as exc:
         raise FieldError(("body", "revision"), str(exc), "not_found", 404) from None
     except StoreFull as exc:
-        raise _store_full(exc) from None
+        raise store_full_error(exc) from None
 
 
 # -- design files ---------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError
+from app.api.errors import FieldError, store_full_error
 from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
     AnalysisList,
@@ -233,7 +233,7 @@ def point_design(
     except PointError as exc:
         raise FieldError(("path", *exc.loc), exc.msg) from None
     except StoreFull as exc:
-        raise FieldError(("body",), str(exc), "store_full", 507) from None
+        raise store_full_error(exc) from None
     if not made:
         response.status_code = 200
     return design
