@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+import typing
 from functools import partial
 
 from pydantic import ValidationError
@@ -30,10 +31,11 @@ from app.cli.files import (
 )
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command
+from app.core.tracked.environment import FORCES, FluidName, NormalLoad
 
 #: ``simulate``'s environment options: (flag, Environment field, argparse options).
 _ENVIRONMENT_OPTIONS = (
-    ("--fluid", "fluid", {"choices": ("air", "water", "seawater", "sewage", "oil")}),
+    ("--fluid", "fluid", {"choices": typing.get_args(FluidName)}),
     ("--density", "density", {"type": float, "metavar": "KG_M3"}),
     ("--gravity", "g", {"type": float, "metavar": "M_S2"}),
     ("--volume", "displaced_volume", {"type": float, "metavar": "M3"}),
@@ -43,7 +45,7 @@ _ENVIRONMENT_OPTIONS = (
     ("--rolling-coefficient", "rolling_coefficient", {"type": float, "metavar": "F"}),
     ("--transverse-coefficient", "transverse_coefficient", {"type": float, "metavar": "MU_T"}),
     ("--contact-length", "contact_length", {"type": float, "metavar": "M"}),
-    ("--normal-load", "normal_load", {"choices": ("net", "gross")}),
+    ("--normal-load", "normal_load", {"choices": typing.get_args(NormalLoad)}),
 )
 _ENVIRONMENT_HELP = {
     "fluid": "fluid preset giving the density (air 1.204, water 998.2, seawater 1025, "
@@ -59,7 +61,6 @@ _ENVIRONMENT_HELP = {
     "contact_length": "track contact length L of M_p (m)",
     "normal_load": "load on the tracks: net = G − F_w (default), gross = G",
 }
-_FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
 #: The rolling families' runs are ``sqr DESIGN --run ...`` (the CQR has constant-speed runs only).
 _ROLLING_RUNS = {"sqr": "constant|square|circle", "cqr": "constant"}
 
@@ -75,7 +76,7 @@ def _environment_args():
             action="append",
             metavar=("NAME", "VALUE"),
             help="an environment force as a number, winning over the computed one: "
-            + ", ".join(_FORCES)
+            + ", ".join(FORCES)
             + " (N; M_p N·m); repeatable",
         ),
     )
@@ -95,8 +96,8 @@ def _environment_of(args: argparse.Namespace, tracked):
         if getattr(args, f"env_{name}") is not None
     }
     for name, value in args.force or ():
-        if name not in _FORCES:
-            raise CliError(f"--force: unknown force {name!r}; known: {', '.join(_FORCES)}")
+        if name not in FORCES:
+            raise CliError(f"--force: unknown force {name!r}; known: {', '.join(FORCES)}")
         try:
             given[name] = float(value)
         except ValueError:
@@ -112,7 +113,7 @@ def _environment_of(args: argparse.Namespace, tracked):
     except ValidationError as exc:
         err = exc.errors()[0]
         name = str(err["loc"][0]) if err.get("loc") else "environment"
-        where = flags.get(name, f"--force {name}" if name in _FORCES else name)
+        where = flags.get(name, f"--force {name}" if name in FORCES else name)
         msg = str(err.get("msg", "invalid")).removeprefix("Value error, ")
         raise CliError(f"invalid environment: {where}: {msg}") from None
 
@@ -198,7 +199,7 @@ def simulate(args: argparse.Namespace) -> None:
         except ValueError as exc:
             raise CliError(f"invalid environment: {_validation_or_text(exc)}") from None
         tracked = tracked.model_copy(update={"params": params})
-        used = {"forces": {k: getattr(params, k) for k in _FORCES}, "how": how}
+        used = {"forces": {k: getattr(params, k) for k in FORCES}, "how": how}
 
     settings = Settings()
     max_samples = args.max_samples or settings.max_samples

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import viser
 from pydantic import ValidationError
 
-from app.core.tracked.environment import FLUIDS, Environment, NormalLoad
+from app.core.tracked.environment import FLUIDS, FORCES, Environment, NormalLoad
 from app.core.tracked.params import TrackedParams
 from app.viewer.callbacks import same_value
 from app.viewer.markdown import md_escape, set_message
@@ -27,7 +27,6 @@ from app.viewer.units import Display
 NO_FLUID = "none (F_w, F_D as set)"  # no density: buoyancy and drag keep their params
 FLUID_OPTIONS = (NO_FLUID, *FLUIDS)
 NORMAL_LOADS = typing.get_args(NormalLoad)
-FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from app.api.schemas.common import MIN_DT, AccelPair, Angle, Finite, SpeedPair
 from app.core.tracked.design import TorqueValue
-from app.core.tracked.environment import Environment
+from app.core.tracked.environment import FORCES, Environment
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.profiles import Profile
 from app.core.tracked.simulate import InitialState
@@ -33,7 +33,7 @@ _ENVIRONMENT = Field(
 )
 
 #: The force fields of the parameters an environment sets (eq. 4.19).
-ENVIRONMENT_FORCES = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
+ENVIRONMENT_FORCES = FORCES  # the names of EnvironmentForces
 
 
 class _Request(BaseModel):

@@ -60,6 +60,7 @@ from app.core.tracked.params import TrackedParams
 
 __all__ = [
     "FLUIDS",
+    "FORCES",
     "Environment",
     "Fluid",
     "FluidName",
@@ -103,6 +104,9 @@ FLUIDS: dict[str, Fluid] = {
 }
 
 NormalLoad = Literal["net", "gross"]
+
+#: The parameters (eq. 4.19) the environment gives: buoyancy, drag, rolling resistances, M_p.
+FORCES: tuple[str, ...] = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
 
 
 def _field(default, description: str, unit: str, **kwargs):
