@@ -81,10 +81,8 @@ def preset(name: str) -> RollingDesign:
 def matching_preset(design: RollingDesign) -> str | None:
     """The preset this design's robot equals (unchanged since it was started), if any; the
     set-up of the Rolling, Runs and Walk tabs (``setup``) is not part of the robot."""
-    keep = {"setup"}
-    data = design.model_dump(exclude=keep)
     for name, candidate in core_design.PRESETS.items():
-        if candidate.family == design.family and candidate.model_dump(exclude=keep) == data:
+        if candidate.same_robot(design):
             return name
     return None
 

@@ -663,8 +663,7 @@ class RollingStudio(StudioBase):
 
     def _stale(self, design: RollingDesign) -> bool:
         """The robot changed since the job started (a set-up edit does not count)."""
-        keep = {"setup"}
-        return design.model_dump(exclude=keep) != self.rolling.model_dump(exclude=keep)
+        return not design.same_robot(self.rolling)
 
     def _show_run(self, r: rr.RunResult, design: RollingDesign) -> None:
         if self._stale(design):

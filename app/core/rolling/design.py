@@ -570,6 +570,11 @@ class RollingDesign(BaseModel):
         )
         return np.stack([hip, knee, foot], axis=1)
 
+    def same_robot(self, other: RollingDesign) -> bool:
+        """Whether ``other`` is the same robot (family, shell, legs, state): the studio
+        set-up (``setup``) is not part of it."""
+        return self.model_dump(exclude={"setup"}) == other.model_dump(exclude={"setup"})
+
     def with_state(self, state: State) -> RollingDesign:
         """A copy in the given state (validated: closing checks that the legs fit)."""
         return RollingDesign.model_validate(self.model_dump() | {"state": state})

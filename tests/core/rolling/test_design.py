@@ -309,3 +309,11 @@ def test_the_cqr_runs_only_at_constant_speed():
         RollingDesign.model_validate({"family": "cqr", "setup": {"run": {"kind": "square"}}})
     d = RollingDesign.model_validate({"family": "cqr", "setup": {"run": {"t_end": 5}}})
     assert d.setup.run.t_end == 5
+
+
+def test_same_robot_ignores_the_set_up_only():
+    a = get_preset("sqr-default")
+    setup = a.setup.model_copy(update={"run": a.setup.run.model_copy(update={"t_end": 7.0})})
+    assert a.same_robot(a.model_copy(update={"setup": setup}))
+    assert not a.same_robot(a.with_state("open" if a.state == "closed" else "closed"))
+    assert not a.same_robot(get_preset("cqr-default"))
