@@ -79,6 +79,13 @@ class SaveThrottle:
         self._pending = False
         self._save()
 
+    def save_now(self) -> None:
+        """Save now whether an edit is pending or not (the store compares itself); clears
+        a pending edit and its timer."""
+        self.cancel()
+        self._pending = False
+        self._save()
+
     def cancel(self) -> None:
         """Stop the timer (a pending edit stays pending)."""
         timer, self._timer = self._timer, None

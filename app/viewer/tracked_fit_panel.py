@@ -185,6 +185,9 @@ class FitPanel:
             view = run.fit_design(self.mech, joints, self.pipe)
         except ValueError as exc:
             self.gui.show_fit_error(run.error_message(exc))
+            # the robot stays drawn as last checked, but the shown joints are not checked:
+            # a drive change checks again (and says why it fails) instead of using old joints
+            self._checked_joints = None
             return
         self.margins = self._drive_margins(joints)
         checked = time.perf_counter()
@@ -249,16 +252,16 @@ class FitPanel:
         try:
             setup = run.validate_drives(fields)
         except ValueError as exc:
+            g.set_drives(self.drives)  # before the message: it says what is kept
             g.set_drives_message(
                 "⚠ " + md_escape(run.error_message(exc)) + " - kept the drive set-up."
             )
-            g.set_drives(self.drives)
             return
         if setup == self.drives:
             return
         g.set_drives_message("")
         self.drives = setup
-        if self._checked_joints is None:  # no check shown yet (the last one failed)
+        if self._checked_joints is None:  # no check of the shown joints (none yet, or failed)
             self.refresh()
         else:  # the torques at the joints shown; the fit itself does not change
             self.margins = self._drive_margins(self._checked_joints)
@@ -281,10 +284,10 @@ class FitPanel:
         try:
             joints = run.validate_joints(self.mech, values)
         except ValueError as exc:
+            set_slider(handle, ANGLE.show(current))  # before the message: it says what is kept
             self.gui.set_joint_message(
                 "⚠ " + md_escape(run.error_message(exc)) + f" - kept {ANGLE.show(current):.1f}°."
             )
-            set_slider(handle, ANGLE.show(current))
             return
         self.gui.set_joint_message("")
         self.joints = joints
@@ -316,8 +319,8 @@ class FitPanel:
         try:
             pipe = run.validate_pipe(fields)
         except ValueError as exc:
+            g.set_pipe(self.pipe)  # before the message: it says what is kept
             g.set_pipe_message("⚠ " + md_escape(run.error_message(exc)) + " - kept the pipe.")
-            g.set_pipe(self.pipe)
             return
         if pipe == self.pipe:
             return
@@ -335,8 +338,8 @@ class FitPanel:
         try:
             setup = run.validate_elbow(self.pipe, fields["bend_radius"], fields["plane"])
         except ValueError as exc:
+            g.set_elbow(self.elbow)  # before the message: it says what is kept
             g.set_elbow_result("⚠ " + md_escape(run.error_message(exc)) + " - kept the elbow.")
-            g.set_elbow(self.elbow)
             return
         if setup == self.elbow:
             return
@@ -455,9 +458,8 @@ class FitPanel:
         self._saver.schedule()
 
     def flush(self) -> None:
-        """Save the shown joints/pipe/elbow/drives now (autofit, the throttle's timer)."""
-        self._saver.cancel()
-        self._store()
+        """Save the shown joints/pipe/elbow/drives now (autofit)."""
+        self._saver.save_now()
 
     def _store(self) -> None:
         """Through the session's save path, unless the design already holds them."""
