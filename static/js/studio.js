@@ -152,8 +152,6 @@ api(`/api/designs/${encodeURIComponent(designId)}`)
   })
   .catch(() => {}); // the link works without its tooltip
 
-// The Sweeps page opens with this design as the base of a new sweep, listing its sweeps.
-$("#open-sweeps").href = `/static/sweeps.html?design=${encodeURIComponent(designId)}`;
 
 $("#fork").addEventListener("click", (e) => fork(e.currentTarget));
 $("#rename").addEventListener("click", (e) => rename(e.currentTarget));
