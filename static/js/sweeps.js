@@ -26,6 +26,7 @@
     cqr: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}", analyses: "cqr" },
   };
   const ROWS = 20000; // rows fetched (and plotted) per poll: the first ones
+  const ROWS_EVERY_MS = 2000; // while a sweep runs, its rows are fetched at most this often
   let analyses = null; // [{name, families, description, outputs}] once loaded
   let current = null; // {id, spec} of the sweep followed
   let rows = [];
@@ -191,8 +192,13 @@
     clearTimeout(timer);
     if (!current) return;
     const job = current;
+    // While it runs, the 0.5 s polls ask for the progress only; the rows and the summary
+    // (up to 20 000 rows built per request) at most every 2 s, and once more at the end.
+    const now = Date.now();
+    const wantRows = !job.running || now - (job.rowsAt || 0) >= ROWS_EVERY_MS;
+    const query = wantRows ? `limit=${ROWS}&summary=true` : "limit=0";
     let body;
-    try { body = await api(`/api/sweeps/${encodeURIComponent(job.id)}?limit=${ROWS}&summary=true`); } catch (e) { $("error").textContent = e.message; return; }
+    try { body = await api(`/api/sweeps/${encodeURIComponent(job.id)}?${query}`); } catch (e) { $("error").textContent = e.message; return; }
     if (current !== job) return; // another sweep was opened meanwhile
     current.spec = body.spec;
     if (current.fill) { current.fill = false; fillForm(body.spec); }
@@ -206,13 +212,17 @@
     $("downloads").hidden = running;
     $("csv").href = `/api/sweeps/${current.id}/result.csv`;
     $("parquet").href = `/api/sweeps/${current.id}/result.parquet`;
-    rows = body.rows;
-    rowsTotal = body.rows_total;
-    axes(body.columns.filter((c) => c !== "index" && c !== "error"));
-    plot();
-    showSummary(body.summary);
+    const finished = !running && current.running; // the poll that saw it end: fetch again
+    if (wantRows && !finished) {
+      job.rowsAt = now;
+      rows = body.rows;
+      rowsTotal = body.rows_total;
+      axes(body.columns.filter((c) => c !== "index" && c !== "error"));
+      plot();
+      showSummary(body.summary);
+    }
+    if (finished) { current.running = false; loadHistory(); return follow(); }
     if (running) { current.running = true; timer = setTimeout(follow, 500); }
-    else if (current.running) { current.running = false; loadHistory(); } // its final status
   }
 
   const fmt = (v) => (v == null ? "" : typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toPrecision(4)) : String(v));
