@@ -138,6 +138,20 @@ def core_field_error(
     return FieldError(loc, msg)
 
 
+# Where the tracked robot's core fields live in the fit, drive and traction requests.
+PIPE_FIELDS = ("diameter", "width", "height", "inclination", "shape", "orientation")
+TRACKED_PARENTS = {
+    **dict.fromkeys(JOINT_NAMES, ("joints",)),
+    **dict.fromkeys(PIPE_FIELDS, ("pipe",)),
+}
+
+
+def tracked_field_error(exc: ValueError) -> FieldError:
+    """A tracked core error "<field>: <why>" at the field's place in the request (a joint
+    under ``joints``, a pipe field under ``pipe``)."""
+    return core_field_error(exc, parents=TRACKED_PARENTS)
+
+
 def store_full_error(exc: Exception) -> FieldError:
     """The design store refused a new design or revision (StoreFull): 507, not a 500."""
     return FieldError(("body",), str(exc), "store_full", 507)

@@ -14,9 +14,10 @@ from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
+from app.api.errors import TRACKED_PARENTS as PARENTS
 from app.api.errors import core_field_error
+from app.api.errors import tracked_field_error as field_error
 from app.api.requests import StudioRoute
-from app.api.routes.tracked_fit import PARENTS, field_error
 from app.api.schemas.tracked_drives import (
     DriveTorquesRequest,
     DriveTorquesResponse,

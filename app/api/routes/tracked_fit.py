@@ -13,7 +13,7 @@ from typing import Any
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from app.api.errors import FieldError, core_field_error
+from app.api.errors import tracked_field_error as field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
@@ -22,18 +22,8 @@ from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
 from app.core.tracked.envelope import envelope
 from app.core.tracked.fit import check_fit
-from app.core.tracked.mechanism import JOINT_NAMES
 
 router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
-
-PIPE_FIELDS = ("diameter", "width", "height", "inclination", "shape", "orientation")
-#: Where the fields that the tracked robot's core errors name live in a request.
-PARENTS = {**dict.fromkeys(JOINT_NAMES, ("joints",)), **dict.fromkeys(PIPE_FIELDS, ("pipe",))}
-
-
-def field_error(exc: ValueError) -> FieldError:
-    """Core errors read "<field>: <why>"; put the field where it lives in the request."""
-    return core_field_error(exc, parents=PARENTS)
 
 
 def _mode(mode: str) -> str | None:
