@@ -104,12 +104,9 @@ def _environment_of(args: argparse.Namespace, tracked):
             raise CliError(f"--force {name}: not a number: {value!r}") from None
     if not given:
         return None
-    base = tracked.environment.model_dump(exclude_unset=True) if tracked.environment else {}
-    if "fluid" in given and "density" not in given:
-        base.pop("density", None)
     flags = {name: flag for flag, name, _ in _ENVIRONMENT_OPTIONS}
     try:
-        return Environment.model_validate({**base, **given})
+        return Environment.merged(tracked.environment, given)
     except ValidationError as exc:
         err = exc.errors()[0]
         name = str(err["loc"][0]) if err.get("loc") else "environment"

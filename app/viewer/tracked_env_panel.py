@@ -71,10 +71,8 @@ class EnvironmentPanel:
 
     def apply(self) -> None:
         g, studio = self.gui, self.studio
-        stored = studio.tracked.environment
-        base = stored.model_dump() if stored is not None else {}
         try:
-            env = Environment.model_validate({**base, **g.fields()})
+            env = Environment.merged(studio.tracked.environment, g.fields())
         except ValidationError as exc:
             g.set_message(f"⚠ {md_escape(environment_error(exc))} - nothing applied.")
             return

@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -200,6 +200,16 @@ class Environment(BaseModel):
         ge=0,
         le=1e6,
     )
+
+    @classmethod
+    def merged(cls, base: Environment | None, given: dict[str, Any]) -> Environment:
+        """``base`` (e.g. a design's stored inputs) with the entries of ``given`` replacing
+        its own; choosing a ``fluid`` without a ``density`` drops the base's density override
+        (a new fluid means its own density).  ValidationError for a bad value."""
+        data = base.model_dump(exclude_unset=True) if base is not None else {}
+        if "fluid" in given and "density" not in given:
+            data.pop("density", None)
+        return cls.model_validate({**data, **given})
 
     def resolved_density(self) -> float | None:
         """The density in use: ``density`` if given, else the fluid preset's, else ``None``."""

@@ -157,3 +157,17 @@ def test_schema_has_description_and_unit_everywhere():
         assert "unit" in prop, name
     assert schema["properties"]["density"]["unit"] == "kg/m³"
     assert schema["properties"]["M_p"]["unit"] == "N·m"
+
+
+def test_merged_replaces_the_given_entries_and_a_new_fluid_drops_the_old_density():
+    stored = Environment(fluid="water", density=1100.0, rolling_coefficient=0.05)
+    faster = Environment.merged(stored, {"speed": 0.4})
+    assert (faster.fluid, faster.density, faster.speed) == ("water", 1100.0, 0.4)
+    assert faster.rolling_coefficient == 0.05
+    oil = Environment.merged(stored, {"fluid": "oil"})
+    assert oil.density is None and oil.resolved_density() == 850.0  # the preset's, not 1100
+    both = Environment.merged(stored, {"fluid": "oil", "density": 900.0})
+    assert both.resolved_density() == 900.0
+    assert Environment.merged(None, {"fluid": "air"}) == Environment(fluid="air")
+    with pytest.raises(ValidationError):
+        Environment.merged(stored, {"displaced_volume": -1.0})
