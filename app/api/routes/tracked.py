@@ -62,15 +62,12 @@ def _apply(
     """``params`` with the environment's forces (the normal load at ``gamma`` if given, else
     at ``params.gamma``; the params keep their own γ), and what was used; a computed force
     beyond the parameters' bounds is a 422 at ``environment.<force>``."""
-    base = params if gamma is None else params.model_copy(update={"gamma": gamma})
     try:
-        new, how = apply_environment(base, env)
+        new, how = apply_environment(params, env, gamma)
     except ValueError as exc:
         raise core_field_error(
             exc, parents=_FORCE_PARENTS, default=("body", "environment")
         ) from None
-    if gamma is not None:
-        new = new.model_copy(update={"gamma": params.gamma})
     forces = EnvironmentForces(**{k: getattr(new, k) for k in ENVIRONMENT_FORCES})
     return new, EnvironmentUsed(forces=forces, how=how)
 

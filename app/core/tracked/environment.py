@@ -241,9 +241,12 @@ def normal_load_per_track(
 
 
 def apply_environment(
-    params: TrackedParams, env: Environment
+    params: TrackedParams, env: Environment, gamma: float | None = None
 ) -> tuple[TrackedParams, dict[str, str]]:
     """Return ``params`` with the environment's forces and, per force field, how it was set.
+
+    The normal load is taken at the slope ``gamma`` when given (a state's γ, e.g. of an
+    inverse-dynamics request), else at ``params.gamma``; the params keep their own γ.
 
     The provenance dict always has the keys ``F_w``, ``F_D``, ``W_t1``, ``W_t2``, ``M_p``;
     its values read e.g. ``"ρ g V = 998.2·9.81·0.0019"``, ``"given"`` or
@@ -299,7 +302,8 @@ def apply_environment(
                 f"{_g(env.frontal_area)}·{_g(env.speed)}² (ρ from {rho_src})"
             )
 
-    N, n_how = normal_load_per_track(params.G, F_w, params.gamma, env.normal_load)
+    slope = params.gamma if gamma is None else gamma
+    N, n_how = normal_load_per_track(params.G, F_w, slope, env.normal_load)
 
     # Rolling resistance, equal on both tracks unless given.
     for name in ("W_t1", "W_t2"):

@@ -98,6 +98,10 @@ def test_normal_load_on_a_slope_and_floating_robot():
     p = P.model_copy(update={"gamma": gamma})
     new, _ = apply_environment(p, Environment(rolling_coefficient=0.1, F_w=10.0))
     assert new.W_t1 == pytest.approx(0.1 * (51.404 - 10.0) * math.cos(gamma) / 2)
+    # the slope of a state instead of the params' own (which they keep)
+    at, _ = apply_environment(P, Environment(rolling_coefficient=0.1, F_w=10.0), gamma=gamma)
+    assert at.W_t1 == pytest.approx(0.1 * (51.404 - 10.0) * math.cos(gamma) / 2)
+    assert at.gamma == P.gamma == 0.0
     N, how = normal_load_per_track(10.0, 12.0, 0.0, "net")
     assert N == 0.0 and "floats" in how
     N, _ = normal_load_per_track(10.0, 12.0, 0.0, "gross")
