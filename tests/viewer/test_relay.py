@@ -72,14 +72,17 @@ def test_upstream_path_is_what_viser_sees(live):
         assert request_path_of(live.viewer.server, cid) == upstream_path(d["id"])
     finally:
         browser.close()
+    wait_for(lambda: live.viewer.sessions() == {}, what="session released")
 
 
 def test_bare_viewer_asks_for_a_design(live):
     status, body = live.request("GET", "/viewer/")
     assert status == 200 and body.startswith("<!doctype html>")
+    before = set(live.viewer.sessions())  # an earlier test's session may still be closing
     browser = FakeBrowser(f"ws://127.0.0.1:{live.port}/viewer")
     try:
-        (session,) = wait_for(lambda: list(live.viewer.sessions().values()), what="session")
+        new = wait_for(lambda: set(live.viewer.sessions()) - before, what="session")
+        session = live.viewer.session(next(iter(new)))
         assert session.built.wait(10)
         assert session.design_id is None and "No design selected" in session._message.content
     finally:
