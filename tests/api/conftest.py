@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import time
+
 import pytest
 from fastapi.testclient import TestClient
 
@@ -28,3 +30,13 @@ def client(tmp_path_factory) -> TestClient:
 def field_of(response) -> list:
     """The `loc` of the first validation error, for asserting which field a 422 names."""
     return response.json()["detail"][0]["loc"]
+
+
+def wait_for_sweep(client, sweep_id: str, timeout: float = 60) -> dict:
+    """The sweep's status body once it is no longer queued or running (or at ``timeout``)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        body = client.get(f"/api/sweeps/{sweep_id}").json()
+        if body["status"] not in ("queued", "running") or time.monotonic() > deadline:
+            return body
+        time.sleep(0.05)

@@ -5,7 +5,6 @@ values), once per point."""
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 from fastapi.testclient import TestClient
@@ -15,7 +14,7 @@ from app.core.config import Settings
 from app.core.designs import new_design
 from app.core.sweeps import JobManager
 from app.core.sweeps.points import PointError, point_design
-from tests.api.conftest import field_of
+from tests.api.conftest import field_of, wait_for_sweep
 
 PARAMETERS = {
     "pipe.diameter": {"grid": [0.22, 0.3, 3]},
@@ -23,15 +22,6 @@ PARAMETERS = {
 }
 N = 6
 METADATA = ("id", "name", "revision", "created", "updated", "forked_from")
-
-
-def _wait(client, sid, timeout=60):
-    deadline = time.monotonic() + timeout
-    while True:
-        body = client.get(f"/api/sweeps/{sid}").json()
-        if body["status"] not in ("queued", "running") or time.monotonic() > deadline:
-            return body
-        time.sleep(0.05)
 
 
 def _sweep(client, design_id: str | None = None) -> dict:
@@ -45,7 +35,7 @@ def _sweep(client, design_id: str | None = None) -> dict:
         spec["design_id"] = design_id
     r = client.post("/api/sweeps", json=spec)
     assert r.status_code == 202, r.text
-    body = _wait(client, r.json()["id"])
+    body = wait_for_sweep(client, r.json()["id"])
     assert body["status"] == "done", body
     return body
 

@@ -1,7 +1,6 @@
 from __future__ import annotations
 
 import io
-import time
 
 import pyarrow.parquet as pq
 import pytest
@@ -11,7 +10,7 @@ from app.api.main import create_app
 from app.core.config import Settings
 from app.core.sweeps import evaluate_point
 from app.core.sweeps.spec import SweepSpec, plan
-from tests.api.conftest import field_of
+from tests.api.conftest import field_of, wait_for_sweep
 
 SPEC = {
     "family": "tracked",
@@ -24,21 +23,12 @@ SPEC = {
 }
 
 
-def _wait(client, sid, timeout=60):
-    deadline = time.monotonic() + timeout
-    while True:
-        body = client.get(f"/api/sweeps/{sid}").json()
-        if body["status"] not in ("queued", "running") or time.monotonic() > deadline:
-            return body
-        time.sleep(0.1)
-
-
 def test_sweep_lifecycle(client):
     r = client.post("/api/sweeps", json=SPEC)
     assert r.status_code == 202, r.text
     sid = r.json()["id"]
     assert r.json()["status"] in ("queued", "running", "done") and r.json()["total"] == 6
-    body = _wait(client, sid)
+    body = wait_for_sweep(client, sid)
     assert body["status"] == "done", body
     assert body["progress"]["done"] == body["progress"]["total"] == 6
     rows = body["rows"]
@@ -83,7 +73,7 @@ def test_sweep_of_a_stored_design(client):
         "parameters": {"shell.R1": {"values": [0.1, 0.13]}},
     }
     sid = client.post("/api/sweeps", json=spec).json()["id"]
-    body = _wait(client, sid)
+    body = wait_for_sweep(client, sid)
     assert body["status"] == "done" and body["design_id"] == d["id"]
     assert "R2" in body["rows"][0]["error"] and body["rows"][0]["sqr.phi_ddot"] is None
     assert body["rows"][1]["sqr.phi_ddot"] is not None and body["rows"][1]["error"] is None
@@ -224,7 +214,7 @@ def test_drives_and_traction_sweep_end_to_end(client):
     assert r.status_code == 202, r.text
     sid = r.json()["id"]
     assert r.json()["total"] == 6
-    body = _wait(client, sid)
+    body = wait_for_sweep(client, sid)
     assert body["status"] == "done", body
     rows = body["rows"]
     assert len(rows) == 6 and not any(row["error"] for row in rows)
