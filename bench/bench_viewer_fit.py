@@ -8,7 +8,7 @@ browser's message to the last update of that move leaving the server.
 1. core part alone: ``robot_parts`` + ``check_fit`` (what ``tracked_run.fit_design`` calls)
    and the colouring, per configuration;
 2. on a real viser server (port 0) with the studio's session, the design in a temporary
-   SQLite store (as in production), driven by ``app.viewer.headless``'s client, which speaks
+   SQLite store (as in production), driven by ``tests.support.headless``'s client, which speaks
    viser's protocol and decodes what the server sends: for every move of the left arm slider
    (swept over fitting and interfering configurations) the time from sending the slider
    value to receiving (a) the first pose update of a robot part and (b) the fit verdict,
@@ -37,10 +37,10 @@ from app.core.tracked.mechanism import Joints, Mechanism  # noqa: E402
 from app.core.tracked.pipes import Pipe  # noqa: E402
 from app.viewer import tracked_fit_scene as fs  # noqa: E402
 from app.viewer import tracked_run as run  # noqa: E402
-from app.viewer.headless import open_session  # noqa: E402
-from app.viewer.live import sqlite_viewer  # noqa: E402
 from app.viewer.routing import upstream_path  # noqa: E402
 from bench._timing import spread  # noqa: E402
+from tests.support.headless import open_session  # noqa: E402
+from tests.support.live import sqlite_viewer  # noqa: E402
 
 
 def core_part(n: int = 300) -> None:
@@ -125,8 +125,8 @@ def in_chromium(moves: int) -> None:
     print(f"4. in Chromium (software WebGL), {moves} slider values typed into the text box")
     from playwright.sync_api import sync_playwright
 
-    from app.viewer.browser_support import VIEWPORT, launch, viewer_frame, wait_for_scene
-    from app.viewer.live import serve_app
+    from tests.support.browser_support import VIEWPORT, launch, viewer_frame, wait_for_scene
+    from tests.support.live import serve_app
 
     name = "/robot/mech/left_track"
     with serve_app() as live, sync_playwright() as p:

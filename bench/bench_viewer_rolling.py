@@ -3,7 +3,7 @@ python bench/bench_viewer_rolling.py [--edits N]).
 
 Prints wall-clock figures only; nothing here asserts on them. On a real viser server (port
 0) with the studio's session and the design in a temporary SQLite store (as in production),
-driven by ``app.viewer.headless``'s client: every edit moves one hip slider by a degree and
+driven by ``tests.support.headless``'s client: every edit moves one hip slider by a degree and
 waits until the session has shown it; the session's own split (``RollingStudio.last_timing``:
 validate, analyze both models, redraw; the throttled save) is what the Rolling tab displays.
 """
@@ -18,10 +18,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.core.designs import new_design  # noqa: E402
-from app.viewer.headless import open_session, wait_for  # noqa: E402
-from app.viewer.live import sqlite_viewer  # noqa: E402
 from app.viewer.routing import upstream_path  # noqa: E402
 from bench._timing import spread  # noqa: E402
+from tests.support.headless import open_session, wait_for  # noqa: E402
+from tests.support.live import sqlite_viewer  # noqa: E402
 
 
 def edits(n: int, family: str) -> None:

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 
-from app.viewer.browser_support import (  # noqa: F401 - the tests import them from here
+from tests.support.browser_support import (  # noqa: F401 - the tests import them from here
     VIEWPORT,
     chromium_path,
     close_webgl_notice,
@@ -27,7 +27,7 @@ from app.viewer.browser_support import (  # noqa: F401 - the tests import them f
     wait_for_scene,
     wait_js,
 )
-from app.viewer.live import LiveApp, serve_app
+from tests.support.live import LiveApp, serve_app
 
 CHROMIUM = os.environ.get("STUDIO_CHROMIUM", "")
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "browser"

@@ -7,8 +7,8 @@ from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
 from app.viewer.routing import upstream_path
+from tests.support.live import serve_app
 from tests.viewer.fake_browser import PROTOCOL, FakeBrowser, wait_for
-from tests.viewer.live_app import serve_app
 
 
 @pytest.fixture(scope="module")

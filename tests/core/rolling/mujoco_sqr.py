@@ -8,7 +8,7 @@ this module imports without it (``HAVE_MUJOCO`` is then false) and only building
 a model needs it; nothing in ``app/`` imports this module.
 
 Every model is a sphere of radius R1 rolling on a plane with a stiff, no-slip contact
-(``SETTINGS``, as in ``/work/shared/notes/mujoco.md``); the legs are thin cylinders (links)
+(``SETTINGS``: a stiff contact); the legs are thin cylinders (links)
 and tiny spheres (knee motors, end weights) at the design-pose positions (:func:`leg_geoms`),
 their inertia computed by MuJoCo.
 

@@ -1,7 +1,6 @@
 """Driving the studio in Debian's Chromium (Playwright): for the browser tests and benchmarks.
 
-The launch flags and the helpers that read viser 1.1.1's client state in the page (see
-``/work/shared/notes/browser-tests.md``). Playwright is a test dependency: nothing here
+The launch flags and the helpers that read viser 1.1.1's client state in the page. Playwright is a test dependency: nothing here
 imports it; the helpers take Playwright's page and frame objects, and :func:`launch` imports
 it when called.
 """
