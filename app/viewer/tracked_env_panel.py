@@ -13,8 +13,6 @@ No physics here: the forces are ``apply_environment``'s.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from pydantic import ValidationError
 
 from app.core.errors import error_message
@@ -22,15 +20,13 @@ from app.core.tracked.environment import Environment, apply_environment
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.tracked_env_gui import EnvironmentGui, environment_error, force_lines
-
-if TYPE_CHECKING:
-    from app.viewer.tracked_studio import TrackedStudio
+from app.viewer.tracked_host import TrackedHost
 
 
 class EnvironmentPanel:
     """The Environment folder of one session: reload, density note, Apply."""
 
-    def __init__(self, studio: TrackedStudio) -> None:
+    def __init__(self, studio: TrackedHost) -> None:
         self.studio = studio
         self.session = studio.session
         self.applied = 0  # successful applies (tests wait on it)
@@ -81,7 +77,7 @@ class EnvironmentPanel:
         except ValueError as exc:  # a force outside the parameters' bounds
             g.set_message(f"⚠ {md_escape(error_message(exc))} - nothing applied.")
             return
-        if not studio._save_tracked(params=params.model_dump(), environment=env.model_dump()):
+        if not studio.save_tracked(params=params.model_dump(), environment=env.model_dump()):
             return  # a conflict reloaded the view; the user is told
         g.set_message("")
         g.set_environment(studio.tracked.environment)

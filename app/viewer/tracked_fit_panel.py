@@ -20,7 +20,7 @@ import threading
 import time
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -34,11 +34,8 @@ from app.viewer.playback import Playback, Trajectory
 from app.viewer.save_throttle import SaveThrottle
 from app.viewer.tracked_fit_gui import ANGLE, COLOUR_CLEARANCE, COLOUR_MARGIN, set_slider
 from app.viewer.tracked_fit_scene import clearance_colour, drive_colours, part_colours
+from app.viewer.tracked_host import TrackedHost
 from app.viewer.tracked_scene import TrackedScene
-
-if TYPE_CHECKING:
-    from app.viewer.tracked_studio import TrackedStudio
-
 
 # One worker for the whole process: envelopes are cached per mechanism by the core, so
 # sessions share the computation and own no thread for it.
@@ -54,7 +51,7 @@ class FitPanel:
     equal the stored design except for an edit whose (throttled) save is still pending.
     """
 
-    def __init__(self, studio: TrackedStudio) -> None:
+    def __init__(self, studio: TrackedHost) -> None:
         self.studio = studio
         self.session = studio.session
         self.joints: Joints | None = None
@@ -467,7 +464,7 @@ class FitPanel:
             if not self.session.closed.is_set():
                 self.studio.show_save_state("saved")
             return
-        if self.studio._save_tracked(
+        if self.studio.save_tracked(
             joints=self.joints.model_dump(),
             pipe=self.pipe.model_dump(),
             elbow=self.elbow.model_dump(),

@@ -220,7 +220,7 @@ class TrackedStudio(StudioBase):
 
     # -- design edits --------------------------------------------------------------------
 
-    def _save_tracked(self, **changes: Any) -> bool:
+    def save_tracked(self, **changes: Any) -> bool:
         """Validate ``changes`` to the tracked design and save; False if rejected/conflicted."""
 
         def change(design: Design) -> Design:
@@ -236,7 +236,7 @@ class TrackedStudio(StudioBase):
     def _on_preset(self, event: Any) -> None:
         name = event.target.value
         self.gui.show_preset_note(name)
-        if self._save_tracked(preset=name, params=PRESETS[name].model_dump()):
+        if self.save_tracked(preset=name, params=PRESETS[name].model_dump()):
             self.params_changed()
 
     def params_changed(self) -> None:
@@ -250,11 +250,11 @@ class TrackedStudio(StudioBase):
         self._after_design_change()
 
     def _on_variant(self, event: Any) -> None:
-        if self._save_tracked(variant=event.target.value):
+        if self.save_tracked(variant=event.target.value):
             self._after_design_change()
 
     def _on_slope_form(self, event: Any) -> None:
-        if self._save_tracked(slope_form=event.target.value):
+        if self.save_tracked(slope_form=event.target.value):
             self._after_design_change()
 
     def _param_callback(self, name: str):
@@ -284,7 +284,7 @@ class TrackedStudio(StudioBase):
                 + f" - kept {_format_number(display.show(current))} {display.unit}."
             )
             return
-        if not self._save_tracked(params=params.model_dump()):
+        if not self.save_tracked(params=params.model_dump()):
             return
         self.gui.set_param_message("")
         if name == "H":
@@ -436,7 +436,7 @@ class TrackedStudio(StudioBase):
         except ValidationError as exc:
             self.gui.set_sim_message("⚠ " + md_escape(_validation_message(exc, "simulation")))
             return
-        if self._save_tracked(simulation=setup):
+        if self.save_tracked(simulation=setup):
             self._show_duration()
             self._after_design_change()
 
