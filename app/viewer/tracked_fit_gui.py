@@ -412,10 +412,8 @@ class FitGui:
         built: bool = False,
     ) -> None:
         """The verdict: fits or not, smallest clearance, the tracks' contact, the reasons."""
-        if fit.fits:
-            head = f"**✓ Fits** · smallest clearance {_mm(fit.min_clearance)} mm"
-        else:
-            head = f"**✗ Does not fit** · smallest clearance {_mm(fit.min_clearance)} mm"
+        verdict = "**✓ Fits**" if fit.fits else f"**✗ Does not fit:** {md_escape(fit.cause)}"
+        head = f"{verdict} · smallest clearance {md_escape(fit.smallest)}"
         mode = "resting on its tracks" if fit.mode == "resting" else "pressing opposite walls"
         head += f" · {mode}" + (", stable" if fit.stable else ", not stable")
         rows = [

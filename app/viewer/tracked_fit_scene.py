@@ -25,9 +25,10 @@ Nodes (all on the client's own scene):
 ``<robot>`` is the dynamics' robot node (``/robot``), so a playback moves the very same
 mechanism model.
 
-Colours (:func:`part_colours`): green - the part clears the wall (and the other parts) by
-2 mm or more, amber - by less than 2 mm, red - it interferes (beyond the wall, a running
-surface beyond the tread allowance, or an overlap with another part).  By drive margin
+Colours (:func:`part_colours`), from the core's verdict per part (``FitResult.verdicts``, the
+list the headline and the reasons come from): green - the part clears the wall and the other
+parts by 2 mm or more, amber - by less than 2 mm, red - it interferes (beyond the wall, a
+running surface beyond the tread allowance, or an overlap with another part).  By drive margin
 (:func:`drive_colours`, issue 4 §5): every part of the link a positioning drive turns takes
 that drive's colour - green a margin of 20 % or more of the rated torque, amber under 20 %,
 red over the rated torque; parts no drive turns (body, arms) are grey.
@@ -41,7 +42,7 @@ import numpy as np
 import viser
 import viser.transforms as tf
 
-from app.viewer.tracked_run import EPS, GAP_TOL, elbow_geometry, part_geometry, pipe_geometry
+from app.viewer.tracked_run import EPS, elbow_geometry, part_geometry, pipe_geometry
 
 NODE_PIPE = "/pipe"
 NODE_ELBOW = "/elbow"
@@ -93,36 +94,40 @@ def clearance_colour(clearance: float) -> tuple[int, int, int]:
     return GREEN
 
 
-def part_clearances(fit, parts: Iterable) -> dict[str, float]:
-    """Clearance (m) per drawn part: the part's clearance to the wall, lowered by any overlap
-    with another part it is checked against (``self_clearance``, "a/b" pairs) and, for a
-    track, by its running surface going beyond the tread allowance (``gap < −tol``).  Parts
-    the check does not list separately (the track rollers) take their link's value."""
-    wall = {p.name: float(p.clearance) for p in fit.parts}
-    for pair in fit.self_clearance:
-        for name in pair.name.split("/"):
-            if name in wall:
-                wall[name] = min(wall[name], float(pair.clearance))
-    for track in fit.tracks:
-        name = f"{track.side}_track"
-        if name in wall and track.gap < -GAP_TOL:
-            wall[name] = min(wall[name], float(track.gap + GAP_TOL))
-    out: dict[str, float] = {}
+def verdict_colour(verdict) -> tuple[int, int, int]:
+    """Colour of a part from the core's verdict for it (``FitResult.verdicts``): red when it
+    interferes, else by its smallest clearance (:func:`clearance_colour`)."""
+    return RED if verdict.interferes else clearance_colour(verdict.clearance)
+
+
+def part_verdicts(fit, parts: Iterable) -> dict[str, object]:
+    """The core's verdict per drawn part (``FitResult.verdicts``: the smallest of its wall
+    clearance, the parts it is checked against and, for a track, its running surface beyond
+    the tread allowance).  Parts the check does not list separately (the track rollers)
+    take their link's verdict."""
+    own = {v.name: v for v in fit.verdicts}
+    out = {}
     for part in parts:
-        value = wall.get(part.name, wall.get(part.link))
-        if value is not None:
-            out[part.name] = value
+        verdict = own.get(part.name, own.get(part.link))
+        if verdict is not None:
+            out[part.name] = verdict
     return out
 
 
+def part_clearances(fit, parts: Iterable) -> dict[str, float]:
+    """Smallest clearance (m) per drawn part, from :func:`part_verdicts`."""
+    return {name: float(v.clearance) for name, v in part_verdicts(fit, parts).items()}
+
+
 def part_colours(fit, parts: Iterable, *, by_clearance: bool = True) -> dict[str, tuple]:
-    """Colour per part: by clearance (:func:`clearance_colour`) or the core's own colours."""
+    """Colour per part: by the core's verdict (:func:`verdict_colour`) or the core's own
+    colours."""
     parts = list(parts)
     if not by_clearance:
         return {p.name: tuple(int(c) for c in p.color) for p in parts}
-    clear = part_clearances(fit, parts)
+    verdicts = part_verdicts(fit, parts)
     return {
-        p.name: clearance_colour(clear[p.name]) if p.name in clear else tuple(p.color)
+        p.name: verdict_colour(verdicts[p.name]) if p.name in verdicts else tuple(p.color)
         for p in parts
     }
 

@@ -35,7 +35,7 @@ def test_autofit_then_fit(client):
     assert check["fits"]
     for track in check["tracks"]:
         assert abs(track["gap"]) <= 1e-3 and abs(track["angle_error"]) <= math.radians(1)
-    assert check["min_clearance"] == min(p["clearance"] for p in check["parts"])
+    assert check["min_clearance"] == min(v["clearance"] for v in check["verdicts"])
 
 
 def test_vertical_pipe_presses_opposite_walls(client):

@@ -33,7 +33,7 @@ def test_fit_json_and_csv(capsys):
     assert code == 0
     result = json.loads(out)
     assert result["fits"] and result["min_clearance"] == min(
-        p["clearance"] for p in result["parts"]
+        v["clearance"] for v in result["verdicts"]
     )
     code, out, _ = _run(capsys, "fit", "paper-section-8", "--format", "csv")
     rows = list(csv.DictReader(io.StringIO(out)))

@@ -80,6 +80,25 @@ def test_clearance_colours_and_the_parts_they_apply_to():
     assert plain["body"] == tuple(parts[0].color)
 
 
+@pytest.mark.parametrize("roll", [0.0, 0.3, 0.8])
+def test_colours_are_the_core_verdicts(roll):
+    """Every drawn part is red exactly when the core's verdict says it interferes, and the
+    smallest clearance of the coloured parts is the headline's."""
+    mech, pipe = Mechanism(), Pipe(diameter=0.25)
+    q = Joints().as_array()
+    q[[2, 5]] += roll
+    joints = Joints.from_array(q)
+    fit = check_fit(mech, joints, pipe)
+    parts = robot_parts(mech, joints)
+    colours = fs.part_colours(fit, parts)
+    verdicts = {v.name: v for v in fit.verdicts}
+    for p in parts:
+        v = verdicts.get(p.name, verdicts.get(p.link))
+        assert (colours[p.name] == RED) == v.interferes
+    assert min(fs.part_clearances(fit, parts).values()) == fit.min_clearance
+    assert (RED in colours.values()) == ("interfere" in fit.cause)
+
+
 def test_a_running_surface_beyond_the_tread_allowance_is_red():
     mech = Mechanism()
     joints = Joints()  # the resting pose for Ø250

@@ -52,6 +52,7 @@ __all__ = [
     "GAP_TOL",
     "FitResult",
     "PartClearance",
+    "PartVerdict",
     "TrackContact",
     "check_fit",
     "check_fit_batch",
@@ -83,6 +84,9 @@ TRACK_CORNERS = (
     "top inner edge",
 )
 ARM_CORNERS = ("ring end", "track end", "track end", "ring end")
+SELF_PARTS = tuple(tuple(PART_NAMES.index(n) for n in pair.split("/")) for pair in SELF_NAMES)
+"""Per self-clearance pair, the indices into ``PART_NAMES`` of its two parts."""
+_TRACKS = slice(PART_NAMES.index("left_track"), PART_NAMES.index("right_track") + 1)
 
 
 def fit_part_names() -> tuple[str, ...]:
@@ -431,10 +435,9 @@ def _kernel(mech: Mechanism, q: np.ndarray, pipe: Pipe, mode: str, tol: float, a
     self_cl[:, 3:7] = _point_rect_sd(axis, arms) - mech.body_radius
 
     valid = joints_within_limits(mech, q)
-    min_cl = part_cl.min(1)
-    interference = (
-        (min_cl < -EPS) | (np.minimum(gap[:, 0], gap[:, 1]) < -tol) | (self_cl.min(1) < -EPS)
-    )
+    clearance = _part_verdicts(part_cl, self_cl, gap, tol)
+    min_cl = clearance.min(1)
+    interference = min_cl < -EPS
     both = in_contact[:, 0] & in_contact[:, 1]
     fits = valid & ~interference & both
     if mode == "resting":  # both running surfaces face the lower half, CoM between them
@@ -453,6 +456,7 @@ def _kernel(mech: Mechanism, q: np.ndarray, pipe: Pipe, mode: str, tol: float, a
         "interference": interference,
         "stable": stable,
         "min_clearance": min_cl,
+        "clearance": clearance,
         "part_clearance": part_cl,
         "part_worst": part_worst,
         "part_worst_point": worst_pts,
@@ -468,6 +472,26 @@ def _kernel(mech: Mechanism, q: np.ndarray, pipe: Pipe, mode: str, tol: float, a
         "body_pose": np.stack([t[:, 0], t[:, 1], psi], -1),
         "no_settle": no_settle,
     }
+
+
+def _beyond_treads(gap, tol):
+    """How far (≤ 0) each running surface is beyond the treads' allowance (m), +inf where it
+    is not: a running surface at the wall is the intended contact, not a clearance."""
+    over = gap + tol
+    return np.where(over < -EPS, over, np.inf)
+
+
+def _part_verdicts(part_cl, self_cl, gap, tol):
+    """The one list the verdict comes from, per part (N, P): the smallest of its clearance
+    to the wall, of every self-clearance pair it is in and (tracks) of its running surface
+    beyond the treads' allowance.  A part interferes where it is < −EPS; the fit's smallest
+    clearance is its minimum."""
+    clearance = part_cl.copy()
+    for k, (a, b) in enumerate(SELF_PARTS):
+        np.minimum(clearance[:, a], self_cl[:, k], out=clearance[:, a])
+        np.minimum(clearance[:, b], self_cl[:, k], out=clearance[:, b])
+    np.minimum(clearance[:, _TRACKS], _beyond_treads(gap, tol), out=clearance[:, _TRACKS])
+    return clearance
 
 
 def resolve_mode(pipe: Pipe, mode: str | None) -> str:
@@ -500,7 +524,9 @@ def check_fit_batch(
 
     Returns arrays: ``fits, valid (within joint limits), interference, stable,
     min_clearance (N,)``, ``part_clearance (N, P)`` (names ``part_names``),
-    ``self_clearance (N, S)`` (``self_names``), ``track_gap, track_angle_error,
+    ``self_clearance (N, S)`` (``self_names``), ``clearance (N, P)`` (the verdict per part:
+    the smallest of its wall clearance, its self-clearance pairs and its running surface
+    beyond the treads; ``min_clearance`` is its minimum), ``track_gap, track_angle_error,
     track_wall (N, 2)`` (left, right; wall codes index ``wall_names``), ``track_in_contact``,
     ``com (N, 2)`` and ``body_pose (N, 3)`` = (y, z, roll) of the body axis in the pipe
     frame.  Rows outside the joint limits are evaluated but have ``fits = False``.
@@ -519,6 +545,20 @@ def check_fit_batch(
 class PartClearance:
     name: str
     clearance: float
+
+
+@dataclass(frozen=True)
+class PartVerdict:
+    """One part's share of the verdict: its smallest ``clearance`` (m) over everything it is
+    checked against, what that is (``against``: a wall, another part, or "the treads'
+    allowance" for a running surface pushed too far) and whether it ``interferes``
+    (clearance < −EPS).  The viewer colours the part from this, the headline's smallest
+    clearance is the least of these, and every interfering part has a reason."""
+
+    name: str
+    clearance: float
+    against: str
+    interferes: bool
 
 
 @dataclass(frozen=True)
@@ -548,6 +588,17 @@ class FitResult:
     self_clearance: list[PartClearance] = field(default_factory=list)
     body_transform: np.ndarray = field(default_factory=lambda: np.eye(4))
     centre_of_mass: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    verdicts: list[PartVerdict] = field(default_factory=list)
+    cause: str = ""
+    smallest: str = ""
+
+    @property
+    def headline(self) -> str:
+        """The verdict in one line, from the same list as the colours and the reasons:
+        "Fits · smallest clearance 3.2 mm (left track to the body)" or "Does not fit: 2 parts
+        interfere · smallest clearance −0.6 mm (left track to the body)"."""
+        verdict = "Fits" if self.fits else f"Does not fit: {self.cause}"
+        return f"{verdict} · smallest clearance {self.smallest}"
 
     def to_dict(self) -> dict:
         """JSON-ready dict (the REST response of ``/api/tracked/fit``)."""
@@ -571,6 +622,17 @@ class FitResult:
             "self_clearance": [
                 {"name": p.name, "clearance": p.clearance} for p in self.self_clearance
             ],
+            "verdicts": [
+                {
+                    "name": v.name,
+                    "clearance": v.clearance,
+                    "against": v.against,
+                    "interferes": v.interferes,
+                }
+                for v in self.verdicts
+            ],
+            "cause": self.cause,
+            "headline": self.headline,
             "contact_points": [{"side": s, "point": list(p)} for s, p in self.contact_points],
             "body_transform": self.body_transform.tolist(),
             "centre_of_mass": list(self.centre_of_mass),
@@ -611,27 +673,90 @@ def check_fit(
     return _result(mech, pipe, m, r, tol, angle_tol)
 
 
-def _result(mech, pipe, m, r, tol, angle_tol, row: int = 0) -> FitResult:
-    reasons: list[str] = []
-    parts = []
+_TREADS = "the treads' allowance"
+
+
+def _items(pipe, r, tol, row: int) -> list[tuple[tuple[str, ...], float, str, str | None]]:
+    """Every clearance the verdict is made of, one row: ``(parts, clearance, against,
+    reason)`` for each part to the wall, each self-clearance pair and each running surface
+    beyond the treads' allowance; ``reason`` is None unless the item interferes."""
+    items: list[tuple[tuple[str, ...], float, str, str | None]] = []
     for k, name in enumerate(PART_NAMES):
         c = float(r["part_clearance"][row, k])
-        parts.append(PartClearance(name, c))
+        wall = _wall_word(pipe, r["part_worst_point"][row, k])
+        reason = None
         if c < -EPS:
             where = ""
             if k >= 9:
                 where = " " + TRACK_CORNERS[int(r["part_worst"][row, k])]
             elif k >= 5:
                 where = " (" + ARM_CORNERS[int(r["part_worst"][row, k])] + ")"
-            wall = _wall_word(pipe, r["part_worst_point"][row, k])
-            reasons.append(f"{_label(name)}{where} {_mm(-c)} beyond the {wall}")
-    selfs = []
+            reason = f"{_label(name)}{where} {_mm(-c)} beyond the {wall}"
+        items.append(((name,), c, f"the {wall}", reason))
     for k, name in enumerate(SELF_NAMES):
         c = float(r["self_clearance"][row, k])
-        selfs.append(PartClearance(name, c))
-        if c < -EPS:
-            a, b = name.split("/")
-            reasons.append(f"{_label(a)} overlaps the {_label(b)} by {_mm(-c)}")
+        a, b = name.split("/")
+        reason = f"{_label(a)} overlaps the {_label(b)} by {_mm(-c)}" if c < -EPS else None
+        items.append(((a, b), c, "", reason))
+    over = _beyond_treads(r["track_gap"][row], tol)
+    for k, side in enumerate(SIDES):
+        if np.isfinite(over[k]):
+            gap = float(r["track_gap"][row, k])
+            wall = WALLS[int(r["track_wall"][row, k])]
+            reason = (
+                f"{side} track running surface {_mm(-gap)} beyond the {wall} wall, "
+                f"{_mm(-float(over[k]))} more than the treads allow ({_mm(tol)})"
+            )
+            items.append(((f"{side}_track",), float(over[k]), _TREADS, reason))
+    return items
+
+
+def _verdicts(items) -> list[PartVerdict]:
+    """Per part, the least of the items it is in (the kernel's ``clearance`` column)."""
+    out = []
+    for name in PART_NAMES:
+        mine = [(c, parts, against) for parts, c, against, _ in items if name in parts]
+        c, parts, against = min(mine, key=lambda m: m[0])
+        if len(parts) == 2:
+            against = "the " + _label(parts[1] if parts[0] == name else parts[0])
+        out.append(PartVerdict(name, c, against, c < -EPS))
+    return out
+
+
+def _smallest(items) -> str:
+    """Where the smallest clearance of all the items is, in words."""
+    parts, c, against, _ = min(items, key=lambda item: item[1])
+    if len(parts) == 2:
+        where = f"between the {_label(parts[0])} and the {_label(parts[1])}"
+    elif against == _TREADS:
+        where = f"{_label(parts[0])} running surface beyond the treads"
+    else:
+        where = f"{_label(parts[0])} to {against}"
+    return f"{_mm(c)} ({where})"
+
+
+def _cause(r, verdicts: list[PartVerdict], row: int) -> str:
+    """Why a configuration does not fit, in a few words (first of: interference, joint
+    limits, contact); empty when it fits."""
+    if r["fits"][row]:
+        return ""
+    n = sum(v.interferes for v in verdicts)
+    if n:
+        return f"{n} part{'s' if n != 1 else ''} interfere{'s' if n == 1 else ''}"
+    if not r["valid"][row]:
+        return "joints outside their limits"
+    off = [side for k, side in enumerate(SIDES) if not r["track_in_contact"][row, k]]
+    if len(off) == 2:
+        return "neither track is on the wall"
+    return f"the {off[0]} track is not on the wall"
+
+
+def _result(mech, pipe, m, r, tol, angle_tol, row: int = 0) -> FitResult:
+    items = _items(pipe, r, tol, row)
+    reasons = [reason for *_, reason in items if reason is not None]
+    parts = [PartClearance(n, float(r["part_clearance"][row, k])) for k, n in enumerate(PART_NAMES)]
+    selfs = [PartClearance(n, float(r["self_clearance"][row, k])) for k, n in enumerate(SELF_NAMES)]
+    verdicts = _verdicts(items)
     tracks = []
     pts = []
     pose = r["body_pose"][row]
@@ -641,12 +766,7 @@ def _result(mech, pipe, m, r, tol, angle_tol, row: int = 0) -> FitResult:
         wall = WALLS[int(r["track_wall"][row, k])]
         contact = bool(r["track_in_contact"][row, k])
         tracks.append(TrackContact(side, gap, ang, wall, contact))
-        if gap < -tol:
-            reasons.append(
-                f"{side} track running surface {_mm(-gap)} beyond the {wall} wall "
-                f"(the treads allow {_mm(tol)})"
-            )
-        elif gap > tol:
+        if gap > tol:
             reasons.append(f"{side} track {_mm(gap)} off the {wall} wall")
         if abs(ang) > angle_tol:
             edge_cl = r["track_edge_clearance"][row, k]
@@ -703,4 +823,7 @@ def _result(mech, pipe, m, r, tol, angle_tol, row: int = 0) -> FitResult:
         self_clearance=selfs,
         body_transform=W,
         centre_of_mass=tuple(float(x) for x in com[:3]),
+        verdicts=verdicts,
+        cause=_cause(r, verdicts, row),
+        smallest=_smallest(items),
     )

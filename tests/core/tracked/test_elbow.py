@@ -48,7 +48,8 @@ def test_a_very_wide_bend_is_the_straight_pipe():
     res = elbow_passage(M, J250, P250, 20.0, "horizontal", find_min=False)
     assert res.passes
     # sagitta of a 170 mm track on a 20 m bend: 0.085²/(2·20) = 0.18 mm
-    assert res.worst_clearance == pytest.approx(straight.min_clearance, abs=0.5e-3)
+    wall = min(p.clearance for p in straight.parts)  # the elbow checks the wall clearances
+    assert res.worst_clearance == pytest.approx(wall, abs=0.5e-3)
 
 
 @pytest.mark.parametrize(

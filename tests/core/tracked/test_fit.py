@@ -120,8 +120,8 @@ def test_vertical_pipe_pressing_gap_by_hand():
     fit = check_fit(M, j, Pipe(diameter=D - 0.004, orientation="vertical"))
     assert not fit.fits
     assert (
-        "right track running surface 2.0 mm beyond the right wall (the treads allow 1.0 mm)"
-        in fit.reasons
+        "right track running surface 2.0 mm beyond the right wall, 1.0 mm more than the treads "
+        "allow (1.0 mm)" in fit.reasons
     )
 
 
