@@ -52,10 +52,10 @@ def validation_message(exc: ValidationError) -> str:
 
 
 def read_design(source: str):  # -> Design (imported lazily: keeps `--help` fast)
-    from app.core.designs import new_design, presets_of
+    from app.core.designs import FAMILIES, new_design, presets_of
     from app.core.documents import DocumentError, parse_json, read_design_file
 
-    families = {name: fam for fam in ("tracked", "sqr", "cqr") for name in presets_of(fam)}
+    families = {name: fam for fam in FAMILIES for name in presets_of(fam)}
 
     if source == "-":
         raw = sys.stdin.buffer.read(MAX_DESIGN_BYTES + 1)

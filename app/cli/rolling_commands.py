@@ -71,12 +71,13 @@ from app.core.errors import error_message
 )
 def sqr(args: argparse.Namespace) -> None:
     """Eqs 26–39 (`paper`) or the derived rigorous model; runs use the 3-D rolling model."""
+    from app.core.designs import ROLLING_FAMILIES
     from app.core.rolling import analyze
     from app.core.rolling import trajectories as traj
     from app.core.tables import sqr_analysis_table, sqr_run_table
 
     design = read_design(args.design)
-    if design.family not in ("sqr", "cqr") or design.rolling is None:
+    if design.family not in ROLLING_FAMILIES:
         raise CliError(f"sqr: a {design.family} design is not a rolling quadruped")
     rolling = design.rolling
     try:

@@ -1,7 +1,7 @@
 """Designs and the repository that keeps them.
 
-A design is what a user edits in the studio: a robot family's design model plus a name and
-notes. The repository is an interface: the API and the viewer use the SQL store
+A design is what a user edits in the studio: one robot family's design model (and its
+studio set-up) plus a name and notes; the model is a discriminated union on ``family``. The repository is an interface: the API and the viewer use the SQL store
 (``app.core.storage.SqlDesignRepository``, the default) or the in-memory one below through it.
 
 Every save makes a revision (``revision`` counts them; the store keeps the last
@@ -17,9 +17,10 @@ import threading
 import uuid
 from collections import OrderedDict
 from datetime import UTC, datetime
-from typing import Literal, Protocol
+from typing import Annotated, Any, ClassVar, Literal, Protocol, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import from_json
 
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
@@ -27,9 +28,11 @@ from app.core.tracked import params as tracked_params
 from app.core.tracked.design import TrackedDesign
 
 Family = Literal["tracked", "sqr", "cqr"]
-ROLLING_FAMILIES = ("sqr", "cqr")
-SCHEMA_VERSION = 2
-"""Version of the design document. 2: ``forked_from``. 1: versioned documents. 0: unversioned."""
+FAMILIES: tuple[Family, ...] = get_args(Family)
+ROLLING_FAMILIES: tuple[Family, ...] = get_args(rolling_design.Family)
+SCHEMA_VERSION = 3
+"""Version of the design document. 3: one family's model only (a discriminated union on
+``family``). 2: ``forked_from``. 1: versioned documents. 0: unversioned."""
 FORK_SUFFIX = " (fork)"
 NAME_MAX = 200
 
@@ -39,11 +42,21 @@ def _now() -> datetime:
 
 
 class Design(BaseModel):
+    """A studio design: a name, notes and history, and the model of exactly one robot family.
+
+    The concrete designs are :class:`TrackedStudioDesign`, :class:`SqrStudioDesign` and
+    :class:`CqrStudioDesign`, told apart by ``family`` (:data:`AnyDesign` is their union, for
+    fields and response models). ``Design(**fields)`` and ``Design.model_validate(doc)`` build
+    the variant that ``family`` names (``"tracked"`` when it is omitted); ``ROBOT_FIELD``
+    names the field that holds the family's model (``design.robot``).
+    """
+
     model_config = ConfigDict(extra="forbid")
+    ROBOT_FIELD: ClassVar[str]
 
     id: str = Field(default_factory=lambda: uuid.uuid4().hex, description="Unguessable id (UUID4).")
     name: str = Field("Untitled design", min_length=1, max_length=NAME_MAX)
-    family: Family = "tracked"
+    family: Family
     notes: str = Field("", max_length=20_000)
     schema_version: int = SCHEMA_VERSION
     revision: int = Field(1, ge=1, description="Incremented by every save.")
@@ -52,22 +65,104 @@ class Design(BaseModel):
     forked_from: str | None = Field(
         None, max_length=100, description="Id of the design this one was forked from."
     )
-    tracked: TrackedDesign = Field(default_factory=TrackedDesign)
-    rolling: RollingDesign | None = Field(
-        None, description="The rolling quadruped's design (families sqr and cqr)."
+
+    def __new__(cls, *args: Any, **data: Any) -> Design:
+        if cls is Design:
+            cls = design_class(data.get("family", "tracked"))
+        return super().__new__(cls)
+
+    @classmethod
+    def model_validate(cls, obj: Any, **kwargs: Any) -> Design:  # type: ignore[override]
+        if cls is Design:
+            family = obj.get("family", "tracked") if isinstance(obj, dict) else None
+            if isinstance(obj, Design):
+                family = obj.family
+            return design_class(family).model_validate(obj, **kwargs)
+        return super().model_validate(obj, **kwargs)
+
+    @classmethod
+    def model_validate_json(cls, json_data: str | bytes, **kwargs: Any) -> Design:  # type: ignore[override]
+        if cls is Design:
+            return cls.model_validate(from_json(json_data), **kwargs)
+        return super().model_validate_json(json_data, **kwargs)
+
+    @property
+    def robot(self) -> TrackedDesign | RollingDesign:
+        """The family's model (``tracked`` or ``rolling``)."""
+        return getattr(self, self.ROBOT_FIELD)
+
+
+class TrackedStudioDesign(Design):
+    """A design of the tracked in-pipe robot: its model and studio set-up in ``tracked``."""
+
+    ROBOT_FIELD: ClassVar[str] = "tracked"
+    family: Literal["tracked"] = "tracked"
+    tracked: TrackedDesign = Field(
+        default_factory=TrackedDesign, description="The tracked robot's design and set-up."
+    )
+
+
+class _RollingStudioDesign(Design):
+    ROBOT_FIELD: ClassVar[str] = "rolling"
+    rolling: RollingDesign = Field(
+        description="The rolling quadruped's design and set-up (its family is the design's)."
     )
 
     @model_validator(mode="after")
-    def _family_has_its_model(self) -> Design:
-        if self.family in ROLLING_FAMILIES:
-            if self.rolling is None:
-                raise ValueError(f"rolling: a {self.family} design needs its rolling design")
-            if self.rolling.family != self.family:
-                raise ValueError(
-                    f"rolling.family: {self.rolling.family!r} does not match the design's "
-                    f"family {self.family!r}"
-                )
+    def _rolling_is_of_the_family(self) -> _RollingStudioDesign:
+        if self.rolling.family != self.family:
+            raise ValueError(
+                f"rolling.family: {self.rolling.family!r} does not match the design's "
+                f"family {self.family!r}"
+            )
         return self
+
+
+class SqrStudioDesign(_RollingStudioDesign):
+    """A design of the spherical rolling quadruped (SQR)."""
+
+    family: Literal["sqr"] = "sqr"
+
+
+class CqrStudioDesign(_RollingStudioDesign):
+    """A design of the cylindrical rolling quadruped (CQR)."""
+
+    family: Literal["cqr"] = "cqr"
+
+
+DESIGN_CLASSES: dict[Family, type[Design]] = {
+    "tracked": TrackedStudioDesign,
+    "sqr": SqrStudioDesign,
+    "cqr": CqrStudioDesign,
+}
+AnyDesign = Annotated[
+    TrackedStudioDesign | SqrStudioDesign | CqrStudioDesign, Field(discriminator="family")
+]
+"""A design of any family, for fields and response models (OpenAPI: ``oneOf`` on ``family``)."""
+
+
+def design_class(family: Any) -> type[Design]:
+    """The design model of ``family``; a ``ValidationError`` on ``family`` for anything else."""
+    try:
+        return DESIGN_CLASSES[family]
+    except (KeyError, TypeError):
+        expected = ", ".join(repr(f) for f in FAMILIES)
+        raise ValidationError.from_exception_data(
+            "Design",
+            [
+                {
+                    "type": "literal_error",
+                    "loc": ("family",),
+                    "input": family,
+                    "ctx": {"expected": expected},
+                }
+            ],
+        ) from None
+
+
+def robot_field(family: Family) -> str:
+    """The name of the field that holds ``family``'s model (``tracked`` or ``rolling``)."""
+    return DESIGN_CLASSES[family].ROBOT_FIELD
 
 
 class UnknownPreset(ValueError):

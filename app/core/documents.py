@@ -13,11 +13,15 @@ Versions:
   stand at the top level instead of under ``tracked``.
 * **1**: the first versioned document.
 * **2**: adds ``forked_from`` (the design a fork was made from, or ``null``).
+* **3**: the design holds its own family's model only: a tracked design has no ``rolling``,
+  an SQR/CQR design no ``tracked`` (documents of version 2 and before gave every design a
+  default tracked robot, never shown on a rolling design; the upgrade drops the other
+  family's section). A document without ``family`` is a tracked design.
 
 A *design file* (what ``GET /api/designs/{id}/export`` and ``python -m app export`` write, and
 ``POST /api/designs/import`` reads) wraps one document::
 
-    {"format": "locomotion-studio/design", "format_version": 1, "schema_version": 2,
+    {"format": "locomotion-studio/design", "format_version": 1, "schema_version": 3,
      "exported": "2026-01-01T00:00:00Z", "design": {...}}
 
 Adding a schema version: bump ``SCHEMA_VERSION`` in ``app.core.designs``, change the model,
@@ -35,7 +39,7 @@ from pydantic import ValidationError
 
 from app import __version__
 from app.core import jsontext
-from app.core.designs import SCHEMA_VERSION, Design
+from app.core.designs import ROLLING_FAMILIES, SCHEMA_VERSION, Design
 
 FILE_FORMAT = "locomotion-studio/design"
 FILE_FORMAT_VERSION = 1
@@ -86,6 +90,17 @@ def _v0_to_v1(doc: Document) -> Document:
 def _v1_to_v2(doc: Document) -> Document:
     doc.setdefault("forked_from", None)
     doc["schema_version"] = 2
+    return doc
+
+
+@upgrade_step(2)
+def _v2_to_v3(doc: Document) -> Document:
+    family = doc.setdefault("family", "tracked")
+    if family in ROLLING_FAMILIES:
+        doc.pop("tracked", None)
+    elif family == "tracked":
+        doc.pop("rolling", None)
+    doc["schema_version"] = 3
     return doc
 
 

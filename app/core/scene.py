@@ -22,6 +22,4 @@ def design_scene_glb(design: Design) -> bytes:
         return robot_glb(t.mechanism, t.joints, t.pipe)
     from .rolling.meshes import scene_glb
 
-    if design.rolling is None:  # the Design model requires it for sqr/cqr
-        raise ValueError(f"the {design.family} design has no rolling robot")
     return scene_glb(design.rolling)

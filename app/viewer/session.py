@@ -25,7 +25,13 @@ from typing import Any
 import viser
 
 from app.core.config import Settings
-from app.core.designs import Design, DesignNotFound, DesignRepository, RevisionConflict
+from app.core.designs import (
+    ROLLING_FAMILIES,
+    Design,
+    DesignNotFound,
+    DesignRepository,
+    RevisionConflict,
+)
 
 log = logging.getLogger(__name__)
 
@@ -84,7 +90,7 @@ class StudioSession:
 
                     self.view = TrackedStudio(self)
                     self.view.build()
-                elif self.design.family in ("sqr", "cqr"):
+                elif self.design.family in ROLLING_FAMILIES:
                     from app.viewer.rolling_studio import RollingStudio
 
                     self.view = RollingStudio(self)

@@ -65,6 +65,49 @@ def test_rolling_families(client):
     assert all(i["family"] == "cqr" for i in listed["items"])
 
 
+def test_a_rolling_design_has_no_tracked_section(client):
+    d = client.post("/api/designs", json={"family": "sqr"}).json()
+    got = client.get(f"/api/designs/{d['id']}").json()
+    assert "tracked" not in got and got["rolling"]["family"] == "sqr"
+    listed = client.get("/api/designs", params={"family": "sqr"}).json()["items"]
+    assert all("tracked" not in i for i in listed)
+    tracked = client.post("/api/designs", json={"family": "tracked"}).json()
+    assert "rolling" not in tracked
+    # Another family's model is refused, naming it; nothing is stored.
+    r = client.put(f"/api/designs/{d['id']}", json={"revision": 1, "tracked": tracked["tracked"]})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "tracked"]
+    assert "no tracked section" in r.json()["detail"][0]["msg"]
+    r = client.put(f"/api/designs/{tracked['id']}", json={"revision": 1, "rolling": d["rolling"]})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "rolling"]
+    assert client.get(f"/api/designs/{d['id']}").json()["revision"] == 1
+    # ... but null (what older clients sent back) is no change, and the whole design as GET
+    # returned it is a valid update.
+    r = client.put(f"/api/designs/{tracked['id']}", json={**tracked, "rolling": None})
+    assert r.status_code == 200, r.text
+    r = client.put(f"/api/designs/{d['id']}", json={**got, "name": "Ball"})
+    assert r.status_code == 200 and r.json()["name"] == "Ball" and "tracked" not in r.json()
+
+
+def test_an_old_design_file_of_a_rolling_design_imports_upgraded(client):
+    d = client.post("/api/designs", json={"name": "Old ball", "family": "sqr"}).json()
+    old = {**d, "schema_version": 2, "tracked": {"preset": "paper-section-8"}}
+    body = {"format": "locomotion-studio/design", "format_version": 1, "design": old}
+    r = client.post("/api/designs/import", json=body)
+    assert r.status_code == 201, r.text
+    back = r.json()
+    assert "tracked" not in back and back["rolling"] == d["rolling"]
+    assert back["schema_version"] == d["schema_version"] > 2
+
+
+def test_openapi_documents_a_design_per_family(client):
+    schema = client.get("/openapi.json").json()
+    get = schema["paths"]["/api/designs/{design_id}"]["get"]["responses"]["200"]
+    ref = get["content"]["application/json"]["schema"]
+    assert set(ref["discriminator"]["mapping"]) == {"tracked", "sqr", "cqr"}
+    sqr = schema["components"]["schemas"]["SqrStudioDesign"]["properties"]
+    assert "rolling" in sqr and "tracked" not in sqr
+
+
 def test_rolling_design_export_import_round_trip(client):
     d = client.post("/api/designs", json={"name": "Round trip", "family": "cqr"}).json()
     exported = client.get(f"/api/designs/{d['id']}/export")

@@ -33,6 +33,8 @@ from app.api.schemas.designs import (
     RevisionList,
 )
 from app.core.designs import (
+    DESIGN_CLASSES,
+    AnyDesign,
     Design,
     DesignNotFound,
     DesignRepository,
@@ -74,7 +76,7 @@ def _conflict(exc: RevisionConflict) -> FieldError:
     )
 
 
-@router.post("", response_model=Design, status_code=201)
+@router.post("", response_model=AnyDesign, status_code=201)
 def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
     try:
         design = new_design(req.family, req.preset, name=req.name, notes=req.notes)
@@ -110,7 +112,7 @@ _UPLOAD_SCHEMA = {
 
 @router.post(
     "/import",
-    response_model=Design,
+    response_model=AnyDesign,
     status_code=201,
     openapi_extra={
         "requestBody": {
@@ -146,7 +148,7 @@ async def import_design(request: Request, designs: DesignsDep, settings: Setting
             err["loc"] = (*loc, "design", *err["loc"])
             errors.append(err)
         raise RequestValidationError(errors) from None
-    fresh = Design(**design.model_dump(exclude={"id", "created", "updated", "revision"}))
+    fresh = type(design)(**design.model_dump(exclude={"id", "created", "updated", "revision"}))
     try:
         return await run_in_threadpool(designs.create, fresh)
     except StoreFull as exc:
@@ -207,7 +209,7 @@ async def _uploaded_file(request: Request, max_bytes: int) -> tuple[bytes, tuple
         await form.close()
 
 
-@router.get("/{design_id}", response_model=Design)
+@router.get("/{design_id}", response_model=AnyDesign)
 def get_design(design_id: DesignId, designs: DesignsDep) -> Design:
     return _get(designs, design_id)
 
@@ -242,14 +244,30 @@ def _check_read_only(req: DesignUpdate, current: Design) -> None:
         raise FieldError(("body", name), msg, "read_only")
 
 
-@router.put("/{design_id}", response_model=Design)
+def _check_robot_fields(changes: dict, current: Design) -> None:
+    """Drop another family's model given as ``null`` (as older clients send it); refuse one
+    given with content: a 422 naming it."""
+    for name in {c.ROBOT_FIELD for c in DESIGN_CLASSES.values()} - {current.ROBOT_FIELD}:
+        if name not in changes:
+            continue
+        if changes.pop(name) is not None:
+            raise FieldError(
+                ("body", name),
+                f"{name}: a {current.family} design has no {name} section (its model is "
+                f"{current.ROBOT_FIELD!r})",
+                "extra_forbidden",
+            )
+
+
+@router.put("/{design_id}", response_model=AnyDesign)
 def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
     current = _get(designs, design_id)
     _check_read_only(req, current)
     changes = req.model_dump(exclude_unset=True, exclude={"revision", *req.READ_ONLY, *req.IGNORED})
+    _check_robot_fields(changes, current)
     try:
         # Re-validate the whole design: a change may break a cross-field rule (family ↔ model).
-        updated = Design.model_validate({**current.model_dump(), **changes})
+        updated = type(current).model_validate({**current.model_dump(), **changes})
     except ValidationError as exc:
         raise RequestValidationError(
             [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
@@ -301,7 +319,7 @@ def _revision_error(exc: RevisionNotFound) -> FieldError:
     return FieldError(("path", "revision"), str(exc), "not_found", 404)
 
 
-@router.get("/{design_id}/revisions/{revision}", response_model=Design)
+@router.get("/{design_id}/revisions/{revision}", response_model=AnyDesign)
 def get_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep) -> Design:
     """The design as it was saved in ``revision``."""
     try:
@@ -312,7 +330,7 @@ def get_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep)
         raise _revision_error(exc) from None
 
 
-@router.post("/{design_id}/revisions/{revision}/restore", response_model=Design)
+@router.post("/{design_id}/revisions/{revision}/restore", response_model=AnyDesign)
 def restore_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep) -> Design:
     """Save the content of ``revision`` as a new revision (nothing is lost: the revision
     replaced stays in the history)."""
@@ -326,7 +344,7 @@ def restore_revision(design_id: DesignId, revision: RevisionNo, designs: Designs
         raise _conflict(exc) from None
 
 
-@router.post("/{design_id}/fork", response_model=Design, status_code=201)
+@router.post("/{design_id}/fork", response_model=AnyDesign, status_code=201)
 def fork_design(
     design_id: DesignId, designs: DesignsDep, req: Annotated[DesignFork | None, Body()] = None
 ) -> Design:

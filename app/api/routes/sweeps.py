@@ -32,7 +32,7 @@ from app.api.schemas.sweeps import (
     SweepStatus,
 )
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
-from app.core.designs import Design, DesignNotFound, Family, StoreFull
+from app.core.designs import AnyDesign, Design, DesignNotFound, Family, StoreFull
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
@@ -209,9 +209,9 @@ def result_parquet(sweep_id: SweepId, request: Request) -> Response:
 
 @router.post(
     "/sweeps/{sweep_id}/points/{index}/design",
-    response_model=Design,
+    response_model=AnyDesign,
     status_code=201,
-    responses={200: {"model": Design, "description": "The design made earlier for the point."}},
+    responses={200: {"model": AnyDesign, "description": "The design made earlier for the point."}},
 )
 def point_design(
     sweep_id: SweepId,

@@ -5,7 +5,7 @@ from typing import Annotated, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.core.designs import Design, Family, RevisionInfo
+from app.core.designs import AnyDesign, Family, RevisionInfo
 from app.core.rolling.design import RollingDesign
 from app.core.tracked.design import TrackedDesign
 
@@ -55,8 +55,8 @@ class DesignUpdate(BaseModel):
     )
     name: Name | None = None
     notes: Notes | None = None
-    tracked: TrackedDesign | None = None
-    rolling: RollingDesign | None = None
+    tracked: TrackedDesign | None = Field(None, description="A tracked design's model.")
+    rolling: RollingDesign | None = Field(None, description="An SQR or CQR design's model.")
     id: str | None = Field(None, max_length=100, description=_READ_ONLY)
     family: Family | None = Field(
         None, description=f"{_READ_ONLY} A design's family cannot change."
@@ -77,7 +77,7 @@ class DesignFork(BaseModel):
 
 
 class DesignList(BaseModel):
-    items: list[Design]
+    items: list[AnyDesign]
     total: int
     offset: int
     limit: int

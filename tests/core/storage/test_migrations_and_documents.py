@@ -12,7 +12,13 @@ from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
 from pydantic import ValidationError
 
-from app.core.designs import SCHEMA_VERSION, Design
+from app.core.designs import (
+    SCHEMA_VERSION,
+    CqrStudioDesign,
+    Design,
+    SqrStudioDesign,
+    new_design,
+)
 from app.core.documents import (
     FILE_FORMAT,
     UPGRADES,
@@ -27,6 +33,7 @@ from app.core.storage import SqlDesignRepository, make_engine, migrate
 from app.core.storage.migrate import current_revision, downgrade, head_revision
 from app.core.storage.tables import designs as t_designs
 from app.core.storage.tables import metadata
+from app.core.tracked.design import TrackedDesign
 from tests.core.storage.conftest import sqlite_url
 
 
@@ -171,3 +178,75 @@ def test_a_design_file_with_a_byte_order_mark_loads():
         assert read_design_file(parse_json(raw, max_bytes=10**6)) == design
     with pytest.raises(DocumentError, match="not UTF-8"):
         parse_json(b"\xff\xfe" + text.encode("utf-16-le"), max_bytes=10**6)
+
+
+def _v2_rolling_document(family: str) -> dict:
+    """A version-2 document of a rolling design as the studio stored it: with the default
+    tracked robot every design carried then."""
+    doc = new_design(family).model_dump(mode="json")
+    doc["schema_version"] = 2
+    doc["tracked"] = TrackedDesign().model_dump(mode="json")
+    return doc
+
+
+@pytest.mark.parametrize("family", ["sqr", "cqr"])
+def test_v2_rolling_document_loses_its_tracked_section(family):
+    doc = _v2_rolling_document(family)
+    design = load_design(doc)
+    assert design.family == family and design.schema_version == SCHEMA_VERSION
+    assert not hasattr(design, "tracked") and "tracked" not in design.model_dump()
+    assert design.rolling.model_dump(mode="json") == doc["rolling"]  # the model is kept
+    assert doc["tracked"] is not None  # the input is not changed
+
+
+def test_v2_tracked_document_loses_its_null_rolling_section():
+    doc = Design(name="t").model_dump(mode="json")
+    doc.update(schema_version=2, rolling=None)
+    design = load_design(doc)
+    assert design.family == "tracked" and "rolling" not in design.model_dump()
+    assert design.tracked.model_dump(mode="json") == doc["tracked"]
+
+
+def test_v3_documents_hold_one_family_only():
+    sqr = new_design("sqr").model_dump(mode="json")
+    with pytest.raises(ValidationError) as exc:
+        load_design({**sqr, "tracked": TrackedDesign().model_dump(mode="json")})
+    assert exc.value.errors()[0]["loc"] == ("tracked",)
+    with pytest.raises(ValidationError) as exc:
+        load_design({**Design().model_dump(mode="json"), "rolling": sqr["rolling"]})
+    assert exc.value.errors()[0]["loc"] == ("rolling",)
+
+
+def test_old_design_file_of_a_rolling_design_reads_upgraded():
+    doc = _v2_rolling_document("cqr")
+    file = {"format": FILE_FORMAT, "format_version": 1, "schema_version": 2, "design": doc}
+    del doc["schema_version"]  # the file's version applies
+    design = read_design_file(file)
+    assert isinstance(design, CqrStudioDesign) and design.schema_version == SCHEMA_VERSION
+    assert "tracked" not in export_file(design)["design"]
+
+
+def test_an_older_stored_rolling_design_is_upgraded_when_read(sql_repo):
+    doc = _v2_rolling_document("sqr")
+    now = datetime.now(UTC)
+    with sql_repo.engine.begin() as conn:
+        conn.execute(
+            sa.insert(t_designs).values(
+                id=doc["id"],
+                name=doc["name"],
+                search_name=doc["name"].casefold(),
+                family="sqr",
+                revision=1,
+                schema_version=2,
+                created=now,
+                updated=now,
+                forked_from=None,
+                document=json.dumps(doc),
+            )
+        )
+    got = sql_repo.get(doc["id"])
+    assert isinstance(got, SqrStudioDesign) and got.rolling.family == "sqr"
+    sql_repo.update(got.model_copy(update={"notes": "now v3"}), base_revision=1)
+    with sql_repo.engine.connect() as conn:
+        stored = json.loads(conn.execute(sa.select(t_designs.c.document)).scalar_one())
+    assert stored["schema_version"] == SCHEMA_VERSION and "tracked" not in stored
