@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: run test install install-test chromium bench lint clean
+.PHONY: run test install install-test chromium postgres bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,8 +30,12 @@ run: install
 chromium:
 	@sh scripts/ensure-chromium.sh
 
-test: install-test chromium
-	STUDIO_REQUIRE_BROWSER=1 $(BIN)/python -m pytest
+# The database tests start a throwaway PostgreSQL cluster with Debian's server binaries.
+postgres:
+	@sh scripts/ensure-postgres.sh
+
+test: install-test chromium postgres
+	STUDIO_REQUIRE_BROWSER=1 STUDIO_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest
 
 bench: install
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -27,6 +27,20 @@ def client(tmp_path_factory) -> TestClient:
         yield c
 
 
+@pytest.fixture(scope="module")
+def db_client(module_database_url, tmp_path_factory) -> TestClient:
+    """``client`` on each database back-end (SQLite, PostgreSQL): the design-store tests
+    override ``client`` with this one."""
+    settings = Settings(
+        viewer_enabled=False,
+        max_request_bytes=256 * 1024,
+        data_dir=tmp_path_factory.mktemp("api-data"),
+        database_url=module_database_url,
+    )
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
 def field_of(response) -> list:
     """The `loc` of the first validation error, for asserting which field a 422 names."""
     return response.json()["detail"][0]["loc"]

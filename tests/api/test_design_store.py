@@ -15,6 +15,12 @@ from app.core.designs import InMemoryDesignRepository
 from app.core.documents import FILE_FORMAT
 
 
+@pytest.fixture(scope="module")
+def client(db_client):
+    """The design store behind the API on SQLite and on PostgreSQL."""
+    return db_client
+
+
 def _create(client, name="Store test", **extra) -> dict:
     r = client.post("/api/designs", json={"name": name, "family": "tracked", **extra})
     assert r.status_code == 201, r.text

@@ -1,3 +1,14 @@
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def client(db_client):
+    """The design store behind the API on SQLite and on PostgreSQL."""
+    return db_client
+
+
 def test_design_lifecycle(client):
     r = client.post(
         "/api/designs", json={"name": "Pipe A", "family": "tracked", "preset": "paper-section-8"}

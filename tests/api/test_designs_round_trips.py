@@ -12,6 +12,13 @@ from app.api.main import create_app
 from app.core.config import Settings
 from app.core.documents import FILE_FORMAT
 
+
+@pytest.fixture(scope="module")
+def client(db_client):
+    """The design store behind the API on SQLite and on PostgreSQL."""
+    return db_client
+
+
 IGNORE = {"id", "created", "updated", "revision"}
 
 

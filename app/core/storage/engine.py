@@ -1,4 +1,5 @@
-"""Engines for the design store: SQLite set up for safe concurrent use, anything else as is.
+"""Engines for the design store: SQLite set up for safe concurrent use, PostgreSQL as a server
+shared by several studio processes.
 
 SQLite connections get, on connect:
 
@@ -15,6 +16,14 @@ SQLAlchemy's ``begin`` emits the ``BEGIN``: writes run in ``BEGIN IMMEDIATE`` tr
 start, so a transaction that reads and then writes can never fail half-way with "database is
 locked" (SQLITE_BUSY_SNAPSHOT) - it waits its turn instead. Reads run in plain ``BEGIN``
 (deferred) transactions and see one consistent snapshot.
+
+PostgreSQL (``postgresql+psycopg://user:password@host:port/database``) runs at ``READ
+COMMITTED``: a save's ``SELECT ... FOR UPDATE`` of its design row makes concurrent savers of
+the same design wait for each other, and the compare-and-set on the revision then lets exactly
+one of them win (the others get a conflict), across any number of processes. Connections are
+checked before use (``pool_pre_ping``: a restarted server costs one retry, not an error) and
+time out after ``CONNECT_TIMEOUT_S`` instead of hanging a request. :func:`schema_lock`
+serializes migrations run by several processes starting at once.
 """
 
 from __future__ import annotations
@@ -25,6 +34,8 @@ import sqlalchemy as sa
 from sqlalchemy.engine import Engine, make_url
 
 BUSY_TIMEOUT_MS = 30_000
+CONNECT_TIMEOUT_S = 10
+MIGRATION_LOCK = 0x5354_5544_494F  # pg_advisory_xact_lock key of schema changes ("STUDIO")
 WRITE = {"write": True}  # execution option of connections that write
 
 
@@ -42,7 +53,28 @@ def sqlite_path(url: str | sa.URL) -> Path | None:
     return Path(u.database)
 
 
+def is_postgresql(url: str | sa.URL) -> bool:
+    return make_url(url).get_backend_name() == "postgresql"
+
+
+def schema_lock(conn: sa.Connection) -> None:
+    """Hold, until ``conn``'s transaction ends, the lock under which the schema is changed:
+    a second process migrating at the same time waits, then finds the schema up to date.
+    (SQLite: the write transaction's ``BEGIN IMMEDIATE`` is that lock already.)"""
+    if conn.dialect.name == "postgresql":
+        conn.execute(sa.text("SELECT pg_advisory_xact_lock(:key)"), {"key": MIGRATION_LOCK})
+
+
 def make_engine(url: str | sa.URL) -> Engine:
+    if is_postgresql(url):
+        return sa.create_engine(
+            url,
+            pool_pre_ping=True,
+            pool_size=8,
+            max_overflow=16,
+            isolation_level="READ COMMITTED",
+            connect_args={"connect_timeout": CONNECT_TIMEOUT_S},
+        )
     if not is_sqlite(url):
         return sa.create_engine(url, pool_pre_ping=True)
     path = sqlite_path(url)

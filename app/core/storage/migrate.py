@@ -14,7 +14,7 @@ from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 
-from app.core.storage.engine import WRITE, make_engine
+from app.core.storage.engine import WRITE, make_engine, schema_lock
 
 MIGRATIONS = Path(__file__).resolve().parent / "migrations"
 
@@ -47,6 +47,7 @@ def _run(target: str | sa.Engine, step, revision: str) -> None:  # type: ignore[
             return
         config = alembic_config()
         with engine.connect().execution_options(**WRITE) as conn:
+            schema_lock(conn)  # the upgrade below runs in this transaction, under the lock
             config.attributes["connection"] = conn
             step(config, revision)
             conn.commit()
@@ -57,7 +58,8 @@ def _run(target: str | sa.Engine, step, revision: str) -> None:  # type: ignore[
 
 def migrate(target: str | sa.Engine, revision: str = "head") -> None:
     """Upgrade the database to ``revision`` (default: the newest). Safe to run at every start
-    and from several processes at once (SQLite: the whole upgrade holds the write lock)."""
+    and from several processes at once (the whole upgrade holds the write lock on SQLite, an
+    advisory lock on PostgreSQL: the second process then finds the schema up to date)."""
     _run(target, command.upgrade, revision)
 
 

@@ -1,17 +1,18 @@
 """Many writers at once: threads on one repository and on a second one (its own engine and
-connections, as another process would have) on the same database file."""
+connections, as another process would have) on the same database - a SQLite file and a live
+PostgreSQL server - and, on PostgreSQL, separate processes racing from one base revision."""
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import threading
 
 import sqlalchemy as sa
 
 from app.core.designs import Design, RevisionConflict
-from app.core.storage import SqlDesignRepository
+from app.core.storage import SqlDesignRepository, make_engine
 from app.core.storage.tables import revisions as t_revisions
-from tests.core.storage.conftest import sqlite_url
 
 THREADS = 6
 SAVES = 20
@@ -29,8 +30,8 @@ def _bump(repo: SqlDesignRepository, design_id: str, conflicts: list[int]) -> No
             conflicts.append(1)
 
 
-def test_no_lost_update_and_no_corruption(tmp_path):
-    url = sqlite_url(tmp_path)
+def test_no_lost_update_and_no_corruption(database_url):
+    url = database_url
     repo_a = SqlDesignRepository.open(url, max_revisions=10_000)
     repo_b = SqlDesignRepository.open(url, max_revisions=10_000)  # a second "process"
     shared = repo_a.create(Design(name="shared", notes="0"))
@@ -75,7 +76,7 @@ def test_no_lost_update_and_no_corruption(tmp_path):
         ).all()
     assert sorted(r.revision for r in rows) == list(range(1, THREADS * SAVES + 2))
     assert all(json.loads(r.document)["notes"] == str(r.revision - 1) for r in rows)
-    assert repo_a.integrity_check() == ["ok"]
+    assert repo_a.integrity_check() == (["ok"] if url.startswith("sqlite") else [])
     _, total = repo_a.list(limit=1)
     assert total == THREADS + 1
     repo_a.close()
@@ -102,3 +103,38 @@ def test_two_writers_from_the_same_base_one_wins(sql_repo):
         t.join(30)
     assert sorted(results) == ["conflict"] * 7 + ["ok"]
     assert sql_repo.get(d.id).revision == 2
+
+
+def _save_from_base(args: tuple[str, str, int, multiprocessing.synchronize.Barrier]) -> str:
+    """One process: wait for the others, then save ``design_id`` from revision 1."""
+    url, design_id, index, barrier = args
+    repo = SqlDesignRepository(make_engine(url))
+    try:
+        current = repo.get(design_id)
+        barrier.wait(30)
+        try:
+            repo.update(current.model_copy(update={"notes": f"p{index}"}), base_revision=1)
+            return "ok"
+        except RevisionConflict as exc:
+            return f"conflict {exc.current}"
+    finally:
+        repo.close()
+
+
+def test_processes_racing_from_one_revision_one_wins_on_postgresql(postgres_url):
+    """Three processes (own engines, own connections) save one design from revision 1 at the
+    same moment, three rounds: each round exactly one wins and the others see its revision."""
+    repo = SqlDesignRepository.open(postgres_url)
+    ctx = multiprocessing.get_context("spawn")
+    processes = 3
+    with ctx.Manager() as manager, ctx.Pool(processes) as pool:
+        for _ in range(3):
+            d = repo.create(Design(name="raced"))
+            barrier = manager.Barrier(processes)
+            args = [(postgres_url, d.id, i, barrier) for i in range(processes)]
+            results = pool.map(_save_from_base, args, chunksize=1)
+            assert sorted(results) == ["conflict 2"] * (processes - 1) + ["ok"]
+            stored = repo.get(d.id)
+            assert stored.revision == 2 and stored.notes in {f"p{i}" for i in range(processes)}
+            assert [r.revision for r in repo.revisions(d.id)[0]] == [2, 1]
+    repo.close()

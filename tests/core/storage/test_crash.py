@@ -1,5 +1,6 @@
 """The studio process killed (SIGKILL) in the middle of a stream of saves loses none that it
-acknowledged, and its database stays sound; a normal restart keeps everything too."""
+acknowledged, and its database stays sound; a normal restart keeps everything too. On SQLite
+(the file in the data directory) and on PostgreSQL (a live server the studio talks to)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,9 @@ import time
 from pathlib import Path
 
 import pytest
+import sqlalchemy as sa
+
+from tests.conftest import BACKENDS, make_database_url
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
 
@@ -31,13 +35,13 @@ def _free_port() -> int:
 class Studio:
     """``python -m app`` on a free port with its own data directory."""
 
-    def __init__(self, data_dir: Path) -> None:
+    def __init__(self, data_dir: Path, database_url: str = "") -> None:
         self.port = _free_port()
         env = {
             **os.environ,
             "STUDIO_DATA_DIR": str(data_dir),
             "STUDIO_VIEWER_ENABLED": "false",
-            "STUDIO_DATABASE_URL": "",
+            "STUDIO_DATABASE_URL": database_url,
             "STUDIO_STORAGE": "sql",
         }
         self.proc = subprocess.Popen(
@@ -80,8 +84,32 @@ class Studio:
                 self.proc.wait(5)
 
 
-def test_sigkill_mid_stream_loses_no_acknowledged_save(tmp_path):
-    studio = Studio(tmp_path)
+def _sound(database_url: str, data_dir: Path) -> None:
+    """The database is consistent: SQLite's integrity check; on PostgreSQL every design's
+    current revision has its revision row (the two are written in one transaction)."""
+    if database_url.startswith("postgresql"):
+        engine = sa.create_engine(database_url)
+        try:
+            with engine.connect() as conn:
+                orphans = conn.execute(
+                    sa.text(
+                        "SELECT count(*) FROM designs d LEFT JOIN design_revisions r "
+                        "ON r.design_id = d.id AND r.revision = d.revision "
+                        "WHERE r.design_id IS NULL"
+                    )
+                ).scalar_one()
+        finally:
+            engine.dispose()
+        assert orphans == 0
+        return
+    with sqlite3.connect(data_dir / "studio.db") as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_sigkill_mid_stream_loses_no_acknowledged_save(backend, request, tmp_path):
+    url = "" if backend == "sqlite" else make_database_url(backend, request, tmp_path)
+    studio = Studio(tmp_path, url)
     acked: dict[str, tuple[int, str]] = {}  # id -> (revision, notes) of its last acknowledged save
     lock = threading.Lock()
     stop = threading.Event()
@@ -133,12 +161,10 @@ def test_sigkill_mid_stream_loses_no_acknowledged_save(tmp_path):
     assert errors == []
     assert len(acked) >= 20
 
-    db = tmp_path / "studio.db"
-    with sqlite3.connect(db) as conn:
-        assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+    _sound(url, tmp_path)
 
     for attempt in range(2):  # after the crash, and after a normal restart
-        studio = Studio(tmp_path)
+        studio = Studio(tmp_path, url)
         try:
             for design_id, (revision, notes) in acked.items():
                 status, stored = studio.request("GET", f"/api/designs/{design_id}")
@@ -150,5 +176,4 @@ def test_sigkill_mid_stream_loses_no_acknowledged_save(tmp_path):
             assert listed["total"] >= len(acked)
         finally:
             studio.stop()
-        with sqlite3.connect(db) as conn:
-            assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+        _sound(url, tmp_path)

@@ -1,9 +1,11 @@
-"""Migrations build the tables the code uses; SQLite is set up safely; old documents load."""
+"""Migrations build the tables the code uses (SQLite and PostgreSQL, also from several processes
+at once); SQLite is set up safely; old documents load."""
 
 from __future__ import annotations
 
 import copy
 import json
+import multiprocessing
 from datetime import UTC, datetime
 
 import pytest
@@ -37,8 +39,8 @@ from app.core.tracked.design import TrackedDesign
 from tests.core.storage.conftest import sqlite_url
 
 
-def test_migrations_build_exactly_the_tables(tmp_path):
-    engine = make_engine(sqlite_url(tmp_path))
+def test_migrations_build_exactly_the_tables(database_url):
+    engine = make_engine(database_url)
     migrate(engine)
     assert current_revision(engine) == head_revision()
     with engine.connect() as conn:
@@ -49,8 +51,8 @@ def test_migrations_build_exactly_the_tables(tmp_path):
     engine.dispose()
 
 
-def test_migrate_downgrade_and_up_again(tmp_path):
-    url = sqlite_url(tmp_path)
+def test_migrate_downgrade_and_up_again(database_url):
+    url = database_url
     migrate(url)
     downgrade(url, "base")
     engine = make_engine(url)
@@ -60,7 +62,8 @@ def test_migrate_downgrade_and_up_again(tmp_path):
     engine.dispose()
 
 
-def test_sqlite_connections_are_set_up_for_concurrency(sql_repo):
+def test_sqlite_connections_are_set_up_for_concurrency(tmp_path):
+    sql_repo = SqlDesignRepository.open(sqlite_url(tmp_path))
     with sql_repo.engine.connect() as conn:
         pragma = lambda name: conn.exec_driver_sql(f"PRAGMA {name}").scalar_one()  # noqa: E731
         assert pragma("journal_mode") == "wal"
@@ -68,6 +71,42 @@ def test_sqlite_connections_are_set_up_for_concurrency(sql_repo):
         assert pragma("busy_timeout") >= 5000
         assert pragma("synchronous") == 2  # FULL
     assert sql_repo.integrity_check() == ["ok"]
+    sql_repo.close()
+
+
+def test_migrations_from_several_processes_at_once(database_url):
+    """Studio processes starting together all migrate the same empty database: one builds
+    the schema, the others wait for it and find it up to date (no error, no duplicate)."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Manager() as manager, ctx.Pool(2) as pool:
+        barrier = manager.Barrier(2)
+        results = pool.map(_migrate_in_a_process, [(database_url, barrier)] * 2, chunksize=1)
+    assert results == [head_revision()] * 2
+    engine = make_engine(database_url)
+    with engine.connect() as conn:
+        assert compare_metadata(MigrationContext.configure(conn), metadata) == []
+        assert conn.execute(sa.text("SELECT count(*) FROM alembic_version")).scalar_one() == 1
+    engine.dispose()
+
+
+def _migrate_in_a_process(args) -> str | None:  # type: ignore[no-untyped-def]
+    url, barrier = args
+    engine = make_engine(url)
+    try:
+        barrier.wait(60)  # both start migrating at the same moment
+        migrate(engine)
+        return current_revision(engine)
+    finally:
+        engine.dispose()
+
+
+def test_postgresql_sessions_are_read_committed(postgres_url):
+    repo = SqlDesignRepository.open(postgres_url)
+    with repo.engine.connect() as conn:
+        level = conn.exec_driver_sql("SHOW transaction_isolation").scalar_one()
+    assert level == "read committed"
+    assert repo.integrity_check() == []  # SQLite's check only
+    repo.close()
 
 
 def test_data_dir_is_created(tmp_path):

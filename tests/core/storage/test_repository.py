@@ -14,7 +14,6 @@ from app.core.designs import (
 from app.core.storage import SqlDesignRepository
 from app.core.tracked.design import SimulationSetup, TrackedDesign
 from app.core.tracked.params import PRESETS
-from tests.core.storage.conftest import sqlite_url
 
 
 def _design(name: str = "d", **params: float) -> Design:
@@ -131,8 +130,8 @@ def test_fork(any_repo):
     assert any_repo.get(fork.id).forked_from == d.id
 
 
-def test_capacity_is_bounded(tmp_path):
-    repo = SqlDesignRepository.open(sqlite_url(tmp_path), max_designs=2)
+def test_capacity_is_bounded(database_url):
+    repo = SqlDesignRepository.open(database_url, max_designs=2)
     a = repo.create(_design())
     repo.create(_design())
     with pytest.raises(StoreFull):
