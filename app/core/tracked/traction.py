@@ -223,27 +223,52 @@ def _feasible_press(tau0: np.ndarray, tau1: np.ndarray, rated: np.ndarray):
     return (lo, hi) if lo <= hi else None
 
 
-def traction(
-    mech: Mechanism,
-    pipe: Pipe,
-    *,
-    joints: Joints | None = None,
-    surface: str | None = None,
-    mu: float | None = None,
-    safety_factor: float = DEFAULT_SAFETY_FACTOR,
-    params: TrackedParams | None = None,
-    environment: Environment | None = None,
-    servo: str = DEFAULT_SERVO,
-    sprocket_torque_limit: float | None = None,
-    mode: str | None = None,
-    climb_speed: float = DEFAULT_CLIMB_SPEED,
-    rated_fraction: float | None = None,
-) -> TractionResult:
-    """Hold / climb verdict of the design in ``pipe`` (module docstring).  ``joints`` omitted:
-    auto-fit's pose; ``surface`` and ``mu`` omitted: the pipe's surface preset."""
-    from .autofit import autofit
-    from .fit import check_fit, resolve_mode
+@dataclass(frozen=True)
+class _Loads:
+    """The loads of the design in its pipe (module docstring): parameters at the pipe's
+    slope, rolling coefficient f, net weight W, axial loads A_hold and A₀, cross weight C."""
 
+    params: TrackedParams
+    f_roll: float
+    W: float
+    A_hold: float
+    A0: float
+    C: float
+    gamma: float
+
+
+@dataclass(frozen=True)
+class _Frames:
+    """The pose's frames: body → pipe rotation, wall reaction directions (pipe frame) and
+    gravity in the body frame."""
+
+    R_pb: np.ndarray
+    n_in: dict[str, np.ndarray]
+    g_body: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Wall:
+    """What the walls must give: press forces (None: friction cannot), whether friction
+    suffices, the climbing axial load, the normal forces, the press-axis split of C."""
+
+    P_hold: float | None
+    P_climb: float | None
+    fric_hold: bool
+    fric_climb: bool
+    A_climb: float | None
+    normal: dict[str, float] | None
+    C_e: float = 0.0
+    C_t: float = 0.0
+    e: np.ndarray | None = None
+
+
+_Z_PIPE = np.array([0.0, 0.0, 1.0])  # cross weight is C along −z_p; walls must push +C z_p
+
+
+def _check_inputs(
+    safety_factor: float, sprocket_torque_limit: float | None, surface: str | None, mu
+) -> None:
     if not (math.isfinite(safety_factor) and 1.0 <= safety_factor <= 10.0):
         raise ValueError(f"safety_factor: {safety_factor} must be within [1, 10]")
     if sprocket_torque_limit is not None and not (
@@ -252,11 +277,17 @@ def traction(
         raise ValueError("sprocket_torque_limit: must be a positive number (N·m)")
     if surface is not None and mu is not None:
         raise ValueError("mu: give either surface or mu, not both")
-    mu_v, mu_src = friction_coefficient(None if mu is not None else (surface or pipe.surface), mu)
-    m = resolve_mode(pipe, mode)
-    g = DEFAULT_G if environment is None else environment.g
-    notes: list[str] = []
 
+
+def _loads(
+    mech: Mechanism,
+    pipe: Pipe,
+    params: TrackedParams | None,
+    environment: Environment | None,
+    g: float,
+    notes: list[str],
+) -> _Loads:
+    """Parameters at |γ| of the pipe with the environment's forces, and the loads."""
     p = params if params is not None else default_params(mech, g)
     gamma = abs(pipe.gamma)
     p = p.model_copy(update={"gamma": gamma})
@@ -276,168 +307,243 @@ def traction(
     W = p.G - p.F_w
     A_hold = W * math.sin(gamma) + p.P_u
     A0 = A_hold + p.F_D + p.W_t1 + p.W_t2
-    C = W * math.cos(gamma)
+    return _Loads(p, f_roll, W, A_hold, A0, W * math.cos(gamma), gamma)
+
+
+def _pose(mech: Mechanism, pipe: Pipe, joints: Joints | None, mode: str, notes: list[str]):
+    """(joints, fit) of the pose, or (joints, why) when no pose has both tracks on the wall."""
+    from .autofit import autofit
+    from .fit import check_fit
+
+    if joints is None:
+        af = autofit(mech, pipe, mode=mode)
+        if af.joints is None:
+            return None, af.message
+        notes.append(f"pose from auto-fit: {af.message}")
+        joints, fit = af.joints, af.fit
+    else:
+        check_joints(mech, joints)
+        fit = check_fit(mech, joints, pipe, mode=mode)
+    if not (fit.fits and all(t.in_contact for t in fit.tracks)):
+        return joints, "; ".join(fit.reasons) or "the tracks are not both on the wall"
+    return joints, fit
+
+
+def _frames(mech: Mechanism, pipe: Pipe, q: np.ndarray, fit, g: float) -> _Frames:
+    R_wb = fit.body_transform[:3, :3]
+    R_pb = pipe_frame(pipe)[:3, :3].T @ R_wb  # body → pipe frame
+    n_out = _normals(mech, q)  # body frame
+    return _Frames(
+        R_pb=R_pb,
+        n_in={s: -(R_pb @ n_out[s]) for s in SIDES},
+        g_body=R_wb.T @ np.array([0.0, 0.0, -g]),
+    )
+
+
+def _wall_resting(L: _Loads, fr: _Frames, mu: float, sf: float, notes: list[str]) -> _Wall | None:
+    """Tracks on the lower wall: the weight alone gives the normal forces (None: it cannot
+    be carried in this pose)."""
+    Mx = np.column_stack([fr.n_in["left"][1:], fr.n_in["right"][1:]])
+    try:
+        N = np.linalg.solve(Mx, L.C * _Z_PIPE[1:])
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(N)) or np.any(N < -1e-9):
+        return None
+    N = np.maximum(N, 0.0)
+    N_tot = float(N.sum())
+    fric_hold = mu * N_tot >= sf * L.A_hold
+    A_climb = L.A0 + L.f_roll * N_tot
+    fric_climb = mu * N_tot >= sf * A_climb
+    if not fric_climb:
+        notes.append(
+            "resting on the lower wall: the weight alone presses the tracks; a "
+            "pressing pose (mode 'pressing') can add a press force where the pipe "
+            "allows the parallel extension"
+        )
+    return _Wall(
+        P_hold=0.0 if fric_hold else None,
+        P_climb=0.0 if fric_climb else None,
+        fric_hold=fric_hold,
+        fric_climb=fric_climb,
+        A_climb=A_climb,
+        normal={"left": float(N[0]), "right": float(N[1])},
+    )
+
+
+def _wall_pressing(L: _Loads, fr: _Frames, mu: float, sf: float) -> _Wall:
+    """Tracks pressed on opposite walls: the press force per track to hold and to climb."""
+    e = fr.n_in["left"]
+    C_vec = L.C * _Z_PIPE
+    C_e = float(C_vec @ e)
+    C_t = float(np.linalg.norm(C_vec - C_e * e))
+    P_climb = press_force_climb(L.A0, mu, sf, L.f_roll, C_e, C_t)
+    return _Wall(
+        P_hold=press_force_hold(L.A_hold, mu, sf, C_e, C_t),
+        P_climb=P_climb,
+        fric_hold=True,
+        fric_climb=P_climb is not None,
+        A_climb=None if P_climb is None else L.A0 + L.f_roll * (2 * P_climb + abs(C_e)),
+        normal=None,
+        C_e=C_e,
+        C_t=C_t,
+        e=e,
+    )
+
+
+def _track_loads(mode: str, L: _Loads, fr: _Frames, wall: _Wall, P: float | None) -> Loads:
+    """The positioning drives' loads at press force ``P`` (resting: the normal forces)."""
+    forces = []
+    if mode == "resting":
+        for s in SIDES:
+            forces.append(TrackForce(side=s, force=(0.0, 0.0, wall.normal[s])))
+    else:
+        extra = {"left": max(0.0, wall.C_e), "right": max(0.0, -wall.C_e)}
+        t_dir = L.C * _Z_PIPE - wall.C_e * wall.e  # the walls' transverse friction (pipe)
+        t_body = fr.R_pb.T @ t_dir
+        for s in SIDES:
+            forces.append(TrackForce(side=s, force=(0.0, 0.0, (P or 0.0) + extra[s])))
+            forces.append(TrackForce(side=s, force=tuple(0.5 * t_body), frame="body"))
+    return Loads(gravity=tuple(fr.g_body), track_forces=tuple(forces))
+
+
+def _climb_sprocket_torque(
+    mode: str, L: _Loads, wall: _Wall, climb_speed: float
+) -> tuple[float, dict[str, float] | None]:
+    """Sprocket torque to climb steadily (eq. 4.19/4.20 inverse dynamics) and the normal
+    forces of the climb."""
+    if mode == "resting":
+        Ni = (wall.normal["left"], wall.normal["right"])
+    else:
+        Ni = (wall.P_climb + max(0.0, wall.C_e), wall.P_climb + max(0.0, -wall.C_e))
+    pc = L.params
+    if L.f_roll:
+        pc = pc.model_copy(update={"W_t1": L.f_roll * Ni[0], "W_t2": L.f_roll * Ni[1]})
+    w = climb_speed / (pc.r * (1 - pc.s1)), climb_speed / (pc.r * (1 - pc.s2))
+    inv = TrackedModel(pc).inverse_dynamics(np.array(w), np.zeros(2), 0.0, L.gamma)
+    normal = {"left": Ni[0], "right": Ni[1]} if mode == "pressing" else wall.normal
+    return float(np.max(inv.M_n)), normal
+
+
+def _limits(
+    wall: _Wall, servo_ok, sprocket: float | None, sprocket_torque_limit: float | None
+) -> tuple[str | None, str | None]:
+    """(hold, climb) limiting causes: None, friction, servo or track_motor (hold first)."""
+    hold = None
+    if not wall.fric_hold:
+        hold = "friction"
+    elif not servo_ok(wall.P_hold):
+        hold = "servo"
+    climb = hold
+    if climb is None:
+        if not wall.fric_climb:
+            climb = "friction"
+        elif not servo_ok(wall.P_climb):
+            climb = "servo"
+        elif sprocket_torque_limit is not None and sprocket > sprocket_torque_limit:
+            climb = "track_motor"
+    return hold, climb
+
+
+def traction(
+    mech: Mechanism,
+    pipe: Pipe,
+    *,
+    joints: Joints | None = None,
+    surface: str | None = None,
+    mu: float | None = None,
+    safety_factor: float = DEFAULT_SAFETY_FACTOR,
+    params: TrackedParams | None = None,
+    environment: Environment | None = None,
+    servo: str = DEFAULT_SERVO,
+    sprocket_torque_limit: float | None = None,
+    mode: str | None = None,
+    climb_speed: float = DEFAULT_CLIMB_SPEED,
+    rated_fraction: float | None = None,
+) -> TractionResult:
+    """Hold / climb verdict of the design in ``pipe`` (module docstring).  ``joints`` omitted:
+    auto-fit's pose; ``surface`` and ``mu`` omitted: the pipe's surface preset.
+
+    The steps: the loads, the pose, the wall forces (resting or pressing), the positioning
+    drives' torques (linear in the press force), the sprocket torque to climb, the verdicts.
+    """
+    from .fit import resolve_mode
+
+    _check_inputs(safety_factor, sprocket_torque_limit, surface, mu)
+    mu_v, mu_src = friction_coefficient(None if mu is not None else (surface or pipe.surface), mu)
+    m = resolve_mode(pipe, mode)
+    g = DEFAULT_G if environment is None else environment.g
     sf = float(safety_factor)
+    notes: list[str] = []
+    L = _loads(mech, pipe, params, environment, g, notes)
     # What every verdict reports, whether the design fits or not.
     inputs = dict(
         mu=mu_v,
         mu_source=mu_src,
         safety_factor=sf,
         mode=m,
-        weight=W,
-        axial_load_hold=A_hold,
+        weight=L.W,
+        axial_load_hold=L.A_hold,
         sprocket_torque_limit=sprocket_torque_limit,
         servo=servo,
-        gamma=gamma,
+        gamma=L.gamma,
     )
 
-    # --- the pose
-    if joints is None:
-        af = autofit(mech, pipe, mode=m)
-        if af.joints is None:
-            return _no_fit(inputs, notes + [af.message])
-        joints = af.joints
-        fit = af.fit
-        notes.append(f"pose from auto-fit: {af.message}")
-    else:
-        check_joints(mech, joints)
-        fit = check_fit(mech, joints, pipe, mode=m)
-    in_contact = all(t.in_contact for t in fit.tracks)
-    if not (fit.fits and in_contact):
-        why = "; ".join(fit.reasons) or "the tracks are not both on the wall"
-        return _no_fit(inputs, notes + [why], joints)
-
+    joints, fit = _pose(mech, pipe, joints, m, notes)
+    if isinstance(fit, str):
+        return _no_fit(inputs, notes + [fit], joints)
     q = joints.as_array()
-    R_wb = fit.body_transform[:3, :3]
-    R_wp = pipe_frame(pipe)[:3, :3]
-    R_pb = R_wp.T @ R_wb  # body → pipe frame
-    n_out = _normals(mech, q)  # body frame
-    n_in_p = {s: -(R_pb @ n_out[s]) for s in SIDES}  # wall reaction directions, pipe frame
-    g_body = R_wb.T @ np.array([0.0, 0.0, -g])
-    z_p = np.array([0.0, 0.0, 1.0])  # cross weight is C along −z_p; walls must push +C z_p
-
-    # --- normal forces and press force
+    fr = _frames(mech, pipe, q, fit, g)
     if m == "resting":
-        Mx = np.column_stack([n_in_p["left"][1:], n_in_p["right"][1:]])
-        try:
-            N = np.linalg.solve(Mx, C * z_p[1:])
-        except np.linalg.LinAlgError:
-            N = np.array([math.nan, math.nan])
-        if not np.all(np.isfinite(N)) or np.any(N < -1e-9):
-            return _no_fit(
-                inputs, notes + ["the tracks cannot carry the weight in this pose"], joints
-            )
-        N = np.maximum(N, 0.0)
-        N_tot = float(N.sum())
-        fric_hold = mu_v * N_tot >= sf * A_hold
-        A_climb = A0 + f_roll * N_tot
-        fric_climb = mu_v * N_tot >= sf * A_climb
-        P_hold = 0.0 if fric_hold else None
-        P_climb = 0.0 if fric_climb else None
-        Nn = {"left": float(N[0]), "right": float(N[1])}
-        C_t = 0.0
-        e = None
-        if not fric_climb:
-            notes.append(
-                "resting on the lower wall: the weight alone presses the tracks; a "
-                "pressing pose (mode 'pressing') can add a press force where the pipe "
-                "allows the parallel extension"
-            )
+        wall = _wall_resting(L, fr, mu_v, sf, notes)
+        if wall is None:
+            why = "the tracks cannot carry the weight in this pose"
+            return _no_fit(inputs, notes + [why], joints)
     else:
-        e = n_in_p["left"]
-        C_vec = C * z_p
-        C_e = float(C_vec @ e)
-        C_t = float(np.linalg.norm(C_vec - C_e * e))
-        P_hold = press_force_hold(A_hold, mu_v, sf, C_e, C_t)
-        P_climb = press_force_climb(A0, mu_v, sf, f_roll, C_e, C_t)
-        fric_hold = True
-        fric_climb = P_climb is not None
-        A_climb = None if P_climb is None else A0 + f_roll * (2 * P_climb + abs(C_e))
-        Nn = None
+        wall = _wall_pressing(L, fr, mu_v, sf)
 
-    # --- positioning drive torques (linear in the press force)
-    def loads_for(P: float | None) -> Loads:
-        forces = []
-        if m == "resting":
-            for s in SIDES:
-                forces.append(TrackForce(side=s, force=(0.0, 0.0, Nn[s])))
-        else:
-            extra = {"left": max(0.0, C_e), "right": max(0.0, -C_e)}
-            t_dir = C * z_p - C_e * e  # the walls' transverse friction on the robot (pipe)
-            t_body = R_pb.T @ t_dir
-            for s in SIDES:
-                forces.append(TrackForce(side=s, force=(0.0, 0.0, (P or 0.0) + extra[s])))
-                forces.append(TrackForce(side=s, force=tuple(0.5 * t_body), frame="body"))
-        return Loads(gravity=tuple(g_body), track_forces=tuple(forces))
-
-    ratings_rated = np.array(
+    rated = np.array(
         [r.rated_torque for r in rate_drives(np.zeros(6), servo, None, rated_fraction)]
     )
     if m == "resting":
-        tau_req = holding_torques(mech, q, loads_for(None))
-        tau0, tau1 = tau_req, np.zeros(6)
+        tau0 = holding_torques(mech, q, _track_loads(m, L, fr, wall, None))
+        tau1 = np.zeros(6)
     else:
-        tau0 = holding_torques(mech, q, loads_for(0.0))
-        tau1 = holding_torques(mech, q, loads_for(1.0)) - tau0
-    window = _feasible_press(tau0, tau1, ratings_rated)
+        tau0 = holding_torques(mech, q, _track_loads(m, L, fr, wall, 0.0))
+        tau1 = holding_torques(mech, q, _track_loads(m, L, fr, wall, 1.0)) - tau0
+    window = _feasible_press(tau0, tau1, rated)
     max_press = None if (window is None or m == "resting") else float(window[1])
 
-    def servo_ok(P):
+    def servo_ok(P: float | None) -> bool:
         if P is None:
             return False
         if m == "resting":
-            return bool(np.all(np.abs(tau0) <= ratings_rated))
+            return bool(np.all(np.abs(tau0) <= rated))
         return window is not None and window[0] - 1e-9 <= P <= window[1] + 1e-9
 
-    P_show = P_climb if P_climb is not None else P_hold
+    P_show = wall.P_climb if wall.P_climb is not None else wall.P_hold
     tau_show = None if P_show is None else (tau0 + (P_show or 0.0) * tau1)
 
-    # --- sprocket torque to climb
-    sprocket = None
-    if fric_climb:
-        if m == "resting":
-            Ni = (Nn["left"], Nn["right"])
-        else:
-            Ni = (P_climb + max(0.0, C_e), P_climb + max(0.0, -C_e))
-        pc = p
-        if f_roll:
-            pc = p.model_copy(update={"W_t1": f_roll * Ni[0], "W_t2": f_roll * Ni[1]})
-        model = TrackedModel(pc)
-        w = climb_speed / (pc.r * (1 - pc.s1)), climb_speed / (pc.r * (1 - pc.s2))
-        inv = model.inverse_dynamics(np.array(w), np.zeros(2), 0.0, gamma)
-        sprocket = float(np.max(inv.M_n))
-        if m == "pressing":
-            Nn = {"left": Ni[0], "right": Ni[1]}
-
-    hold_reason = None
-    if not fric_hold:
-        hold_reason = "friction"
-    elif not servo_ok(P_hold):
-        hold_reason = "servo"
-    climb_reason = hold_reason
-    if climb_reason is None:
-        if not fric_climb:
-            climb_reason = "friction"
-        elif not servo_ok(P_climb):
-            climb_reason = "servo"
-        elif sprocket_torque_limit is not None and sprocket > sprocket_torque_limit:
-            climb_reason = "track_motor"
+    sprocket, normal = None, wall.normal
+    if wall.fric_climb:
+        sprocket, normal = _climb_sprocket_torque(m, L, wall, climb_speed)
+    hold_reason, climb_reason = _limits(wall, servo_ok, sprocket, sprocket_torque_limit)
     if sprocket_torque_limit is None:
         notes.append(
             "track motor not checked: no sprocket_torque_limit given (the studio knows "
             "no published torque figure for the Microtrac's motor)"
         )
-    if m == "pressing" and math.cos(gamma) > 1e-12:
+    if m == "pressing" and math.cos(L.gamma) > 1e-12:
         notes.append(
-            f"cross weight {C:.4g} N: {abs(C_e):.4g} N along the press axis, "
-            f"{C_t:.4g} N carried by friction across it (split equally)"
+            f"cross weight {L.C:.4g} N: {abs(wall.C_e):.4g} N along the press axis, "
+            f"{wall.C_t:.4g} N carried by friction across it (split equally)"
         )
     return TractionResult(
         can_hold=hold_reason is None,
         can_climb=climb_reason is None,
-        required_press_force=P_climb,
-        press_force_hold=P_hold,
-        press_force_climb=P_climb,
+        required_press_force=wall.P_climb,
+        press_force_hold=wall.P_hold,
+        press_force_climb=wall.P_climb,
         required_drive_torque=None if tau_show is None else float(np.max(np.abs(tau_show))),
         drive_torques=None
         if tau_show is None
@@ -446,8 +552,8 @@ def traction(
         limited_by=climb_reason,
         hold_limited_by=hold_reason,
         joints=joints,
-        axial_load_climb=A_climb,
-        normal_forces=Nn,
+        axial_load_climb=wall.A_climb,
+        normal_forces=normal,
         max_press_force=max_press,
         notes=notes,
         **inputs,
