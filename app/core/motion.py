@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import operator
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -188,14 +189,56 @@ def _dom_power(a, b):
     ]
 
 
+class _Undefined(ArithmeticError):
+    """A compiled closure met a value it does not decide (non-finite, out of a domain): the
+    interpreter evaluates that time again and says what happened."""
+
+
+def _finite(x: float) -> float:
+    if x - x != 0.0:  # inf - inf and nan - nan are nan
+        raise _Undefined
+    return x
+
+
+def _min2(a: float, b: float) -> float:
+    return a if a < b else b  # numpy's minimum: the second value on a tie (signed zeros)
+
+
+def _max2(a: float, b: float) -> float:
+    return a if a > b else b
+
+
+def _step_scalar(x, x0, h0, x1, h1):
+    """:func:`_step` for one float, the same operations in the same order."""
+    width = x1 - x0
+    if not width > 0:
+        raise _Undefined
+    if x <= x0:
+        return h0
+    if x >= x1:
+        return h1
+    delta = (x - x0) / width
+    delta = 0.0 if delta < 0.0 else delta  # np.clip: the value itself on a tie
+    delta = 1.0 if delta > 1.0 else delta
+    return h0 + (h1 - h0) * delta * delta * (3.0 - 2.0 * delta)
+
+
+def _sign_scalar(a, b=None):
+    if b is None:
+        return 1.0 if a > 0 else (-1.0 if a < 0 else 0.0)
+    return abs(a) if b >= 0 else -abs(a)
+
+
 @dataclass(frozen=True, slots=True)
 class _Function:
-    """One whitelisted function: arity range, numpy implementation, domain-error classifier."""
+    """One whitelisted function: arity range, numpy implementation, the same for one float
+    (``scalar``: the compiled closures' hot path), domain-error classifier."""
 
     name: str
     min_args: int
     max_args: int | None  # None: no upper bound
     impl: Callable[..., Any]
+    scalar: Callable[..., float]
     usage: str
     domain: Callable[..., list] | None = None
 
@@ -205,21 +248,21 @@ def _fold(ufunc):
 
 
 _FUNCTION_LIST = (
-    _Function("sin", 1, 1, np.sin, "sin(x)"),
-    _Function("cos", 1, 1, np.cos, "cos(x)"),
-    _Function("tan", 1, 1, np.tan, "tan(x)"),
-    _Function("asin", 1, 1, np.arcsin, "asin(x)", _dom_unit("asin")),
-    _Function("acos", 1, 1, np.arccos, "acos(x)", _dom_unit("acos")),
-    _Function("atan", 1, 1, np.arctan, "atan(x)"),
-    _Function("atan2", 2, 2, np.arctan2, "atan2(y, x)"),
-    _Function("exp", 1, 1, np.exp, "exp(x)"),
-    _Function("log", 1, 1, np.log, "log(x)", _dom_log),
-    _Function("sqrt", 1, 1, np.sqrt, "sqrt(x)", _dom_sqrt),
-    _Function("abs", 1, 1, np.abs, "abs(x)"),
-    _Function("sign", 1, 2, _sign, "sign(x) or SIGN(a, b)"),
-    _Function("min", 2, None, _fold(np.minimum), "min(a, b, ...)"),
-    _Function("max", 2, None, _fold(np.maximum), "max(a, b, ...)"),
-    _Function("STEP", 5, 5, _step, "STEP(x, x0, h0, x1, h1)", _dom_step),
+    _Function("sin", 1, 1, np.sin, math.sin, "sin(x)"),
+    _Function("cos", 1, 1, np.cos, math.cos, "cos(x)"),
+    _Function("tan", 1, 1, np.tan, math.tan, "tan(x)"),
+    _Function("asin", 1, 1, np.arcsin, math.asin, "asin(x)", _dom_unit("asin")),
+    _Function("acos", 1, 1, np.arccos, math.acos, "acos(x)", _dom_unit("acos")),
+    _Function("atan", 1, 1, np.arctan, math.atan, "atan(x)"),
+    _Function("atan2", 2, 2, np.arctan2, math.atan2, "atan2(y, x)"),
+    _Function("exp", 1, 1, np.exp, math.exp, "exp(x)"),
+    _Function("log", 1, 1, np.log, math.log, "log(x)", _dom_log),
+    _Function("sqrt", 1, 1, np.sqrt, math.sqrt, "sqrt(x)", _dom_sqrt),
+    _Function("abs", 1, 1, np.abs, abs, "abs(x)"),
+    _Function("sign", 1, 2, _sign, _sign_scalar, "sign(x) or SIGN(a, b)"),
+    _Function("min", 2, None, _fold(np.minimum), _fold(_min2), "min(a, b, ...)"),
+    _Function("max", 2, None, _fold(np.maximum), _fold(_max2), "max(a, b, ...)"),
+    _Function("STEP", 5, 5, _step, _step_scalar, "STEP(x, x0, h0, x1, h1)", _dom_step),
 )
 
 FUNCTIONS = MappingProxyType({f.name.lower(): f for f in _FUNCTION_LIST})
@@ -872,6 +915,118 @@ def _close(x: float, y: float) -> bool:
     return abs(x - y) <= 1e-9 * max(1.0, abs(x), abs(y))
 
 
+# ---------------------------------------------------------------------------- compiled closures
+#
+# A parsed tree is turned once into two closures (no eval/exec/compile: each node becomes a
+# Python function over the closures of its children, built by the code below only).  They
+# compute the values alone, with no error codes and no tree walk; wherever they meet a value
+# that is not finite (numpy's floating-point flags, raised as errors here, or a finiteness
+# test on a float) they give up, and the interpreter (:class:`_Evaluator`) evaluates those
+# times again: it returns the same values or raises the located error, so the semantics are
+# the interpreter's by construction.  The vector closure applies the interpreter's numpy
+# operations in the same order (identical values); the scalar one the same operations on one
+# float with :mod:`math` (the ODE's hot path) and evaluates only the selected branch of IF.
+
+_ARITHMETIC = {"+": operator.add, "-": operator.sub, "*": operator.mul, "/": operator.truediv}
+
+
+def _vector_closure(node: Node) -> Callable[[np.ndarray], Any]:
+    kind = type(node)
+    if kind is Num:
+        value = np.float64(node.value)
+        return lambda t: value
+    if kind is Time:
+        return lambda t: t
+    if kind is Neg:
+        operand = _vector_closure(node.operand)
+        return lambda t: -operand(t)
+    if kind is Chain:
+        first = _vector_closure(node.first)
+        rest = tuple((_ARITHMETIC[op], _vector_closure(x)) for op, x, _ in node.rest)
+
+        def chain(t):
+            acc = first(t)
+            for op, f in rest:
+                acc = op(acc, f(t))
+            return acc
+
+        return chain
+    if kind is Pow:
+        base, exponent = _vector_closure(node.base), _vector_closure(node.exponent)
+        return lambda t: np.power(base(t), exponent(t))
+    if kind is Call:
+        spec = FUNCTIONS[node.name]
+        impl, args = spec.impl, tuple(_vector_closure(a) for a in node.args)
+        if spec.domain is None:
+            return lambda t: impl(*[f(t) for f in args])
+
+        def checked(t):  # STEP marks its own domain errors with NaN, raising no flag
+            out = impl(*[f(t) for f in args])
+            if not np.isfinite(out).all():
+                raise _Undefined
+            return out
+
+        return checked
+    if kind is If:
+        cond, neg, zero, pos = (
+            _vector_closure(x) for x in (node.cond, node.neg, node.zero, node.pos)
+        )
+
+        def branch(t):
+            c = cond(t)
+            return np.where(c < 0, neg(t), np.where(c == 0, zero(t), pos(t)))
+
+        return branch
+    raise TypeError(f"not a motion-function node: {node!r}")  # pragma: no cover
+
+
+def _scalar_closure(node: Node) -> Callable[[float], float]:
+    kind = type(node)
+    if kind is Num:
+        value = float(node.value)
+        return lambda t: value
+    if kind is Time:
+        return lambda t: t
+    if kind is Neg:
+        operand = _scalar_closure(node.operand)
+        return lambda t: -operand(t)
+    if kind is Chain:
+        first = _scalar_closure(node.first)
+        rest = tuple((_ARITHMETIC[op], _scalar_closure(x)) for op, x, _ in node.rest)
+
+        def chain(t):
+            acc = first(t)
+            for op, f in rest:
+                acc = _finite(op(acc, f(t)))
+            return acc
+
+        return chain
+    if kind is Pow:
+        base, exponent = _scalar_closure(node.base), _scalar_closure(node.exponent)
+        return lambda t: _finite(math.pow(base(t), exponent(t)))
+    if kind is Call:
+        impl = FUNCTIONS[node.name].scalar
+        args = tuple(_scalar_closure(a) for a in node.args)
+        if len(args) == 1:
+            (arg,) = args
+            return lambda t: _finite(impl(arg(t)))
+        return lambda t: _finite(impl(*[f(t) for f in args]))
+    if kind is If:
+        cond, neg, zero, pos = (
+            _scalar_closure(x) for x in (node.cond, node.neg, node.zero, node.pos)
+        )
+
+        def branch(t):
+            c = cond(t)
+            return neg(t) if c < 0 else (zero(t) if c == 0 else pos(t))
+
+        return branch
+    raise TypeError(f"not a motion-function node: {node!r}")  # pragma: no cover
+
+
+_GIVE_UP = (ArithmeticError, ValueError)  # _Undefined, numpy's FloatingPointError, math's own
+
+
 # --------------------------------------------------------------------------- switch detection
 
 
@@ -1047,6 +1202,8 @@ class MotionFunction:
     source: str
     warnings: tuple[str, ...] = ()
     _root: Node | None = field(default=None, repr=False, compare=False)
+    _vector: Callable[[np.ndarray], Any] = field(init=False, repr=False, compare=False)
+    _scalar: Callable[[float], float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self._root is None:  # built directly from source text: parse it (non-strict)
@@ -1054,8 +1211,37 @@ class MotionFunction:
             object.__setattr__(self, "_root", compiled._root)
             if not self.warnings:
                 object.__setattr__(self, "warnings", compiled.warnings)
+        object.__setattr__(self, "_vector", _vector_closure(self._root))
+        object.__setattr__(self, "_scalar", _scalar_closure(self._root))
+
+    def __reduce__(self) -> tuple[Any, ...]:  # the closures are rebuilt, not pickled
+        return (type(self), (self.source, self.warnings, self._root))
+
+    def at(self, t: float) -> float:
+        """The value at one time ``t`` (a float), by the compiled scalar closure: the hot path
+        of an ODE right-hand side.  Same value and errors as ``float(self(t))``."""
+        try:
+            if t - t == 0.0:  # finite
+                return self._scalar(t)
+        except _GIVE_UP:
+            pass
+        return float(self.interpret(np.array([t], dtype=np.float64))[0])
 
     def __call__(self, t: Any) -> np.ndarray:
+        times = _as_times(t)
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+                value = self._vector(times.reshape(-1))
+            out = np.array(np.broadcast_to(value, times.size), dtype=np.float64)
+            if np.isfinite(out).all():
+                return out.reshape(times.shape)
+        except _GIVE_UP:
+            pass
+        return self.interpret(times)
+
+    def interpret(self, t: Any) -> np.ndarray:
+        """``self(t)`` by walking the tree (the reference the compiled closures follow: it
+        locates every undefined value and raises :class:`MotionEvaluationError`)."""
         times = _as_times(t)
         flat = times.reshape(-1)
         with np.errstate(all="ignore"):

@@ -176,11 +176,15 @@ class _Torque:
             raise ValueError(f"torque {self.label} is not finite at t = {bad:.9g} s")
         return out
 
-    def at(self, one: np.ndarray) -> float:
-        """Value at the single time ``one[0]`` (the right-hand side's hot path)."""
+    def scalar(self) -> Callable[[float], float]:
+        """The value at one time as a function of a float: a constant, a compiled motion
+        function's scalar closure, or the callable on a one-element array."""
         if self.constant is not None:
-            return self.constant
-        return float(self(one)[0])
+            value = self.constant
+            return lambda t: value
+        if self.is_motion:
+            return self.fn.at  # type: ignore[attr-defined]
+        return lambda t: float(self(np.array([t]))[0])
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, list[str]]:
         """Values on the output grid and, for motion functions, their warnings (parse
@@ -189,6 +193,12 @@ class _Torque:
             values, warnings = self.fn.evaluate(t)  # type: ignore[attr-defined]
             return np.array(values, dtype=float), [f"{self.label}: {w}" for w in warnings]
         return np.array(self(t), dtype=float), []
+
+
+def _torque_pair(tau1: _Torque, tau2: _Torque) -> Callable[[float], np.ndarray]:
+    """Both torques at one time in one call (the right-hand side's hot path)."""
+    f1, f2 = tau1.scalar(), tau2.scalar()
+    return lambda t: np.array([f1(t), f2(t)])
 
 
 def _constant(value: float) -> Callable[[np.ndarray], np.ndarray]:
@@ -347,7 +357,7 @@ def _simulate_torques(
     rho = _rho(model)
     slope_form = model.slope_form
     deadline = None if timeout_s is None else _time.monotonic() + timeout_s
-    one = np.empty(1)
+    torques_at = _torque_pair(tau1, tau2)
     state = np.array(
         [
             initial.x_C,
@@ -379,8 +389,7 @@ def _simulate_torques(
                 )
             if not np.all(np.isfinite(y)):
                 raise _Blowup(t, "the state became non-finite")
-            one[0] = min(max(t, lo), hi)
-            M_n = np.array([tau1.at(one), tau2.at(one)])
+            M_n = torques_at(min(max(t, lo), hi))
             acc = np.asarray(model.accelerations(alpha_dot=y[6:8], beta=y[3], M_n=M_n), dtype=float)
             if not np.all(np.isfinite(acc)):
                 raise _Blowup(t, f"the sprocket accelerations became non-finite ({acc.tolist()})")
