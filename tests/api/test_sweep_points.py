@@ -14,6 +14,8 @@ from app.core.config import Settings
 from app.core.designs import new_design
 from app.core.sweeps import JobManager
 from app.core.sweeps.points import PointError, point_design
+from app.core.tracked.autofit import autofit
+from app.core.tracked.pipes import Pipe
 from tests.api.conftest import field_of, wait_for_sweep
 
 PARAMETERS = {
@@ -229,3 +231,44 @@ def test_a_base_design_that_no_longer_validates_is_a_clear_422(tmp_path):
         assert r.status_code == 422, r.text
         assert field_of(r) == ["path", "sweep_id"]
         assert "no longer valid" in r.json()["detail"][0]["msg"]
+
+
+# ----------------------------------------------------------------------------- auto-fit
+def test_a_point_of_an_autofit_sweep_opens_with_the_joints_autofit_found(client):
+    """A row plotted as ``autofit.fits`` opens at auto-fit's pose: the studio's fit check of
+    the opened design fits, also where the swept (base) joints do not (``fit.fits`` false)."""
+    spec = {
+        "family": "tracked",
+        "parameters": {"pipe.diameter": {"values": [0.2, 0.22, 0.28, 0.35]}},
+        "analyses": ["fit", "autofit"],
+    }
+    r = client.post("/api/sweeps", json=spec)
+    assert r.status_code == 202, r.text
+    body = wait_for_sweep(client, r.json()["id"])
+    assert body["status"] == "done", body
+    rows = {row["index"]: row for row in body["rows"]}
+    base = new_design("tracked").tracked
+    fitting = [i for i, row in rows.items() if row["autofit.fits"]]
+    assert any(not rows[i]["fit.fits"] for i in fitting)  # the base joints do not fit there
+    for i in fitting:
+        made = client.post(_url(body["id"], i))
+        assert made.status_code == 201, made.text
+        tracked = made.json()["tracked"]
+        pipe = Pipe.model_validate(tracked["pipe"])
+        assert pipe.diameter == rows[i]["pipe.diameter"]
+        expected = autofit(base.mechanism, pipe).joints
+        assert tracked["joints"] == pytest.approx(expected.model_dump(), abs=0)
+        fit = client.post(
+            "/api/tracked/fit",
+            json={
+                "mechanism": tracked["mechanism"],
+                "joints": tracked["joints"],
+                "pipe": pipe.model_dump(),
+            },
+        )
+        assert fit.status_code == 200, fit.text
+        assert fit.json()["fits"] is True
+    # a point where auto-fit finds no pose keeps the swept joints
+    (none,) = [i for i, row in rows.items() if not row["autofit.fits"]]
+    made = client.post(_url(body["id"], none)).json()
+    assert made["tracked"]["joints"] == base.joints.model_dump()

@@ -6,6 +6,11 @@ or the family's default, with ``fixed`` applied) and the point's values.  The va
 row's inputs when the point was computed; otherwise they are generated again from the spec
 (grid sampling, or random / lhs with a seed).
 
+An analysis that chooses part of the configuration itself gives the point that part too, so
+that the design opens as the row describes it: a sweep running ``autofit`` opens a tracked
+point with the joints auto-fit found in the point's pipe (the ``autofit.*`` columns are of
+that pose; a point where auto-fit finds none keeps the swept joints).
+
 :func:`open_point` stores that design once per point (a new design, ``forked_from`` the
 swept design when there is one) and remembers the design's id in the job, so that opening
 the point again gives the same design while it exists.
@@ -14,6 +19,7 @@ the point again gives the same design while it exists.
 from __future__ import annotations
 
 import uuid
+from collections.abc import Callable
 
 from pydantic import ValidationError
 
@@ -75,11 +81,33 @@ def job_plan(job: SweepJob, table: Table | None, index: int) -> SweepPlan:
     return SweepPlan(job.spec, base, inputs)
 
 
+def with_autofit_joints(design: Design) -> Design:
+    """The tracked ``design`` at the joints :func:`~app.core.tracked.autofit.autofit` finds
+    in its pipe (the sweep's ``autofit`` analysis calls it alike); unchanged if none fits."""
+    from app.core.tracked.autofit import autofit
+
+    t = design.tracked
+    found = autofit(t.mechanism, t.pipe)
+    if found.joints is None or found.fit is None or not found.fit.fits:
+        return design
+    tracked = type(t).model_validate(t.model_dump() | {"joints": found.joints.model_dump()})
+    return design.model_copy(update={"tracked": tracked})
+
+
+CONFIGURING_ANALYSES: dict[str, Callable[[Design], Design]] = {"autofit": with_autofit_joints}
+"""Analyses that choose part of a point's configuration: name → the design as they set it."""
+
+
 def point_design(job: SweepJob, table: Table | None, index: int) -> Design:
-    """The design of point ``index`` (not stored: it still has the base design's id)."""
+    """The design of point ``index`` (not stored: it still has the base design's id), with
+    what the sweep's configuring analyses choose (:data:`CONFIGURING_ANALYSES`)."""
     p = job_plan(job, table, index)
     try:
-        return p.design(index)
+        design = p.design(index)
+        for name in job.spec.analyses:
+            if name in CONFIGURING_ANALYSES:
+                design = CONFIGURING_ANALYSES[name](design)
+        return design
     except ValueError as exc:  # an invalid point (its row has the same error)
         raise PointError(("index",), f"index: point {index} is not a valid design: {exc}") from None
 
