@@ -22,6 +22,7 @@ from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
 from app.core.tracked.servos import DEFAULT_SERVO, RATED_FRACTION, SERVOS
+from app.core.tracked.simulate import MIN_T_END
 from app.core.tracked.traction import DEFAULT_SAFETY_FACTOR
 
 TorqueValue = Annotated[
@@ -37,17 +38,33 @@ class SimulationSetup(BaseModel):
 
     mode: str = Field(
         "torques",
-        pattern="^(torques|profile)$",
+        pattern="^(torques|profile|hold)$",
         description="`torques`: forward dynamics under given sprocket torques; "
-        "`profile`: a motion profile whose torques come from inverse dynamics.",
+        "`profile`: a motion profile whose torques come from inverse dynamics; "
+        "`hold`: the sprocket torques that hold the robot at rest on the pipe's slope.",
     )
     torques: tuple[TorqueValue, TorqueValue] = Field(
         (0.2, 0.2), description="Sprocket torques M_n1, M_n2 (numbers or motion functions)."
     )
     profile: Profile | None = Field(None, description="Motion profile, used when mode = profile.")
-    t_end: float = Field(5.0, gt=0, le=3600, allow_inf_nan=False, description="Duration (s).")
+    t_end: float = Field(
+        5.0, ge=MIN_T_END, le=3600, allow_inf_nan=False, description="Duration (s), ≥ 1 µs."
+    )
     dt: float = Field(
-        0.01, ge=1e-6, le=10, allow_inf_nan=False, description="Output step (s), ≥ 1 µs."
+        0.01, ge=MIN_T_END, le=10, allow_inf_nan=False, description="Output step (s), ≥ 1 µs."
+    )
+    gamma: float | None = Field(
+        None,
+        ge=-math.pi / 2,
+        le=math.pi / 2,
+        allow_inf_nan=False,
+        description="Slope γ of the dynamics (rad); empty: the pipe axis' inclination "
+        "(horizontal 0, vertical π/2). Given, the pipe is taken tilted to match.",
+    )
+    contacts: Literal["stop", "continue"] = Field(
+        "stop",
+        description="What a wall contact does: `stop` the run at the first one, or "
+        "`continue` and report every contact.",
     )
 
     @model_validator(mode="after")

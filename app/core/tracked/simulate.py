@@ -25,7 +25,19 @@ Two modes, exactly one per call:
 
 Output is sampled on ``n = round(t_end/dt) + 1`` equally spaced instants from 0 to ``t_end``
 inclusive (``np.linspace``; if ``t_end`` is not a multiple of ``dt`` the step is adjusted and
-a warning says so).
+a warning says so).  ``t_end`` is 0 (one sample) or at least ``MIN_T_END`` (1 µs, the floor
+of ``dt`` too): LSODA's first-step heuristic divides by ``tol·t_out²``, which overflows to
+infinity for an interval below ≈ 1e-150 s and gives a zero first step, after which the
+solver steps in place until the wall-clock budget runs out.  For the same reason a segment
+between two switching instants shorter than ``MIN_SEGMENT`` is not integrated (the state
+carries over; nothing can change in it by more than rounding).
+
+Along the pipe.  The plane of the equations is the pipe's: its up-slope direction at β = 0 is
+the pipe axis, x_C the lateral coordinate.  ``v_s = V cos β`` (V = (v1 + v2)/2, signed) is
+C's velocity along the axis, ``s_C`` its integral (an extra state of the ODE; for a profile
+the same quadrature as x, y, z) and ``a_s`` = dv_s/dt from the sprocket accelerations at the
+samples.  With the corrected slope form ``y_C = s_C cos γ`` and ``z_C = s_C sin γ`` exactly;
+the printed eq. 3.2 has ``ż = V sin γ`` without cos β (docs/derivations.md, D1).
 
 Integrator.  LSODA (Adams for non-stiff, BDF for stiff stretches, switched automatically)
 rather than DOP853: ``TrackedModel.accelerations`` regularises the signs of the Coulomb-type
@@ -71,6 +83,7 @@ from app.core.tracked.profiles import (
 
 __all__ = [
     "MAX_SAMPLES",
+    "MIN_T_END",
     "MAX_TRACK_SPEED",
     "METHOD",
     "RTOL",
@@ -86,6 +99,10 @@ __all__ = [
 MAX_SAMPLES = 200_000
 MAX_TRACK_SPEED = 100.0
 """m/s: bound on the track ground speeds; beyond it a run counts as diverged."""
+MIN_T_END = 1e-6
+"""s: shortest run (the floor of ``dt`` too); 0 gives the initial state alone."""
+MIN_SEGMENT = 1e-12
+"""s: shortest stretch between two torque switches that is integrated."""
 METHOD = "LSODA"
 RTOL = 1e-10
 ATOL = 1e-12
@@ -136,7 +153,7 @@ class SimulationResult:
     """Sampled run: arrays of shape (n,), SI units (s, m, rad, rad/s, m/s, N·m)."""
 
     t: np.ndarray
-    x_C: np.ndarray
+    x_C: np.ndarray  # lateral in the plane (towards track 1, the right track)
     y_C: np.ndarray
     z_C: np.ndarray
     beta: np.ndarray
@@ -147,7 +164,15 @@ class SimulationResult:
     V_C: np.ndarray
     M_n1: np.ndarray
     M_n2: np.ndarray
+    s_C: np.ndarray
+    v_s: np.ndarray
+    a_s: np.ndarray
     warnings: tuple[str, ...] = ()
+
+    def cut(self, n: int) -> SimulationResult:
+        """The first ``n`` samples (a run stopped early)."""
+        arrays = {f.name: getattr(self, f.name)[:n] for f in fields(self) if f.name != "warnings"}
+        return SimulationResult(**arrays, warnings=self.warnings)
 
     def as_dict(self) -> dict[str, list[float] | list[str]]:
         out: dict[str, list[float] | list[str]] = {}
@@ -238,6 +263,8 @@ def _grid(t_end: float, dt: float, max_samples: int) -> tuple[np.ndarray, list[s
         raise ValueError(f"dt: must be finite and > 0, got {dt!r}")
     if not (isinstance(t_end, numbers.Real) and math.isfinite(t_end) and t_end >= 0):
         raise ValueError(f"t_end: must be finite and >= 0, got {t_end!r}")
+    if 0 < t_end < MIN_T_END:
+        raise ValueError(f"t_end: must be 0 or at least {MIN_T_END:g} s, got {t_end!r}")
     steps = round(t_end / dt)
     if t_end > 0:
         steps = max(steps, 1)
@@ -368,10 +395,12 @@ def _simulate_torques(
             initial.alpha2,
             initial.alpha_dot1,
             initial.alpha_dot2,
+            0.0,  # s_C: along the pipe axis, from the start
         ],
         dtype=float,
     )
-    Y = np.empty((8, t_out.size))
+    Y = np.empty((9, t_out.size))
+    Y[:, 0] = state
 
     def speed_event(_t: float, y: np.ndarray) -> float:
         return max_track_speed - max(abs(rho[0] * y[6]), abs(rho[1] * y[7]))
@@ -380,6 +409,9 @@ def _simulate_torques(
     speed_event.direction = -1  # type: ignore[attr-defined]
 
     for a, b in zip(edges[:-1], edges[1:], strict=True):
+        if b - a < MIN_SEGMENT:  # too short to integrate (module docstring)
+            Y[:, (t_out > a) & (t_out <= b)] = state[:, None]
+            continue
         lo, hi = np.nextafter(a, b), np.nextafter(b, a)
 
         def rhs(t: float, y: np.ndarray, lo: float = lo, hi: float = hi) -> np.ndarray:
@@ -404,6 +436,7 @@ def _simulate_torques(
                     y[7],
                     acc[0],
                     acc[1],
+                    0.5 * (rho[0] * y[6] + rho[1] * y[7]) * math.cos(y[3]),
                 ]
             )
 
@@ -446,6 +479,13 @@ def _simulate_torques(
     M_n1, w1 = tau1.sample(t_out)
     M_n2, w2 = tau2.sample(t_out)
     warnings += w1 + w2
+    acc = np.asarray(
+        model.accelerations(
+            alpha_dot=Y[6:8].T, beta=Y[3], M_n=np.stack([tau1(t_out), tau2(t_out)], axis=-1)
+        ),
+        dtype=float,
+    )
+    v_s, a_s = _along_axis(model, Y[6:8].T, acc, Y[3])
     return SimulationResult(
         t=t_out,
         x_C=Y[0],
@@ -459,8 +499,24 @@ def _simulate_torques(
         V_C=np.asarray(bv.V_C, dtype=float),
         M_n1=M_n1,
         M_n2=M_n2,
+        s_C=Y[8],
+        v_s=v_s,
+        a_s=a_s,
         warnings=tuple(warnings),
     )
+
+
+def _along_axis(
+    model: TrackedModel, alpha_dot: np.ndarray, alpha_ddot: np.ndarray, beta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``v_s = V cos β`` and ``a_s = V̇ cos β − V β̇ sin β`` (module docstring) from the
+    sprocket rates and accelerations ``(n, 2)``, β̇ by eq. 3.2."""
+    v = alpha_dot * _rho(model)
+    V = 0.5 * (v[:, 0] + v[:, 1])
+    beta_dot = (v[:, 1] - v[:, 0]) / model.params.H
+    a = alpha_ddot * _rho(model)
+    V_dot = 0.5 * (a[:, 0] + a[:, 1])
+    return V * np.cos(beta), V_dot * np.cos(beta) - V * beta_dot * np.sin(beta)
 
 
 def _simulate_profile(
@@ -489,7 +545,7 @@ def _simulate_profile(
     g = profile_ground_motion(profile, p.H, t)
     beta = initial.beta + g.B
     alpha = tm.alpha + np.array([initial.alpha1, initial.alpha2])
-    x, y, z = _integrate_pose(model, profile, t, initial.beta)
+    x, y, z, s_C = _integrate_pose(model, profile, t, initial.beta)
     inv = model.inverse_dynamics(tm.alpha_dot, tm.alpha_ddot, beta)
     M_n = np.asarray(inv.M_n, dtype=float)
     if not np.all(np.isfinite(M_n)):
@@ -497,6 +553,7 @@ def _simulate_profile(
     bv = body_velocities(
         p, tm.alpha_dot[:, 0], tm.alpha_dot[:, 1], beta, slope_form=model.slope_form
     )
+    v_s, a_s = _along_axis(model, tm.alpha_dot, tm.alpha_ddot, beta)
     return SimulationResult(
         t=t,
         x_C=initial.x_C + x,
@@ -510,6 +567,9 @@ def _simulate_profile(
         V_C=np.asarray(bv.V_C, dtype=float),
         M_n1=M_n[:, 0].copy(),
         M_n2=M_n[:, 1].copy(),
+        s_C=s_C,
+        v_s=v_s,
+        a_s=a_s,
         warnings=tuple(warnings),
     )
 
@@ -524,7 +584,8 @@ def _integrate_pose(
     t: np.ndarray,
     beta0: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Displacement of C from t = 0 at the instants ``t`` by integrating eq. 3.2.
+    """Displacement of C from t = 0 at the instants ``t`` by integrating eq. 3.2: x, y, z and
+    s (along the pipe axis, rate V cos β).
 
     Composite Gauss-Legendre quadrature (8 nodes, exact for polynomials of degree 15) on
     the output intervals split at the profile's knots, where the integrand's derivatives
@@ -535,7 +596,7 @@ def _integrate_pose(
     """
     p = model.params
     if t.size == 1:
-        return np.zeros(1), np.zeros(1), np.zeros(1)
+        return np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)
     t_end = float(t[-1])
     knots = [k for k in profile_knots(profile) if 0.0 < k < t_end]
     pts = np.union1d(t, knots)
@@ -549,7 +610,7 @@ def _integrate_pose(
     first = np.repeat(np.cumsum(m) - m, m)
     j = np.arange(idx.size) - first
     m_piece = np.repeat(m, m)
-    per_interval = np.zeros((3, lengths.size))
+    per_interval = np.zeros((4, lengths.size))
     for lo in range(0, idx.size, _CHUNK):  # bounded memory for long, fine runs
         ii, jj = idx[lo : lo + _CHUNK], j[lo : lo + _CHUNK]
         mi = m_piece[lo : lo + _CHUNK]
@@ -561,12 +622,13 @@ def _integrate_pose(
         bv = body_velocities(
             p, tm.alpha_dot[..., 0], tm.alpha_dot[..., 1], beta0 + g.B, slope_form=model.slope_form
         )
-        for k, rate in enumerate((bv.x_dot, bv.y_dot, bv.z_dot)):
+        v_s = 0.5 * (tm.alpha_dot @ _rho(model)) * np.cos(beta0 + g.B)
+        for k, rate in enumerate((bv.x_dot, bv.y_dot, bv.z_dot, v_s)):
             piece = 0.5 * h * (np.asarray(rate) @ _GL_W)
             per_interval[k] += np.bincount(ii, weights=piece, minlength=lengths.size)
     at = np.searchsorted(pts, t)
     out = []
-    for k in range(3):
+    for k in range(4):
         cum = np.concatenate([[0.0], np.cumsum(per_interval[k])])
         out.append(cum[at])
-    return out[0], out[1], out[2]
+    return out[0], out[1], out[2], out[3]

@@ -390,7 +390,8 @@ def test_result_as_dict_is_json_ready():
     d = res.as_dict()
     assert set(d) == {
         "t", "x_C", "y_C", "z_C", "beta", "alpha1", "alpha2",
-        "alpha_dot1", "alpha_dot2", "V_C", "M_n1", "M_n2", "warnings",
+        "alpha_dot1", "alpha_dot2", "V_C", "M_n1", "M_n2", "s_C", "v_s", "a_s",
+        "warnings",
     }  # fmt: skip
     assert d["t"] == [0.0, 0.05, 0.1] and d["warnings"] == []
     json.dumps(d)

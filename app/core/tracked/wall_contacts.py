@@ -1,0 +1,322 @@
+"""Wall contacts along a run: where every part of the robot is at each output sample.
+
+The plane of the equations (sections 3–4) is the pipe's plane of motion: it contains the pipe
+axis (the up-slope direction y at β = 0) and the line between the two tracks; x_C is C's
+lateral displacement in it (towards track 1, the right track) and β the heading from the
+axis, positive towards x (docs/derivations.md, "The plane of the equations in the pipe").
+The robot starts in the fit check's pose (:func:`.fit.check_fit_batch`, the vectorized
+kernel: the placement of the body in the cross-section and the verdict of the joints) and
+moves rigidly in that plane: at a sample the body is turned by β about the plane's normal
+(the pipe frame's z) through C and shifted by x_C across the axis.
+
+Parts: the boxes and cylinders of :func:`.mechanism.robot_parts` (the geometry the viewer
+draws and the exports write): a box by its 8 corners (the wall distance is convex, so a
+corner is the farthest point), a cylinder by its two rims sampled at ``RIM_POINTS`` (the
+inscribed polygon is at most ``ρ (1 − cos(π/n))``, 5 µm for a ring at n = 256, inside the
+rim; samples are checked with n = 32 first and again with 256 where a part is within that
+polygon's error of the wall; the rollers' running half always at 256, since the seat below
+depends on it).  A
+track's outer half (running belt and the rollers below the track's centre) is its running
+surface: it may be ``tol`` beyond the wall (the treads' compliance, as in the fit check);
+every other point none.
+
+Seating: a ``resting`` robot settles on its tracks at every sample — it is lifted along the
+cross-section's up by the least amount that puts no running point below the wall (closed
+form per point, the largest of them; for a round pipe ``−√(R² − Y²) − Z``).  A ``pressing``
+robot is not moved: its tracks stay pressed on the walls, so a heading change pushes a track
+end into the wall.  Clearance per fit part (:data:`.fit.PART_NAMES`, the rollers counted with
+their track): the least over its points; a part touches the wall where it is below −EPS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, Field
+
+from .fit import EPS, GAP_TOL, PART_NAMES, check_fit, check_fit_batch, resolve_mode, wall_code
+from .mechanism import SIDES, Joints, Mechanism, link_transforms, robot_parts
+from .pipes import WALLS, Pipe, point_clearance
+
+__all__ = [
+    "RIM_POINTS",
+    "ContactPolicy",
+    "WallCheck",
+    "WallContact",
+    "part_points",
+    "wall_check",
+]
+
+RIM_POINTS = 256
+COARSE_RIM_POINTS = 32
+_CHUNK = 1024  # samples evaluated at once (memory ≈ chunk × points × 8 bytes × a few)
+
+ContactPolicy = str  # "stop" | "continue"
+
+
+class WallContact(BaseModel):
+    """A part starting to touch the wall (or to go beyond it) at an output sample."""
+
+    time: float = Field(description="Time of the first sample of the contact (s).")
+    index: int = Field(description="Index of that sample.")
+    part: str = Field(description="Part name (fit check's names, e.g. `right_track`).")
+    clearance: float = Field(description="Clearance of the part at that sample (m, < 0).")
+    wall: str = Field(
+        description="Wall it touches: lower, upper, left or right (empty: a self-collision)."
+    )
+    text: str = Field(description="What happened, in words.")
+
+
+@dataclass(frozen=True)
+class PartPoints:
+    """Sample points of the parts in the body frame."""
+
+    points: np.ndarray  # (P, 3)
+    part: np.ndarray  # (P,) index into PART_NAMES
+    running: np.ndarray  # (P,) bool: a track's outer half
+
+
+def _fit_part(name: str) -> str:
+    for side in SIDES:
+        if name.startswith(f"{side}_track"):
+            return f"{side}_track"
+    return name
+
+
+def part_points(mech: Mechanism, joints: Joints, rim_points: int = RIM_POINTS) -> PartPoints:
+    """Corners of the boxes, rim samples of the cylinders (body frame, grouped by fit part
+    in the order of ``PART_NAMES``), see the module docstring."""
+    poses = link_transforms(mech, joints)
+    phi = np.linspace(0.0, 2 * math.pi, rim_points, endpoint=False)
+    step = max(1, RIM_POINTS // rim_points)
+    fine_phi = np.linspace(0.0, 2 * math.pi, rim_points * step, endpoint=False)
+    pts, owner, running = [], [], []
+    for part in robot_parts(mech, joints):
+        if part.shape == "box":
+            half = np.asarray(part.size) / 2
+            local = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
+        else:
+            rad, height = part.size
+            ring = np.stack([rad * np.cos(phi), rad * np.sin(phi)], -1)
+            local = np.concatenate(
+                [np.column_stack([ring, np.full(rim_points, z)]) for z in (-height / 2, height / 2)]
+            )
+        fit_name = _fit_part(part.name)
+        is_track = fit_name.endswith("_track")
+        if is_track and part.shape == "cylinder":  # a roller: the seat needs its belt exactly
+            rad, height = part.size
+            ring = np.stack([rad * np.cos(fine_phi), rad * np.sin(fine_phi)], -1)
+            local = np.concatenate(
+                [
+                    np.column_stack([ring, np.full(len(fine_phi), z)])
+                    for z in (-height / 2, height / 2)
+                ]
+            )
+        body = local @ part.transform[:3, :3].T + part.transform[:3, 3]
+        if is_track:
+            T = poses[fit_name]
+            in_track = (body - T[:3, 3]) @ T[:3, :3]
+            centre = mech.track_height / 2 - mech.pivot_height  # track centre, outward −z
+            outer = in_track[:, 2] <= centre + 1e-12
+            if part.shape == "cylinder":  # the inner half as coarse as the other rims
+                coarse = np.tile(np.arange(len(fine_phi)) % step == 0, 2)
+                body, outer = body[outer | coarse], outer[outer | coarse]
+            running.append(outer)
+        else:
+            running.append(np.zeros(len(body), dtype=bool))
+        pts.append(body)
+        owner.append(np.full(len(body), PART_NAMES.index(fit_name)))
+    owner_a = np.concatenate(owner)
+    order = np.argsort(owner_a, kind="stable")
+    return PartPoints(np.concatenate(pts)[order], owner_a[order], np.concatenate(running)[order])
+
+
+@dataclass(frozen=True)
+class WallCheck:
+    """Per-sample clearances of the run in the pipe (SI units)."""
+
+    t: np.ndarray  # (n,)
+    clearance: np.ndarray  # (n, len(PART_NAMES)) per fit part
+    lift: np.ndarray  # (n,) seating lift along the section's up (0 when pressing)
+    contacts: list[WallContact]
+    mode: str
+    fit_reasons: list[str]
+
+    @property
+    def min_clearance(self) -> np.ndarray:
+        return self.clearance.min(axis=1)
+
+    @property
+    def first(self) -> WallContact | None:
+        return self.contacts[0] if self.contacts else None
+
+
+def _place(res: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation (3×3) and translation of the body in the pipe frame (fit kernel's pose)."""
+    y, z, roll = (float(v) for v in res["body_pose"][0])
+    c, s = math.cos(roll), math.sin(roll)
+    R = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return R, np.array([0.0, y, z])
+
+
+def _needed_lift(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
+    """Least lift that puts each point on or above the lower wall (nan: it cannot be)."""
+    if pipe.shape == "circular":
+        R = pipe.diameter / 2
+        under = R * R - Y * Y
+        return np.where(under >= 0, -np.sqrt(np.maximum(under, 0.0)) - Z, np.nan)
+    return -pipe.half_extents[1] - Z
+
+
+def _walls(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
+    yz = np.stack([Y, Z], -1)
+    if pipe.shape == "rectangular":
+        yz = yz / np.array(pipe.half_extents)
+    return wall_code(pipe, yz)
+
+
+class _Placed:
+    """The part points placed in the pipe at β = 0, x_C = 0, and their clearances when the
+    robot is turned and shifted in its plane of motion (module docstring)."""
+
+    def __init__(self, pp: PartPoints, R, C, pipe: Pipe, mode: str, tol: float) -> None:
+        self.pp, self.C, self.pipe, self.mode = pp, C, pipe, mode
+        self.P = pp.points @ R.T + C  # pipe frame
+        self.d = self.P - C
+        self.allowance = np.where(pp.running, tol, 0.0)
+        self.starts = np.flatnonzero(np.r_[True, pp.part[1:] != pp.part[:-1]])
+
+    @staticmethod
+    def sagitta(mech: Mechanism) -> float:
+        """How far inside its rim the coarse polygon of the largest cylinder can lie."""
+        rad = max(mech.ring_radius, mech.body_radius, mech.roller_radius)
+        return rad * (1 - math.cos(math.pi / COARSE_RIM_POINTS))
+
+    def _yz(self, lateral: np.ndarray, beta: np.ndarray):
+        sb, cb = np.sin(beta)[:, None], np.cos(beta)[:, None]
+        Y = self.C[1] + (-self.d[:, 0] * sb + self.d[:, 1] * cb) - lateral[:, None]
+        Z = np.broadcast_to(self.P[:, 2], Y.shape).copy()
+        lift = np.zeros(len(beta))
+        if self.mode == "resting":
+            run = self.pp.running
+            need = _needed_lift(self.pipe, Y[:, run], Z[:, run])
+            ok = np.isfinite(need)
+            lift = np.where(ok.any(axis=1), np.max(np.where(ok, need, -np.inf), axis=1), 0.0)
+            Z += lift[:, None]
+        return Y, Z, lift
+
+    def clearances(self, lateral: np.ndarray, beta: np.ndarray):
+        """Per-sample clearance of every fit part ``(n, parts)`` and the seating lift."""
+        n = len(beta)
+        out = np.empty((n, len(PART_NAMES)))
+        lift = np.zeros(n)
+        for lo in range(0, n, _CHUNK):
+            sl = slice(lo, min(n, lo + _CHUNK))
+            Y, Z, lift[sl] = self._yz(lateral[sl], beta[sl])
+            cl = point_clearance(self.pipe, np.stack([Y, Z], -1)) + self.allowance
+            out[sl] = np.minimum.reduceat(cl, self.starts, axis=1)
+        return out, lift
+
+    def wall_of(self, part: int, lateral: float, beta: float) -> str:
+        """Wall nearest to the part's worst point at one sample."""
+        Y, Z, _ = self._yz(np.array([lateral]), np.array([beta]))
+        cols = np.flatnonzero(self.pp.part == part)
+        cl = point_clearance(self.pipe, np.stack([Y[0, cols], Z[0, cols]], -1))
+        k = cols[int(np.argmin(cl + self.allowance[cols]))]
+        return WALLS[int(_walls(self.pipe, Y[0, k], Z[0, k]))]
+
+
+def wall_check(
+    mech: Mechanism,
+    joints: Joints,
+    pipe: Pipe,
+    t,
+    lateral,
+    beta,
+    *,
+    mode: str | None = None,
+    tol: float = GAP_TOL,
+) -> WallCheck:
+    """Clearances of every part at every sample of a run (module docstring).
+
+    ``lateral`` = x_C (m, towards the right track), ``beta`` = β (rad, 0 along the axis) per
+    sample.  The joints' own verdict
+    (self-collision, interference at β = 0) comes from the fit kernel: if they do not fit,
+    the contact is at t = 0 with the fit check's reason."""
+    m = resolve_mode(pipe, mode)
+    t = np.asarray(t, dtype=float)
+    lateral = np.asarray(lateral, dtype=float)
+    beta = np.asarray(beta, dtype=float)
+    res = check_fit_batch(mech, joints.as_array()[None], pipe, tol=tol, mode=m)
+    R, C = _place(res)
+    # equal poses (a straight run: all of them) are checked once
+    poses, inverse = np.unique(np.stack([lateral, beta], -1), axis=0, return_inverse=True)
+    lat_u, beta_u = poses[:, 0].copy(), poses[:, 1].copy()
+    coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, m, tol)
+    clearance, lift = coarse.clearances(lat_u, beta_u)
+    # the coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones: recheck near the wall
+    near = np.flatnonzero(clearance.min(axis=1) < coarse.sagitta(mech) + EPS)
+    fine = coarse
+    if near.size:
+        fine = _Placed(part_points(mech, joints, RIM_POINTS), R, C, pipe, m, tol)
+        clearance[near], lift[near] = fine.clearances(lat_u[near], beta_u[near])
+    inverse = inverse.reshape(-1)
+    clearance, lift = clearance[inverse], lift[inverse]
+    fit_reasons: list[str] = []
+    self_cl = res["self_clearance"][0]
+    if bool(res["interference"][0]) or float(self_cl.min()) < -EPS:
+        fit_reasons = check_fit(mech, joints, pipe, tol=tol, mode=m).reasons
+    contacts = _events(t, clearance, lateral, beta, fit_reasons, fine)
+    if fit_reasons and not (contacts and contacts[0].index == 0):
+        pair = str(res["self_names"][int(np.argmin(self_cl))])
+        contacts.insert(
+            0,
+            WallContact(
+                time=float(t[0]),
+                index=0,
+                part=pair.split("/")[0],
+                clearance=float(min(self_cl.min(), clearance[0].min())),
+                wall="",
+                text="at t = 0 s the configuration does not fit: " + "; ".join(fit_reasons),
+            ),
+        )
+    return WallCheck(t, clearance, lift, contacts, m, fit_reasons)
+
+
+def _label(name: str) -> str:
+    return name.replace("_", " ")
+
+
+def _drift_words(x: float, beta: float) -> str:
+    words = [f"the heading has drifted {math.degrees(beta):.1f}°"]
+    if abs(x) >= 5e-5:
+        words.append(
+            f"C is {abs(x) * 1e3:.1f} mm to the {'right' if x > 0 else 'left'} of the axis"
+        )
+    return " and ".join(words)
+
+
+def _events(t, clearance, lateral, beta, fit_reasons, placed) -> list[WallContact]:
+    touching = clearance < -EPS
+    onset = touching & ~np.vstack([np.zeros((1, touching.shape[1]), bool), touching[:-1]])
+    out = []
+    for i, j in zip(*np.nonzero(onset), strict=True):
+        part, c = PART_NAMES[j], float(clearance[i, j])
+        wall = placed.wall_of(j, float(lateral[i]), float(beta[i]))
+        if i == 0 and fit_reasons:
+            text = "at t = 0 s the configuration does not fit: " + "; ".join(fit_reasons)
+        else:
+            depth = f" ({-c * 1e3:.1f} mm beyond it)" if -c >= 5e-5 else ""
+            text = (
+                f"at t = {t[i]:.3g} s the {_label(part)} touches the {wall} wall{depth}: "
+                + _drift_words(float(lateral[i]), float(beta[i]))
+            )
+        out.append(
+            WallContact(
+                time=float(t[i]), index=int(i), part=part, clearance=c, wall=wall, text=text
+            )
+        )
+    out.sort(key=lambda e: (e.index, e.clearance))
+    return out
