@@ -18,7 +18,7 @@ import numpy as np
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from app.api.deps import SettingsDep
+from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError, core_field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
@@ -42,12 +42,16 @@ from app.api.tabular import (
     json_or_csv,
 )
 from app.core import tables
+from app.core.designs import DesignNotFound, DesignRepository
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 from app.core.results import result_csv
+from app.core.tracked.design import TrackedDesign
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.environment import Environment, apply_environment
 from app.core.tracked.kinematics import body_velocities
+from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
+from app.core.tracked.pipe_run import holding_torques, run_in_pipe
 from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
 
 router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
@@ -173,6 +177,47 @@ def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesRespons
     return csv_response(replace(table, texts=[*table.texts, *_how_texts(used)]), "torques")
 
 
+def _stored_design(designs: DesignRepository, design_id: str) -> TrackedDesign:
+    """The tracked model of a stored design (404 if none, 422 if of another family)."""
+    try:
+        design = designs.get(design_id)
+    except DesignNotFound:
+        raise FieldError(
+            ("body", "design_id"), f"no design with id {design_id!r}", "not_found", 404
+        ) from None
+    if design.family != "tracked":
+        raise FieldError(
+            ("body", "design_id"), f"design {design_id!r} is a {design.family} design, not tracked"
+        )
+    return design.tracked
+
+
+def _drive_of(req: SimulateRequest, design: TrackedDesign | None) -> dict:
+    """The run's drive (torques, profile or hold, and t_end): the request's, else the
+    design's simulation set-up."""
+    own = req.torques is not None or req.profile is not None or req.hold
+    if own or design is None:
+        if sum((req.torques is not None, req.profile is not None, req.hold)) != 1:
+            raise FieldError(
+                ("body", "torques"), "give exactly one of 'torques', 'profile' or 'hold'"
+            )
+        if req.profile is None and req.t_end is None:
+            raise FieldError(("body", "t_end"), "t_end is required with torques or hold")
+        return {
+            "torques": req.torques,
+            "profile": req.profile,
+            "hold": req.hold,
+            "t_end": req.t_end,
+        }
+    s = design.simulation
+    t_end = req.t_end if req.t_end is not None else s.t_end
+    if s.mode == "profile":
+        return {"torques": None, "profile": s.profile, "hold": False, "t_end": req.t_end}
+    if s.mode == "hold":
+        return {"torques": None, "profile": None, "hold": True, "t_end": t_end}
+    return {"torques": tuple(s.torques), "profile": None, "hold": False, "t_end": t_end}
+
+
 @router.post(
     "/simulate",
     response_model=SimulateResponse,
@@ -180,39 +225,95 @@ def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesRespons
     responses=csv_responses("one row per sample, the JSON's columns"),
 )
 def run_simulation(
-    req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
+    req: SimulateRequest,
+    settings: SettingsDep,
+    designs: DesignsDep,
+    format: FormatQuery = "json",
 ) -> SimulateResponse | Response:
-    """Forward dynamics under sprocket torques, or a motion profile with inverse-dynamics torques.
+    """Forward dynamics under sprocket torques, a motion profile with inverse-dynamics torques,
+    or hold position (the torques that hold the robot at rest on its slope).
+
+    **In the pipe** (``pipe``, or a stored ``design_id``): the plane of the equations is the
+    plane of motion through the pipe axis, so γ is the axis' inclination (``gamma``
+    overrides it, the pipe is then tilted to match); ``s_C``, ``v_s``, ``a_s`` are C's
+    displacement, velocity and acceleration along the axis (signed); every output sample is
+    checked against the wall (``clearance``, ``contacts`` with time, part, clearance, wall and
+    words; ``contacts: stop`` ends the run at the first one, ``continue`` reports them all);
+    ``traction`` says whether the sprocket torques climb, hold, roll back (back-driving the
+    track motors) or slide (more wall friction than μN of the pipe's surface).  With a
+    ``design_id`` the fields the request leaves out are the design's.
 
     With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
     ``params`` before the model is built; ``environment`` in the response gives the forces
     used and how (CSV: the provenance after the warnings in ``X-Studio-Warnings``)."""
-    if (req.torques is None) == (req.profile is None):
-        raise FieldError(("body", "torques"), "give exactly one of 'torques' or 'profile'")
-    if req.torques is not None and req.t_end is None:
-        raise FieldError(("body", "t_end"), "t_end is required with torques")
-    for i, value in enumerate(req.torques or ()):
+    design = None if req.design_id is None else _stored_design(designs, req.design_id)
+    given = req.model_fields_set
+
+    def pick(name: str):
+        own = getattr(req, name)
+        return (
+            own if design is None or (name in given and own is not None) else getattr(design, name)
+        )
+
+    drive_of = _drive_of(req, design)
+    for i, value in enumerate(drive_of["torques"] or ()):
         if isinstance(value, str):
             try:
                 compile_expression(value)
             except MotionSyntaxError as exc:
                 raise FieldError(("body", "torques", i), str(exc), "motion_syntax") from None
-    params, used = req.params, None
-    if req.environment is not None:
-        params, used = _apply(req.params, req.environment)
-    model = TrackedModel(params, variant=req.variant, slope_form=req.slope_form)
-    drive = ("body", "torques" if req.torques is not None else "profile")
+    params, used = pick("params"), None
+    env = req.environment if req.environment is not None or design is None else design.environment
+    if env is not None:
+        params, used = _apply(params, env)
+    pipe = req.pipe if req.pipe is not None else (design.pipe if design is not None else None)
+    gamma = req.gamma
+    if gamma is None and design is not None and "gamma" not in given:
+        gamma = design.simulation.gamma
+    drive = ("body", "torques" if drive_of["profile"] is None else "profile")
+    kw = dict(
+        dt=req.dt if design is None or "dt" in given else design.simulation.dt,
+        initial=req.initial,
+        max_samples=settings.max_samples,
+        timeout_s=settings.simulation_timeout_s,
+    )
+    run = None
     try:
-        result = simulate(
-            model,
-            torques=req.torques,
-            profile=req.profile,
-            t_end=req.t_end,
-            dt=req.dt,
-            initial=req.initial,
-            max_samples=settings.max_samples,
-            timeout_s=settings.simulation_timeout_s,
-        )
+        if pipe is None:
+            if gamma is not None:
+                params = params.model_copy(update={"gamma": gamma})
+            model = TrackedModel(params, variant=pick("variant"), slope_form=pick("slope_form"))
+            if drive_of["hold"]:
+                drive_of["torques"] = holding_torques(
+                    model, 0.0 if req.initial is None else req.initial.beta
+                )
+            result = simulate(
+                model,
+                torques=drive_of["torques"],
+                profile=drive_of["profile"],
+                t_end=drive_of["t_end"],
+                **kw,
+            )
+        else:
+            contacts = req.contacts or (design.simulation.contacts if design else "stop")
+            press = req.press_force
+            if press is None and design is not None:
+                press = design.drives.payload
+            run = run_in_pipe(
+                params,
+                pipe,
+                req.mechanism or (design.mechanism if design else Mechanism()),
+                req.joints or (design.joints if design else Joints()),
+                variant=pick("variant"),
+                slope_form=pick("slope_form"),
+                gamma=gamma,
+                contact_policy=contacts,
+                press_force=press,
+                sprocket_torque_limit=req.sprocket_torque_limit,
+                **drive_of,
+                **kw,
+            )
+            result = run.result
     except MotionEvaluationError as exc:
         raise FieldError(("body", "torques"), str(exc), "motion_domain") from None
     except SimulationTimeout as exc:
@@ -223,7 +324,29 @@ def run_simulation(
     except ValueError as exc:
         raise core_field_error(exc, default=drive) from None
     data = result.as_dict()
+    if run is not None:
+        data["warnings"] = list(run.warnings)
     if format == "csv":
         texts = [*data["warnings"], *_how_texts(used)]
+        if run is not None:
+            data["clearance"] = run.clearance.tolist()
         return csv_text_response(result_csv(data), "simulation", texts)
-    return SimulateResponse(**data, environment=used)
+    if run is None:
+        return SimulateResponse(
+            **data,
+            environment=used,
+            gamma=params.gamma,
+            gamma_source="override" if gamma is not None else "params",
+        )
+    return SimulateResponse(
+        **data,
+        environment=used,
+        gamma=run.gamma,
+        gamma_source=run.gamma_source,
+        pipe=run.pipe,
+        clearance=run.clearance.tolist(),
+        contacts=run.contacts,
+        stopped_at=run.stopped_at,
+        verdict=run.verdict,
+        traction=run.traction,
+    )

@@ -7,9 +7,13 @@ from pydantic import BaseModel, ConfigDict, Field
 from app.api.schemas.common import MIN_DT, AccelPair, Angle, Finite, SpeedPair
 from app.core.tracked.design import TorqueValue
 from app.core.tracked.environment import FORCES, Environment
+from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.pipe_run import ContactPolicy, TractionVerdict
+from app.core.tracked.pipes import Pipe
 from app.core.tracked.profiles import Profile
 from app.core.tracked.simulate import InitialState
+from app.core.tracked.wall_contacts import WallContact
 
 _PARAMS = Field(
     default_factory=TrackedParams,
@@ -124,14 +128,67 @@ class SimulateRequest(_Request):
     )
     t_end: float | None = Field(
         None,
-        gt=0,
+        ge=MIN_DT,
         le=3600,
         allow_inf_nan=False,
-        description="Duration (s); a profile's own by default.",
+        description="Duration (s), at least 1 µs like dt; a profile's own by default.",
     )
     dt: float = Field(0.01, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     initial: InitialState | None = None
     environment: Environment | None = _ENVIRONMENT
+    hold: bool = Field(
+        False,
+        description="Hold position: run under the sprocket torques that hold the robot at rest "
+        "on the pipe's slope (instead of `torques` or `profile`; needs `t_end`).",
+    )
+    pipe: Pipe | None = Field(
+        None,
+        description="The pipe the robot runs in (the object of `/api/tracked/fit`): the slope γ "
+        "comes from its axis, every output sample is checked against its wall, and the "
+        "traction verdict uses its surface. Omitted (and no `design_id`): a plane at "
+        "`params.gamma`, no wall check.",
+    )
+    design_id: str | None = Field(
+        None,
+        min_length=1,
+        max_length=100,
+        description="A stored tracked design: every field this request leaves out (params, "
+        "variant, slope_form, pipe, mechanism, joints, the drive of the run, gamma, contacts, "
+        "press_force) is the design's.",
+    )
+    mechanism: Mechanism | None = Field(
+        None, description="Mechanism for the wall check; default: the design's or the default."
+    )
+    joints: Joints | None = Field(
+        None, description="Positioning drives (rad) for the wall check; default as mechanism."
+    )
+    gamma: float | None = Field(
+        None,
+        ge=-1.5707963267948966,
+        le=1.5707963267948966,
+        allow_inf_nan=False,
+        description="Override of the slope γ (rad); the pipe is then taken tilted to match.",
+    )
+    contacts: ContactPolicy | None = Field(
+        None,
+        description="What a wall contact does: `stop` the run there (default) or `continue` "
+        "and report every contact.",
+    )
+    press_force: float | None = Field(
+        None,
+        ge=0,
+        le=1e5,
+        allow_inf_nan=False,
+        description="Press force per track of a pressing robot (N); default: the design's "
+        "drive payload, else the robot's weight.",
+    )
+    sprocket_torque_limit: float | None = Field(
+        None,
+        gt=0,
+        le=1e3,
+        allow_inf_nan=False,
+        description="Track motor torque limit (N·m) the verdict checks; omitted: not checked.",
+    )
 
 
 class SimulateResponse(BaseModel):
@@ -147,7 +204,33 @@ class SimulateResponse(BaseModel):
     V_C: list[float]
     M_n1: list[float]
     M_n2: list[float]
+    s_C: list[float] = Field(
+        description="C's displacement along the pipe axis (m, signed): the in-plane "
+        "coordinate of the plane of motion at β = 0 (x_C is the lateral one)."
+    )
+    v_s: list[float] = Field(description="C's velocity along the pipe axis, V cos β (m/s, signed).")
+    a_s: list[float] = Field(description="C's acceleration along the pipe axis (m/s²).")
     warnings: list[str]
     environment: EnvironmentUsed | None = Field(
         None, description="With a request's `environment`: the forces used and how."
+    )
+    gamma: float = Field(description="Slope γ the dynamics used (rad).")
+    gamma_source: str = Field(
+        description="Where γ came from: `pipe` (its axis), `override` (the request's or the "
+        "design's `gamma`) or `params` (no pipe)."
+    )
+    pipe: Pipe | None = Field(None, description="The pipe as run (tilted to γ if overridden).")
+    clearance: list[float] | None = Field(
+        None, description="Smallest clearance of any part to the wall per sample (m)."
+    )
+    contacts: list[WallContact] | None = Field(
+        None, description="Wall contacts: time, part, clearance (m), wall and words."
+    )
+    stopped_at: float | None = Field(
+        None, description="Time the run stopped at its first contact (policy `stop`)."
+    )
+    verdict: str | None = Field(None, description="What happened in the pipe, in words.")
+    traction: TractionVerdict | None = Field(
+        None,
+        description="Whether the wall friction carries the run: climbs, holds, rolls_back, slides.",
     )

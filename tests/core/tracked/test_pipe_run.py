@@ -12,6 +12,7 @@ from pydantic import ValidationError
 
 from app.core.tracked.autofit import autofit
 from app.core.tracked.design import SimulationSetup, TrackedDesign
+from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.fit import EPS, GAP_TOL, check_fit
 from app.core.tracked.geometry import part_mesh
 from app.core.tracked.mechanism import Joints, Mechanism, link_transforms, robot_parts
@@ -19,7 +20,6 @@ from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipe_run import gamma_for, pipe_at, run_in_pipe, simulate_design
 from app.core.tracked.pipes import Pipe, pipe_frame
 from app.core.tracked.simulate import simulate
-from app.core.tracked.dynamics import TrackedModel
 
 MECH = Mechanism()
 JOINTS = Joints()
@@ -43,11 +43,13 @@ def _independent_clearance(pipe: Pipe, joints: Joints, lateral: float, beta: flo
     fit = check_fit(MECH, joints, pipe)
     to_pipe = np.linalg.inv(pipe_frame(pipe)) @ fit.body_transform
     links = link_transforms(MECH, joints)
-    pts, allow, run = [], [], []
+    pts, run = [], []
     for part in robot_parts(MECH, joints):
         v = np.asarray(part_mesh(part, sections=720).vertices)  # body frame
         pts.append(v)
-        track = next((f"{s}_track" for s in ("left", "right") if part.name.startswith(f"{s}_track")), None)
+        track = next(
+            (f"{s}_track" for s in ("left", "right") if part.name.startswith(f"{s}_track")), None
+        )
         if track is None:
             outer = np.zeros(len(v), bool)
         else:
@@ -104,8 +106,9 @@ def test_velocity_along_the_axis_is_signed():
 
 
 def test_spiral_contact_is_the_first_sample_the_independent_check_fails():
-    run = run_in_pipe(P8, ROUND, MECH, JOINTS, torques=SPIRAL, t_end=0.5, dt=0.01,
-                      contact_policy="continue")
+    run = run_in_pipe(
+        P8, ROUND, MECH, JOINTS, torques=SPIRAL, t_end=0.5, dt=0.01, contact_policy="continue"
+    )
     r = run.result
     independent = np.array(
         [_independent_clearance(ROUND, JOINTS, x, b) for x, b in zip(r.x_C, r.beta, strict=True)]
@@ -143,8 +146,15 @@ def test_gamma_comes_from_the_pipe_unless_overridden():
     tilted = pipe_at(ROUND, 0.2)
     assert tilted.orientation == "inclined" and tilted.inclination == 0.2
     assert pipe_at(ROUND, math.pi / 2).orientation == "vertical"
-    run = run_in_pipe(P8.model_copy(update={"gamma": 1.0}), inclined, MECH, JOINTS,
-                      torques=(0.3, 0.3), t_end=0.2, dt=0.01)
+    run = run_in_pipe(
+        P8.model_copy(update={"gamma": 1.0}),
+        inclined,
+        MECH,
+        JOINTS,
+        torques=(0.3, 0.3),
+        t_end=0.2,
+        dt=0.01,
+    )
     assert run.gamma == 0.3 and run.gamma_source == "pipe"
     run = run_in_pipe(P8, ROUND, MECH, JOINTS, torques=(0.3, 0.3), t_end=0.2, dt=0.01, gamma=0.2)
     assert run.gamma == 0.2 and run.pipe.inclination == 0.2
@@ -202,8 +212,9 @@ def test_climb_and_slide_in_a_vertical_pipe():
 
 
 def test_design_runs_in_its_pipe():
-    design = TrackedDesign(pipe=VERTICAL, joints=_vertical_joints(),
-                           simulation=SimulationSetup(mode="hold", t_end=1.0))
+    design = TrackedDesign(
+        pipe=VERTICAL, joints=_vertical_joints(), simulation=SimulationSetup(mode="hold", t_end=1.0)
+    )
     run = simulate_design(design)
     assert run.gamma == math.pi / 2 and run.traction.motion == "holds"
     d2 = design.model_copy(update={"simulation": SimulationSetup(torques=(0, 0), t_end=0.2)})
@@ -221,7 +232,13 @@ def test_t_end_has_a_floor_and_tiny_runs_return_at_once():
     r = simulate(model, torques=(0, 0), t_end=1e-6, dt=0.01, timeout_s=5)
     assert r.t.size == 2
     # a switch a hair after the start: the sliver is not integrated
-    r = simulate(model, torques=(lambda t: 0.3 + 0 * t, 0.3), t_end=0.1, dt=0.01,
-                 breakpoints=(1e-200,), timeout_s=5)
+    r = simulate(
+        model,
+        torques=(lambda t: 0.3 + 0 * t, 0.3),
+        t_end=0.1,
+        dt=0.01,
+        breakpoints=(1e-200,),
+        timeout_s=5,
+    )
     assert r.v_s[-1] > 0
     assert time.monotonic() - started < 5  # bounded by the budget, not a timing assertion
