@@ -1,7 +1,8 @@
 """One error shape for the whole API: FastAPI's ``{"detail": [{"loc", "msg", "type"}]}``.
 
 Domain errors from ``app.core`` (bad expressions, diverging runs, infeasible inputs) become 422
-with the field they concern, so that a client never sees a 500 for a bad input.
+with the field they concern, so that a client never sees a 500 for a bad input: the core's
+:class:`~app.core.errors.FieldError` carries that field's location, nothing parses a message.
 """
 
 from __future__ import annotations
@@ -9,7 +10,6 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -18,14 +18,16 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
-from app.core.errors import error_message
-from app.core.tracked.mechanism import JOINT_NAMES
+from app.core.errors import FieldError as CoreFieldError
+from app.core.errors import error_loc, error_message, field_error_of
 
 log = logging.getLogger(__name__)
 
 
-class FieldError(Exception):
-    """A request that validated structurally but is wrong for the domain: 422 naming ``loc``."""
+class FieldError(CoreFieldError):
+    """An error of a request: a core :class:`~app.core.errors.FieldError` whose ``loc`` is the
+    request's (``("body", "pipe", "diameter")``, ``("path", "design_id")``), with the HTTP
+    ``status`` it answers (422 unless said otherwise) and an optional ``ctx``."""
 
     def __init__(
         self,
@@ -35,10 +37,7 @@ class FieldError(Exception):
         status: int = 422,
         ctx: dict[str, Any] | None = None,
     ):
-        super().__init__(msg)
-        self.loc = loc
-        self.msg = msg
-        self.type = type_
+        super().__init__(loc, msg, type_)
         self.status = status
         self.ctx = ctx
 
@@ -94,62 +93,29 @@ def _brief(value: Any, depth: int = 0) -> Any:
     return value
 
 
-# Core validators raise "<field>: <why>" for cross-field rules (a model-level error, whose loc
-# pydantic gives as the model): move the named field into loc so the 422 names it.
-# "legs[0] (front-left): ..." names legs[0] too.
-_NAMED = re.compile(r"^(?:Value error, )?([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?(?: \([^():]*\))?: ")
-
-# Fields a model's validator names by their own name although they live one level down:
-# a tracked design's joint limits are checked on the design, the joints are `joints.<name>`.
-_CHILD_OF: dict[str, dict[str, str]] = {"tracked": dict.fromkeys(JOINT_NAMES, "joints")}
-
-
-def named_loc(loc: tuple[str | int, ...], msg: str) -> tuple[str | int, ...]:
-    m = _NAMED.match(msg)
-    if not m:
+def _with_cause(loc: tuple[str | int, ...], err: Mapping[str, Any]) -> tuple[str | int, ...]:
+    """A pydantic error's ``loc``, extended by the location a core validator's
+    :class:`~app.core.errors.FieldError` carries (a model's own rule names its field)."""
+    inner = field_error_of(dict(err))
+    if inner is None or not inner.loc or loc[-len(inner.loc) :] == inner.loc:
         return loc
-    name, index = m.group(1), m.group(2)
-    tail: tuple[str | int, ...] = (name,) if index is None else (name, int(index))
-    via = _CHILD_OF.get(loc[-1], {}).get(name) if loc and isinstance(loc[-1], str) else None
-    if via is not None:
-        tail = (via, *tail)
-    if loc[-len(tail) :] == tail:
-        return loc
-    return (*loc, *tail)
+    return (*loc, *inner.loc)
 
 
 def core_field_error(
     exc: ValueError,
     *,
-    parents: Mapping[str, tuple[str, ...]] | None = None,
+    under: tuple[str | int, ...] = ("body",),
     default: tuple[str | int, ...] = ("body",),
 ) -> FieldError:
-    """A core error "<field>: <why>" (also "<field>[i]: ..." and "<field>[i] (label): ...") as
-    a 422 at that field of the request body.  ``parents`` says under which entries a field
-    lives (a joint under ``joints``); any other field is a top-level one; a message that names
-    no field gets ``default``."""
+    """A core error as a 422 at its field: a :class:`~app.core.errors.FieldError`'s ``loc``
+    (relative to the core call's inputs, which the request names alike) below ``under``; a
+    ``ValidationError`` at its first error's location; any other error at ``default``."""
     msg = error_message(exc)
-    m = _NAMED.match(msg)
-    if m is None:
-        return FieldError(default, msg)
-    name, index = m.group(1), m.group(2)
-    under = (parents or {}).get(name, ())
-    loc = ("body", *under, name) if index is None else ("body", *under, name, int(index))
-    return FieldError(loc, msg)
-
-
-# Where the tracked robot's core fields live in the fit, drive and traction requests.
-PIPE_FIELDS = ("diameter", "width", "height", "inclination", "shape", "orientation")
-TRACKED_PARENTS = {
-    **dict.fromkeys(JOINT_NAMES, ("joints",)),
-    **dict.fromkeys(PIPE_FIELDS, ("pipe",)),
-}
-
-
-def tracked_field_error(exc: ValueError) -> FieldError:
-    """A tracked core error "<field>: <why>" at the field's place in the request (a joint
-    under ``joints``, a pipe field under ``pipe``)."""
-    return core_field_error(exc, parents=TRACKED_PARENTS)
+    loc = error_loc(exc)
+    if loc is None:
+        return FieldError(default, msg, getattr(exc, "type", "value_error"))
+    return FieldError((*under, *loc), msg, getattr(exc, "type", "value_error"))
 
 
 def store_full_error(exc: Exception) -> FieldError:
@@ -168,12 +134,12 @@ def install_error_handlers(app: FastAPI) -> None:
         for err in exc.errors()[:MAX_ERRORS]:
             err = dict(err)
             err.pop("url", None)
+            err["loc"] = _with_cause(tuple(err.get("loc", ())), err)
             if "input" in err:
                 err["input"] = _brief(err["input"])
             ctx = err.get("ctx")
             if ctx:
                 err["ctx"] = {k: str(v) if isinstance(v, Exception) else v for k, v in ctx.items()}
-            err["loc"] = named_loc(tuple(err.get("loc", ())), str(err.get("msg", "")))
             errors.append(err)
         return JSONResponse(status_code=422, content=_clean(jsonable_encoder({"detail": errors})))
 
@@ -181,4 +147,11 @@ def install_error_handlers(app: FastAPI) -> None:
     async def _field(_: Request, exc: FieldError) -> JSONResponse:
         return JSONResponse(
             status_code=exc.status, content=error_body(exc.loc, exc.msg, exc.type, exc.ctx)
+        )
+
+    @app.exception_handler(CoreFieldError)
+    async def _core_field(_: Request, exc: CoreFieldError) -> JSONResponse:
+        # A core call's inputs are the request body's fields of the same names.
+        return JSONResponse(
+            status_code=422, content=error_body(("body", *exc.loc), exc.msg, exc.type)
         )

@@ -22,6 +22,7 @@ from typing import Annotated, Any, ClassVar, Literal, Protocol, get_args
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import from_json
 
+from app.core.errors import FieldError
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
 from app.core.tracked import params as tracked_params
@@ -111,9 +112,10 @@ class _RollingStudioDesign(Design):
     @model_validator(mode="after")
     def _rolling_is_of_the_family(self) -> _RollingStudioDesign:
         if self.rolling.family != self.family:
-            raise ValueError(
+            raise FieldError(
+                ("rolling", "family"),
                 f"rolling.family: {self.rolling.family!r} does not match the design's "
-                f"family {self.family!r}"
+                f"family {self.family!r}",
             )
         return self
 

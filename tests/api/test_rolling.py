@@ -95,7 +95,7 @@ def test_analyze_without_design_uses_sqr_default(client):
         ),
         (
             {"design": {**DESIGN, "leg_masses": [{"mass": 0.1, "position": [0, 0, -0.2]}] * 4}},
-            ["body", "design", "leg_masses", 0],
+            ["body", "design", "leg_masses", 0, "position"],
         ),
         ({"design": {"state": "open"}}, ["body", "design", "state"]),
         ({"model": "exact"}, ["body", "model"]),

@@ -68,13 +68,9 @@ def _design(req) -> RollingDesign:
     return get_preset(req.preset)
 
 
-#: The design's fields that the rolling core's errors name (the others: the request's).
-_DESIGN_FIELDS = {"state": ("design",), "family": ("design",), "legs": ("design",)}
-
-
 def _value_error(exc: ValueError, default: tuple) -> FieldError:
-    """A core ``ValueError`` whose message starts with ``name:`` → 422 at that field."""
-    return core_field_error(exc, parents=_DESIGN_FIELDS, default=default)
+    """A core error → 422 at the field it names (``default`` if it names none)."""
+    return core_field_error(exc, default=default)
 
 
 @router.post(

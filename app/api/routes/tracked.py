@@ -56,9 +56,6 @@ from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, sim
 
 router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
 
-#: A computed force out of the parameters' bounds is the environment's fault.
-_FORCE_PARENTS = dict.fromkeys(ENVIRONMENT_FORCES, ("environment",))
-
 
 def _apply(
     params: TrackedParams, env: Environment, gamma: float | None = None
@@ -69,9 +66,9 @@ def _apply(
     try:
         new, how = apply_environment(params, env, gamma)
     except ValueError as exc:
-        raise core_field_error(
-            exc, parents=_FORCE_PARENTS, default=("body", "environment")
-        ) from None
+        # A computed force out of the parameters' bounds is the environment's fault.
+        env = ("body", "environment")
+        raise core_field_error(exc, under=env, default=env) from None
     forces = EnvironmentForces(**{k: getattr(new, k) for k in ENVIRONMENT_FORCES})
     return new, EnvironmentUsed(forces=forces, how=how)
 

@@ -14,9 +14,7 @@ from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
-from app.api.errors import TRACKED_PARENTS as PARENTS
-from app.api.errors import core_field_error
-from app.api.errors import tracked_field_error as field_error
+from app.api.errors import core_field_error as field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_drives import (
     DriveTorquesRequest,
@@ -30,18 +28,10 @@ from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_cs
 from app.core import tables
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, pipe_file, robot_file
-from app.core.tracked.mechanism import JOINT_NAMES, check_joints
+from app.core.tracked.mechanism import check_joints
 from app.core.tracked.traction import traction
 
 router = APIRouter(prefix="/tracked", tags=["tracked drives"], route_class=StudioRoute)
-
-#: With a trajectory, a drive's name or dt in a core error is the trajectory's.
-_TRAJECTORY_PARENTS = {
-    **PARENTS,
-    **dict.fromkeys(JOINT_NAMES, ("trajectory", "drives")),
-    "dt": ("trajectory",),
-}
-
 
 DriveTable = table_query(tables.DRIVE_TABLES, "time_series with a trajectory, else drives")
 _DRIVE_ROWS = (
@@ -83,9 +73,8 @@ def run_drive_torques(
             rated_fraction=req.rated_fraction,
             max_samples=settings.max_samples,
         )
-    except ValueError as exc:  # a trajectory's motion errors too, named by their drive
-        parents = PARENTS if req.trajectory is None else _TRAJECTORY_PARENTS
-        raise core_field_error(exc, parents=parents) from None
+    except ValueError as exc:  # a trajectory's motion errors too, at their drive
+        raise field_error(exc) from None
     if format == "csv":
         data = result.to_dict(series=True)
         return csv_response(tables.drive_torques_table(data, table), "drive-torques")

@@ -13,7 +13,7 @@ from typing import Any
 from fastapi import APIRouter
 from fastapi.responses import Response
 
-from app.api.errors import tracked_field_error as field_error
+from app.api.errors import core_field_error as field_error
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query

@@ -9,7 +9,6 @@ used.  Design errors are 422s whose ``loc`` names the field: ``design.shell.R2``
 from __future__ import annotations
 
 import math
-import re
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, WrapValidator
@@ -26,30 +25,13 @@ from app.core.rolling.trajectories import (
 )
 
 _HALF_PI = math.pi / 2
-_LEG_MSG = re.compile(r"^(?:Value error, )?(legs|leg_masses)\[(\d+)\]")
 
 
 def _design_errors(value: Any, handler, _info) -> RollingDesign | None:
-    """Validate a design; move model-level errors that name ``legs[i]`` or
-    ``leg_masses[i]`` to that location, and reject ``R2 ≥ R1`` also when R2 is left at its
-    default (the shell model only checks an R2 that is given)."""
-    try:
-        design = handler(value)
-    except ValidationError as exc:
-        errors = []
-        for err in exc.errors():
-            loc = tuple(err["loc"])
-            m = _LEG_MSG.match(err["msg"])
-            if not loc and m:
-                loc = (m.group(1), int(m.group(2)))
-            errors.append(
-                InitErrorDetails(
-                    type=PydanticCustomError(err["type"], "{msg}", {"msg": err["msg"]}),
-                    loc=loc,
-                    input=err.get("input"),
-                )
-            )
-        raise ValidationError.from_exception_data("RollingDesign", errors) from None
+    """Validate a design (a leg outside the shell is an error at ``legs.<i>``: the design's
+    :class:`~app.core.errors.FieldError` says so), and reject ``R2 ≥ R1`` also when R2 is
+    left at its default (the shell model only checks an R2 that is given)."""
+    design = handler(value)
     if design is not None and design.shell.R2 >= design.shell.R1:
         raise ValidationError.from_exception_data(
             "RollingDesign",

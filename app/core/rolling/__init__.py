@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from app.core.errors import FieldError
+
 from .design import PRESETS, RollingDesign, get_preset
 from .dynamics import (
     PlanarParams,
@@ -53,13 +55,13 @@ def _finite(
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a number") from None
+        raise FieldError((name,), f"{name}: must be a number") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite")
+        raise FieldError((name,), f"{name}: must be finite")
     if lo is not None and (v < lo or (lo_open and v == lo)):
-        raise ValueError(f"{name}: must be {'>' if lo_open else '≥'} {lo:g}")
+        raise FieldError((name,), f"{name}: must be {'>' if lo_open else '≥'} {lo:g}")
     if hi is not None and (v > hi or (hi_open and v == hi)):
-        raise ValueError(f"{name}: must be {'<' if hi_open else '≤'} {hi:g}")
+        raise FieldError((name,), f"{name}: must be {'<' if hi_open else '≤'} {hi:g}")
     return v
 
 
@@ -101,7 +103,7 @@ def analyze(
     ``gamma_v``, ``omega``, ``state``).
     """
     if model not in ("rigorous", "paper"):
-        raise ValueError(f"model: must be 'rigorous' or 'paper', not {model!r}")
+        raise FieldError(("model",), f"model: must be 'rigorous' or 'paper', not {model!r}")
     gamma = _finite("gamma", gamma, lo=-math.pi / 2, hi=math.pi / 2, lo_open=True, hi_open=True)
     T_c = _finite("T_c", T_c, lo=0.0)
     gamma_v = _finite("gamma_v", gamma_v, lo=0.0)
@@ -109,9 +111,10 @@ def analyze(
     if not isinstance(design, RollingDesign):
         design = RollingDesign.model_validate(design)
     if design.state != "closed":
-        raise ValueError(
+        raise FieldError(
+            ("design", "state"),
             "state: the robot rolls only when closed (halves joined, legs folded); "
-            "analyze design.closed()"
+            "analyze design.closed()",
         )
     mp = mass_properties(design)
     p = PlanarParams.from_design(design)

@@ -37,6 +37,8 @@ import math
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .design import RollingDesign
 from .dynamics import G_STD
 from .mass import leg_elements
@@ -161,7 +163,7 @@ def leg_parameters(design: RollingDesign, leg: int = 0, phi_roll: float = 0.0) -
     +x) and ψ are related by ``ψ = π/2 − q_h`` for a straight leg's first link.
     """
     if design.legs is None:
-        raise ValueError("legs: this design gives leg_masses, not joint angles")
+        raise FieldError(("design", "legs"), "legs: this design gives leg_masses, not joint angles")
     el = leg_elements(design)
     m, c = el.mass_centres(4)
     hip = np.asarray(design.legs[leg].hip, dtype=float)

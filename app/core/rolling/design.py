@@ -46,6 +46,8 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from app.core.errors import FieldError
+
 __all__ = [
     "DEFAULT_PRESET",
     "Family",
@@ -502,11 +504,14 @@ class RollingDesign(BaseModel):
             total = sum(lm.mass for lm in self.leg_masses)
             field = "leg_masses"
         if not total > 0:
-            raise ValueError(f"{field}: the total leg mass must be positive (got {total} kg)")
+            raise FieldError(
+                (field,), f"{field}: the total leg mass must be positive (got {total} kg)"
+            )
         if self.family == "cqr" and self.setup.run.kind != "constant":
-            raise ValueError(
+            raise FieldError(
+                ("setup", "run", "kind"),
                 f"setup.run.kind: the CQR runs only at constant motor speed, not "
-                f"{self.setup.run.kind!r}"
+                f"{self.setup.run.kind!r}",
             )
         if self.state == "closed":
             self._check_inside()
@@ -535,18 +540,20 @@ class RollingDesign(BaseModel):
                 for label, p in zip(("hip", "knee", "foot"), joints[i], strict=True):
                     clearance = float(self.inside_distance(p))
                     if clearance < -INSIDE_TOL:
-                        raise ValueError(
+                        raise FieldError(
+                            ("legs", i),
                             f"legs[{i}] ({leg.name}): the {label} at "
                             f"({p[0]:.4g}, {p[1]:.4g}, {p[2]:.4g}) m lies {-clearance:.4g} m "
-                            f"outside {where} in the closed state"
+                            f"outside {where} in the closed state",
                         )
         else:
             for i, lm in enumerate(self.leg_masses):
                 clearance = float(self.inside_distance(lm.position))
                 if clearance < -INSIDE_TOL:
-                    raise ValueError(
+                    raise FieldError(
+                        ("leg_masses", i, "position"),
                         f"leg_masses[{i}].position: {tuple(lm.position)} m lies "
-                        f"{-clearance:.4g} m outside {where} in the closed state"
+                        f"{-clearance:.4g} m outside {where} in the closed state",
                     )
 
     def effective_knee_angles(self) -> np.ndarray:
@@ -559,7 +566,7 @@ class RollingDesign(BaseModel):
     def joint_positions(self) -> np.ndarray:
         """(4, 3, 3) array: per leg the hip, knee and foot positions (shell frame, m)."""
         if self.legs is None:
-            raise ValueError("legs: this design gives leg_masses, not joint angles")
+            raise FieldError(("legs",), "legs: this design gives leg_masses, not joint angles")
         legs = self.legs
         hip, knee, foot = leg_joint_positions(
             [leg.hip for leg in legs],
@@ -588,7 +595,7 @@ class RollingDesign(BaseModel):
     def with_hip_angles(self, angles: Any) -> RollingDesign:
         """A copy with the four hip angles replaced (rad; scalar or four values)."""
         if self.legs is None:
-            raise ValueError("legs: this design gives leg_masses, not joint angles")
+            raise FieldError(("legs",), "legs: this design gives leg_masses, not joint angles")
         a = np.broadcast_to(np.asarray(angles, dtype=float), (4,))
         data = self.model_dump()
         for leg, q in zip(data["legs"], a, strict=True):

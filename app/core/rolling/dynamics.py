@@ -51,6 +51,8 @@ from typing import Any, Literal
 import numpy as np
 from scipy.integrate import quad, solve_ivp
 
+from app.core.errors import FieldError
+
 from .design import RollingDesign
 from .mass import mass_properties
 
@@ -89,7 +91,7 @@ DEFAULT_SMOOTH_EPS = 1e-3
 
 def _check_model(model: str) -> None:
     if model not in ("rigorous", "paper"):
-        raise ValueError(f"model: must be 'rigorous' or 'paper', not {model!r}")
+        raise FieldError(("model",), f"model: must be 'rigorous' or 'paper', not {model!r}")
 
 
 @dataclass(frozen=True)
@@ -316,7 +318,7 @@ def _motor_callable(law: MotorLaw) -> Callable[[float], float]:
         return lambda t: float(law(t))
     value = float(law)
     if not math.isfinite(value):
-        raise ValueError("motor_speed: must be finite")
+        raise FieldError(("motor_speed",), "motor_speed: must be finite")
     return lambda t: value
 
 
@@ -383,9 +385,9 @@ def simulate(
     """
     _check_model(model)
     if frame not in ("world", "shell"):
-        raise ValueError(f"frame: must be 'world' or 'shell', not {frame!r}")
+        raise FieldError(("frame",), f"frame: must be 'world' or 'shell', not {frame!r}")
     if not (t_end > 0 and math.isfinite(t_end)):
-        raise ValueError("t_end: must be positive and finite")
+        raise FieldError(("t_end",), "t_end: must be positive and finite")
     p = _params(design)
     w = _motor_callable(motor_speed)
     paper = model == "paper"

@@ -52,6 +52,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .design import RollingDesign
 from .mass import hinge_transform, lid_opening, mass_properties
 
@@ -195,7 +197,7 @@ def shell_half(design: RollingDesign, half: str = "lower") -> trimesh.Trimesh:
     if half == "upper":
         v = v * np.array([1.0, -1.0, -1.0])  # rotation by π about x: winding kept
     elif half != "lower":
-        raise ValueError(f"half: {half!r} is not lower or upper")
+        raise FieldError(("half",), f"half: {half!r} is not lower or upper")
     return _mesh(v, f, SHELL_COLOR)
 
 
@@ -252,7 +254,9 @@ def rolling_scene(design: RollingDesign, *, link_radius: float = LINK_RADIUS) ->
     import trimesh
 
     if not (math.isfinite(link_radius) and link_radius > 0):
-        raise ValueError(f"link_radius: {link_radius} must be a positive number of metres")
+        raise FieldError(
+            ("link_radius",), f"link_radius: {link_radius} must be a positive number of metres"
+        )
     R1 = design.shell.R1
     place = np.eye(4)
     place[2, 3] = R1  # shell centre at height R1: resting on the ground z = 0

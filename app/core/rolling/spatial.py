@@ -63,6 +63,8 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from app.core.errors import FieldError
+
 from .design import RollingDesign
 from .dynamics import G_STD
 from .mass import leg_elements, mass_properties
@@ -166,9 +168,11 @@ class PendulumRig:
 def sphere_params(design: RollingDesign, g: float = G_STD) -> SphereParams:
     """The shell of a closed SQR design (the 3-D model is for the spherical robot)."""
     if design.family != "sqr":
-        raise ValueError("family: the 3-D rolling model is for the spherical robot (sqr)")
+        raise FieldError(
+            ("design", "family"), "family: the 3-D rolling model is for the spherical robot (sqr)"
+        )
     if design.state != "closed":
-        raise ValueError("state: the robot rolls only when closed")
+        raise FieldError(("design", "state"), "state: the robot rolls only when closed")
     mp = mass_properties(design)
     return SphereParams(R1=mp.R1, M_s=mp.M_ball, I_s=mp.I_ball, g=g)
 
@@ -261,7 +265,7 @@ class Law:
         if isinstance(law, int | float | np.floating | np.integer):
             v = float(law)
             if not math.isfinite(v):
-                raise ValueError(f"{name}: must be finite")
+                raise FieldError((name,), f"{name}: must be finite")
             self._const = v
         elif callable(law):
             self._fn = law
@@ -284,7 +288,7 @@ class Law:
         vals = np.asarray(self._fn(grid), dtype=float)
         vals = np.broadcast_to(vals, grid.shape)
         if not np.isfinite(vals).all():
-            raise ValueError(f"{self.name}: value is not finite in [{a:g}, {b:g}] s")
+            raise FieldError((self.name,), f"{self.name}: value is not finite in [{a:g}, {b:g}] s")
         if np.all(vals == vals[0]):
             return _Piece(float(vals[0]))
         return _Piece(None, self._fn, lo, hi)
@@ -526,7 +530,7 @@ class _CrossModel(_Model):
         self.rig = rig
         a = rig.axes
         if np.any(np.abs(a[:, 2]) > 1e-12):
-            raise ValueError("axes: the motor axes must be horizontal")
+            raise FieldError(("axes",), "axes: the motor axes must be horizontal")
         self.e = np.cross(a, _Z)  # e_k = a_k × ẑ
         self.Mconst = (self.base + np.einsum("k,ki,kj->ij", rig.inertia, a, a)).ravel().tolist()
         self._legs = list(
@@ -818,10 +822,10 @@ def _t_eval(t_end: float, n_out: int | None, dt: float | None) -> np.ndarray:
     """Output times: ``n = round(t_end/dt) + 1`` uniform samples of [0, t_end] (or
     ``n_out``)."""
     if not (math.isfinite(t_end) and t_end > 0):
-        raise ValueError("t_end: must be positive and finite")
+        raise FieldError(("t_end",), "t_end: must be positive and finite")
     if dt is not None:
         if not (math.isfinite(dt) and dt > 0):
-            raise ValueError("dt: must be positive and finite")
+            raise FieldError(("dt",), "dt: must be positive and finite")
         return np.linspace(0.0, t_end, max(int(round(t_end / dt)), 1) + 1)
     return np.linspace(0.0, t_end, max(int(n_out or 501), 2))
 
@@ -848,13 +852,13 @@ def simulate_cross(
     about its axis).  Starts with the legs at ``theta0`` (default hanging, 0) and the shell
     at ``omega0`` (rad/s, world), at the origin with the identity orientation."""
     if len(motors) != rig.n:
-        raise ValueError(f"motors: give {rig.n} motor laws")
+        raise FieldError(("motors",), f"motors: give {rig.n} motor laws")
     laws = [Law(m, f"motors[{i}]") for i, m in enumerate(motors)]
     model = _CrossModel(sp, rig, T_c, gamma_v, smooth_eps)
     t = _t_eval(t_end, n_out, dt)
     th0 = np.zeros(rig.n) if theta0 is None else np.asarray(theta0, dtype=float)
     if th0.shape != (rig.n,) or not np.isfinite(th0).all():
-        raise ValueError(f"theta0: give {rig.n} finite angles")
+        raise FieldError(("theta0",), f"theta0: give {rig.n} finite angles")
     seg0 = _segments(laws, t_end)[0]
     u0 = np.array([law.on_interval(*seg0)(0.0) for law in laws])
     Mat, n, *_ = model._mat(th0, u0)
@@ -869,7 +873,7 @@ def _tilt_law(tilt: Any) -> Callable[[Any], tuple[Any, Any, Any]]:
     if isinstance(tilt, int | float | np.floating | np.integer):
         lam = float(tilt)
         if not math.isfinite(lam):
-            raise ValueError("lam: must be finite")
+            raise FieldError(("lam",), "lam: must be finite")
         return lambda t: (lam, 0.0, 0.0)
     if callable(tilt):
         return tilt

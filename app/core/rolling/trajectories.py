@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from app.core.errors import FieldError
 from app.core.motion import MotionFunction, compile_expression
 
 from .design import RollingDesign
@@ -93,14 +94,13 @@ DEFAULT_GAMMA_V = 0.01
 MAX_T_END = 600.0
 
 
-class InputError(ValueError):
-    """A trajectory input is wrong; ``loc`` names it (e.g. ``("motors", 2)``)."""
+class InputError(FieldError):
+    """A trajectory input is wrong at ``loc`` (e.g. ``("motors", 2)``); ``kind`` is the
+    error's type (``motion_syntax``, ``motion_domain``, ``value_error``)."""
 
-    def __init__(self, loc: tuple[str | int, ...], msg: str, kind: str = "value_error") -> None:
-        super().__init__(msg)
-        self.loc = loc
-        self.msg = msg
-        self.kind = kind
+    @property
+    def kind(self) -> str:
+        return self.type
 
 
 # -------------------------------------------------------------------- result

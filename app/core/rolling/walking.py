@@ -45,6 +45,8 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from app.core.errors import FieldError
+
 from .design import RollingDesign
 from .mass import shell_half_mass_centres
 
@@ -209,10 +211,15 @@ def _smooth(s):
 class _Walker:
     def __init__(self, design: RollingDesign, state: WalkState, H: float):
         if design.legs is None:
-            raise ValueError("legs: walking needs joint-angle legs, not leg_masses")
+            raise FieldError(
+                ("design", "legs"), "legs: walking needs joint-angle legs, not leg_masses"
+            )
         for i, leg in enumerate(design.legs):
             if not (leg.l1 > 0 and leg.l2 > 0):
-                raise ValueError(f"legs[{i}]: walking needs two-link legs (l1 > 0 and l2 > 0)")
+                raise FieldError(
+                    ("design", "legs", i),
+                    f"legs[{i}]: walking needs two-link legs (l1 > 0 and l2 > 0)",
+                )
         self.design, self.state, self.H = design, state, H
         legs = design.legs
         self.hip = np.array([leg.hip for leg in legs], dtype=float)
@@ -277,9 +284,11 @@ def crawl_gait(
     offending argument (``state``, ``stride``, ``body_height``, …, ``legs``).
     """
     if state not in ("open", "closed"):
-        raise ValueError(f"state: must be 'open' or 'closed', not {state!r}")
+        raise FieldError(("state",), f"state: must be 'open' or 'closed', not {state!r}")
     if body_shift not in ("optimal", "uniform"):
-        raise ValueError(f"body_shift: must be 'optimal' or 'uniform', not {body_shift!r}")
+        raise FieldError(
+            ("body_shift",), f"body_shift: must be 'optimal' or 'uniform', not {body_shift!r}"
+        )
     for name, v, lo in (
         ("stride", stride, 0.0),
         ("clearance", clearance, -math.inf),
@@ -289,21 +298,23 @@ def crawl_gait(
         ("dt", dt, 0.0),
     ):
         if not (isinstance(v, int | float) and math.isfinite(v) and v > lo):
-            raise ValueError(f"{name}: must be a finite number > {lo:g}")
+            raise FieldError((name,), f"{name}: must be a finite number > {lo:g}")
     if not (isinstance(cycles, int) and 1 <= cycles <= 1000):
-        raise ValueError("cycles: must be an integer from 1 to 1000")
+        raise FieldError(("cycles",), "cycles: must be an integer from 1 to 1000")
     R1 = design.shell.R1
     H = R1 + clearance if body_height is None else float(body_height)
     if not (math.isfinite(H) and H >= R1):
-        raise ValueError(f"body_height: the shell centre must be at least R1 = {R1:g} m high")
+        raise FieldError(
+            ("body_height",), f"body_height: the shell centre must be at least R1 = {R1:g} m high"
+        )
     w = _Walker(design, state, H)
     T_cycle = 4 * (t_shift + t_swing)
     t_total = cycles * T_cycle
     if not (math.isfinite(dt) and dt > 0 and math.isfinite(t_total / dt)):
-        raise ValueError(f"dt: {dt} s gives no finite number of samples")
+        raise FieldError(("dt",), f"dt: {dt} s gives no finite number of samples")
     n = int(math.floor(t_total / dt + 1e-9)) + 1
     if max_samples is not None and n > max_samples:
-        raise ValueError(f"dt: the gait gives {n} samples; at most {max_samples}")
+        raise FieldError(("dt",), f"dt: the gait gives {n} samples; at most {max_samples}")
 
     # initial feet: j-th leg in the order (j − 1) S/4 ahead of its hip, shifted so that
     # the mass centre of the standing robot lies over the hips' centre
@@ -315,9 +326,10 @@ def crawl_gait(
     under = feet0.copy()
     under[:, 0] = w.hip[:, 0]
     if not np.isfinite(w.pose(np.zeros(1), under[None])[3]).all():
-        raise ValueError(
+        raise FieldError(
+            ("body_height",),
             "body_height: the feet cannot reach the ground from this height (legs l1 + l2 = "
-            f"{float(np.min(w.l1 + w.l2)):.4g} m, hips at z = {float(np.max(w.hip[:, 2])):.4g} m)"
+            f"{float(np.min(w.l1 + w.l2)):.4g} m, hips at z = {float(np.max(w.hip[:, 2])):.4g} m)",
         )
     base = feet0[:, 0].copy()
     off = 0.0
@@ -325,9 +337,10 @@ def crawl_gait(
         feet0[:, 0] = base + off
         _, _, _, qh, _, _, cm = w.pose(np.zeros(1), feet0[None])
         if not np.isfinite(qh).all():
-            raise ValueError(
+            raise FieldError(
+                ("stride",),
                 f"stride: the feet {stride:g} m apart leave the legs' reach (shorten the stride "
-                "or lower body_height)"
+                "or lower body_height)",
             )
         if abs(float(cm[0, 0]) - off) < 1e-10:
             break
@@ -375,13 +388,14 @@ def crawl_gait(
     body, hips, knees, qh, qk, M, cm = w.pose(Xs, feet)
     if not np.isfinite(qh).all():
         i = int(np.argmax(~np.isfinite(qh).all(axis=1)))
-        raise ValueError(
+        raise FieldError(
+            ("stride",),
             f"stride: a foot leaves the legs' reach at t = {tt[i]:.3g} s (shorten the stride "
-            "or lower body_height)"
+            "or lower body_height)",
         )
     margin = w.margins(cm, feet, stance)
     if not np.isfinite(margin).all():  # pragma: no cover (three feet always stand)
-        raise ValueError("stride: the support polygon degenerates")
+        raise FieldError(("stride",), "stride: the support polygon degenerates")
     return Gait(
         state=state,
         t=tt,

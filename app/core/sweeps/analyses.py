@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from app.core.designs import Design
+from app.core.errors import FieldError
 from app.core.sweeps.spec import SweepPlan, SweepSpecError, apply_point, plain
 from app.core.tracked.mechanism import JOINT_NAMES
 
@@ -398,7 +399,7 @@ def _vectorized(
             Pipe.model_validate(doc["tracked"]["pipe"])
             valid = joints_within_limits(mech, q) & np.all(np.abs(q) <= 10, axis=1)
             if not valid.any():
-                raise ValueError("joints: outside their limits")
+                raise FieldError(("joints",), "joints: outside their limits")
             k0 = int(np.flatnonzero(valid)[0])
             for j, jn in enumerate(JOINT_NAMES):
                 doc["tracked"]["joints"][jn] = float(q[k0, j])

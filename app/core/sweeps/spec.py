@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import copy
 import math
-import re
 from typing import Any, Literal
 
 import numpy as np
@@ -25,20 +24,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from scipy.stats import qmc
 
 from app.core.designs import ROLLING_FAMILIES, Design, Family, new_design
-from app.core.errors import error_message
+from app.core.errors import FieldError, error_loc, error_message
 
 Sampling = Literal["grid", "random", "lhs"]
 MAX_VALUES = 100_000
 """Most values (grid n or list length) one parameter may have."""
 
 
-class SweepSpecError(ValueError):
-    """A bad sweep specification; ``loc`` names the field (e.g. ``("parameters", "x", "grid")``)."""
-
-    def __init__(self, loc: tuple[str | int, ...], msg: str):
-        super().__init__(msg)
-        self.loc = loc
-        self.msg = msg
+class SweepSpecError(FieldError):
+    """A bad sweep specification at ``loc`` (e.g. ``("parameters", "x", "grid")``)."""
 
 
 class ParameterSpec(BaseModel):
@@ -266,18 +260,14 @@ def base_design(spec: SweepSpec, stored: Design | None = None) -> Design:
 
 def _fixed_loc(exc: ValidationError, full: dict[str, str]) -> tuple[str, ...]:
     """``("fixed", <key>)`` for the fixed value the first error lies in: its full path is the
-    error's location or below it, or - for a model's own rule whose message starts with
-    "<field>: " (e.g. the joint limits) - a path under that location ending in that field;
-    else ``("fixed",)`` (e.g. a rule across two fields)."""
-    errors = exc.errors()
-    if not errors:
+    error's location (with the field a model's own rule names, e.g. a joint limit) or above
+    it; else ``("fixed",)`` (e.g. a rule across two fields)."""
+    where = error_loc(exc)
+    if not where:
         return ("fixed",)
-    loc = ".".join(str(p) for p in errors[0]["loc"])
-    named = re.match(r"(?:Value error, )?([A-Za-z_]\w*): ", str(errors[0].get("msg", "")))
+    loc = ".".join(str(p) for p in where)
     for user, path in full.items():
         if loc == path or loc.startswith(path + "."):
-            return ("fixed", user)
-        if named and path.startswith(loc + ".") and path.rsplit(".", 1)[-1] == named.group(1):
             return ("fixed", user)
     return ("fixed",)
 

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .fit import ANGLE_TOL, GAP_TOL, FitResult, check_fit, check_fit_batch, resolve_mode
 from .mechanism import (
     Joints,
@@ -298,9 +300,9 @@ def autofit(
     """Joint angles that put both tracks on the wall of ``pipe`` (module docstring)."""
     check_pipe_for_track(pipe, mech.track_width, mech.track_height)
     if not (math.isfinite(margin) and 0 <= margin <= 0.05):
-        raise ValueError(f"margin: {margin} must be within [0, 0.05] m")
+        raise FieldError(("margin",), f"margin: {margin} must be within [0, 0.05] m")
     if not (math.isfinite(max_wall_angle) and 0 < max_wall_angle < math.pi / 2):
-        raise ValueError("max_wall_angle: must be within (0, π/2)")
+        raise FieldError(("max_wall_angle",), "max_wall_angle: must be within (0, π/2)")
     m = resolve_mode(pipe, mode)
     if m == "pressing":
         E = pressing_extension(mech, pipe)

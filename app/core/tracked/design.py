@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from app.core.errors import FieldError
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
 from app.core.tracked.environment import Environment
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
@@ -144,7 +145,9 @@ class DriveSetup(BaseModel):
     @model_validator(mode="after")
     def _known_servo(self) -> DriveSetup:
         if self.servo not in SERVOS:
-            raise ValueError(f"servo: unknown servo {self.servo!r}; known: {', '.join(SERVOS)}")
+            raise FieldError(
+                ("servo",), f"servo: unknown servo {self.servo!r}; known: {', '.join(SERVOS)}"
+            )
         return self
 
     @staticmethod

@@ -77,6 +77,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from app.core.errors import FieldError
+
 from .geometry import combine_inertia
 from .mechanism import (
     DRIVE_KINDS,
@@ -168,7 +170,7 @@ class TrackForce(BaseModel):
         for name in ("force", "point"):
             v = getattr(self, name)
             if v is not None and not all(math.isfinite(x) and abs(x) <= 1e6 for x in v):
-                raise ValueError(f"{name}: components must be finite and within ±1e6")
+                raise FieldError((name,), f"{name}: components must be finite and within ±1e6")
         return self
 
 
@@ -199,7 +201,9 @@ class Loads(BaseModel):
     @model_validator(mode="after")
     def _finite(self) -> Loads:
         if not all(math.isfinite(x) and abs(x) <= 1e3 for x in self.gravity):
-            raise ValueError("gravity: components must be finite and within ±1000 m/s²")
+            raise FieldError(
+                ("gravity",), "gravity: components must be finite and within ±1000 m/s²"
+            )
         return self
 
 
@@ -215,9 +219,11 @@ def load_case(
 ) -> Loads:
     """The paper's load cases as :class:`Loads` (module docstring); ``custom`` → gravity −z."""
     if name not in LOAD_CASES:
-        raise ValueError(f"load_case: {name!r} is not one of {', '.join(LOAD_CASES)}")
+        raise FieldError(
+            ("load_case",), f"load_case: {name!r} is not one of {', '.join(LOAD_CASES)}"
+        )
     if payload is not None and not (math.isfinite(payload) and 0 <= payload <= 1e5):
-        raise ValueError(f"payload: {payload} must be within [0, 1e5] N")
+        raise FieldError(("payload",), f"payload: {payload} must be within [0, 1e5] N")
     P = default_payload(mech, g) if payload is None else float(payload)
     centre = (0.0, 0.0, -mech.pivot_height)
     if name == "lift_track":
@@ -346,7 +352,9 @@ class _Side:
 def _as_rows(q, name: str = "q") -> np.ndarray:
     q = np.asarray(q, dtype=float)
     if q.ndim == 0 or q.shape[-1] != 6:
-        raise ValueError(f"{name}: expected a trailing dimension of 6 drives, got {q.shape}")
+        raise FieldError(
+            (name,), f"{name}: expected a trailing dimension of 6 drives, got {q.shape}"
+        )
     return q
 
 
@@ -420,16 +428,18 @@ class DriveMotion(BaseModel):
     @model_validator(mode="after")
     def _one(self) -> DriveMotion:
         if (self.expression is None) == (self.table is None):
-            raise ValueError("expression: give exactly one of 'expression' or 'table'")
+            raise FieldError(
+                ("expression",), "expression: give exactly one of 'expression' or 'table'"
+            )
         if self.table is not None:
             t = np.array([r[0] for r in self.table])
             v = np.array([r[1] for r in self.table])
             if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
-                raise ValueError("table: times and positions must be finite")
+                raise FieldError(("table",), "table: times and positions must be finite")
             if np.any(np.diff(t) <= 0):
-                raise ValueError("table: times must be strictly increasing")
+                raise FieldError(("table",), "table: times must be strictly increasing")
             if np.any(np.abs(v) > 10):
-                raise ValueError("table: positions are angles in rad within ±10")
+                raise FieldError(("table",), "table: positions are angles in rad within ±10")
         return self
 
 
@@ -527,7 +537,9 @@ def sample_trajectory(
     if a position leaves the joint limits (or the ring spread its stops)."""
     n = traj.samples
     if max_samples is not None and n > max_samples:
-        raise ValueError(f"dt: t_end/dt gives {n} samples; at most {max_samples}")
+        raise FieldError(
+            ("trajectory", "dt"), f"dt: t_end/dt gives {n} samples; at most {max_samples}"
+        )
     t = np.linspace(0.0, traj.t_end, n)
     base = joints.as_array()
     q = np.tile(base, (n, 1))
@@ -539,15 +551,16 @@ def sample_trajectory(
         try:
             q[:, k], qd[:, k], qdd[:, k], w = _motion_values(motion, t)
         except ValueError as exc:  # motion syntax / evaluation errors
-            raise ValueError(f"{name}: {exc}") from None
+            raise FieldError(("trajectory", "drives", name), f"{name}: {exc}") from None
         warnings += [f"{name}: {x}" for x in w]
     ok = joints_within_limits(mech, q)
     if not np.all(ok):
         i = int(np.flatnonzero(~ok)[0])
         try:
             check_joints(mech, q[i])
-        except ValueError as exc:
-            raise ValueError(f"{exc} at time = {t[i]:.6g} s") from None
+        except FieldError as exc:
+            drive = ("trajectory", "drives", exc.loc[-1])
+            raise FieldError(drive, f"{exc} at time = {t[i]:.6g} s") from None
         raise ValueError(f"joints outside their limits at time = {t[i]:.6g} s")  # pragma: no cover
     return t, q, qd, qdd, warnings
 
@@ -670,11 +683,13 @@ def drive_torques(
 
     check_joints(mech, joints)
     if load_case_name not in LOAD_CASES:
-        raise ValueError(f"load_case: {load_case_name!r} is not one of {', '.join(LOAD_CASES)}")
+        raise FieldError(
+            ("load_case",), f"load_case: {load_case_name!r} is not one of {', '.join(LOAD_CASES)}"
+        )
     if load_case_name != "custom" and loads is not None:
-        raise ValueError("loads: only used with load_case 'custom'")
+        raise FieldError(("loads",), "loads: only used with load_case 'custom'")
     if load_case_name in ("lift_track", "custom") and payload is not None:
-        raise ValueError(f"payload: not used by load_case {load_case_name!r}")
+        raise FieldError(("payload",), f"payload: not used by load_case {load_case_name!r}")
     used = loads if loads is not None else load_case(load_case_name, mech, payload)
     torque = holding_torques(mech, joints.as_array(), used)
     series = None

@@ -23,6 +23,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .autofit import MAX_WALL_ANGLE, pose_family, search_resting
 from .fit import ANGLE_TOL, GAP_TOL, check_fit_batch
 from .mechanism import Mechanism
@@ -188,5 +190,5 @@ def _envelope(mech: Mechanism, duct_aspect: float) -> Envelope:
 def envelope(mech: Mechanism, *, duct_aspect: float = 1.0) -> Envelope:
     """The envelope of ``mech`` (module docstring); cached per mechanism."""
     if not (math.isfinite(duct_aspect) and 0.2 <= duct_aspect <= 5.0):
-        raise ValueError(f"duct_aspect: {duct_aspect} must be within [0.2, 5]")
+        raise FieldError(("duct_aspect",), f"duct_aspect: {duct_aspect} must be within [0.2, 5]")
     return _envelope(mech, float(duct_aspect))

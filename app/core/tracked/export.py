@@ -47,6 +47,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .drives import DEFAULT_G, link_properties
 from .mechanism import (
     JOINT_NAMES,
@@ -228,7 +230,7 @@ def _header(mech: Mechanism, joints: Joints, kind: str) -> str:
 def _drive_limits(servo: str):
     sv = SERVOS[servo] if servo in SERVOS else None
     if sv is None:
-        raise ValueError(f"servo: unknown servo {servo!r}; known: {', '.join(SERVOS)}")
+        raise FieldError(("servo",), f"servo: unknown servo {servo!r}; known: {', '.join(SERVOS)}")
     return sv.stall_torque, sv.speed
 
 
@@ -317,7 +319,7 @@ def mjcf(
     check_joints(mech, joints)
     effort, _ = _drive_limits(servo)
     if not (math.isfinite(gravity) and 0 <= gravity <= 100):
-        raise ValueError(f"gravity: {gravity} must be within [0, 100] m/s²")
+        raise FieldError(("gravity",), f"gravity: {gravity} must be within [0, 100] m/s²")
     props = _mass_props(mech)
     geo = _link_geometry(mech, joints)
     tree = kinematic_tree(mech)
@@ -459,13 +461,13 @@ def robot_file(
         return robot_stl(mech, joints, pipe)
     if fmt == "glb":
         return robot_glb(mech, joints, pipe)
-    raise ValueError(f"format: {fmt!r} is not one of {', '.join(FORMATS)}")
+    raise FieldError(("format",), f"format: {fmt!r} is not one of {', '.join(FORMATS)}")
 
 
 def pipe_file(pipe: Pipe, fmt: str = "stl", length: float = 1.0) -> bytes:
     """A straight piece of ``pipe`` (world frame, centred at the origin) as STL or GLB."""
     if not (math.isfinite(length) and 0.01 <= length <= 100):
-        raise ValueError(f"length: {length} must be within [0.01, 100] m")
+        raise FieldError(("length",), f"length: {length} must be within [0.01, 100] m")
     mesh = pipe_mesh(pipe, length)
     if fmt == "stl":
         return mesh.export(file_type="stl")
@@ -475,4 +477,4 @@ def pipe_file(pipe: Pipe, fmt: str = "stl", length: float = 1.0) -> bytes:
         scene = trimesh.Scene()
         scene.add_geometry(mesh, node_name="pipe", geom_name="pipe")
         return scene.export(file_type="glb")
-    raise ValueError(f"format: {fmt!r} is not one of stl, glb")
+    raise FieldError(("format",), f"format: {fmt!r} is not one of stl, glb")

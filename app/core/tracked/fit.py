@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .mechanism import (
     JOINT_NAMES,
     SIDES,
@@ -377,8 +379,9 @@ def _circle_far_point(pipe: Pipe, c: np.ndarray) -> np.ndarray:
 def _kernel(mech: Mechanism, q: np.ndarray, pipe: Pipe, mode: str, tol: float, angle_tol: float):
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if q.shape[-1] != 6:
-        raise ValueError(
-            f"joints: expected rows of 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}"
+        raise FieldError(
+            ("joints",),
+            f"joints: expected rows of 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}",
         )
     n = len(q)
     out = _outlines(mech, q)
@@ -498,17 +501,19 @@ def resolve_mode(pipe: Pipe, mode: str | None) -> str:
     """``auto`` → ``pipe.default_mode``; ``resting`` needs a non-vertical pipe."""
     m = pipe.default_mode if mode in (None, "auto") else mode
     if m not in ("resting", "pressing"):
-        raise ValueError(f"mode: must be 'auto', 'resting' or 'pressing', got {mode!r}")
+        raise FieldError(("mode",), f"mode: must be 'auto', 'resting' or 'pressing', got {mode!r}")
     if m == "resting" and pipe.orientation == "vertical":
-        raise ValueError("mode: a robot cannot rest on the wall of a vertical pipe; use 'pressing'")
+        raise FieldError(
+            ("mode",), "mode: a robot cannot rest on the wall of a vertical pipe; use 'pressing'"
+        )
     return m
 
 
 def _check_tols(tol: float, angle_tol: float) -> None:
     if not (math.isfinite(tol) and 0 <= tol <= 0.05):
-        raise ValueError(f"tol: {tol} must be within [0, 0.05] m")
+        raise FieldError(("tol",), f"tol: {tol} must be within [0, 0.05] m")
     if not (math.isfinite(angle_tol) and 0 <= angle_tol <= math.pi / 4):
-        raise ValueError(f"angle_tol: {angle_tol} must be within [0, π/4] rad")
+        raise FieldError(("angle_tol",), f"angle_tol: {angle_tol} must be within [0, π/4] rad")
 
 
 def check_fit_batch(

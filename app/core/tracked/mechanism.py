@@ -45,6 +45,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.errors import FieldError
+
 from .geometry import (
     Part,
     annulus_inertia,
@@ -232,9 +234,10 @@ class Mechanism(BaseModel):
         if self.ring_radius < self.ring_pivot_radius:
             raise ValueError("ring_radius must be at least ring_pivot_radius")
         if self.track_length < self.track_height:
-            raise ValueError(
+            raise FieldError(
+                ("track_length",),
                 "track_length: must be at least track_height (the ends are rounded with "
-                "radius track_height/2)"
+                "radius track_height/2)",
             )
         if self.pivot_height > self.track_height:
             raise ValueError("pivot_height must lie within the track (<= track_height)")
@@ -376,26 +379,30 @@ def _deg(x: float) -> str:
 
 
 def check_joints(mech: Mechanism, joints: Joints | np.ndarray, *, tol: float = 1e-9) -> None:
-    """Raise ``ValueError`` naming the joint if a drive is outside its limits or NaN."""
+    """:class:`FieldError` at ``("joints", <drive>)`` if a drive is outside its limits or NaN."""
     q = joints.as_array() if isinstance(joints, Joints) else np.asarray(joints, dtype=float)
     if q.shape != (6,):
-        raise ValueError(f"joints: expected 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}")
+        raise FieldError(
+            ("joints",), f"joints: expected 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}"
+        )
     lim = joint_limits(mech)
     for name, v in zip(JOINT_NAMES, q, strict=True):
         lo, hi = lim[name]
         if not math.isfinite(v):
-            raise ValueError(f"{name}: {v} is not a finite angle")
+            raise FieldError(("joints", name), f"{name}: {v} is not a finite angle")
         if v < lo - tol or v > hi + tol:
-            raise ValueError(
-                f"{name}: {_deg(v)} is outside the joint limits [{_deg(lo)}, {_deg(hi)}]"
+            raise FieldError(
+                ("joints", name),
+                f"{name}: {_deg(v)} is outside the joint limits [{_deg(lo)}, {_deg(hi)}]",
             )
     lo, hi = spread_limits(mech)
     for side, (f, r) in (("left", (q[0], q[1])), ("right", (q[3], q[4]))):
         s = f - r
         if s < lo - tol or s > hi + tol:
-            raise ValueError(
+            raise FieldError(
+                ("joints", f"{side}_front_ring"),
                 f"{side}_front_ring: the ring spread {side}_front_ring − {side}_rear_ring = "
-                f"{_deg(s)} is outside the arm-ring stops [{_deg(lo)}, {_deg(hi)}]"
+                f"{_deg(s)} is outside the arm-ring stops [{_deg(lo)}, {_deg(hi)}]",
             )
 
 
@@ -597,7 +604,7 @@ def loop_closures(mech: Mechanism) -> list[LoopClosure]:
 def _as_q(joints) -> np.ndarray:
     q = joints.as_array() if isinstance(joints, Joints) else np.asarray(joints, dtype=float)
     if q.shape != (6,):
-        raise ValueError(f"joints: expected 6 values, got shape {q.shape}")
+        raise FieldError(("joints",), f"joints: expected 6 values, got shape {q.shape}")
     return q
 
 

@@ -26,6 +26,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.errors import FieldError
+
 __all__ = [
     "SURFACES",
     "Elbow",
@@ -120,19 +122,26 @@ class Pipe(BaseModel):
     def _fields_per_shape(self) -> Pipe:
         if self.shape == "circular":
             if self.diameter is None:
-                raise ValueError("diameter: required for a circular pipe")
+                raise FieldError(("diameter",), "diameter: required for a circular pipe")
             for name in ("width", "height"):
                 if getattr(self, name) is not None:
-                    raise ValueError(f"{name}: not used by a circular pipe (give diameter)")
+                    raise FieldError(
+                        (name,), f"{name}: not used by a circular pipe (give diameter)"
+                    )
         else:
             for name in ("width", "height"):
                 if getattr(self, name) is None:
-                    raise ValueError(f"{name}: required for a rectangular pipe")
+                    raise FieldError((name,), f"{name}: required for a rectangular pipe")
             if self.diameter is not None:
-                raise ValueError("diameter: not used by a rectangular pipe (give width, height)")
+                raise FieldError(
+                    ("diameter",), "diameter: not used by a rectangular pipe (give width, height)"
+                )
         if self.orientation != "inclined" and self.inclination != 0.0:
-            raise ValueError("inclination: only used with orientation 'inclined'")
-        check_pipe_for_track(self, *MICROTRAC_SECTION)
+            raise FieldError(("inclination",), "inclination: only used with orientation 'inclined'")
+        try:
+            check_pipe_for_track(self, *MICROTRAC_SECTION)
+        except FieldError as exc:  # at ("pipe", <field>): here the pipe is the model itself
+            raise FieldError(exc.loc[1:], exc.msg) from None
         return self
 
     # ------------------------------------------------------------ derived
@@ -168,22 +177,24 @@ class Pipe(BaseModel):
 
 
 def check_pipe_for_track(pipe: Pipe, track_width: float, track_height: float) -> None:
-    """``ValueError`` naming the field if the section cannot hold one track module's
+    """:class:`FieldError` at ``("pipe", <field>)`` if the section cannot hold one track module's
     cross-section (``track_width × track_height``) at all."""
     if pipe.shape == "circular":
         need = math.hypot(track_width, track_height)
         if pipe.diameter < need:
-            raise ValueError(
+            raise FieldError(
+                ("pipe", "diameter"),
                 f"diameter: {pipe.diameter * 1e3:.1f} mm is smaller than one track module "
-                f"({track_width * 1e3:.0f} × {track_height * 1e3:.0f} mm needs Ø{need * 1e3:.1f} mm)"
+                f"({track_width * 1e3:.0f} × {track_height * 1e3:.0f} mm needs Ø{need * 1e3:.1f} mm)",
             )
     else:
         small = min(track_width, track_height)
         for name in ("width", "height"):
             if getattr(pipe, name) < small:
-                raise ValueError(
+                raise FieldError(
+                    ("pipe", name),
                     f"{name}: {getattr(pipe, name) * 1e3:.1f} mm is smaller than a track module "
-                    f"({small * 1e3:.0f} mm)"
+                    f"({small * 1e3:.0f} mm)",
                 )
 
 
@@ -236,9 +247,10 @@ class Elbow(BaseModel):
     def _radius(self) -> Elbow:
         half = half_in_plane(self.pipe, self.plane)
         if self.bend_radius <= half:
-            raise ValueError(
+            raise FieldError(
+                ("bend_radius",),
                 f"bend_radius: {self.bend_radius * 1e3:.1f} mm must exceed half the section "
-                f"in the bend plane ({half * 1e3:.1f} mm)"
+                f"in the bend plane ({half * 1e3:.1f} mm)",
             )
         return self
 

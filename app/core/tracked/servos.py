@@ -25,6 +25,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .mechanism import DRIVE_KINDS, JOINT_NAMES
 
 __all__ = [
@@ -150,7 +152,9 @@ def _servo(key: str, field: str = "servo") -> Servo:
     try:
         return SERVOS[key]
     except KeyError:
-        raise ValueError(f"{field}: unknown servo {key!r}; known: {', '.join(SERVOS)}") from None
+        raise FieldError(
+            (field,), f"{field}: unknown servo {key!r}; known: {', '.join(SERVOS)}"
+        ) from None
 
 
 def rate_drives(
@@ -167,10 +171,14 @@ def rate_drives(
     if rated_fraction is not None and not (
         math.isfinite(rated_fraction) and 0 < rated_fraction <= 1
     ):
-        raise ValueError(f"rated_fraction: {rated_fraction} must be within (0, 1]")
+        raise FieldError(
+            ("rated_fraction",), f"rated_fraction: {rated_fraction} must be within (0, 1]"
+        )
     for name in servos or {}:
         if name not in JOINT_NAMES:
-            raise ValueError(f"servos: {name!r} is not a drive ({', '.join(JOINT_NAMES)})")
+            raise FieldError(
+                ("servos",), f"servos: {name!r} is not a drive ({', '.join(JOINT_NAMES)})"
+            )
     out = []
     for name, peak in zip(JOINT_NAMES, peaks, strict=True):
         sv = _servo(servos[name], "servos") if servos and name in servos else default

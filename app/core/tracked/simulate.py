@@ -69,6 +69,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 from scipy.integrate import solve_ivp
 
+from app.core.errors import FieldError
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.profiles import (
@@ -260,19 +261,20 @@ def _torque(spec: TorqueSpec, label: str, t_end: float) -> tuple[_Torque, list[f
 
 def _grid(t_end: float, dt: float, max_samples: int) -> tuple[np.ndarray, list[str]]:
     if not (isinstance(dt, numbers.Real) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt: must be finite and > 0, got {dt!r}")
+        raise FieldError(("dt",), f"dt: must be finite and > 0, got {dt!r}")
     if not (isinstance(t_end, numbers.Real) and math.isfinite(t_end) and t_end >= 0):
-        raise ValueError(f"t_end: must be finite and >= 0, got {t_end!r}")
+        raise FieldError(("t_end",), f"t_end: must be finite and >= 0, got {t_end!r}")
     if 0 < t_end < MIN_T_END:
-        raise ValueError(f"t_end: must be 0 or at least {MIN_T_END:g} s, got {t_end!r}")
+        raise FieldError(("t_end",), f"t_end: must be 0 or at least {MIN_T_END:g} s, got {t_end!r}")
     steps = round(t_end / dt)
     if t_end > 0:
         steps = max(steps, 1)
     n = steps + 1
     if n > max_samples:
-        raise ValueError(
+        raise FieldError(
+            ("dt",),
             f"dt: t_end = {t_end:g} s with dt = {dt:g} s gives {n} output samples; at most "
-            f"{max_samples} are allowed: increase dt or shorten t_end"
+            f"{max_samples} are allowed: increase dt or shorten t_end",
         )
     if steps == 0:
         return np.zeros(1), []

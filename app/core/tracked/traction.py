@@ -61,6 +61,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.core.errors import FieldError
+
 from .drives import DEFAULT_G, Loads, TrackForce, holding_torques
 from .dynamics import TrackedModel
 from .environment import Environment, apply_environment
@@ -101,12 +103,12 @@ def friction_coefficient(surface: str | None = None, mu: float | None = None) ->
     """μ and where it came from: a number wins, else the surface preset."""
     if mu is not None:
         if not (math.isfinite(mu) and 0 < mu <= 5):
-            raise ValueError(f"mu: {mu} must be within (0, 5]")
+            raise FieldError(("mu",), f"mu: {mu} must be within (0, 5]")
         return float(mu), "given"
     if surface is None:
-        raise ValueError("surface: give a surface preset or mu")
+        raise FieldError(("surface",), "surface: give a surface preset or mu")
     if surface not in FRICTION:
-        raise ValueError(f"surface: {surface!r} is not one of {', '.join(FRICTION)}")
+        raise FieldError(("surface",), f"surface: {surface!r} is not one of {', '.join(FRICTION)}")
     value, note = FRICTION[surface]
     return value, f"surface preset {surface!r}: {note} (representative, not measured)"
 
@@ -270,13 +272,17 @@ def _check_inputs(
     safety_factor: float, sprocket_torque_limit: float | None, surface: str | None, mu
 ) -> None:
     if not (math.isfinite(safety_factor) and 1.0 <= safety_factor <= 10.0):
-        raise ValueError(f"safety_factor: {safety_factor} must be within [1, 10]")
+        raise FieldError(
+            ("safety_factor",), f"safety_factor: {safety_factor} must be within [1, 10]"
+        )
     if sprocket_torque_limit is not None and not (
         math.isfinite(sprocket_torque_limit) and sprocket_torque_limit > 0
     ):
-        raise ValueError("sprocket_torque_limit: must be a positive number (N·m)")
+        raise FieldError(
+            ("sprocket_torque_limit",), "sprocket_torque_limit: must be a positive number (N·m)"
+        )
     if surface is not None and mu is not None:
-        raise ValueError("mu: give either surface or mu, not both")
+        raise FieldError(("mu",), "mu: give either surface or mu, not both")
 
 
 def _loads(
