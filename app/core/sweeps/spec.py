@@ -54,17 +54,17 @@ class ParameterSpec(BaseModel):
         if self.grid is not None:
             lo, hi, n = self.grid
             if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise ValueError("grid: lo and hi must be finite")
+                raise FieldError(("grid",), "grid: lo and hi must be finite")
             if not 1 <= n <= MAX_VALUES:
-                raise ValueError(f"grid: n must be within [1, {MAX_VALUES}]")
+                raise FieldError(("grid",), f"grid: n must be within [1, {MAX_VALUES}]")
         if self.values is not None:
             for k, v in enumerate(self.values):
                 if isinstance(v, float) and not math.isfinite(v):
-                    raise ValueError(f"values: item {k} is {v}; values must be finite")
+                    raise FieldError(("values",), f"values: item {k} is {v}; values must be finite")
         if self.range is not None:
             lo, hi = self.range
             if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-                raise ValueError("range: needs finite lo ≤ hi")
+                raise FieldError(("range",), "range: needs finite lo ≤ hi")
         return self
 
     def count(self) -> int | None:

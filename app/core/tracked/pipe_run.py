@@ -39,6 +39,8 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, Field
 
+from app.core.errors import FieldError
+
 from .drives import default_payload
 from .dynamics import TrackedModel
 from .fit import resolve_mode
@@ -125,7 +127,7 @@ def gamma_for(pipe: Pipe, override: float | None = None) -> tuple[float, str]:
     """The slope of the dynamics: the override if given, else the pipe axis' inclination."""
     if override is not None:
         if not (math.isfinite(override) and abs(override) <= math.pi / 2):
-            raise ValueError(f"gamma: {override} must be within [−π/2, π/2] rad")
+            raise FieldError(("gamma",), f"gamma: {override} must be within [−π/2, π/2] rad")
         return float(override), "override"
     return pipe.gamma, "pipe"
 
@@ -292,7 +294,9 @@ def run_in_pipe(
     if sum((torques is not None, profile is not None, bool(hold))) != 1:
         raise ValueError("give exactly one of 'torques', 'profile' or 'hold'")
     if contact_policy not in ("stop", "continue"):
-        raise ValueError(f"contacts: {contact_policy!r} must be 'stop' or 'continue'")
+        raise FieldError(
+            ("contacts",), f"contacts: {contact_policy!r} must be 'stop' or 'continue'"
+        )
     g, source = gamma_for(pipe, gamma)
     run_pipe = pipe_at(pipe, g) if source == "override" else pipe
     p = params.model_copy(update={"gamma": g})
