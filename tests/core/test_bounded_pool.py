@@ -1,0 +1,107 @@
+"""The bounded process pool: a full queue refuses at once, a task past its budget is stopped
+(its worker killed), errors come back as the caller's exceptions, shutdown leaves no process."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import psutil
+import pytest
+
+from app.core.bounded_pool import BoundedPool, PoolBusy, PoolClosed, TaskTimeout
+
+
+def _pid() -> int:
+    return os.getpid()
+
+
+def _sleep(seconds: float) -> float:
+    time.sleep(seconds)
+    return seconds
+
+
+def _fail(message: str) -> None:
+    raise ValueError(message)
+
+
+class _Unpicklable(Exception):
+    def __init__(self, a, b):  # pickle calls cls(*args) with one arg: cannot come back
+        super().__init__(f"{a}-{b}")
+
+
+def _fail_oddly() -> None:
+    raise _Unpicklable(1, 2)
+
+
+@pytest.fixture
+def pool():
+    p = BoundedPool(1, 1, queue_timeout_s=60)
+    yield p
+    p.shutdown()
+
+
+def _gone(pid: int, timeout: float = 10) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
+                return True
+        except psutil.NoSuchProcess:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_runs_in_another_process_and_returns_the_result(pool):
+    worker = pool.submit(_pid, timeout_s=60).result(60)
+    assert worker != os.getpid() and worker in pool.pids()
+    assert pool.submit(_sleep, 0.01, timeout_s=60).result(60) == 0.01
+
+
+def test_a_full_queue_refuses_at_once_with_a_retry_estimate(pool):
+    pool.submit(_pid, timeout_s=60).result(60)  # the worker is up
+    running = pool.submit(_sleep, 3.0, timeout_s=60)
+    waiting = pool.submit(_sleep, 0.0, timeout_s=60)  # workers + max_queue = 2 in flight
+    with pytest.raises(PoolBusy) as busy:
+        pool.submit(_sleep, 0.0, timeout_s=60)
+    assert busy.value.retry_after >= 1
+    assert running.result(60) == 3.0 and waiting.result(60) == 0.0
+    assert pool.submit(_sleep, 0.0, timeout_s=60).result(60) == 0.0  # room again
+
+
+def test_a_task_past_its_budget_is_stopped_and_its_worker_replaced(pool):
+    first = pool.submit(_pid, timeout_s=60).result(60)
+    with pytest.raises(TaskTimeout) as timeout:
+        pool.submit(_sleep, 30.0, timeout_s=0.5).result(60)
+    assert timeout.value.budget_s == 0.5 and "0.5 s" in str(timeout.value)
+    assert _gone(first)
+    second = pool.submit(_pid, timeout_s=60).result(60)
+    assert second != first
+
+
+def test_errors_arrive_as_exceptions(pool):
+    with pytest.raises(ValueError, match="bad input"):
+        pool.submit(_fail, "bad input", timeout_s=60).result(60)
+    with pytest.raises(RuntimeError, match="_Unpicklable: 1-2"):
+        pool.submit(_fail_oddly, timeout_s=60).result(60)
+    with pytest.raises(RuntimeError, match="could not be sent"):
+        pool.submit(_sleep, lambda: 0, timeout_s=60).result(60)  # a lambda cannot be pickled
+    assert pool.submit(_sleep, 0.0, timeout_s=60).result(60) == 0.0  # the worker survived
+
+
+def test_shutdown_kills_the_workers_and_fails_what_waits():
+    pool = BoundedPool(1, 4)
+    pid = pool.submit(_pid, timeout_s=60).result(60)
+    running = pool.submit(_sleep, 30.0, timeout_s=60)
+    waiting = pool.submit(_sleep, 0.0, timeout_s=60)
+    time.sleep(0.2)
+    started = time.monotonic()
+    pool.shutdown()
+    assert time.monotonic() - started < 10
+    for f in (running, waiting):
+        with pytest.raises(PoolClosed):
+            f.result(10)
+    assert _gone(pid)
+    with pytest.raises(PoolClosed):
+        pool.submit(_pid, timeout_s=60)
