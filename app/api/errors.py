@@ -41,6 +41,9 @@ class FieldError(CoreFieldError):
         self.status = status
         self.ctx = ctx
 
+    def __reduce__(self):  # pickled whole: heavy routes raise it in a worker process
+        return (type(self), (self.loc, self.msg, self.type, self.status, self.ctx))
+
 
 def error_body(
     loc: tuple[str | int, ...], msg: str, type_: str, ctx: dict[str, Any] | None = None

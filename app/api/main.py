@@ -11,6 +11,7 @@ from fastapi.staticfiles import StaticFiles
 
 from app import __version__
 from app.api.errors import install_error_handlers
+from app.api.heavy import install_heavy_handlers, make_pool, stop_workers
 from app.api.limits import BodySizeLimitMiddleware
 from app.api.paths import STATIC_DIR
 from app.api.routes import (
@@ -65,6 +66,7 @@ def create_app(
             jobs = getattr(app.state, "sweeps", None)
             if jobs is not None:
                 jobs.close()  # cancels running sweeps; the rows computed so far are kept
+            stop_workers(app.state.heavy)  # no child process outlives the app
 
     app = FastAPI(
         title="Locomotion Studio",
@@ -76,8 +78,10 @@ def create_app(
     app.state.settings = settings
     app.state.designs = repository
     app.state.viewer = None
+    app.state.heavy = make_pool(settings)
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
+    install_heavy_handlers(app)
 
     for module in (
         health,

@@ -6,6 +6,7 @@ algorithms) can read the same limits; nothing here imports FastAPI or viser.
 
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
@@ -55,6 +56,44 @@ class Settings(BaseSettings):
     )
     simulation_timeout_s: float = Field(
         30.0, gt=0, le=3600, description="Wall-clock budget of one simulation request (s)."
+    )
+    heavy_workers: int = Field(
+        default_factory=lambda: max(1, min(8, (os.cpu_count() or 2) - 1)),
+        ge=1,
+        le=64,
+        description="Worker processes for the heavy analyses (simulations, auto-fit, envelope, "
+        "elbow, gait, exports, optimisation); default: one core fewer than the machine has, so "
+        "that the server itself keeps one.",
+    )
+    heavy_queue: int = Field(
+        64,
+        ge=0,
+        le=10_000,
+        description="Heavy requests that may wait for a worker; one more gets 503 with "
+        "Retry-After.",
+    )
+    heavy_timeout_s: float = Field(
+        45.0,
+        gt=0,
+        le=3600,
+        description="Hard wall-clock budget of one heavy request once a worker runs it, and "
+        "the longest it may wait for one (s); a run past it is stopped (422 `timeout`). Above "
+        "`simulation_timeout_s`, so that a simulation's own budget answers first.",
+    )
+    optimize_budget_s: float = Field(
+        120.0,
+        gt=0,
+        le=24 * 3600,
+        description="Total wall-clock budget of one optimisation (s): no evaluation starts "
+        "after it and the best point so far is the answer; the request is stopped outright "
+        "`heavy_timeout_s` later.",
+    )
+    shutdown_timeout_s: float = Field(
+        5.0,
+        ge=0,
+        le=600,
+        description="On SIGTERM, how long requests in flight may still finish before they are "
+        "cancelled and the workers stopped (s).",
     )
     viewer_enabled: bool = Field(True, description="Start the 3D viewer with the API.")
     max_sweep_points: int = Field(

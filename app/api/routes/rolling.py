@@ -18,6 +18,7 @@ from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
 from app.api.errors import FieldError, core_field_error
+from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.rolling import (
     AnalyzeRequest,
@@ -103,6 +104,7 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
         "motor_angles[k], motor_torques[k] (the 3-vectors omega, quat, com are JSON only)"
     ),
 )
+@heavy
 def simulate(
     req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
 ) -> SimulateResponse | Response:
@@ -190,6 +192,7 @@ def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorque
         "table=steps: one row per step (kind, t0, t1, leg, x0, x1)"
     ),
 )
+@heavy
 def gait(
     req: GaitRequest,
     settings: SettingsDep,

@@ -20,6 +20,7 @@ from fastapi.responses import Response
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError, core_field_error
+from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
     ENVIRONMENT_FORCES,
@@ -221,6 +222,7 @@ def _drive_of(req: SimulateRequest, design: TrackedDesign | None) -> dict:
     response_model_exclude_none=True,
     responses=csv_responses("one row per sample, the JSON's columns"),
 )
+@heavy
 def run_simulation(
     req: SimulateRequest,
     settings: SettingsDep,

@@ -15,6 +15,7 @@ from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
 from app.api.errors import core_field_error as field_error
+from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_drives import (
     DriveTorquesRequest,
@@ -123,6 +124,7 @@ def _download(data: bytes, media_type: str, filename: str) -> Response:
     responses={200: {"content": {"model/stl": {}, "model/gltf-binary": {}}}},
     response_class=Response,
 )
+@heavy
 def export_pipe(req: PipeExportRequest) -> Response:
     """A straight piece of the pipe as a mesh (STL or GLB), world frame."""
     try:
@@ -146,6 +148,7 @@ def export_pipe(req: PipeExportRequest) -> Response:
     },
     response_class=Response,
 )
+@heavy
 def export_robot(fmt: Literal["urdf", "mjcf", "stl", "glb"], req: ExportRequest) -> Response:
     """The robot in the given configuration as URDF, MJCF, STL or GLB."""
     try:

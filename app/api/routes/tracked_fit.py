@@ -14,6 +14,7 @@ from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.errors import core_field_error as field_error
+from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
@@ -53,6 +54,7 @@ def fit(
 
 
 @router.post("/autofit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
+@heavy
 def run_autofit(
     req: AutofitRequest, format: FormatQuery = "json", table: FitTable = None
 ) -> dict[str, Any] | Response:
@@ -66,6 +68,7 @@ def run_autofit(
 
 
 @router.post("/envelope", response_model=dict[str, Any], responses=csv_responses(_SCALARS))
+@heavy
 def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
     """Smallest round pipe and duct, vertical-pipe range and parallel-extension range."""
     try:
@@ -80,6 +83,7 @@ def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str
     response_model=dict[str, Any],
     responses=csv_responses(_SCALARS + "; the worst pose's transform is JSON only"),
 )
+@heavy
 def elbow(req: ElbowRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
     """Can the robot pass a 90° elbow, the worst clearance and where, the smallest radius."""
     try:

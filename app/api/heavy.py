@@ -1,0 +1,217 @@
+"""Heavy routes run in their own bounded process pool, so the cheap ones stay fast.
+
+A route marked ``@heavy`` (simulations, auto-fit, envelope, elbow passage, gait, exports,
+optimisation: anything that can take more than a few milliseconds) no longer runs in the
+server's thread pool, where forty slow simulations held every thread and the GIL while
+``/api/health`` waited 34 s.  Instead:
+
+* FastAPI still parses and validates the request in the server process (a bad request is
+  the same 422 as before);
+* the route's own function, and the JSON encoding of its result by the route's
+  ``response_model``, run in a worker of the app's :class:`~app.core.bounded_pool.BoundedPool`
+  (``STUDIO_HEAVY_WORKERS`` processes); the server process only awaits the bytes;
+* when ``workers + STUDIO_HEAVY_QUEUE`` heavy requests are already waiting or running, a new
+  one gets ``503`` with ``Retry-After`` at once (as does one that waited longer than its
+  budget for a worker);
+* a run past its budget (``STUDIO_HEAVY_TIMEOUT_S``; the optimisation its own) is stopped,
+  its worker killed and replaced, and the request answers ``422`` of type ``timeout``.
+
+The marked function must be a module-level sync function whose parameters are plain request
+data (bodies, queries, settings): they are pickled to the worker.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import functools
+import importlib
+import inspect
+import typing
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.responses import JSONResponse, Response
+from pydantic import TypeAdapter
+
+from app.api.errors import error_body
+from app.core.bounded_pool import BoundedPool, PoolBusy, PoolClosed, TaskTimeout
+from app.core.config import Settings
+
+#: Modules a worker imports when it starts (the heavy routes and what they call).
+PRELOAD = (
+    "app.api.routes.tracked",
+    "app.api.routes.tracked_fit",
+    "app.api.routes.tracked_drives",
+    "app.api.routes.rolling",
+    "app.api.routes.sweeps",
+)
+
+_REQUEST = "heavy_request__"
+_NOT_PICKLABLE = (Request, Response)
+
+
+def default_budget(settings: Settings) -> float:
+    return settings.heavy_timeout_s
+
+
+@dataclass(frozen=True)
+class _Shape:
+    """How FastAPI would have encoded the route's result (from its ``APIRoute``)."""
+
+    model: Any
+    status_code: int
+    exclude_none: bool
+    exclude_unset: bool
+    exclude_defaults: bool
+    by_alias: bool
+
+    @classmethod
+    def of(cls, route: Any) -> _Shape:
+        return cls(
+            model=getattr(route, "response_model", None),
+            status_code=getattr(route, "status_code", None) or 200,
+            exclude_none=getattr(route, "response_model_exclude_none", False),
+            exclude_unset=getattr(route, "response_model_exclude_unset", False),
+            exclude_defaults=getattr(route, "response_model_exclude_defaults", False),
+            by_alias=getattr(route, "response_model_by_alias", True),
+        )
+
+
+@dataclass(frozen=True)
+class _Rendered:
+    """A finished response as plain data (what travels back from the worker)."""
+
+    status_code: int
+    raw_headers: list[tuple[bytes, bytes]]
+    body: bytes
+
+    def response(self) -> Response:
+        out = Response(content=self.body, status_code=self.status_code)
+        out.raw_headers = list(self.raw_headers)
+        return out
+
+
+@functools.lru_cache(maxsize=64)
+def _adapter(model: Any) -> TypeAdapter:
+    return TypeAdapter(model)
+
+
+def _encode(result: Any, shape: _Shape) -> _Rendered:
+    """``result`` as the route's JSON response (a ``Response`` passes through)."""
+    if isinstance(result, Response):
+        return _Rendered(result.status_code, list(result.raw_headers), bytes(result.body))
+    model = shape.model if shape.model is not None else Any
+    adapter = _adapter(model)
+    if not (isinstance(model, type) and isinstance(result, model)):
+        result = adapter.validate_python(result)
+    body = adapter.dump_json(
+        result,
+        exclude_none=shape.exclude_none,
+        exclude_unset=shape.exclude_unset,
+        exclude_defaults=shape.exclude_defaults,
+        by_alias=shape.by_alias,
+    )
+    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
+    return _Rendered(shape.status_code, headers, body)
+
+
+def run_endpoint(module: str, name: str, kwargs: dict[str, Any], shape: _Shape) -> _Rendered:
+    """In the worker: the marked route's own function, its result encoded."""
+    endpoint = getattr(importlib.import_module(module), name)
+    fn = getattr(endpoint, "__wrapped__", endpoint)
+    return _encode(fn(**kwargs), shape)
+
+
+def heavy(
+    endpoint: Callable[..., Any] | None = None,
+    *,
+    budget: Callable[[Settings], float] = default_budget,
+) -> Any:
+    """Mark a route (put it under ``@router.post(...)``) to run in the heavy pool with a hard
+    time budget of ``budget(settings)`` seconds."""
+    if endpoint is None:
+        return functools.partial(heavy, budget=budget)
+    if inspect.iscoroutinefunction(endpoint) or "." in endpoint.__qualname__:
+        raise TypeError("@heavy takes a module-level sync function")
+    hints = typing.get_type_hints(endpoint, include_extras=True)
+    params = []
+    for p in inspect.signature(endpoint).parameters.values():
+        hint = hints.get(p.name, p.annotation)
+        base = typing.get_origin(hint) is typing.Annotated and typing.get_args(hint)[0] or hint
+        if isinstance(base, type) and issubclass(base, _NOT_PICKLABLE):
+            raise TypeError(f"@heavy routes cannot take {base.__name__} ({endpoint.__name__})")
+        params.append(p.replace(annotation=hint))
+    params.append(inspect.Parameter(_REQUEST, inspect.Parameter.KEYWORD_ONLY, annotation=Request))
+    module, name = endpoint.__module__, endpoint.__name__
+
+    @functools.wraps(endpoint)
+    async def offloaded(**kwargs: Any) -> Response:
+        request: Request = kwargs.pop(_REQUEST)
+        pool: BoundedPool = request.app.state.heavy
+        shape = _Shape.of(request.scope.get("route"))
+        timeout_s = budget(request.app.state.settings)
+        future = pool.submit(run_endpoint, module, name, kwargs, shape, timeout_s=timeout_s)
+        rendered: _Rendered = await asyncio.wrap_future(future)
+        return rendered.response()
+
+    offloaded.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        params, return_annotation=hints.get("return", inspect.Signature.empty)
+    )
+    offloaded.__annotations__ = {}
+    return offloaded
+
+
+async def offload(
+    request: Request, fn: Callable[..., Any], *args: Any, timeout_s: float | None = None
+) -> Any:
+    """``fn(*args)`` in the app's heavy pool (budget ``timeout_s``, default
+    ``heavy_timeout_s``), for a route that does part of its work in the server process."""
+    if timeout_s is None:
+        timeout_s = request.app.state.settings.heavy_timeout_s
+    pool: BoundedPool = request.app.state.heavy
+    return await asyncio.wrap_future(pool.submit(fn, *args, timeout_s=timeout_s))
+
+
+def make_pool(settings: Settings) -> BoundedPool:
+    """The app's heavy pool (its processes start with the first heavy request)."""
+    return BoundedPool(
+        settings.heavy_workers,
+        settings.heavy_queue,
+        queue_timeout_s=settings.heavy_timeout_s,
+        preload=PRELOAD,
+    )
+
+
+def stop_workers(pool: BoundedPool) -> None:
+    """Stop every worker process the app started: the heavy pool's and the sweeps' local
+    pool (the forkserver and the resource tracker then end with the server process)."""
+    from app.core.sweeps import executor
+
+    pool.shutdown()
+    executor.shutdown()
+
+
+def install_heavy_handlers(app: FastAPI) -> None:
+    """``PoolBusy`` → 503 with ``Retry-After``; ``TaskTimeout`` → 422 ``timeout``."""
+
+    @app.exception_handler(PoolBusy)
+    async def _busy(_: Request, exc: PoolBusy) -> JSONResponse:
+        return JSONResponse(
+            status_code=503,
+            content=error_body((), f"the server is busy: {exc}; retry later", "busy"),
+            headers={"Retry-After": str(exc.retry_after)},
+        )
+
+    @app.exception_handler(PoolClosed)
+    async def _closed(_: Request, exc: PoolClosed) -> JSONResponse:
+        return JSONResponse(
+            status_code=503,
+            content=error_body((), f"the server is shutting down: {exc}", "busy"),
+            headers={"Retry-After": "5"},
+        )
+
+    @app.exception_handler(TaskTimeout)
+    async def _timeout(_: Request, exc: TaskTimeout) -> JSONResponse:
+        return JSONResponse(status_code=422, content=error_body(("body",), str(exc), "timeout"))
