@@ -17,10 +17,10 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Path, Query, Request
 from fastapi.responses import Response
-from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.errors import FieldError, store_full_error
+from app.api.heavy import offload
 from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
     AnalysisList,
@@ -251,15 +251,29 @@ def point_design(
 )
 async def run_optimize(
     req: OptimizeRequest,
+    request: Request,
     designs: DesignsDep,
+    settings: SettingsDep,
     format: FormatQuery = "json",
     table: OptimizeTable = None,
 ) -> dict[str, Any] | Response:
-    """scipy.optimize (COBYLA) over design parameters with output constraints."""
+    """scipy.optimize (COBYLA) over design parameters with output constraints.
+
+    Runs in the heavy pool within ``optimize_budget_s`` (no evaluation starts after it; the
+    best feasible point so far is the answer and the message says the budget ran out); the
+    request is stopped outright (422 ``timeout``) ``heavy_timeout_s`` after that."""
     stored = _stored(designs, req.design_id)
-    try:
-        result = await run_in_threadpool(optimize, req, stored)
-    except SweepSpecError as exc:
-        raise _spec_error(exc) from None
+    budget = settings.optimize_budget_s
+    result = await offload(
+        request, _optimize, req, stored, budget, timeout_s=budget + settings.heavy_timeout_s
+    )
     evaluations = partial(optimize_table, table=table or "evaluations")
     return json_or_csv(result, format, evaluations, "optimize")
+
+
+def _optimize(req: OptimizeRequest, stored: Design | None, budget_s: float) -> dict[str, Any]:
+    """In a heavy worker: the optimisation, a bad spec as the 422 naming its field."""
+    try:
+        return optimize(req, stored, time_budget_s=budget_s)
+    except SweepSpecError as exc:
+        raise _spec_error(exc) from None

@@ -5,13 +5,15 @@ sweep output (``envelope.vertical_range``, ``elbow.min_bend_radius``, ...) to mi
 maximise, the constraints are outputs with ``>=`` / ``<=`` bounds.  Every evaluation is the
 point-by-point analysis (:func:`app.core.sweeps.analyses.evaluate_point`); an invalid point or
 a missing output counts as infeasible.  The number of evaluations is bounded
-(``max_evaluations``); the result reports the optimum, each constraint's value, slack and
+(``max_evaluations``) and so, with ``time_budget_s``, is its wall-clock time: no evaluation
+starts after the budget and the best feasible point so far is the answer; the result reports the optimum, each constraint's value, slack and
 whether it is active, and every evaluation made.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, Literal
 
 import numpy as np
@@ -91,8 +93,12 @@ def validate(spec: OptimizeSpec, stored: Design | None = None) -> tuple[Design, 
     return base, names
 
 
-def optimize(spec: OptimizeSpec, stored: Design | None = None) -> dict[str, Any]:
+def optimize(
+    spec: OptimizeSpec, stored: Design | None = None, *, time_budget_s: float | None = None
+) -> dict[str, Any]:
     base, names = validate(spec, stored)
+    deadline = math.inf if time_budget_s is None else time.monotonic() + time_budget_s
+    out_of_time = False
     doc = base.model_dump(mode="json")
     paths = {p: full_path(spec.family, p) for p in spec.variables}
     lo = np.array([v.lo for v in spec.variables.values()])
@@ -121,11 +127,20 @@ def optimize(spec: OptimizeSpec, stored: Design | None = None) -> dict[str, Any]
         memo[key] = rec
         return rec
 
+    def exhausted(u) -> bool:
+        """No evaluation left (count or time) for a point not evaluated yet."""
+        nonlocal out_of_time
+        if tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) in memo:
+            return False
+        if len(evaluations) >= spec.max_evaluations:
+            return True
+        if time.monotonic() >= deadline:
+            out_of_time = True
+            return True
+        return False
+
     def f(u):
-        if (
-            len(evaluations) >= spec.max_evaluations
-            and tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) not in memo
-        ):
+        if exhausted(u):
             return PENALTY
         r = evaluate(u)
         v = r["objective"]
@@ -137,10 +152,7 @@ def optimize(spec: OptimizeSpec, stored: Design | None = None) -> dict[str, Any]
         c = spec.constraints[k]
 
         def fun(u):
-            if (
-                len(evaluations) >= spec.max_evaluations
-                and tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) not in memo
-            ):
+            if exhausted(u):
                 return -1.0
             v = evaluate(u)["constraints"][k]
             if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -212,7 +224,14 @@ def optimize(spec: OptimizeSpec, stored: Design | None = None) -> dict[str, Any]
             if best is not None
             else "no feasible point found"
         )
+        + (
+            f"; stopped by the time budget of {time_budget_s:g} s after "
+            f"{len(evaluations)} evaluations"
+            if out_of_time
+            else ""
+        )
         + f" (scipy: {res.message})",
+        "stopped_by_budget": out_of_time,
         "optimum": best["point"] if best else None,
         "objective": best["objective"] if best else None,
         "constraints": activity,
