@@ -75,11 +75,25 @@ def get_executor(dask_scheduler: str | None = None) -> SweepExecutor:
 
 
 def shutdown() -> None:
-    """Close the local pool and the Dask clients (tests, server shutdown)."""
+    """Close the local pool and the Dask clients (tests, server shutdown).
+
+    The local pool's workers are terminated, not left to finish their chunk: a worker still
+    computing kept the pool's processes (and the resource tracker) alive after the server
+    had stopped.  The job that submitted the chunk has been cancelled first; its rows so far
+    are kept."""
     global _local
     with _lock:
         if _local is not None:
+            processes = list((getattr(_local, "_processes", None) or {}).values())
             _local.shutdown(wait=False, cancel_futures=True)
+            for p in processes:
+                if p.is_alive():
+                    p.terminate()
+            for p in processes:
+                p.join(5)
+                if p.is_alive():
+                    p.kill()
+                    p.join(5)
             _local = None
         for c in _clients.values():
             try:
