@@ -17,7 +17,10 @@ server's thread pool, where forty slow simulations held every thread and the GIL
   its worker killed and replaced, and the request answers ``422`` of type ``timeout``.
 
 The marked function must be a module-level sync function whose parameters are plain request
-data (bodies, queries, settings): they are pickled to the worker.
+data (bodies, queries, settings): they are pickled to the worker.  A design-store parameter
+arrives there as a :class:`DesignSnapshot`: the designs the request's body names by
+``design_id``, read in the server process (a worker has no connection to the store, and the
+in-memory store is not shared between processes).
 """
 
 from __future__ import annotations
@@ -33,11 +36,12 @@ from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse, Response
-from pydantic import TypeAdapter
+from pydantic import BaseModel, TypeAdapter
 
 from app.api.errors import error_body
 from app.core.bounded_pool import BoundedPool, PoolBusy, PoolClosed, TaskTimeout
 from app.core.config import Settings
+from app.core.designs import Design, DesignNotFound, DesignRepository
 
 #: Modules a worker imports when it starts (the heavy routes and what they call).
 PRELOAD = (
@@ -50,6 +54,36 @@ PRELOAD = (
 
 _REQUEST = "heavy_request__"
 _NOT_PICKLABLE = (Request, Response)
+
+
+class DesignSnapshot:
+    """The designs a heavy request names, read before it goes to a worker: ``get`` as the
+    store's (``DesignNotFound`` for one that does not exist); the store's other methods are
+    not available in a worker."""
+
+    def __init__(self, designs: dict[str, Design | None]) -> None:
+        self._designs = designs
+
+    @classmethod
+    def of(cls, store: DesignRepository, kwargs: dict[str, Any]) -> DesignSnapshot:
+        ids = {
+            v.design_id
+            for v in kwargs.values()
+            if isinstance(v, BaseModel) and isinstance(getattr(v, "design_id", None), str)
+        }
+        found: dict[str, Design | None] = {}
+        for design_id in ids:
+            try:
+                found[design_id] = store.get(design_id)
+            except DesignNotFound:
+                found[design_id] = None
+        return cls(found)
+
+    def get(self, design_id: str) -> Design:
+        design = self._designs.get(design_id)
+        if design is None:
+            raise DesignNotFound(design_id)
+        return design
 
 
 def default_budget(settings: Settings) -> float:
@@ -137,11 +171,14 @@ def heavy(
         raise TypeError("@heavy takes a module-level sync function")
     hints = typing.get_type_hints(endpoint, include_extras=True)
     params = []
+    stores = []  # the design-store parameters (a snapshot goes to the worker)
     for p in inspect.signature(endpoint).parameters.values():
         hint = hints.get(p.name, p.annotation)
         base = typing.get_origin(hint) is typing.Annotated and typing.get_args(hint)[0] or hint
         if isinstance(base, type) and issubclass(base, _NOT_PICKLABLE):
             raise TypeError(f"@heavy routes cannot take {base.__name__} ({endpoint.__name__})")
+        if base is DesignRepository:
+            stores.append(p.name)
         params.append(p.replace(annotation=hint))
     params.append(inspect.Parameter(_REQUEST, inspect.Parameter.KEYWORD_ONLY, annotation=Request))
     module, name = endpoint.__module__, endpoint.__name__
@@ -149,6 +186,8 @@ def heavy(
     @functools.wraps(endpoint)
     async def offloaded(**kwargs: Any) -> Response:
         request: Request = kwargs.pop(_REQUEST)
+        for store in stores:
+            kwargs[store] = DesignSnapshot.of(kwargs[store], kwargs)
         pool: BoundedPool = request.app.state.heavy
         shape = _Shape.of(request.scope.get("route"))
         timeout_s = budget(request.app.state.settings)

@@ -127,3 +127,16 @@ def test_optimisation_stops_at_its_time_budget_with_the_best_so_far(tmp_path):
     # one elbow passage takes far longer than a millisecond: no second evaluation starts
     assert body["stopped_by_budget"] is True and body["n_evaluations"] <= 1
     assert "time budget of 0.001 s" in body["message"]
+
+
+def test_a_heavy_route_reads_the_stored_design_its_request_names(tmp_path):
+    """The in-memory store lives in the server process only: the worker gets the design."""
+    with _app(tmp_path) as client:
+        made = client.post("/api/designs", json={"name": "sim", "family": "tracked"}).json()
+        r = client.post("/api/tracked/simulate", json={"design_id": made["id"], "t_end": 0.2})
+        assert r.status_code == 200, r.text
+        missing = client.post("/api/tracked/simulate", json={"design_id": "nope", "t_end": 0.2})
+        assert missing.status_code == 404 and missing.json()["detail"][0]["loc"] == [
+            "body",
+            "design_id",
+        ]
