@@ -407,10 +407,11 @@ def check_joints(mech: Mechanism, joints: Joints | np.ndarray, *, tol: float = 1
 
 
 def joints_within_limits(mech: Mechanism, q: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Vectorized limit test of joint rows ``(N, 6)`` → bool ``(N,)``."""
+    """Vectorized limit test of joint rows ``(N, 6)`` → bool ``(N,)``; a value that is not
+    finite fails its bounds (NaN compares false, ±inf is beyond one of them)."""
     q = np.asarray(q, dtype=float)
-    ok = np.all(np.isfinite(q), axis=-1)
     lim = joint_limits(mech)
+    ok = np.ones(q.shape[:-1], dtype=bool)
     for k, name in enumerate(JOINT_NAMES):
         lo, hi = lim[name]
         ok &= (q[..., k] >= lo - tol) & (q[..., k] <= hi + tol)
