@@ -10,6 +10,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from app import __version__
+from app.api.docs import install_docs
 from app.api.errors import install_error_handlers
 from app.api.heavy import install_heavy_handlers, make_pool, stop_workers
 from app.api.limits import BodySizeLimitMiddleware
@@ -74,6 +75,8 @@ def create_app(
         description="Design studio for a tracked in-pipe robot and rolling quadrupeds. "
         "SI units throughout (m, kg, s, N, N·m, rad).",
         lifespan=lifespan,
+        docs_url=None,  # served with local assets: app.api.docs
+        redoc_url=None,
     )
     app.state.settings = settings
     app.state.designs = repository
@@ -82,6 +85,7 @@ def create_app(
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
     install_error_handlers(app)
     install_heavy_handlers(app)
+    install_docs(app)
 
     for module in (
         health,
