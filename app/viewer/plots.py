@@ -26,6 +26,21 @@ def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
     return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
 
 
+MARKER_LABELS = ("wall contact",)
+"""Series drawn as large points only (their values are NaN except at the marked samples)."""
+
+
+def _series(label: str, colour: str) -> vu.Series:
+    if label in MARKER_LABELS:
+        return vu.Series(
+            label=label,
+            stroke=colour,
+            width=0,
+            points=vu.Series_Points(show=True, size=12, fill=colour, stroke=colour),
+        )
+    return vu.Series(label=label, stroke=colour, width=2)
+
+
 def add_plot(
     gui: viser.GuiApi,
     title: str,
@@ -39,10 +54,7 @@ def add_plot(
         data=data,
         series=(
             vu.Series(label=x),
-            *(
-                vu.Series(label=lab, stroke=c, width=2)
-                for lab, c in zip(labels, colors, strict=False)
-            ),
+            *(_series(lab, c) for lab, c in zip(labels, colors, strict=False)),
         ),
         title=title,
         scales={"x": vu.Scale(time=False, auto=True)},

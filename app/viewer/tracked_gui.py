@@ -43,7 +43,12 @@ DEG = 180.0 / math.pi
 MODE_CONSTANT = "Constant torques"
 MODE_FUNCTION = "Motion-function torques"
 MODE_PROFILE = "Motion profile"
-MODES = (MODE_CONSTANT, MODE_FUNCTION, MODE_PROFILE)
+MODE_HOLD = "Hold position"
+MODES = (MODE_CONSTANT, MODE_FUNCTION, MODE_PROFILE, MODE_HOLD)
+
+#: What a wall contact does (label → the simulation set-up's ``contacts``).
+CONTACT_CHOICES = {"Stop the run": "stop", "Continue and report": "continue"}
+GAMMA = Display("°", DEG, 0.5, 3)
 
 PROFILE_MODELS: dict[str, type[BaseModel]] = {
     "straight": StraightProfile,
@@ -57,6 +62,7 @@ PROFILE_TITLES = {
 }
 
 SPEEDS = ("0.25×", "0.5×", "1×", "2×", "4×")
+CONTACT_COLOUR = "#e00000"  # the marker series of a wall contact on every plot
 
 
 PARAM_DISPLAY: dict[str, Display] = {
@@ -196,7 +202,30 @@ class TrackedGui(StudioGui):
 
     def _build_simulate(self) -> None:
         gui = self.gui
-        self.mode = gui.add_dropdown("Mode", MODES)
+        self.mode = gui.add_dropdown(
+            "Mode",
+            MODES,
+            hint="Hold position: the sprocket torques that keep the robot at rest on the "
+            "pipe's slope.",
+        )
+        self.slope_note = gui.add_markdown("")
+        self.gamma_override = gui.add_checkbox(
+            "Override γ",
+            False,
+            hint="The slope γ of the equations comes from the pipe's axis (Fit tab: "
+            "horizontal 0°, vertical 90°, inclined its angle). Override it here; the pipe "
+            "is then drawn tilted to match.",
+        )
+        self.gamma_input = number_input(
+            gui, "γ [°]", 0.0, GAMMA, "Slope of the run when overridden (−90° to 90°)."
+        )
+        self.gamma_input.visible = False
+        self.contact_policy = gui.add_dropdown(
+            "On wall contact",
+            tuple(CONTACT_CHOICES),
+            hint="Every output sample is checked against the pipe wall: stop the run at the "
+            "first contact, or keep going and report every contact.",
+        )
         self.constant_folder = gui.add_folder("Sprocket torques")
         with self.constant_folder:
             self.torque_numbers = (
@@ -315,6 +344,11 @@ class TrackedGui(StudioGui):
         self.profile_folder.visible = mode == MODE_PROFILE
         self.t_end.visible = mode != MODE_PROFILE
 
+    def show_slope(self, gamma: float, source: str, pipe_label: str) -> None:
+        """The slope the next run uses and where it comes from."""
+        where = f"from the pipe ({pipe_label})" if source == "pipe" else "overridden"
+        self.slope_note.content = f"Slope of the run: **γ = {gamma * DEG:.4g}°** {where}."
+
     def show_profile_kind(self, kind: str) -> None:
         for k, folder in self.profile_folders.items():
             folder.visible = k == kind
@@ -337,23 +371,51 @@ class TrackedGui(StudioGui):
 
     # -- results -------------------------------------------------------------------------
 
-    def show_result(self, result: SimulationResult, summary: str) -> None:
-        """Fill (first time: create) the plots; the playback widgets become visible."""
+    def show_result(
+        self,
+        result: SimulationResult,
+        summary: str,
+        clearance: np.ndarray | None = None,
+        contact_times: tuple[float, ...] = (),
+    ) -> None:
+        """Fill (first time: create) the plots; the playback widgets become visible. Each
+        plot marks the samples at ``contact_times`` (wall contacts) with red points."""
         idx = decimate(len(result.t))
-        t = np.asarray(result.t, dtype=float)[idx]
+        t_all = np.asarray(result.t, dtype=float)
+        keep = np.zeros(t_all.size, dtype=bool)
+        keep[idx] = True
+        marks = np.searchsorted(t_all, np.asarray(contact_times, dtype=float))
+        marks = marks[marks < t_all.size]
+        keep[marks] = True  # the contact samples are always plotted
+        t = t_all[keep]
+        hit = np.isin(np.flatnonzero(keep), marks)
 
         def pick(a: np.ndarray) -> np.ndarray:
-            return np.asarray(a, dtype=float)[idx]
+            return np.asarray(a, dtype=float)[keep]
 
+        def mark(a: np.ndarray) -> np.ndarray:
+            return np.where(hit, a, np.nan)
+
+        beta = pick(result.beta) * DEG
         series = {
             "displacement": (
-                "Displacement of C [m]",
-                (t, pick(result.x_C), pick(result.y_C)),
-                ("x_C", "y_C"),
-                ("#1f77b4", "#d62728"),
+                "Displacement of C [m]: along the pipe axis s_C, lateral x_C",
+                (t, pick(result.s_C), pick(result.x_C), mark(pick(result.s_C))),
+                ("s_C", "x_C", "wall contact"),
+                ("#d62728", "#1f77b4", CONTACT_COLOUR),
             ),
-            "velocity": ("Velocity V_C [m/s]", (t, pick(result.V_C)), ("V_C",), ("#2ca02c",)),
-            "heading": ("Heading β [°]", (t, pick(result.beta) * DEG), ("β",), ("#9467bd",)),
+            "velocity": (
+                "Velocity of C along the pipe axis v_s [m/s]",
+                (t, pick(result.v_s), mark(pick(result.v_s))),
+                ("v_s", "wall contact"),
+                ("#2ca02c", CONTACT_COLOUR),
+            ),
+            "heading": (
+                "Heading β [°]",
+                (t, beta, mark(beta)),
+                ("β", "wall contact"),
+                ("#9467bd", CONTACT_COLOUR),
+            ),
             "torques": (
                 "Sprocket torques [N·m]",
                 (t, pick(result.M_n1), pick(result.M_n2)),
@@ -361,6 +423,14 @@ class TrackedGui(StudioGui):
                 ("#ff7f0e", "#17becf"),
             ),
         }
+        if clearance is not None:
+            c = pick(clearance) * 1e3
+            series["clearance"] = (
+                "Smallest clearance to the wall [mm]",
+                (t, c, mark(c)),
+                ("clearance", "wall contact"),
+                ("#8c564b", CONTACT_COLOUR),
+            )
         self.summary.content = summary
         self.results_folder.visible = True
         self.playback_folder.visible = True

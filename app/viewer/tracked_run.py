@@ -37,7 +37,6 @@ from app.core.tracked.design import (
     track_spacing,
 )
 from app.core.tracked.drives import DriveTorqueResult
-from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.elbow import ElbowResult, elbow_passage, elbow_pose
 from app.core.tracked.envelope import Envelope, envelope
 from app.core.tracked.fit import EPS, GAP_TOL, FitResult, check_fit, check_fit_batch
@@ -51,6 +50,7 @@ from app.core.tracked.mechanism import (
     joint_limits,
     robot_parts,
 )
+from app.core.tracked.pipe_run import PipeRun, gamma_for, simulate_design
 from app.core.tracked.pipes import (
     Elbow,
     Pipe,
@@ -64,7 +64,6 @@ from app.core.tracked.simulate import (
     SimulationDiverged,
     SimulationResult,
     SimulationTimeout,
-    simulate,
 )
 from app.viewer import expressions
 from app.viewer.expressions import ExpressionCheck
@@ -76,6 +75,7 @@ __all__ = [
     "check_expression",
     "duration_of",
     "run_design",
+    "slope_of",
     "DriveSetup",
     "DriveTorqueResult",
     "drive_margins",
@@ -115,6 +115,7 @@ class RunOutcome:
     result: SimulationResult
     elapsed_s: float
     mode: str
+    run: PipeRun  # the run in the pipe: γ, wall check, contacts, traction verdict
 
 
 def check_expression(text: str) -> ExpressionCheck:
@@ -131,38 +132,25 @@ def duration_of(design: TrackedDesign) -> float | None:
 
 
 def run_design(design: TrackedDesign, *, max_samples: int, timeout_s: float | None) -> RunOutcome:
-    """Simulate the design's simulation set-up; raise :class:`RunError` for user errors.
+    """Run the design's simulation set-up in its pipe (the core's ``simulate_design``: γ from
+    the pipe, the wall check at every sample, the traction verdict); raise
+    :class:`RunError` for user errors.
 
-    Torque mode runs ``t_end`` seconds; profile mode runs for the profile's own duration.
+    Torque and hold modes run ``t_end`` seconds; profile mode runs for the profile's own
+    duration.
     """
     setup = design.simulation
-    model = TrackedModel(design.params, variant=design.variant, slope_form=design.slope_form)
     started = time.perf_counter()
     try:
-        if setup.mode == "profile":
-            if setup.profile is None:
-                raise RunError("choose a motion profile")
-            result = simulate(
-                model,
-                profile=setup.profile,
-                dt=setup.dt,
-                max_samples=max_samples,
-                timeout_s=timeout_s,
-            )
-        else:
+        if setup.mode == "profile" and setup.profile is None:
+            raise RunError("choose a motion profile")
+        if setup.mode == "torques":
             for i, value in enumerate(setup.torques, start=1):
                 if isinstance(value, str):
                     check = check_expression(value)
                     if not check.ok:
                         raise RunError(f"M_n{i}: column {check.column}: {check.message}")
-            result = simulate(
-                model,
-                torques=tuple(setup.torques),
-                t_end=setup.t_end,
-                dt=setup.dt,
-                max_samples=max_samples,
-                timeout_s=timeout_s,
-            )
+        run = simulate_design(design, max_samples=max_samples, timeout_s=timeout_s)
     except RunError:
         raise
     except MotionSyntaxError as exc:
@@ -175,7 +163,14 @@ def run_design(design: TrackedDesign, *, max_samples: int, timeout_s: float | No
         raise RunError(f"the simulation took too long: {exc}") from None
     except ValueError as exc:
         raise RunError(str(exc)) from None
-    return RunOutcome(result=result, elapsed_s=time.perf_counter() - started, mode=setup.mode)
+    return RunOutcome(
+        result=run.result, elapsed_s=time.perf_counter() - started, mode=setup.mode, run=run
+    )
+
+
+def slope_of(design: TrackedDesign) -> tuple[float, str]:
+    """The slope γ a run of the design uses and where it comes from ("pipe"/"override")."""
+    return gamma_for(design.pipe, design.simulation.gamma)
 
 
 # -- fit view (issue 3 §5) -------------------------------------------------------------------

@@ -14,7 +14,9 @@ core's frame (x along the pipe) is drawn rotated by
 
 The robot's node ``/robot`` sits at C, which the studio takes as the body centre of the
 fit check's resting pose in the straight pipe (``rest``); its local y axis is the heading,
-so its orientation is a rotation by −β about z (that takes +y to (sin β, cos β, 0)). The
+so its orientation is a rotation by −β about the normal of the plane of motion (z for a
+horizontal pipe, where it takes +y to (sin β, cos β, 0); the pipe frame's z for an inclined
+or vertical one: the plane of the equations is the pipe's plane of motion). The
 simulated (x_C, y_C, z_C) are displacements of C from that rest position; the dynamics
 model's track distance H is a parameter of the planar model and does not move the
 mechanism (its track positions follow from the joints).
@@ -28,7 +30,14 @@ import numpy as np
 import viser
 import viser.transforms as tf
 
-from app.viewer.tracked_fit_scene import CORE_TO_SCENE, FitScene, translation
+from app.core.tracked.fit import EPS, PART_NAMES
+from app.viewer.tracked_fit_scene import (
+    AMBER_BELOW,
+    CORE_TO_SCENE,
+    FitScene,
+    clearance_colour,
+    translation,
+)
 
 # Inuktun Microtrac module, paper section 2: 60 × 50 × 170 mm (height × width × length).
 TRACK_HEIGHT = 0.060
@@ -98,6 +107,24 @@ def rest_height_of_c(H: float, pipe_diameter: float) -> float:
     return contact + TRACK_HEIGHT / 2
 
 
+def wall_colours(parts, clearance: np.ndarray, tol: float) -> dict[str, tuple]:
+    """Colour per drawn part from the core's per-sample wall clearance of its fit part
+    (``clearance`` ordered as ``PART_NAMES``; the rollers take their track's): red where it
+    touches the wall (< −1e-7 m), amber within 2 mm, green beyond.  A track's running half
+    carries the tread allowance ``tol`` in the core's figure, so a track resting on its treads
+    (clearance ``tol``) is green and amber means it is pressed into them."""
+    out = {}
+    for part in parts:
+        name = part.name if part.name in PART_NAMES else part.link
+        if name not in PART_NAMES:
+            continue
+        c = float(clearance[PART_NAMES.index(name)])
+        if name.endswith("_track") and c >= -EPS:
+            c = AMBER_BELOW if c >= tol - 1e-12 else 0.0
+        out[part.name] = clearance_colour(c)
+    return out
+
+
 class TrackedScene:
     """Scene nodes of one client and the few operations that change them."""
 
@@ -106,6 +133,7 @@ class TrackedScene:
         self._rest = np.zeros(3)  # C (body centre) at rest in the straight pipe, scene frame
         self._offset = np.zeros(3)  # last displacement of C shown
         self._beta = 0.0
+        self._normal = np.array([0.0, 0.0, 1.0])  # of the plane of motion, scene frame
         self._path: viser.LineSegmentsHandle | None = None
         self._path_xyz: np.ndarray | None = None
         self._path_visible = True
@@ -144,6 +172,11 @@ class TrackedScene:
         """Draw the design's straight pipe (covering the path of C, if any)."""
         self._pipe = pipe
         self._fit_pipe()
+
+    @property
+    def pipe(self):
+        """The pipe drawn (the design's, or tilted to an overridden γ)."""
+        return self._pipe
 
     def set_cut(self, cut: bool) -> None:
         """Cut the pipe open (lower half of the wall) or draw it whole."""
@@ -206,10 +239,19 @@ class TrackedScene:
 
     # -- motion ------------------------------------------------------------------------
 
-    def set_pose(self, x: float, y: float, z: float, beta: float) -> None:
-        """Put C at displacement (x, y, z) from its rest position, heading β."""
-        self._offset = np.array([x, y, z], dtype=float)
+    def set_pose(self, x: float, y: float, z: float, beta: float, lift: float = 0.0) -> None:
+        """Put C at displacement (x, y, z) from its rest position, heading β (a turn about
+        the normal of the plane of motion), lifted by ``lift`` along that normal (the seat on
+        the tracks the core's wall check found at that sample)."""
+        self._offset = np.array([x, y, z], dtype=float) + float(lift) * self._normal
         self._beta = float(beta)
+        self._apply_pose()
+
+    def set_plane_normal(self, normal_core: np.ndarray) -> None:
+        """Normal of the plane of motion in the core world (the pipe frame's z: world z for a
+        horizontal pipe, tilted with an inclined or vertical one)."""
+        n = CORE_TO_SCENE[:3, :3] @ np.asarray(normal_core, dtype=float)
+        self._normal = n / np.linalg.norm(n)
         self._apply_pose()
 
     def robot_position(self) -> np.ndarray:
@@ -217,7 +259,7 @@ class TrackedScene:
 
     def _apply_pose(self) -> None:
         self.robot.position = tuple(self.robot_position())
-        self.robot.wxyz = heading_wxyz(self._beta)
+        self.robot.wxyz = tf.SO3.exp(-self._beta * self._normal).wxyz
 
     def show_path(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> None:
         """Draw the path of C (replaces the previous one) and make the pipe cover it."""

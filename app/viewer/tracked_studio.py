@@ -25,8 +25,10 @@ from pydantic import ValidationError
 
 from app.core.designs import Design
 from app.core.tracked.design import SimulationSetup, TrackedDesign
+from app.core.tracked.fit import GAP_TOL
 from app.core.tracked.mechanism import Joints
 from app.core.tracked.params import PRESETS, TrackedParams
+from app.core.tracked.pipes import pipe_frame
 from app.viewer.callbacks import named, same_value
 from app.viewer.expressions import check_feedback
 from app.viewer.markdown import md_escape
@@ -36,10 +38,13 @@ from app.viewer.studio_base import StudioBase
 from app.viewer.tracked_env_panel import EnvironmentPanel
 from app.viewer.tracked_fit_panel import FitPanel
 from app.viewer.tracked_gui import (
+    CONTACT_CHOICES,
     DEG,
     DT,
+    GAMMA,
     MODE_CONSTANT,
     MODE_FUNCTION,
+    MODE_HOLD,
     MODE_PROFILE,
     PROFILE_MODELS,
     T_END,
@@ -53,10 +58,12 @@ from app.viewer.tracked_run import (
     RunError,
     check_expression,
     duration_of,
+    fit_design,
     run_design,
+    slope_of,
     track_spacing_of,
 )
-from app.viewer.tracked_scene import TrackedScene
+from app.viewer.tracked_scene import TrackedScene, wall_colours
 
 log = logging.getLogger(__name__)
 
@@ -92,6 +99,9 @@ class TrackedStudio(StudioBase):
         super().__init__(session, CAMERA_OFFSET, CAMERA_TARGET)
         self.trajectory: Trajectory | None = None
         self.result = None
+        self.run = None  # the last run in the pipe (core PipeRun)
+        self._lift = np.zeros(0)
+        self._clearance = np.zeros((0, 0))
         self._profiles: dict[str, Any] = {kind: model() for kind, model in PROFILE_MODELS.items()}
         self._constants = (0.2, 0.2)
         self._texts = ("0.2", "0.2")
@@ -157,6 +167,11 @@ class TrackedStudio(StudioBase):
         for kind, inputs in g.profile_inputs.items():
             for handle in inputs.values():
                 handle.on_update(guard(self._profile_callback(kind)))
+        g.gamma_override.on_update(guard(named("overriding γ", self._on_gamma_override)))
+        g.gamma_input.on_update(guard(named("setting γ", self._on_gamma_override)))
+        g.contact_policy.on_update(
+            guard(named("choosing what a contact does", lambda _e: self._save_simulation_inputs()))
+        )
         g.t_end.on_update(guard(self._on_t_end))
         g.dt.on_update(guard(self._on_dt))
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
@@ -205,8 +220,16 @@ class TrackedStudio(StudioBase):
             g.set_expression_message(i, "")
         if setup.mode == "profile":
             mode = MODE_PROFILE
+        elif setup.mode == "hold":
+            mode = MODE_HOLD
         else:
             mode = MODE_CONSTANT if numbers else MODE_FUNCTION
+        g.gamma_override.value = setup.gamma is not None
+        g.gamma_input.visible = setup.gamma is not None
+        if setup.gamma is not None:
+            g.gamma_input.value = GAMMA.show(setup.gamma)
+        g.contact_policy.value = next(k for k, v in CONTACT_CHOICES.items() if v == setup.contacts)
+        self.show_slope()
         g.mode.value = mode
         g.show_mode(mode)
         kind = setup.profile.kind if setup.profile is not None else g.profile_kind.value
@@ -227,7 +250,23 @@ class TrackedStudio(StudioBase):
             merged = {**design.tracked.model_dump(), **changes}
             return design.model_copy(update={"tracked": TrackedDesign.model_validate(merged)})
 
-        return self.session.save(change)
+        saved = self.session.save(change)
+        if saved and "pipe" in changes:  # γ of the run follows the pipe
+            self.show_slope()
+            self._after_design_change()
+        return saved
+
+    def show_slope(self) -> None:
+        """The slope the next run uses (the pipe's unless overridden) and the plane's tilt."""
+        d = self.tracked
+        gamma, source = slope_of(d)
+        self.gui.show_slope(gamma, source, d.pipe.label())
+
+    def _on_gamma_override(self, _event: Any) -> None:
+        g = self.gui
+        g.gamma_input.visible = g.gamma_override.value
+        self._save_simulation_inputs()
+        self.show_slope()
 
     def _after_design_change(self) -> None:
         if self.result is not None and self.gui.auto_rerun.value:
@@ -411,8 +450,12 @@ class TrackedStudio(StudioBase):
         setup["dt"] = DT.store(g.dt.value)
         kind = g.profile_kind.value
         setup["profile"] = self._profiles[kind].model_dump()
+        setup["gamma"] = GAMMA.store(g.gamma_input.value) if g.gamma_override.value else None
+        setup["contacts"] = CONTACT_CHOICES[g.contact_policy.value]
         if mode == MODE_PROFILE:
             setup["mode"] = "profile"
+        elif mode == MODE_HOLD:
+            setup["mode"] = "hold"
         else:
             setup["mode"] = "torques"
             if mode == MODE_CONSTANT:
@@ -483,9 +526,10 @@ class TrackedStudio(StudioBase):
         self.gui.set_sim_message("⚠ " + md_escape(message))
 
     def _show_outcome(self, outcome: Any) -> None:
-        r = outcome.result
-        self.result = r
+        r, run = outcome.result, outcome.run
+        self.result, self.run = r, run
         was_playing, at = self.playback.playing, self.playback.time
+        n = len(r.t)
         self.trajectory = Trajectory(
             t=np.asarray(r.t, float),
             x=np.asarray(r.x_C, float),
@@ -493,16 +537,28 @@ class TrackedStudio(StudioBase):
             z=np.asarray(r.z_C, float),
             beta=np.asarray(r.beta, float),
         )
-        dt = float(r.t[1] - r.t[0]) if len(r.t) > 1 else 0.01
-        warnings = "".join(f"\n- ⚠ {md_escape(w)}" for w in r.warnings)
+        self._lift = np.asarray(run.wall.lift[:n], float)
+        self._clearance = np.asarray(run.wall.clearance[:n], float)
+        dt = float(r.t[1] - r.t[0]) if n > 1 else 0.01
+        warnings = "".join(f"\n- ⚠ {md_escape(w)}" for w in run.warnings)
+        source = "from the pipe" if run.gamma_source == "pipe" else "overridden"
         summary = (
-            f"{len(r.t)} samples, {outcome.elapsed_s * 1e3:.0f} ms. At t = {r.t[-1]:.3g} s: "
-            f"x_C = {r.x_C[-1]:.4g} m, y_C = {r.y_C[-1]:.4g} m, β = {r.beta[-1] * DEG:.4g}°; "
-            f"max |V_C| = {np.max(np.abs(r.V_C)):.4g} m/s."
+            f"{n} samples, {outcome.elapsed_s * 1e3:.0f} ms, γ = {run.gamma * DEG:.4g}° "
+            f"({source}). At t = {r.t[-1]:.3g} s: s_C = {r.s_C[-1]:.4g} m along the axis, "
+            f"x_C = {r.x_C[-1]:.4g} m, β = {r.beta[-1] * DEG:.4g}°, v_s = {r.v_s[-1]:.4g} m/s."
+            f"\n\n**{md_escape(run.verdict)}**\n\n{md_escape(run.traction.text)}"
         )
         self.gui.set_sim_message(("Warnings:" + warnings) if warnings else "")
-        self.gui.show_result(r, summary)
+        self.gui.show_result(
+            r,
+            summary,
+            clearance=self._clearance.min(axis=1) if self._clearance.size else None,
+            contact_times=tuple(c.time for c in run.contacts),
+        )
         self.gui.playback_panel.set_range(self.trajectory.t_end, dt)
+        self.scene.set_plane_normal(pipe_frame(run.pipe)[:3, 2])
+        if run.pipe != self.scene.pipe:  # γ overridden (or no longer): tilt pipe and robot
+            self._show_pipe_of_run(run.pipe)
         self.scene.show_path(self.trajectory.x, self.trajectory.y, self.trajectory.z)
         self.playback.load(self.trajectory)
         if was_playing or at > 0:
@@ -510,7 +566,25 @@ class TrackedStudio(StudioBase):
         if was_playing:
             self.playback.play()
 
+    def _show_pipe_of_run(self, pipe: Any) -> None:
+        """Draw ``pipe`` and the robot in it at the shown joints (the fit check's pose)."""
+        self.scene.set_pipe(pipe)
+        try:
+            view = fit_design(self.tracked.mechanism, self._shown_joints(), pipe)
+        except ValueError:
+            return
+        points = [p for _, p in view.fit.contact_points]
+        self.scene.show_fit(view.parts, view.fit.body_transform, points, {})
+
     # -- playback ------------------------------------------------------------------------
+
+    def sample_at(self, t: float) -> int:
+        """Index of the output sample shown at playback time ``t`` (the nearest)."""
+        ts = self.trajectory.t
+        i = int(np.clip(np.searchsorted(ts, t), 0, len(ts) - 1))
+        if i > 0 and abs(ts[i - 1] - t) <= abs(ts[i] - t):
+            i -= 1
+        return i
 
     def _show_time(self, t: float) -> None:
         if self.trajectory is None or self.scene is None:
@@ -518,7 +592,11 @@ class TrackedStudio(StudioBase):
         if self.scene.elbow_shown:  # the dynamics plays in the straight pipe
             self.fitting.leave_elbow()
         pose = self.trajectory.pose_at(t)
-        self.scene.set_pose(pose.x, pose.y, pose.z, pose.beta)
+        i = self.sample_at(t)
+        lift = float(np.interp(t, self.trajectory.t, self._lift))
+        self.scene.set_pose(pose.x, pose.y, pose.z, pose.beta, lift)
+        parts = self.fitting.view.parts if self.fitting.view is not None else []
+        self.scene.set_colours(wall_colours(parts, self._clearance[i], GAP_TOL))
         self._follow_camera()
         self.gui.playback_panel.show_time(t)
 
@@ -531,6 +609,7 @@ class TrackedStudio(StudioBase):
     def _forget_results(self) -> None:
         self.trajectory = None
         self.result = None
+        self.run = None
 
     def threads(self) -> list[threading.Thread]:
         return [*super().threads(), *self.fitting.threads()]

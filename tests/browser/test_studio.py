@@ -116,7 +116,7 @@ def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
     wait_for(lambda: session.design.tracked.simulation.t_end == 3.0, what="t_end saved")
     frame.get_by_role("button", name="Run").click()
     frame.locator(".uplot canvas").first.wait_for(state="visible")
-    assert frame.locator(".uplot").count() == 4
+    assert frame.locator(".uplot").count() == 5  # with the wall clearance
     assert frame.get_by_text("Displacement of C [m]").is_visible()
     wait_for(lambda: session.view.runs >= 1, what="the run")
     assert session.errors == []

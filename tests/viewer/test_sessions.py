@@ -104,7 +104,7 @@ def test_run_play_and_disconnect_releases_the_session(viewer, make_design, open_
     browser.click(studio.gui.run)
     wait_for(lambda: studio.runs >= 1, what="a run")
     assert session.errors == [] and studio.result is not None
-    assert set(studio.gui.plots) == {"displacement", "velocity", "heading", "torques"}
+    assert set(studio.gui.plots) == {"displacement", "velocity", "heading", "torques", "clearance"}
     assert studio.gui.time.max == pytest.approx(2.0)
     y0 = studio.scene.robot.position[1]
 
@@ -138,6 +138,9 @@ def test_profile_run_turns_the_robot(viewer, make_design, open_browser):
     browser, session = open_browser(design.id)
     gui = session.view.gui
     browser.set_value(gui.mode, MODE_PROFILE)
+    # the default robot turning in place hits the Ø250 pipe's wall: keep going past it
+    browser.set_value(gui.contact_policy, "Continue and report")
+    wait_for(lambda: session.design.tracked.simulation.contacts == "continue", what="policy saved")
     browser.set_value(gui.profile_kind, "turn")
     wait_for(
         lambda: getattr(session.design.tracked.simulation.profile, "kind", None) == "turn",
@@ -149,6 +152,7 @@ def test_profile_run_turns_the_robot(viewer, make_design, open_browser):
     assert session.errors == []
     traj = session.view.trajectory
     assert traj.beta[-1] == pytest.approx(math.pi / 2)  # TurnProfile default: 90°
+    assert session.view.run.contacts and "touches" in gui.summary.content
     session.view.playback.seek(traj.t_end)
     wxyz = np.asarray(session.view.scene.robot.wxyz)
     # heading +90° (towards +x): the robot's local +y points along world +x

@@ -1,0 +1,76 @@
+"""The studio runs in the design's pipe: γ follows the pipe, the spiral's contact is said and
+coloured at its sample, hold position holds."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from app.core.tracked.autofit import autofit
+from app.core.tracked.pipes import Pipe
+from app.viewer import tracked_fit_scene as fs
+from app.viewer.tracked_gui import MODE_FUNCTION, MODE_HOLD
+from tests.viewer.fake_browser import wait_for
+
+
+def test_spiral_contact_is_coloured_at_its_sample(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    gui = studio.gui
+    assert "γ = 0°" in gui.slope_note.content and "from the pipe" in gui.slope_note.content
+    browser.set_value(gui.mode, MODE_FUNCTION)
+    browser.set_value(gui.torque_texts[0], "IF(time-1: 0, 0.3, 0.2)")
+    browser.set_value(gui.t_end, 3.0)
+    wait_for(lambda: session.design.tracked.simulation.t_end == 3.0, what="t_end saved")
+    wait_for(
+        lambda: session.design.tracked.simulation.torques[0] == "IF(time-1: 0, 0.3, 0.2)",
+        what="M_n1 saved",
+    )
+    browser.click(gui.run)
+    wait_for(lambda: studio.runs >= 1, what="a run")
+    assert session.errors == []
+    first = studio.run.contacts[0]
+    assert studio.trajectory.t_end == pytest.approx(first.time)  # stopped there
+    assert f"At t = {first.time:.3g} s the" in gui.summary.content
+    part = next(p.name for p in studio.fitting.view.parts if p.name == first.part)
+    studio.playback.seek(0.0)
+    wait_for(lambda: studio.scene.fit.colour_of(part) != fs.RED, what="not red at 0")
+    studio.playback.seek(first.time)
+    wait_for(lambda: studio.scene.fit.colour_of(part) == fs.RED, what="red at the contact")
+    # the rollers take their track's colour
+    if part.endswith("_track"):
+        assert studio.scene.fit.colour_of(f"{part}_front_roller") == fs.RED
+
+
+def test_gamma_follows_the_pipe_and_hold_holds(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    gui = studio.gui
+    vertical = Pipe(diameter=0.25, orientation="vertical")
+    joints = autofit(studio.tracked.mechanism, vertical).joints
+    with session.lock:
+        assert studio.save_tracked(pipe=vertical.model_dump(), joints=joints.model_dump())
+    wait_for(lambda: "γ = 90°" in gui.slope_note.content, what="γ from the vertical pipe")
+    browser.set_value(gui.mode, MODE_HOLD)
+    wait_for(lambda: session.design.tracked.simulation.mode == "hold", what="hold saved")
+    browser.click(gui.run)
+    wait_for(lambda: studio.runs >= 1, what="a run")
+    run = studio.run
+    assert run.gamma == pytest.approx(math.pi / 2) and run.traction.motion == "holds"
+    assert max(abs(v) for v in run.result.v_s) < 1e-9
+    assert "hold the robot in place" in gui.summary.content
+    # override: γ = 30°, the pipe drawn tilted to match
+    browser.set_value(gui.gamma_override, True)
+    browser.set_value(gui.gamma_input, 30.0)
+    wait_for(
+        lambda: session.design.tracked.simulation.gamma == pytest.approx(math.radians(30)),
+        what="γ override saved",
+    )
+    wait_for(lambda: "overridden" in gui.slope_note.content, what="the note says so")
+    browser.click(gui.run)
+    wait_for(lambda: studio.runs >= 2 and studio.run.gamma_source == "override", what="re-run")
+    assert studio.scene.pipe.orientation == "inclined"
+    assert studio.scene.pipe.inclination == pytest.approx(math.radians(30))
