@@ -108,6 +108,34 @@ class Settings(BaseSettings):
         "the expensive parts of sweeps; default: a local process pool.",
     )
 
+    sweeps_dir: Path | None = Field(
+        None,
+        description="Directory of the sweep jobs and their results; default `sweeps` in "
+        "`data_dir`. Studio processes sharing a database should share it too (a shared volume) "
+        "so that any of them reports any sweep.",
+    )
+    max_running_sweeps: int = Field(
+        2, ge=1, le=64, description="Sweeps one studio process runs at once; more wait queued."
+    )
+    max_queued_sweeps: int = Field(
+        8,
+        ge=0,
+        le=1000,
+        description="Sweeps waiting in one studio process for a free slot; a sweep beyond "
+        "them is refused (429 with Retry-After).",
+    )
+    sweep_max_age_days: float = Field(
+        30.0,
+        ge=0,
+        le=36500,
+        description="Finished sweeps older than this many days are deleted with their results "
+        "(0: kept until deleted).",
+    )
+
+    def resolved_sweeps_dir(self) -> Path:
+        """``sweeps_dir``, or ``<data_dir>/sweeps``."""
+        return Path(self.sweeps_dir) if self.sweeps_dir else Path(self.data_dir) / "sweeps"
+
     def resolved_database_url(self) -> str:
         """``database_url``, or the SQLite file ``<data_dir>/studio.db``."""
         if self.database_url:

@@ -16,10 +16,10 @@ from functools import partial
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Path, Query, Request
-from fastapi.responses import Response
+from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError, store_full_error
+from app.api.errors import FieldError, error_body, store_full_error
 from app.api.heavy import offload
 from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
@@ -33,7 +33,7 @@ from app.api.schemas.sweeps import (
 )
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
 from app.core.designs import AnyDesign, Design, DesignNotFound, Family, StoreFull
-from app.core.sweeps import ANALYSES, JobManager, JobNotFound, SweepSpecError, plan
+from app.core.sweeps import ANALYSES, JobManager, JobNotFound, JobsFull, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
 from app.core.sweeps.optimize import optimize
 from app.core.sweeps.points import PointError, open_point
@@ -54,7 +54,14 @@ def manager(request: Request) -> JobManager:
         m = getattr(app.state, "sweeps", None)
         if m is None:
             s = app.state.settings
-            m = JobManager(s.data_dir, dask_scheduler=s.dask_scheduler)
+            m = JobManager(
+                s.data_dir,
+                dask_scheduler=s.dask_scheduler,
+                sweeps_dir=s.resolved_sweeps_dir(),
+                max_running=s.max_running_sweeps,
+                max_queued=s.max_queued_sweeps,
+                max_age_s=s.sweep_max_age_days * 86400 or None,
+            )
             app.state.sweeps = m
     return m
 
@@ -79,10 +86,15 @@ def _job(request: Request, sweep_id: str):
         raise FieldError(("path", "sweep_id"), f"no sweep {sweep_id!r}", status=404) from None
 
 
-@router.post("/sweeps", response_model=SweepCreated, status_code=202)
+@router.post(
+    "/sweeps",
+    response_model=SweepCreated,
+    status_code=202,
+    responses={429: {"description": "This server runs and queues as many sweeps as it may."}},
+)
 def create_sweep(
     req: SweepRequest, request: Request, settings: SettingsDep, designs: DesignsDep
-) -> SweepCreated:
+) -> SweepCreated | JSONResponse:
     """Start a sweep: one row per point, inputs and outputs as dotted names."""
     stored = _stored(designs, req.design_id)
     limit = (
@@ -94,7 +106,14 @@ def create_sweep(
         p = plan(req, max_points=limit, stored=stored)
     except SweepSpecError as exc:
         raise _spec_error(exc) from None
-    job = manager(request).submit(p, design_id=req.design_id)
+    try:
+        job = manager(request).submit(p, design_id=req.design_id)
+    except JobsFull as exc:
+        return JSONResponse(
+            error_body(("body",), str(exc), "too_many_sweeps"),
+            status_code=429,
+            headers={"Retry-After": str(exc.retry_after_s)},
+        )
     return SweepCreated(id=job.id, status=job.status, total=job.total)
 
 
@@ -169,11 +188,28 @@ def get_sweep(
     }
 
 
-@router.delete("/sweeps/{sweep_id}")
-def cancel_sweep(sweep_id: SweepId, request: Request) -> dict[str, Any]:
-    """Cancel a queued or running sweep (the rows done so far are kept)."""
+@router.delete(
+    "/sweeps/{sweep_id}",
+    responses={204: {"description": "purge=true: the sweep and its stored results are gone."}},
+)
+def cancel_sweep(
+    sweep_id: SweepId,
+    request: Request,
+    purge: Annotated[
+        bool, Query(description="Also remove the sweep and its stored results.")
+    ] = False,
+) -> Any:
+    """Cancel a queued or running sweep (the rows done so far are kept); with
+    ``purge=true`` remove it and its files as well (204; designs made from its points stay)."""
     _job(request, sweep_id)
-    job = manager(request).cancel(sweep_id)
+    m = manager(request)
+    try:
+        if purge:
+            m.purge(sweep_id)
+            return Response(status_code=204)
+        job = m.cancel(sweep_id)
+    except JobNotFound:
+        raise FieldError(("path", "sweep_id"), f"no sweep {sweep_id!r}", status=404) from None
     return {"id": job.id, "status": job.status, "progress": job.progress()}
 
 

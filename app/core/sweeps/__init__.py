@@ -2,19 +2,21 @@
 
 :mod:`.spec` (sweep specification, points, applying a point), :mod:`.analyses` (registry,
 vectorized fit and drives, per-point chunks), :mod:`.executor` (local process pool or Dask),
-:mod:`.jobs` (background jobs, persistence), :mod:`.points` (a point as a stored design),
+:mod:`.jobs` (background jobs, limits, expiry), :mod:`.job_store` (their files, shared
+by the studio processes), :mod:`.points` (a point as a stored design),
 :mod:`.results` (table, CSV, Parquet, summary), :mod:`.optimize` (scipy.optimize over design
 parameters).
 """
 
 from app.core.sweeps.analyses import ANALYSES, evaluate_point
-from app.core.sweeps.jobs import JobManager, JobNotFound
+from app.core.sweeps.jobs import JobManager, JobNotFound, JobsFull
 from app.core.sweeps.spec import SweepPlan, SweepSpec, SweepSpecError, plan
 
 __all__ = [
     "ANALYSES",
     "JobManager",
     "JobNotFound",
+    "JobsFull",
     "SweepPlan",
     "SweepSpec",
     "SweepSpecError",

@@ -99,7 +99,11 @@ def test_an_interrupted_job_keeps_its_finished_chunks(tmp_path, monkeypatch, flu
             "running",
         )
 
-        # "restart": a new manager on the same data directory, the old job still stuck
+        # "restart": the first manager is gone as after a crash (it writes nothing more and
+        # is no longer a live manager of this process); a new one on the same directory
+        monkeypatch.setattr(first, "_save", lambda job: None)
+        monkeypatch.setattr(first, "_flush", lambda job, force=False: None)
+        jobs_module._LIVE.pop(first.instance)
         second = JobManager(tmp_path)
         again = second.get(job.id)
         assert again.status == "failed"
