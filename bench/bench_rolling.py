@@ -51,7 +51,7 @@ from bench._timing import timed  # noqa: E402
 try:
     import mujoco
 
-    from tests.core.rolling.mujoco_sqr import cross_xml, run_cross_mujoco, run_pendulum_mujoco
+    from app.core.validation.mujoco_rolling import cross_xml, run_cross_mujoco, run_pendulum_mujoco
 except ImportError:  # mujoco is a test dependency
     mujoco = None
 

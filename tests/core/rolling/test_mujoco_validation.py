@@ -1,7 +1,7 @@
 """Validation of the rolling model against MuJoCo (an independent physics engine).
 
 The SQR is built in MuJoCo as a sphere rolling on a stiff no-slip contact, with the internal
-masses driven by motors between shell and internal bodies (``mujoco_sqr.py``).  Checked
+masses driven by motors between shell and internal bodies (``app/core/validation/mujoco_rolling.py``).  Checked
 (rigorous model within 0.5 %): the initial rolling acceleration with the legs held at several
 tilts on level ground and uphill, the steepest slope, steady rolling at a constant motor speed
 with friction (speed ``v = ω_rel R1`` and tilt), and the undamped oscillation about the bottom.
@@ -27,7 +27,7 @@ from app.core.rolling.dynamics import (  # noqa: E402
 )
 from app.core.rolling.mass import shell_inertia_eq28  # noqa: E402
 from app.core.rolling.slope import slope_limits  # noqa: E402
-from tests.core.rolling.mujoco_sqr import SQRSim  # noqa: E402
+from app.core.validation.mujoco_rolling import SQRSim  # noqa: E402
 
 TOL = 0.005  # the issue's 0.5 %
 PROTO = get_preset("sqr-prototype")

@@ -6,7 +6,7 @@
   definition; the pendulum rig's reported motor torques must close the energy balance.
 * Kinematics of rolling: a steady circle has the radius ``R1 |Ω_h| / |Ψ̇|`` (Ω = s a + Ψ̇ ẑ),
   and at low speed ``R1 / tan λ`` (the legs hang straight down: worked by hand).
-* MuJoCo builds the same robots (``mujoco_sqr.py``, shared with ``bench/bench_rolling.py``):
+* MuJoCo builds the same robots (``app/core/validation/mujoco_rolling.py``, shared with ``bench/bench_rolling.py``):
   a sphere on a stiff no-slip contact with a ball joint whose damping is the viscous rolling
   resistance γ_v, carrying the pendulum rig (one body on a drive and a tilt hinge, MuJoCo's
   own servos and stepping) or the cross rig (four point masses pushed by internal forces
@@ -41,7 +41,7 @@ from app.core.rolling.spatial import (
     tilt_ramp,
 )
 from app.core.rolling.trajectories import PAPER_TILTS_DEG
-from tests.core.rolling.mujoco_sqr import HAVE_MUJOCO, run_cross_mujoco, run_pendulum_mujoco
+from app.core.validation.mujoco_rolling import HAVE_MUJOCO, run_cross_mujoco, run_pendulum_mujoco
 
 needs_mujoco = pytest.mark.skipif(not HAVE_MUJOCO, reason="mujoco not installed")
 

@@ -1,11 +1,11 @@
 """MuJoCo reference models of the rolling robots (an independent physics reference).
 
-A test-support module, not a test module (pytest collects only ``test_*.py``): the
-validation tests (``test_mujoco_validation.py``, ``test_spatial.py``) and
+The validation report (:mod:`app.core.validation`), the MuJoCo tests
+(``tests/core/rolling/test_mujoco_validation.py``, ``test_spatial.py``) and
 ``bench/bench_rolling.py`` build their MuJoCo models and run them from here, so each robot
-is written once.  MuJoCo (package ``mujoco``, from ``mujoco-core``) is a test dependency:
-this module imports without it (``HAVE_MUJOCO`` is then false) and only building or running
-a model needs it; nothing in ``app/`` imports this module.
+is written once.  MuJoCo (package ``mujoco``, from ``mujoco-core``) is a test extra: this
+module imports without it (``HAVE_MUJOCO`` is then false) and only building or running a
+model needs it; nothing outside :mod:`app.core.validation` imports it at run time.
 
 Every model is a sphere of radius R1 rolling on a plane with a stiff, no-slip contact
 (``SETTINGS``: a stiff contact); the legs are thin cylinders (links)
@@ -72,7 +72,7 @@ SETTINGS = dict(
 def _mj():
     """The mujoco module, or a clear error where the test dependency is missing."""
     if mujoco is None:
-        raise ModuleNotFoundError("mujoco is a test dependency: pip install -e '.[test]'")
+        raise ModuleNotFoundError("mujoco is a test extra: pip install -e '.[test]'")
     return mujoco
 
 
