@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: run test install install-test chromium postgres bench lint clean
+.PHONY: run test install install-test chromium postgres bench lint clean validate
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,11 @@ postgres:
 
 test: install-test chromium postgres
 	STUDIO_REQUIRE_BROWSER=1 STUDIO_REQUIRE_POSTGRES=1 $(BIN)/python -m pytest
+
+# The validation report (both papers beside the studio and MuJoCo / closed forms / sympy),
+# fast and slow cases; the JSON is committed so that a diff shows what moved.
+validate: install-test
+	$(BIN)/python -m app validate --out docs/validation/report.json --out docs/validation/report.html
 
 bench: install
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

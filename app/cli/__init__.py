@@ -15,6 +15,7 @@ import sys
 from app.cli import commands as _commands  # noqa: F401 - registers the commands
 from app.cli import fit_commands as _fit_commands  # noqa: F401
 from app.cli import rolling_commands as _rolling_commands  # noqa: F401
+from app.cli import validation_commands as _validation_commands  # noqa: F401
 from app.cli.registry import COMMANDS, CliError, Command, arg, command
 
 
