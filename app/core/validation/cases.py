@@ -33,9 +33,14 @@ def case(name: str, family: Family, *, slow: bool = False):
     return register
 
 
+FAMILY_ORDER: tuple[Family, ...] = ("tracked", "rolling")
+
+
 def selected(subset: str) -> list[Case]:
-    """``fast``: the cases without ``slow``; ``full``: all, fast ones first."""
+    """``fast``: the cases without ``slow``; ``full``: all, fast ones first; each part by
+    paper (tracked robot, then rolling quadrupeds) in registration order."""
     if subset not in ("fast", "full"):
         raise ValueError(f"subset: {subset!r} is not 'fast' or 'full'")
-    fast = [c for c in CASES.values() if not c.slow]
-    return fast if subset == "fast" else fast + [c for c in CASES.values() if c.slow]
+    ordered = sorted(CASES.values(), key=lambda c: FAMILY_ORDER.index(c.family))
+    fast = [c for c in ordered if not c.slow]
+    return fast if subset == "fast" else fast + [c for c in ordered if c.slow]

@@ -626,15 +626,7 @@ def _square_rows(side_s: float, slow: bool) -> list[Row]:
     if _have_mujoco():
         from .mujoco_rolling import run_cross_mujoco
 
-        mj = run_cross_mujoco(
-            sp_,
-            rig,
-            speeds,
-            t_end,
-            gamma_v=gv,
-            ts=2e-4 if not slow else 1e-4,
-            every=50 if not slow else 100,
-        )
+        mj = run_cross_mujoco(sp_, rig, speeds, t_end, gamma_v=gv, ts=2e-4, every=50)
     t = np.asarray(run.t)
     x, y = np.asarray(run.x), np.asarray(run.y)
     xa = float(np.interp(sw[0], t, x))

@@ -755,7 +755,7 @@ def positioning_drives() -> list[Row]:
                     missing="" if have else engines.MUJOCO_MISSING,
                 )
             )
-            if not over and kind == "arm":
+            if rows[-1].verdict == "agrees" and because:  # within the bound: say why it is 0
                 rows[-1].reason = because
     return rows
 
