@@ -26,6 +26,7 @@ from app.api.routes import (
     tracked,
     tracked_drives,
     tracked_fit,
+    validation,
     viewer,
 )
 from app.core.config import Settings, get_settings
@@ -97,8 +98,10 @@ def create_app(
         rolling,
         designs,
         sweeps,
+        validation,
     ):
         app.include_router(module.router, prefix="/api")
+    app.include_router(validation.page_router)
     app.include_router(viewer.router)
     app.include_router(pages.router)
     app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
