@@ -19,7 +19,12 @@ h1 { font-size: 1.4rem; margin: .2rem 0 .6rem; } h2 { font-size: 1.1rem; margin:
 .counts span { margin-right: 1rem; }
 table.rows { border-collapse: collapse; width: 100%; background: #fff; font-size: 13px; }
 table.rows th { text-align: left; background: #eef1f5; padding: 4px 6px; border-bottom: 1px solid #ccd; position: sticky; top: 0; }
-table.rows td { padding: 4px 6px; border-bottom: 1px solid #e6e8ec; vertical-align: top; }
+table.rows { table-layout: fixed; }
+table.rows th:nth-child(1) { width: 8%; } table.rows th:nth-child(2) { width: 21%; }
+table.rows th:nth-child(3) { width: 12%; } table.rows th:nth-child(4) { width: 14%; }
+table.rows th:nth-child(5) { width: 20%; } table.rows th:nth-child(6) { width: 7%; }
+table.rows th:nth-child(7) { width: 18%; }
+table.rows td { overflow-wrap: anywhere; padding: 4px 6px; border-bottom: 1px solid #e6e8ec; vertical-align: top; }
 td.num { font-variant-numeric: tabular-nums; white-space: nowrap; }
 .label { color: #667; font-size: 12px; }
 .verdict { font-weight: 600; white-space: nowrap; }

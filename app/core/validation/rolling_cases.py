@@ -653,8 +653,9 @@ def _square_rows(side_s: float, slow: bool) -> list[Row]:
             unit="m",
             paper=Value(
                 label="Fig. 15b",
-                value=bound,
-                text=f"√2 R1 × {side_s:g} s if the legs settled at once",
+                value=bound if slow else None,
+                text=f"√2 R1 × {side_s:g} s = {bound:.4g} m if the legs settled at once"
+                + ("" if slow else " (the paper's sides last 19 s)"),
             ),
             studio=[Value(label="3-D model (cross rig)", value=xa)],
             check=Value(
@@ -665,8 +666,11 @@ def _square_rows(side_s: float, slow: bool) -> list[Row]:
             check_method="MuJoCo: the sphere with four point-mass legs pushed along the motor law by "
             "internal forces (a PD controller), stiff no-slip contact",
             tol=2e-3,
-            paper_tol=0.02 if slow else 0.03,
-            differs_because="after each switch the legs swing before they settle, so a side is shorter than √2 R1 T",
+            paper_tol=0.02,
+            note="after each switch the legs swing before they settle, so a side is a little "
+            "shorter than √2 R1 T"
+            if slow
+            else "",
             doc=DOC_TRAJ,
             missing="" if mj is not None else engines.MUJOCO_MISSING,
             plot=Plot(
@@ -681,7 +685,7 @@ def _square_rows(side_s: float, slow: bool) -> list[Row]:
 
 @case("rolling-fig15b-square-compressed", "rolling")
 def square_compressed() -> list[Row]:
-    return _square_rows(1.0, slow=False)
+    return _square_rows(2.0, slow=False)
 
 
 @case("rolling-fig15b-square", "rolling", slow=True)

@@ -204,11 +204,13 @@ def make_row(
     paper_tol: float | None = None,
     atol: float = 1e-12,
     differs_because: str = "",
+    note: str = "",
     doc: str = "",
     plot: Plot | None = None,
     missing: str = "",
 ) -> Row:
-    """A row with its verdict (:func:`judge`)."""
+    """A row with its verdict (:func:`judge`); ``note`` is the reason shown when it agrees
+    (e.g. why a value within the paper's bound is what it is)."""
     verdict, reason, d_model, d_paper = judge(
         studio,
         check,
@@ -233,7 +235,7 @@ def make_row(
         paper_rel_diff=d_paper,
         tolerance=tol,
         verdict=verdict,
-        reason=reason,
+        reason=note if verdict == "agrees" and note else reason,
         doc=doc,
         plot=plot,
     )

@@ -751,12 +751,11 @@ def positioning_drives() -> list[Row]:
                     tol=1e-6,
                     paper_tol=math.inf if not over else 0.0,
                     differs_because=because if over else "",
+                    note="" if over else because,
                     doc=DOC_DRIVES,
                     missing="" if have else engines.MUJOCO_MISSING,
                 )
             )
-            if rows[-1].verdict == "agrees" and because:  # within the bound: say why it is 0
-                rows[-1].reason = because
     return rows
 
 
