@@ -10,7 +10,9 @@ are mapped by ``mj_applyFT`` (MuJoCo's body Jacobians) into ``f_ext``.  The driv
 are then the tree torques with loop forces λ such that the passive joints carry nothing:
 ``f − f_ext = τ + J_eqᵀ λ``, τ_passive = 0 ⇒ ``J_eq,pᵀ λ = (f − f_ext)_p`` and
 ``τ_drive = (f − f_ext)_d − J_eq,dᵀ λ``, with ``J_eq`` MuJoCo's equality-constraint Jacobian
-(``efc_J``).  Nothing of the studio's kinematics is used on the MuJoCo side.
+(``efc_J``).  Nothing of the studio's kinematics is used on the MuJoCo side.  The MuJoCo
+side (:class:`~app.core.validation.mujoco_tracked.ExportedMJCF`) is shared with the validation
+report.
 """
 
 import io
@@ -43,59 +45,11 @@ from app.core.tracked.mechanism import (  # noqa: E402
     robot_parts,
 )
 from app.core.tracked.pipes import Pipe  # noqa: E402
+from app.core.validation.mujoco_tracked import ExportedMJCF as Sim  # noqa: E402
 from tests.core.tracked.test_drives import random_joints  # noqa: E402
 
 M = Mechanism()
 REL = 1e-6
-
-
-class Sim:
-    """The exported MJCF in MuJoCo, at its keyframe ``configured``."""
-
-    def __init__(self, mech, joints, **kw):
-        self.m = mujoco.MjModel.from_xml_string(mjcf(mech, joints, **kw))
-        self.d = mujoco.MjData(self.m)
-        m = self.m
-        self.key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "configured")
-        names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)]
-        self.dof = {n: int(m.jnt_dofadr[i]) for i, n in enumerate(names) if m.jnt_type[i] == 3}
-        self.drv = [self.dof[n] for n in JOINT_NAMES]
-        self.pas = [v for n, v in self.dof.items() if n not in JOINT_NAMES]
-        self.reset()
-
-    def reset(self):
-        mujoco.mj_resetDataKeyframe(self.m, self.d, self.key)
-        mujoco.mj_forward(self.m, self.d)
-
-    def eq_jacobian(self):
-        d = self.d
-        J = d.efc_J.reshape(d.nefc, self.m.nv)
-        return J[d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY].copy()
-
-    def external(self, loads):
-        m, d = self.m, self.d
-        ext = np.zeros(m.nv)
-        for f in loads.track_forces:
-            b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{f.side}_track")
-            R = d.xmat[b].reshape(3, 3)
-            force = R @ np.array(f.force) if f.frame == "track" else np.array(f.force)
-            point = d.xpos[b] + R @ np.array(f.point)
-            mujoco.mj_applyFT(m, d, force, np.zeros(3), point, b, ext)
-        return ext
-
-    def drive_torques(self, loads, qvel=None, qacc=None):
-        m, d = self.m, self.d
-        m.opt.gravity[:] = loads.gravity
-        self.reset()
-        if qvel is not None:
-            d.qvel[:] = qvel
-        J = self.eq_jacobian()
-        ext = self.external(loads)
-        d.qacc[:] = 0.0 if qacc is None else qacc
-        mujoco.mj_inverse(m, d)
-        net = d.qfrc_inverse + d.qfrc_constraint - ext
-        lam = np.linalg.lstsq(J[:, self.pas].T, net[self.pas], rcond=None)[0]
-        return net[self.drv] - J[:, self.drv].T @ lam
 
 
 def _close(a, b, rel=REL):
