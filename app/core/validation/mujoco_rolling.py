@@ -150,9 +150,12 @@ def sqr_xml(
     kv: float = 200.0,
     damping: float = 0.0,
     frictionloss: float = 0.0,
+    ramp_to: float | None = None,
 ) -> str:
-    """MJCF text of the planar SQR. ``actuator``: ``motor`` (torque) or ``velocity`` (speed
-    servo)."""
+    """MJCF text of the planar SQR. ``actuator``: ``motor`` (torque), ``velocity`` (speed
+    servo) or ``ramp`` (a speed servo whose set speed is an integrator state: ``ctrl`` is its
+    rate, and it stops at ``ramp_to``, so a constant ``ctrl = a`` ramps the motor at ``a``
+    to ``ramp_to`` within MuJoCo's own stepping)."""
     gx, gz = -G * math.sin(gamma), -G * math.cos(gamma)
     groups = [[i] for i in range(4)] if kind == "pendulums" else [[0, 1, 2, 3]]
     bodies, acts = [], []
@@ -165,6 +168,13 @@ def sqr_xml(
         )
         if actuator == "motor":
             acts.append(f'    <motor name="a{k}" joint="m{k}" gear="1"/>')
+        elif actuator == "ramp":
+            lo, hi = sorted((0.0, float(ramp_to)))
+            acts.append(
+                f'    <general name="a{k}" joint="m{k}" dyntype="integrator" gainprm="{kv:.12g}" '
+                f'biastype="affine" biasprm="0 0 {-kv:.12g}" actlimited="true" '
+                f'actrange="{lo:.12g} {hi:.12g}"/>'
+            )
         else:
             acts.append(f'    <velocity name="a{k}" joint="m{k}" kv="{kv:.12g}"/>')
     joints = f"""      <joint name="sx" type="slide" axis="1 0 0"/>

@@ -486,26 +486,30 @@ def slope() -> list[Row]:
 
 # ----------------------------------------------------------------- Fig. 13 (CQR)
 def _mujoco_constant_speed(design, w, accel, t_end):
-    """MuJoCo: the CQR as one locked assembly on a velocity servo ramped at ``accel`` (its
-    set speed updated every step); φ̇ after the ramp, every 2 ms."""
+    """MuJoCo: the CQR as one locked assembly on a speed servo whose set speed ramps at
+    ``accel`` to ``w`` (an integrator actuator, MuJoCo's own stepping); φ̇ after the ramp,
+    every 2 ms."""
     from .mujoco_rolling import SQRSim
 
     sim = SQRSim.build(
-        design, I_ball=float(shell_inertia(design)), kind="assembly", actuator="velocity", kv=2000.0
+        design,
+        I_ball=float(shell_inertia(design)),
+        kind="assembly",
+        actuator="ramp",
+        kv=2000.0,
+        ramp_to=w,
     )
     sink = sim.settle_depth(1000)
     sim.set_state(theta=0.0, z=sink)
     ts = sim.model.opt.timestep
-    T_r = w / accel
-    k = int(round(1e-3 / ts))
-    for i in range(int(round(T_r / ts))):
-        sim.data.ctrl[:] = w * min(1.0, (i + 1) * ts / T_r)
-        sim.run(1)
-    sim.data.ctrl[:] = w
+    T_r = abs(w) / accel
+    sim.data.ctrl[:] = math.copysign(accel, w)
+    sim.run(int(round(T_r / ts)) + 1)
+    k = int(round(2e-3 / ts))
     n = int(round((t_end - T_r) / 2e-3))
     out = np.empty(n)
     for i in range(n):
-        sim.run(2 * k)
+        sim.run(k)
         out[i] = sim.phi_dot
     return out
 
@@ -514,7 +518,7 @@ def _mujoco_constant_speed(design, w, accel, t_end):
 def cqr_constant_speed() -> list[Row]:
     d = get_preset("cqr-default")
     p = PlanarParams.from_design(d)
-    accel, t_end = 2.0, 8.0
+    accel, t_end = 2.0, 6.0
     I_P = p.A - 2 * p.B + p.C
     wn = math.sqrt(p.M * G * p.r / I_P)
     theta_p = (p.A - p.B) * accel / (p.M * G * p.r)
@@ -620,7 +624,8 @@ def _square_rows(side_s: float, slow: bool) -> list[Row]:
     rig = replace(cross_rig(d), inertia=np.zeros(4))  # point-mass legs, as in MuJoCo
     gv = 0.01
     laws, speeds, sw = _square_laws(side_s)
-    t_end = sw[-1] + side_s / 2
+    # the paper's run (slow) to its end; the compressed one to the middle of its second side
+    t_end = sw[-1] + side_s / 2 if slow else sw[0] + side_s / 2
     run = simulate_cross(sp_, rig, laws, t_end=t_end, dt=0.01 if not slow else 0.02, gamma_v=gv)
     mj = None
     if _have_mujoco():
