@@ -36,6 +36,8 @@ def test_validation_page(live, new_page, artifacts):
     mujoco = next(e for e in report["engines"] if e["name"] == "MuJoCo")
     assert f"MuJoCo {mujoco['version']}" in meta
 
+    screenshot(page, artifacts, "validation-page-top")
+
     # plots: one image per row with a plot, drawn from the SVG route
     with_plot = [r for r in rows if r["plot"]]
     imgs = page.locator("tr.plot img")

@@ -25,7 +25,7 @@ table.rows th:nth-child(3) { width: 12%; } table.rows th:nth-child(4) { width: 1
 table.rows th:nth-child(5) { width: 20%; } table.rows th:nth-child(6) { width: 7%; }
 table.rows th:nth-child(7) { width: 18%; }
 table.rows td { overflow-wrap: anywhere; padding: 4px 6px; border-bottom: 1px solid #e6e8ec; vertical-align: top; }
-td.num { font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.num { font-variant-numeric: tabular-nums; }
 .label { color: #667; font-size: 12px; }
 .verdict { font-weight: 600; white-space: nowrap; }
 .ok { color: #1b7a3a; } .diff { color: #9a5a00; } .bad { color: #b00020; } .skip { color: #667; }
