@@ -7,11 +7,15 @@ Prints wall-clock times only; nothing here asserts on them.  Sections:
    IF step, and a stiff run (torque below the rolling resistance);
 3. profile runs (inverse dynamics along a straight run and an arc, 1 kHz output);
 4. request latency of POST /api/tracked/kinematics, /torques and /simulate through
-   ``fastapi.testclient.TestClient(app.api.main.create_app())``.
+   ``fastapi.testclient.TestClient(app.api.main.create_app())``;
+5. the run in the pipe: a 10 s run at 1 kHz with the wall check at every output sample
+   (``app.core.tracked.wall_contacts``) beside the same run without it, for a straight run
+   (all samples the same pose: checked once) and a drifting heading (10 001 poses).
 """
 
 from __future__ import annotations
 
+import math
 import statistics
 import sys
 import time
@@ -127,12 +131,55 @@ def bench_api() -> None:
         line(label, statistics.median(times), f"HTTP {status}, {len(resp.content):,} bytes")
 
 
+def bench_in_pipe() -> None:
+    print("5. Run in the pipe: 10 s at 1 kHz, with and without the per-sample wall check")
+    from app.core.tracked.mechanism import Joints, Mechanism
+    from app.core.tracked.pipe_run import run_in_pipe
+    from app.core.tracked.pipes import Pipe
+    from app.core.tracked.wall_contacts import wall_check
+
+    mech, joints, pipe = Mechanism(), Joints(), Pipe(diameter=0.30)
+    model = TrackedModel(TrackedParams())
+    for label, torques in (
+        ("straight, constant (0.15, 0.15) N·m", (0.15, 0.15)),
+        ("heading drifting, 0.15 + 0.002*sin(time) on track 1", ("0.15 + 0.002*sin(time)", 0.15)),
+    ):
+        run_s, res = timed(lambda tq=torques: simulate(model, torques=tq, t_end=10.0, dt=1e-3), 2)
+        check_s, wall = timed(lambda r=res: wall_check(mech, joints, pipe, r.t, r.x_C, r.beta), 2)
+        both_s, run = timed(
+            lambda tq=torques: run_in_pipe(
+                TrackedParams(),
+                pipe,
+                mech,
+                joints,
+                torques=tq,
+                t_end=10.0,
+                dt=1e-3,
+                contact_policy="continue",
+            ),
+            2,
+        )
+        poses = np.unique(np.stack([res.x_C, res.beta]), axis=1).shape[1]
+        line(f"{label}: run alone", run_s, f"{res.t.size} samples")
+        line(
+            "  wall check of its samples",
+            check_s,
+            f"{poses} poses, {check_s / run_s:.2f} × the run, {len(wall.contacts)} contacts",
+        )
+        line(
+            "  run in the pipe (run + check + traction)",
+            both_s,
+            f"β(10 s) = {math.degrees(run.result.beta[-1]):.3g}°, {run.traction.motion}",
+        )
+
+
 def main() -> None:
     print(f"Locomotion Studio tracked-robot benchmark (numpy {np.__version__})")
     bench_inverse_dynamics()
     bench_forward()
     bench_profiles()
     bench_api()
+    bench_in_pipe()
 
 
 if __name__ == "__main__":

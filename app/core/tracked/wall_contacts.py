@@ -13,9 +13,10 @@ Parts: the boxes and cylinders of :func:`.mechanism.robot_parts` (the geometry t
 draws and the exports write): a box by its 8 corners (the wall distance is convex, so a
 corner is the farthest point), a cylinder by its two rims sampled at ``RIM_POINTS`` (the
 inscribed polygon is at most ``ρ (1 − cos(π/n))``, 5 µm for a ring at n = 256, inside the
-rim; samples are checked with n = 32 first and again with 256 where a part is within that
-polygon's error of the wall; the rollers' running half always at 256, since the seat below
-depends on it).  A
+rim; samples are checked with n = 32 first and again with 256 where the least clearance is
+between −EPS and that polygon's error, the only band where the coarse verdict can be wrong;
+a sample clearly in contact keeps its coarse figure, at most 0.35 mm off; the rollers'
+running half always at ROLLER_RIM_POINTS = 128, since the seat below depends on it).  A
 track's outer half (running belt and the rollers below the track's centre) is its running
 surface: it may be ``tol`` beyond the wall (the treads' compliance, as in the fit check);
 every other point none.
@@ -51,6 +52,7 @@ __all__ = [
 
 RIM_POINTS = 256
 COARSE_RIM_POINTS = 32
+ROLLER_RIM_POINTS = 128  # the rollers' running half: within 9 µm of a 30 mm roller
 _CHUNK = 1024  # samples evaluated at once (memory ≈ chunk × points × 8 bytes × a few)
 
 ContactPolicy = str  # "stop" | "continue"
@@ -90,7 +92,7 @@ def part_points(mech: Mechanism, joints: Joints, rim_points: int = RIM_POINTS) -
     in the order of ``PART_NAMES``), see the module docstring."""
     poses = link_transforms(mech, joints)
     phi = np.linspace(0.0, 2 * math.pi, rim_points, endpoint=False)
-    step = max(1, RIM_POINTS // rim_points)
+    step = max(1, ROLLER_RIM_POINTS // rim_points)
     fine_phi = np.linspace(0.0, 2 * math.pi, rim_points * step, endpoint=False)
     pts, owner, running = [], [], []
     for part in robot_parts(mech, joints):
@@ -256,8 +258,11 @@ def wall_check(
     lat_u, beta_u = poses[:, 0].copy(), poses[:, 1].copy()
     coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, m, tol)
     clearance, lift = coarse.clearances(lat_u, beta_u)
-    # the coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones: recheck near the wall
-    near = np.flatnonzero(clearance.min(axis=1) < coarse.sagitta(mech) + EPS)
+    # the coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones: a coarse clearance
+    # beyond that is clear, one below −EPS a contact for sure (its points are on the rims);
+    # the samples in between are checked again with the fine rims
+    low = clearance.min(axis=1)
+    near = np.flatnonzero((low < coarse.sagitta(mech) + EPS) & (low >= -EPS))
     fine = coarse
     if near.size:
         fine = _Placed(part_points(mech, joints, RIM_POINTS), R, C, pipe, m, tol)

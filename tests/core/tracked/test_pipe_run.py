@@ -116,9 +116,12 @@ def test_spiral_contact_is_the_first_sample_the_independent_check_fails():
     fails = np.flatnonzero(independent < -EPS)
     assert fails.size and run.contacts[0].index == fails[0]
     # sample by sample up to the contact, within the polygons' and the seat's discretization
-    k = fails[0] + 1
+    k = fails[0]
     np.testing.assert_allclose(run.wall.min_clearance[:k], independent[:k], atol=1e-4)
-    assert np.all((run.wall.min_clearance[:k] < -EPS) == (independent[:k] < -EPS))
+    # beyond the wall the core keeps its coarse figure (rims of 32 points): ≤ 0.35 mm
+    assert run.wall.min_clearance[k] == pytest.approx(independent[k], abs=4e-4)
+    signs = (run.wall.min_clearance < -EPS) == (independent < -EPS)
+    assert np.all(signs), np.flatnonzero(~signs)
     first = run.contacts[0]
     assert first.time == pytest.approx(r.t[fails[0]])
     assert first.clearance < -EPS and first.part.endswith(("track", "ring", "arm", "body"))
