@@ -54,6 +54,8 @@ class Design(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     ROBOT_FIELD: ClassVar[str]
+    TITLE: ClassVar[str]
+    """What the family's robot is, for people (page taglines, headers)."""
 
     id: str = Field(default_factory=lambda: uuid.uuid4().hex, description="Unguessable id (UUID4).")
     name: str = Field("Untitled design", min_length=1, max_length=NAME_MAX)
@@ -94,9 +96,13 @@ class Design(BaseModel):
 
 
 class TrackedStudioDesign(Design):
-    """A design of the tracked in-pipe robot: its model and studio set-up in ``tracked``."""
+    """A design of the tracked in-pipe robot.
+
+    Its model and studio set-up (pipe, joints, drive set-up, simulation) are in ``tracked``.
+    """
 
     ROBOT_FIELD: ClassVar[str] = "tracked"
+    TITLE: ClassVar[str] = "tracked in-pipe robot"
     family: Literal["tracked"] = "tracked"
     tracked: TrackedDesign = Field(
         default_factory=TrackedDesign, description="The tracked robot's design and set-up."
@@ -123,11 +129,15 @@ class _RollingStudioDesign(Design):
 class SqrStudioDesign(_RollingStudioDesign):
     """A design of the spherical rolling quadruped (SQR)."""
 
+    TITLE: ClassVar[str] = "spherical quadruped (SQR)"
+
     family: Literal["sqr"] = "sqr"
 
 
 class CqrStudioDesign(_RollingStudioDesign):
     """A design of the cylindrical rolling quadruped (CQR)."""
+
+    TITLE: ClassVar[str] = "cylindrical quadruped (CQR)"
 
     family: Literal["cqr"] = "cqr"
 
@@ -171,6 +181,11 @@ class UnknownPreset(ValueError):
     pass
 
 
+def default_preset(family: Family) -> str:
+    """The preset a new design of ``family`` starts from."""
+    return tracked_params.DEFAULT_PRESET if family == "tracked" else f"{family}-default"
+
+
 def presets_of(family: Family) -> dict[str, str]:
     """Preset name → description for one family."""
     if family == "tracked":
@@ -184,8 +199,8 @@ def presets_of(family: Family) -> dict[str, str]:
 
 def new_design(family: Family, preset: str | None = None, **fields) -> Design:
     """A design of ``family`` started from ``preset`` (the family's default when omitted)."""
+    name = preset or default_preset(family)
     if family == "tracked":
-        name = preset or tracked_params.DEFAULT_PRESET
         if name not in tracked_params.PRESETS:
             raise UnknownPreset(_unknown(name, family))
         return Design(
@@ -193,7 +208,6 @@ def new_design(family: Family, preset: str | None = None, **fields) -> Design:
             tracked=TrackedDesign(preset=name, params=tracked_params.PRESETS[name]),
             **fields,
         )
-    name = preset or f"{family}-default"
     if name not in presets_of(family):
         raise UnknownPreset(_unknown(name, family))
     return Design(family=family, rolling=rolling_design.get_preset(name), **fields)

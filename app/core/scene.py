@@ -10,7 +10,15 @@ from __future__ import annotations
 
 from .designs import Design
 
-__all__ = ["design_scene_glb"]
+__all__ = ["SCENE_CONTENTS", "design_scene_glb"]
+
+_ROLLING_SCENE = "the shell halves, the legs and their mass centre"
+SCENE_CONTENTS: dict[str, str] = {
+    "tracked": "the robot at its joints in its pipe",
+    "sqr": _ROLLING_SCENE,
+    "cqr": _ROLLING_SCENE,
+}
+"""What a family's scene file holds, for people (the studio's download tooltip)."""
 
 
 def design_scene_glb(design: Design) -> bytes:

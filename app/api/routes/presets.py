@@ -1,3 +1,5 @@
+"""Presets and the vocabulary: the word lists the pages offer, from the core's declarations."""
+
 from __future__ import annotations
 
 from fastapi import APIRouter
@@ -8,6 +10,7 @@ from app.core.rolling.design import PRESET_DESCRIPTIONS as ROLLING_DESCRIPTIONS
 from app.core.rolling.design import PRESETS as ROLLING_PRESETS
 from app.core.rolling.design import RollingDesign
 from app.core.tracked.params import PRESET_DESCRIPTIONS, PRESETS, TrackedParams
+from app.core.vocabulary import Vocabulary, vocabulary
 
 router = APIRouter(tags=["presets"], route_class=StudioRoute)
 
@@ -42,3 +45,11 @@ def list_presets() -> Presets:
             for name, design in ROLLING_PRESETS.items()
         ],
     )
+
+
+@router.get("/vocabulary", response_model=Vocabulary, tags=["vocabulary"])
+def get_vocabulary() -> Vocabulary:
+    """The word lists the pages offer (families and what each offers, presets, drives, load
+    cases, surfaces, orientations, servos, export formats, analyses), from the core's
+    declarations: a page never keeps its own copy."""
+    return vocabulary()

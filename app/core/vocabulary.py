@@ -1,0 +1,114 @@
+"""The studio's word lists, built from the core's declarations (``GET /api/vocabulary``).
+
+The pages offer families, presets, drive names, load cases, surfaces, pipe orientations,
+servos, export formats and analyses; each list is read here from the one place the core
+declares it (a ``Literal``, a catalogue dict, the design variants, the sweep analyses), so a
+word added in the core reaches every page without a second copy in JavaScript.
+
+What a family offers says which panels a page shows for it: positioning ``drives`` and
+robot ``export_formats`` are the tracked robot's (empty for the rolling quadrupeds).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import get_args
+
+from pydantic import BaseModel, Field
+
+from app.core.designs import DESIGN_CLASSES, FAMILIES, Family, default_preset, presets_of
+from app.core.scene import SCENE_CONTENTS
+from app.core.tracked import drives, export, pipes, servos
+from app.core.tracked.design import DriveSetup
+from app.core.tracked.mechanism import JOINT_NAMES
+
+
+class Term(BaseModel):
+    """One word of a list: its value and what it means."""
+
+    name: str
+    description: str = ""
+
+
+class ServoTerm(Term):
+    rated_torque: float = Field(description="Rated torque at the default rated fraction (N·m).")
+    stall_torque: float = Field(description="Stall torque (N·m).")
+
+
+class AnalysisTerm(Term):
+    families: list[Family] = Field(description="Families the analysis runs for.")
+
+
+class FamilyTerm(Term):
+    """A robot family and what the studio offers for it."""
+
+    title: str = Field(description="What the family's robot is (page taglines).")
+    robot_field: str = Field(description="The design field holding the family's model.")
+    default_preset: str
+    presets: list[Term]
+    analyses: list[str] = Field(description="Sweep analyses of the family.")
+    drives: list[str] = Field(description="Positioning drives (the drives panel); may be empty.")
+    export_formats: list[str] = Field(description="Robot file formats; may be empty.")
+    scene: str = Field(description="What the design's scene file (GLB) holds.")
+
+
+class Vocabulary(BaseModel):
+    families: list[FamilyTerm]
+    drives: list[str] = Field(description="The tracked robot's six positioning drives.")
+    load_cases: list[Term] = Field(description="Load cases of a design's drive set-up.")
+    surfaces: list[Term] = Field(description="Pipe wall surfaces (traction).")
+    orientations: list[str] = Field(description="Pipe axis orientations.")
+    servos: list[ServoTerm] = Field(description="Servo catalogue of the positioning drives.")
+    export_formats: list[str] = Field(description="Robot file formats of the tracked robot.")
+    analyses: list[AnalysisTerm] = Field(description="Sweep analyses.")
+
+
+def _analyses() -> list[AnalysisTerm]:
+    from app.core.sweeps.analyses import ANALYSES
+
+    return [
+        AnalysisTerm(name=a.name, description=a.description, families=list(a.families))
+        for a in ANALYSES.values()
+    ]
+
+
+def _family(family: Family, analyses: list[AnalysisTerm]) -> FamilyTerm:
+    cls = DESIGN_CLASSES[family]
+    tracked = family == "tracked"
+    return FamilyTerm(
+        name=family,
+        title=cls.TITLE,
+        description=(cls.__doc__ or "").strip().splitlines()[0],
+        robot_field=cls.ROBOT_FIELD,
+        default_preset=default_preset(family),
+        presets=[Term(name=n, description=d) for n, d in presets_of(family).items()],
+        analyses=[a.name for a in analyses if family in a.families],
+        drives=list(JOINT_NAMES) if tracked else [],
+        export_formats=list(export.FORMATS) if tracked else [],
+        scene=SCENE_CONTENTS[family],
+    )
+
+
+@lru_cache(maxsize=1)
+def vocabulary() -> Vocabulary:
+    """Every word list of the pages (built once: the declarations do not change at run time)."""
+    analyses = _analyses()
+    load_cases = get_args(DriveSetup.model_fields["load_case"].annotation)
+    return Vocabulary(
+        families=[_family(f, analyses) for f in FAMILIES],
+        drives=list(JOINT_NAMES),
+        load_cases=[Term(name=c, description=drives.LOAD_CASES[c]) for c in load_cases],
+        surfaces=[Term(name=n, description=d) for n, d in pipes.SURFACES.items()],
+        orientations=list(get_args(pipes.Orientation)),
+        servos=[
+            ServoTerm(
+                name=s.key,
+                description=s.name,
+                rated_torque=s.rated_torque,
+                stall_torque=s.stall_torque,
+            )
+            for s in servos.SERVOS.values()
+        ],
+        export_formats=list(export.FORMATS),
+        analyses=analyses,
+    )
