@@ -1,8 +1,11 @@
 // Studio page header: download the design file and the 3D scene (GLB), fork the design, list
 // revisions and restore one, open the Sweeps page on this design.
 // Edits themselves autosave from the 3D viewer (its panel shows "Saved · revision N").
-"use strict";
-// $, el and api: common.js
+// The family's own panels load only for a design of that family: the positioning drives
+// and robot exports ("Drives & export", drives.js) for a family whose vocabulary entry has
+// drives (the tracked robot), nothing of it on a rolling quadruped.
+import { $, api, el, embeddedVocabulary } from "./common.js";
+import { mountDrivesPanel } from "./drives.js";
 
 const designId = document.body.dataset.designId;
 
@@ -13,7 +16,7 @@ function showError(message) {
   if (message) $("#revisions").hidden = false;
 }
 
-function reloadViewer() {
+export function reloadViewer() {
   // The viewer's session is rebuilt from the store on reconnect.
   const frame = $("#viewer");
   if (frame) frame.src = frame.src;
@@ -139,19 +142,25 @@ async function loadRevisions(offset = 0) {
   }
 }
 
-// The scene download's tooltip says what the GLB holds for the design's family.
-const SCENE_CONTENTS = {
-  tracked: "the robot at its joints in its pipe",
-  sqr: "the shell halves, the legs and their mass centre",
-  cqr: "the shell halves, the legs and their mass centre",
-};
-api(`/api/designs/${encodeURIComponent(designId)}`)
-  .then((d) => {
-    const what = SCENE_CONTENTS[d.family];
-    if (what) $("#download-scene").title = `Download the 3D scene as a GLB file: ${what}`;
-  })
-  .catch(() => {}); // the link works without its tooltip
+// The tagline names the design's family, the scene download says what the GLB holds, and
+// the family's panels are added (the page template is shared by all families; the server
+// gives it the family and the vocabulary).
+function setUpFamily() {
+  const vocab = embeddedVocabulary();
+  const family = vocab && vocab.families.find((f) => f.name === document.body.dataset.family);
+  if (!family) throw new Error(`unknown family ${document.body.dataset.family}`);
+  $("#tagline").textContent = family.title;
+  $("#download-scene").title = `Download the 3D scene as a GLB file: ${family.scene}`;
+  if (family.drives.length || family.export_formats.length) {
+    mountDrivesPanel({ designId, vocab, family, nav: $("nav.design-actions"), reloadViewer });
+  }
+}
 
+try {
+  setUpFamily();
+} catch (err) {
+  showError(`Could not set up the page for the design's family: ${err.message}`);
+}
 
 $("#fork").addEventListener("click", (e) => fork(e.currentTarget));
 $("#rename").addEventListener("click", (e) => rename(e.currentTarget));

@@ -28,7 +28,8 @@ from starlette.requests import HTTPConnection
 from starlette.websockets import WebSocketDisconnect, WebSocketState
 
 from app.api.paths import STATIC_DIR
-from app.core.designs import DesignNotFound
+from app.api.routes.pages import vocabulary_json
+from app.core.designs import Design, DesignNotFound
 from app.viewer.routing import is_valid_design_id, upstream_path, viewer_page_path
 
 log = logging.getLogger(__name__)
@@ -55,19 +56,24 @@ def _not_found(message: str, status: int = 404) -> HTMLResponse:
     return HTMLResponse(page, status_code=status)
 
 
-def _design_name(request: HTTPConnection, design_id: str) -> str | None:
+def _design(request: HTTPConnection, design_id: str) -> Design | None:
     if not is_valid_design_id(design_id):
         return None
     try:
-        return request.app.state.designs.get(design_id).name
+        return request.app.state.designs.get(design_id)
     except DesignNotFound:
         return None
 
 
+def _design_name(request: HTTPConnection, design_id: str) -> str | None:
+    design = _design(request, design_id)
+    return None if design is None else design.name
+
+
 @router.get("/studio/{design_id}", response_class=HTMLResponse)
 def studio_page(design_id: str, request: Request) -> Response:
-    name = _design_name(request, design_id)
-    if name is None:
+    design = _design(request, design_id)
+    if design is None:
         return _not_found("There is no design with this id. It may have been deleted.")
     viewer = getattr(request.app.state, "viewer", None)
     if viewer is None:
@@ -77,7 +83,9 @@ def studio_page(design_id: str, request: Request) -> Response:
         body = f'<iframe id="viewer" title="3D studio" src="{src}"></iframe>'
     page = (
         _template("studio.html")
-        .replace("{{DESIGN_NAME}}", html.escape(name))
+        .replace("{{DESIGN_NAME}}", html.escape(design.name))
+        .replace("{{FAMILY}}", design.family)
+        .replace("{{VOCABULARY}}", vocabulary_json())
         .replace("{{DESIGN_ID}}", html.escape(design_id, quote=True))
         .replace("{{VIEWER}}", body)
     )
