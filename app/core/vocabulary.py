@@ -18,6 +18,7 @@ from pydantic import BaseModel, Field
 
 from app.core.designs import DESIGN_CLASSES, FAMILIES, Family, default_preset, presets_of
 from app.core.scene import SCENE_CONTENTS
+from app.core.sweeps.spec import Sampling
 from app.core.tracked import drives, export, pipes, servos
 from app.core.tracked.design import DriveSetup
 from app.core.tracked.mechanism import JOINT_NAMES
@@ -61,6 +62,14 @@ class Vocabulary(BaseModel):
     servos: list[ServoTerm] = Field(description="Servo catalogue of the positioning drives.")
     export_formats: list[str] = Field(description="Robot file formats of the tracked robot.")
     analyses: list[AnalysisTerm] = Field(description="Sweep analyses.")
+    samplings: list[Term] = Field(description="How a sweep draws its points.")
+
+
+SAMPLINGS = {  # what each of the sweep spec's samplings does (the words: ``Sampling``)
+    "grid": "Every combination of the parameters' grids or values.",
+    "random": "n points drawn uniformly in the parameters' ranges (seed: reproducible).",
+    "lhs": "n points of a Latin hypercube over the ranges (seed: reproducible).",
+}
 
 
 def _analyses() -> list[AnalysisTerm]:
@@ -111,4 +120,5 @@ def vocabulary() -> Vocabulary:
         ],
         export_formats=list(export.FORMATS),
         analyses=analyses,
+        samplings=[Term(name=n, description=SAMPLINGS.get(n, "")) for n in get_args(Sampling)],
     )

@@ -1,7 +1,7 @@
 // Landing page: presets of the tracked robot and of the rolling quadrupeds, "Open in studio",
 // the list of stored designs (open, download), and the import of a design file.
-"use strict";
-// $, el and api: common.js
+// Families, their titles and presets: the vocabulary (GET /api/vocabulary).
+import { $, api, el, vocabulary } from "./common.js";
 
 function showError(message) {
   const box = $("#error");
@@ -9,20 +9,14 @@ function showError(message) {
   box.hidden = !message;
 }
 
-// Rolling presets the API accepts, used when GET /api/presets does not list them.
-const ROLLING_PRESETS = [
-  { name: "sqr-default", family: "sqr", description: "Legged spherical robot, closed, all hips 30° forward." },
-  { name: "sqr-prototype", family: "sqr", description: "The prototype of Fig. 4: four pendulums with end weights." },
-  { name: "cqr-default", family: "cqr", description: "Legged cylindrical robot (two hemi-cylinders), closed." },
-];
-const FAMILY_LABELS = { tracked: "Tracked robot", sqr: "SQR", cqr: "CQR" };
-
+// family name → its title (the vocabulary's), for a new design's default name
+const familyTitles = {};
 async function openInStudio(preset, button, family = "tracked") {
   showError("");
   button.disabled = true;
   const field = family === "tracked" ? "#design-name" : "#rolling-design-name";
   const typed = $(field).value.trim();
-  const name = typed || `${FAMILY_LABELS[family] || family} (${preset})`;
+  const name = typed || `${familyTitles[family] || family} (${preset})`;
   try {
     const design = await api("/api/designs", {
       method: "POST",
@@ -46,24 +40,23 @@ function presetItem(preset, family) {
   );
 }
 
-function rollingFamily(preset) {
-  if (preset.design && preset.design.family) return preset.design.family;
-  if (preset.family) return preset.family;
-  return preset.name.startsWith("cqr") ? "cqr" : "sqr";
-}
-
+// The presets of each family, in the card of its robot (the tracked robot, the rolling
+// quadrupeds); the family filter offers the vocabulary's families.
 async function loadPresets() {
   const list = $("#presets");
   const rolling = $("#rolling-presets");
-  let data = null;
   try {
-    data = await api("/api/presets");
-    list.replaceChildren(...data.tracked.map((preset) => presetItem(preset, "tracked")));
+    const vocab = await vocabulary();
+    for (const f of vocab.families) familyTitles[f.name] = f.title;
+    $("#design-family").append(...vocab.families.map((f) => el("option", { value: f.name, title: f.title }, f.name)));
+    const items = (family) => family.presets.map((preset) => presetItem(preset, family.name));
+    list.replaceChildren(...vocab.families.filter((f) => f.robot_field === "tracked").flatMap(items));
+    rolling.replaceChildren(...vocab.families.filter((f) => f.robot_field === "rolling").flatMap(items));
   } catch (err) {
-    list.replaceChildren(el("li", { class: "error" }, `Could not load the presets: ${err.message}`));
+    const failed = () => el("li", { class: "error" }, `Could not load the presets: ${err.message}`);
+    list.replaceChildren(failed());
+    rolling.replaceChildren(failed());
   }
-  const listed = data && Array.isArray(data.rolling) && data.rolling.length ? data.rolling : ROLLING_PRESETS;
-  rolling.replaceChildren(...listed.map((preset) => presetItem(preset, rollingFamily(preset))));
 }
 
 const PAGE_SIZE = 50;

@@ -29,6 +29,7 @@ def test_the_word_lists_are_the_ones_the_api_accepts(vocab, schemas):
     assert [c["name"] for c in vocab["load_cases"]] == _enum(schemas, "DriveSetup", "load_case")
     assert [s["name"] for s in vocab["surfaces"]] == _enum(schemas, "Pipe", "surface")
     assert vocab["orientations"] == _enum(schemas, "Pipe", "orientation")
+    assert [s["name"] for s in vocab["samplings"]] == _enum(schemas, "SweepSpec", "sampling")
     joints = schemas["components"]["schemas"]["Joints"]["properties"]
     assert vocab["drives"] == list(joints)
     export = schemas["paths"]["/api/tracked/export/{fmt}"]["post"]["parameters"][0]["schema"]
