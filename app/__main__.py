@@ -43,6 +43,14 @@ def serve(host: str | None, port: int | None) -> None:
 
     get_settings.cache_clear()
     settings = get_settings()
+    if settings.dask_scheduler:
+        from app.core.sweeps.cluster import SchedulerUnreachable, check_scheduler
+
+        try:
+            check_scheduler(settings.dask_scheduler)
+        except SchedulerUnreachable as exc:
+            print(f"error: {exc}", file=sys.stderr, flush=True)
+            sys.exit(2)
     shown = "127.0.0.1" if settings.host in ("0.0.0.0", "::") else settings.host
     print(f"Locomotion Studio {__version__}: http://{shown}:{settings.port}/", flush=True)
     # One worker only: each worker would start its own viser server.
