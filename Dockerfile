@@ -1,8 +1,11 @@
 # The same steps as `make run`: a venv, an editable install of the project, `python -m app`.
 FROM python:3.11-slim
 
+# Bound to 0.0.0.0: `docker run -e STUDIO_TOKEN=...` is required (the studio refuses to start
+# without it and prints the login link). Any Host name is answered: the token guards the port.
 ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 \
-    STUDIO_DATA_DIR=/home/studio/data
+    STUDIO_DATA_DIR=/home/studio/data \
+    STUDIO_TRUSTED_HOSTS='["*"]'
 
 RUN useradd --create-home --uid 1000 studio
 WORKDIR /home/studio/app

@@ -10,6 +10,7 @@ relays it under ``/viewer`` so that browsers need only the one port.
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import os
 import sys
 
@@ -30,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def serve(host: str | None, port: int | None) -> None:
+def serve(host: str | None, port: int | None) -> int:
     import uvicorn
 
     # Settings are read from the environment by everything else: route CLI flags through it.
@@ -39,10 +40,19 @@ def serve(host: str | None, port: int | None) -> None:
     if port is not None:
         os.environ["STUDIO_PORT"] = str(port)
 
+    from app.api.limits import server_limits
+    from app.api.security import login_url
     from app.core.config import get_settings
 
     get_settings.cache_clear()
     settings = get_settings()
+    if settings.token is None and not is_loopback(settings.host):
+        print(
+            f"error: binding {settings.host} (not a loopback address) needs STUDIO_TOKEN: "
+            "set it to a long random string, e.g. STUDIO_TOKEN=$(openssl rand -hex 24)",
+            file=sys.stderr,
+        )
+        return 2
     if settings.dask_scheduler:
         from app.core.sweeps.cluster import SchedulerUnreachable, check_scheduler
 
@@ -52,7 +62,11 @@ def serve(host: str | None, port: int | None) -> None:
             print(f"error: {exc}", file=sys.stderr, flush=True)
             sys.exit(2)
     shown = "127.0.0.1" if settings.host in ("0.0.0.0", "::") else settings.host
-    print(f"Locomotion Studio {__version__}: http://{shown}:{settings.port}/", flush=True)
+    base = f"http://{shown}:{settings.port}/"
+    print(f"Locomotion Studio {__version__}: {base}", flush=True)
+    login = login_url(base, settings)
+    if login is not None:
+        print(f"Log a browser in with: {login}", flush=True)
     # One worker only: each worker would start its own viser server.
     uvicorn.run(
         "app.api.main:create_app",
@@ -61,8 +75,19 @@ def serve(host: str | None, port: int | None) -> None:
         port=settings.port,
         workers=1,
         log_level="info",
-        ws_max_size=64 * 1024 * 1024,
+        **server_limits(settings),
     )
+    return 0
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` (a bind address) is reachable from this machine only."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,8 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.port is not None and not 0 < args.port < 65536:
             print("error: --port must be between 1 and 65535", file=sys.stderr)
             return 2
-        serve(args.host, args.port)
-        return 0
+        return serve(args.host, args.port)
     from app.cli import run
 
     return run(args)

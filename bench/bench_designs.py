@@ -95,7 +95,9 @@ def bench_http(data_dir: Path) -> None:
     from app.core.config import Settings
 
     print("== HTTP (TestClient, SQLite)")
-    with TestClient(create_app(Settings(viewer_enabled=False, data_dir=data_dir))) as client:
+    with TestClient(
+        create_app(Settings(viewer_enabled=False, data_dir=data_dir)), base_url="http://127.0.0.1"
+    ) as client:
         d = client.post("/api/designs", json={"name": "http bench"}).json()
         state = {"rev": d["revision"]}
 

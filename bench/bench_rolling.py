@@ -67,7 +67,7 @@ def _client():
     from app.api.main import create_app
     from app.core.config import Settings
 
-    return TestClient(create_app(Settings(viewer_enabled=False)))
+    return TestClient(create_app(Settings(viewer_enabled=False)), base_url="http://127.0.0.1")
 
 
 def bench_analyze(client) -> None:

@@ -109,7 +109,7 @@ def bench_api() -> None:
 
         from app.api.main import create_app
 
-        client = TestClient(create_app())
+        client = TestClient(create_app(), base_url="http://127.0.0.1")
     except Exception as exc:  # the API is optional for this benchmark
         print(f"  API not available: {type(exc).__name__}: {exc}")
         return

@@ -5,6 +5,9 @@ PostgreSQL (a fresh database in a throwaway cluster started once per session, se
 ``tests/support/postgres.py``). Without PostgreSQL's binaries or the psycopg driver the
 PostgreSQL cases are skipped with the reason - or fail with it when
 ``STUDIO_REQUIRE_POSTGRES=1`` (what ``make test`` sets after installing them).
+
+Starlette's TestClient sends ``Host: testserver``: the tests trust that name besides the
+studio's defaults (the live servers of tests/viewer and tests/browser use 127.0.0.1).
 """
 
 from __future__ import annotations
@@ -12,6 +15,8 @@ from __future__ import annotations
 import os
 
 import pytest
+
+os.environ.setdefault("STUDIO_TRUSTED_HOSTS", '["localhost", "127.0.0.1", "::1", "testserver"]')
 
 BACKENDS = ["sqlite", "postgresql"]
 

@@ -29,6 +29,7 @@ from app.api.routes import (
     validation,
     viewer,
 )
+from app.api.security import EdgeGuard
 from app.core.config import Settings, get_settings
 from app.core.designs import DesignRepository
 
@@ -84,6 +85,7 @@ def create_app(
     app.state.viewer = None
     app.state.heavy = make_pool(settings)
     app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
+    app.add_middleware(EdgeGuard, settings=settings)  # added last: runs first
     install_error_handlers(app)
     install_heavy_handlers(app)
     install_docs(app)

@@ -11,7 +11,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, SecretStr
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -130,6 +130,41 @@ class Settings(BaseSettings):
         le=36500,
         description="Finished sweeps older than this many days are deleted with their results "
         "(0: kept until deleted).",
+    )
+
+    # The edge: who may talk to the server, and how much one client may hold.
+    trusted_hosts: list[str] = Field(
+        ["localhost", "127.0.0.1", "::1"],
+        description="Host names the server answers to (the Host header, without port; `*` = "
+        "any). Keeps a web page whose own name resolves to this machine (DNS rebinding) out. "
+        "JSON list in the environment: STUDIO_TRUSTED_HOSTS='[\"studio.lan\"]'.",
+    )
+    allowed_origins: list[str] = Field(
+        [],
+        description="Origins besides the server's own (e.g. `http://localhost:3000`) whose "
+        "pages may send state-changing requests and open the viewer.",
+    )
+    token: SecretStr | None = Field(
+        None,
+        description="Access token (STUDIO_TOKEN): when set, every request but the health "
+        "check needs `Authorization: Bearer <token>` or the cookie set by the login link "
+        "`/login?token=<token>` that the server prints. Required when `host` is not a "
+        "loopback address.",
+    )
+    max_connections: int = Field(
+        512, ge=1, description="Most open HTTP and websocket connections (503 beyond)."
+    )
+    max_viewer_connections: int = Field(
+        64, ge=1, description="Most open viewer websockets (closed with 1013 beyond)."
+    )
+    large_body_bytes: int = Field(
+        256 * 1024,
+        ge=1024,
+        description="A request body above this size is 'large': only `max_large_bodies` are "
+        "read and handled at once, so concurrent big uploads cannot drive the memory up.",
+    )
+    max_large_bodies: int = Field(
+        2, ge=1, description="Large request bodies handled at once (503 + Retry-After beyond)."
     )
 
     def resolved_sweeps_dir(self) -> Path:
