@@ -49,8 +49,8 @@ def test_serve_one_port(tmp_path):
                 time.sleep(0.2)
         with urllib.request.urlopen(base + "/", timeout=5) as r:
             assert r.status == 200 and b"<html" in r.read().lower()
-        with urllib.request.urlopen(base + "/viewer/", timeout=5) as r:
-            assert r.status == 200 and b"<html" in r.read().lower()
+        with urllib.request.urlopen(base + "/viewer/", timeout=5) as r:  # no design: home
+            assert r.status == 200 and r.url == base + "/"
     finally:
         proc.terminate()
         try:

@@ -77,6 +77,7 @@ def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterat
     ``settings`` say otherwise) until the ``with`` block ends."""
     import uvicorn
 
+    from app.api.limits import server_limits
     from app.api.main import create_app  # the app imports the viewer: not at module level
 
     port = free_port()
@@ -90,7 +91,7 @@ def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterat
         host="127.0.0.1",
         port=port,
         log_level="warning",
-        ws_max_size=64 * 1024 * 1024,
+        **server_limits(settings),
         lifespan="on",
     )
     server = uvicorn.Server(config)

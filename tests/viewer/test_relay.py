@@ -75,15 +75,12 @@ def test_upstream_path_is_what_viser_sees(live):
     wait_for(lambda: live.viewer.sessions() == {}, what="session released")
 
 
-def test_bare_viewer_asks_for_a_design(live):
-    status, body = live.request("GET", "/viewer/")
-    assert status == 200 and body.startswith("<!doctype html>")
-    before = set(live.viewer.sessions())  # an earlier test's session may still be closing
-    browser = FakeBrowser(f"ws://127.0.0.1:{live.port}/viewer")
-    try:
-        new = wait_for(lambda: set(live.viewer.sessions()) - before, what="session")
-        session = live.viewer.session(next(iter(new)))
-        assert session.built.wait(10)
-        assert session.design_id is None and "No design selected" in session._message.content
-    finally:
-        browser.close()
+def test_bare_viewer_sends_the_browser_to_the_start_page(live):
+    # A viewer session costs memory: none is opened without a stored design.
+    status, body = live.request("GET", "/viewer/")  # the redirect is followed
+    assert status == 200 and "Rolling quadrupeds" in body
+    before = set(live.viewer.sessions())
+    with pytest.raises(InvalidStatus) as refused:  # closed before accept: HTTP 403
+        connect(f"ws://127.0.0.1:{live.port}/viewer", subprotocols=[PROTOCOL])
+    assert refused.value.response.status_code == 403
+    assert set(live.viewer.sessions()) <= before

@@ -1,12 +1,17 @@
 """The 3D viewer on the API's port: viser's client, the websocket relay, the studio page.
 
 * ``GET /viewer/{design_id}/`` - viser's bundled client (one self-contained HTML file);
-  ``GET /viewer/`` serves it without a design (its session points to the start page).
+  ``GET /viewer/`` (no design) sends the browser to the start page.
 * ``WS /viewer/{design_id}`` - where that client connects (its page URL without the trailing
   slash). The relay opens ``ws://127.0.0.1:VISER_PORT/design/{design_id}`` with the client's
   ``viser-v…`` subprotocol and copies frames both ways until either side closes, then closes
   the other. The upstream path tells the viewer which design this browser shows (see
-  ``app.viewer.routing``).
+  ``app.viewer.routing``). A socket without a stored design is refused (4404), so that
+  every viewer session costs memory only for a design that exists.
+* Bounds: a browser's frame over :data:`~app.api.limits.MAX_VIEWER_FRAME_BYTES` closes the
+  socket (1009; the server refuses it while reading, the relay checks again), and at most
+  ``Settings.max_viewer_connections`` relays are open at once (1013 beyond). The Origin of
+  the socket is checked by :mod:`app.api.security`.
 * ``GET /studio/{design_id}`` - the studio page: a header with the design's name and a link
   home, and the viewer (an iframe on ``/viewer/{design_id}/``) filling the rest.
 """
@@ -17,16 +22,19 @@ import asyncio
 import contextlib
 import html
 import logging
+from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import viser
 import websockets
 from fastapi import APIRouter, Request, WebSocket
-from fastapi.responses import HTMLResponse, Response
+from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from starlette.requests import HTTPConnection
 from starlette.websockets import WebSocketDisconnect, WebSocketState
 
+from app.api.limits import MAX_VIEWER_FRAME_BYTES
 from app.api.paths import STATIC_DIR
 from app.api.routes.pages import vocabulary_json
 from app.core.designs import Design, DesignNotFound
@@ -100,9 +108,9 @@ def _client_page(request: Request) -> Response:
 
 @router.get("/viewer/")
 @router.get("/viewer")
-def viewer_without_design(request: Request) -> Response:
-    """The bare viewer: it connects, and its session says to open a design first."""
-    return _client_page(request)
+def viewer_without_design() -> Response:
+    """No design, no viewer: the start page lists the designs to open."""
+    return RedirectResponse("/", status_code=303)
 
 
 @router.get("/viewer/{design_id}/")
@@ -115,7 +123,7 @@ def viewer_client(design_id: str, request: Request) -> Response:
 
 @router.websocket("/viewer")
 async def viewer_socket_without_design(websocket: WebSocket) -> None:
-    await _open_relay(websocket, "/")
+    await websocket.close(code=4404, reason="open a design first")
 
 
 @router.websocket("/viewer/{design_id}")
@@ -126,11 +134,44 @@ async def viewer_socket(websocket: WebSocket, design_id: str) -> None:
     await _open_relay(websocket, upstream_path(design_id))
 
 
+class RelaySlots:
+    """How many relays are open; a new one beyond ``limit`` is refused."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.open = 0
+
+    @contextlib.contextmanager
+    def hold(self) -> Iterator[None]:
+        self.open += 1
+        try:
+            yield
+        finally:
+            self.open -= 1
+
+
+def _slots(websocket: WebSocket) -> RelaySlots:
+    state = websocket.app.state
+    slots = getattr(state, "viewer_relays", None)
+    if slots is None:
+        slots = state.viewer_relays = RelaySlots(state.settings.max_viewer_connections)
+    return slots
+
+
 async def _open_relay(websocket: WebSocket, path: str) -> None:
     viewer = getattr(websocket.app.state, "viewer", None)
     if viewer is None or not viewer.running:
         await websocket.close(code=1013, reason="viewer not running")
         return
+    slots = _slots(websocket)
+    if slots.open >= slots.limit:
+        await websocket.close(code=1013, reason="too many viewers open; try again later")
+        return
+    with slots.hold():
+        await _connect_and_relay(websocket, viewer, path)
+
+
+async def _connect_and_relay(websocket: WebSocket, viewer: Any, path: str) -> None:
     offered = websocket.scope.get("subprotocols") or []
     protocols = [p for p in offered if p.startswith("viser-v")]
     uri = f"ws://127.0.0.1:{viewer.port}{path}"
@@ -159,8 +200,13 @@ async def _relay(websocket: WebSocket, upstream: websockets.ClientConnection) ->
             data = message.get("bytes")
             if data is None:
                 data = message.get("text")
-            if data is not None:
-                await upstream.send(data)
+            if data is None:
+                continue
+            size = len(data) if isinstance(data, bytes) else len(data.encode())
+            if size > MAX_VIEWER_FRAME_BYTES:
+                await websocket.close(code=1009, reason="message too big")
+                return
+            await upstream.send(data)
 
     async def viewer_to_browser() -> None:
         async for data in upstream:
