@@ -11,7 +11,8 @@ from app.core.tracked.environment import Environment
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipes import Pipe, Surface
-from app.core.tracked.servos import DEFAULT_SERVO, SERVOS
+from app.core.tracked.servos import DEFAULT_SERVO, MIN_RATED_FRACTION, SERVOS
+from app.core.tracked.traction import MIN_MU, MIN_SPROCKET_TORQUE
 
 _MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
 _SERVO = Field(
@@ -19,7 +20,7 @@ _SERVO = Field(
 )
 _FRACTION = Field(
     None,
-    gt=0,
+    ge=MIN_RATED_FRACTION,
     le=1,
     allow_inf_nan=False,
     description="Rated torque as a fraction of the stall torque (default: the studio's 0.5).",
@@ -88,7 +89,7 @@ class TractionRequest(_Request):
         None, description="Wall surface preset; omitted (and no mu): the pipe's surface."
     )
     mu: float | None = Field(
-        None, gt=0, le=5, allow_inf_nan=False, description="Friction coefficient (wins)."
+        None, ge=MIN_MU, le=5, allow_inf_nan=False, description="Friction coefficient (wins)."
     )
     safety_factor: float = Field(
         1.5, ge=1, le=10, allow_inf_nan=False, description="Multiplies the loads."
@@ -100,7 +101,11 @@ class TractionRequest(_Request):
     servo: str = _SERVO
     rated_fraction: float | None = _FRACTION
     sprocket_torque_limit: float | None = Field(
-        None, gt=0, le=1000, allow_inf_nan=False, description="Track motor torque (N·m)."
+        None,
+        ge=MIN_SPROCKET_TORQUE,
+        le=1000,
+        allow_inf_nan=False,
+        description="Track motor torque (N·m).",
     )
     mode: Literal["auto", "resting", "pressing"] = "auto"
 

@@ -22,7 +22,7 @@ from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, l
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
-from app.core.tracked.servos import DEFAULT_SERVO, RATED_FRACTION, SERVOS
+from app.core.tracked.servos import DEFAULT_SERVO, MIN_RATED_FRACTION, RATED_FRACTION, SERVOS
 from app.core.tracked.simulate import MIN_T_END
 from app.core.tracked.traction import DEFAULT_SAFETY_FACTOR
 
@@ -129,7 +129,7 @@ class DriveSetup(BaseModel):
     servo: str = Field(DEFAULT_SERVO, description="Servo of all six drives (catalog key).")
     rated_fraction: float = Field(
         RATED_FRACTION,
-        gt=0,
+        ge=MIN_RATED_FRACTION,
         le=1,
         allow_inf_nan=False,
         description="Rated torque as a fraction of stall torque (assumption).",

@@ -47,6 +47,10 @@ KGF_CM = 0.0980665
 RATED_FRACTION = 0.5
 """Studio assumption: continuous (rated) holding torque = this fraction of the stall torque."""
 
+MIN_RATED_FRACTION = 0.01
+"""Physical floor of ``rated_fraction``: a servo rated below 1 % of its stall torque is no
+rating (and 1 − peak/rated stays finite: a fraction of 5e-324 gave margins of −2.5e306 or −∞)."""
+
 
 @dataclass(frozen=True)
 class Servo:
@@ -169,10 +173,11 @@ def rate_drives(
     peaks = np.abs(np.asarray(peaks, dtype=float).reshape(6))
     default = _servo(servo)
     if rated_fraction is not None and not (
-        math.isfinite(rated_fraction) and 0 < rated_fraction <= 1
+        math.isfinite(rated_fraction) and MIN_RATED_FRACTION <= rated_fraction <= 1
     ):
         raise FieldError(
-            ("rated_fraction",), f"rated_fraction: {rated_fraction} must be within (0, 1]"
+            ("rated_fraction",),
+            f"rated_fraction: {rated_fraction} must be within [{MIN_RATED_FRACTION}, 1]",
         )
     for name in servos or {}:
         if name not in JOINT_NAMES:

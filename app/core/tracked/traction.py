@@ -99,11 +99,19 @@ DEFAULT_SAFETY_FACTOR = 1.5
 DEFAULT_CLIMB_SPEED = 0.05  # m/s; the steady torques do not depend on it (only its sign)
 
 
+MIN_MU = 0.01
+"""Physical floor of a given friction coefficient (PTFE on steel is ≈ 0.04): below it the
+press force a load needs (load / μ) is no longer a number a robot could make."""
+MIN_SPROCKET_TORQUE = 1e-3
+"""Physical floor of a track motor's torque limit (N·m): a motor of less drives nothing, and
+the pressing it would need overflows."""
+
+
 def friction_coefficient(surface: str | None = None, mu: float | None = None) -> tuple[float, str]:
     """μ and where it came from: a number wins, else the surface preset."""
     if mu is not None:
-        if not (math.isfinite(mu) and 0 < mu <= 5):
-            raise FieldError(("mu",), f"mu: {mu} must be within (0, 5]")
+        if not (math.isfinite(mu) and MIN_MU <= mu <= 5):
+            raise FieldError(("mu",), f"mu: {mu} must be within [{MIN_MU}, 5]")
         return float(mu), "given"
     if surface is None:
         raise FieldError(("surface",), "surface: give a surface preset or mu")
@@ -276,10 +284,11 @@ def _check_inputs(
             ("safety_factor",), f"safety_factor: {safety_factor} must be within [1, 10]"
         )
     if sprocket_torque_limit is not None and not (
-        math.isfinite(sprocket_torque_limit) and sprocket_torque_limit > 0
+        math.isfinite(sprocket_torque_limit) and sprocket_torque_limit >= MIN_SPROCKET_TORQUE
     ):
         raise FieldError(
-            ("sprocket_torque_limit",), "sprocket_torque_limit: must be a positive number (N·m)"
+            ("sprocket_torque_limit",),
+            f"sprocket_torque_limit: must be at least {MIN_SPROCKET_TORQUE} N·m (a number)",
         )
     if surface is not None and mu is not None:
         raise FieldError(("mu",), "mu: give either surface or mu, not both")
