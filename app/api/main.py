@@ -84,7 +84,12 @@ def create_app(
     app.state.designs = repository
     app.state.viewer = None
     app.state.heavy = make_pool(settings)
-    app.add_middleware(BodySizeLimitMiddleware, max_bytes=settings.max_request_bytes)
+    app.add_middleware(
+        BodySizeLimitMiddleware,
+        max_bytes=settings.max_request_bytes,
+        large_bytes=settings.large_body_bytes,
+        max_large=settings.max_large_bodies,
+    )
     app.add_middleware(EdgeGuard, settings=settings)  # added last: runs first
     install_error_handlers(app)
     install_heavy_handlers(app)
