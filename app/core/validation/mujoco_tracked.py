@@ -156,6 +156,16 @@ class PlanarTracks:
         C = self.constraint(beta)
         return C.T @ Mq @ C
 
+    def kinetic_energy(self, beta: float, ed) -> float:
+        """MuJoCo's own kinetic energy (``mj_energyVel``) at q̇ = C ė."""
+        mj, m, d = self.mj, self.m, self.d
+        m.opt.enableflags |= mj.mjtEnableBit.mjENBL_ENERGY
+        d.qpos[:] = 0.0
+        d.qpos[2] = beta
+        d.qvel[:] = self.constraint(beta) @ np.asarray(ed, float)
+        mj.mj_forward(m, d)
+        return float(d.energy[1])
+
     def sprocket_torques(self, beta, ed, edd) -> np.ndarray:
         """M_n (2,) for sprocket rates ``ed`` and accelerations ``edd`` at heading β, with
         the pull P_u acting at C against the heading."""

@@ -123,7 +123,7 @@ def mass() -> list[Row]:
     out = [
         _row(
             id="rolling/eq26-27/r_mc",
-            source="eqs 26, 27",
+            source="eqs 20, 21, 26, 27",
             quantity="distance r_mc of the legs' mass centre from the centre (sqr-default)",
             unit="m",
             paper=Value(label="eqs 26–27 as printed", value=float(np.linalg.norm(c.mean(0)))),
@@ -229,7 +229,7 @@ def rolling_acceleration() -> list[Row]:
             # eq. 33 (level) / eq. 36 driving moment over eq. 32's I (uphill), by hand
             paper = p.M * G * (p.r_paper * math.sin(th) - p.R1 * math.sin(gamma)) / p.I_paper
             studio = float(phi_ddot_rigorous(p, th_mj, gamma))
-            src = "eq. 33, Fig. 14" if gamma_deg == 0 else "eqs 33, 36 (uphill)"
+            src = "eqs 22–25, 33, Fig. 14" if gamma_deg == 0 else "eqs 33, 36, 37 (uphill)"
             rows.append(
                 _row(
                     id=f"rolling/eq33/phi_ddot/{gamma_deg:g}deg/{deg}",
@@ -303,7 +303,7 @@ def rolling_acceleration() -> list[Row]:
     rows.append(
         _row(
             id="rolling/eq33/phi_ddot/default",
-            source="eq. 33",
+            source="eqs 22–25, 33",
             quantity="initial rolling acceleration φ̈ at the design tilt θ_mc (sqr-default, legs locked)",
             unit="rad/s²",
             paper=Value(
@@ -362,7 +362,7 @@ def friction() -> list[Row]:
         rows.append(
             _row(
                 id=f"rolling/eq35/steady-tilt/{gamma_deg:g}deg",
-                source="eqs 19, 35 (36 uphill)",
+                source="eqs 19, 34, 35 (36 uphill)",
                 quantity=f"steady tilt of the legs rolling at ω = 2 rad/s with T_c = 0.01 N·m, γ_v = 0.05 N·m·s, {where} (sqr-prototype)",
                 unit="rad",
                 paper=Value(label="eq. 35 with φ̈ = 0", value=paper),
@@ -386,7 +386,7 @@ def friction() -> list[Row]:
         rows.append(
             _row(
                 id=f"rolling/eq35/steady-speed/{gamma_deg:g}deg",
-                source="eqs 19, 35",
+                source="eqs 19, 34, 35",
                 quantity=f"steady rolling speed at ω = 2 rad/s, {where} (sqr-prototype)",
                 unit="m/s",
                 paper=Value(label="v = ω R1 (rolling without slip)", value=w * d.shell.R1),
@@ -435,7 +435,7 @@ def slope() -> list[Row]:
         rows.append(
             _row(
                 id=f"rolling/{eq}/slope",
-                source="eq. 38" if eq == "eq38" else "eq. 39 (read as sin⁻¹(r_mc/R1))",
+                source="eqs 37, 38" if eq == "eq38" else "eq. 39 (read as sin⁻¹(r_mc/R1))",
                 quantity=f"steepest slope with the legs held at {label} (sqr-prototype)",
                 unit="rad",
                 paper=Value(label="eq. 38" if eq == "eq38" else "eq. 39", value=paper),
@@ -864,7 +864,7 @@ def cqr_leg_torque_rows() -> list[Row]:
     rows = [
         _row(
             id="rolling/eq18/static",
-            source="eq. 18",
+            source="eqs 2, 18",
             quantity=f"holding torque at rest, {leg}",
             unit="N·m",
             paper=Value(label="eq. 18 as printed", value=_eq18_by_hand(geo, rest)),
@@ -884,7 +884,7 @@ def cqr_leg_torque_rows() -> list[Row]:
         ),
         _row(
             id="rolling/eq18/moving",
-            source="eqs 14, 18",
+            source="eqs 1–14, 18",
             quantity=f"leg motor torque in straight rolling ({st_text}), {leg}",
             unit="N·m",
             paper=Value(label="eq. 18 as printed", value=_eq18_by_hand(geo, moving)),
@@ -904,7 +904,7 @@ def cqr_leg_torque_rows() -> list[Row]:
         ),
         _row(
             id="rolling/eq15/beta0",
-            source="eqs 15, 18",
+            source="eqs 15–18",
             quantity=f"eq. 15 at β = 0 minus eq. 18 ({st_text}), {leg}",
             unit="N·m",
             paper=Value(

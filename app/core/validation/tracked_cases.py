@@ -284,6 +284,28 @@ def forces() -> list[Row]:
                 doc=DOC_D,
             )
         )
+    # eq. 4.20's right side of the second equation prints + M_p r(1 − s2)/H (4.19: −)
+    k2 = p.r * (1 - p.s2)
+    rhs2 = rows[1].paper.value + 2 * p.M_p * k2 / p.H
+    rows.append(
+        _row(
+            id="tracked/eq4.20/rhs2",
+            source="eq. 4.20 (right side of the second equation)",
+            quantity="generalized force of the second equation without M_n (same state as eq. 4.19)",
+            unit="N·m",
+            paper=Value(label="eq. 4.20 as printed", value=rhs2),
+            studio=[
+                Value(label="consistent variant", value=float(cons[1])),
+                Value(label="published variant (4.19's sign)", value=float(publ[1]), role="other"),
+            ],
+            check=Value(label="virtual power", value=check[1]),
+            check_method="closed form: ∂P/∂ė_2 by central differences of the virtual power",
+            tol=1e-7,
+            differs_because="D4: eq. 4.20 prints + M_p r(1 − s2)/H where eq. 4.19 and the virtual "
+            "power of −M_p β̇ give −; and D5 (½ W_t2)",
+            doc=DOC_D,
+        )
+    )
     return rows
 
 
@@ -334,7 +356,7 @@ def equations_of_motion() -> list[Row]:
     rows = [
         _row(
             id="tracked/eq4.20/symmetry",
-            source="eq. 4.20",
+            source="eqs 4.16–4.18 (Maggi), 4.20",
             quantity=f"mass matrix asymmetry M₁₂ − M₂₁ ({data})",
             unit="kg·m²",
             paper=Value(label="eq. 4.20 as printed", value=float(printed[0, 1] - printed[1, 0])),
@@ -356,7 +378,7 @@ def equations_of_motion() -> list[Row]:
         ),
         _row(
             id="tracked/eq4.20/turn-inertia",
-            source="eq. 4.20 (eqs 4.14–4.15)",
+            source="eqs 4.14–4.17 (Maggi), 4.20",
             quantity=f"turn-in-place inertia per sprocket M₁₁ − M₁₂ = 2J(r(1 − s)/H)² + I_X ({data})",
             unit="kg·m²",
             paper=Value(label="eq. 4.20 as printed", value=float(printed[0, 0] - printed[0, 1])),
@@ -393,7 +415,61 @@ def equations_of_motion() -> list[Row]:
             missing=missing,
         ),
     ]
+    rows.append(_kinetic_energy_row(p))
     return rows
+
+
+def _kinetic_energy_row(p) -> Row:
+    """eq. 4.15 at a turning state: the print (offset H), the studio, MuJoCo's own energy."""
+    ed, beta = (3.0, 5.0), 0.4
+    v1, v2 = p.r * (1 - p.s1) * ed[0], p.r * (1 - p.s2) * ed[1]
+    V, bd = (v1 + v2) / 2, (v2 - v1) / p.H
+    xd, yd = V * math.sin(beta), V * math.cos(beta)  # γ = 0
+    hs, hc = bd * p.H * math.sin(beta), bd * p.H * math.cos(beta)
+    printed = (  # eq. 4.15 as printed
+        0.5 * p.m_R * (xd**2 + yd**2)
+        + 0.5 * p.I_R * bd**2
+        + 0.5 * p.m * ((xd - hs) ** 2 + (yd - hc) ** 2)
+        + 0.5 * p.I_X * ed[0] ** 2
+        + p.I_Z * bd**2
+        + 0.5 * p.m * ((xd + hs) ** 2 + (yd + hc) ** 2)
+        + 0.5 * p.I_X * ed[1] ** 2
+    )
+    have = engines.mujoco() is not None
+    mj = None
+    if have:
+        from .mujoco_tracked import PlanarTracks
+
+        mj = PlanarTracks(p).kinetic_energy(beta, ed)
+    e = np.array(ed)
+    return _row(
+        id="tracked/eq4.15/energy",
+        source="eqs 4.1–4.15",
+        quantity="kinetic energy of the robot turning (section-8 data, α̇ = (3, 5) rad/s, β = 0.4)",
+        unit="J",
+        paper=Value(label="eq. 4.15 as printed", value=printed),
+        studio=[
+            Value(
+                label="consistent variant",
+                value=float(TrackedModel(p).kinetic_energy(e, beta, 0.0)),
+            ),
+            Value(
+                label="published variant",
+                value=float(TrackedModel(p, variant="published").kinetic_energy(e, beta, 0.0)),
+                role="print",
+            ),
+        ],
+        check=Value(label="MuJoCo mj_energyVel", value=mj)
+        if mj is not None
+        else Value(label="MuJoCo", text="not installed"),
+        check_method=MJ_PLANAR.replace(
+            "mj_inverse along q̇ = C ė, projected by Cᵀ", "its kinetic energy at q̇ = C ė"
+        ),
+        tol=1e-8,
+        differs_because="D2: eqs 4.14–4.15 offset each track by H from C instead of H/2 (eqs 3.5–3.6)",
+        doc=DOC_D,
+        missing="" if have else engines.MUJOCO_MISSING,
+    )
 
 
 # ----------------------------------------------------------------- Fig. 11 (section 8)
@@ -521,7 +597,9 @@ def section_8_run() -> list[Row]:
             else Value(label="MuJoCo", text="not installed"),
             check_method=MJ_PLANAR + ", along the studio's profile",
             tol=1e-9,
-            doc="docs/derivations.md#discrepancies",
+            note="the same in both variants: the rectilinear run (s1 = s2, β = γ = 0, no "
+            "resistances) exercises only ½ P_u r(1 − s) + I_eff α̈, so it validates none of D1–D6 (D9)",
+            doc=DOC_D,
             missing=missing,
             plot=Plot(
                 title="Fig. 11e: drive sprocket torque of track 1",

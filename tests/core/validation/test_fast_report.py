@@ -53,6 +53,10 @@ def test_the_committed_report_covers_both_papers(committed):
         "3.4",
         "3.5",
         "3.6",
+        "4.1",
+        "4.15",
+        "4.16",
+        "4.17",
         "4.18",
         "4.19",
         "4.20",
@@ -64,6 +68,16 @@ def test_the_committed_report_covers_both_papers(committed):
         "HS-7950TH",
     ]
     rolling = [
+        "1",
+        "2",
+        "14",
+        "15",
+        "18",
+        "19",
+        "20",
+        "21",
+        "22",
+        "25",
         "26",
         "27",
         "28",
@@ -72,8 +86,10 @@ def test_the_committed_report_covers_both_papers(committed):
         "31",
         "32",
         "33",
+        "34",
         "35",
         "36",
+        "37",
         "38",
         "39",
         "Fig. 13a",
@@ -82,9 +98,6 @@ def test_the_committed_report_covers_both_papers(committed):
         "Fig. 14",
         "Fig. 15a",
         "Fig. 15b",
-        "15",
-        "18",
-        "14",
     ]
     for fam, wanted in (("tracked", tracked), ("rolling", rolling)):
         text = " | ".join(r.source for r in committed.rows if r.family == fam)
