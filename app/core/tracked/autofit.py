@@ -253,7 +253,7 @@ def search_resting(mech, pipe, *, margin, tol, angle_tol, max_wall_angle):
             step = np.concatenate([step, np.nan_to_num((h2 - l2) / (_N_FREE - 1))])
             order = np.argsort(stances)
             stances, best, free, step = stances[order], best[order], free[order], step[order]
-    for need in (margin, 0.0):
+    for need in dict.fromkeys((margin, 0.0)):  # margin 0: one pass, not the same twice
         idx = np.nonzero(best >= need)[0]
         if not len(idx):
             continue

@@ -12,7 +12,9 @@
 
 Limits are found by bisection (to 0.01 mm) on the auto-fit searches of :mod:`.autofit`, so
 "fits just above, no fit just below" holds for :func:`~.autofit.autofit` by construction.
-Bounded: at most 40 bisection steps per limit.  ``paper`` holds the paper's figures.
+The smallest pipe and duct are bracketed first by the zero of auto-fit's best slack (a
+single vectorized check a size) so that only a 0.4 mm bracket is bisected; the ranges scan
+11 sizes.  Bounded: at most 40 bisection steps per limit.  ``paper`` holds the paper's figures.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import numpy as np
 
 from app.core.errors import FieldError
 
-from .autofit import MAX_WALL_ANGLE, pose_family, search_resting
+from .autofit import MAX_WALL_ANGLE, max_slack, pose_family, search_resting
 from .fit import ANGLE_TOL, GAP_TOL, check_fit_batch
 from .mechanism import Mechanism
 from .pipes import Pipe
@@ -42,6 +44,9 @@ PAPER_ENVELOPE: dict[str, object] = {
 (Fig. 7c), vertical pipes Ø225-270 mm (Fig. 8a, b), parallel extension 230-270 mm (Fig. 8c, d)."""
 
 _RES = 1e-5  # m, bisection resolution
+_FALSI_STEPS = 8  # regula-falsi steps on the best slack that narrow a limit's bracket
+_GUESS = 2e-4  # m, half width of the bracket about the slack's zero
+_SCAN = 11  # sizes scanned for a range before its ends are bisected
 
 
 @dataclass(frozen=True)
@@ -106,15 +111,76 @@ def _resting_ok(mech: Mechanism, pipe: Pipe) -> bool:
     return found is not None
 
 
+def _slack(mech: Mechanism, pipe: Pipe) -> float:
+    return max_slack(mech, pipe, tol=GAP_TOL, angle_tol=ANGLE_TOL, max_wall_angle=MAX_WALL_ANGLE)[0]
+
+
 def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
+    """Smallest size with a resting pose: a scan of auto-fit's best slack (one vectorized
+    check a size, where a full search takes four), its zero by regula falsi, then the
+    bisection on auto-fit's own criterion between a verified infeasible and a verified
+    feasible size about it - so the answer is auto-fit's, however good the guess was."""
+    ok = lambda x: _resting_ok(mech, make(x))  # noqa: E731
     sizes = np.geomspace(lo, hi, 12)
-    ok = [_resting_ok(mech, make(s)) for s in sizes]
-    if not any(ok):
+    slack = {}  # the scan's first size with slack ≥ 0, by binary search over the scan
+    i, j = 0, len(sizes) - 1
+    for end in (i, j):
+        slack[end] = _slack(mech, make(float(sizes[end])))
+    if slack[i] >= 0:
+        return float(sizes[0]) if ok(float(sizes[0])) else _scan(ok, sizes)
+    if slack[j] < 0:
+        return _scan(ok, sizes)
+    while j - i > 1:
+        m = (i + j) // 2
+        slack[m] = _slack(mech, make(float(sizes[m])))
+        i, j = (m, j) if slack[m] < 0 else (i, m)
+    k = j
+    a, b = float(sizes[k - 1]), float(sizes[k])
+    guess = _slack_zero(lambda x: _slack(mech, make(x)), a, slack[k - 1], b, slack[k])
+    step = _GUESS
+    lo_g, hi_g = max(guess - step, a), min(guess + step, b)
+    for _ in range(8):  # widen until auto-fit's criterion brackets the limit
+        lo_ok, hi_ok = ok(lo_g), ok(hi_g)
+        if not lo_ok and hi_ok:
+            return _bisect(ok, lo_g, hi_g)
+        step *= 4
+        lo_g = max(lo_g - step, a) if lo_ok else lo_g
+        hi_g = min(hi_g + step, b) if not hi_ok else hi_g
+        if lo_ok and lo_g == a and ok(a):
+            break  # feasible at the scan's last infeasible-by-slack size: scan again
+    return _scan(ok, sizes)
+
+
+def _scan(ok, sizes: np.ndarray) -> float | None:
+    """The first size of the scan with ``ok``, bisected from the one before (the fall-back
+    when the slack does not bracket the limit)."""
+    good = [ok(float(x)) for x in sizes]
+    k = good.index(True) if any(good) else None
+    if k is None:
         return None
-    k = ok.index(True)
-    if k == 0:
-        return float(sizes[0])
-    return _bisect(lambda s: _resting_ok(mech, make(s)), float(sizes[k - 1]), float(sizes[k]))
+    return float(sizes[0]) if k == 0 else _bisect(ok, float(sizes[k - 1]), float(sizes[k]))
+
+
+def _slack_zero(slack, a: float, sa: float, b: float, sb: float) -> float:
+    """Zero of the slack between a (< 0) and b (≥ 0) by regula falsi (Illinois): the slack
+    saturates above the limit, so plain secant steps crawl."""
+    side = 0
+    for _ in range(_FALSI_STEPS):
+        if b - a <= _GUESS:
+            break
+        x = b - sb * (b - a) / (sb - sa)
+        sx = slack(x)
+        if sx < 0:
+            a, sa = x, sx
+            if side == -1:
+                sb *= 0.5
+            side = -1
+        else:
+            b, sb = x, sx
+            if side == 1:
+                sa *= 0.5
+            side = 1
+    return b - sb * (b - a) / (sb - sa)
 
 
 def _interval(ok, xs: np.ndarray) -> tuple[float, float] | None:
@@ -151,7 +217,7 @@ def parallel_extension_range(mech: Mechanism) -> tuple[float, float] | None:
     d) within the joint limits and free of self-interference."""
     r_lo, r_hi = mech.rho_range
     hp = mech.pivot_height
-    xs = np.linspace(2 * (r_lo + hp), 2 * (r_hi + hp), 41)
+    xs = np.linspace(2 * (r_lo + hp), 2 * (r_hi + hp), _SCAN)
     return _interval(lambda e: _parallel_fits(mech, e), xs)
 
 
@@ -168,7 +234,7 @@ def _vertical_range(mech: Mechanism, ext: tuple[float, float] | None):
         q = pose_family(mech, pipe, "pressing", 0.0, e)
         return bool(check_fit_batch(mech, q[None], pipe)["fits"][0])
 
-    xs = np.linspace(2 * math.hypot(ext[0] / 2, w / 2), 2 * math.hypot(ext[1] / 2, w / 2), 41)
+    xs = np.linspace(2 * math.hypot(ext[0] / 2, w / 2), 2 * math.hypot(ext[1] / 2, w / 2), _SCAN)
     return _interval(ok, xs)
 
 
