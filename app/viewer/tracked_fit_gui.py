@@ -18,6 +18,7 @@ import typing
 import viser
 
 from app.core.tracked.design import DriveSetup, ElbowSetup
+from app.core.tracked.load_placement import PLACEMENTS
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
 from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeShape
 from app.core.tracked.servos import SERVOS
@@ -167,6 +168,13 @@ class FitGui:
                 hint="Pressing force on each track. Empty: the robot's weight m·g (the paper "
                 "gives no figure).",
             )
+            self.placement = gui.add_dropdown(
+                "Force on the track",
+                tuple(PLACEMENTS),
+                hint="Where the payload / wall force acts on the running surface: "
+                + "; ".join(f"{k}: {v}" for k, v in PLACEMENTS.items())
+                + ". The table below compares them all with the paper's 3.6 / 2 N·m.",
+            )
             self.servo = gui.add_dropdown(
                 "Servo", tuple(SERVO_LABELS.values()), hint="Servo of all six drives."
             )
@@ -282,6 +290,7 @@ class FitGui:
 
     def set_drives(self, setup: DriveSetup) -> None:
         self.load_case.value = setup.load_case
+        self.placement.value = setup.placement
         self.payload.value = "" if setup.payload is None else f"{setup.payload:.6g}"
         self.servo.value = SERVO_LABELS[setup.servo]
         set_slider(self.rated_fraction, 100.0 * setup.rated_fraction)
@@ -299,6 +308,7 @@ class FitGui:
                 payload = text
         return {
             "load_case": self.load_case.value,
+            "placement": self.placement.value,
             "payload": payload,
             "servo": SERVO_KEYS[self.servo.value],
             "rated_fraction": self.rated_fraction.value / 100.0,
@@ -307,9 +317,11 @@ class FitGui:
     def set_drives_message(self, text: str) -> None:
         set_message(self.drives_message, text)
 
-    def show_drives(self, result) -> None:
+    def show_drives(self, result, placements=None) -> None:
         """The six drives' holding torques beside the servo's rated torque, margins, and the
-        limiting drive (``DriveTorqueResult`` of the core)."""
+        limiting drive (``DriveTorqueResult`` of the core); with ``placements`` (the core's
+        ``PlacementStudy``) the arm / ring torques of every force placement beside the
+        paper's figures."""
         rows = [
             "| drive | torque [N·m] | rated [N·m] | margin | |",
             "|---|---|---|---|---|",
@@ -338,9 +350,21 @@ class FitGui:
             "static holding torques at these joints; trajectories: the studio "
             "page's Drives & export panel"
         )
-        self.drives_table.content = (
-            head + "\n\n" + "\n".join(rows) + "\n\n<small>" + " · ".join(notes) + "</small>"
-        )
+        text = head + "\n\n" + "\n".join(rows) + "\n\n<small>" + " · ".join(notes) + "</small>"
+        if placements is not None:
+            table = [
+                f"**Force placement** ({md_escape(placements.load_case)}; paper: arm ≤ "
+                f"{placements.paper_arm:g} N·m, ring ≤ {placements.paper_ring:g} N·m)",
+                "",
+                "| force at | arm [N·m] | ring [N·m] |",
+                "|---|---|---|",
+            ]
+            for r in placements.rows:
+                worst = " ◀ worst arm" if r.placement == placements.worst_arm else ""
+                table.append(f"| {r.placement}{worst} | {r.arm:.3f} | {r.ring:.3f} |")
+            table.append(f"\n<small>{md_escape(placements.text())}</small>")
+            text += "\n\n" + "\n".join(table)
+        self.drives_table.content = text
 
     def show_drives_error(self, message: str) -> None:
         self.drives_table.content = f"**⚠ No drive torques:** {md_escape(message)}"

@@ -104,7 +104,7 @@ class FitPanel:
             handle.on_update(guard(self._joint_callback(name)))
         g.autofit.on_click(guard(named("auto-fit", lambda _e: self.autofit())))
         g.colour_by.on_update(guard(named("colouring the parts", lambda _e: self._on_colours())))
-        for handle in (g.load_case, g.payload, g.servo, g.rated_fraction):
+        for handle in (g.load_case, g.placement, g.payload, g.servo, g.rated_fraction):
             handle.on_update(
                 guard(named("changing the drive set-up", lambda _e: self._on_drives()))
             )
@@ -225,10 +225,11 @@ class FitPanel:
         """The drives' torques and margins at ``joints`` (shown in the table)."""
         try:
             margins = run.drive_margins(self.mech, joints, self.drives)
+            placements = run.placement_study_of(self.mech, joints, self.drives)
         except ValueError as exc:
             self.gui.show_drives_error(run.error_message(exc))
             return None
-        self.gui.show_drives(margins)
+        self.gui.show_drives(margins, placements)
         return margins
 
     def _colours(self, view: run.FitView) -> dict[str, tuple]:

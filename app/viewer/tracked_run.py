@@ -41,6 +41,7 @@ from app.core.tracked.elbow import ElbowResult, elbow_passage, elbow_pose
 from app.core.tracked.envelope import Envelope, envelope
 from app.core.tracked.fit import EPS, GAP_TOL, FitResult, check_fit, check_fit_batch
 from app.core.tracked.geometry import Part, part_mesh
+from app.core.tracked.load_placement import PlacementStudy, placement_study
 from app.core.tracked.mechanism import (
     JOINT_NAMES,
     Joints,
@@ -79,6 +80,7 @@ __all__ = [
     "DriveSetup",
     "DriveTorqueResult",
     "drive_margins",
+    "placement_study_of",
     "track_spacing_of",
     "driven_links",
     "validate_drives",
@@ -231,6 +233,12 @@ def validate_drives(fields: dict) -> DriveSetup:
 def drive_margins(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
     """Holding torques, ratings and the limiting drive of one configuration (~1 ms)."""
     return drive_torques_for(mech, joints, setup)
+
+
+def placement_study_of(mech: Mechanism, joints: Joints, setup: DriveSetup) -> PlacementStudy:
+    """The arm / ring torques of the set-up's load case with its force at every placement on
+    the running surface (the core's ``placement_study``, ~2 ms)."""
+    return placement_study(mech, joints, setup.load_case, setup.case_payload)
 
 
 def track_spacing_of(mech: Mechanism, joints: Joints) -> float | None:

@@ -74,3 +74,25 @@ def test_gamma_follows_the_pipe_and_hold_holds(viewer, make_design, open_browser
     wait_for(lambda: studio.runs >= 2 and studio.run.gamma_source == "override", what="re-run")
     assert studio.scene.pipe.orientation == "inclined"
     assert studio.scene.pipe.inclination == pytest.approx(math.radians(30))
+
+
+def test_drive_margins_show_the_force_placement(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    fit = session.view.gui.fit
+    browser.set_value(fit.load_case, "vertical_press")
+    browser.set_value(fit.placement, "outer_edge")
+    wait_for(
+        lambda: session.design.tracked.drives.placement == "outer_edge", what="placement saved"
+    )
+    text = fit.drives_table.content
+    P = session.view.tracked.mechanism.total_mass * 9.81  # default payload: the weight
+    arm = P * session.view.tracked.mechanism.track_width / 2
+    assert (
+        f"| outer_edge ◀ worst arm | {arm:.3f} |" in text
+        or f"| inner_edge ◀ worst arm | {arm:.3f} |" in text
+    )
+    assert "| centre | 0.000 |" in text and "paper: arm ≤ 3.6 N·m, ring ≤ 2 N·m" in text
+    # the margins table uses the chosen placement: the arm drives hold P·w/2
+    margins = {r.name: r for r in session.view.fitting.margins.ratings}
+    assert margins["left_arm"].peak == pytest.approx(arm, rel=1e-9)

@@ -18,6 +18,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 from app.core.errors import FieldError
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
 from app.core.tracked.environment import Environment
+from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipes import BendPlane, Pipe
@@ -126,6 +127,12 @@ class DriveSetup(BaseModel):
         allow_inf_nan=False,
         description="Pressing force per track (N); empty: the robot's weight.",
     )
+    placement: Placement = Field(
+        "centre",
+        description="Where on the running surface the payload / wall force acts "
+        "(load_placement.PLACEMENTS): the centre (below the pivot axis), an end, spread along "
+        "the track, or an edge.",
+    )
     servo: str = Field(DEFAULT_SERVO, description="Servo of all six drives (catalog key).")
     rated_fraction: float = Field(
         RATED_FRACTION,
@@ -203,6 +210,7 @@ def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> Dri
         payload=setup.case_payload,
         servo=setup.servo,
         rated_fraction=setup.rated_fraction,
+        placement=setup.placement,
     )
 
 

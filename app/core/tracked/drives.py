@@ -675,10 +675,13 @@ def drive_torques(
     servos: dict[str, str] | None = None,
     rated_fraction: float | None = None,
     max_samples: int | None = None,
+    placement: str = "centre",
 ) -> DriveTorqueResult:
     """Holding torques of a load case at ``joints``, optionally the torques along a
     trajectory, and the servo ratings (:mod:`.servos`).  ``loads`` replaces the load case's
-    own (required for ``custom``, where it defaults to gravity only)."""
+    own (required for ``custom``, where it defaults to gravity only).  ``placement``: where
+    on the running surface the load case's track forces act (:mod:`.load_placement`)."""
+    from .load_placement import place_loads
     from .servos import DEFAULT_SERVO, paper_comparison, rate_drives
 
     check_joints(mech, joints)
@@ -691,6 +694,7 @@ def drive_torques(
     if load_case_name in ("lift_track", "custom") and payload is not None:
         raise FieldError(("payload",), f"payload: not used by load_case {load_case_name!r}")
     used = loads if loads is not None else load_case(load_case_name, mech, payload)
+    used = place_loads(used, mech, joints, placement)
     torque = holding_torques(mech, joints.as_array(), used)
     series = None
     if trajectory is not None:
