@@ -139,8 +139,8 @@ def test_bad_simulate_inputs_name_their_field(client, body, status, loc):
 
 def test_openapi_documents_the_new_fields(client):
     schema = client.get("/openapi.json").json()["components"]["schemas"]
-    props = schema["app__api__schemas__tracked__SimulateResponse"]["properties"]
+    props = schema["TrackedSimulateResponse"]["properties"]
     for name in ("gamma", "s_C", "v_s", "a_s", "contacts", "verdict", "traction", "clearance"):
         assert name in props and props[name].get("description") or "$ref" in str(props[name])
-    req = schema["app__api__schemas__tracked__SimulateRequest"]["properties"]
+    req = schema["TrackedSimulateRequest"]["properties"]
     assert {"pipe", "design_id", "hold", "contacts", "gamma"} <= set(req)

@@ -27,6 +27,7 @@ from app.api.requests import StudioRoute
 from app.api.schemas.designs import (
     MAX_REVISION,
     DesignCreate,
+    DesignFile,
     DesignFork,
     DesignList,
     DesignUpdate,
@@ -375,7 +376,7 @@ def _disposition(name: str, suffix: str) -> str:
 
 @router.get(
     "/{design_id}/export",
-    responses={200: {"content": {"application/json": {}}, "description": "A design file."}},
+    responses={200: {"model": DesignFile, "description": "A design file."}},
 )
 def export_design(design_id: DesignId, designs: DesignsDep) -> JSONResponse:
     """The design as a file to download (re-import it with `POST /api/designs/import`)."""

@@ -28,8 +28,8 @@ from app.api.schemas.rolling import (
     GaitStepOut,
     LegTorqueRequest,
     LegTorqueResponse,
-    SimulateRequest,
-    SimulateResponse,
+    RollingSimulateRequest,
+    RollingSimulateResponse,
 )
 from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
 from app.core import tables
@@ -98,7 +98,7 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
 
 @router.post(
     "/sqr/simulate",
-    response_model=SimulateResponse,
+    response_model=RollingSimulateResponse,
     responses=csv_responses(
         "one row per sample: t, x, y, heading, speed, omega_shell, motor_speeds[k], "
         "motor_angles[k], motor_torques[k] (the 3-vectors omega, quat, com are JSON only)"
@@ -106,8 +106,8 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
 )
 @heavy
 def simulate(
-    req: SimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
-) -> SimulateResponse | Response:
+    req: RollingSimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
+) -> RollingSimulateResponse | Response:
     """A run over time: the paper's constant-speed, square and circular runs, or four
     motion functions on the four-motor rig.  Bounded by ``max_samples``, ``t_end`` ≤ 600 s
     and the wall-clock budget ``simulation_timeout_s``."""
@@ -152,7 +152,7 @@ def simulate(
     data = traj.as_dict()
     if format == "csv":
         return csv_response(tables.sqr_run_table(data), "sqr-simulate")
-    return SimulateResponse(**data)
+    return RollingSimulateResponse(**data)
 
 
 @router.post(

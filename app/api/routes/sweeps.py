@@ -25,7 +25,9 @@ from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
     AnalysisList,
     OptimizeRequest,
+    OptimizeResult,
     PointDesignRequest,
+    SweepCancelled,
     SweepCreated,
     SweepList,
     SweepRequest,
@@ -190,6 +192,7 @@ def get_sweep(
 
 @router.delete(
     "/sweeps/{sweep_id}",
+    response_model=SweepCancelled,
     responses={204: {"description": "purge=true: the sweep and its stored results are gone."}},
 )
 def cancel_sweep(
@@ -233,12 +236,26 @@ def _download(request: Request, sweep_id: str, kind: str) -> Response:
     )
 
 
-@router.get("/sweeps/{sweep_id}/result.csv")
+@router.get(
+    "/sweeps/{sweep_id}/result.csv",
+    response_class=Response,
+    responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}}}},
+)
 def result_csv(sweep_id: SweepId, request: Request) -> Response:
     return _download(request, sweep_id, "csv")
 
 
-@router.get("/sweeps/{sweep_id}/result.parquet")
+@router.get(
+    "/sweeps/{sweep_id}/result.parquet",
+    response_class=Response,
+    responses={
+        200: {
+            "content": {
+                "application/vnd.apache.parquet": {"schema": {"type": "string", "format": "binary"}}
+            }
+        }
+    },
+)
 def result_parquet(sweep_id: SweepId, request: Request) -> Response:
     return _download(request, sweep_id, "parquet")
 
@@ -277,7 +294,7 @@ def point_design(
 
 @router.post(
     "/optimize",
-    response_model=dict[str, Any],
+    response_model=OptimizeResult,
     responses=csv_responses(
         "table=evaluations (default): one row per evaluation: point.<field>, objective, "
         "constraints[k], error; table=summary: quantity,value rows of the rest (success, "

@@ -30,10 +30,10 @@ from app.api.schemas.tracked import (
     EnvironmentUsed,
     KinematicsRequest,
     KinematicsResponse,
-    SimulateRequest,
-    SimulateResponse,
     TorquesRequest,
     TorquesResponse,
+    TrackedSimulateRequest,
+    TrackedSimulateResponse,
 )
 from app.api.tabular import (
     FormatQuery,
@@ -190,7 +190,7 @@ def _stored_design(designs: DesignRepository, design_id: str) -> TrackedDesign:
     return design.tracked
 
 
-def _drive_of(req: SimulateRequest, design: TrackedDesign | None) -> dict:
+def _drive_of(req: TrackedSimulateRequest, design: TrackedDesign | None) -> dict:
     """The run's drive (torques, profile or hold, and t_end): the request's, else the
     design's simulation set-up."""
     own = req.torques is not None or req.profile is not None or req.hold
@@ -218,17 +218,17 @@ def _drive_of(req: SimulateRequest, design: TrackedDesign | None) -> dict:
 
 @router.post(
     "/simulate",
-    response_model=SimulateResponse,
+    response_model=TrackedSimulateResponse,
     response_model_exclude_none=True,
     responses=csv_responses("one row per sample, the JSON's columns"),
 )
 @heavy
 def run_simulation(
-    req: SimulateRequest,
+    req: TrackedSimulateRequest,
     settings: SettingsDep,
     designs: DesignsDep,
     format: FormatQuery = "json",
-) -> SimulateResponse | Response:
+) -> TrackedSimulateResponse | Response:
     """Forward dynamics under sprocket torques, a motion profile with inverse-dynamics torques,
     or hold position (the torques that hold the robot at rest on its slope).
 
@@ -331,13 +331,13 @@ def run_simulation(
             data["clearance"] = run.clearance.tolist()
         return csv_text_response(result_csv(data), "simulation", texts)
     if run is None:
-        return SimulateResponse(
+        return TrackedSimulateResponse(
             **data,
             environment=used,
             gamma=params.gamma,
             gamma_source="override" if gamma is not None else "params",
         )
-    return SimulateResponse(
+    return TrackedSimulateResponse(
         **data,
         environment=used,
         gamma=run.gamma,

@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import Any
 
 from fastapi import APIRouter
 from fastapi.responses import Response
@@ -23,6 +22,7 @@ from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
 from app.core.tracked.envelope import envelope
 from app.core.tracked.fit import check_fit
+from app.core.tracked.reports import AutofitReport, ElbowReport, EnvelopeReport, FitReport
 
 router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
 
@@ -40,39 +40,43 @@ _PARTS = (
 _SCALARS = "quantity,value rows (nested entries as dotted names)"
 
 
-@router.post("/fit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
+@router.post("/fit", response_model=FitReport, responses=csv_responses(_PARTS))
 def fit(
     req: FitRequest, format: FormatQuery = "json", table: FitTable = None
-) -> dict[str, Any] | Response:
+) -> FitReport | Response:
     """Does the robot in this configuration fit the pipe, and do both tracks touch the wall?"""
     try:
-        result = check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode)).to_dict()
+        result = FitReport.model_validate(
+            check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode))
+        )
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
     return json_or_csv(result, format, fit_table, "fit")
 
 
-@router.post("/autofit", response_model=dict[str, Any], responses=csv_responses(_PARTS))
+@router.post("/autofit", response_model=AutofitReport, responses=csv_responses(_PARTS))
 @heavy
 def run_autofit(
     req: AutofitRequest, format: FormatQuery = "json", table: FitTable = None
-) -> dict[str, Any] | Response:
+) -> AutofitReport | Response:
     """Joint angles that put both tracks on the wall (widest resting stance, or pressing)."""
     try:
-        result = autofit(req.mechanism, req.pipe, mode=_mode(req.mode)).to_dict()
+        result = AutofitReport.model_validate(
+            autofit(req.mechanism, req.pipe, mode=_mode(req.mode))
+        )
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
     return json_or_csv(result, format, fit_table, "autofit")
 
 
-@router.post("/envelope", response_model=dict[str, Any], responses=csv_responses(_SCALARS))
+@router.post("/envelope", response_model=EnvelopeReport, responses=csv_responses(_SCALARS))
 @heavy
-def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
+def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> EnvelopeReport | Response:
     """Smallest round pipe and duct, vertical-pipe range and parallel-extension range."""
     try:
-        result = envelope(req.mechanism).to_dict()
+        result = EnvelopeReport.model_validate(envelope(req.mechanism))
     except ValueError as exc:
         raise field_error(exc) from None
     return json_or_csv(result, format, tables.envelope_table, "envelope")
@@ -80,16 +84,23 @@ def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> dict[str
 
 @router.post(
     "/elbow",
-    response_model=dict[str, Any],
+    response_model=ElbowReport,
     responses=csv_responses(_SCALARS + "; the worst pose's transform is JSON only"),
 )
 @heavy
-def elbow(req: ElbowRequest, format: FormatQuery = "json") -> dict[str, Any] | Response:
+def elbow(req: ElbowRequest, format: FormatQuery = "json") -> ElbowReport | Response:
     """Can the robot pass a 90° elbow, the worst clearance and where, the smallest radius."""
     try:
-        result = elbow_passage(
-            req.mechanism, req.joints, req.pipe, req.bend_radius, req.plane, mode=_mode(req.mode)
-        ).to_dict()
+        result = ElbowReport.model_validate(
+            elbow_passage(
+                req.mechanism,
+                req.joints,
+                req.pipe,
+                req.bend_radius,
+                req.plane,
+                mode=_mode(req.mode),
+            )
+        )
     except ValueError as exc:
         raise field_error(exc) from None
     return json_or_csv(result, format, tables.elbow_table, "elbow")

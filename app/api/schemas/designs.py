@@ -90,3 +90,14 @@ class RevisionList(BaseModel):
     total: int = Field(description="Revisions kept (the oldest are pruned past a bound).")
     offset: int
     limit: int
+
+
+class DesignFile(BaseModel):
+    """A design file (``GET /api/designs/{id}/export``; ``POST /api/designs/import`` reads it)."""
+
+    format: str = Field(description="Always `locomotion-studio/design`.")
+    format_version: int
+    schema_version: int = Field(description="Version of the design document inside.")
+    app_version: str
+    exported: datetime
+    design: AnyDesign

@@ -133,7 +133,7 @@ TrajectorySpec = Annotated[
 ]
 
 
-class SimulateRequest(_Request):
+class RollingSimulateRequest(_Request):
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
     motors: list[Motor] | None = Field(
@@ -160,7 +160,7 @@ class SimulateRequest(_Request):
     gamma_v: NonNeg = Field(DEFAULT_GAMMA_V, description="Viscous rolling friction (N·m·s).")
 
 
-class SimulateResponse(BaseModel):
+class RollingSimulateResponse(BaseModel):
     kind: str
     t: list[float]
     x: list[float]
@@ -176,8 +176,10 @@ class SimulateResponse(BaseModel):
     motor_angles: list[list[float]] = Field(description="Per motor: its angle (rad).")
     motor_torques: list[list[float]] = Field(description="Per motor: its torque (N·m).")
     warnings: list[str]
-    summary: dict[str, Any]
-    compute_s: float
+    summary: dict[str, float | list[float | None] | str | None] = Field(
+        description="Run-specific figures (SI), e.g. the steady speed `v_steady` (m/s)."
+    )
+    compute_s: float = Field(description="Wall-clock time of the run (s).")
 
 
 # ---------------------------------------------------------------- leg torque
@@ -256,4 +258,6 @@ class GaitResponse(BaseModel):
     t_min_margin: float
     mass: float
     steps: list[GaitStepOut]
-    params: dict[str, Any]
+    params: dict[str, float | int | str] = Field(
+        description="The gait's inputs as used (stride, body_height, ... in m and s)."
+    )

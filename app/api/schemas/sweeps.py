@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -14,6 +14,48 @@ SweepRequest = SweepSpec
 OptimizeRequest = OptimizeSpec
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
+Cell = bool | int | float | str | None
+"""A row's value: an input (number, or any JSON value a `values` list gave), an output
+(bool or float; null where not computed), the index or the row's error."""
+
+
+class ColumnSummary(BaseModel):
+    """Of one column's done rows: the count, and numeric min/max/mean/std or the fraction
+    true of a boolean."""
+
+    count: int
+    min: float | None = None
+    max: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    true_fraction: float | None = None
+
+
+class Evaluation(BaseModel):
+    point: dict[str, float] = Field(description="The design parameters evaluated (SI).")
+    objective: float | None
+    constraints: list[float | None] = Field(description="The constrained outputs' values.")
+    error: str | None
+
+
+class ConstraintActivity(BaseModel):
+    output: str
+    op: Literal[">=", "<="]
+    bound: float
+    value: float | None
+    slack: float = Field(description="How far the optimum is inside the bound (output units).")
+    active: bool = Field(description="Within 1 % of the bound.")
+
+
+class OptimizeResult(BaseModel):
+    success: bool
+    message: str
+    optimum: dict[str, float] | None = Field(description="The best feasible point (SI).")
+    objective: float | None
+    constraints: list[ConstraintActivity] = Field(description="At the optimum.")
+    bounds_active: dict[str, bool] = Field(description="Per variable: at its lo or hi bound.")
+    n_evaluations: int
+    evaluations: list[Evaluation]
 
 
 class SweepCreated(BaseModel):
@@ -39,14 +81,22 @@ class SweepStatus(BaseModel):
         None, description="The revision of the stored design swept (None without design_id)."
     )
     progress: Progress
-    spec: dict[str, Any]
+    spec: SweepSpec
     columns: list[str]
-    rows: list[dict[str, Any]] = Field(
+    rows: list[dict[str, Cell]] = Field(
         description="Rows computed so far (inputs and outputs as dotted names)."
     )
     rows_offset: int
     rows_total: int = Field(description="Rows computed so far (all pages).")
-    summary: dict[str, Any] | None = None
+    summary: dict[str, ColumnSummary] | None = Field(
+        None, description="Per column (with summary=true); `errors`: rows with an error."
+    )
+
+
+class SweepCancelled(BaseModel):
+    id: str
+    status: Status
+    progress: Progress
 
 
 class SweepInfo(BaseModel):

@@ -116,7 +116,7 @@ class TorquesResponse(BaseModel):
     )
 
 
-class SimulateRequest(_Request):
+class TrackedSimulateRequest(_Request):
     params: TrackedParams = _PARAMS
     variant: Variant = "consistent"
     slope_form: SlopeForm = "printed"
@@ -191,7 +191,7 @@ class SimulateRequest(_Request):
     )
 
 
-class SimulateResponse(BaseModel):
+class TrackedSimulateResponse(BaseModel):
     t: list[float]
     x_C: list[float]
     y_C: list[float]

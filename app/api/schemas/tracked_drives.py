@@ -68,17 +68,53 @@ class DriveEntry(BaseModel):
     servo: str
 
 
+class ServoInfo(BaseModel):
+    """A catalogue servo (Hitec publishes stall torque only; rated is the studio's fraction)."""
+
+    key: str
+    name: str
+    voltage: float = Field(description="Supply voltage (V).")
+    stall_torque: float = Field(description="Stall torque (N·m).")
+    rated_torque: float = Field(description="Rated torque (N·m).")
+    speed: float = Field(description="No-load speed (rad/s).")
+    mass: float = Field(description="Mass (kg).")
+    source: str
+    rated_source: str
+
+
+class PaperPeak(BaseModel):
+    """The paper's reported peak torque beside the studio's, per drive kind."""
+
+    kind: str
+    label: str
+    paper_peak: float | None = Field(description="Paper's peak torque (N·m).")
+    studio_peak: float = Field(description="Studio's peak torque (N·m).")
+    load_case: str
+    payload: float | None = Field(description="Force per track (N).")
+    note: str
+
+
+class TorqueSeries(BaseModel):
+    """The drive torques along a trajectory."""
+
+    t: list[float] = Field(description="Times (s).")
+    torques: dict[str, list[float]] = Field(description="Per drive: its torque (N·m).")
+    positions: dict[str, list[float]] = Field(description="Per drive: its angle (rad).")
+    peak_time: dict[str, float] = Field(description="Per drive: when |torque| peaks (s).")
+    warnings: list[str]
+
+
 class DriveTorquesResponse(BaseModel):
     drives: list[DriveEntry]
-    total_mass: float
+    total_mass: float = Field(description="Robot mass (kg).")
     load_case: str
-    payload: float | None
-    gravity: list[float]
+    payload: float | None = Field(description="Force per track (N).")
+    gravity: list[float] = Field(description="Gravity in the body frame (m/s²).")
     limiting_drive: str
-    servo: dict
-    paper: list[dict]
+    servo: ServoInfo
+    paper: list[PaperPeak]
     assumptions: list[str]
-    time_series: dict | None = None
+    time_series: TorqueSeries | None = None
 
 
 class TractionRequest(_Request):
@@ -125,7 +161,7 @@ class TractionResponse(BaseModel):
     mu_source: str
     safety_factor: float
     mode: str
-    joints: dict | None
+    joints: Joints | None = Field(description="The configuration checked (rad).")
     weight: float
     axial_load_hold: float
     axial_load_climb: float | None

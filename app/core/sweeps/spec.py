@@ -20,7 +20,7 @@ import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, JsonValue, ValidationError, model_validator
 from scipy.stats import qmc
 
 from app.core.designs import ROLLING_FAMILIES, Design, Family, new_design
@@ -43,7 +43,7 @@ class ParameterSpec(BaseModel):
     grid: tuple[float, float, int] | None = Field(
         None, description="[lo, hi, n]: n evenly spaced values from lo to hi."
     )
-    values: list[Any] | None = Field(None, min_length=1, max_length=MAX_VALUES)
+    values: list[JsonValue] | None = Field(None, min_length=1, max_length=MAX_VALUES)
     range: tuple[float, float] | None = Field(None, description="[lo, hi] for random / lhs.")
 
     @model_validator(mode="after")
@@ -83,7 +83,7 @@ class SweepSpec(BaseModel):
         None, max_length=100, description="Start from this stored design."
     )
     parameters: dict[str, ParameterSpec] = Field(min_length=1, max_length=32)
-    fixed: dict[str, Any] = Field(default_factory=dict, max_length=256)
+    fixed: dict[str, JsonValue] = Field(default_factory=dict, max_length=256)
     analyses: list[str] = Field(min_length=1, max_length=16)
     sampling: Sampling = "grid"
     n: int | None = Field(None, ge=1, description="Number of points (random, lhs).")

@@ -61,13 +61,10 @@ class AutofitResult:
     slack: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (``/api/tracked/autofit``: the fit fields plus joints)."""
-        out = self.fit.to_dict() if self.fit is not None else {"fits": False, "reasons": []}
-        out["joints"] = self.joints.model_dump() if self.joints is not None else None
-        out["message"] = self.message
-        out["stance"] = self.stance
-        out["slack"] = self.slack
-        return out
+        """JSON-ready dict: the typed :class:`~app.core.tracked.reports.AutofitReport` dumped."""
+        from .reports import AutofitReport
+
+        return AutofitReport.model_validate(self).model_dump(mode="json")
 
 
 def _components(mech: Mechanism, q: np.ndarray, res: dict):

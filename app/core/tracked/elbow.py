@@ -90,19 +90,10 @@ class ElbowResult:
     joints: Joints | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (``/api/tracked/elbow``)."""
-        return {
-            "passes": self.passes,
-            "worst_clearance": self.worst_clearance
-            if math.isfinite(self.worst_clearance)
-            else None,
-            "where": dict(self.where),
-            "min_bend_radius": self.min_bend_radius,
-            "adaptive": self.adaptive,
-            "message": self.message,
-            "worst_transform": self.worst_transform.tolist(),
-            "joints": self.joints.model_dump() if self.joints is not None else None,
-        }
+        """JSON-ready dict: the typed :class:`~app.core.tracked.reports.ElbowReport` dumped."""
+        from .reports import ElbowReport
+
+        return ElbowReport.model_validate(self).model_dump(mode="json")
 
 
 @dataclass(frozen=True)

@@ -61,20 +61,10 @@ class Envelope:
     paper: dict = field(default_factory=lambda: dict(PAPER_ENVELOPE))
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (``/api/tracked/envelope``), ranges as ``[lo, hi]``."""
+        """JSON-ready dict: the typed :class:`~app.core.tracked.reports.EnvelopeReport` dumped."""
+        from .reports import EnvelopeReport
 
-        def conv(v):
-            return list(v) if isinstance(v, tuple) else v
-
-        return {
-            "round_min_diameter": self.round_min_diameter,
-            "duct_min_width": self.duct_min_width,
-            "vertical_diameter_range": conv(self.vertical_diameter_range),
-            "parallel_extension_range": conv(self.parallel_extension_range),
-            "duct_aspect": self.duct_aspect,
-            "paper": {k: conv(v) for k, v in self.paper.items()},
-            "deviation": {k: conv(v) for k, v in self.deviations().items()},
-        }
+        return EnvelopeReport.model_validate(self).model_dump(mode="json")
 
     def deviations(self) -> dict[str, object]:
         """Studio − paper (m) per figure."""

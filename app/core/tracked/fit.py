@@ -209,42 +209,10 @@ class FitResult:
         return f"{verdict} · smallest clearance {self.smallest}"
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (the REST response of ``/api/tracked/fit``)."""
-        return {
-            "fits": self.fits,
-            "min_clearance": self.min_clearance,
-            "parts": [{"name": p.name, "clearance": p.clearance} for p in self.parts],
-            "tracks": [
-                {
-                    "side": t.side,
-                    "gap": t.gap,
-                    "angle_error": t.angle_error,
-                    "wall": t.wall,
-                    "in_contact": t.in_contact,
-                }
-                for t in self.tracks
-            ],
-            "reasons": list(self.reasons),
-            "stable": self.stable,
-            "mode": self.mode,
-            "self_clearance": [
-                {"name": p.name, "clearance": p.clearance} for p in self.self_clearance
-            ],
-            "verdicts": [
-                {
-                    "name": v.name,
-                    "clearance": v.clearance,
-                    "against": v.against,
-                    "interferes": v.interferes,
-                }
-                for v in self.verdicts
-            ],
-            "cause": self.cause,
-            "headline": self.headline,
-            "contact_points": [{"side": s, "point": list(p)} for s, p in self.contact_points],
-            "body_transform": self.body_transform.tolist(),
-            "centre_of_mass": list(self.centre_of_mass),
-        }
+        """JSON-ready dict: the typed :class:`~app.core.tracked.reports.FitReport` dumped."""
+        from .reports import FitReport
+
+        return FitReport.model_validate(self).model_dump(mode="json")
 
 
 def _mm(x: float) -> str:
