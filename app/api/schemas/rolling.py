@@ -176,8 +176,9 @@ class RollingSimulateResponse(BaseModel):
     motor_angles: list[list[float]] = Field(description="Per motor: its angle (rad).")
     motor_torques: list[list[float]] = Field(description="Per motor: its torque (N·m).")
     warnings: list[str]
-    summary: dict[str, float | list[float | None] | str | None] = Field(
-        description="Run-specific figures (SI), e.g. the steady speed `v_steady` (m/s)."
+    summary: dict[str, float | list[float | None] | list[list[float | None]] | str | None] = Field(
+        description="Run-specific figures (SI), e.g. the steady speed `v_steady` (m/s), the "
+        "square's `corners` [[x, y], ...] (m)."
     )
     compute_s: float = Field(description="Wall-clock time of the run (s).")
 
