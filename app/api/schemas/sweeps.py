@@ -50,6 +50,7 @@ class ConstraintActivity(BaseModel):
 class OptimizeResult(BaseModel):
     success: bool
     message: str
+    stopped_by_budget: bool = Field(description="The time budget ended the search.")
     optimum: dict[str, float] | None = Field(description="The best feasible point (SI).")
     objective: float | None
     constraints: list[ConstraintActivity] = Field(description="At the optimum.")
