@@ -8,7 +8,9 @@ that runs too long. :class:`BoundedPool` can:
 * a task that waited longer than ``queue_timeout_s`` for a worker fails with ``PoolBusy`` too;
 * a task that runs longer than its ``timeout_s`` fails with :class:`TaskTimeout` and its
   worker process is killed (SIGKILL) and replaced, so the core is free again at once;
-* ``shutdown`` kills every worker: no child process outlives the pool.
+* ``close(grace_s)`` refuses new tasks and fails the waiting ones at once, and stops the
+  running ones after ``grace_s``; ``shutdown`` kills every worker: no child process outlives
+  the pool.
 
 One dispatcher thread per worker process feeds it one task at a time through a pipe and waits
 for the answer; each worker also watches a second pipe and exits when the pool's end of it
@@ -139,7 +141,8 @@ class _Worker:
         self._tasks: Connection | None = None
         self._alive: Connection | None = None
 
-    def ensure(self) -> None:
+    def ensure(self, stop_at: Callable[[], float]) -> None:
+        """A running, ready worker (``PoolClosed`` if the pool closes while it starts)."""
         if self.process is not None and self.process.is_alive():
             return
         self.stop()
@@ -152,11 +155,18 @@ class _Worker:
         theirs.close()
         alive_r.close()
         self._tasks, self._alive = ours, alive_w
-        if not ours.poll(START_TIMEOUT_S) or ours.recv()[0] != "ready":
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while not ours.poll(POLL_S):
+            if time.monotonic() >= min(deadline, stop_at()):
+                self.stop()
+                if time.monotonic() >= stop_at():
+                    raise PoolClosed("the server is shutting down")
+                raise WorkerDied("a worker process did not start")
+        if ours.recv()[0] != "ready":
             self.stop()
             raise WorkerDied("a worker process did not start")
 
-    def run(self, task: _Task, stopping: threading.Event) -> tuple[str, Any]:
+    def run(self, task: _Task, stop_at: Callable[[], float]) -> tuple[str, Any]:
         """Send ``task`` and wait for its answer; kill the process past the budget."""
         assert self._tasks is not None
         try:
@@ -167,7 +177,7 @@ class _Worker:
         deadline = time.monotonic() + task.timeout_s
         while True:
             left = deadline - time.monotonic()
-            if stopping.is_set():
+            if time.monotonic() >= stop_at():
                 self.stop()
                 return "error", PoolClosed("the server is shutting down")
             if left <= 0:
@@ -218,6 +228,7 @@ class BoundedPool:
         self._in_flight = 0
         self._mean_s = 1.0  # running mean of task durations, for Retry-After
         self._stopping = threading.Event()
+        self._stop_at = math.inf  # when running tasks are stopped (set by close)
         self._threads: list[threading.Thread] = []
         self._slots: list[_Worker] = []
 
@@ -250,13 +261,20 @@ class BoundedPool:
         self._queue.put(task)
         return task.future
 
-    def shutdown(self) -> None:
-        """Fail the waiting tasks, kill every worker and stop the dispatchers."""
+    def close(self, grace_s: float = 0.0) -> None:
+        """Refuse new tasks and fail the waiting ones (``PoolClosed``) now; stop the running
+        ones (killing their workers) ``grace_s`` from now. Does not wait."""
         with self._lock:
             self._stopping.set()
+            self._stop_at = min(self._stop_at, time.monotonic() + grace_s)
+            for _ in self._threads:
+                self._queue.put(None)
+
+    def shutdown(self) -> None:
+        """Fail the waiting and running tasks, kill every worker and stop the dispatchers."""
+        self.close(0.0)
+        with self._lock:
             threads, self._threads = self._threads, []
-        for _ in threads:
-            self._queue.put(None)
         for t in threads:
             t.join(10)
         while True:  # tasks queued after the dispatchers left
@@ -290,11 +308,14 @@ class BoundedPool:
             self._threads.append(t)
 
     def _dispatch(self, slot: _Worker) -> None:
-        while not self._stopping.is_set():
+        while True:
             task = self._queue.get()
             if task is None:
                 break
             if not task.future.set_running_or_notify_cancel():
+                continue
+            if self._stopping.is_set():
+                task.future.set_exception(PoolClosed("the server is shutting down"))
                 continue
             if time.monotonic() - task.queued_at > self.queue_timeout_s:
                 task.future.set_exception(
@@ -305,9 +326,9 @@ class BoundedPool:
                 )
                 continue
             try:
-                slot.ensure()
+                slot.ensure(lambda: self._stop_at)
                 started = time.monotonic()
-                status, value = slot.run(task, self._stopping)
+                status, value = slot.run(task, lambda: self._stop_at)
                 self._mean_s = 0.8 * self._mean_s + 0.2 * (time.monotonic() - started)
             except Exception as exc:  # noqa: BLE001 - starting the worker or sending failed
                 slot.stop()

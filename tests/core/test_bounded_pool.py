@@ -105,3 +105,22 @@ def test_shutdown_kills_the_workers_and_fails_what_waits():
     assert _gone(pid)
     with pytest.raises(PoolClosed):
         pool.submit(_pid, timeout_s=60)
+
+
+def test_close_refuses_new_work_and_stops_the_running_after_the_grace():
+    pool = BoundedPool(1, 4)
+    try:
+        pid = pool.submit(_pid, timeout_s=60).result(60)
+        running = pool.submit(_sleep, 30.0, timeout_s=60)
+        waiting = pool.submit(_sleep, 0.0, timeout_s=60)
+        time.sleep(0.2)
+        pool.close(grace_s=0.5)
+        with pytest.raises(PoolClosed):
+            pool.submit(_pid, timeout_s=60)
+        with pytest.raises(PoolClosed):
+            waiting.result(10)
+        with pytest.raises(PoolClosed):
+            running.result(20)  # stopped after the grace, not after its 30 s
+        assert _gone(pid)
+    finally:
+        pool.shutdown()
