@@ -32,15 +32,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def serve(host: str | None, port: int | None) -> int:
-    import uvicorn
-
     # Settings are read from the environment by everything else: route CLI flags through it.
     if host is not None:
         os.environ["STUDIO_HOST"] = host
     if port is not None:
         os.environ["STUDIO_PORT"] = str(port)
 
-    from app.api.limits import server_limits
     from app.api.security import login_url
     from app.core.config import get_settings
 
@@ -67,16 +64,9 @@ def serve(host: str | None, port: int | None) -> int:
     login = login_url(base, settings)
     if login is not None:
         print(f"Log a browser in with: {login}", flush=True)
-    # One worker only: each worker would start its own viser server.
-    uvicorn.run(
-        "app.api.main:create_app",
-        factory=True,
-        host=settings.host,
-        port=settings.port,
-        workers=1,
-        log_level="info",
-        **server_limits(settings),
-    )
+    from app.api.serve import serve as serve_app
+
+    serve_app(settings)
     return 0
 
 

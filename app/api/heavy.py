@@ -30,6 +30,7 @@ import functools
 import importlib
 import inspect
 import typing
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -53,6 +54,7 @@ PRELOAD = (
 )
 
 _REQUEST = "heavy_request__"
+_POOLS: weakref.WeakSet[BoundedPool] = weakref.WeakSet()  # every app's, for close_pools
 _NOT_PICKLABLE = (Request, Response)
 
 
@@ -215,12 +217,22 @@ async def offload(
 
 def make_pool(settings: Settings) -> BoundedPool:
     """The app's heavy pool (its processes start with the first heavy request)."""
-    return BoundedPool(
+    pool = BoundedPool(
         settings.heavy_workers,
         settings.heavy_queue,
         queue_timeout_s=settings.heavy_timeout_s,
         preload=PRELOAD,
     )
+    _POOLS.add(pool)
+    return pool
+
+
+def close_pools(grace_s: float) -> None:
+    """When the server is told to stop: heavy requests waiting or new get 503 now, running
+    ones are stopped after ``grace_s`` (with a 503, before the server cancels what is left,
+    which would answer a bare 500)."""
+    for pool in list(_POOLS):
+        pool.close(grace_s)
 
 
 def stop_workers(pool: BoundedPool) -> None:
@@ -247,7 +259,7 @@ def install_heavy_handlers(app: FastAPI) -> None:
     async def _closed(_: Request, exc: PoolClosed) -> JSONResponse:
         return JSONResponse(
             status_code=503,
-            content=error_body((), f"the server is shutting down: {exc}", "busy"),
+            content=error_body((), str(exc), "busy"),
             headers={"Retry-After": "5"},
         )
 
