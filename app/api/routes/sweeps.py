@@ -1,8 +1,10 @@
 """Design-space sweeps (background jobs) and optimisation (issue 7).
 
 ``POST /sweeps`` validates and starts a sweep (422 naming the field for a bad spec, or when it
-has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured);
-``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels;
+has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured; 429
+with ``Retry-After`` when the process runs and queues as many sweeps as it may);
+``GET /sweeps/{id}`` status, progress and rows (partial while running); ``DELETE`` cancels,
+``DELETE ?purge=true`` removes the sweep and its files;
 ``GET /sweeps/analyses`` lists the registered analyses (families, outputs, descriptions);
 ``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /sweeps/{id}/points/{index}/design``
 stores the configuration of one point as a design (once per point; ``app.core.sweeps.points``);
@@ -50,7 +52,8 @@ PointIndex = Annotated[int, Path(ge=0, le=10**12, description="The point's row i
 
 
 def manager(request: Request) -> JobManager:
-    """The app's job manager (one per app, made on first use; jobs persist in data_dir)."""
+    """The app's job manager (one per app, made on first use; jobs persist in the sweeps
+    directory, which studio processes sharing a database share too)."""
     app = request.app
     with _lock:
         m = getattr(app.state, "sweeps", None)

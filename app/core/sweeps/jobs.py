@@ -426,6 +426,7 @@ class JobManager:
         """Remove the job and its files (cancelled first if it still runs)."""
         job = self.get(job_id)
         if job.thread is not None:
+            self.store.mark(job_id, "purge")  # should it outlast the wait, it removes itself
             job.cancel_event.set()
             job.thread.join(timeout=10.0)
         elif job.status in ("queued", "running"):  # another process runs it
