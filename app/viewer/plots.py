@@ -26,7 +26,7 @@ def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
     return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
 
 
-MARKER_LABELS = ("wall contact",)
+MARKER_LABELS = ("wall contact", "now")
 """Series drawn as large points only (their values are NaN except at the marked samples)."""
 
 

@@ -54,6 +54,7 @@ from app.viewer.tracked_gui import (
     param_display,
     pretty_symbol,
 )
+from app.viewer.tracked_positioning import PositioningPanel
 from app.viewer.tracked_run import (
     RunError,
     check_expression,
@@ -116,6 +117,7 @@ class TrackedStudio(StudioBase):
         )
         self.fitting = FitPanel(self)
         self.environment = EnvironmentPanel(self)
+        self.positioning = PositioningPanel(self)
 
     @property
     def runs(self) -> int:
@@ -144,8 +146,10 @@ class TrackedStudio(StudioBase):
         self.show_save_state("saved")
         self.reload()
         self._wire()
+        self.positioning.build()
         self.fitting.wire()
         self.environment.wire()
+        self.positioning.wire()
         self.fitting.start_envelope()
         self.reset_camera()
 
@@ -603,6 +607,7 @@ class TrackedStudio(StudioBase):
     # -- teardown ------------------------------------------------------------------------
 
     def _close(self) -> None:
+        self.positioning.close()
         self.fitting.close()
         super()._close()
 
@@ -612,4 +617,4 @@ class TrackedStudio(StudioBase):
         self.run = None
 
     def threads(self) -> list[threading.Thread]:
-        return [*super().threads(), *self.fitting.threads()]
+        return [*super().threads(), *self.fitting.threads(), *self.positioning.threads()]

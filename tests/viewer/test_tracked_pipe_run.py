@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from app.core.tracked.autofit import autofit
@@ -96,3 +97,32 @@ def test_drive_margins_show_the_force_placement(viewer, make_design, open_browse
     # the margins table uses the chosen placement: the arm drives hold P·w/2
     margins = {r.name: r for r in session.view.fitting.margins.ratings}
     assert margins["left_arm"].peak == pytest.approx(arm, rel=1e-9)
+
+
+def test_positioning_trajectory_plays_in_the_scene(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    panel = studio.positioning
+    before = {n: tuple(h.position) for n, h in studio.scene.fit.parts.items()}
+    browser.click(panel.play)
+    wait_for(lambda: panel.result is not None and panel.frames > 0, what="a frame")
+    series = panel.result.series
+    with session.lock:
+        panel.clock.pause()
+        panel.show_time(float(series.t[-1]))
+    # the left track moved with its drives, the right one did not
+    moved = {
+        n
+        for n, h in studio.scene.fit.parts.items()
+        if np.linalg.norm(np.subtract(h.position, before[n])) > 1e-4
+    }
+    assert "left_track" in moved and "right_track" not in moved
+    # the plot's cursor is at the shown sample, the drives coloured by their margin then
+    data = panel.plot.data
+    k = len(series.t) - 1
+    assert np.isfinite(data[-1][k]) and np.all(np.isnan(data[-1][:k]))
+    rated = {r.name: r.rated_torque for r in panel.result.ratings}
+    margin = 1 - abs(series.torque[k, 0]) / rated["left_front_ring"]
+    assert studio.scene.fit.colour_of("left_front_ring") == fs.margin_colour(margin)
+    assert "paper ≤ 3.6" in panel.message.content
