@@ -1,6 +1,6 @@
 // The validation page: the committed report (GET /api/validation) as tables per paper, with
 // each row's plot from GET /api/validation/plot.svg and filters by paper, verdict and text.
-// $, el and api: common.js
+import { $, api, el } from "./common.js";
 
 const VERDICT_CLASS = { agrees: "ok", differs: "diff", fails: "bad", "not run": "skip" };
 const FAMILY_TITLES = {
@@ -82,7 +82,19 @@ function render(report) {
     );
     const body = el("tbody", {});
     for (const r of rows) body.append(...rowElements(r));
-    box.append(el("h2", { id: fam }, title), el("table", { class: "vrows", "data-family": fam }, el("thead", {}, head), body));
+    const all = report.rows.filter((r) => r.family === fam);
+    const summary = el(
+      "p",
+      { class: "counts family-counts" },
+      ...Object.keys(VERDICT_CLASS).map((v) =>
+        el("span", { class: VERDICT_CLASS[v] }, `${all.filter((r) => r.verdict === v).length} ${v}`),
+      ),
+    );
+    box.append(
+      el("h2", { id: fam }, title),
+      summary,
+      el("table", { class: "vrows", "data-family": fam }, el("thead", {}, head), body),
+    );
   }
   $("#count").textContent = `${shown} of ${report.rows.length} rows`;
 }

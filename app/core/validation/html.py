@@ -215,6 +215,14 @@ def report_html(report: Report) -> str:
         if not rows:
             continue
         parts.append(f"<h2 id='{family}'>{escape(title)}</h2>")
+        parts.append(
+            "<p class='counts'>"
+            + "".join(
+                f"<span class='{VERDICT_CLASS[v]}'>{sum(r.verdict == v for r in rows)} {escape(v)}</span>"
+                for v in VERDICT_CLASS
+            )
+            + "</p>"
+        )
         parts.append(f"<table class='rows' data-family='{family}'><thead>{head}</thead><tbody>")
         parts += [_row_html(r) for r in rows]
         parts.append("</tbody></table>")
