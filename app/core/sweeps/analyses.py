@@ -131,24 +131,23 @@ SIMULATION_TIMEOUT_S = 60.0
 
 
 def _simulate(d: Design, cache: dict) -> dict:
-    from app.core.tracked.dynamics import TrackedModel
-    from app.core.tracked.simulate import simulate
+    from app.core.tracked.pipe_run import simulate_design
 
-    t = d.tracked
-    s = t.simulation
-    model = TrackedModel(t.params, variant=t.variant, slope_form=t.slope_form)
-    if s.mode == "profile":
-        r = simulate(model, profile=s.profile, dt=s.dt, timeout_s=SIMULATION_TIMEOUT_S)
-    else:
-        r = simulate(
-            model, torques=s.torques, t_end=s.t_end, dt=s.dt, timeout_s=SIMULATION_TIMEOUT_S
-        )
+    run = simulate_design(d.tracked, timeout_s=SIMULATION_TIMEOUT_S)
+    r = run.result
+    first = run.contacts[0].time if run.contacts else math.nan
     return {
         "x_C_end": float(r.x_C[-1]),
         "y_C_end": float(r.y_C[-1]),
         "beta_end": float(r.beta[-1]),
         "V_C_end": float(r.V_C[-1]),
         "V_C_max": float(np.max(np.abs(r.V_C))),
+        "s_C_end": float(r.s_C[-1]),
+        "v_s_end": float(r.v_s[-1]),
+        "gamma": float(run.gamma),
+        "contact": bool(run.contacts),
+        "first_contact_time": float(first),
+        "slides": run.traction.motion == "slides",
     }
 
 
@@ -496,9 +495,17 @@ ANALYSES: dict[str, Analysis] = {
                 "beta_end": FLOAT,
                 "V_C_end": FLOAT,
                 "V_C_max": FLOAT,
+                "s_C_end": FLOAT,
+                "v_s_end": FLOAT,
+                "gamma": FLOAT,
+                "contact": BOOL,
+                "first_contact_time": FLOAT,
+                "slides": BOOL,
             },
             _simulate,
-            description="The design's simulation set-up (torques or profile).",
+            description="The design's simulation set-up (torques, profile or hold) in its "
+            "pipe: γ from the pipe, the wall check and its contact policy, the traction "
+            "verdict; first_contact_time is NaN without a contact.",
             chunk=16,
         ),
         Analysis(

@@ -245,3 +245,19 @@ def test_t_end_has_a_floor_and_tiny_runs_return_at_once():
     )
     assert r.v_s[-1] > 0
     assert time.monotonic() - started < 5  # bounded by the budget, not a timing assertion
+
+
+def test_the_simulate_sweep_analysis_runs_in_the_pipe():
+    from app.core.designs import TrackedStudioDesign
+    from app.core.sweeps.analyses import evaluate_point
+
+    hold = TrackedDesign(
+        pipe=VERTICAL, joints=_vertical_joints(), simulation=SimulationSetup(mode="hold", t_end=0.5)
+    )
+    out, err = evaluate_point(TrackedStudioDesign(name="hold", tracked=hold), ["simulate"])
+    assert not err, err
+    assert out["simulate.gamma"] == pytest.approx(math.pi / 2)
+    assert abs(out["simulate.s_C_end"]) < 1e-9 and not out["simulate.contact"]
+    spiral = TrackedDesign(simulation=SimulationSetup(torques=SPIRAL, t_end=1.0))
+    out, err = evaluate_point(TrackedStudioDesign(name="spiral", tracked=spiral), ["simulate"])
+    assert out["simulate.contact"] and 0 < out["simulate.first_contact_time"] < 1.0
