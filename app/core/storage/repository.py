@@ -12,6 +12,9 @@ transaction:
 * ``restore`` and ``fork`` read and write in one (SQLite: ``BEGIN IMMEDIATE``) transaction.
 * revisions beyond ``max_revisions`` per design are pruned, oldest first, by the save that
   goes past the bound.
+* on SQLite (one writer at a time, an fsync per commit) the writes of the process go through
+  one writer thread that commits those waiting together
+  (:mod:`app.core.storage.group_commit`); each still returns only once committed.
 
 Documents are upgraded to the current schema when read (``app.core.documents``).
 """
@@ -20,9 +23,10 @@ from __future__ import annotations
 
 import json
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
+from typing import TypeVar
 
 import sqlalchemy as sa
 from sqlalchemy.engine import Engine
@@ -38,10 +42,13 @@ from app.core.designs import (
     fork_name,
 )
 from app.core.documents import dump_design, load_design
-from app.core.storage.engine import WRITE, make_engine
+from app.core.storage.engine import WRITE, make_engine, sqlite_path
+from app.core.storage.group_commit import GroupCommitWriter
 from app.core.storage.migrate import migrate
 from app.core.storage.tables import designs as t_designs
 from app.core.storage.tables import revisions as t_revisions
+
+T = TypeVar("T")
 
 
 def _now() -> datetime:
@@ -91,11 +98,21 @@ class SqlDesignRepository:
     (one pooled connection per call) and safe to share the database between processes."""
 
     def __init__(
-        self, engine: Engine, *, max_designs: int = 10_000, max_revisions: int = 1000
+        self,
+        engine: Engine,
+        *,
+        max_designs: int = 10_000,
+        max_revisions: int = 1000,
+        group_commit: bool | None = None,
     ) -> None:
+        """``group_commit``: writes through one writer thread (default: on for a SQLite
+        file, whose single writer made concurrent saves queue in its busy handler)."""
         self.engine = engine
         self.max_designs = max_designs
         self.max_revisions = max_revisions
+        if group_commit is None:
+            group_commit = sqlite_path(engine.url) is not None
+        self._writer = GroupCommitWriter(engine) if group_commit else None
 
     @classmethod
     def open(
@@ -107,12 +124,17 @@ class SqlDesignRepository:
         return cls(engine, max_designs=max_designs, max_revisions=max_revisions)
 
     def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()  # the queued writes first
+            self._writer = GroupCommitWriter(self.engine)  # a later write reopens
         self.engine.dispose()
 
-    @contextmanager
-    def _write(self) -> Iterator[sa.Connection]:
+    def _write(self, op: Callable[[sa.Connection], T]) -> T:
+        """``op(connection)`` in a write transaction, committed when this returns."""
+        if self._writer is not None:
+            return self._writer.run(op)
         with self.engine.connect().execution_options(**WRITE) as conn, conn.begin():
-            yield conn
+            return op(conn)
 
     @contextmanager
     def _read(self) -> Iterator[sa.Connection]:
@@ -126,8 +148,7 @@ class SqlDesignRepository:
         stored = design.model_copy(
             update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
         )
-        with self._write() as conn:
-            self._insert(conn, stored)
+        self._write(lambda conn: self._insert(conn, stored))
         return stored
 
     def _insert(self, conn: sa.Connection, design: Design) -> None:
@@ -170,8 +191,7 @@ class SqlDesignRepository:
         return items, total
 
     def update(self, design: Design, *, base_revision: int) -> Design:
-        with self._write() as conn:
-            return self._save(conn, design, base_revision)
+        return self._write(lambda conn: self._save(conn, design, base_revision))
 
     def _save(self, conn: sa.Connection, design: Design, base_revision: int) -> Design:
         """Compare-and-set ``design`` as revision ``base_revision + 1`` (inside ``conn``'s
@@ -213,11 +233,13 @@ class SqlDesignRepository:
         return stored
 
     def delete(self, design_id: str) -> None:
-        with self._write() as conn:
+        def op(conn: sa.Connection) -> None:
             conn.execute(sa.delete(t_revisions).where(t_revisions.c.design_id == design_id))
             result = conn.execute(sa.delete(t_designs).where(t_designs.c.id == design_id))
             if result.rowcount != 1:
                 raise DesignNotFound(design_id)
+
+        self._write(op)
 
     # -- revisions -----------------------------------------------------------------------
 
@@ -277,17 +299,19 @@ class SqlDesignRepository:
             return _load(self._revision_document(conn, design_id, revision))
 
     def restore(self, design_id: str, revision: int) -> Design:
-        with self._write() as conn:
+        def op(conn: sa.Connection) -> Design:
             old = _load(self._revision_document(conn, design_id, revision))
             current = conn.execute(
                 sa.select(t_designs.c.revision).where(t_designs.c.id == design_id).with_for_update()
             ).scalar_one()
             return self._save(conn, old, current)
 
+        return self._write(op)
+
     def fork(
         self, design_id: str, *, name: str | None = None, revision: int | None = None
     ) -> Design:
-        with self._write() as conn:
+        def op(conn: sa.Connection) -> Design:
             if revision is None:
                 document = conn.execute(
                     sa.select(t_designs.c.document).where(t_designs.c.id == design_id)
@@ -310,7 +334,9 @@ class SqlDesignRepository:
                 }
             )
             self._insert(conn, forked)
-        return forked
+            return forked
+
+        return self._write(op)
 
     # -- maintenance ---------------------------------------------------------------------
 

@@ -1,0 +1,116 @@
+"""Group commit: one writer thread runs every write of the process, many per transaction.
+
+SQLite has one writer at a time and, with ``synchronous=FULL``, a commit costs an fsync.
+Thirty-two request threads each opening its own ``BEGIN IMMEDIATE`` took turns through
+SQLite's busy handler, which sleeps and retries with growing waits and no fairness: 170
+saves/s with p99 ≈ 3 s.  Here the requests queue their write (a function of a connection);
+the writer thread takes all that are waiting (up to ``max_batch``), runs each in its own
+SAVEPOINT of one transaction and commits once.  Each write's own failure (a revision
+conflict, a full store) rolls back its savepoint only, and that caller gets its exception;
+the others are committed together.  A caller's call returns only after the commit that
+holds its write (durability unchanged: nothing acknowledged can be lost), in the order
+queued (no starvation).  SAVEPOINT is standard SQL, so the writer works on any dialect.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any, TypeVar
+
+import sqlalchemy as sa
+from sqlalchemy.engine import Engine
+
+from app.core.storage.engine import WRITE
+
+T = TypeVar("T")
+
+#: Most writes committed together (bounds one transaction's length and the WAL's growth).
+MAX_BATCH = 64
+
+
+class StoreClosed(RuntimeError):
+    """The store was closed before the write ran."""
+
+
+class GroupCommitWriter:
+    """``run(op)`` runs ``op(connection)`` in the writer thread inside a write transaction
+    (its own savepoint) and returns its result once that transaction is committed."""
+
+    def __init__(self, engine: Engine, *, max_batch: int = MAX_BATCH) -> None:
+        self._engine = engine
+        self._max_batch = max_batch
+        self._queue: queue.SimpleQueue[tuple[Callable[[sa.Connection], Any], Future] | None] = (
+            queue.SimpleQueue()
+        )
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+        self._closed = False
+
+    def run(self, op: Callable[[sa.Connection], T]) -> T:
+        future: Future = Future()
+        with self._lock:
+            if self._closed:
+                raise StoreClosed("the design store is closed")
+            if self._thread is None:
+                self._thread = threading.Thread(
+                    target=self._loop, name="design-writer", daemon=True
+                )
+                self._thread.start()
+            self._queue.put((op, future))
+        return future.result()
+
+    def close(self) -> None:
+        """Write what is queued, then stop the thread."""
+        with self._lock:
+            self._closed = True
+            thread = self._thread
+            if thread is not None:
+                self._queue.put(None)
+        if thread is not None:
+            thread.join()
+
+    def _loop(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            batch = [item]
+            last = False
+            while len(batch) < self._max_batch:
+                try:
+                    item = self._queue.get_nowait()
+                except queue.Empty:
+                    break
+                if item is None:
+                    last = True
+                    break
+                batch.append(item)
+            self._commit(batch)
+            if last:
+                return
+
+    def _commit(self, batch: list[tuple[Callable[[sa.Connection], Any], Future]]) -> None:
+        outcomes: dict[Future, tuple[Any, BaseException | None]] = {}
+        try:
+            with self._engine.connect().execution_options(**WRITE) as conn, conn.begin():
+                for op, future in batch:
+                    if not future.set_running_or_notify_cancel():
+                        continue
+                    try:
+                        with conn.begin_nested():
+                            outcomes[future] = (op(conn), None)
+                    except Exception as exc:  # noqa: BLE001 - this write's own failure
+                        outcomes[future] = (None, exc)
+        except Exception as exc:  # noqa: BLE001 - BEGIN or COMMIT failed: nothing was written
+            for _, future in batch:
+                if future.running():
+                    future.set_exception(outcomes.get(future, (None, None))[1] or exc)
+            return
+        for future, (result, exc) in outcomes.items():
+            if exc is None:
+                future.set_result(result)
+            else:
+                future.set_exception(exc)
