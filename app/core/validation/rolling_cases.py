@@ -49,7 +49,7 @@ DOC_DYN = "docs/derivations.md#rolling-dynamics-paper-and-rigorous"
 DOC_SLOPE = "docs/derivations.md#slope-limits-eqs-3639"
 DOC_STEADY = "docs/derivations.md#steady-rolling-and-the-undamped-oscillation"
 DOC_CQR = "docs/derivations.md#cqr-leg-torque-eqs-118"
-DOC_TRAJ = "docs/derivations.md#trajectories-3-d-model-and-walking-issue-5-sections-35"
+DOC_TRAJ = "docs/derivations.md#trajectories-3-d-model-and-walking-sections-35"
 DOC_MJ = "docs/derivations.md#mujoco-validation-testscorerollingtest_mujoco_validationpy"
 MJ_PLANAR = (
     "MuJoCo: a sphere on a stiff no-slip contact with the design's legs as bodies on motor "
