@@ -69,6 +69,11 @@ def _row(**kw) -> Row:
     return make_row(family="rolling", **kw)
 
 
+def _get(result, name: str) -> float:
+    """A field of a core result, whether the core returns a mapping or a typed model."""
+    return float(result[name] if isinstance(result, dict) else getattr(result, name))
+
+
 def _missing_value(label: str = "MuJoCo") -> Value:
     return Value(label=label, text="not installed")
 
@@ -298,7 +303,7 @@ def rolling_acceleration() -> list[Row]:
     mj = None
     if _have_mujoco():
         s2 = _held_sim(DEFAULT, kind="assembly")
-        mj, _ = _held_acceleration(s2, a_rig["theta_mc"], kd=2.0)
+        mj, _ = _held_acceleration(s2, _get(a_rig, "theta_mc"), kd=2.0)
     pp = PlanarParams.from_design(dd)
     rows.append(
         _row(
@@ -311,8 +316,8 @@ def rolling_acceleration() -> list[Row]:
                 value=pp.M * G * pp.r_paper * math.sin(pp.theta0_paper) / pp.I_paper,
             ),
             studio=[
-                Value(label="rigorous model", value=a_rig["phi_ddot"]),
-                Value(label="paper model", value=a_pap["phi_ddot"], role="print"),
+                Value(label="rigorous model", value=_get(a_rig, "phi_ddot")),
+                Value(label="paper model", value=_get(a_pap, "phi_ddot"), role="print"),
             ],
             check=Value(label="MuJoCo", value=mj) if mj is not None else _missing_value(),
             check_method=MJ_PLANAR + "; one locked leg assembly held at θ_mc",
@@ -425,7 +430,7 @@ def slope() -> list[Row]:
     rows = []
     for label, theta, eq in (("θ_mc = 30°", p.theta0, "eq38"), ("θ = 90°", math.pi / 2, "eq39")):
         lim = slope_limits(d, theta=None if eq == "eq38" else theta)
-        rig = lim["rigorous"] if eq == "eq38" else lim["rigorous_max"]
+        rig = _get(lim, "rigorous" if eq == "eq38" else "rigorous_max")
         mj = None
         text = ""
         if sim is not None:
@@ -441,7 +446,7 @@ def slope() -> list[Row]:
                 paper=Value(label="eq. 38" if eq == "eq38" else "eq. 39", value=paper),
                 studio=[
                     Value(label="rigorous model", value=rig),
-                    Value(label="paper model", value=lim[eq], role="print"),
+                    Value(label="paper model", value=_get(lim, eq), role="print"),
                 ],
                 check=Value(label="MuJoCo zero crossing", value=mj, text=text)
                 if mj is not None
@@ -456,7 +461,7 @@ def slope() -> list[Row]:
             )
         )
     # on the eq.-39 slope the held robot rolls back
-    g39 = slope_limits(d)["eq39"]
+    g39 = _get(slope_limits(d), "eq39")
     mj = None
     if sim is not None:
         sim.set_gamma(g39)
@@ -526,7 +531,7 @@ def cqr_constant_speed() -> list[Row]:
     curves = []
     for level, w in zip(("a", "b", "c"), speeds, strict=True):
         run = constant_speed(d, w, motor_accel=accel, t_end=t_end, dt=0.005, gamma_v=0.0)
-        f = run.summary["fluctuation_after_ramp"]
+        f = _get(run.summary, "fluctuation_after_ramp")
         closed = 2 * theta_p * wn * abs(math.sin(wn * (w / accel) / 2)) / w  # small-amplitude
         mj = None
         if _have_mujoco():
