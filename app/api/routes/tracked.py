@@ -19,6 +19,7 @@ from fastapi import APIRouter
 from fastapi.responses import Response
 
 from app.api.deps import DesignsDep, SettingsDep
+from app.api.encoding import EncodingQuery, encode_arrays, with_arrays_doc
 from app.api.errors import FieldError, core_field_error
 from app.api.heavy import heavy
 from app.api.requests import StudioRoute
@@ -220,7 +221,7 @@ def _drive_of(req: TrackedSimulateRequest, design: TrackedDesign | None) -> dict
     "/simulate",
     response_model=TrackedSimulateResponse,
     response_model_exclude_none=True,
-    responses=csv_responses("one row per sample, the JSON's columns"),
+    responses=with_arrays_doc(csv_responses("one row per sample, the JSON's columns")),
 )
 @heavy
 def run_simulation(
@@ -228,6 +229,7 @@ def run_simulation(
     settings: SettingsDep,
     designs: DesignsDep,
     format: FormatQuery = "json",
+    encoding: EncodingQuery = "json",
 ) -> TrackedSimulateResponse | Response:
     """Forward dynamics under sprocket torques, a motion profile with inverse-dynamics torques,
     or hold position (the torques that hold the robot at rest on its slope).
@@ -331,13 +333,14 @@ def run_simulation(
             data["clearance"] = run.clearance.tolist()
         return csv_text_response(result_csv(data), "simulation", texts)
     if run is None:
-        return TrackedSimulateResponse(
+        out = TrackedSimulateResponse(
             **data,
             environment=used,
             gamma=params.gamma,
             gamma_source="override" if gamma is not None else "params",
         )
-    return TrackedSimulateResponse(
+        return encode_arrays(out, encoding)
+    out = TrackedSimulateResponse(
         **data,
         environment=used,
         gamma=run.gamma,
@@ -349,3 +352,4 @@ def run_simulation(
         verdict=run.verdict,
         traction=run.traction,
     )
+    return encode_arrays(out, encoding)
