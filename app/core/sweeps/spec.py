@@ -16,11 +16,20 @@ error, never a crash.
 from __future__ import annotations
 
 import copy
+import json
 import math
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, JsonValue, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    JsonValue,
+    TypeAdapter,
+    ValidationError,
+    model_validator,
+)
 from scipy.stats import qmc
 
 from app.core.designs import ROLLING_FAMILIES, Design, Family, new_design
@@ -258,6 +267,40 @@ def base_design(spec: SweepSpec, stored: Design | None = None) -> Design:
         raise SweepSpecError(_fixed_loc(exc, full), error_message(exc)) from None
 
 
+def field_type(design: BaseModel, full: str) -> Any:
+    """The type and bounds of the design field at the dotted path ``full`` (its annotation
+    with its ``Field`` constraints), to check a value before it is applied."""
+    *parents, name = full.split(".")
+    node: Any = design
+    for part in parents:
+        node = getattr(node, part)
+    info = type(node).model_fields[name]
+    return Annotated[info.annotation, info]
+
+
+def check_parameter(design: BaseModel, full: str, p: ParameterSpec, path: str) -> None:
+    """A parameter's ``values`` have the type (strictly: ``true`` or ``"0.3"`` are not numbers)
+    and bounds of the field they set; ``grid`` and ``range`` ends lie within its bounds.
+    SweepSpecError at the value at fault."""
+    kind = field_type(design, full)
+    loc = ("parameters", path)
+    if p.values is not None:
+        try:
+            TypeAdapter(list[kind]).validate_json(json.dumps(p.values), strict=True)
+        except ValidationError as exc:
+            err = exc.errors(include_url=False)[0]
+            where = (*loc, "values", *err["loc"])
+            raise SweepSpecError(where, f"{path}: {err['msg']}") from None
+    ends = p.grid[:2] if p.grid is not None else p.range
+    for k, end in enumerate(ends or ()):
+        try:
+            TypeAdapter(kind).validate_python(float(end))
+        except ValidationError as exc:
+            which = "grid" if p.grid is not None else "range"
+            msg = exc.errors(include_url=False)[0]["msg"]
+            raise SweepSpecError((*loc, which, k), f"{path}: {msg}") from None
+
+
 def _fixed_loc(exc: ValidationError, full: dict[str, str]) -> tuple[str, ...]:
     """``("fixed", <key>)`` for the fixed value the first error lies in: its full path is the
     error's location (with the field a model's own rule names, e.g. a joint limit) or above
@@ -285,6 +328,7 @@ def plan(spec: SweepSpec, *, max_points: int, stored: Design | None = None) -> S
             raise SweepSpecError(("parameters", path), str(exc)) from None
         if path in spec.fixed:
             raise SweepSpecError(("fixed", path), "a parameter cannot also be fixed")
+        check_parameter(base, full_path(spec.family, path), spec.parameters[path], path)
     check_analyses(spec.family, spec.analyses)
     n = point_count(spec)
     if n > max_points:
