@@ -9,9 +9,8 @@ FastAPI turns into the usual 422 ``json_invalid`` at ``["body", <offset>]``.
 
 FastAPI then validates the body in pydantic's lax mode, where ``true`` and ``"1.5"`` are
 numbers. :class:`StudioRoute` first validates the body against the same model in strict JSON
-mode (a number is a JSON number, a string a JSON string; arrays still fill tuples): what
-only the strict check refuses is a 422 naming the field, whatever lax validation would have
-made of it.
+mode (a number is a JSON number, a boolean a JSON boolean): a scalar that only the strict
+check refuses is a 422 naming the field, whatever lax validation would have made of it.
 """
 
 from __future__ import annotations
@@ -39,6 +38,12 @@ class StrictJSONRequest(Request):
                     exc.msg, body.decode("utf-8", "replace"), exc.pos
                 ) from None
         return self._json
+
+
+#: What strict validation refuses and lax takes: a ``true`` or a ``"1.5"`` as a number, a number
+#: as a boolean. (Strictness about containers - a list for a tuple - is not a client's error:
+#: a model's own before-validator may hand its fields on as Python lists.)
+SCALAR_TYPE_ERRORS = frozenset({"float_type", "int_type", "bool_type", "string_type"})
 
 
 def _strict_body(route: APIRoute) -> TypeAdapter | None:
@@ -74,7 +79,9 @@ async def _check_strict(request: StrictJSONRequest, adapter: TypeAdapter) -> Non
             adapter.validate_json(body)
         except ValidationError:
             return  # wrong either way: FastAPI reports it as it always does
-        errors = strict.errors(include_url=False)
+        errors = [e for e in strict.errors(include_url=False) if e["type"] in SCALAR_TYPE_ERRORS]
+        if not errors:
+            return
         raise RequestValidationError(
             [{**e, "loc": ("body", *e["loc"])} for e in errors], body=body
         ) from None

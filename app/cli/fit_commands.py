@@ -12,9 +12,10 @@ import argparse
 from functools import partial
 
 from app.cli.files import DESIGN, FORMAT, OUTPUT, read_design, tracked_of, write_result
-from app.cli.registry import CliError, arg, command
+from app.cli.registry import CliError, arg, command, field_arg
 from app.core import tables
 from app.core.errors import error_message
+from app.core.tracked.design import ElbowSetup
 
 MODE = arg(
     "--mode",
@@ -107,13 +108,10 @@ def envelope(args: argparse.Namespace) -> None:
     OUTPUT,
     FORMAT,
     MODE,
-    arg(
-        "--bend-radius",
-        type=float,
-        metavar="M",
-        help="centreline radius (m; default: the design's)",
+    field_arg(
+        ElbowSetup, "bend_radius", default=None, help="centreline radius (m; default: the design's)"
     ),
-    arg("--plane", choices=("horizontal", "vertical"), help="bend plane (default: the design's)"),
+    field_arg(ElbowSetup, "plane", default=None, help="bend plane (default: the design's)"),
     arg(
         "--fixed",
         action="store_true",

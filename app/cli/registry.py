@@ -18,7 +18,9 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
+
+from pydantic import BaseModel, TypeAdapter, ValidationError
 
 
 class CliError(Exception):
@@ -36,6 +38,37 @@ class Arg:
 
 def arg(*flags: str, **options: Any) -> Arg:
     return Arg(flags, options)
+
+
+def field_arg(model: type[BaseModel], name: str, *flags: str, **options: Any) -> Arg:
+    """A flag that sets the field ``name`` of a set-up model: the field's own default, its
+    description (and unit) as the help, and its type and bounds checked by the field itself
+    (``--gamma 2`` is refused as the API and a design refuse it)."""
+    info = model.model_fields[name]
+    kind = TypeAdapter(Annotated[info.annotation, info])
+
+    def parse(text: str) -> Any:
+        try:
+            return kind.validate_strings(text)
+        except ValidationError as exc:
+            raise argparse.ArgumentTypeError(exc.errors(include_url=False)[0]["msg"]) from None
+
+    parse.__name__ = name  # argparse names the type in its "invalid ... value" message
+    unit = (
+        (info.json_schema_extra or {}).get("unit")
+        if isinstance(info.json_schema_extra, dict)
+        else None
+    )
+    help_text = (info.description or name).split(". Default")[0]
+    options = {
+        "dest": name,
+        "type": parse,
+        "default": info.get_default(call_default_factory=True),
+        "metavar": str(unit).upper() if unit else None,
+        "help": help_text + " (default %(default)s)",
+        **options,
+    }
+    return Arg(flags or (f"--{name.replace('_', '-')}",), options)
 
 
 Run = Callable[[argparse.Namespace], int | None]

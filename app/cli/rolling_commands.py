@@ -21,8 +21,9 @@ from app.cli.files import (
     write_result,
 )
 from app.cli.progress import enabled, run_with_progress
-from app.cli.registry import CliError, arg, command
+from app.cli.registry import CliError, arg, command, field_arg
 from app.core.errors import error_message
+from app.core.rolling.design import AnalysisSetup
 
 
 @command(
@@ -32,25 +33,7 @@ from app.core.errors import error_message
     OUTPUT,
     FORMAT,
     arg("--model", choices=("rigorous", "paper"), default="rigorous", help="rolling model"),
-    arg(
-        "--gamma",
-        type=float,
-        default=0.0,
-        metavar="RAD",
-        help="incline (rad, > 0 uphill towards +x)",
-    ),
-    arg(
-        "--T-c", dest="T_c", type=float, default=0.0, metavar="N·M", help="Coulomb friction torque"
-    ),
-    arg(
-        "--gamma-v",
-        dest="gamma_v",
-        type=float,
-        default=0.0,
-        metavar="N·M·S",
-        help="viscous friction coefficient",
-    ),
-    arg("--omega", type=float, default=0.0, metavar="RAD/S", help="shell angular velocity"),
+    *(field_arg(AnalysisSetup, name) for name in ("gamma", "T_c", "gamma_v", "omega")),
     arg(
         "--run",
         dest="trajectory",

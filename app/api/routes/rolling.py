@@ -38,6 +38,7 @@ from app.core.rolling import cqr
 from app.core.rolling.design import PRESETS, RollingDesign, get_preset
 from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
 from app.core.rolling.trajectories import (
+    RUN_T_END,
     InputError,
     circle_path,
     constant_speed,
@@ -47,9 +48,6 @@ from app.core.rolling.trajectories import (
 from app.core.rolling.walking import crawl_gait
 
 router = APIRouter(prefix="/rolling", tags=["rolling"], route_class=StudioRoute)
-
-#: Default durations (s) per run kind.
-T_END = {"constant": 20.0, "square": 80.0, "circle": 40.0, "motors": 20.0}
 
 #: A gait sample carries ~56 values (four legs' hips, knees, feet, joints, stance), four times a
 #: simulation sample: it gets a quarter of ``max_samples``, so that the response stays within
@@ -115,7 +113,7 @@ def simulate(
         raise FieldError(("body", "motors"), "give exactly one of 'motors' or 'trajectory'")
     design = _design(req)
     kind = "motors" if req.trajectory is None else req.trajectory.kind
-    t_end = req.t_end if req.t_end is not None else T_END[kind]
+    t_end = req.t_end if req.t_end is not None else RUN_T_END[kind]
     common = dict(
         t_end=t_end,
         dt=req.dt,

@@ -16,11 +16,12 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.api.schemas.common import MIN_DT
 from app.core.motion import MAX_EXPRESSION_LENGTH
-from app.core.rolling.design import RollingDesign
+from app.core.rolling.design import AnalysisSetup, GaitSetup, RollingDesign
 from app.core.rolling.trajectories import (
     DEFAULT_GAMMA_V,
     DEFAULT_MOTOR_ACCEL,
     MAX_T_END,
+    RUN_T_END,
     SPEED_LEVELS,
 )
 
@@ -66,18 +67,15 @@ class _Request(BaseModel):
 
 
 # ------------------------------------------------------------------ analyze
-class AnalyzeRequest(_Request):
+class AnalyzeRequest(AnalysisSetup):
+    """The design's analysis set-up (γ, T_c, γ_v, ω: the fields, bounds and defaults a design
+    stores) for a design or a preset."""
+
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
     model: Literal["rigorous", "paper"] = Field(
         "rigorous", description="`rigorous` (planar rolling without slip) or `paper` (eqs 33/35)."
     )
-    gamma: Finite = Field(
-        0.0, gt=-_HALF_PI, lt=_HALF_PI, description="Incline (rad), > 0 uphill towards +x."
-    )
-    T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m), eq. 19.")
-    gamma_v: NonNeg = Field(0.0, description="Viscous rolling-friction coefficient (N·m·s).")
-    omega: Finite = Field(0.0, ge=-1e4, le=1e4, description="Shell angular velocity ω (rad/s).")
 
 
 class AnalyzeResponse(BaseModel):
@@ -152,8 +150,9 @@ class RollingSimulateRequest(_Request):
         gt=0,
         le=MAX_T_END,
         allow_inf_nan=False,
-        description=f"Duration (s, ≤ {MAX_T_END:g}); default 20 (constant, motors), 80 "
-        "(square), 40 (circle).",
+        description=f"Duration (s, ≤ {MAX_T_END:g}); default per run: "
+        + ", ".join(f"{k} {v:g}" for k, v in RUN_T_END.items())
+        + ".",
     )
     dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m).")
@@ -213,23 +212,18 @@ class LegTorqueResponse(BaseModel):
 
 
 # ---------------------------------------------------------------------- gait
-class GaitRequest(_Request):
+class GaitRequest(GaitSetup):
+    """The design's gait set-up (state, stride, step height, phase durations, cycles: the
+    fields, bounds and defaults a design stores), and what only a request sets."""
+
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
-    state: Literal["open", "closed"] = Field(
-        "open", description="`open`: lid open by `shell.open_angle`; `closed`: halves joined."
-    )
-    stride: float = Field(0.06, gt=0, le=10, allow_inf_nan=False, description="Stride (m).")
     body_height: float | None = Field(
         None, gt=0, le=10, allow_inf_nan=False, description="Shell-centre height (m)."
     )
     clearance: float = Field(
         0.01, ge=0, le=10, allow_inf_nan=False, description="Default height above R1 (m)."
     )
-    step_height: float = Field(0.02, gt=0, le=10, allow_inf_nan=False, description="(m)")
-    t_shift: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
-    t_swing: float = Field(0.5, gt=0, le=60, allow_inf_nan=False, description="(s)")
-    cycles: int = Field(2, ge=1, le=100)
     dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     body_shift: Literal["optimal", "uniform"] = "optimal"
 

@@ -6,8 +6,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.core.tracked.design import ElbowSetup
 from app.core.tracked.mechanism import Joints, Mechanism
-from app.core.tracked.pipes import BendPlane, Pipe
+from app.core.tracked.pipes import Pipe
 
 FitMode = Literal["auto", "resting", "pressing"]
 
@@ -40,14 +41,13 @@ class EnvelopeRequest(_Request):
     mechanism: Mechanism = _MECH
 
 
-class ElbowRequest(_Request):
+class ElbowRequest(ElbowSetup):
+    """The design's elbow set-up (bend radius, plane: the fields, bounds and defaults a
+    design stores) with the robot and the pipe section."""
+
     mechanism: Mechanism = _MECH
     joints: Joints | None = Field(
         None, description="Fixed configuration; omitted: auto-fit re-run along the bend."
     )
     pipe: Pipe
-    bend_radius: float = Field(
-        gt=0, le=20, allow_inf_nan=False, description="Centreline radius (m)."
-    )
-    plane: BendPlane = "horizontal"
     mode: FitMode = _MODE

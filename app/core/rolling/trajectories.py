@@ -55,6 +55,7 @@ __all__ = [
     "DEFAULT_GAMMA_V",
     "DEFAULT_MOTOR_ACCEL",
     "MAX_T_END",
+    "RUN_T_END",
     "PAPER_SQUARE_MOTORS",
     "PAPER_TILTS_DEG",
     "SPEED_LEVELS",
@@ -92,6 +93,8 @@ DEFAULT_MOTOR_ACCEL = 2.0
 DEFAULT_GAMMA_V = 0.01
 #: Longest run accepted (s): the paper's longest is the 80 s square.
 MAX_T_END = 600.0
+#: Default duration (s) of each run: the paper's square takes 80 s, the others settle in 20-30.
+RUN_T_END = {"constant": 20.0, "square": 80.0, "circle": 30.0, "motors": 20.0}
 
 
 class InputError(FieldError):
@@ -275,7 +278,7 @@ def constant_speed(
     omega: float | str = "medium",
     *,
     motor_accel: float | None = DEFAULT_MOTOR_ACCEL,
-    t_end: float = 20.0,
+    t_end: float = RUN_T_END["constant"],
     dt: float = 0.01,
     T_c: float = 0.0,
     gamma_v: float = DEFAULT_GAMMA_V,
@@ -409,7 +412,7 @@ def motor_run(
     design: RollingDesign,
     motors: Sequence[Any],
     *,
-    t_end: float = 20.0,
+    t_end: float = RUN_T_END["motors"],
     dt: float = 0.01,
     T_c: float = 0.0,
     gamma_v: float = DEFAULT_GAMMA_V,
@@ -458,7 +461,7 @@ def square_path(
     design: RollingDesign,
     *,
     motors: Sequence[Any] = PAPER_SQUARE_MOTORS,
-    t_end: float = 80.0,
+    t_end: float = RUN_T_END["square"],
     dt: float = 0.02,
     T_c: float = 0.0,
     gamma_v: float = DEFAULT_GAMMA_V,
@@ -501,7 +504,7 @@ def circle_path(
     *,
     omega: float = 2.0,
     t_ramp: float = 0.0,
-    t_end: float = 30.0,
+    t_end: float = RUN_T_END["circle"],
     dt: float = 0.02,
     T_c: float = 0.0,
     gamma_v: float = DEFAULT_GAMMA_V,

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from app.core.config import get_settings
 from app.core.designs import Design
 from app.core.errors import FieldError
 from app.core.sweeps.spec import SweepPlan, SweepSpecError, apply_point, plain
@@ -127,13 +128,11 @@ def _elbow(d: Design, cache: dict) -> dict:
     }
 
 
-SIMULATION_TIMEOUT_S = 60.0
-
-
 def _simulate(d: Design, cache: dict) -> dict:
     from app.core.tracked.pipe_run import simulate_design
 
-    run = simulate_design(d.tracked, timeout_s=SIMULATION_TIMEOUT_S)
+    budget = get_settings().simulation_timeout_s  # the server's limit, as for the API's run
+    run = simulate_design(d.tracked, timeout_s=budget)
     r = run.result
     first = run.contacts[0].time if run.contacts else math.nan
     return {
