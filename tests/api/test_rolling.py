@@ -279,7 +279,7 @@ def test_gait_is_statically_stable_in_both_states(client):
         ({"body_height": 0.05}, ["body", "body_height"]),
         ({"state": "ajar"}, ["body", "state"]),
         ({"design": DESIGN}, ["body", "design", "legs"]),
-        ({"dt": 1e-5, "cycles": 100}, ["body", "dt"]),
+        ({"dt": 1e-5, "cycles": 50}, ["body", "dt"]),
     ],
 )
 def test_gait_bad_input_names_the_field(client, body, loc):
