@@ -45,8 +45,18 @@ def _session_of(live, design_id: str):
     return sessions[-1]
 
 
-def _open_fit_tab(live, new_page, name: str):
+def _open_fit_tab(live, new_page, name: str, change: dict[str, float] | None = None):
+    """The Fit tab of a new design whose stored joints are the preset's plus ``change``."""
     design = live.create_design(name)
+    if change:
+        tracked = dict(design["tracked"])
+        tracked["joints"] = {k: v + change.get(k, 0.0) for k, v in tracked["joints"].items()}
+        status, design = live.request(
+            "PUT",
+            f"/api/designs/{design['id']}",
+            {"revision": design["revision"], "tracked": tracked},
+        )
+        assert status == 200, design
     page = new_page()
     page.goto(f"{live.base_url}/studio/{design['id']}")
     frame = viewer_frame(page)
@@ -268,3 +278,61 @@ def test_colour_by_drive_margin_in_the_browser(live, new_page, artifacts):
         what="the rated share saved",
     )
     assert session.errors == []
+
+
+@pytest.mark.parametrize(
+    "case, change",
+    [
+        # both tracks rolled off the wall: does not fit, yet nothing interferes
+        ("tilted", {"left_arm": 0.3, "right_arm": 0.3}),
+        # the left track rolled into the body by about 0.6 mm
+        ("overlap", {"left_arm": 0.68}),
+    ],
+)
+def test_headline_colours_and_reasons_agree(live, new_page, artifacts, case, change):
+    design, page, frame, session = _open_fit_tab(live, new_page, f"Verdict {case}", change)
+    tracked = design["tracked"]
+    # the same check through the API: the numbers the page must agree with
+    status, check = live.request(
+        "POST", "/api/tracked/fit", {"pipe": tracked["pipe"], "joints": tracked["joints"]}
+    )
+    assert status == 200, check
+    parts = session.view.scene.fit.parts
+    # smallest clearance: the least of every part to the wall and every pair of parts
+    everything = [p["clearance"] for p in check["parts"] + check["self_clearance"]]
+    assert check["min_clearance"] == pytest.approx(min(everything), abs=1e-12)
+    interfering = {v["name"] for v in check["verdicts"] if v["interferes"]}
+    expected_red = {n for n, p in parts.items() if n in interfering or _link(n) in interfering}
+    frame.get_by_text("✗ Does not fit").wait_for()
+    verdict = frame.get_by_text("smallest clearance").first.inner_text()
+    smallest = f"smallest clearance {check['min_clearance'] * 1e3:.1f} mm"
+    assert smallest in verdict.replace("−", "-"), verdict
+    wait_for(
+        lambda: {n for n, c in _browser_colours(frame).items() if c == fs.RED} == expected_red,
+        what="the interfering parts red in the browser",
+    )
+    path = capture_scene(page, frame, artifacts, f"23-fit-verdict-{case}", SCENE_BOX, robot=False)
+    if case == "tilted":
+        assert not interfering and check["min_clearance"] > 0
+        assert "neither track is on the wall" in verdict
+        assert set(_browser_colours(frame).values()) <= {fs.GREEN, fs.AMBER}
+        assert not any("overlaps" in r or "beyond" in r for r in check["reasons"])
+        frame.get_by_text("tilted", exact=False).first.wait_for()
+        assert _red_pixels(path, SCENE_BOX) < 50
+    else:
+        assert interfering == {"left_track", "body"}
+        assert check["min_clearance"] == pytest.approx(-0.0006, abs=0.05e-3)
+        assert "2 parts interfere" in verdict and "between the left track and the body" in verdict
+        overlap = next(r for r in check["reasons"] if r.startswith("left track overlaps the body"))
+        frame.get_by_text(overlap).wait_for()
+        assert f"{-check['min_clearance'] * 1e3:.1f} mm" in overlap
+        assert _red_pixels(path, SCENE_BOX) > 300, "the red parts are not visible"
+    assert session.errors == []
+
+
+def _link(part_name: str) -> str:
+    """The link a drawn part belongs to (the track rollers belong to their track)."""
+    for side in ("left", "right"):
+        if part_name.startswith(f"{side}_track"):
+            return f"{side}_track"
+    return part_name
