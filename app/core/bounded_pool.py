@@ -14,7 +14,9 @@ that runs too long. :class:`BoundedPool` can:
 
 One dispatcher thread per worker process feeds it one task at a time through a pipe and waits
 for the answer; each worker also watches a second pipe and exits when the pool's end of it
-closes (the parent died), so a killed server leaves no orphan computing on. Workers start with
+closes (the parent died), so a killed server leaves no orphan computing on. Workers run at a
+lower CPU priority (``nice``), so that on a busy machine the server answering the cheap
+requests comes first. Workers start with
 the ``forkserver`` method (forking a threaded server is unsafe) and ignore SIGINT/SIGTERM: the
 pool stops them. Tasks are ``(function, args, kwargs)`` of importable functions; results and
 exceptions travel by pickle (an exception that cannot be pickled arrives as a
@@ -96,8 +98,10 @@ def _watch_parent(alive: Connection) -> None:
     os._exit(0)
 
 
-def _worker_main(tasks: Connection, alive: Connection, preload: tuple[str, ...]) -> None:
+def _worker_main(tasks: Connection, alive: Connection, preload: tuple[str, ...], nice: int) -> None:
     """Runs in the worker process: answer tasks until the pipe closes."""
+    if nice:
+        os.nice(nice)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     threading.Thread(target=_watch_parent, args=(alive,), daemon=True).start()
@@ -134,9 +138,10 @@ class _Task:
 class _Worker:
     """One worker process and the pipes to it (started on first use, replaced when killed)."""
 
-    def __init__(self, ctx: Any, preload: tuple[str, ...]) -> None:
+    def __init__(self, ctx: Any, preload: tuple[str, ...], nice: int) -> None:
         self._ctx = ctx
         self._preload = preload
+        self._nice = nice
         self.process: Any = None
         self._tasks: Connection | None = None
         self._alive: Connection | None = None
@@ -149,7 +154,7 @@ class _Worker:
         ours, theirs = self._ctx.Pipe(duplex=True)
         alive_r, alive_w = self._ctx.Pipe(duplex=False)
         self.process = self._ctx.Process(
-            target=_worker_main, args=(theirs, alive_r, self._preload), daemon=True
+            target=_worker_main, args=(theirs, alive_r, self._preload, self._nice), daemon=True
         )
         self.process.start()
         theirs.close()
@@ -215,6 +220,7 @@ class BoundedPool:
         queue_timeout_s: float = 60.0,
         preload: Iterable[str] = (),
         start_method: str = "forkserver",
+        nice: int = 10,
     ) -> None:
         if workers < 1 or max_queue < 0:
             raise ValueError("workers must be >= 1 and max_queue >= 0")
@@ -223,6 +229,7 @@ class BoundedPool:
         self.queue_timeout_s = queue_timeout_s
         self._ctx = multiprocessing.get_context(start_method)
         self._preload = tuple(preload)
+        self._nice = nice
         self._queue: queue.SimpleQueue[_Task | None] = queue.SimpleQueue()
         self._lock = threading.Lock()
         self._in_flight = 0
@@ -301,7 +308,7 @@ class BoundedPool:
         """Start the dispatchers (and their workers) on first use; called under the lock."""
         if self._threads:
             return
-        self._slots = [_Worker(self._ctx, self._preload) for _ in range(self.workers)]
+        self._slots = [_Worker(self._ctx, self._preload, self._nice) for _ in range(self.workers)]
         for i, slot in enumerate(self._slots):
             t = threading.Thread(target=self._dispatch, args=(slot,), name=f"pool-{i}", daemon=True)
             t.start()
