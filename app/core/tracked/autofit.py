@@ -68,22 +68,27 @@ class AutofitResult:
 
 
 def _components(mech: Mechanism, q: np.ndarray, res: dict):
-    """Margins (N, C) (m) whose minimum is the slack, and a validity flag (N,): part and self
-    clearances, the joint-limit margins (ring and arm angles times the ring pivot radius)
-    and the ρ margins of the spread stops.  Valid: both tracks in contact, stable, fits
-    apart from the margins."""
+    """Margins (C, N) (m; a row per margin, so that the minimum over them runs along rows)
+    whose minimum is the slack, and a validity flag (N,): part and self clearances, the
+    joint-limit margins (ring and arm angles times the ring pivot radius) and the ρ margins
+    of the spread stops.  Valid: both tracks in contact, stable, fits apart from the
+    margins."""
     q = np.atleast_2d(q)
-    cols = [res["part_clearance"], res["self_clearance"]]
+    rows = [res["part_clearance"].T, res["self_clearance"].T]
     scale = mech.ring_pivot_radius
     for k, (lo, hi) in enumerate(joint_limits(mech).values()):
-        cols.append(scale * np.minimum(q[:, k] - lo, hi - q[:, k])[:, None])
+        rows.append(scale * np.minimum(q[:, k] - lo, hi - q[:, k])[None, :])
     r_lo, r_hi = mech.rho_range
     for f, r in ((0, 1), (3, 4)):
         rho = mech.rho_from_half_spread(0.5 * (q[:, f] - q[:, r]))
         rho = np.where(q[:, f] - q[:, r] > 0, rho, -1.0)
-        cols.append(np.stack([rho - r_lo, r_hi - rho], -1))
-    comp = np.nan_to_num(np.concatenate(cols, 1), nan=-1.0)
-    valid = res["track_in_contact"].all(1) & res["stable"] & ~np.any(res["track_gap"] < -1e-9, 1)
+        rows.append(np.stack([rho - r_lo, r_hi - rho]))
+    comp = np.nan_to_num(np.concatenate(rows, 0), nan=-1.0)
+    gap = res["track_gap"]
+    contact = res["track_in_contact"]
+    valid = (
+        contact[:, 0] & contact[:, 1] & res["stable"] & (gap[:, 0] >= -1e-9) & (gap[:, 1] >= -1e-9)
+    )
     return comp, valid
 
 
@@ -91,7 +96,7 @@ def slack(mech: Mechanism, q: np.ndarray, res: dict) -> np.ndarray:
     """Smallest margin (m) of a batch result (:func:`_components`); a pose whose tracks are
     not both in contact, or that is not stable, gets at most −1 mm."""
     comp, valid = _components(mech, q, res)
-    s = comp.min(1)
+    s = comp.min(0)
     return np.where(valid, s, np.minimum(s, -1e-3))
 
 
@@ -165,29 +170,28 @@ def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
     free = lo[:, None] + (hi - lo)[:, None] * t[None, :]
     ok = np.isfinite(free)
     S = np.repeat(stances[:, None], n_free, 1)
-    n_c = None
     comp = None
     valid = np.zeros(free.shape, dtype=bool)
     if ok.any():
         q = pose_family(mech, pipe, mode, S[ok], free[ok])
         res = check_fit_batch(mech, q, pipe, tol=tol, angle_tol=angle_tol, mode=mode)
         c, v = _components(mech, q, res)
-        n_c = c.shape[1]
-        comp = np.full(free.shape + (n_c,), -1.0)
-        comp[ok] = c
+        comp = np.full((len(c),) + free.shape, -1.0)  # (C, S, F): a margin per row
+        comp[:, ok] = c
         valid[ok] = v
     if comp is None:
         nan = np.full(len(stances), np.nan)
         return np.full(len(stances), -np.inf), nan, free, np.full(free.shape, -np.inf)
-    grid_sl = np.where(valid, comp.min(-1), np.minimum(comp.min(-1), -1e-3))
+    grid_min = comp.min(0)
+    grid_sl = np.where(valid, grid_min, np.minimum(grid_min, -1e-3))
     grid_sl[~ok] = -np.inf
     # interpolation between valid neighbours
-    u = (np.arange(_UPSAMPLE) / _UPSAMPLE)[None, None, :, None]
-    mid = (1 - u) * comp[:, :-1, None, :] + u * comp[:, 1:, None, :]  # (S, F-1, U, C)
-    mid_sl = mid.min(-1)
+    u = np.arange(_UPSAMPLE) / _UPSAMPLE
+    mid = (1 - u) * comp[:, :, :-1, None] + u * comp[:, :, 1:, None]  # (C, S, F-1, U)
+    mid_sl = mid.min(0)
     pair_ok = (valid[:, :-1] & valid[:, 1:])[..., None]
     mid_sl = np.where(pair_ok, mid_sl, -np.inf)
-    mid_free = (1 - u[..., 0]) * free[:, :-1, None] + u[..., 0] * free[:, 1:, None]
+    mid_free = (1 - u) * free[:, :-1, None] + u * free[:, 1:, None]
     all_sl = np.concatenate([mid_sl.reshape(len(stances), -1), grid_sl], 1)
     all_free = np.concatenate([mid_free.reshape(len(stances), -1), free], 1)
     k = np.argmax(all_sl, axis=1)
