@@ -187,8 +187,8 @@ def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
     grid_sl[~ok] = -np.inf
     # interpolation between valid neighbours
     u = np.arange(_UPSAMPLE) / _UPSAMPLE
-    mid = (1 - u) * comp[:, :, :-1, None] + u * comp[:, :, 1:, None]  # (C, S, F-1, U)
-    mid_sl = mid.min(0)
+    left, right = comp[:, :, :-1].copy(), comp[:, :, 1:].copy()  # (C, S, F-1)
+    mid_sl = np.stack([((1 - uk) * left + uk * right).min(0) for uk in u], -1)  # (S, F-1, U)
     pair_ok = (valid[:, :-1] & valid[:, 1:])[..., None]
     mid_sl = np.where(pair_ok, mid_sl, -np.inf)
     mid_free = (1 - u) * free[:, :-1, None] + u * free[:, 1:, None]
