@@ -390,7 +390,7 @@ def equations_of_motion() -> list[Row]:
             ],
             check=mjv(0.0 if mj is None else mj[0, 0] - mj[0, 1]),
             check_method=MJ_PLANAR + " (tracks at ±H/2)",
-            tol=1e-9,
+            tol=1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
             differs_because="D2: eqs 4.14–4.15 offset each track by H instead of H/2 (eqs 3.5–3.6), "
             "so the turning inertia is I_R + 2I_Z + 2mH² instead of I_R + 2I_Z + mH²/2",
             doc=DOC_D,
@@ -410,7 +410,7 @@ def equations_of_motion() -> list[Row]:
             ],
             check=mjv(0.0 if mj is None else mj[0, 0] + mj[0, 1]),
             check_method=MJ_PLANAR,
-            tol=1e-9,
+            tol=1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
             doc=DOC_D,
             missing=missing,
         ),
