@@ -58,19 +58,29 @@ def make_database_url(backend: str, request, directory) -> str:
     return request.getfixturevalue("postgres_cluster").new_database()
 
 
+def _dropped_after(request, url: str):  # type: ignore[no-untyped-def]
+    """Yield ``url``; a PostgreSQL database is dropped after its test (disk stays small)."""
+    is_pg = url.startswith("postgresql")
+    cluster = request.getfixturevalue("postgres_cluster") if is_pg else None
+    yield url
+    if cluster is not None:
+        cluster.drop_database(url)
+
+
 @pytest.fixture(params=BACKENDS)
-def database_url(request, tmp_path) -> str:
+def database_url(request, tmp_path):
     """A fresh, empty database of each back-end (SQLAlchemy URL)."""
-    return make_database_url(request.param, request, tmp_path)
+    yield from _dropped_after(request, make_database_url(request.param, request, tmp_path))
 
 
 @pytest.fixture(scope="module", params=BACKENDS)
-def module_database_url(request, tmp_path_factory) -> str:
+def module_database_url(request, tmp_path_factory):
     """``database_url`` shared by the tests of one module."""
-    return make_database_url(request.param, request, tmp_path_factory.mktemp("db"))
+    url = make_database_url(request.param, request, tmp_path_factory.mktemp("db"))
+    yield from _dropped_after(request, url)
 
 
 @pytest.fixture
-def postgres_url(postgres_cluster) -> str:
+def postgres_url(request, postgres_cluster):
     """A fresh PostgreSQL database only (tests of what concerns PostgreSQL alone)."""
-    return postgres_cluster.new_database()
+    yield from _dropped_after(request, postgres_cluster.new_database())

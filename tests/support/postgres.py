@@ -130,6 +130,16 @@ class PostgresCluster:
             engine.dispose()
         return self.url(name)
 
+    def drop_database(self, url: str) -> None:
+        """Remove a database made by :meth:`new_database` (its connections are ended)."""
+        name = sa.make_url(url).database
+        engine = sa.create_engine(self.url(), isolation_level="AUTOCOMMIT")
+        try:
+            with engine.connect() as conn:
+                conn.exec_driver_sql(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+        finally:
+            engine.dispose()
+
     def stop(self) -> None:
         if self.data.exists():
             self._cmd(
