@@ -1,6 +1,7 @@
 """Heavy routes run in their own bounded process pool, so the cheap ones stay fast.
 
-A route marked ``@heavy`` (simulations, auto-fit, envelope, elbow passage, gait, exports,
+A route marked ``@heavy`` (simulations, auto-fit, envelope, elbow passage, gait, drive
+torques and traction, exports,
 optimisation: anything that can take more than a few milliseconds) no longer runs in the
 server's thread pool, where forty slow simulations held every thread and the GIL while
 ``/api/health`` waited 34 s.  Instead:

@@ -48,6 +48,7 @@ _DRIVE_ROWS = (
     response_model=DriveTorquesResponse,
     responses=csv_responses(_DRIVE_ROWS),
 )
+@heavy
 def run_drive_torques(
     req: DriveTorquesRequest,
     settings: SettingsDep,
@@ -87,6 +88,7 @@ def run_drive_torques(
     response_model=TractionResponse,
     responses=csv_responses("quantity,value rows; the notes in X-Studio-Warnings"),
 )
+@heavy
 def run_traction(req: TractionRequest, format: FormatQuery = "json") -> TractionResponse | Response:
     """Can the design hold / climb this pipe: press force, drive and sprocket torques, limit."""
     try:
