@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import viser
 
+from app.core.designs import DESIGN_CLASSES, ROLLING_FAMILIES
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots
@@ -43,7 +44,7 @@ MM = Display("mm", 1e3, 1.0, 1)
 KG = Display("kg", 1.0, 0.01, 4)
 ANGLE = Display("°", DEG, 1.0, 1)
 
-FAMILY_TITLES = {"sqr": "spherical quadruped (SQR)", "cqr": "cylindrical quadruped (CQR)"}
+FAMILY_TITLES = {f: DESIGN_CLASSES[f].TITLE for f in ROLLING_FAMILIES}
 RUN_LABELS = {
     KIND_CONSTANT: "Constant motor speed",
     KIND_SQUARE: "Square path (paper)",

@@ -242,7 +242,7 @@ const option = (value, text) => el("option", { value, text });
 class DriveSetUp {
   constructor(vocab) {
     this.loadCase = el("select", { id: "dp-load-case" },
-      ...vocab.load_cases.map((c) => option(c.name, `${c.name} – ${c.description.split(".")[0].toLowerCase()}`)));
+      ...vocab.load_cases.map((c) => el("option", { value: c.name, text: c.name, title: c.description })));
     this.servo = el("select", { id: "dp-servo" }, ...vocab.servos.map((s) => option(s.name, s.description)));
     this.inputs = [this.loadCase, this.servo];
   }
@@ -255,25 +255,28 @@ class DriveSetUp {
     this.inputs.push(this.payload, this.rated, this.safety);
   }
 
+  // the stored set-up in the inputs (not in one being edited: its change is saved next)
   show(setup) {
-    this.loadCase.value = setup.load_case;
-    this.payload.value = setup.payload === null || setup.payload === undefined ? "" : String(setup.payload);
-    this.servo.value = setup.servo;
-    this.rated.value = String(r6(100 * setup.rated_fraction));
-    this.safety.value = String(setup.safety_factor);
+    const set = (input, text) => {
+      if (input !== document.activeElement) input.value = text;
+    };
+    set(this.loadCase, setup.load_case);
+    set(this.payload, setup.payload === null || setup.payload === undefined ? "" : String(setup.payload));
+    set(this.servo, setup.servo);
+    set(this.rated, String(r6(100 * setup.rated_fraction)));
+    set(this.safety, String(setup.safety_factor));
   }
 
-  // the fields as the inputs say (the API checks them and names a bad one)
-  fields() {
-    const number = (input) => (input.value.trim() === "" ? null : Number(input.value));
-    const rated = number(this.rated);
-    return {
-      load_case: this.loadCase.value,
-      payload: number(this.payload),
-      servo: this.servo.value,
-      rated_fraction: rated === null ? null : rated / 100,
-      safety_factor: number(this.safety),
-    };
+  // the field an input edits and its value as the input says (the API checks it and names
+  // it when it is bad)
+  field(input) {
+    const number = () => (input.value.trim() === "" ? null : Number(input.value));
+    if (input === this.loadCase) return { load_case: input.value };
+    if (input === this.servo) return { servo: input.value };
+    if (input === this.payload) return { payload: number() };
+    if (input === this.safety) return { safety_factor: number() };
+    const rated = number();
+    return { rated_fraction: rated === null ? null : rated / 100 };
   }
 }
 
@@ -448,7 +451,7 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
   }
 
   for (const input of setUp.inputs) {
-    input.addEventListener("change", () => save(setUp.fields()));
+    input.addEventListener("change", () => save(setUp.field(input)));
   }
 
   // ---------------------------------------------------------------- drive torques
@@ -492,7 +495,7 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
       const preset = PRESETS[key];
       if (preset.loadCase && setUp.loadCase.value !== preset.loadCase) {
         setUp.loadCase.value = preset.loadCase;
-        if (!(await save(setUp.fields()))) return;
+        if (!(await save(setUp.field(setUp.loadCase)))) return;
       }
       const t = (await stored()).tracked;
       const p = preset.build(t.mechanism, t.joints);

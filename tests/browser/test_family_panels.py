@@ -18,6 +18,13 @@ from tests.browser.conftest import (
 from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
+SLOW_PAGE_MS = 60_000  # the studio page shares its thread with the software-rendered viewer
+
+
+def _page(new_page):
+    page = new_page()
+    page.set_default_timeout(SLOW_PAGE_MS)
+    return page
 
 
 @pytest.mark.parametrize("family", ["sqr", "cqr"])
@@ -26,7 +33,7 @@ def test_a_rolling_design_has_no_tracked_panel_nor_tracked_downloads(
 ):
     status, design = live.request("POST", "/api/designs", {"name": "Ball", "family": family})
     assert status == 201, design
-    page = new_page()
+    page = _page(new_page)
     page.goto(f"{live.base_url}/studio/{design['id']}")
     wait_js(
         page, f"() => document.getElementById('tagline').textContent.includes('{family.upper()}')"
@@ -51,7 +58,7 @@ def _session_of(live, design_id: str, other_than=None):
             (
                 s
                 for s in reversed(list(live.viewer.sessions().values()))
-                if s.design_id == design_id and s.view is not None and s is not other_than
+                if s.design_id == design_id and s.built.is_set() and s is not other_than
             ),
             None,
         ),
@@ -66,7 +73,7 @@ def _stored_setup(live, design_id: str) -> dict:
 def test_the_header_panel_and_the_fit_tab_share_the_drive_set_up(live, new_page, artifacts):
     design = live.create_design("One drive set-up")
     assert design["tracked"]["drives"]["load_case"] == "lift_track"
-    page = new_page()
+    page = _page(new_page)
     page.goto(f"{live.base_url}/studio/{design['id']}")
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
