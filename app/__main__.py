@@ -57,7 +57,7 @@ def serve(host: str | None, port: int | None) -> int:
             check_scheduler(settings.dask_scheduler)
         except SchedulerUnreachable as exc:
             print(f"error: {exc}", file=sys.stderr, flush=True)
-            sys.exit(2)
+            return 2
     shown = "127.0.0.1" if settings.host in ("0.0.0.0", "::") else settings.host
     base = f"http://{shown}:{settings.port}/"
     print(f"Locomotion Studio {__version__}: {base}", flush=True)
