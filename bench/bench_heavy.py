@@ -90,7 +90,15 @@ def request(port: int, method: str, path: str, body: object = None, timeout: flo
 
 def wrk(url: str, connections: int, seconds: int, script: str | None = None) -> dict:
     """req/s, p50 and p99 (ms) and non-2xx count of one wrk run."""
-    cmd = ["wrk", "-t2", f"-c{connections}", f"-d{seconds}s", "--latency", "--timeout", "30s"]
+    cmd = [
+        "wrk",
+        f"-t{min(2, connections)}",
+        f"-c{connections}",
+        f"-d{seconds}s",
+        "--latency",
+        "--timeout",
+        "30s",
+    ]
     with tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False) as f:
         if script:
             f.write(script)
