@@ -64,7 +64,7 @@ def _like_pattern(text: str) -> str:
     return f"%{escaped}%"
 
 
-def _row_values(design: Design) -> dict:
+def _row_values(design: Design, document: str) -> dict:
     return {
         "name": design.name,
         "search_name": design.name.casefold(),
@@ -74,18 +74,18 @@ def _row_values(design: Design) -> dict:
         "created": _utc(design.created),
         "updated": _utc(design.updated),
         "forked_from": design.forked_from,
-        "document": dump_design(design),
+        "document": document,
     }
 
 
-def _revision_values(design: Design) -> dict:
+def _revision_values(design: Design, document: str) -> dict:
     return {
         "design_id": design.id,
         "revision": design.revision,
         "name": design.name,
         "schema_version": design.schema_version,
         "created": _utc(design.updated),
-        "document": dump_design(design),
+        "document": document,
     }
 
 
@@ -155,8 +155,9 @@ class SqlDesignRepository:
         count = conn.execute(sa.select(sa.func.count()).select_from(t_designs)).scalar_one()
         if count >= self.max_designs:
             raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
-        conn.execute(sa.insert(t_designs).values(id=design.id, **_row_values(design)))
-        conn.execute(sa.insert(t_revisions).values(**_revision_values(design)))
+        document = dump_design(design)  # the row and its first revision hold the same text
+        conn.execute(sa.insert(t_designs).values(id=design.id, **_row_values(design, document)))
+        conn.execute(sa.insert(t_revisions).values(**_revision_values(design, document)))
 
     def get(self, design_id: str) -> Design:
         with self._read() as conn:
@@ -213,7 +214,8 @@ class SqlDesignRepository:
                 "schema_version": SCHEMA_VERSION,
             }
         )
-        values = _row_values(stored)
+        document = dump_design(stored)
+        values = _row_values(stored, document)
         values.pop("created")
         result = conn.execute(
             sa.update(t_designs)
@@ -222,7 +224,7 @@ class SqlDesignRepository:
         )
         if result.rowcount != 1:
             raise RevisionConflict(current.revision, base_revision)
-        conn.execute(sa.insert(t_revisions).values(**_revision_values(stored)))
+        conn.execute(sa.insert(t_revisions).values(**_revision_values(stored, document)))
         oldest_kept = stored.revision - self.max_revisions
         if oldest_kept > 0:
             conn.execute(
