@@ -17,6 +17,7 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
 
 from app.core.errors import FieldError as CoreFieldError
 from app.core.errors import error_loc, error_message, field_error_of
@@ -43,6 +44,34 @@ class FieldError(CoreFieldError):
 
     def __reduce__(self):  # pickled whole: heavy routes raise it in a worker process
         return (type(self), (self.loc, self.msg, self.type, self.status, self.ctx))
+
+
+class ErrorDetail(BaseModel):
+    loc: list[str | int] = Field(description="Where the error is: body/path/query, then fields.")
+    msg: str
+    type: str
+
+
+class ErrorBody(BaseModel):
+    """Every error of the API: FastAPI's shape."""
+
+    detail: list[ErrorDetail]
+
+
+ERROR_DESCRIPTIONS = {
+    404: "Not found: the path names no such design, revision, sweep or point.",
+    409: "Conflict: the design was saved since the revision this change was based on.",
+    413: "The request body is larger than the server's limit.",
+    422: "Invalid input: `loc` names the field.",
+    429: "Too many requests: try again after Retry-After seconds.",
+    503: "The server is busy (heavy analyses or large bodies): retry after Retry-After seconds.",
+    507: "The store is full (designs, revisions or sweep points).",
+}
+
+
+def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` entries of the error codes a route answers."""
+    return {c: {"model": ErrorBody, "description": ERROR_DESCRIPTIONS[c]} for c in codes}
 
 
 def error_body(

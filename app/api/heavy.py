@@ -202,6 +202,7 @@ def heavy(
         params, return_annotation=hints.get("return", inspect.Signature.empty)
     )
     offloaded.__annotations__ = {}
+    offloaded.studio_heavy = True  # type: ignore[attr-defined]  # OpenAPI documents its 503
     return offloaded
 
 

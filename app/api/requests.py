@@ -16,14 +16,18 @@ check refuses is a 422 naming the field, whatever lax validation would have made
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable
 from typing import Annotated, Any
 
 from fastapi import Request, Response
 from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
 from pydantic import TypeAdapter, ValidationError
+from starlette.types import Receive, Scope, Send
 
+from app.api.errors import error_body, error_responses
 from app.core.jsontext import JSONTextError, loads
 
 
@@ -87,7 +91,58 @@ async def _check_strict(request: StrictJSONRequest, adapter: TypeAdapter) -> Non
         ) from None
 
 
+_BODY_METHODS = {"POST", "PUT", "PATCH"}
+
+
+def _path_methods(app: Any, path: str) -> list[str]:
+    """The methods the API documents for ``path`` (its OpenAPI operations)."""
+    if app is None or not hasattr(app, "openapi"):
+        return []
+    methods: set[str] = set()
+    for template, operations in app.openapi().get("paths", {}).items():
+        if re.fullmatch(re.sub(r"\\\{[^/]+?\\\}", "[^/]+", re.escape(template)), path):
+            methods.update(m.upper() for m in operations)
+    if "GET" in methods:
+        methods.add("HEAD")
+    return sorted(methods | {"OPTIONS"}) if methods else []
+
+
+def _documented_errors(path: str, endpoint: Callable[..., Any], methods: set[str]) -> list[int]:
+    """The error codes every route of its kind answers: 404 for a path naming something,
+    413, 422 and 503 (large bodies take turns) for a body, 503 for a heavy analysis."""
+    codes = [404] if "{" in path else []
+    if methods & _BODY_METHODS:
+        codes += [413, 422, 503]
+    elif getattr(endpoint, "studio_heavy", False):
+        codes.append(503)
+    return codes
+
+
 class StudioRoute(APIRoute):
+    def __init__(self, path: str, endpoint: Callable[..., Any], **kwargs: Any) -> None:
+        methods = {m.upper() for m in kwargs.get("methods") or ()}
+        given = kwargs.get("responses") or {}
+        kwargs["responses"] = {
+            **error_responses(*_documented_errors(path, endpoint, methods)),
+            **given,
+        }
+        super().__init__(path, endpoint, **kwargs)
+
+    async def handle(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """A method the path does not have: 405 with ``Allow`` listing all the path's methods
+        (the path's routes are separate, each knows only its own); ``OPTIONS``: 204 with
+        that ``Allow``."""
+        if scope["type"] != "http" or scope["method"] in self.methods:
+            await super().handle(scope, receive, send)
+            return
+        allow = ", ".join(_path_methods(scope.get("app"), scope["path"]) or sorted(self.methods))
+        if scope["method"] == "OPTIONS":
+            response: Response = Response(status_code=204, headers={"Allow": allow})
+        else:
+            body = error_body(("method",), f"{scope['method']} is not allowed here", "method")
+            response = JSONResponse(body, status_code=405, headers={"Allow": allow})
+        await response(scope, receive, send)
+
     def get_route_handler(self) -> Callable[[Request], Any]:
         handler = super().get_route_handler()
         adapter = _strict_body(self)

@@ -89,3 +89,29 @@ def test_fit_results_document_their_units(spec):
     assert "(m)" in fit["min_clearance"]["description"]
     assert "(m)" in components["ElbowReport"]["properties"]["min_bend_radius"]["description"]
     assert "(m)" in components["EnvelopeFigures"]["properties"]["round_min_diameter"]["description"]
+
+
+def _codes(spec: dict, method: str, path: str) -> set[str]:
+    return set(spec["paths"][path][method]["responses"])
+
+
+def test_error_codes_are_documented_where_routes_answer_them(spec):
+    assert {"404", "409", "413", "422"} <= _codes(spec, "put", "/api/designs/{design_id}")
+    assert {"413", "422", "507"} <= _codes(spec, "post", "/api/designs/import")
+    assert {"404", "409", "507"} <= _codes(
+        spec, "post", "/api/designs/{design_id}/revisions/{revision}/restore"
+    )
+    assert {"413", "422", "503"} <= _codes(spec, "post", "/api/tracked/autofit")
+    assert "404" in _codes(spec, "get", "/api/sweeps/{sweep_id}")
+    assert "507" in _codes(spec, "post", "/api/sweeps/{sweep_id}/points/{index}/design")
+    error = spec["paths"]["/api/designs/{design_id}"]["put"]["responses"]["409"]
+    assert error["content"]["application/json"]["schema"]["$ref"].endswith("/ErrorBody")
+
+
+def test_options_lists_every_method_of_the_path(client):
+    created = client.post("/api/designs", json={"family": "tracked"}).json()
+    r = client.options(f"/api/designs/{created['id']}")
+    assert set(r.headers["allow"].replace(" ", "").split(",")) >= {"GET", "PUT", "DELETE"}
+    r = client.patch(f"/api/designs/{created['id']}", json={})
+    assert r.status_code == 405
+    assert {"GET", "PUT", "DELETE"} <= set(r.headers["allow"].replace(" ", "").split(","))

@@ -22,7 +22,7 @@ from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError, store_full_error
+from app.api.errors import FieldError, error_responses, store_full_error
 from app.api.requests import StudioRoute
 from app.api.schemas.designs import (
     MAX_REVISION,
@@ -77,7 +77,7 @@ def _conflict(exc: RevisionConflict) -> FieldError:
     )
 
 
-@router.post("", response_model=AnyDesign, status_code=201)
+@router.post("", response_model=AnyDesign, status_code=201, responses=error_responses(507))
 def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
     try:
         design = new_design(req.family, req.preset, name=req.name, notes=req.notes)
@@ -115,6 +115,7 @@ _UPLOAD_SCHEMA = {
     "/import",
     response_model=AnyDesign,
     status_code=201,
+    responses=error_responses(507),
     openapi_extra={
         "requestBody": {
             "required": True,
@@ -260,7 +261,7 @@ def _check_robot_fields(changes: dict, current: Design) -> None:
             )
 
 
-@router.put("/{design_id}", response_model=AnyDesign)
+@router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
 def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
     current = _get(designs, design_id)
     _check_read_only(req, current)
@@ -331,7 +332,11 @@ def get_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep)
         raise _revision_error(exc) from None
 
 
-@router.post("/{design_id}/revisions/{revision}/restore", response_model=AnyDesign)
+@router.post(
+    "/{design_id}/revisions/{revision}/restore",
+    response_model=AnyDesign,
+    responses=error_responses(409, 507),
+)
 def restore_revision(design_id: DesignId, revision: RevisionNo, designs: DesignsDep) -> Design:
     """Save the content of ``revision`` as a new revision (nothing is lost: the revision
     replaced stays in the history)."""
@@ -345,7 +350,9 @@ def restore_revision(design_id: DesignId, revision: RevisionNo, designs: Designs
         raise _conflict(exc) from None
 
 
-@router.post("/{design_id}/fork", response_model=AnyDesign, status_code=201)
+@router.post(
+    "/{design_id}/fork", response_model=AnyDesign, status_code=201, responses=error_responses(507)
+)
 def fork_design(
     design_id: DesignId, designs: DesignsDep, req: Annotated[DesignFork | None, Body()] = None
 ) -> Design:

@@ -21,7 +21,7 @@ from fastapi import APIRouter, Body, Path, Query, Request
 from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError, error_body, store_full_error
+from app.api.errors import FieldError, error_body, error_responses, store_full_error
 from app.api.heavy import offload
 from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
@@ -267,7 +267,10 @@ def result_parquet(sweep_id: SweepId, request: Request) -> Response:
     "/sweeps/{sweep_id}/points/{index}/design",
     response_model=AnyDesign,
     status_code=201,
-    responses={200: {"model": AnyDesign, "description": "The design made earlier for the point."}},
+    responses={
+        **error_responses(507),
+        200: {"model": AnyDesign, "description": "The design made earlier for the point."},
+    },
 )
 def point_design(
     sweep_id: SweepId,
