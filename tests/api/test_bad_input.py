@@ -826,11 +826,11 @@ REGRESSIONS = [
         ["body", "tracked", "joints", "left_front_ring"],
     ),
     ("get", "/api/sweeps?design_id=" + "x" * 200, None, 422, ["query", "design_id"]),
-    # 192 001 samples of four legs: a 140 MB response after 20 s
+    # 96 001 samples of four legs (twice the gait share of max_samples): refused, not 70 MB
     (
         "post",
         "/api/rolling/gait",
-        {"cycles": 100, "t_shift": 60, "t_swing": 60, "dt": 0.25},
+        {"cycles": 50, "t_shift": 60, "t_swing": 60, "dt": 0.25},
         422,
         ["body", "dt"],
     ),
