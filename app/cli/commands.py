@@ -121,7 +121,12 @@ def _environment_of(args: argparse.Namespace, tracked):
     DESIGN,
     OUTPUT,
     FORMAT,
-    arg("--mode", choices=("torques", "profile"), help="override the set-up's mode"),
+    arg("--mode", choices=("torques", "profile", "hold"), help="override the set-up's mode"),
+    arg(
+        "--contacts",
+        choices=("stop", "continue"),
+        help="what a wall contact does: stop the run there (the set-up's default) or continue",
+    ),
     arg(
         "--torques",
         nargs=2,
@@ -156,11 +161,9 @@ def simulate(args: argparse.Namespace) -> None:
     from app.core.config import Settings
     from app.core.motion import MotionEvaluationError, MotionSyntaxError
     from app.core.results import result_csv
-    from app.core.tracked.design import SimulationSetup, TrackedDesign
-    from app.core.tracked.dynamics import TrackedModel
+    from app.core.tracked.design import TrackedDesign
     from app.core.tracked.environment import apply_environment
     from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout
-    from app.core.tracked.simulate import simulate as run
 
     design = read_design(args.design)
     if design.family in _ROLLING_RUNS:
@@ -187,7 +190,6 @@ def simulate(args: argparse.Namespace) -> None:
         tracked = TrackedDesign.model_validate({**tracked.model_dump(), **changes})
     except ValidationError as exc:
         raise CliError(f"invalid simulation set-up: {validation_message(exc)}") from None
-    sim: SimulationSetup = tracked.simulation
     env = _environment_of(args, tracked)
     used = None
     if env is not None:
@@ -201,22 +203,12 @@ def simulate(args: argparse.Namespace) -> None:
     settings = Settings()
     max_samples = args.max_samples or settings.max_samples
     timeout = settings.simulation_timeout_s if args.timeout is None else args.timeout
-    model = TrackedModel(tracked.params, variant=tracked.variant, slope_form=tracked.slope_form)
+    from app.core.tracked.pipe_run import simulate_design
 
-    def go():
-        if sim.mode == "profile":
-            return run(
-                model,
-                profile=sim.profile,
-                dt=sim.dt,
-                max_samples=max_samples,
-                timeout_s=timeout or None,
-            )
-        return run(
-            model,
-            torques=tuple(sim.torques),
-            t_end=sim.t_end,
-            dt=sim.dt,
+    def go():  # in the design's pipe: γ from its axis, the wall check, the traction verdict
+        return simulate_design(
+            tracked,
+            contact_policy=args.contacts,
             max_samples=max_samples,
             timeout_s=timeout or None,
         )
@@ -231,10 +223,18 @@ def simulate(args: argparse.Namespace) -> None:
         raise CliError(f"the simulation took too long: {exc} (raise --timeout)") from None
     except ValueError as exc:
         raise CliError(str(exc)) from None
+    pipe_run, result = result, result.result
     data = result.as_dict()
+    data["warnings"] = list(pipe_run.warnings)
+    data["gamma"] = pipe_run.gamma
+    data["contacts"] = [c.model_dump() for c in pipe_run.contacts]
+    data["verdict"] = pipe_run.verdict
+    data["traction"] = pipe_run.traction.model_dump()
     for w in data["warnings"]:
         warn(str(w))
-    csv_out = output_format(args) == "csv"
+    if csv_out := output_format(args) == "csv":  # the columns only; the verdict is JSON's
+        for key in ("gamma", "contacts", "verdict", "traction"):
+            data.pop(key)
     if used is not None:
         if csv_out:
             for k, v in used["how"].items():

@@ -52,11 +52,24 @@ def test_simulate_a_preset_matches_the_core(capsys):
     expected = simulate(
         TrackedModel(PRESETS["paper-section-8"]), torques=(0.2, 0.2), t_end=1.0, dt=0.1
     )
+    in_pipe = {k: got.pop(k) for k in ("gamma", "contacts", "verdict", "traction")}
     assert got == json.loads(json.dumps(expected.as_dict()))
+    # the design's Ø250 mm horizontal pipe: γ = 0, a straight run touches nothing
+    assert in_pipe["gamma"] == 0.0 and in_pipe["contacts"] == []
+    assert in_pipe["verdict"].startswith("No wall contact")
 
 
 def test_simulate_csv_file_has_the_json_values(tmp_path, capsys):
-    args = ("simulate", "paper-section-8", "--torques", "0.1*sin(time)", "0.2", "--t-end", "0.5")
+    # equal torques: a straight run, no wall contact stops it in the design's pipe
+    args = (
+        "simulate",
+        "paper-section-8",
+        "--torques",
+        "0.1*sin(time)",
+        "0.1*sin(time)",
+        "--t-end",
+        "0.5",
+    )
     code, out, _ = _run(capsys, *args)
     assert code == 0
     as_json = json.loads(out)
@@ -64,7 +77,8 @@ def test_simulate_csv_file_has_the_json_values(tmp_path, capsys):
     code, out, _ = _run(capsys, *args, "-o", str(target))
     assert code == 0 and out == ""
     rows = list(csv.reader(io.StringIO(target.read_text())))
-    assert rows[0] == [k for k in as_json if k != "warnings"]
+    in_pipe = ("warnings", "gamma", "contacts", "verdict", "traction")  # JSON only
+    assert rows[0] == [k for k in as_json if k not in in_pipe]
     assert len(rows) - 1 == len(as_json["t"]) == 51
     for j, name in enumerate(rows[0]):
         assert [float(r[j]) for r in rows[1:]] == as_json[name]

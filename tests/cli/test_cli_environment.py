@@ -43,7 +43,8 @@ OPTIONS = (
     "--contact-length",
     "0.2",
 )
-RUN = ("--torques", "0.3", "0.25", "--t-end", "0.5", "--dt", "0.05")
+# a turning run: without the environment it touches the Ø250 pipe's wall at 0.25 s; go on
+RUN = ("--torques", "0.3", "0.25", "--t-end", "0.5", "--dt", "0.05", "--contacts", "continue")
 
 
 def _run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -58,11 +59,21 @@ def _core(params, **overrides) -> dict:
     return json.loads(json.dumps(result.as_dict()))
 
 
+def _columns(out: str) -> dict:
+    """The run's columns of the CLI's JSON (without what the run in the pipe adds)."""
+    got = json.loads(out)
+    for key in ("gamma", "contacts", "verdict", "traction"):
+        got.pop(key)
+    return got
+
+
 def test_simulate_with_environment_options(capsys):
     code, out, err = _run(capsys, "simulate", "paper-section-8", *RUN, *OPTIONS)
     assert code == 0 and err == ""
     got = json.loads(out)
     used = got.pop("environment")
+    in_pipe = {k: got.pop(k) for k in ("gamma", "contacts", "verdict", "traction")}
+    assert in_pipe["gamma"] == 0.0  # the design's horizontal pipe
     expected = {"F_w": F_W, "F_D": F_D, "W_t1": W_T, "W_t2": W_T, "M_p": M_P}
     assert used["forces"] == pytest.approx(expected, rel=1e-12)
     assert used["how"]["F_w"] == "ρ g V = 998.2·9.81·0.0019 (ρ from fluid 'water')"
@@ -119,11 +130,11 @@ def test_a_designs_environment_is_in_its_params_and_the_options_apply_on_top(tmp
     # no option: the params as they are (they already hold the environment's forces)
     code, out, _ = _run(capsys, "simulate", str(path), *RUN)
     assert code == 0
-    plain = json.loads(out)
+    plain = _columns(out)
     assert "environment" not in plain and plain == _core(tracked.params)
     # --speed 0.4: the drag anew in the design's water, C_d and A; the rest as before
     code, out, _ = _run(capsys, "simulate", str(path), *RUN, "--speed", "0.4")
-    got = json.loads(out)
+    got = _columns(out)
     used = got.pop("environment")
     assert used["forces"]["F_D"] == pytest.approx(0.5 * 998.2 * 0.02 * 0.4**2, rel=1e-12)
     assert used["forces"]["F_w"] == pytest.approx(F_W, rel=1e-12)
