@@ -31,11 +31,12 @@ LARGE_BODY_WAIT_S = 5.0
 
 
 def server_limits(settings: Settings) -> dict[str, Any]:
-    """uvicorn options that bound connections and websocket frames (``python -m app`` and the
-    test servers run with them)."""
+    """uvicorn options from the settings: the connection cap, the websocket frame cap and the
+    access log (``python -m app`` and the test servers run with them)."""
     return {
         "ws_max_size": MAX_VIEWER_FRAME_BYTES,
         "limit_concurrency": settings.max_connections,
+        "access_log": settings.access_log,
     }
 
 

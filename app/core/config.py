@@ -151,6 +151,11 @@ class Settings(BaseSettings):
         "`/login?token=<token>` that the server prints. Required when `host` is not a "
         "loopback address.",
     )
+    access_log: bool = Field(
+        False,
+        description="Log every request (uvicorn's access log); off by default: one log line "
+        "a request costs more than the cheap routes themselves.",
+    )
     max_connections: int = Field(
         512, ge=1, description="Most open HTTP and websocket connections (503 beyond)."
     )

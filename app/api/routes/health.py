@@ -1,12 +1,19 @@
+"""``GET /api/health``: the cheapest route, answered from bytes made once.
+
+It is what load balancers and container health checks poll, so it does no per-request work:
+an ``async`` route (no hop to the thread pool, which heavy requests may keep busy) returning
+a body rendered at import.
+"""
+
 from __future__ import annotations
 
 from fastapi import APIRouter
+from fastapi.responses import Response
 from pydantic import BaseModel
 
 from app import __version__
-from app.api.requests import StudioRoute
 
-router = APIRouter(tags=["health"], route_class=StudioRoute)
+router = APIRouter(tags=["health"])
 
 
 class Health(BaseModel):
@@ -14,6 +21,9 @@ class Health(BaseModel):
     version: str
 
 
+_BODY = Health(status="ok", version=__version__).model_dump_json().encode()
+
+
 @router.get("/health", response_model=Health)
-def health() -> Health:
-    return Health(status="ok", version=__version__)
+async def health() -> Response:
+    return Response(_BODY, media_type="application/json")
