@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: run test install install-test chromium postgres bench lint clean validate
+.PHONY: run test install install-test chromium postgres wrk bench lint clean validate
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -42,7 +42,11 @@ test: install-test chromium postgres
 validate: install-test
 	$(BIN)/python -m app validate --out docs/validation/report.json --out docs/validation/report.html
 
-bench: install
+# wrk drives bench_api and bench_load (Debian's package).
+wrk:
+	@command -v wrk >/dev/null || (apt-get update -qq && apt-get install -y -qq wrk)
+
+bench: install wrk
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 lint: install-test
