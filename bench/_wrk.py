@@ -135,7 +135,8 @@ def run(
 ) -> Load:
     """wrk at ``connections`` for ``seconds`` against one URL (a JSON body if given)."""
     script = None
-    args = [wrk_path(), "-t1", f"-c{connections}", f"-d{seconds:g}s", "--latency", "-s"]
+    args = [wrk_path(), "-t1", f"-c{connections}", f"-d{seconds:g}s", "--timeout", "10s"]
+    args += ["--latency", "-s"]
     with tempfile.NamedTemporaryFile("w", suffix=".lua", delete=False) as f:
         script = f.name
         f.write(f"wrk.method = {json.dumps(method)}\n")
