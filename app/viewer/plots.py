@@ -27,18 +27,23 @@ def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
 
 
 MARKER_LABELS = ("wall contact", "now")
-"""Series drawn as large points only (their values are NaN except at the marked samples)."""
+"""Series that mark instants: 1 at the marked samples, 0 elsewhere, on their own fixed
+scale [0, 1], so each mark is a spike from the bottom to the top of the plot (uPlot draws no
+plot at all when a series holds NaN, so a mark cannot be a lone point among gaps)."""
+MARKER_SCALE = "mark"
 
 
 def _series(label: str, colour: str) -> vu.Series:
     if label in MARKER_LABELS:
-        return vu.Series(
-            label=label,
-            stroke=colour,
-            width=0,
-            points=vu.Series_Points(show=True, size=12, fill=colour, stroke=colour),
-        )
+        return vu.Series(label=label, stroke=colour, width=2, scale=MARKER_SCALE)
     return vu.Series(label=label, stroke=colour, width=2)
+
+
+def marks(n: int, at) -> np.ndarray:
+    """A marker series of ``n`` samples: 1 at the indices ``at``, 0 elsewhere."""
+    out = np.zeros(n)
+    out[np.asarray(at, dtype=int)] = 1.0
+    return out
 
 
 def add_plot(
@@ -57,7 +62,10 @@ def add_plot(
             *(_series(lab, c) for lab, c in zip(labels, colors, strict=False)),
         ),
         title=title,
-        scales={"x": vu.Scale(time=False, auto=True)},
+        scales={
+            "x": vu.Scale(time=False, auto=True),
+            MARKER_SCALE: vu.Scale(auto=False, range=(0.0, 1.0)),
+        },
         legend=vu.Legend(show=True),
         aspect=1.6,
     )

@@ -33,7 +33,7 @@ from app.core.tracked.profiles import ArcProfile, StraightProfile, TurnProfile
 from app.core.tracked.simulate import SimulationResult
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
-from app.viewer.plots import decimate, fill_plots
+from app.viewer.plots import decimate, fill_plots, marks
 from app.viewer.studio_gui import StudioGui
 from app.viewer.tracked_env_gui import EnvironmentGui
 from app.viewer.units import Display, number_input
@@ -379,55 +379,54 @@ class TrackedGui(StudioGui):
         contact_times: tuple[float, ...] = (),
     ) -> None:
         """Fill (first time: create) the plots; the playback widgets become visible. Each
-        plot marks the samples at ``contact_times`` (wall contacts) with red points."""
+        plot marks the samples at ``contact_times`` (wall contacts) with a red spike."""
         idx = decimate(len(result.t))
         t_all = np.asarray(result.t, dtype=float)
         keep = np.zeros(t_all.size, dtype=bool)
         keep[idx] = True
-        marks = np.searchsorted(t_all, np.asarray(contact_times, dtype=float))
-        marks = marks[marks < t_all.size]
-        keep[marks] = True  # the contact samples are always plotted
+        at = np.searchsorted(t_all, np.asarray(contact_times, dtype=float))
+        at = at[at < t_all.size]
+        keep[at] = True  # the contact samples are always plotted
         t = t_all[keep]
-        hit = np.isin(np.flatnonzero(keep), marks)
+        hit = np.isin(np.flatnonzero(keep), at)
 
         def pick(a: np.ndarray) -> np.ndarray:
             return np.asarray(a, dtype=float)[keep]
 
-        def mark(a: np.ndarray) -> np.ndarray:
-            return np.where(hit, a, np.nan)
+        contact = marks(len(t), np.flatnonzero(hit))
 
         beta = pick(result.beta) * DEG
         series = {
             "displacement": (
                 "Displacement of C [m]: along the pipe axis s_C, lateral x_C",
-                (t, pick(result.s_C), pick(result.x_C), mark(pick(result.s_C))),
+                (t, pick(result.s_C), pick(result.x_C), contact),
                 ("s_C", "x_C", "wall contact"),
                 ("#d62728", "#1f77b4", CONTACT_COLOUR),
             ),
             "velocity": (
                 "Velocity of C along the pipe axis v_s [m/s]",
-                (t, pick(result.v_s), mark(pick(result.v_s))),
+                (t, pick(result.v_s), contact),
                 ("v_s", "wall contact"),
                 ("#2ca02c", CONTACT_COLOUR),
             ),
             "heading": (
                 "Heading β [°]",
-                (t, beta, mark(beta)),
+                (t, beta, contact),
                 ("β", "wall contact"),
                 ("#9467bd", CONTACT_COLOUR),
             ),
             "torques": (
                 "Sprocket torques [N·m]",
-                (t, pick(result.M_n1), pick(result.M_n2)),
-                ("M_n1", "M_n2"),
-                ("#ff7f0e", "#17becf"),
+                (t, pick(result.M_n1), pick(result.M_n2), contact),
+                ("M_n1", "M_n2", "wall contact"),
+                ("#ff7f0e", "#17becf", CONTACT_COLOUR),
             ),
         }
         if clearance is not None:
             c = pick(clearance) * 1e3
             series["clearance"] = (
                 "Smallest clearance to the wall [mm]",
-                (t, c, mark(c)),
+                (t, c, contact),
                 ("clearance", "wall contact"),
                 ("#8c564b", CONTACT_COLOUR),
             )

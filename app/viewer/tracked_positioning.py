@@ -6,7 +6,7 @@ rolled, in the spirit of Fig. 4, from the shown joints) under the drive set-up's
 force placement (``drives.drive_torques`` with the trajectory: inverse dynamics at every
 sample), then plays it back: the mechanism moves through the sampled joints, each driven link
 is coloured by its drive's margin at that instant (green ≥ 20 %, amber, red over rated), and
-the torque plot's cursor (a point per drive at the shown time) follows the same clock.  No
+the torque plot's cursor (a vertical mark at the shown time) follows the same clock.  No
 physics here: the samples, torques and ratings are the core's.
 """
 
@@ -23,7 +23,7 @@ from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, robot_par
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Playback, Trajectory
-from app.viewer.plots import add_plot
+from app.viewer.plots import add_plot, marks
 from app.viewer.tracked_fit_scene import drive_colours
 from app.viewer.tracked_run import driven_links
 
@@ -109,10 +109,7 @@ class PositioningPanel:
     def _data(self, k: int) -> tuple:
         s = self.result.series
         t = np.asarray(s.t, float)
-        now = np.full(len(t), np.nan)
-        limiting = min(range(6), key=lambda j: self.result.ratings[j].margin)
-        now[k] = s.torque[k, limiting]
-        return (t, *(s.torque[:, j] for j in range(6)), now)
+        return (t, *(s.torque[:, j] for j in range(6)), marks(len(t), [k]))
 
     def _draw_plot(self, k: int) -> None:
         data = self._data(k)
@@ -121,7 +118,7 @@ class PositioningPanel:
         with self.folder:
             self.plot = add_plot(
                 self.studio.client.gui,
-                "Drive torques along the trajectory [N·m] (cursor: the limiting drive now)",
+                "Drive torques along the trajectory [N·m] (cursor: now)",
                 data,
                 (*JOINT_NAMES, CURSOR),
                 (*_COLOURS, "#000000"),

@@ -121,7 +121,7 @@ def test_positioning_trajectory_plays_in_the_scene(viewer, make_design, open_bro
     # the plot's cursor is at the shown sample, the drives coloured by their margin then
     data = panel.plot.data
     k = len(series.t) - 1
-    assert np.isfinite(data[-1][k]) and np.all(np.isnan(data[-1][:k]))
+    assert data[-1][k] == 1.0 and not np.any(data[-1][:k])
     rated = {r.name: r.rated_torque for r in panel.result.ratings}
     margin = 1 - abs(series.torque[k, 0]) / rated["left_front_ring"]
     assert studio.scene.fit.colour_of("left_front_ring") == fs.margin_colour(margin)
