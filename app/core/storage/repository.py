@@ -89,6 +89,21 @@ def _revision_values(design: Design, document: str) -> dict:
     }
 
 
+# The write path's statements, built once: built per call (``.values(**row)``), SQLAlchemy's
+# coercion and cache keys cost more than SQLite's own work, all of it in the one writer thread.
+_COUNT_DESIGNS = sa.select(sa.func.count()).select_from(t_designs)
+_INSERT_DESIGN = sa.insert(t_designs)
+_INSERT_REVISION = sa.insert(t_revisions)
+_CURRENT = (
+    sa.select(t_designs.c.revision, t_designs.c.created)
+    .where(t_designs.c.id == sa.bindparam("b_id"))
+    .with_for_update()
+)
+_UPDATE_DESIGN = sa.update(t_designs).where(
+    t_designs.c.id == sa.bindparam("b_id"), t_designs.c.revision == sa.bindparam("b_base")
+)
+
+
 def _load(document: str) -> Design:
     return load_design(json.loads(document))
 
@@ -152,12 +167,12 @@ class SqlDesignRepository:
         return stored
 
     def _insert(self, conn: sa.Connection, design: Design) -> None:
-        count = conn.execute(sa.select(sa.func.count()).select_from(t_designs)).scalar_one()
+        count = conn.execute(_COUNT_DESIGNS).scalar_one()
         if count >= self.max_designs:
             raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
         document = dump_design(design)  # the row and its first revision hold the same text
-        conn.execute(sa.insert(t_designs).values(id=design.id, **_row_values(design, document)))
-        conn.execute(sa.insert(t_revisions).values(**_revision_values(design, document)))
+        conn.execute(_INSERT_DESIGN, {"id": design.id, **_row_values(design, document)})
+        conn.execute(_INSERT_REVISION, _revision_values(design, document))
 
     def get(self, design_id: str) -> Design:
         with self._read() as conn:
@@ -197,11 +212,7 @@ class SqlDesignRepository:
     def _save(self, conn: sa.Connection, design: Design, base_revision: int) -> Design:
         """Compare-and-set ``design`` as revision ``base_revision + 1`` (inside ``conn``'s
         write transaction); keeps the stored ``created``."""
-        current = conn.execute(
-            sa.select(t_designs.c.revision, t_designs.c.created)
-            .where(t_designs.c.id == design.id)
-            .with_for_update()
-        ).one_or_none()
+        current = conn.execute(_CURRENT, {"b_id": design.id}).one_or_none()
         if current is None:
             raise DesignNotFound(design.id)
         if current.revision != base_revision:
@@ -218,13 +229,11 @@ class SqlDesignRepository:
         values = _row_values(stored, document)
         values.pop("created")
         result = conn.execute(
-            sa.update(t_designs)
-            .where(t_designs.c.id == design.id, t_designs.c.revision == base_revision)
-            .values(**values)
+            _UPDATE_DESIGN, {"b_id": design.id, "b_base": base_revision, **values}
         )
         if result.rowcount != 1:
             raise RevisionConflict(current.revision, base_revision)
-        conn.execute(sa.insert(t_revisions).values(**_revision_values(stored, document)))
+        conn.execute(_INSERT_REVISION, _revision_values(stored, document))
         oldest_kept = stored.revision - self.max_revisions
         if oldest_kept > 0:
             conn.execute(
