@@ -34,14 +34,11 @@ from scipy.stats import qmc
 
 from app.core.designs import ROLLING_FAMILIES, Design, Family, new_design
 from app.core.errors import FieldError, error_loc, error_message
+from app.core.sweeps.registry import SweepSpecError, check_analyses
 
 Sampling = Literal["grid", "random", "lhs"]
 MAX_VALUES = 100_000
 """Most values (grid n or list length) one parameter may have."""
-
-
-class SweepSpecError(FieldError):
-    """A bad sweep specification at ``loc`` (e.g. ``("parameters", "x", "grid")``)."""
 
 
 class ParameterSpec(BaseModel):
@@ -317,8 +314,6 @@ def _fixed_loc(exc: ValidationError, full: dict[str, str]) -> tuple[str, ...]:
 
 def plan(spec: SweepSpec, *, max_points: int, stored: Design | None = None) -> SweepPlan:
     """Validate ``spec`` and generate its points; SweepSpecError naming the field."""
-    from app.core.sweeps.analyses import check_analyses
-
     base = base_design(spec, stored)
     doc = base.model_dump(mode="json")
     for path in spec.parameters:

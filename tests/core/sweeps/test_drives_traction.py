@@ -10,7 +10,7 @@ import pytest
 
 from app.core.designs import new_design
 from app.core.sweeps import ANALYSES, JobManager, SweepSpec, evaluate_point, plan
-from app.core.sweeps.analyses import LIMITED_BY_CODES, drives_vectorized
+from app.core.tracked.sweep_analyses import LIMITED_BY_CODES, drives_vectorized
 from app.core.tracked.autofit import autofit
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.mechanism import JOINT_NAMES

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from app.core.sweeps import JobManager, SweepSpec, SweepSpecError, evaluate_point, plan
-from app.core.sweeps.analyses import fit_vectorized
+from app.core.tracked.sweep_analyses import fit_vectorized
 from app.core.sweeps.results import Table
 
 BIG = 10**6
