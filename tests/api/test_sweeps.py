@@ -196,9 +196,9 @@ def test_analyses_of_an_unknown_family_is_a_422_naming_it(client):
 
 def test_drives_and_traction_sweep_end_to_end(client):
     from app.core.designs import new_design
-    from app.core.tracked.sweep_analyses import LIMITED_BY_CODES
     from app.core.tracked.drives import drive_torques
     from app.core.tracked.mechanism import JOINT_NAMES
+    from app.core.tracked.sweep_analyses import LIMITED_BY_CODES
     from app.core.tracked.traction import traction
 
     spec = {

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from app.core.designs import new_design
-from app.core.sweeps import ANALYSES, JobManager, SweepSpec, evaluate_point, plan
-from app.core.tracked.sweep_analyses import LIMITED_BY_CODES, drives_vectorized
+from app.core.sweeps import ANALYSES, JobManager, SweepSpec, SweepSpecError, evaluate_point, plan
 from app.core.tracked.autofit import autofit
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.mechanism import JOINT_NAMES
 from app.core.tracked.pipes import Pipe
 from app.core.tracked.servos import SERVOS
+from app.core.tracked.sweep_analyses import LIMITED_BY_CODES, drives_vectorized
 from app.core.tracked.traction import FRICTION, traction
 from tests.core.sweeps.test_sweeps import _assert_rows_equal_reference
 
@@ -90,8 +90,13 @@ def test_payload_sweep_matches_drive_torques_and_is_linear_in_the_payload(tmp_pa
 
 
 def test_rated_fraction_sweep_gives_margin_one_minus_peak_over_fraction_of_stall(tmp_path):
-    fractions = [0.0, 0.1, 0.25, 0.5, 1.0, 1.5]  # 0 and 1.5 are invalid: row errors
     servos = ["hitec_hs7950th", "dynamixel_xm430_w350"]
+    # A fraction outside the field's bounds (0, 1] is refused when the sweep is planned.
+    for bad, at in (([0.0, 0.5], 0), ([0.5, 1.5], 1)):
+        with pytest.raises(SweepSpecError) as info:
+            _plan(parameters={"drives.rated_fraction": {"values": bad}}, analyses=["drives"])
+        assert info.value.loc == ("parameters", "drives.rated_fraction", "values", at)
+    fractions = [0.1, 0.25, 0.5, 1.0]
     p = _plan(
         parameters={
             "drives.rated_fraction": {"values": fractions},
@@ -100,7 +105,7 @@ def test_rated_fraction_sweep_gives_margin_one_minus_peak_over_fraction_of_stall
         analyses=["drives"],
     )
     rows = _run(tmp_path, p)
-    assert len(rows) == 12
+    assert len(rows) == 8
     peaks = None
     oks = set()
     for r in rows:
@@ -193,17 +198,17 @@ def test_traction_over_surface_inclination_and_diameter(tmp_path):
         parameters={
             "pipe.surface": {"values": surfaces},
             "pipe.inclination": {"values": [0.0, 0.3, 0.6]},
-            "pipe.diameter": {"values": [-0.1, 0.2, 0.25]},  # invalid, too small (fit), fits
+            "pipe.diameter": {"values": [0.05, 0.2, 0.25]},  # no track fits, too small (fit), fits
         },
         fixed={"pipe.orientation": "inclined"},
         analyses=["traction"],
     )
     rows = _run(tmp_path, p)
     assert len(rows) == 81
-    bad = [r for r in rows if r["pipe.diameter"] < 0]
+    bad = [r for r in rows if r["pipe.diameter"] < 0.1]
     assert all(r["error"] and "diameter" in r["error"] for r in bad)
     assert all(r["traction.can_hold"] is None for r in bad)
-    good = [r for r in rows if r["pipe.diameter"] > 0]
+    good = [r for r in rows if r["pipe.diameter"] > 0.1]
     assert not any(r["error"] for r in good)
     assert {r["traction.limited_by_code"] for r in good} >= {0, 1, 2}
     assert all(r["traction.mu"] == FRICTION[r["pipe.surface"]][0] for r in good)
@@ -274,7 +279,9 @@ def test_traction_rows_equal_evaluate_point(tmp_path):
     p = _plan(
         parameters={
             "pipe.surface": {"values": ["steel", "pvc_oily"]},
-            "params.s1": {"values": [0.0, 1.5]},  # 1.5 invalid: row errors
+            "joints.left_arm": {
+                "values": [0.6723, 9.0]
+            },  # 9 rad: beyond the joint limits, row errors
             "drives.safety_factor": {"values": [1.0, 3.0]},
         },
         analyses=["traction", "drives"],

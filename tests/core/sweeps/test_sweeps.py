@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from app.core.sweeps import JobManager, SweepSpec, SweepSpecError, evaluate_point, plan
-from app.core.tracked.sweep_analyses import fit_vectorized
 from app.core.sweeps.results import Table
+from app.core.tracked.sweep_analyses import fit_vectorized
 
 BIG = 10**6
 
@@ -174,7 +174,7 @@ def test_job_with_executor_analyses_equals_point_by_point(tmp_path):
         _spec(
             parameters={
                 "pipe.diameter": {"values": [0.05, 0.23, 0.26]},
-                "params.s1": {"values": [0.0, 0.05, 1.5]},
+                "params.s1": {"values": [0.0, 0.05]},  # (s1 = 1.5 would be refused by plan)
             },
             fixed={"simulation.t_end": 1.0},
             analyses=["fit", "autofit", "simulate"],
@@ -183,7 +183,7 @@ def test_job_with_executor_analyses_equals_point_by_point(tmp_path):
     )
     job = _run(JobManager(tmp_path), p)
     rows = job.table.rows()
-    assert sum(1 for r in rows if r["error"]) == 3 + 2  # s1 = 1.5 invalid; Ø50 mm too small
+    assert sum(1 for r in rows if r["error"]) == 2  # Ø50 mm too small
     _assert_rows_equal_reference(p, rows, ["fit", "autofit", "simulate"])
 
 
