@@ -7,6 +7,7 @@ schemathesis reads the schema from the app itself."""
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 import time
 
@@ -45,8 +46,11 @@ schema = schemathesis.openapi.from_dict(create_app(SETTINGS).openapi())
 
 @pytest.fixture(scope="module")
 def live():
-    with serve_app(SETTINGS) as app:
-        yield app
+    try:
+        with serve_app(SETTINGS) as app:
+            yield app
+    finally:
+        shutil.rmtree(_DATA, ignore_errors=True)
 
 
 @schema.parametrize()
