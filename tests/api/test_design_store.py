@@ -227,8 +227,13 @@ def test_simulate_as_csv_matches_json(client):
     assert r.headers["content-type"].startswith("text/csv")
     rows = list(csv.reader(io.StringIO(r.text)))
     header, data = rows[0], rows[1:]
-    assert header == [k for k in as_json if k != "warnings"]
-    assert len(data) == len(as_json["t"]) == 11
+    # the CSV holds the per-sample series (the scalars and events stay in the JSON)
+    n = len(as_json["t"])
+    series = [
+        k for k, v in as_json.items() if isinstance(v, list) and len(v) == n and k != "warnings"
+    ]
+    assert header == series and {"t", "x_C", "s_C", "v_s"} <= set(header)
+    assert len(data) == n == 11
     for j, name in enumerate(header):
         assert [float(row[j]) for row in data] == as_json[name]  # exact
     assert json.loads(r.headers["x-studio-warnings"]) == as_json["warnings"]
