@@ -1,7 +1,7 @@
 """Benchmark of the studio's Fit tab: slider → re-check → redraw (run: python
 bench/bench_viewer_fit.py [--moves N] [--browser]).
 
-Prints wall-clock figures only; nothing here asserts on them. Target (issue 3 §5): a slider
+Prints wall-clock figures only; nothing here asserts on them. Target: a slider
 move must feel instant - well under one display frame of a 30 Hz UI (33 ms) from the
 browser's message to the last update of that move leaving the server.
 

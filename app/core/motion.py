@@ -271,7 +271,7 @@ FUNCTIONS = MappingProxyType({f.name.lower(): f for f in _FUNCTION_LIST})
 CONSTANTS = MappingProxyType(
     {
         "pi": math.pi,
-        "dtorad": math.pi / 180.0,  # degrees → radians (the issue's name)
+        "dtorad": math.pi / 180.0,  # degrees → radians (MSC Adams' name)
         "dtor": math.pi / 180.0,  # Adams' own spelling of the same constant
         "rtod": 180.0 / math.pi,  # radians → degrees (Adams)
     }

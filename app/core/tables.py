@@ -137,7 +137,7 @@ def series_table(columns: Mapping[str, Sequence[Any]], *, texts=()) -> Table:
 
 
 # --------------------------------------------------------------------------- per analysis
-# Tracked robot (issues 1, 3, 4).
+# Tracked robot.
 
 
 def kinematics_table(result: Mapping[str, Any]) -> Table:

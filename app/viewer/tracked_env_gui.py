@@ -1,4 +1,4 @@
-"""The *Environment* folder of the tracked studio's Parameters (issue 2 §3): widgets, parsing
+"""The *Environment* folder of the tracked studio's Parameters: widgets, parsing
 and formatting only.
 
 The fluid (a preset of the core's ``FLUIDS`` or none), an optional density override, the

@@ -1,4 +1,4 @@
-"""The tracked studio's Environment folder for one session (issue 2 §3): apply the fluid and
+"""The tracked studio's Environment folder for one session: apply the fluid and
 the robot's physical inputs to the parameters.
 
 *Apply to the parameters* builds an ``Environment`` from the inputs (on top of the stored

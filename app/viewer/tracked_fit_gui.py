@@ -1,11 +1,11 @@
-"""The tracked studio's *Fit* panel (issue 3 §5): widgets and unit conversion only.
+"""The tracked studio's *Fit* panel: widgets and unit conversion only.
 
 Sliders for the six positioning drives (degrees shown, radians stored; ranges from the
 core's ``joint_limits``), the pipe (shape, Ø or width × height in mm, orientation,
 inclination in degrees, wall surface) and the elbow (bend radius in mm, plane); the
 verdict of the fit check (parts' colours legend, tracks' contact, the core's reasons), the
 auto-fit button and its message, the envelope figures beside the paper's, the elbow
-passage; the drive margins (issue 4 §5: load case, payload, servo, rated fraction, the six
+passage; the drive margins (load case, payload, servo, rated fraction, the six
 drives' holding torques and margins, and the choice to colour the parts by them). What
 happens when a widget changes is ``tracked_fit_panel``'s business.
 """

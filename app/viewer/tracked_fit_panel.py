@@ -7,7 +7,7 @@ design is saved through the studio's save path, throttled to one save per
 :data:`~app.viewer.save_throttle.SAVE_DELAY_S` while a slider is dragged (the last value is always saved, also when
 the tab closes), so a drag does not make hundreds of revisions.
 
-Drive margins (issue 4 §5): every check also computes the six positioning drives' holding
+Drive margins: every check also computes the six positioning drives' holding
 torques at the shown joints under the design's ``DriveSetup`` (core ``drive_torques_for``,
 ~1 ms) and shows them; *Colour parts by → drive margin* colours each driven link by its
 drive's margin instead of by clearance.

@@ -1,4 +1,4 @@
-"""The tracked robot's mechanism and pipe in one client's scene (issue 3 §5).
+"""The tracked robot's mechanism and pipe in one client's scene.
 
 What is drawn is what the core checks: the robot is ``robot_parts(mech, joints)`` (boxes and
 cylinders, meshes from the core's ``part_mesh``), placed by the fit check's
@@ -29,7 +29,7 @@ Colours (:func:`part_colours`), from the core's verdict per part (``FitResult.ve
 list the headline and the reasons come from): green - the part clears the wall and the other
 parts by 2 mm or more, amber - by less than 2 mm, red - it interferes (beyond the wall, a
 running surface beyond the tread allowance, or an overlap with another part).  By drive margin
-(:func:`drive_colours`, issue 4 §5): every part of the link a positioning drive turns takes
+(:func:`drive_colours`): every part of the link a positioning drive turns takes
 that drive's colour - green a margin of 20 % or more of the rated torque, amber under 20 %,
 red over the rated torque; parts no drive turns (body, arms) are grey.
 """

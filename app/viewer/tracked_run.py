@@ -6,11 +6,11 @@ the pipes, the fit check, auto-fit, the envelope and the elbow passage are
 values the widgets hold) into core calls and the core's errors into messages a user can act
 on (:class:`RunError`, ``ValueError`` with the core's own "<field>: <why>" text).
 
-Drive margins (issue 4 §5): :func:`drive_margins` (the core's ``drive_torques_for``: the
+Drive margins: :func:`drive_margins` (the core's ``drive_torques_for``: the
 paper's load cases at the shown configuration, rated by the servo catalog) and
 :func:`driven_links` (which link each positioning drive turns, from the core's kinematic tree).
 
-Fit view (issue 3 §5): :func:`fit_design` = ``robot_parts`` + ``check_fit`` (what the scene
+Fit view: :func:`fit_design` = ``robot_parts`` + ``check_fit`` (what the scene
 draws is exactly what the checker tested), :func:`autofit_design`, :func:`design_envelope`,
 :func:`elbow_check` + :func:`elbow_animation`, and the meshes the scene shows
 (:func:`pipe_geometry`, :func:`elbow_geometry`, :func:`part_geometry`) in the core's world
@@ -175,7 +175,7 @@ def slope_of(design: TrackedDesign) -> tuple[float, str]:
     return gamma_for(design.pipe, design.simulation.gamma)
 
 
-# -- fit view (issue 3 §5) -------------------------------------------------------------------
+# -- fit view -------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)

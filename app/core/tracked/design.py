@@ -105,7 +105,7 @@ class ElbowSetup(BaseModel):
 
 
 class DriveSetup(BaseModel):
-    """How the six positioning drives are sized (issue 4): the paper's load case at the
+    """How the six positioning drives are sized: the paper's load case at the
     design's configuration, the servo and what "rated" means for it.
 
     ``payload`` (N per track) is used by ``vertical_press`` and ``axial_gravity`` only;

@@ -7,7 +7,7 @@ Every part of the positioning system (paper section 2, Fig. 1) is a primitive:
 
 ``Part.transform`` is the 4×4 pose of the part frame in the robot body frame (x forward
 along the body axis, y to the left, z up).  ``Part.inertia`` is the 3×3 inertia tensor
-about the part's centroid (its frame origin) in the part frame, so that the #4 inverse
+about the part's centroid (its frame origin) in the part frame, so that the drives' inverse
 dynamics / URDF export can combine them per link (:func:`combine_inertia`).
 
 Everything here is numpy; trimesh is used only to build meshes for the viewer.

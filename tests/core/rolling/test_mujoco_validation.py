@@ -29,7 +29,7 @@ from app.core.rolling.mass import shell_inertia_eq28  # noqa: E402
 from app.core.rolling.slope import slope_limits  # noqa: E402
 from app.core.validation.mujoco_rolling import SQRSim  # noqa: E402
 
-TOL = 0.005  # the 0.5 %
+TOL = 0.005  # 0.5 %: the studio's and MuJoCo's models agree within it
 PROTO = get_preset("sqr-prototype")
 DEFAULT = get_preset("sqr-default")
 
