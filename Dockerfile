@@ -12,6 +12,7 @@ WORKDIR /home/studio/app
 COPY --chown=studio:studio pyproject.toml README.md ./
 COPY --chown=studio:studio app ./app
 COPY --chown=studio:studio static ./static
+COPY --chown=studio:studio docs/validation ./docs/validation
 RUN mkdir -p /home/studio/data && chown studio:studio /home/studio/data
 USER studio
 RUN python3 -m venv .venv && .venv/bin/python -m pip install --quiet -e .

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from fastapi import FastAPI, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel, TypeAdapter
 
@@ -189,8 +190,8 @@ def heavy(
     @functools.wraps(endpoint)
     async def offloaded(**kwargs: Any) -> Response:
         request: Request = kwargs.pop(_REQUEST)
-        for store in stores:
-            kwargs[store] = DesignSnapshot.of(kwargs[store], kwargs)
+        for store in stores:  # a store read may wait on the database: not on the event loop
+            kwargs[store] = await run_in_threadpool(DesignSnapshot.of, kwargs[store], kwargs)
         pool: BoundedPool = request.app.state.heavy
         shape = _Shape.of(request.scope.get("route"))
         timeout_s = budget(request.app.state.settings)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -61,15 +62,19 @@ def create_app(
         try:
             yield
         finally:
-            if studio_viewer is not None:
-                studio_viewer.stop()
-            close = getattr(repository, "close", None)
-            if owns_repository and close is not None:
-                close()  # releases pooled connections; a later request reconnects
-            jobs = getattr(app.state, "sweeps", None)
-            if jobs is not None:
-                jobs.close()  # cancels running sweeps; the rows computed so far are kept
-            stop_workers(app.state.heavy)  # no child process outlives the app
+            # each release runs even when an earlier one fails: no child process outlives
+            # the app, whatever the viewer or the store do on their way out
+            with contextlib.ExitStack() as releases:
+                releases.callback(stop_workers, app.state.heavy)
+                jobs = getattr(app.state, "sweeps", None)
+                if jobs is not None:
+                    # cancels running sweeps; the rows computed so far are kept
+                    releases.callback(jobs.close)
+                close = getattr(repository, "close", None)
+                if owns_repository and close is not None:
+                    releases.callback(close)  # pooled connections; a later request reconnects
+                if studio_viewer is not None:
+                    releases.callback(studio_viewer.stop)
 
     app = FastAPI(
         title="Locomotion Studio",

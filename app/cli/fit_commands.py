@@ -1,4 +1,4 @@
-"""``fit``, ``autofit``, ``envelope``, ``elbow``: the tracked robot in its pipe (issue 3).
+"""``fit``, ``autofit``, ``envelope``, ``elbow``: the tracked robot in its pipe.
 
 Each reads a tracked design (its mechanism, joints, pipe and elbow set-up) and writes the
 same JSON as the matching ``POST /api/tracked/...`` endpoint; ``--format csv`` writes the

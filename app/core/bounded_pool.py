@@ -263,9 +263,10 @@ class BoundedPool:
                 )
             self._in_flight += 1
             self._start()
-        task = _Task(fn, args, kwargs, timeout_s)
-        task.future.add_done_callback(self._finished)
-        self._queue.put(task)
+            # queued under the lock: a close() cannot put its stop markers ahead of it
+            task = _Task(fn, args, kwargs, timeout_s)
+            task.future.add_done_callback(self._finished)
+            self._queue.put(task)
         return task.future
 
     def close(self, grace_s: float = 0.0) -> None:

@@ -1,4 +1,4 @@
-"""The studio's "Drives & export" panel in a real browser (issue 4 §5): a load case gives the
+"""The studio's "Drives & export" panel in a real browser: a load case gives the
 six drives' table with the limiting drive, a trajectory preset plots six torque series with the
 servo limits, a 422 is shown inline naming the field, traction answers, URDF downloads."""
 

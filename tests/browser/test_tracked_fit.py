@@ -1,4 +1,4 @@
-"""The Fit tab in a real browser (issue 3 §5): drag a joint slider until a part turns red,
+"""The Fit tab in a real browser: drag a joint slider until a part turns red,
 auto-fit until every part is green, the envelope figures, the elbow passage animated."""
 
 from __future__ import annotations

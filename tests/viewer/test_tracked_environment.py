@@ -1,4 +1,4 @@
-"""The Parameters' Environment folder (issue 2 §3) on a real viser server, driven by a fake
+"""The Parameters' Environment folder on a real viser server, driven by a fake
 browser: the fluid and the robot's physical inputs give F_w, F_D, W_t1, W_t2 and M_p through
 the core's ``apply_environment``; the forces go into the parameters, the inputs into
 ``tracked.environment``; a reload shows them; a bad input names its field and saves nothing."""

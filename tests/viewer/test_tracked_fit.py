@@ -1,4 +1,4 @@
-"""The Fit tab (issue 3 §5) on a real viser server, driven by a fake browser: the scene draws
+"""The Fit tab on a real viser server, driven by a fake browser: the scene draws
 the core's mechanism and pipe, sliders re-check and recolour, auto-fit, pipe and elbow edits,
 saving and reloading, the elbow animation, playback of the same mechanism."""
 
@@ -479,7 +479,7 @@ def test_playback_moves_the_mechanism(viewer, make_design, open_browser):
     assert session.errors == []
 
 
-# -- drive margins (issue 4 §5) -------------------------------------------------------------
+# -- drive margins -------------------------------------------------------------
 
 
 def test_margin_colours_by_hand():

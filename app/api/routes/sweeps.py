@@ -1,4 +1,4 @@
-"""Design-space sweeps (background jobs) and optimisation (issue 7).
+"""Design-space sweeps (background jobs) and optimisation.
 
 ``POST /sweeps`` validates and starts a sweep (422 naming the field for a bad spec, or when it
 has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured; 429

@@ -1,4 +1,4 @@
-"""Tracked robot: positioning-drive torques, traction in pipes, robot export (issue 4).
+"""Tracked robot: positioning-drive torques, traction in pipes, robot export.
 
 ``?format=csv``: ``/drive-torques`` the per-drive table or the torques over time
 (``table=drives|time_series``; default time_series with a trajectory, else drives; the

@@ -1,4 +1,4 @@
-"""Tracked robot in a pipe: fit check, auto-fit, envelope, elbow passage (issue 3).
+"""Tracked robot in a pipe: fit check, auto-fit, envelope, elbow passage.
 
 ``?format=csv``: fit and auto-fit one row per part (``name,clearance``; ``table=tracks``,
 ``self_clearance`` or ``summary`` the other tables; the reasons, and auto-fit's message, in

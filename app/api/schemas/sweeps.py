@@ -1,4 +1,4 @@
-"""Request and response bodies of ``/api/sweeps`` and ``/api/optimize`` (issue 7)."""
+"""Request and response bodies of ``/api/sweeps`` and ``/api/optimize``."""
 
 from __future__ import annotations
 

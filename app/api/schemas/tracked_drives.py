@@ -1,4 +1,4 @@
-"""Schemas of the positioning-drive, traction and export endpoints (issue 4): SI units, rad."""
+"""Schemas of the positioning-drive, traction and export endpoints: SI units, rad."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Schemas of the tracked robot's fit endpoints (issue 3): SI units, radians."""
+"""Schemas of the tracked robot's fit endpoints: SI units, radians."""
 
 from __future__ import annotations
 

@@ -104,9 +104,12 @@ class GroupCommitWriter:
                             outcomes[future] = (op(conn), None)
                     except Exception as exc:  # noqa: BLE001 - this write's own failure
                         outcomes[future] = (None, exc)
-        except Exception as exc:  # noqa: BLE001 - BEGIN or COMMIT failed: nothing was written
+        except Exception as exc:  # noqa: BLE001 - connect, BEGIN or COMMIT failed: nothing written
             for _, future in batch:
-                if future.running():
+                # a connect or BEGIN failure comes before any write was started
+                if not future.done() and (
+                    future.running() or future.set_running_or_notify_cancel()
+                ):
                     future.set_exception(outcomes.get(future, (None, None))[1] or exc)
             return
         for future, (result, exc) in outcomes.items():

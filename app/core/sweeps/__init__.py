@@ -1,7 +1,8 @@
-"""Design-space sweeps and optimisation (issue 7).
+"""Design-space sweeps and optimisation.
 
-:mod:`.spec` (sweep specification, points, applying a point), :mod:`.analyses` (registry,
-vectorized fit and drives, per-point chunks), :mod:`.executor` (local process pool or Dask),
+:mod:`.spec` (sweep specification, points, applying a point), :mod:`.registry` (the analyses
+each family registers: ``app.core.tracked.sweep_analyses``, ``app.core.rolling.sweep_analyses``),
+:mod:`.analyses` (evaluating a point, per-point chunks), :mod:`.executor` (local process pool or Dask),
 :mod:`.jobs` (background jobs, limits, expiry), :mod:`.job_store` (their files, shared
 by the studio processes), :mod:`.points` (a point as a stored design),
 :mod:`.results` (table, CSV, Parquet, summary), :mod:`.optimize` (scipy.optimize over design

@@ -364,9 +364,14 @@ class JobManager:
             if len(self._active) >= self.max_running + self.max_queued:
                 raise JobsFull(running, queued, retry_after_s=30)
             self._active[job.id] = job
-        job.table = Table(plan.inputs, output_columns(plan.spec.analyses), plan.n_points)
-        self._attach(job)
-        self._save(job)
+        try:
+            job.table = Table(plan.inputs, output_columns(plan.spec.analyses), plan.n_points)
+            self._attach(job)
+            self._save(job)
+        except BaseException:
+            with self._lock:  # a job that could not be stored holds no slot
+                self._active.pop(job.id, None)
+            raise
         job.thread = threading.Thread(
             target=self._run, args=(job, plan), daemon=True, name=f"sweep-{job.id[:8]}"
         )

@@ -41,7 +41,7 @@ from pydantic import BaseModel, Field
 
 from app.core.errors import FieldError
 
-from .drives import default_payload
+from .drives import DEFAULT_G, default_payload
 from .dynamics import TrackedModel
 from .fit import resolve_mode
 from .mechanism import Joints, Mechanism
@@ -262,7 +262,7 @@ def _motion_words(result, gamma, hold, slip, capacity, need, mu, N) -> tuple[Mot
     )
     return "rolls_back", (
         f"{how[0].upper()}{how[1:]} {abs(ds):.4g} m (mean acceleration {a:.3g} m/s² along the "
-        f"axis; free fall along it would be {9.81 * math.sin(abs(gamma)):.3g} m/s²){cap}."
+        f"axis; free fall along it would be {DEFAULT_G * math.sin(abs(gamma)):.3g} m/s²){cap}."
     )
 
 

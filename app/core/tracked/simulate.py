@@ -585,7 +585,7 @@ def _integrate_pose(
     profile: StraightProfile | TurnProfile | ArcProfile,
     t: np.ndarray,
     beta0: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Displacement of C from t = 0 at the instants ``t`` by integrating eq. 3.2: x, y, z and
     s (along the pipe axis, rate V cos β).
 

@@ -150,7 +150,24 @@ def _drives_batch(d: Design, q: np.ndarray) -> dict[str, np.ndarray]:
     t = d.tracked
     s = t.drives
     loads = load_case(s.load_case, t.mechanism, s.case_payload)
-    peak = np.abs(holding_torques(t.mechanism, q, loads))
+    if s.placement == "centre":
+        peak = np.abs(holding_torques(t.mechanism, q, loads))
+    else:  # the points of application depend on each row's pose (edges): one row at a time
+        from app.core.tracked.load_placement import place_loads
+        from app.core.tracked.mechanism import Joints
+
+        peak = np.array(
+            [
+                np.abs(
+                    holding_torques(
+                        t.mechanism,
+                        row,
+                        place_loads(loads, t.mechanism, Joints.from_array(row), s.placement),
+                    )
+                )
+                for row in np.atleast_2d(q)
+            ]
+        )
     rated = np.array(
         [r.rated_torque for r in rate_drives(np.zeros(6), s.servo, None, s.rated_fraction)]
     )

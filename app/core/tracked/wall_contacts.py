@@ -43,7 +43,6 @@ from .pipes import WALLS, Pipe, point_clearance
 
 __all__ = [
     "RIM_POINTS",
-    "ContactPolicy",
     "WallCheck",
     "WallContact",
     "part_points",
@@ -54,8 +53,6 @@ RIM_POINTS = 256
 COARSE_RIM_POINTS = 32
 ROLLER_RIM_POINTS = 128  # the rollers' running half: within 9 µm of a 30 mm roller
 _CHUNK = 1024  # samples evaluated at once (memory ≈ chunk × points × 8 bytes × a few)
-
-ContactPolicy = str  # "stop" | "continue"
 
 
 class WallContact(BaseModel):

@@ -1,4 +1,4 @@
-"""Sweep analyses ``drives`` and ``traction`` (issue 4) against direct calls and hand formulas."""
+"""Sweep analyses ``drives`` and ``traction`` against direct calls and hand formulas."""
 
 from __future__ import annotations
 
@@ -149,6 +149,23 @@ def test_vectorized_drives_equal_point_by_point_with_invalid_joints(tmp_path):
     rows = _run(tmp_path, p)
     assert any(r["error"] for r in rows) and any(r["drives.ok"] is not None for r in rows)
     _assert_rows_equal_reference(p, rows, ["fit", "drives"])
+
+
+def test_vectorized_drives_apply_the_load_placement(tmp_path):
+    # a force at a track's edge gives the arm drives P·w/2 (docs/mechanism.md): the vectorized
+    # path must place it as the per-point reference does
+    p = _plan(
+        parameters={
+            "joints.left_arm": {"values": [0.5, 0.6723, 0.8]},
+            "drives.placement": {"values": ["centre", "outer_edge", "front_end"]},
+        },
+        fixed={"drives.payload": 20.0, "drives.load_case": "vertical_press"},
+        analyses=["drives"],
+    )
+    rows = _run(tmp_path, p)
+    _assert_rows_equal_reference(p, rows, ["drives"])
+    arm = {r["drives.placement"]: r["drives.left_arm_torque"] for r in rows}
+    assert arm["outer_edge"] > arm["centre"] + 0.1
 
 
 # ----------------------------------------------------------------------------- traction
