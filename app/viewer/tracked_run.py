@@ -41,7 +41,6 @@ from app.core.tracked.elbow import ElbowResult, elbow_passage, elbow_pose
 from app.core.tracked.envelope import Envelope, envelope
 from app.core.tracked.fit import EPS, GAP_TOL, FitResult, check_fit, check_fit_batch
 from app.core.tracked.geometry import Part, part_mesh
-from app.core.tracked.load_placement import PlacementStudy, placement_study
 from app.core.tracked.mechanism import (
     JOINT_NAMES,
     Joints,
@@ -60,6 +59,7 @@ from app.core.tracked.pipes import (
     pipe_frame,
     pipe_mesh,
 )
+from app.core.tracked.placement_study import PlacementStudy, placement_study
 from app.core.tracked.profiles import profile_duration
 from app.core.tracked.simulate import (
     SimulationDiverged,

@@ -145,7 +145,12 @@ class JobStore:
             cached = self._table_cache
         if cached is not None and cached[0] == key:
             return cached[1]
-        table = Table.from_parquet(source, parameters, columns, total)
+        try:
+            table = Table.from_parquet(source, parameters, columns, total)
+        except FileNotFoundError:  # the parts were merged into the final file meanwhile
+            if source is final or not final.exists():
+                raise
+            return self.table(job_id, parameters, columns, total)
         with self._lock:
             self._table_cache = (key, table)
         return table

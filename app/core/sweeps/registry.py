@@ -25,7 +25,6 @@ from app.core.errors import FieldError, error_message
 
 if TYPE_CHECKING:
     from app.core.designs import Design
-    from app.core.sweeps.spec import SweepPlan
 
 BOOL, FLOAT = "b", "f"
 
@@ -41,8 +40,8 @@ class Analysis:
     outputs: dict[str, str]  # output name (without prefix) → kind (BOOL | FLOAT)
     point: Callable[[Design, dict], dict[str, Any]]
     """The single-point reference (:func:`evaluate_point`, optimisation)."""
-    batch: Callable[[SweepPlan, np.ndarray], tuple[dict[str, np.ndarray], list]] | None = None
-    """Vectorized form over point indices (jobs use it instead of ``point`` when given):
+    batch: Callable[[Any, np.ndarray], tuple[dict[str, np.ndarray], list]] | None = None
+    """Vectorized form over a sweep plan's point indices (jobs use it instead of ``point`` when given):
     ``(outputs "<name>.<out>" aligned with the indices + "_ok", [(position, error)])``."""
     description: str = ""
     chunk: int = 64

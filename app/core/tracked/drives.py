@@ -80,6 +80,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from app.core.errors import FieldError
 
 from .geometry import combine_inertia
+from .load_placement import place_loads
 from .mechanism import (
     DRIVE_KINDS,
     JOINT_NAMES,
@@ -681,7 +682,6 @@ def drive_torques(
     trajectory, and the servo ratings (:mod:`.servos`).  ``loads`` replaces the load case's
     own (required for ``custom``, where it defaults to gravity only).  ``placement``: where
     on the running surface the load case's track forces act (:mod:`.load_placement`)."""
-    from .load_placement import place_loads
     from .servos import DEFAULT_SERVO, paper_comparison, rate_drives
 
     check_joints(mech, joints)

@@ -10,8 +10,9 @@ import pytest
 
 from app.core.tracked.design import DriveSetup, TrackedDesign, design_drive_torques
 from app.core.tracked.drives import default_payload
-from app.core.tracked.load_placement import PLACEMENTS, Placement, placement_study
+from app.core.tracked.load_placement import PLACEMENTS, Placement
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
+from app.core.tracked.placement_study import placement_study
 
 MECH = Mechanism()
 ARMS = [JOINT_NAMES.index(n) for n in ("left_arm", "right_arm")]
