@@ -6,6 +6,9 @@ writing a new migration (``alembic -c app/core/storage/alembic.ini revision -m "
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+from collections.abc import Iterator
 from pathlib import Path
 
 import sqlalchemy as sa
@@ -14,7 +17,7 @@ from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 
-from app.core.storage.engine import WRITE, make_engine, schema_lock
+from app.core.storage.engine import WRITE, make_engine, schema_lock, sqlite_path
 
 MIGRATIONS = Path(__file__).resolve().parent / "migrations"
 
@@ -36,7 +39,30 @@ def current_revision(engine: sa.Engine) -> str | None:
         return MigrationContext.configure(conn).get_current_revision()
 
 
+@contextlib.contextmanager
+def _sqlite_file_lock(url: str | sa.URL) -> Iterator[None]:
+    """On a SQLite file: an OS lock beside it for the whole migration, from the first
+    connection on (two processes creating the same new file race on its journal mode before
+    any transaction can wait for the other). Elsewhere: nothing."""
+    path = sqlite_path(url)
+    if path is None:
+        yield
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_name(path.name + ".migrate-lock"), "a+b") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 def _run(target: str | sa.Engine, step, revision: str) -> None:  # type: ignore[no-untyped-def]
+    with _sqlite_file_lock(target if isinstance(target, str) else target.url):
+        _run_locked(target, step, revision)
+
+
+def _run_locked(target: str | sa.Engine, step, revision: str) -> None:  # type: ignore[no-untyped-def]
     engine = make_engine(target) if isinstance(target, str) else target
     try:
         if (
