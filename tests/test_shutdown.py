@@ -12,7 +12,7 @@ import time
 import psutil
 import pytest
 
-from tests.support.studio_process import StudioProcess
+from tests.support.studio import StudioProcess
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs SIGTERM")
 
@@ -34,13 +34,11 @@ def _wait(predicate, timeout: float, what: str):
 
 def test_sigterm_leaves_no_child_process(tmp_path):
     studio = StudioProcess(
-        tmp_path,
-        env={
-            "STUDIO_HEAVY_WORKERS": "1",
-            "STUDIO_MAX_SAMPLES": "2000000",
-            "STUDIO_SIMULATION_TIMEOUT_S": "300",
-            "STUDIO_HEAVY_TIMEOUT_S": "300",
-        },
+        data_dir=str(tmp_path),
+        heavy_workers="1",
+        max_samples="2000000",
+        simulation_timeout_s="300",
+        heavy_timeout_s="300",
     )
     answers: list = []
 

@@ -1,5 +1,6 @@
-"""``python -m app`` as a separate process on a free loopback port, for tests of several
-studio processes, of the studio against a Dask cluster, and of a refused start."""
+"""``python -m app`` as a separate process on a free loopback port, for the tests that need a
+real server process: several studio processes, a Dask cluster, signals, crashes, child
+processes and a refused start."""
 
 from __future__ import annotations
 
@@ -61,8 +62,10 @@ class StudioProcess:
         self.log.seek(0)
         return self.log.read().decode(errors="replace")
 
-    def request(self, method: str, path: str, body: object = None) -> tuple[int, object]:
-        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=60)
+    def request(
+        self, method: str, path: str, body: object = None, timeout: float = 60
+    ) -> tuple[int, object]:
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout)
         try:
             data = None if body is None else json.dumps(body)
             conn.request(method, path, body=data, headers={"Content-Type": "application/json"})

@@ -5,13 +5,9 @@ acknowledged, and its database stays sound; a normal restart keeps everything to
 from __future__ import annotations
 
 import http.client
-import json
 import os
 import signal
-import socket
 import sqlite3
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -20,68 +16,16 @@ import pytest
 import sqlalchemy as sa
 
 from tests.conftest import BACKENDS, make_database_url
+from tests.support.studio import StudioProcess
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
 
-ROOT = Path(__file__).resolve().parents[3]
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Studio:
-    """``python -m app`` on a free port with its own data directory."""
-
-    def __init__(self, data_dir: Path, database_url: str = "") -> None:
-        self.port = _free_port()
-        env = {
-            **os.environ,
-            "STUDIO_DATA_DIR": str(data_dir),
-            "STUDIO_VIEWER_ENABLED": "false",
-            "STUDIO_DATABASE_URL": database_url,
-            "STUDIO_STORAGE": "sql",
-        }
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "app", "--port", str(self.port)],
-            cwd=ROOT,
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                if self.request("GET", "/api/health")[0] == 200:
-                    break
-            except OSError:
-                pass
-            if self.proc.poll() is not None or time.monotonic() > deadline:
-                self.proc.kill()
-                raise RuntimeError("the studio did not start")
-            time.sleep(0.05)
-
-    def request(self, method: str, path: str, body: object = None) -> tuple[int, dict]:
-        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=10)
-        try:
-            data = None if body is None else json.dumps(body)
-            conn.request(method, path, body=data, headers={"Content-Type": "application/json"})
-            r = conn.getresponse()
-            raw = r.read()
-            return r.status, (json.loads(raw) if raw else {})
-        finally:
-            conn.close()
-
-    def stop(self) -> None:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(5)
+def _studio(data_dir: Path, database_url: str) -> StudioProcess:
+    """The studio on SQL storage in ``data_dir`` (and on ``database_url`` when given)."""
+    return StudioProcess(
+        startup_s=30, data_dir=str(data_dir), storage="sql", database_url=database_url
+    )
 
 
 def _sound(database_url: str, data_dir: Path) -> None:
@@ -109,7 +53,7 @@ def _sound(database_url: str, data_dir: Path) -> None:
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_sigkill_mid_stream_loses_no_acknowledged_save(backend, request, tmp_path):
     url = "" if backend == "sqlite" else make_database_url(backend, request, tmp_path)
-    studio = Studio(tmp_path, url)
+    studio = _studio(tmp_path, url)
     acked: dict[str, tuple[int, str]] = {}  # id -> (revision, notes) of its last acknowledged save
     lock = threading.Lock()
     stop = threading.Event()
@@ -164,7 +108,7 @@ def test_sigkill_mid_stream_loses_no_acknowledged_save(backend, request, tmp_pat
     _sound(url, tmp_path)
 
     for attempt in range(2):  # after the crash, and after a normal restart
-        studio = Studio(tmp_path, url)
+        studio = _studio(tmp_path, url)
         try:
             for design_id, (revision, notes) in acked.items():
                 status, stored = studio.request("GET", f"/api/designs/{design_id}")
