@@ -125,69 +125,72 @@ def mass() -> list[Row]:
     I28 = 0.4 * Mb * (R1**5 - R2**5) / (R1**3 - R2**3)
     I_sym = _sympy_shell_inertia(Mb, R1, R2)
     hand = "closed form from the design's joint positions (rods at their middles, point masses)"
-    out = [
-        _row(
-            id="rolling/eq26-27/r_mc",
-            source="eqs 20, 21, 26, 27",
-            quantity="distance r_mc of the legs' mass centre from the centre (sqr-default)",
-            unit="m",
-            paper=Value(label="eqs 26–27 as printed", value=float(np.linalg.norm(c.mean(0)))),
-            studio=[Value(label="mass_properties", value=mp.r_mc)],
-            check=Value(label="by hand", value=r_mc),
-            check_method=hand,
+
+    def mass_row(name, source, quantity, unit, paper, studio, check, check_method=hand):
+        """A row of the mass properties of sqr-default (tol 1e-12, the mass derivation)."""
+        return _row(
+            id=f"rolling/{name}",
+            source=source,
+            quantity=f"{quantity} (sqr-default)",
+            unit=unit,
+            paper=paper,
+            studio=studio,
+            check=check,
+            check_method=check_method,
             tol=1e-12,
             doc=DOC_MASS,
+        )
+
+    out = [
+        mass_row(
+            "eq26-27/r_mc",
+            "eqs 20, 21, 26, 27",
+            "distance r_mc of the legs' mass centre from the centre",
+            "m",
+            Value(label="eqs 26–27 as printed", value=float(np.linalg.norm(c.mean(0)))),
+            [Value(label="mass_properties", value=mp.r_mc)],
+            Value(label="by hand", value=r_mc),
         ),
-        _row(
-            id="rolling/eq31/theta_mc",
-            source="eq. 31",
-            quantity="tilt θ_mc of the legs' mass centre (sqr-default)",
-            unit="rad",
-            paper=Value(label="eq. 31 as printed (y' down)", value=th31),
-            studio=[
+        mass_row(
+            "eq31/theta_mc",
+            "eq. 31",
+            "tilt θ_mc of the legs' mass centre",
+            "rad",
+            Value(label="eq. 31 as printed (y' down)", value=th31),
+            [
                 Value(label="atan2 (studio)", value=mp.theta_mc),
                 Value(label="eq. 31", value=mp.theta_mc_eq31, role="print"),
             ],
-            check=Value(label="by hand", value=math.atan2(mc[0], -mc[2])),
-            check_method=hand,
-            tol=1e-12,
-            doc=DOC_MASS,
+            Value(label="by hand", value=math.atan2(mc[0], -mc[2])),
         ),
-        _row(
-            id="rolling/eq28/I_ball",
-            source="eq. 28",
-            quantity="inertia of the hollow spherical shell (sqr-default)",
-            unit="kg·m²",
-            paper=Value(label="eq. 28 as printed", value=I28),
-            studio=[Value(label="shell_inertia", value=float(shell_inertia(d)))],
-            check=Value(label="sympy volume integral", value=I_sym),
+        mass_row(
+            "eq28/I_ball",
+            "eq. 28",
+            "inertia of the hollow spherical shell",
+            "kg·m²",
+            Value(label="eq. 28 as printed", value=I28),
+            [Value(label="shell_inertia", value=float(shell_inertia(d)))],
+            Value(label="sympy volume integral", value=I_sym),
             check_method="sympy: ∫ ρ (x² + y²) dV over R2 < r < R1",
-            tol=1e-12,
-            doc=DOC_MASS,
         ),
-        _row(
-            id="rolling/eq29-30/I_in",
-            source="eqs 29, 30",
-            quantity="equivalent inertia of the legs Σ m r_n² (sqr-default)",
-            unit="kg·m²",
-            paper=Value(label="eq. 29 as printed", value=I_in),
-            studio=[Value(label="mass_properties", value=mp.I_in)],
-            check=Value(label="by hand", value=I_in),
-            check_method=hand,
-            tol=1e-12,
-            doc=DOC_MASS,
+        mass_row(
+            "eq29-30/I_in",
+            "eqs 29, 30",
+            "equivalent inertia of the legs Σ m r_n²",
+            "kg·m²",
+            Value(label="eq. 29 as printed", value=I_in),
+            [Value(label="mass_properties", value=mp.I_in)],
+            Value(label="by hand", value=I_in),
         ),
-        _row(
-            id="rolling/eq32/I",
-            source="eq. 32",
-            quantity="inertia of the robot I = I_ball + I_in (sqr-default)",
-            unit="kg·m²",
-            paper=Value(label="eq. 32 as printed", value=I28 + I_in),
-            studio=[Value(label="mass_properties", value=mp.I_eq32)],
-            check=Value(label="sympy + by hand", value=I_sym + I_in),
+        mass_row(
+            "eq32/I",
+            "eq. 32",
+            "inertia of the robot I = I_ball + I_in",
+            "kg·m²",
+            Value(label="eq. 32 as printed", value=I28 + I_in),
+            [Value(label="mass_properties", value=mp.I_eq32)],
+            Value(label="sympy + by hand", value=I_sym + I_in),
             check_method="eq. 28 by the sympy integral plus eq. 29 by hand",
-            tol=1e-12,
-            doc=DOC_MASS,
         ),
     ]
     return out
@@ -866,46 +869,44 @@ def cqr_leg_torque_rows() -> list[Row]:
     leg = f"leg 1 of cqr-default (m = {lp['m']:.3g} kg, l = {lp['l']:.4g} m, ϑ = {math.degrees(lp['theta1'] + lp['phi']):.1f}°)"
     st_text = "α_s = 2, α_1 = −3 rad/s², ω_s = 2, ω_1 = 1 rad/s"
     dal = "closed form: d'Alembert's principle T_1 = m (a + g Ŷ)·∂r/∂θ_1 + J ψ̈ with finite-difference accelerations of the leg's mass centre"
+
+    def eq18_row(name, source, quantity, state, differs_because):
+        """Eq. 18 as printed, the complete derivation and d'Alembert at one leg state."""
+        return _row(
+            id=f"rolling/eq18/{name}",
+            source=source,
+            quantity=f"{quantity}, {leg}",
+            unit="N·m",
+            paper=Value(label="eq. 18 as printed", value=_eq18_by_hand(geo, state)),
+            studio=[
+                Value(
+                    label="complete derivation",
+                    value=float(torque_complete(**geo, **state, J=lp["J"])),
+                ),
+                Value(label="eq. 18", value=float(torque_eq18(**geo, **state)), role="print"),
+            ],
+            check=Value(label="d'Alembert", value=_dalembert(lp, state)),
+            check_method=dal,
+            tol=1e-5,
+            atol=1e-9,
+            differs_because=differs_because,
+            doc=DOC_CQR,
+        )
+
     rows = [
-        _row(
-            id="rolling/eq18/static",
-            source="eqs 2, 18",
-            quantity=f"holding torque at rest, {leg}",
-            unit="N·m",
-            paper=Value(label="eq. 18 as printed", value=_eq18_by_hand(geo, rest)),
-            studio=[
-                Value(
-                    label="complete derivation",
-                    value=float(torque_complete(**geo, **rest, J=lp["J"])),
-                ),
-                Value(label="eq. 18", value=float(torque_eq18(**geo, **rest)), role="print"),
-            ],
-            check=Value(label="d'Alembert", value=_dalembert(lp, rest)),
-            check_method=dal,
-            tol=1e-5,
-            atol=1e-9,
-            differs_because="C5: eq. 18 prints + g cos ϑ; eq. 2 gives ∂U/∂θ_1 = −m g l cos ϑ (the static torque has the wrong sign)",
-            doc=DOC_CQR,
+        eq18_row(
+            "static",
+            "eqs 2, 18",
+            "holding torque at rest",
+            rest,
+            "C5: eq. 18 prints + g cos ϑ; eq. 2 gives ∂U/∂θ_1 = −m g l cos ϑ (the static torque has the wrong sign)",
         ),
-        _row(
-            id="rolling/eq18/moving",
-            source="eqs 1–14, 18",
-            quantity=f"leg motor torque in straight rolling ({st_text}), {leg}",
-            unit="N·m",
-            paper=Value(label="eq. 18 as printed", value=_eq18_by_hand(geo, moving)),
-            studio=[
-                Value(
-                    label="complete derivation",
-                    value=float(torque_complete(**geo, **moving, J=lp["J"])),
-                ),
-                Value(label="eq. 18", value=float(torque_eq18(**geo, **moving)), role="print"),
-            ],
-            check=Value(label="d'Alembert", value=_dalembert(lp, moving)),
-            check_method=dal,
-            tol=1e-5,
-            atol=1e-9,
-            differs_because="C3–C5: eq. 8 is inconsistent, eq. 18 does not follow from eqs 2, 10, 14 and has the gravity sign wrong",
-            doc=DOC_CQR,
+        eq18_row(
+            "moving",
+            "eqs 1–14, 18",
+            f"leg motor torque in straight rolling ({st_text})",
+            moving,
+            "C3–C5: eq. 8 is inconsistent, eq. 18 does not follow from eqs 2, 10, 14 and has the gravity sign wrong",
         ),
         _row(
             id="rolling/eq15/beta0",

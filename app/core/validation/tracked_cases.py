@@ -77,50 +77,57 @@ def kinematics() -> list[Row]:
     )
     closed = "closed form: v_i = r(1 − s_i) α̇_i, V = (v1 + v2)/2, β̇ = (v2 − v1)/H, V_F = |v1|, V_G = |v2|"
     state = "section-8 data, α̇ = (3, 5) rad/s, β = 0.4 rad, γ = 0"
+
+    def row(name, source, quantity, unit, printed, studio, check):
+        """A row of the planar kinematics: printed form, the studio's value, closed form."""
+        return _row(
+            id=f"tracked/{name}",
+            source=source,
+            quantity=f"{quantity} ({state})",
+            unit=unit,
+            paper=Value(label=printed[0], value=printed[1]),
+            studio=[Value(label="body_velocities", value=float(studio))],
+            check=Value(label=check[0], value=check[1]),
+            check_method=closed,
+            tol=1e-12,
+        )
+
     rows = [
-        _row(
-            id="tracked/eq3.1-3.2/V_C",
-            source="eqs 3.1, 3.2",
-            quantity=f"speed of C with slip ({state})",
-            unit="m/s",
-            paper=Value(label="eq. 3.2 as printed", value=V),
-            studio=[Value(label="body_velocities", value=float(bv.V_C))],
-            check=Value(label="closed form", value=V),
-            check_method=closed,
-            tol=1e-12,
+        row(
+            "eq3.1-3.2/V_C",
+            "eqs 3.1, 3.2",
+            "speed of C with slip",
+            "m/s",
+            ("eq. 3.2 as printed", V),
+            bv.V_C,
+            ("closed form", V),
         ),
-        _row(
-            id="tracked/eq3.2/beta_dot",
-            source="eq. 3.2",
-            quantity=f"turning rate β̇ ({state})",
-            unit="rad/s",
-            paper=Value(label="eq. 3.2 as printed", value=bd),
-            studio=[Value(label="body_velocities", value=float(bv.beta_dot))],
-            check=Value(label="closed form", value=bd),
-            check_method=closed,
-            tol=1e-12,
+        row(
+            "eq3.2/beta_dot",
+            "eq. 3.2",
+            "turning rate β̇",
+            "rad/s",
+            ("eq. 3.2 as printed", bd),
+            bv.beta_dot,
+            ("closed form", bd),
         ),
-        _row(
-            id="tracked/eq3.4-3.6/V_F",
-            source="eqs 3.4, 3.5",
-            quantity=f"speed of the track centre F ({state})",
-            unit="m/s",
-            paper=Value(label="eq. 3.5 as printed", value=vf_print),
-            studio=[Value(label="body_velocities", value=float(bv.V_F))],
-            check=Value(label="closed form |v1|", value=abs(v1)),
-            check_method=closed,
-            tol=1e-12,
+        row(
+            "eq3.4-3.6/V_F",
+            "eqs 3.4, 3.5",
+            "speed of the track centre F",
+            "m/s",
+            ("eq. 3.5 as printed", vf_print),
+            bv.V_F,
+            ("closed form |v1|", abs(v1)),
         ),
-        _row(
-            id="tracked/eq3.4-3.6/V_G",
-            source="eqs 3.4, 3.6",
-            quantity=f"speed of the track centre G ({state})",
-            unit="m/s",
-            paper=Value(label="eq. 3.6 as printed", value=vg_print),
-            studio=[Value(label="body_velocities", value=float(bv.V_G))],
-            check=Value(label="closed form |v2|", value=abs(v2)),
-            check_method=closed,
-            tol=1e-12,
+        row(
+            "eq3.4-3.6/V_G",
+            "eqs 3.4, 3.6",
+            "speed of the track centre G",
+            "m/s",
+            ("eq. 3.6 as printed", vg_print),
+            bv.V_G,
+            ("closed form |v2|", abs(v2)),
         ),
     ]
     # D1: the printed slope kinematics along the contour line of a 30° slope
@@ -353,66 +360,60 @@ def equations_of_motion() -> list[Row]:
         )
 
     data = "section-8 data, β = γ = 0"
-    rows = [
-        _row(
-            id="tracked/eq4.20/symmetry",
-            source="eqs 4.16–4.18 (Maggi), 4.20",
-            quantity=f"mass matrix asymmetry M₁₂ − M₂₁ ({data})",
+
+    def matrix_row(name, source, quantity, of, published_role, check_method, tol, **kw):
+        """A combination ``of(M)`` of the mass matrix: printed, both variants, MuJoCo."""
+        return _row(
+            id=f"tracked/eq4.20/{name}",
+            source=source,
+            quantity=f"{quantity} ({data})",
             unit="kg·m²",
-            paper=Value(label="eq. 4.20 as printed", value=float(printed[0, 1] - printed[1, 0])),
+            paper=Value(label="eq. 4.20 as printed", value=float(of(printed))),
             studio=[
-                Value(label="consistent variant", value=float(cons[0, 1] - cons[1, 0])),
-                Value(
-                    label="published variant", value=float(publ[0, 1] - publ[1, 0]), role="other"
-                ),
+                Value(label="consistent variant", value=float(of(cons))),
+                Value(label="published variant", value=float(of(publ)), role=published_role),
             ],
-            check=mjv(0.0 if mj is None else mj[0, 1] - mj[1, 0]),
-            check_method=MJ_PLANAR,
-            tol=1e-12,
+            check=mjv(0.0 if mj is None else of(mj)),
+            check_method=check_method,
+            tol=tol,
+            doc=DOC_D,
+            missing=missing,
+            **kw,
+        )
+
+    rows = [
+        matrix_row(
+            "symmetry",
+            "eqs 4.16–4.18 (Maggi), 4.20",
+            "mass matrix asymmetry M₁₂ − M₂₁",
+            lambda M: M[0, 1] - M[1, 0],
+            "other",
+            MJ_PLANAR,
+            1e-12,
             paper_tol=1e-9,
             differs_because="D3: the second equation's rotational term is printed with −; "
             "Maggi's summand C₄₂ J β̈ has + (C₄₂ = +r(1 − s2)/H), so the printed matrix is not "
             "symmetric and an antisymmetric torque pair drives both tracks forwards",
-            doc=DOC_D,
-            missing=missing,
         ),
-        _row(
-            id="tracked/eq4.20/turn-inertia",
-            source="eqs 4.14–4.17 (Maggi), 4.20",
-            quantity=f"turn-in-place inertia per sprocket M₁₁ − M₁₂ = 2J(r(1 − s)/H)² + I_X ({data})",
-            unit="kg·m²",
-            paper=Value(label="eq. 4.20 as printed", value=float(printed[0, 0] - printed[0, 1])),
-            studio=[
-                Value(label="consistent variant", value=float(cons[0, 0] - cons[0, 1])),
-                Value(
-                    label="published variant", value=float(publ[0, 0] - publ[0, 1]), role="print"
-                ),
-            ],
-            check=mjv(0.0 if mj is None else mj[0, 0] - mj[0, 1]),
-            check_method=MJ_PLANAR + " (tracks at ±H/2)",
-            tol=1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
+        matrix_row(
+            "turn-inertia",
+            "eqs 4.14–4.17 (Maggi), 4.20",
+            "turn-in-place inertia per sprocket M₁₁ − M₁₂ = 2J(r(1 − s)/H)² + I_X",
+            lambda M: M[0, 0] - M[0, 1],
+            "print",
+            MJ_PLANAR + " (tracks at ±H/2)",
+            1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
             differs_because="D2: eqs 4.14–4.15 offset each track by H instead of H/2 (eqs 3.5–3.6), "
             "so the turning inertia is I_R + 2I_Z + 2mH² instead of I_R + 2I_Z + mH²/2",
-            doc=DOC_D,
-            missing=missing,
         ),
-        _row(
-            id="tracked/eq4.20/straight-inertia",
-            source="eq. 4.20, section 8",
-            quantity=f"straight-line inertia per sprocket M₁₁ + M₁₂ = (m_R + 2m) r²(1 − s)²/2 + I_X ({data})",
-            unit="kg·m²",
-            paper=Value(label="eq. 4.20 as printed", value=float(printed[0, 0] + printed[0, 1])),
-            studio=[
-                Value(label="consistent variant", value=float(cons[0, 0] + cons[0, 1])),
-                Value(
-                    label="published variant", value=float(publ[0, 0] + publ[0, 1]), role="print"
-                ),
-            ],
-            check=mjv(0.0 if mj is None else mj[0, 0] + mj[0, 1]),
-            check_method=MJ_PLANAR,
-            tol=1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
-            doc=DOC_D,
-            missing=missing,
+        matrix_row(
+            "straight-inertia",
+            "eq. 4.20, section 8",
+            "straight-line inertia per sprocket M₁₁ + M₁₂ = (m_R + 2m) r²(1 − s)²/2 + I_X",
+            lambda M: M[0, 0] + M[0, 1],
+            "print",
+            MJ_PLANAR,
+            1e-8,  # the sprockets carry 1e-12 kg·m² (MuJoCo needs a positive inertia)
         ),
     ]
     rows.append(_kinetic_energy_row(p))
@@ -531,6 +532,25 @@ def section_8_run() -> list[Row]:
     mj_curves = (
         [] if mj_M is None else [Curve(label="MuJoCo", x=t.tolist(), y=mj_M.tolist(), style="dots")]
     )
+
+    def against_closed_form(title, y_label, studio, closed):
+        return Plot(
+            title=title,
+            x_label="t (s)",
+            y_label=y_label,
+            curves=[
+                Curve(label="studio", x=t.tolist(), y=np.asarray(studio).tolist()),
+                Curve(
+                    label="closed form", x=t.tolist(), y=np.asarray(closed).tolist(), style="dashed"
+                ),
+            ],
+        )
+
+    def mujoco_at(i):
+        if mj_M is None:
+            return Value(label="MuJoCo", text="not installed")
+        return Value(label="MuJoCo", value=float(mj_M[i]))
+
     rows = [
         _row(
             id="tracked/fig11c/displacement",
@@ -547,15 +567,7 @@ def section_8_run() -> list[Row]:
             check=Value(label="closed form", value=float(s[-1])),
             check_method="closed form of the trapezoidal profile",
             tol=1e-9,
-            plot=Plot(
-                title="Fig. 11c: displacement of C",
-                x_label="t (s)",
-                y_label="y_C (m)",
-                curves=[
-                    Curve(label="studio", x=t.tolist(), y=np.asarray(run.y_C).tolist()),
-                    Curve(label="closed form", x=t.tolist(), y=s.tolist(), style="dashed"),
-                ],
-            ),
+            plot=against_closed_form("Fig. 11c: displacement of C", "y_C (m)", run.y_C, s),
         ),
         _row(
             id="tracked/fig11d/velocity",
@@ -567,15 +579,7 @@ def section_8_run() -> list[Row]:
             check=Value(label="closed form", value=float(np.max(vel))),
             check_method="closed form of the trapezoidal profile",
             tol=1e-9,
-            plot=Plot(
-                title="Fig. 11d: velocity of C",
-                x_label="t (s)",
-                y_label="V_C (m/s)",
-                curves=[
-                    Curve(label="studio", x=t.tolist(), y=np.asarray(run.V_C).tolist()),
-                    Curve(label="closed form", x=t.tolist(), y=vel.tolist(), style="dashed"),
-                ],
-            ),
+            plot=against_closed_form("Fig. 11d: velocity of C", "V_C (m/s)", run.V_C, vel),
         ),
         _row(
             id="tracked/fig11e/torque-accelerating",
@@ -592,9 +596,7 @@ def section_8_run() -> list[Row]:
                 ),
                 Value(label="closed form", value=float(closed_M[i_acc]), role="other"),
             ],
-            check=Value(label="MuJoCo", value=float(mj_M[i_acc]))
-            if mj_M is not None
-            else Value(label="MuJoCo", text="not installed"),
+            check=mujoco_at(i_acc),
             check_method=MJ_PLANAR + ", along the studio's profile",
             tol=1e-9,
             note="the same in both variants: the rectilinear run (s1 = s2, β = γ = 0, no "
@@ -626,9 +628,7 @@ def section_8_run() -> list[Row]:
             unit="N·m",
             paper=Value(label="eq. 4.19 as printed", value=static),
             studio=[Value(label="consistent variant", value=float(np.asarray(run.M_n1)[i_cruise]))],
-            check=Value(label="MuJoCo", value=float(mj_M[i_cruise]))
-            if mj_M is not None
-            else Value(label="MuJoCo", text="not installed"),
+            check=mujoco_at(i_cruise),
             check_method=MJ_PLANAR + ", along the studio's profile",
             tol=1e-9,
             missing=missing,
@@ -651,12 +651,30 @@ def operating_envelope() -> list[Row]:
         res = autofit(mech, pipe)
         return res.joints is not None and res.fit.fits
 
-    def confirmed(value, make):
+    def confirmed_mm(value, make):
+        """The fit checker's confirmation of a limit ``value`` (m), in mm."""
         ok = fits(make(value + eps)) and not fits(make(value - eps))
         return Value(
             label="fit checker ±0.5 mm",
-            value=value if ok else None,
+            value=value * mm if ok else None,
             text="" if ok else "not confirmed",
+        )
+
+    def env_row(name, figure, quantity, paper, studio, check, check_method, tol, **kw):
+        """One envelope row: paper and studio limits in m, shown in mm."""
+        return _row(
+            id=f"tracked/sec6/{name}",
+            source=f"section 6, Fig. {figure}",
+            quantity=quantity,
+            unit="mm",
+            paper=Value(label="section 6", value=paper * mm),
+            studio=[Value(label="envelope", value=studio * mm)],
+            check=check,
+            check_method=check_method,
+            tol=tol,
+            paper_tol=0.015,
+            doc=DOC_ENV,
+            **kw,
         )
 
     w = mech.track_width
@@ -672,107 +690,87 @@ def operating_envelope() -> list[Row]:
 
     mm = 1e3
     pe = PAPER_ENVELOPE
+    by_checker = (
+        "the fit checker on the drawn geometry: auto-fit fits 0.5 mm above and not 0.5 mm below"
+    )
+    by_extension = "closed form: E = 2(r_p cos Δ + √(L_a² − r_p² sin² Δ) + h_p) at the spread stop"
+    by_edges = "closed form: a flat track of width w presses a round wall with its edges"
+    at_stop = "closed form at the spread stop"
+    edges = "edge contact 2√((E/2)² + (w/2)²)"
+    half_w = w * mm / 2
     rows = [
-        _row(
-            id="tracked/sec6/round-min",
-            source="section 6, Fig. 7a",
-            quantity="smallest round pipe, most compact alignment",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["round_min_diameter"] * mm),
-            studio=[Value(label="envelope", value=env.round_min_diameter * mm)],
-            check=(
-                lambda v: v.model_copy(update={"value": None if v.value is None else v.value * mm})
-            )(confirmed(env.round_min_diameter, lambda d: Pipe(diameter=d))),
-            check_method="the fit checker on the drawn geometry: auto-fit fits 0.5 mm above and not 0.5 mm below",
-            tol=1e-9,
-            paper_tol=0.015,
-            doc=DOC_ENV,
+        env_row(
+            "round-min",
+            "7a",
+            "smallest round pipe, most compact alignment",
+            pe["round_min_diameter"],
+            env.round_min_diameter,
+            confirmed_mm(env.round_min_diameter, lambda d: Pipe(diameter=d)),
+            by_checker,
+            1e-9,
         ),
-        _row(
-            id="tracked/sec6/extension-min",
-            source="section 6, Fig. 8c",
-            quantity="parallel extension, minimum (spread stop)",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["parallel_extension_range"][0] * mm),
-            studio=[Value(label="envelope", value=e_lo * mm)],
-            check=Value(
-                label="closed form at the spread stop", value=extension(mech.spread_max) * mm
-            ),
-            check_method="closed form: E = 2(r_p cos Δ + √(L_a² − r_p² sin² Δ) + h_p) at the spread stop",
-            tol=1e-6,
-            paper_tol=0.015,
-            doc=DOC_ENV,
+        env_row(
+            "extension-min",
+            "8c",
+            "parallel extension, minimum (spread stop)",
+            pe["parallel_extension_range"][0],
+            e_lo,
+            Value(label=at_stop, value=extension(mech.spread_max) * mm),
+            by_extension,
+            1e-6,
         ),
-        _row(
-            id="tracked/sec6/extension-max",
-            source="section 6, Fig. 8d",
-            quantity="parallel extension, maximum (spread stop)",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["parallel_extension_range"][1] * mm),
-            studio=[Value(label="envelope", value=e_hi * mm)],
-            check=Value(
-                label="closed form at the spread stop", value=extension(mech.spread_min) * mm
-            ),
-            check_method="closed form: E = 2(r_p cos Δ + √(L_a² − r_p² sin² Δ) + h_p) at the spread stop",
-            tol=1e-6,
-            paper_tol=0.015,
-            doc=DOC_ENV,
+        env_row(
+            "extension-max",
+            "8d",
+            "parallel extension, maximum (spread stop)",
+            pe["parallel_extension_range"][1],
+            e_hi,
+            Value(label=at_stop, value=extension(mech.spread_min) * mm),
+            by_extension,
+            1e-6,
         ),
-        _row(
-            id="tracked/sec6/vertical-max",
-            source="section 6, Fig. 8b",
-            quantity="vertical pipe, largest diameter",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["vertical_diameter_range"][1] * mm),
-            studio=[Value(label="envelope", value=env.vertical_diameter_range[1] * mm)],
-            check=Value(label="edge contact 2√((E/2)² + (w/2)²)", value=edge_contact(e_hi) * mm),
-            check_method="closed form: a flat track of width w presses a round wall with its edges",
-            tol=1e-6,
-            paper_tol=0.015,
-            doc=DOC_ENV,
+        env_row(
+            "vertical-max",
+            "8b",
+            "vertical pipe, largest diameter",
+            pe["vertical_diameter_range"][1],
+            env.vertical_diameter_range[1],
+            Value(label=edges, value=edge_contact(e_hi) * mm),
+            by_edges,
+            1e-6,
         ),
-        _row(
-            id="tracked/sec6/vertical-min",
-            source="section 6, Fig. 8a",
-            quantity="vertical pipe, smallest diameter",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["vertical_diameter_range"][0] * mm),
-            studio=[Value(label="envelope", value=env.vertical_diameter_range[0] * mm)],
-            check=Value(label="edge contact 2√((E/2)² + (w/2)²)", value=edge_contact(e_lo) * mm),
-            check_method="closed form: a flat track of width w presses a round wall with its edges",
-            tol=1e-6,
-            paper_tol=0.015,
+        env_row(
+            "vertical-min",
+            "8a",
+            "vertical pipe, smallest diameter",
+            pe["vertical_diameter_range"][0],
+            env.vertical_diameter_range[0],
+            Value(label=edges, value=edge_contact(e_lo) * mm),
+            by_edges,
+            1e-6,
             differs_because=(
                 "conflict A: the paper's pair (extension 230 mm, Ø225) is inconsistent: "
-                f"E = 230 → D = 2√(115² + {w * mm / 2:.0f}²) = {edge_contact(0.230) * mm:.1f} mm, and "
-                f"Ø225 needs E = 2√(112.5² − {w * mm / 2:.0f}²) = {2 * math.sqrt(0.1125**2 - (w / 2) ** 2) * mm:.1f} mm; "
-                "the studio keeps the extension"
+                f"E = 230 → D = 2√(115² + {half_w:.0f}²) = {edge_contact(0.230) * mm:.1f} mm, and "
+                f"Ø225 needs E = 2√(112.5² − {half_w:.0f}²) = "
+                f"{2 * math.sqrt(0.1125**2 - (w / 2) ** 2) * mm:.1f} mm; the studio keeps the extension"
             ),
-            doc=DOC_ENV,
         ),
-        _row(
-            id="tracked/sec6/duct-min",
-            source="section 6, Fig. 7c",
-            quantity="smallest square duct width",
-            unit="mm",
-            paper=Value(label="section 6", value=pe["duct_min_width"] * mm),
-            studio=[Value(label="envelope", value=env.duct_min_width * mm)],
-            check=(
-                lambda v: v.model_copy(update={"value": None if v.value is None else v.value * mm})
-            )(
-                confirmed(
-                    env.duct_min_width, lambda d: Pipe(shape="rectangular", width=d, height=d)
-                )
+        env_row(
+            "duct-min",
+            "7c",
+            "smallest square duct width",
+            pe["duct_min_width"],
+            env.duct_min_width,
+            confirmed_mm(
+                env.duct_min_width, lambda d: Pipe(shape="rectangular", width=d, height=d)
             ),
-            check_method="the fit checker on the drawn geometry: auto-fit fits 0.5 mm above and not 0.5 mm below",
-            tol=1e-9,
-            paper_tol=0.015,
+            by_checker,
+            1e-9,
             differs_because=(
                 "conflict B: tracks flat beside the body need body width + 2 × 50 mm, the parallel "
                 "extension body width + 2 × 60 mm, so a body that extends to 230 mm fits a 210 mm "
                 "duct; a round body lets flat tracks tuck under its flanks"
             ),
-            doc=DOC_ENV,
         ),
     ]
     return rows
