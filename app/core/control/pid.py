@@ -188,12 +188,16 @@ def back_calculation_gain(cfg: PIDConfig) -> float:
     return 1.0 / cfg.period
 
 
-def _saturate(cfg: PIDConfig, u: float) -> float:
-    if cfg.u_max is not None and u > cfg.u_max:
-        return cfg.u_max
-    if cfg.u_min is not None and u < cfg.u_min:
-        return cfg.u_min
-    return u
+def _bounds(cfg: PIDConfig, limits: tuple[float, float] | None) -> tuple[float, float]:
+    lo = -math.inf if cfg.u_min is None else cfg.u_min
+    hi = math.inf if cfg.u_max is None else cfg.u_max
+    if limits is not None:
+        lo, hi = max(lo, limits[0]), min(hi, limits[1])
+        if lo > hi:
+            raise ValueError(
+                f"empty output range: limits {limits} outside [{cfg.u_min}, {cfg.u_max}]"
+            )
+    return lo, hi
 
 
 def pid_step(
@@ -202,11 +206,14 @@ def pid_step(
     setpoint: float,
     measurement: float,
     feedforward: float = 0.0,
+    limits: tuple[float, float] | None = None,
 ) -> tuple[PIDOutput, PIDState]:
     """One sample of the loop: ``u = sat(ff + kp·e + I + D)`` and the next state.
 
     ``feedforward`` is added before saturation (e.g. the torque that holds a steady speed
     against the pull force), so the integral only has to make up the model error.
+    ``limits`` narrows ``[u_min, u_max]`` for this sample (an actuator another loop already
+    uses in part); the anti-windup acts on the narrowed range.
     """
     t = cfg.period
     e = setpoint - measurement
@@ -215,7 +222,8 @@ def pid_step(
     # D = -kd·dy/dt through 1/(tf·s + 1), backward Euler: (tf + T)·D[k] = tf·D[k-1] - kd·Δy
     d = (tf * state.derivative - cfg.kd * (measurement - prev)) / (tf + t)
     u_unsat = feedforward + cfg.kp * e + state.integral + d
-    u = _saturate(cfg, u_unsat)
+    lo, hi = _bounds(cfg, limits)
+    u = min(max(u_unsat, lo), hi)
     saturated = u != u_unsat
     increment = t * cfg.ki * e
     if cfg.anti_windup == "clamping":

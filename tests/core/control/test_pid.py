@@ -71,6 +71,16 @@ def test_output_saturates_at_the_limits_and_says_so():
     assert all(-0.3 <= o.u <= 0.7 for o in us)
 
 
+def test_limits_of_a_sample_narrow_the_configured_range():
+    cfg = PIDConfig(kp=10.0, u_min=-1.0, u_max=1.0)
+    out, _ = pid_step(cfg, pid_initial(), 1.0, 0.0, limits=(-0.4, 0.25))
+    assert out == (0.25, 10.0, True)
+    out, _ = pid_step(cfg, pid_initial(), -1.0, 0.0, limits=(-5.0, 5.0))
+    assert out.u == -1.0  # the configured limit still holds
+    with pytest.raises(ValueError, match="empty output range"):
+        pid_step(cfg, pid_initial(), 0.0, 0.0, limits=(2.0, 3.0))
+
+
 def test_clamping_holds_the_integral_while_saturated():
     # r = 2 is out of reach with u <= 0.5 (x -> K·0.5 = 1): the error stays 1 or more.
     cfg = PIDConfig(kp=0.1, ki=1.0, u_max=0.5, period=0.01, anti_windup="clamping")
