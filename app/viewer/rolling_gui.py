@@ -14,18 +14,19 @@ the paper's square path, circular paths, motor-function editor; playback and plo
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 import viser
 
 from app.core.designs import DESIGN_CLASSES, ROLLING_FAMILIES
+from app.core.rolling.design import AnalysisSetup, GaitSetup, Leg, RunSetup, Shell, State
+from app.viewer.field_controls import Control, display_of, number_from_field, slider_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots
 from app.viewer.rolling_run import (
     CONSTANT_SPEEDS,
-    DEFAULT_GAMMA_V,
     KIND_CIRCLE,
     KIND_CONSTANT,
     KIND_FUNCTIONS,
@@ -37,12 +38,7 @@ from app.viewer.rolling_run import (
     WalkResult,
 )
 from app.viewer.studio_gui import StudioGui
-from app.viewer.units import Display, number_input
-
-DEG = 180.0 / math.pi
-MM = Display("mm", 1e3, 1.0, 1)
-KG = Display("kg", 1.0, 0.01, 4)
-ANGLE = Display("°", DEG, 1.0, 1)
+from app.viewer.units import DEG
 
 FAMILY_TITLES = {f: DESIGN_CLASSES[f].TITLE for f in ROLLING_FAMILIES}
 RUN_LABELS = {
@@ -55,41 +51,57 @@ RUN_KINDS = {label: kind for kind, label in RUN_LABELS.items()}
 SPEED_CUSTOM = "custom"
 SPEED_CHOICES = (*CONSTANT_SPEEDS, SPEED_CUSTOM)
 TILT_CHOICES = tuple(f"{v:g}°" for v in PAPER_TILTS_DEG)
-GAIT_STATES = ("open", "closed")
+STATES = get_args(State)
 PLAY_SPEEDS = ("0.5×", "1×", "2×", "4×", "8×", "16×")
-STATES = ("closed", "open")
 CUSTOM = "(modified)"
+#: The joint sliders show one turn of the angles the core bounds at several (degrees).
+TURN = (-180.0, 180.0)
 
+# The controls of the core's fields: the words, the shown unit and the step are the
+# viewer's; bounds, defaults, SI units and hints are the fields' (field_controls).
+LID = Control("Lid opening", "°", 1.0)
+HIP = Control("hip", "°", 1.0)
+KNEE = Control("knee", "°", 1.0)
+ALL_HIPS = Control("All hips q_h", "°", 1.0)
+SHELL_CONTROLS = {
+    "R1": Control("R1 outer radius", "mm", 1.0, 1),
+    "R2": Control("R2 inner radius", "mm", 0.5, 1),
+    "M_ball": Control("M_ball shell mass", None, 0.01, 4),
+    "length": Control("L shell length", "mm", 5.0, 1),
+}
+LINK_CONTROLS = {
+    "l1": Control("l1 link 1", "mm", 1.0, 1),
+    "l2": Control("l2 link 2", "mm", 1.0, 1),
+    "m1": Control("m1 link 1", None, 0.005, 4),
+    "m2": Control("m2 link 2", None, 0.005, 4),
+    "m_knee": Control("m_k knee motor", None, 0.005, 4),
+    "m_end": Control("m_e end weight", None, 0.005, 4),
+}
+SETUP_MODELS = {"analysis": AnalysisSetup, "run": RunSetup, "gait": GaitSetup}
+SETUP_CONTROLS = {  # (part of RollingSetup, field) → (label in messages, control)
+    ("analysis", "gamma"): ("incline γ", Control("Incline γ", "°", 0.5)),
+    ("analysis", "T_c"): ("T_c", Control("T_c Coulomb", None, 0.001, 4)),
+    ("analysis", "gamma_v"): ("γ_v", Control("γ_v viscous", None, 0.0005, 4)),
+    ("analysis", "omega"): ("ω", Control("ω shell speed", None, 0.1)),
+    ("run", "omega"): ("motor speed", Control("Motor speed", None, 0.1)),
+    ("run", "drive"): ("drive α̇", Control("Drive α̇", None, 0.1)),
+    ("run", "t_end"): ("t_end", Control("t_end", None, 1.0)),
+    ("run", "dt"): ("dt", Control("dt", None, 0.01, 3)),
+    ("run", "T_c"): ("run T_c", Control("T_c", None, 0.001, 4)),
+    ("run", "gamma_v"): ("run γ_v", Control("γ_v", None, 0.0005, 4)),
+    ("gait", "stride"): ("stride", Control("Stride", "mm", 5.0, 1)),
+    ("gait", "step_height"): ("step height", Control("Step height", "mm", 1.0, 1)),
+    ("gait", "t_shift"): ("body shift phase", Control("Body shift phase", None, 0.1)),
+    ("gait", "t_swing"): ("swing phase", Control("Swing phase", None, 0.1)),
+    ("gait", "cycles"): ("cycles", Control("Cycles", None, 1)),
+}
 SHELL_FIELDS = {  # name → (label, display)
-    "R1": ("R1 outer radius [mm]", Display("mm", 1e3, 1.0, 1)),
-    "R2": ("R2 inner radius [mm]", Display("mm", 1e3, 0.5, 1)),
-    "M_ball": ("M_ball shell mass [kg]", KG),
-    "length": ("L shell length [mm]", Display("mm", 1e3, 5.0, 1)),
+    name: (c.words, display_of(Shell, name, c)) for name, c in SHELL_CONTROLS.items()
 }
-LINK_FIELDS = {
-    "l1": ("l1 link 1 [mm]", Display("mm", 1e3, 1.0, 1)),
-    "l2": ("l2 link 2 [mm]", Display("mm", 1e3, 1.0, 1)),
-    "m1": ("m1 link 1 [kg]", Display("kg", 1.0, 0.005, 4)),
-    "m2": ("m2 link 2 [kg]", Display("kg", 1.0, 0.005, 4)),
-    "m_knee": ("m_k knee motor [kg]", Display("kg", 1.0, 0.005, 4)),
-    "m_end": ("m_e end weight [kg]", Display("kg", 1.0, 0.005, 4)),
-}
-SETUP_FIELDS = {  # (part of RollingSetup, field) → (label in messages, display)
-    ("analysis", "gamma"): ("incline γ", Display("°", DEG)),
-    ("analysis", "T_c"): ("T_c", Display("N·m")),
-    ("analysis", "gamma_v"): ("γ_v", Display("N·m·s")),
-    ("analysis", "omega"): ("ω", Display("rad/s")),
-    ("run", "omega"): ("motor speed", Display("rad/s")),
-    ("run", "drive"): ("drive α̇", Display("rad/s")),
-    ("run", "t_end"): ("t_end", Display("s")),
-    ("run", "dt"): ("dt", Display("s")),
-    ("run", "T_c"): ("run T_c", Display("N·m")),
-    ("run", "gamma_v"): ("run γ_v", Display("N·m·s")),
-    ("gait", "stride"): ("stride", Display("mm", 1e3)),
-    ("gait", "step_height"): ("step height", Display("mm", 1e3)),
-    ("gait", "t_shift"): ("body shift phase", Display("s")),
-    ("gait", "t_swing"): ("swing phase", Display("s")),
-    ("gait", "cycles"): ("cycles", Display("")),
+LINK_FIELDS = {name: (c.words, display_of(Leg, name, c)) for name, c in LINK_CONTROLS.items()}
+SETUP_FIELDS = {  # (part, field) → (label in messages, display)
+    (part, name): (words, display_of(SETUP_MODELS[part], name, c))
+    for (part, name), (words, c) in SETUP_CONTROLS.items()
 }
 ANALYSIS_ROWS = (  # key, label, factor, format
     ("I_ball", "I_ball [kg·m²]", 1.0, ".4e"),
@@ -158,9 +170,7 @@ class RollingGui(StudioGui):
             hint="closed: halves joined, second links folded onto the first (rolling); "
             "open: lid opened, knees at their angles (walking).",
         )
-        self.opening = gui.add_slider(
-            "Lid opening [°]", min=0.0, max=180.0, step=1.0, initial_value=60.0
-        )
+        self.opening = slider_from_field(gui, Shell, "open_angle", LID)
         self.design_message = gui.add_markdown("", visible=False)
         self.masses_note = gui.add_markdown(
             "<small>This design gives the legs as mass points (no joint angles).</small>",
@@ -168,52 +178,33 @@ class RollingGui(StudioGui):
         )
         self.legs_folder = gui.add_folder("Leg joints")
         with self.legs_folder:
-            self.all_hips = gui.add_slider(
-                "All hips q_h [°]", min=-180.0, max=180.0, step=1.0, initial_value=30.0
-            )
+            self.all_hips = slider_from_field(gui, Leg, "hip_angle", ALL_HIPS, TURN)
             for name in leg_names:
-                self.hips.append(
-                    gui.add_slider(
-                        f"{name} hip [°]", min=-180.0, max=180.0, step=1.0, initial_value=30.0
-                    )
-                )
-                self.knees.append(
-                    gui.add_slider(
-                        f"{name} knee [°]", min=-180.0, max=180.0, step=1.0, initial_value=-60.0
-                    )
-                )
+                hip = Control(f"{name} {HIP.words}", HIP.shown, HIP.step)
+                knee = Control(f"{name} {KNEE.words}", KNEE.shown, KNEE.step)
+                self.hips.append(slider_from_field(gui, Leg, "hip_angle", hip, TURN))
+                self.knees.append(slider_from_field(gui, Leg, "knee_angle", knee, TURN))
             gui.add_markdown(
                 "<small>Angles from the downward vertical towards +x (forward). The knee "
                 "counts in the open state; closed, every leg is folded (180°).</small>"
             )
         with gui.add_folder("Shell", expand_by_default=False):
-            for name, (label, display) in SHELL_FIELDS.items():
+            for name, control in SHELL_CONTROLS.items():
                 if name == "length" and family != "cqr":
                     continue
-                self.shell_inputs[name] = number_input(gui, label, 0.0, display)
+                self.shell_inputs[name] = number_from_field(gui, Shell, name, control)
         self.links_folder = gui.add_folder("Links (all four legs)", expand_by_default=False)
         with self.links_folder:
-            for name, (label, display) in LINK_FIELDS.items():
-                self.link_inputs[name] = number_input(gui, label, 0.0, display)
+            for name, control in LINK_CONTROLS.items():
+                self.link_inputs[name] = number_from_field(gui, Leg, name, control)
 
     def _build_rolling(self) -> None:
         gui = self.gui
-        self.gamma = gui.add_slider(
-            "Incline γ [°]", min=-45.0, max=45.0, step=0.5, initial_value=0.0
-        )
-        self.T_c = gui.add_number("T_c Coulomb [N·m]", 0.0, min=0.0, step=0.001)
-        self.gamma_v = gui.add_number("γ_v viscous [N·m·s]", 0.0, min=0.0, step=0.0005)
-        self.omega = gui.add_number("ω shell speed [rad/s]", 0.0, step=0.1)
-        self.T_c.precision = self.gamma_v.precision = 4
+        self.gamma = self._setup_control("analysis", "gamma", slider=True)
+        self.T_c = self._setup_control("analysis", "T_c")
+        self.gamma_v = self._setup_control("analysis", "gamma_v")
+        self.omega = self._setup_control("analysis", "omega")
         self.setup_messages["analysis"] = gui.add_markdown("", visible=False)
-        self.setup_inputs.update(
-            {
-                ("analysis", "gamma"): self.gamma,
-                ("analysis", "T_c"): self.T_c,
-                ("analysis", "gamma_v"): self.gamma_v,
-                ("analysis", "omega"): self.omega,
-            }
-        )
         self.analysis = gui.add_markdown("")
         self.analysis_note = gui.add_markdown("")
         self.timing = gui.add_markdown("")
@@ -224,11 +215,10 @@ class RollingGui(StudioGui):
         self.run_kind = gui.add_dropdown("Run", kinds)
         self.constant_folder = gui.add_folder("Constant motor speed")
         with self.constant_folder:
-            self.speed_choice = gui.add_dropdown("Speed", SPEED_CHOICES, initial_value="medium")
-            self.motor_speed = gui.add_number(
-                "Motor speed [rad/s]",
-                CONSTANT_SPEEDS["medium"],
-                step=0.1,
+            self.speed_choice = gui.add_dropdown("Speed", SPEED_CHOICES)
+            self.motor_speed = self._setup_control(
+                "run",
+                "omega",
                 hint="Speed of the leg motors relative to the shell; the motors reach it at "
                 "2 rad/s² from rest, legs hanging (planar rigorous model).",
             )
@@ -243,9 +233,7 @@ class RollingGui(StudioGui):
         self.circle_folder = gui.add_folder("Circular path", visible=False)
         with self.circle_folder:
             self.tilt = gui.add_dropdown("Lateral tilt λ", TILT_CHOICES)
-            self.drive = gui.add_number(
-                "Drive α̇ [rad/s]", 2.0, step=0.1, hint="Drive motor speed relative to the shell."
-            )
+            self.drive = self._setup_control("run", "drive")
         self.functions_folder = gui.add_folder("Motor functions of time", visible=False)
         with self.functions_folder:
             hint = (
@@ -261,24 +249,12 @@ class RollingGui(StudioGui):
                     gui.add_markdown("", visible=False, order=text.order + 0.5)
                 )
             self.load_square = gui.add_button("Load the paper's square path")
-        self.t_end = gui.add_number("t_end [s]", 20.0, min=0.01, step=1.0)
-        self.dt = gui.add_number("dt [s]", 0.02, min=0.001, step=0.01)
-        self.dt.precision = 3
+        self.t_end = self._setup_control("run", "t_end")
+        self.dt = self._setup_control("run", "dt")
         with gui.add_folder("Rolling friction", expand_by_default=False):
-            self.run_T_c = gui.add_number("T_c [N·m]", 0.0, min=0.0, step=0.001)
-            self.run_gamma_v = gui.add_number("γ_v [N·m·s]", DEFAULT_GAMMA_V, min=0.0, step=0.0005)
-            self.run_T_c.precision = self.run_gamma_v.precision = 4
+            self.run_T_c = self._setup_control("run", "T_c")
+            self.run_gamma_v = self._setup_control("run", "gamma_v")
         self.setup_messages["run"] = gui.add_markdown("", visible=False)
-        self.setup_inputs.update(
-            {
-                ("run", "omega"): self.motor_speed,
-                ("run", "drive"): self.drive,
-                ("run", "t_end"): self.t_end,
-                ("run", "dt"): self.dt,
-                ("run", "T_c"): self.run_T_c,
-                ("run", "gamma_v"): self.run_gamma_v,
-            }
-        )
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
         r = ResultPanel(gui, PLAY_SPEEDS, playback="Playback", results="Results")
         self.run_message, self.run_playback = r.message, r.playback
@@ -286,28 +262,27 @@ class RollingGui(StudioGui):
 
     def _build_walk(self) -> None:
         gui = self.gui
-        self.walk_state = gui.add_dropdown("Gait state", GAIT_STATES)
-        self.stride = gui.add_number("Stride [mm]", 60.0, min=1.0, step=5.0)
-        self.step_height = gui.add_number("Step height [mm]", 20.0, min=1.0, step=1.0)
-        self.t_shift = gui.add_number("Body shift phase [s]", 0.5, min=0.01, step=0.1)
-        self.t_swing = gui.add_number("Swing phase [s]", 0.5, min=0.01, step=0.1)
-        self.cycles = gui.add_number("Cycles", 2, min=1, max=50, step=1)
+        self.walk_state = gui.add_dropdown("Gait state", STATES)
+        self.stride = self._setup_control("gait", "stride")
+        self.step_height = self._setup_control("gait", "step_height")
+        self.t_shift = self._setup_control("gait", "t_shift")
+        self.t_swing = self._setup_control("gait", "t_swing")
+        self.cycles = self._setup_control("gait", "cycles")
         self.setup_messages["gait"] = gui.add_markdown("", visible=False)
-        self.setup_inputs.update(
-            {
-                ("gait", "stride"): self.stride,
-                ("gait", "step_height"): self.step_height,
-                ("gait", "t_shift"): self.t_shift,
-                ("gait", "t_swing"): self.t_swing,
-                ("gait", "cycles"): self.cycles,
-            }
-        )
         self.walk = gui.add_button("Walk", icon=viser.Icon.WALK, color="green")
         r = ResultPanel(gui, PLAY_SPEEDS, playback="Gait playback", results="Gait")
         self.walk_message, self.walk_playback = r.message, r.playback
         self.walk_results, self.walk_summary = r.folder, r.summary
         with self.walk_results:
             self.walk_margin_now = gui.add_markdown("")
+
+    def _setup_control(self, part: str, name: str, slider: bool = False, hint=None) -> Any:
+        """The input of ``setup.<part>.<name>``, made from the set-up model's field."""
+        model, control = SETUP_MODELS[part], SETUP_CONTROLS[(part, name)][1]
+        make = slider_from_field if slider else number_from_field
+        handle = make(self.gui, model, name, control, hint=hint)
+        self.setup_inputs[(part, name)] = handle
+        return handle
 
     def _build_view(self) -> None:
         gui = self.gui
@@ -332,7 +307,9 @@ class RollingGui(StudioGui):
         """Show a RollingDesign (core, SI) in the Design tab; ``preset`` the one it equals."""
         self.preset.value = preset or CUSTOM
         self.state.value = d.state
-        self.opening.value = float(np.clip(d.shell.open_angle * DEG, 0.0, 180.0))
+        self.opening.value = float(
+            np.clip(d.shell.open_angle * DEG, self.opening.min, self.opening.max)
+        )
         for name, handle in self.shell_inputs.items():
             handle.value = SHELL_FIELDS[name][1].show(getattr(d.shell, name))
         has_legs = d.legs is not None
@@ -381,13 +358,13 @@ class RollingGui(StudioGui):
         for message in self.setup_messages.values():
             set_message(message, "")
 
-    @staticmethod
-    def setup_shown(part: str, name: str, si: float) -> float:
-        """A stored set-up value in its widget's unit (the Incline slider: within ±45°)."""
+    def setup_shown(self, part: str, name: str, si: float) -> float:
+        """A stored set-up value in its widget's unit (a slider's: within its range)."""
         shown = SETUP_FIELDS[(part, name)][1].show(si)
-        if (part, name) == ("analysis", "gamma"):
-            shown = float(np.clip(round(shown, 9), -45.0, 45.0))
-        elif (part, name) == ("gait", "cycles"):
+        handle = self.setup_inputs[(part, name)]
+        if isinstance(handle, viser.GuiSliderHandle):
+            shown = float(np.clip(round(shown, 9), handle.min, handle.max))
+        elif isinstance(handle.value, int):
             shown = int(round(shown))
         return shown
 

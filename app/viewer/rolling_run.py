@@ -217,19 +217,22 @@ def check_expression(text: str) -> ExpressionCheck:
     return expressions.check_expression(text, example="IF(time-19: 1, 5, 0)")
 
 
+_RUN = core_design.RunSetup()  # the defaults of a run are the set-up's
+
+
 @dataclass(frozen=True)
 class RunRequest:
     """A run of the studio's *Runs* tab (SI: s, rad/s, rad, N·m, N·m·s)."""
 
-    kind: str = KIND_CONSTANT
-    t_end: float = 20.0
-    dt: float = 0.02
-    omega: float = CONSTANT_SPEEDS["medium"]
-    lam: float = math.radians(PAPER_TILTS_DEG[0])
-    drive: float = 2.0
-    functions: tuple[str, ...] = PAPER_SQUARE_MOTORS
-    T_c: float = 0.0
-    gamma_v: float = DEFAULT_GAMMA_V
+    kind: str = _RUN.kind
+    t_end: float = _RUN.t_end
+    dt: float = _RUN.dt
+    omega: float = _RUN.omega
+    lam: float = _RUN.lam
+    drive: float = _RUN.drive
+    functions: tuple[str, ...] = _RUN.functions
+    T_c: float = _RUN.T_c
+    gamma_v: float = _RUN.gamma_v
 
 
 @dataclass

@@ -12,18 +12,12 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from app.core.rolling.design import RUN_DEFAULTS
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named, same_value
 from app.viewer.expressions import check_feedback
 from app.viewer.rolling_gui import RUN_KINDS, RUN_LABELS, SETUP_FIELDS, tilt_degrees
 from app.viewer.rolling_host import RollingHost
-
-RUN_DEFAULTS = {  # kind → (t_end, dt) when the user picks the kind
-    rr.KIND_CONSTANT: (20.0, 0.02),
-    rr.KIND_SQUARE: (80.0, 0.05),
-    rr.KIND_CIRCLE: (30.0, 0.05),
-    rr.KIND_FUNCTIONS: (80.0, 0.05),
-}
 
 
 class SetupPanel:
@@ -84,7 +78,7 @@ class SetupPanel:
         kind = RUN_KINDS.get(event.target.value)
         if kind is None or kind == stored:
             return
-        t_end, dt = RUN_DEFAULTS[kind]
+        t_end, dt = RUN_DEFAULTS[kind]  # the kind's duration and step (the core's)
 
         def revert() -> None:
             event.target.value = RUN_LABELS[stored]

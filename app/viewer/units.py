@@ -2,9 +2,21 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import viser
+
+DEG = 180.0 / math.pi
+
+#: The studios' shown units of an SI unit: (stored, shown) → factor (``shown = stored × f``).
+FACTORS: dict[tuple[str, str], float] = {
+    ("m", "mm"): 1e3,
+    ("rad", "°"): DEG,
+    ("rad/s", "°/s"): DEG,
+    ("rad/s²", "°/s²"): DEG,
+    ("", "%"): 100.0,
+}
 
 
 @dataclass(frozen=True)
@@ -21,6 +33,18 @@ class Display:
 
     def store(self, shown: float) -> float:
         return float(shown) / self.factor
+
+
+def shown_as(si_unit: str, shown: str | None = None, step: float | None = None, precision=4):
+    """The :class:`Display` of a value stored in ``si_unit`` and shown in ``shown`` (None: as
+    stored); the factor is the known conversion (``ValueError`` for an unknown pair)."""
+    if shown is None or shown == si_unit:
+        return Display(si_unit, 1.0, step, precision)
+    try:
+        factor = FACTORS[(si_unit, shown)]
+    except KeyError:
+        raise ValueError(f"no conversion from {si_unit!r} to {shown!r}") from None
+    return Display(shown, factor, step, precision)
 
 
 def number_input(

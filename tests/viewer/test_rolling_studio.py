@@ -10,7 +10,7 @@ import viser.transforms as tf
 
 from app.core.designs import Design, new_design
 from app.core.rolling import analyze
-from app.core.rolling.design import LegMass, RollingDesign, RollingSetup
+from app.core.rolling.design import RUN_DEFAULTS, LegMass, RollingDesign, RollingSetup
 from app.core.rolling.mass import mass_properties
 from app.viewer import rolling_run as rr
 from app.viewer import rolling_scene as rs
@@ -542,7 +542,7 @@ def test_setup_edits_are_saved_and_restored_on_reload(viewer, repo, make_rolling
     browser.set_value(g.drive, 1.5)
     browser.set_value(g.run_kind, RUN_LABELS[rr.KIND_FUNCTIONS])
     wait_for(lambda: studio.rolling.setup.run.kind == "functions", what="the run kind")
-    assert g.t_end.value == 80.0  # the kind's default duration
+    assert g.t_end.value == RUN_DEFAULTS["functions"].t_end  # the kind's (the core's)
     functions = ("2*sin(time)", "1", "STEP(time, 0, 0, 2, 1)", "-1")
     for handle, text in zip(g.function_texts, functions, strict=True):
         browser.set_value(handle, text)

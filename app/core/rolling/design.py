@@ -41,7 +41,7 @@ default below is a studio choice, explained in the field descriptions.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, NamedTuple
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -55,10 +55,12 @@ __all__ = [
     "LegMass",
     "PRESETS",
     "PRESET_DESCRIPTIONS",
+    "RUN_DEFAULTS",
     "AnalysisSetup",
     "GaitSetup",
     "RollingDesign",
     "RollingSetup",
+    "RunDefaults",
     "RunKind",
     "RunSetup",
     "Shell",
@@ -304,6 +306,25 @@ class AnalysisSetup(BaseModel):
     )
 
 
+class RunDefaults(NamedTuple):
+    """What a run of one kind starts with: its duration and output step (s)."""
+
+    t_end: float
+    dt: float
+
+
+#: Duration and output step of each run kind, the one default of every layer (the studio
+#: sets them when a kind is picked; the API and the core's run functions default to the
+#: durations): the paper's square takes 80 s, a circle settles in 30 s, a constant-speed
+#: run in 20 s; motor functions start with the constant run's 20 s.
+RUN_DEFAULTS: dict[RunKind, RunDefaults] = {
+    "constant": RunDefaults(20.0, 0.02),
+    "square": RunDefaults(80.0, 0.05),
+    "circle": RunDefaults(30.0, 0.05),
+    "functions": RunDefaults(20.0, 0.05),
+}
+
+
 class RunSetup(BaseModel):
     """A run of the studio's *Runs* tab (``app.core.rolling.trajectories``)."""
 
@@ -346,15 +367,21 @@ class RunSetup(BaseModel):
         "`time` (rad/s). Default the paper's square path.",
     )
     t_end: float = _f(
-        20.0,
-        "Duration of the run (at most 600 s, the core's bound). Default 20 s.",
+        RUN_DEFAULTS["constant"].t_end,
+        "Duration of the run (at most 600 s, the core's bound). Default 20 s (a constant "
+        "run's; picking a kind in the studio sets the kind's: `RUN_DEFAULTS`).",
         "t_{end}",
         "s",
         gt=0,
         le=600,
     )
     dt: float = _f(
-        0.02, "Output step of the run. Default 0.02 s.", "\\Delta t", "s", ge=1e-4, le=10
+        RUN_DEFAULTS["constant"].dt,
+        "Output step of the run. Default 0.02 s (a constant run's).",
+        "\\Delta t",
+        "s",
+        ge=1e-4,
+        le=10,
     )
     T_c: float = _f(
         0.0, "Coulomb rolling-friction torque of the run. Default 0.", "T_c", "N·m", ge=0, le=100

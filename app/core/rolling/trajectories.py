@@ -34,7 +34,7 @@ import numpy as np
 from app.core.errors import FieldError
 from app.core.motion import MotionFunction, compile_expression
 
-from .design import RollingDesign
+from .design import RUN_DEFAULTS, RollingDesign
 from .dynamics import PlanarParams
 from .dynamics import simulate as planar_simulate
 from .mass import leg_elements
@@ -93,8 +93,10 @@ DEFAULT_MOTOR_ACCEL = 2.0
 DEFAULT_GAMMA_V = 0.01
 #: Longest run accepted (s): the paper's longest is the 80 s square.
 MAX_T_END = 600.0
-#: Default duration (s) of each run: the paper's square takes 80 s, the others settle in 20-30.
-RUN_T_END = {"constant": 20.0, "square": 80.0, "circle": 30.0, "motors": 20.0}
+#: Default duration (s) of each run (the set-up's ``RUN_DEFAULTS``; ``motors``: motor functions).
+RUN_T_END = {
+    ("motors" if kind == "functions" else kind): d.t_end for kind, d in RUN_DEFAULTS.items()
+}
 
 
 class InputError(FieldError):

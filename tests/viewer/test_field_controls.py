@@ -1,0 +1,131 @@
+"""The viewer's controls take their bounds, defaults and units from the core's fields.
+
+The expected bounds are read from the models' JSON schema (``minimum``/``exclusiveMinimum``/
+``maximum``/``exclusiveMaximum``, ``default``, the ``unit``) and converted with the factors
+written out here, not through the helper under test, so a bound the viewer declares itself
+(or a bound changed in the core and not in the viewer) fails.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import pytest
+import viser
+from pydantic import BaseModel, Field
+
+from app.core.rolling.design import RUN_DEFAULTS, AnalysisSetup, GaitSetup, Leg, RunSetup, Shell
+from app.viewer import field_controls as fc
+from app.viewer.rolling_gui import RollingGui
+
+#: stored unit → (shown unit, factor), by hand
+SHOWN = {"m": ("mm", 1000.0), "rad": ("°", 180.0 / math.pi)}
+LEGS = ("front-left", "front-right", "rear-left", "rear-right")
+
+
+@pytest.fixture(scope="module")
+def server() -> Iterator[viser.ViserServer]:
+    s = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        yield s
+    finally:
+        s.stop()
+
+
+def _schema_field(model: type[BaseModel], name: str) -> dict:
+    return model.model_json_schema()["properties"][name]
+
+
+def _expected(model: type[BaseModel], name: str, label: str) -> tuple[float, float, float]:
+    """(min, max, default) of the field in the unit its label shows."""
+    prop = _schema_field(model, name)
+    unit = prop.get("unit", "")
+    shown, factor = SHOWN.get(unit, (unit, 1.0))
+    if shown:
+        assert label.endswith(f"[{shown}]"), (label, shown)
+    lo = prop.get("minimum", prop.get("exclusiveMinimum"))
+    hi = prop.get("maximum", prop.get("exclusiveMaximum"))
+    return (
+        None if lo is None else lo * factor,
+        None if hi is None else hi * factor,
+        prop["default"] * factor,
+    )
+
+
+def _rolling_gui(server: viser.ViserServer, family: str) -> RollingGui:
+    gui = RollingGui(server.gui)
+    gui.build("Bounds", family, {"sqr-default": ""}, LEGS)
+    return gui
+
+
+@pytest.mark.parametrize("family", ["sqr", "cqr"])
+def test_rolling_controls_have_the_core_bounds_and_defaults(server, family):
+    gui = _rolling_gui(server, family)
+    models = {"analysis": AnalysisSetup, "run": RunSetup, "gait": GaitSetup}
+    controls = [(models[part], name, h) for (part, name), h in gui.setup_inputs.items()]
+    controls += [(Shell, name, h) for name, h in gui.shell_inputs.items()]
+    controls += [(Leg, name, h) for name, h in gui.link_inputs.items()]
+    assert len(gui.setup_inputs) == 15 and ("cqr" == family) == ("length" in gui.shell_inputs)
+    for model, name, handle in controls:
+        lo, hi, default = _expected(model, name, handle.label)
+        assert handle.min == pytest.approx(lo), (name, "min")
+        assert handle.max == pytest.approx(hi) if hi is not None else handle.max is None, name
+        assert handle.value == pytest.approx(default), (name, "default")
+    # sliders: the incline and the lid the core's whole range, the joints one turn of it
+    assert (gui.gamma.min, gui.gamma.max) == pytest.approx((-45.0, 45.0))
+    assert (gui.opening.min, gui.opening.max) == pytest.approx((0.0, 180.0))
+    assert gui.opening.value == pytest.approx(_expected(Shell, "open_angle", "[°]")[2])
+    for hip, knee in zip(gui.hips, gui.knees, strict=True):
+        assert (hip.min, hip.max, knee.min, knee.max) == (-180.0, 180.0, -180.0, 180.0)
+        assert hip.value == pytest.approx(30.0) and knee.value == pytest.approx(-60.0)
+    assert isinstance(gui.cycles.value, int)
+
+
+def test_a_set_up_value_shown_in_a_slider_stays_within_it(server):
+    gui = _rolling_gui(server, "sqr")
+    assert gui.setup_shown("analysis", "gamma", math.radians(60.0)) == pytest.approx(45.0)
+    assert gui.setup_shown("gait", "stride", 0.08) == pytest.approx(80.0)
+    assert gui.setup_shown("gait", "cycles", 3.0) == 3
+
+
+class _Model(BaseModel):
+    a: float = Field(0.5, gt=0, le=2, json_schema_extra={"unit": "m", "symbol": "a_1"})
+    b: float = Field(0.0, ge=-math.pi, lt=math.pi, json_schema_extra={"unit": "rad"})
+    n: int = Field(3, ge=1, le=9, description="How many.")
+    free: float = 1.0
+
+
+def test_field_spec_reads_bounds_default_and_unit():
+    a = fc.field_spec(_Model, "a")
+    assert (a.lower, a.upper, a.default, a.unit, a.symbol) == (0.0, 2.0, 0.5, "m", "a_1")
+    b = fc.field_spec(_Model, "b")
+    assert (b.lower, b.upper) == (-math.pi, math.pi)
+    free = fc.field_spec(_Model, "free")
+    assert (free.lower, free.upper, free.unit, free.symbol) == (None, None, "", "free")
+    assert fc.field_spec(_Model, "n").description == "How many."
+
+
+def test_controls_of_a_field_in_display_units(server):
+    gui = server.gui
+    a = fc.number_from_field(gui, _Model, "a", fc.Control("A", "mm", 1.0, 1))
+    assert (a.label, a.value, a.min, a.max, a.step) == ("A [mm]", 500.0, 0.0, 2000.0, 1.0)
+    b = fc.slider_from_field(gui, _Model, "b", fc.Control("B", "°", 1.0), within=(-90.0, 200.0))
+    assert (b.label, b.min, b.max, b.value) == ("B [°]", -90.0, 180.0, 0.0)
+    n = fc.number_from_field(gui, _Model, "n", fc.Control("N"))
+    assert (n.label, n.value, n.min, n.max, n.hint) == ("N", 3, 1, 9, "How many.")
+    assert isinstance(n.value, int)
+    with pytest.raises(ValueError, match="both bounds"):
+        fc.slider_from_field(gui, _Model, "free", fc.Control("F", step=1.0))
+    with pytest.raises(ValueError, match="no conversion"):
+        fc.number_from_field(gui, _Model, "a", fc.Control("A", "°"))
+
+
+def test_the_run_kinds_defaults_are_the_cores():
+    # the set-up's defaults are a constant run's; every kind has its duration and step
+    assert set(RUN_DEFAULTS) == set(RunSetup.model_fields["kind"].annotation.__args__)
+    setup = RunSetup()
+    assert (setup.t_end, setup.dt) == RUN_DEFAULTS[setup.kind]
+    from app.core.rolling.trajectories import RUN_T_END
+
+    assert RUN_T_END == {"constant": 20.0, "square": 80.0, "circle": 30.0, "motors": 20.0}
