@@ -7,6 +7,9 @@ word added in the core reaches every page without a second copy in JavaScript.
 
 What a family offers says which panels a page shows for it: positioning ``drives`` and
 robot ``export_formats`` are the tracked robot's (empty for the rolling quadrupeds).
+
+Words a user picks from a list also have a label here, once (``CONTACT_POLICIES``,
+``RUN_KINDS``, ``PROFILE_KINDS``): the studio's dropdowns and the pages show these.
 """
 
 from __future__ import annotations
@@ -17,11 +20,13 @@ from typing import get_args
 from pydantic import BaseModel, Field
 
 from app.core.designs import DESIGN_CLASSES, FAMILIES, Family, default_preset, presets_of
+from app.core.rolling.design import RunKind
 from app.core.scene import SCENE_CONTENTS
 from app.core.sweeps.spec import Sampling
 from app.core.tracked import drives, export, pipes, servos
-from app.core.tracked.design import DriveSetup
+from app.core.tracked.design import DriveSetup, SimulationSetup
 from app.core.tracked.mechanism import JOINT_NAMES
+from app.core.tracked.profiles import Profile
 
 
 class Term(BaseModel):
@@ -29,6 +34,12 @@ class Term(BaseModel):
 
     name: str
     description: str = ""
+
+
+class Word(Term):
+    """A word a user picks from a list, with the label a control shows for it."""
+
+    label: str = Field(description="How a dropdown names the word.")
 
 
 class ServoTerm(Term):
@@ -63,6 +74,9 @@ class Vocabulary(BaseModel):
     export_formats: list[str] = Field(description="Robot file formats of the tracked robot.")
     analyses: list[AnalysisTerm] = Field(description="Sweep analyses.")
     samplings: list[Term] = Field(description="How a sweep draws its points.")
+    contact_policies: list[Word] = Field(description="What a wall contact does to a run.")
+    run_kinds: list[Word] = Field(description="Runs of the rolling quadrupeds.")
+    profile_kinds: list[Word] = Field(description="Motion profiles of the tracked robot.")
 
 
 SAMPLINGS = {  # what each of the sweep spec's samplings does (the words: ``Sampling``)
@@ -70,6 +84,58 @@ SAMPLINGS = {  # what each of the sweep spec's samplings does (the words: ``Samp
     "random": "n points drawn uniformly in the parameters' ranges (seed: reproducible).",
     "lhs": "n points of a Latin hypercube over the ranges (seed: reproducible).",
 }
+
+
+#: Label and meaning of each value of ``SimulationSetup.contacts``.
+CONTACT_POLICIES = {
+    "stop": ("Stop the run", "Stop the run at the first wall contact."),
+    "continue": ("Continue and report", "Keep going and report every wall contact."),
+}
+#: Label and meaning of each rolling run kind (``RunKind``).
+RUN_KINDS = {
+    "constant": ("Constant motor speed", "The leg motors at one speed (planar, Fig. 13)."),
+    "square": ("Square path (paper)", "The paper's four motor functions (3-D model)."),
+    "circle": ("Circular path (tilt λ)", "A circle at a lateral tilt λ (Fig. 15a)."),
+    "functions": ("Motor functions", "Four motor functions of `time` (3-D model)."),
+}
+#: Label and meaning of each motion profile of the tracked robot (``Profile``'s kinds).
+PROFILE_KINDS = {
+    "straight": ("Straight run", "Run along the heading."),
+    "turn": ("Turn in place", "Turn about the body centre."),
+    "arc": ("Arc", "Drive along an arc."),
+}
+
+
+def literal_values(annotation: object) -> tuple[str, ...]:
+    """The words of a ``Literal`` (or of a discriminated union's ``kind`` fields)."""
+    args = get_args(annotation)
+    if args and isinstance(args[0], str):
+        return args
+    union = get_args(args[0]) if args else ()
+    return tuple(v for m in union for v in get_args(m.model_fields["kind"].annotation))
+
+
+def labelled(values: tuple[str, ...], table: dict[str, tuple[str, str]]) -> list[Word]:
+    """``values`` (the core's words, in their order) with their labels from ``table``; a word
+    without a label is an error here, not a blank on a page."""
+    missing = [v for v in values if v not in table]
+    if missing:
+        raise KeyError(f"no label for {', '.join(missing)}")
+    return [Word(name=v, label=table[v][0], description=table[v][1]) for v in values]
+
+
+def contact_policies() -> list[Word]:
+    return labelled(
+        literal_values(SimulationSetup.model_fields["contacts"].annotation), CONTACT_POLICIES
+    )
+
+
+def run_kinds() -> list[Word]:
+    return labelled(get_args(RunKind), RUN_KINDS)
+
+
+def profile_kinds() -> list[Word]:
+    return labelled(literal_values(Profile), PROFILE_KINDS)
 
 
 def _analyses() -> list[AnalysisTerm]:
@@ -121,4 +187,7 @@ def vocabulary() -> Vocabulary:
         export_formats=list(export.FORMATS),
         analyses=analyses,
         samplings=[Term(name=n, description=SAMPLINGS.get(n, "")) for n in get_args(Sampling)],
+        contact_policies=contact_policies(),
+        run_kinds=run_kinds(),
+        profile_kinds=profile_kinds(),
     )

@@ -20,7 +20,7 @@ import annotated_types as at
 import viser
 from pydantic import BaseModel
 
-from app.viewer.units import Display, shown_as
+from app.viewer.units import NO_UNIT, Display, shown_as
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ def display_of(model: type[BaseModel], name: str, control: Control) -> Display:
 
 def label_of(control: Control, display: Display) -> str:
     """``words [unit]`` (the words alone for a number without a unit)."""
-    return f"{control.words} [{display.unit}]" if display.unit else control.words
+    return control.words if display.unit in NO_UNIT else f"{control.words} [{display.unit}]"
 
 
 def shown_range(
@@ -110,16 +110,21 @@ def number_from_field(
     name: str,
     control: Control,
     hint: str | None = None,
+    start: float | None = None,
     **kw: Any,
 ) -> viser.GuiNumberHandle:
     """A number input of ``model.name``: the core's bounds as its min/max, its default as
-    the first value, its description as the hint (unless ``hint``)."""
+    the first value (``start``, SI, for a field whose default is None), its description as
+    the hint (unless ``hint``)."""
     spec = field_spec(model, name)
     display = display_of(model, name, control)
     lo, hi = shown_range(spec, display)
+    first = spec.default if spec.default is not None else start
+    if first is None:
+        raise ValueError(f"{model.__name__}.{name}: no default; give the first value")
     handle = gui.add_number(
         label_of(control, display),
-        _typed(spec, display, display.show(spec.default)),
+        _typed(spec, display, display.show(first)),
         min=_typed(spec, display, lo),
         max=_typed(spec, display, hi),
         step=display.step,

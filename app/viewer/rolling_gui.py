@@ -21,6 +21,7 @@ import viser
 
 from app.core.designs import DESIGN_CLASSES, ROLLING_FAMILIES
 from app.core.rolling.design import AnalysisSetup, GaitSetup, Leg, RunSetup, Shell, State
+from app.core.vocabulary import run_kinds
 from app.viewer.field_controls import Control, display_of, number_from_field, slider_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
@@ -41,12 +42,7 @@ from app.viewer.studio_gui import StudioGui
 from app.viewer.units import DEG
 
 FAMILY_TITLES = {f: DESIGN_CLASSES[f].TITLE for f in ROLLING_FAMILIES}
-RUN_LABELS = {
-    KIND_CONSTANT: "Constant motor speed",
-    KIND_SQUARE: "Square path (paper)",
-    KIND_CIRCLE: "Circular path (tilt λ)",
-    KIND_FUNCTIONS: "Motor functions",
-}
+RUN_LABELS = {w.name: w.label for w in run_kinds()}  # the vocabulary's
 RUN_KINDS = {label: kind for kind, label in RUN_LABELS.items()}
 SPEED_CUSTOM = "custom"
 SPEED_CHOICES = (*CONSTANT_SPEEDS, SPEED_CUSTOM)

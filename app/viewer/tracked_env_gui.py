@@ -21,6 +21,7 @@ from pydantic import ValidationError
 from app.core.tracked.environment import FLUIDS, FORCES, Environment, NormalLoad
 from app.core.tracked.params import TrackedParams
 from app.viewer.callbacks import same_value
+from app.viewer.field_controls import Control, display_of, field_spec, label_of
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.units import Display
 
@@ -31,17 +32,24 @@ NORMAL_LOADS = typing.get_args(NormalLoad)
 
 @dataclass(frozen=True)
 class EnvInput:
-    """One number of the environment: its ``Environment`` field, label and display unit."""
+    """One number of the environment: its ``Environment`` field, the label's words and the
+    unit shown (None: the field's SI unit; the conversion is ``units.shown_as``'s)."""
 
     field: str
-    label: str
-    display: Display
+    words: str
+    shown: str | None = None
 
     @property
     def si_unit(self) -> str:
-        info = Environment.model_fields[self.field]
-        extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
-        return str(extra.get("unit", ""))
+        return field_spec(Environment, self.field).unit
+
+    @property
+    def display(self) -> Display:
+        return display_of(Environment, self.field, Control(self.words, self.shown))
+
+    @property
+    def label(self) -> str:
+        return label_of(Control(self.words, self.shown), self.display)
 
     def hint(self) -> str:
         text = Environment.model_fields[self.field].description or ""
@@ -54,14 +62,14 @@ class EnvInput:
 
 
 ENV_INPUTS = (
-    EnvInput("density", "Density override [kg/m³]", Display("kg/m³")),
-    EnvInput("displaced_volume", "Displaced volume V [dm³]", Display("dm³", 1e3)),
-    EnvInput("drag_coefficient", "Drag coefficient C_d", Display("–")),
-    EnvInput("frontal_area", "Frontal area A [cm²]", Display("cm²", 1e4)),
-    EnvInput("speed", "Speed v [m/s]", Display("m/s")),
-    EnvInput("rolling_coefficient", "Rolling coefficient f", Display("–")),
-    EnvInput("transverse_coefficient", "Transverse coefficient μ_t", Display("–")),
-    EnvInput("contact_length", "Contact length L [mm]", Display("mm", 1e3)),
+    EnvInput("density", "Density override"),
+    EnvInput("displaced_volume", "Displaced volume V", "dm³"),
+    EnvInput("drag_coefficient", "Drag coefficient C_d"),
+    EnvInput("frontal_area", "Frontal area A", "cm²"),
+    EnvInput("speed", "Speed v"),
+    EnvInput("rolling_coefficient", "Rolling coefficient f"),
+    EnvInput("transverse_coefficient", "Transverse coefficient μ_t"),
+    EnvInput("contact_length", "Contact length L", "mm"),
 )
 INPUTS_BY_FIELD = {i.field: i for i in ENV_INPUTS}
 FIELD_LABELS = {

@@ -21,6 +21,7 @@ import numpy as np
 import viser
 from pydantic import BaseModel
 
+from app.core.tracked.design import SimulationSetup
 from app.core.tracked.mechanism import Mechanism
 from app.core.tracked.params import (
     PRESET_DESCRIPTIONS,
@@ -31,6 +32,8 @@ from app.core.tracked.params import (
 )
 from app.core.tracked.profiles import ArcProfile, StraightProfile, TurnProfile
 from app.core.tracked.simulate import SimulationResult
+from app.core.vocabulary import contact_policies, profile_kinds
+from app.viewer.field_controls import Control, display_of, number_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots, marks
@@ -46,57 +49,59 @@ MODE_PROFILE = "Motion profile"
 MODE_HOLD = "Hold position"
 MODES = (MODE_CONSTANT, MODE_FUNCTION, MODE_PROFILE, MODE_HOLD)
 
-#: What a wall contact does (label → the simulation set-up's ``contacts``).
-CONTACT_CHOICES = {"Stop the run": "stop", "Continue and report": "continue"}
-GAMMA = Display("°", DEG, 0.5, 3)
+#: What a wall contact does (label → the simulation set-up's ``contacts``: the vocabulary's).
+CONTACT_CHOICES = {w.label: w.name for w in contact_policies()}
 
 PROFILE_MODELS: dict[str, type[BaseModel]] = {
     "straight": StraightProfile,
     "turn": TurnProfile,
     "arc": ArcProfile,
 }
-PROFILE_TITLES = {
-    "straight": "Straight run",
-    "turn": "Turn in place",
-    "arc": "Arc",
-}
+PROFILE_TITLES = {w.name: w.label for w in profile_kinds()}
 
 SPEEDS = ("0.25×", "0.5×", "1×", "2×", "4×")
 CONTACT_COLOUR = "#e00000"  # the marker series of a wall contact on every plot
 
 
-PARAM_DISPLAY: dict[str, Display] = {
-    "r": Display("mm", 1e3, 0.1, 3),
-    "H": Display("mm", 1e3, 1.0, 2),
-    "s1": Display("–", 1.0, 0.001, 4),
-    "s2": Display("–", 1.0, 0.001, 4),
-    "m": Display("kg", 1.0, 0.01, 4),
-    "m_R": Display("kg", 1.0, 0.01, 4),
-    "G": Display("N", 1.0, 0.1, 3),
-    "I_R": Display("kg·m²", 1.0, 1e-4, 7),
-    "I_Z": Display("kg·m²", 1.0, 1e-5, 7),
-    "I_X": Display("kg·m²", 1.0, 1e-6, 7),
-    "P_u": Display("N", 1.0, 0.1, 3),
-    "F_D": Display("N", 1.0, 0.1, 3),
-    "F_w": Display("N", 1.0, 0.1, 3),
-    "W_t1": Display("N", 1.0, 0.1, 3),
-    "W_t2": Display("N", 1.0, 0.1, 3),
-    "M_p": Display("N·m", 1.0, 0.01, 4),
-    "gamma": Display("°", DEG, 0.5, 3),
+# How the parameters are shown: name → (shown unit, None: as stored; step; precision). The
+# bounds, defaults, SI units and hints are the fields' (field_controls).
+PARAM_SHOWN: dict[str, tuple[str | None, float | None, int]] = {
+    "r": ("mm", 0.1, 3),
+    "H": ("mm", 1.0, 2),
+    "s1": ("–", 0.001, 4),
+    "s2": ("–", 0.001, 4),
+    "m": (None, 0.01, 4),
+    "m_R": (None, 0.01, 4),
+    "G": (None, 0.1, 3),
+    "I_R": (None, 1e-4, 7),
+    "I_Z": (None, 1e-5, 7),
+    "I_X": (None, 1e-6, 7),
+    "P_u": (None, 0.1, 3),
+    "F_D": (None, 0.1, 3),
+    "F_w": (None, 0.1, 3),
+    "W_t1": (None, 0.1, 3),
+    "W_t2": (None, 0.1, 3),
+    "M_p": (None, 0.01, 4),
+    "gamma": ("°", 0.5, 3),
+}
+# How a profile's fields are shown, by their SI unit: (shown unit, step, precision).
+_UNIT_SHOWN = {
+    "rad": ("°", 1.0, 3),
+    "rad/s": ("°/s", 1.0, 3),
+    "rad/s²": ("°/s²", 1.0, 3),
+    "m": ("m", 0.01, 4),
+    "m/s": ("m/s", 0.01, 4),
+    "m/s²": ("m/s²", 0.01, 4),
 }
 
-_UNIT_DISPLAY = {
-    "rad": Display("°", DEG, 1.0, 3),
-    "rad/s": Display("°/s", DEG, 1.0, 3),
-    "rad/s²": Display("°/s²", DEG, 1.0, 3),
-    "m": Display("m", 1.0, 0.01, 4),
-    "m/s": Display("m/s", 1.0, 0.01, 4),
-    "m/s²": Display("m/s²", 1.0, 0.01, 4),
-}
-
-TORQUE = Display("N·m", 1.0, 0.01, 4)
-T_END = Display("s", 1.0, 0.5, 3)
-DT = Display("s", 1.0, 0.001, 5)
+TORQUE = Display("N·m", 1.0, 0.01, 4)  # the set-up's torques (numbers or motion functions)
+GAMMA_CONTROL = Control("γ", "°", 0.5, 3)
+T_END_CONTROL = Control("t_end", None, 0.5, 3)
+DT_CONTROL = Control("dt", None, 0.001, 5)
+GAMMA = display_of(SimulationSetup, "gamma", GAMMA_CONTROL)
+T_END = display_of(SimulationSetup, "t_end", T_END_CONTROL)
+DT = display_of(SimulationSetup, "dt", DT_CONTROL)
+TORQUES = SimulationSetup().torques  # the set-up's first torques
 
 
 def pretty_symbol(symbol: str) -> str:
@@ -111,15 +116,22 @@ def field_meta(model: type[BaseModel], name: str) -> tuple[str, str, str]:
     return str(extra.get("symbol", name)), str(extra.get("unit", "")), info.description or ""
 
 
+def param_control(name: str) -> Control:
+    shown, step, precision = PARAM_SHOWN.get(name, (None, None, 6))
+    return Control(pretty_symbol(field_meta(TrackedParams, name)[0]), shown, step, precision)
+
+
 def param_display(name: str) -> Display:
-    if name in PARAM_DISPLAY:
-        return PARAM_DISPLAY[name]
-    return Display(field_meta(TrackedParams, name)[1], 1.0, None, 6)
+    return display_of(TrackedParams, name, param_control(name))
+
+
+def profile_control(model: type[BaseModel], name: str) -> Control:
+    shown, step, precision = _UNIT_SHOWN.get(field_meta(model, name)[1], (None, None, 4))
+    return Control(name, shown, step, precision)
 
 
 def profile_display(model: type[BaseModel], name: str) -> Display:
-    unit = field_meta(model, name)[1]
-    return _UNIT_DISPLAY.get(unit, Display(unit, 1.0, None, 4))
+    return display_of(model, name, profile_control(model, name))
 
 
 def label_for(symbol: str, unit: str) -> str:
@@ -178,15 +190,14 @@ class TrackedGui(StudioGui):
             hint="printed: eq. 3.2 as printed; corrected: motion on a plane inclined by γ.",
         )
         with gui.add_folder("Parameters"):
-            defaults = TrackedParams()
             for name in TrackedParams.model_fields:
-                symbol, si_unit, description = field_meta(TrackedParams, name)
+                _, si_unit, description = field_meta(TrackedParams, name)
                 display = param_display(name)
                 hint = description
-                if display.unit != si_unit and si_unit:
+                if display.unit != si_unit and display.factor != 1.0:
                     hint += f" Shown in {display.unit}; stored in {si_unit}."
-                self.params[name] = number_input(
-                    gui, label_for(symbol, display.unit), getattr(defaults, name), display, hint
+                self.params[name] = number_from_field(
+                    gui, TrackedParams, name, param_control(name), hint
                 )
             self.params_message = gui.add_markdown("", visible=False)
             self.spacing_note = gui.add_markdown("")
@@ -216,21 +227,27 @@ class TrackedGui(StudioGui):
             "horizontal 0°, vertical 90°, inclined its angle). Override it here; the pipe "
             "is then drawn tilted to match.",
         )
-        self.gamma_input = number_input(
-            gui, "γ [°]", 0.0, GAMMA, "Slope of the run when overridden (−90° to 90°)."
+        self.gamma_input = number_from_field(
+            gui, SimulationSetup, "gamma", GAMMA_CONTROL, "Slope of the run when overridden.", 0.0
         )
         self.gamma_input.visible = False
         self.contact_policy = gui.add_dropdown(
             "On wall contact",
             tuple(CONTACT_CHOICES),
-            hint="Every output sample is checked against the pipe wall: stop the run at the "
-            "first contact, or keep going and report every contact.",
+            hint="Every output sample is checked against the pipe wall. "
+            + " ".join(f"{w.label}: {w.description}" for w in contact_policies()),
         )
         self.constant_folder = gui.add_folder("Sprocket torques")
         with self.constant_folder:
-            self.torque_numbers = (
-                number_input(gui, "M_n1 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 1."),
-                number_input(gui, "M_n2 [N·m]", 0.2, TORQUE, "Constant torque of sprocket 2."),
+            self.torque_numbers = tuple(
+                number_input(
+                    gui,
+                    f"M_n{i + 1} [N·m]",
+                    float(t),
+                    TORQUE,
+                    f"Constant torque of sprocket {i + 1}.",
+                )
+                for i, t in enumerate(TORQUES)
             )
         self.function_folder = gui.add_folder("Torque functions of time", visible=False)
         with self.function_folder:
@@ -238,9 +255,9 @@ class TrackedGui(StudioGui):
                 "Motion function of `time` (s) giving N·m, MSC Adams style, e.g. "
                 "0.2*sin(time) or IF(time-2: 0.3, 0.3, 0)."
             )
-            self.torque_texts = (
-                gui.add_text("M_n1(time) [N·m]", "0.2", hint=hint),
-                gui.add_text("M_n2(time) [N·m]", "0.2", hint=hint),
+            self.torque_texts = tuple(
+                gui.add_text(f"M_n{i + 1}(time) [N·m]", f"{t:g}", hint=hint)
+                for i, t in enumerate(TORQUES)
             )
             self.torque_text_messages = (
                 gui.add_markdown("", visible=False, order=self.torque_texts[0].order + 0.5),
@@ -251,30 +268,26 @@ class TrackedGui(StudioGui):
             self.profile_kind = gui.add_dropdown(
                 "Profile",
                 tuple(PROFILE_MODELS),
-                hint="straight: run along the heading; turn: turn in place; arc: drive along an arc.",
+                hint="; ".join(f"{w.name}: {w.description}" for w in profile_kinds()),
             )
             for kind, model in PROFILE_MODELS.items():
                 folder = gui.add_folder(PROFILE_TITLES[kind], visible=kind == "straight")
                 self.profile_folders[kind] = folder
                 inputs: dict[str, viser.GuiNumberHandle] = {}
-                defaults = model()
                 with folder:
                     for name in model.model_fields:
                         if name == "kind":
                             continue
-                        _, si_unit, description = field_meta(model, name)
-                        display = profile_display(model, name)
-                        inputs[name] = number_input(
-                            gui,
-                            label_for(name, display.unit),
-                            getattr(defaults, name),
-                            display,
-                            description,
-                        )
+                        control = profile_control(model, name)
+                        inputs[name] = number_from_field(gui, model, name, control)
                 self.profile_inputs[kind] = inputs
             self.profile_duration = gui.add_markdown("")
-        self.t_end = number_input(gui, "t_end [s]", 5.0, T_END, "Duration of a torque run.")
-        self.dt = number_input(gui, "dt [s]", 0.01, DT, "Output step of the run.")
+        self.t_end = number_from_field(
+            gui, SimulationSetup, "t_end", T_END_CONTROL, "Duration of a torque run."
+        )
+        self.dt = number_from_field(
+            gui, SimulationSetup, "dt", DT_CONTROL, "Output step of the run."
+        )
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
         self.auto_rerun = gui.add_checkbox(
             "Re-run on change",

@@ -16,7 +16,12 @@ FACTORS: dict[tuple[str, str], float] = {
     ("rad/s", "°/s"): DEG,
     ("rad/s²", "°/s²"): DEG,
     ("", "%"): 100.0,
+    ("1", "–"): 1.0,
+    ("m³", "dm³"): 1e3,
+    ("m²", "cm²"): 1e4,
 }
+#: Units a label leaves out (a pure number).
+NO_UNIT = ("", "1", "–")
 
 
 @dataclass(frozen=True)

@@ -84,3 +84,27 @@ def test_the_studio_page_carries_the_family_and_the_vocabulary(client, vocab):
             r'<script type="application/json" id="vocabulary">(.*?)</script>', page
         )
         assert json.loads(html.unescape(embedded.group(1))) == vocab
+
+
+def test_the_labelled_words_are_the_set_ups_and_each_has_a_label(vocab, schemas):
+    components = schemas["components"]["schemas"]
+    contacts = components["SimulationSetup"]["properties"]["contacts"]["enum"]
+    assert [w["name"] for w in vocab["contact_policies"]] == contacts
+    assert [w["name"] for w in vocab["run_kinds"]] == _enum(schemas, "RunSetup", "kind")
+    profiles = components["SimulationSetup"]["properties"]["profile"]["anyOf"][0]
+    kinds = [components[ref["$ref"].rsplit("/", 1)[1]] for ref in profiles["oneOf"]]
+    assert [w["name"] for w in vocab["profile_kinds"]] == [
+        k["properties"]["kind"]["const"] for k in kinds
+    ]
+    words = vocab["contact_policies"] + vocab["run_kinds"] + vocab["profile_kinds"]
+    assert all(w["label"] and w["description"] for w in words)
+    labels = [w["label"] for w in vocab["contact_policies"]]
+    assert len(set(labels)) == len(labels)
+
+
+def test_a_word_without_a_label_is_an_error():
+    from app.core.vocabulary import labelled
+
+    assert [w.label for w in labelled(("a",), {"a": ("A", "an a")})] == ["A"]
+    with pytest.raises(KeyError, match="no label for b"):
+        labelled(("a", "b"), {"a": ("A", "an a")})

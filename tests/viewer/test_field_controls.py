@@ -10,17 +10,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from typing import get_args
 
 import pytest
 import viser
 from pydantic import BaseModel, Field
 
 from app.core.rolling.design import RUN_DEFAULTS, AnalysisSetup, GaitSetup, Leg, RunSetup, Shell
+from app.core.tracked.design import SimulationSetup
+from app.core.tracked.params import TrackedParams
 from app.viewer import field_controls as fc
 from app.viewer.rolling_gui import RollingGui
+from app.viewer.tracked_gui import CONTACT_CHOICES, PROFILE_MODELS, TrackedGui
 
 #: stored unit → (shown unit, factor), by hand
 SHOWN = {"m": ("mm", 1000.0), "rad": ("°", 180.0 / math.pi)}
+#: the tracked robot's profiles show metres as metres and angles in degrees
+PROFILE_SHOWN = {"rad": ("°", 180.0 / math.pi), "rad/s": ("°/s", 180.0 / math.pi)}
+PROFILE_SHOWN["rad/s²"] = ("°/s²", 180.0 / math.pi)
 LEGS = ("front-left", "front-right", "rear-left", "rear-right")
 
 
@@ -37,11 +44,17 @@ def _schema_field(model: type[BaseModel], name: str) -> dict:
     return model.model_json_schema()["properties"][name]
 
 
-def _expected(model: type[BaseModel], name: str, label: str) -> tuple[float, float, float]:
+def _expected(
+    model: type[BaseModel], name: str, label: str, shown_units: dict = SHOWN
+) -> tuple[float, float, float]:
     """(min, max, default) of the field in the unit its label shows."""
     prop = _schema_field(model, name)
+    if "anyOf" in prop:  # an optional number
+        prop = {**prop, **next(o for o in prop["anyOf"] if o.get("type") == "number")}
     unit = prop.get("unit", "")
-    shown, factor = SHOWN.get(unit, (unit, 1.0))
+    shown, factor = shown_units.get(unit, (unit, 1.0))
+    if shown == "1":
+        shown = ""
     if shown:
         assert label.endswith(f"[{shown}]"), (label, shown)
     lo = prop.get("minimum", prop.get("exclusiveMinimum"))
@@ -49,7 +62,7 @@ def _expected(model: type[BaseModel], name: str, label: str) -> tuple[float, flo
     return (
         None if lo is None else lo * factor,
         None if hi is None else hi * factor,
-        prop["default"] * factor,
+        None if prop.get("default") is None else prop["default"] * factor,
     )
 
 
@@ -80,6 +93,40 @@ def test_rolling_controls_have_the_core_bounds_and_defaults(server, family):
         assert (hip.min, hip.max, knee.min, knee.max) == (-180.0, 180.0, -180.0, 180.0)
         assert hip.value == pytest.approx(30.0) and knee.value == pytest.approx(-60.0)
     assert isinstance(gui.cycles.value, int)
+
+
+def test_tracked_controls_have_the_core_bounds_and_defaults(server):
+    gui = TrackedGui(server.gui)
+    gui.build("Bounds")
+    checked = 0
+    for name, handle in gui.params.items():
+        lo, hi, default = _expected(TrackedParams, name, handle.label)
+        assert (handle.min, handle.max) == pytest.approx((lo, hi)), name
+        assert handle.value == pytest.approx(default), name
+        checked += 1
+    for kind, inputs in gui.profile_inputs.items():
+        model = PROFILE_MODELS[kind]
+        for name, handle in inputs.items():
+            lo, hi, default = _expected(model, name, handle.label, PROFILE_SHOWN)
+            assert (handle.min, handle.max) == pytest.approx((lo, hi)), (kind, name)
+            assert handle.value == pytest.approx(default), (kind, name)
+            checked += 1
+    for name, handle in (("t_end", gui.t_end), ("dt", gui.dt), ("gamma", gui.gamma_input)):
+        lo, hi, default = _expected(SimulationSetup, name, handle.label)
+        assert (handle.min, handle.max) == pytest.approx((lo, hi)), name
+        if default is not None:
+            assert handle.value == pytest.approx(default), name
+        checked += 1
+    assert (gui.gamma_input.min, gui.gamma_input.max) == pytest.approx((-90.0, 90.0))
+    setup = SimulationSetup()
+    assert [h.value for h in gui.torque_numbers] == pytest.approx(list(setup.torques))
+    assert [float(h.value) for h in gui.torque_texts] == pytest.approx(list(setup.torques))
+    assert checked == len(TrackedParams.model_fields) + 3 + sum(
+        len(m.model_fields) - 1 for m in PROFILE_MODELS.values()
+    )
+    assert list(CONTACT_CHOICES.values()) == list(
+        get_args(SimulationSetup.model_fields["contacts"].annotation)
+    )
 
 
 def test_a_set_up_value_shown_in_a_slider_stays_within_it(server):

@@ -50,10 +50,20 @@ class SimulationSetup(BaseModel):
     )
     profile: Profile | None = Field(None, description="Motion profile, used when mode = profile.")
     t_end: float = Field(
-        5.0, ge=MIN_T_END, le=3600, allow_inf_nan=False, description="Duration (s), ≥ 1 µs."
+        5.0,
+        ge=MIN_T_END,
+        le=3600,
+        allow_inf_nan=False,
+        description="Duration (s), ≥ 1 µs.",
+        json_schema_extra={"symbol": "t_{end}", "unit": "s"},
     )
     dt: float = Field(
-        0.01, ge=MIN_T_END, le=10, allow_inf_nan=False, description="Output step (s), ≥ 1 µs."
+        0.01,
+        ge=MIN_T_END,
+        le=10,
+        allow_inf_nan=False,
+        description="Output step (s), ≥ 1 µs.",
+        json_schema_extra={"symbol": "\\Delta t", "unit": "s"},
     )
     gamma: float | None = Field(
         None,
@@ -62,6 +72,7 @@ class SimulationSetup(BaseModel):
         allow_inf_nan=False,
         description="Slope γ of the dynamics (rad); empty: the pipe axis' inclination "
         "(horizontal 0, vertical π/2). Given, the pipe is taken tilted to match.",
+        json_schema_extra={"symbol": "\\gamma", "unit": "rad"},
     )
     contacts: Literal["stop", "continue"] = Field(
         "stop",
