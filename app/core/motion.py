@@ -991,16 +991,7 @@ def _scalar_closure(node: Node) -> Callable[[float], float]:
         operand = _scalar_closure(node.operand)
         return lambda t: -operand(t)
     if kind is Chain:
-        first = _scalar_closure(node.first)
-        rest = tuple((_ARITHMETIC[op], _scalar_closure(x)) for op, x, _ in node.rest)
-
-        def chain(t):
-            acc = first(t)
-            for op, f in rest:
-                acc = _finite(op(acc, f(t)))
-            return acc
-
-        return chain
+        return _scalar_chain(node)
     if kind is Pow:
         base, exponent = _scalar_closure(node.base), _scalar_closure(node.exponent)
         return lambda t: _finite(math.pow(base(t), exponent(t)))
@@ -1022,6 +1013,45 @@ def _scalar_closure(node: Node) -> Callable[[float], float]:
 
         return branch
     raise TypeError(f"not a motion-function node: {node!r}")  # pragma: no cover
+
+
+def _scalar_chain(node: Chain) -> Callable[[float], float]:
+    """A ``+ -`` or ``* /`` run on one float.  A head of numbers is folded once, by the same
+    operations in the same order (a step that is not finite is left to run time), and the
+    finiteness test is inline: the hot path of ``c0 + c1 * f(time)``."""
+    rest = list(node.rest)
+    head: float | None = float(node.first.value) if type(node.first) is Num else None
+    while head is not None and rest and type(rest[0][1]) is Num:
+        try:
+            head = _finite(_ARITHMETIC[rest[0][0]](head, float(rest[0][1].value)))
+        except _GIVE_UP:
+            break
+        rest.pop(0)
+    if head is not None and not rest:
+        value = head
+        return lambda t: value
+    first = _scalar_closure(node.first) if head is None else None
+    ops = tuple((_ARITHMETIC[op], _scalar_closure(x)) for op, x, _ in rest)
+    if head is not None and len(ops) == 1:
+        c, ((op, f),) = head, ops
+
+        def pair(t):
+            acc = op(c, f(t))
+            if acc - acc != 0.0:  # inf - inf and nan - nan are nan
+                raise _Undefined
+            return acc
+
+        return pair
+
+    def chain(t):
+        acc = head if first is None else first(t)
+        for op, f in ops:
+            acc = op(acc, f(t))
+            if acc - acc != 0.0:
+                raise _Undefined
+        return acc
+
+    return chain
 
 
 _GIVE_UP = (ArithmeticError, ValueError)  # _Undefined, numpy's FloatingPointError, math's own
