@@ -4,11 +4,12 @@ Two modes, exactly one per call:
 
 * **Torques** (forward dynamics): the sprocket torques ``M_n1``, ``M_n2`` are given as
   numbers, motion-function strings of ``time`` (``app.core.motion``) or callables
-  ``f(t_array) -> array``.  The state ``(x_C, y_C, z_C, β, α1, α2, α̇1, α̇2)`` is integrated
-  with ``scipy.integrate.solve_ivp``, method ``LSODA``, ``rtol = 1e-10``, ``atol = 1e-12``
-  (see "Integrator" below).  ``ë`` comes from
-  ``TrackedModel.accelerations`` (Maggi's equations 4.20), the pose rates from eq. 3.2 via
-  ``body_velocities`` (honouring ``model.slope_form``).  The integration is restarted at
+  ``f(t_array) -> array``.  The state ``(x_C, y_C, z_C, β, α1, α2, α̇1, α̇2, s_C)`` is
+  integrated with ODEPACK's ``LSODA``, ``rtol = 1e-10``, ``atol = 1e-12`` (see "Integrator"
+  below).  ``ë`` comes from Maggi's equations 4.20 and the pose rates from eq. 3.2
+  (honouring ``model.slope_form``), both by the pure-float right-hand side of
+  :mod:`.forward_rhs` (the same numbers as ``TrackedModel.accelerations`` and
+  ``body_velocities``, which give the sampled results).  The integration is restarted at
   every instant where a torque function switches (``MotionFunction.discontinuities``, an
   optional ``discontinuities(t_lo, t_hi)`` method of a callable, or ``breakpoints``), and
   within a segment the torques are evaluated strictly inside it, so a switch never falls
@@ -47,7 +48,11 @@ makes the ODE stiff (eigenvalues ≈ W_t r / (ε I) ≈ 10³-10⁴ 1/s) whenever
 ``α̇ = ε atanh(M_n / (W_t r (1 − s)))``).  Measured on such runs (10 s, W_t = 2 N),
 DOP853 took 4-10 s (120 s with ε = 0.001), LSODA 0.2 s; on smooth runs both reproduce closed forms to ~1e-15
 and energy balances/round trips to 1e-11, and LSODA needs fewer right-hand-side
-evaluations.  ``METHOD`` holds the choice.
+evaluations.  ``METHOD`` holds the choice.  Each stretch between torque switches runs through
+``scipy.integrate.odeint`` (LSODA in one compiled call, states at the output instants, no
+Python work per step, unlike ``solve_ivp``); a stretch that diverges or
+fails there is integrated again by ``solve_ivp`` (LSODA, the speed bound as a terminal
+event), which says where and why.
 
 Divergence.  The model has no motor speed limit and, with the paper's constant forces, no
 velocity-dependent resistance, so an excessive torque accelerates the robot without bound.
@@ -67,10 +72,11 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
-from scipy.integrate import solve_ivp
+from scipy.integrate import odeint, solve_ivp
 
 from app.core.errors import FieldError
 from app.core.tracked.dynamics import TrackedModel
+from app.core.tracked.forward_rhs import TorquePair, state_rates
 from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.profiles import (
     ArcProfile,
@@ -107,6 +113,8 @@ MIN_SEGMENT = 1e-12
 METHOD = "LSODA"
 RTOL = 1e-10
 ATOL = 1e-12
+_MXSTEP = 2**31 - 1  # no step-count limit per output interval: the deadline bounds a run
+_ODEINT_OK = "Integration successful."
 
 TorqueSpec = float | str | Callable[[np.ndarray], np.ndarray]
 
@@ -221,10 +229,24 @@ class _Torque:
         return np.array(self(t), dtype=float), []
 
 
-def _torque_pair(tau1: _Torque, tau2: _Torque) -> Callable[[float], np.ndarray]:
-    """Both torques at one time in one call (the right-hand side's hot path)."""
+def _torque_pair(tau1: _Torque, tau2: _Torque) -> TorquePair:
+    """Both torques at one time in one call (the right-hand side's hot path).  Open loop: the
+    state is not read, and the last instant's pair is reused (LSODA evaluates the
+    right-hand side twice per step at the same time, predictor and corrector)."""
+    if tau1.constant is not None and tau2.constant is not None:
+        both = (tau1.constant, tau2.constant)
+        return lambda _t, _y: both
     f1, f2 = tau1.scalar(), tau2.scalar()
-    return lambda t: np.array([f1(t), f2(t)])
+    last_t, last = math.nan, (0.0, 0.0)
+
+    def pair(t: float, _y: Sequence[float]) -> tuple[float, float]:
+        nonlocal last_t, last
+        if t != last_t:
+            last = (f1(t), f2(t))
+            last_t = t
+        return last
+
+    return pair
 
 
 def _constant(value: float) -> Callable[[np.ndarray], np.ndarray]:
@@ -362,6 +384,117 @@ class _Blowup(Exception):
         self.what = what
 
 
+class _Segment:
+    """Integration of the forward run between two torque switches (module docstring,
+    "Integrator").
+
+    ``fast``: ODEPACK's LSODA through ``odeint``, the whole stretch in one compiled call
+    (no Python work per step), giving the state at ``times``; ``None`` when the run leaves
+    the model's range or the solver fails.  ``traced``: the same LSODA through
+    ``solve_ivp`` with the speed bound as a terminal event, which locates where the run
+    diverged and raises ``SimulationDiverged`` saying so.  Torques are evaluated strictly
+    inside the stretch (``times[0] < t < times[-1]``).
+    """
+
+    def __init__(
+        self,
+        rates: Callable[[float, Sequence[float]], list[float]],
+        rho: np.ndarray,
+        max_track_speed: float,
+        deadline: float | None,
+        timeout_s: float | None,
+    ) -> None:
+        self.rates, self.rho, self.bound = rates, rho, max_track_speed
+        self.deadline, self.timeout_s = deadline, timeout_s
+
+    def _rhs(self, a: float, b: float, guard_speed: bool) -> Callable[[float, np.ndarray], list]:
+        rates, deadline, timeout_s = self.rates, self.deadline, self.timeout_s
+        lo, hi = float(np.nextafter(a, b)), float(np.nextafter(b, a))
+        # the fast path hands a run near the speed bound to the traced one, which decides
+        lim1, lim2 = (float(lim) for lim in self.bound / self.rho)
+        monotonic, isfinite = _time.monotonic, math.isfinite
+
+        def rhs(t: float, y: np.ndarray) -> list[float]:
+            if deadline is not None and monotonic() > deadline:
+                raise SimulationTimeout(
+                    f"simulation exceeded its time budget of {timeout_s:g} s at t = {t:.6g} s"
+                )
+            ys = y.tolist()
+            if not isfinite(sum(ys)):  # a NaN or an infinity anywhere in the state
+                raise _Blowup(t, "the state became non-finite")
+            if guard_speed and (abs(ys[6]) > lim1 or abs(ys[7]) > lim2):
+                raise _Blowup(t, "the track speed bound was crossed")
+            out = rates(t if lo <= t <= hi else (lo if t < lo else hi), ys)
+            if not isfinite(out[6] + out[7]):
+                raise _Blowup(
+                    t, f"the sprocket accelerations became non-finite ({[out[6], out[7]]})"
+                )
+            return out
+
+        return rhs
+
+    def fast(self, state: np.ndarray, times: np.ndarray) -> np.ndarray | None:
+        """States at ``times`` (rows), or ``None`` (class docstring)."""
+        rhs = self._rhs(times[0], times[-1], guard_speed=True)
+        try:
+            rows, info = odeint(
+                rhs,
+                state,
+                times,
+                rtol=RTOL,
+                atol=ATOL,
+                tcrit=times[-1:],
+                mxstep=_MXSTEP,
+                full_output=True,
+                tfirst=True,
+            )
+        except _Blowup:
+            return None
+        if info["message"] != _ODEINT_OK or not np.all(np.isfinite(rows)):
+            return None
+        return rows
+
+    def traced(self, state: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """States at ``times`` by ``solve_ivp``; raises ``SimulationDiverged`` where the run
+        blows up, outruns the speed bound or the solver fails."""
+        rho, bound = self.rho, self.bound
+
+        def speed_event(_t: float, y: np.ndarray) -> float:
+            return bound - max(abs(rho[0] * y[6]), abs(rho[1] * y[7]))
+
+        speed_event.terminal = True  # type: ignore[attr-defined]
+        speed_event.direction = -1  # type: ignore[attr-defined]
+        a, b = float(times[0]), float(times[-1])
+        try:
+            sol = solve_ivp(
+                self._rhs(a, b, guard_speed=False),
+                (a, b),
+                state,
+                method=METHOD,
+                rtol=RTOL,
+                atol=ATOL,
+                dense_output=True,
+                events=speed_event,
+            )
+        except _Blowup as exc:
+            raise SimulationDiverged(f"at t = {exc.t:.6g} s {exc.what}") from None
+        if sol.status == 1:  # the speed event fired
+            te = float(sol.t_events[0][0])
+            v = rho * sol.y_events[0][0][6:8]
+            raise SimulationDiverged(
+                f"at t = {te:.6g} s the track ground speeds reached "
+                f"[{v[0]:.4g}, {v[1]:.4g}] m/s, beyond the bound of {bound:g} m/s "
+                "(the model has no motor speed limit: the torques are far too large)"
+            )
+        if sol.status != 0:
+            raise SimulationDiverged(
+                f"at t = {float(sol.t[-1]):.6g} s the ODE solver failed: {sol.message}"
+            )
+        rows = sol.sol(times).T
+        rows[-1] = sol.y[:, -1]
+        return rows
+
+
 def _simulate_torques(
     model: TrackedModel,
     torques: tuple[TorqueSpec, TorqueSpec],
@@ -386,7 +519,7 @@ def _simulate_torques(
     rho = _rho(model)
     slope_form = model.slope_form
     deadline = None if timeout_s is None else _time.monotonic() + timeout_s
-    torques_at = _torque_pair(tau1, tau2)
+    rates = state_rates(model, _torque_pair(tau1, tau2))
     state = np.array(
         [
             initial.x_C,
@@ -404,74 +537,19 @@ def _simulate_torques(
     Y = np.empty((9, t_out.size))
     Y[:, 0] = state
 
-    def speed_event(_t: float, y: np.ndarray) -> float:
-        return max_track_speed - max(abs(rho[0] * y[6]), abs(rho[1] * y[7]))
-
-    speed_event.terminal = True  # type: ignore[attr-defined]
-    speed_event.direction = -1  # type: ignore[attr-defined]
-
+    segment = _Segment(rates, rho, max_track_speed, deadline, timeout_s)
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         if b - a < MIN_SEGMENT:  # too short to integrate (module docstring)
             Y[:, (t_out > a) & (t_out <= b)] = state[:, None]
             continue
-        lo, hi = np.nextafter(a, b), np.nextafter(b, a)
-
-        def rhs(t: float, y: np.ndarray, lo: float = lo, hi: float = hi) -> np.ndarray:
-            if deadline is not None and _time.monotonic() > deadline:
-                raise SimulationTimeout(
-                    f"simulation exceeded its time budget of {timeout_s:g} s at t = {t:.6g} s"
-                )
-            if not np.all(np.isfinite(y)):
-                raise _Blowup(t, "the state became non-finite")
-            M_n = torques_at(min(max(t, lo), hi))
-            acc = np.asarray(model.accelerations(alpha_dot=y[6:8], beta=y[3], M_n=M_n), dtype=float)
-            if not np.all(np.isfinite(acc)):
-                raise _Blowup(t, f"the sprocket accelerations became non-finite ({acc.tolist()})")
-            bv = body_velocities(p, y[6], y[7], y[3], slope_form=slope_form)
-            return np.array(
-                [
-                    float(bv.x_dot),
-                    float(bv.y_dot),
-                    float(bv.z_dot),
-                    float(bv.beta_dot),
-                    y[6],
-                    y[7],
-                    acc[0],
-                    acc[1],
-                    0.5 * (rho[0] * y[6] + rho[1] * y[7]) * math.cos(y[3]),
-                ]
-            )
-
-        mask = (t_out >= a) & (t_out <= b)
-        try:
-            sol = solve_ivp(
-                rhs,
-                (a, b),
-                state,
-                method=METHOD,
-                rtol=RTOL,
-                atol=ATOL,
-                dense_output=True,
-                events=speed_event,
-            )
-        except _Blowup as exc:
-            raise SimulationDiverged(f"at t = {exc.t:.6g} s {exc.what}") from None
-        if sol.status == 1:  # the speed event fired
-            te = float(sol.t_events[0][0])
-            ye = sol.y_events[0][0]
-            v = rho * ye[6:8]
-            raise SimulationDiverged(
-                f"at t = {te:.6g} s the track ground speeds reached "
-                f"[{v[0]:.4g}, {v[1]:.4g}] m/s, beyond the bound of {max_track_speed:g} m/s "
-                "(the model has no motor speed limit: the torques are far too large)"
-            )
-        if sol.status != 0:
-            raise SimulationDiverged(
-                f"at t = {float(sol.t[-1]):.6g} s the ODE solver failed: {sol.message}"
-            )
-        if np.any(mask):
-            Y[:, mask] = sol.sol(t_out[mask])
-        state = sol.y[:, -1].copy()
+        inside = np.flatnonzero((t_out > a) & (t_out < b))
+        times = np.concatenate(([a], t_out[inside], [b]))
+        rows = segment.fast(state, times)
+        if rows is None:  # diverging or failing: retrace with solve_ivp, which says why
+            rows = segment.traced(state, times)
+        Y[:, inside] = rows[1:-1].T
+        state = rows[-1].copy()
+        Y[:, t_out == b] = state[:, None]
         if not np.all(np.isfinite(state)):
             raise SimulationDiverged(f"at t = {b:.6g} s the state became non-finite")
 
@@ -482,9 +560,7 @@ def _simulate_torques(
     M_n2, w2 = tau2.sample(t_out)
     warnings += w1 + w2
     acc = np.asarray(
-        model.accelerations(
-            alpha_dot=Y[6:8].T, beta=Y[3], M_n=np.stack([tau1(t_out), tau2(t_out)], axis=-1)
-        ),
+        model.accelerations(alpha_dot=Y[6:8].T, beta=Y[3], M_n=np.stack([M_n1, M_n2], axis=-1)),
         dtype=float,
     )
     v_s, a_s = _along_axis(model, Y[6:8].T, acc, Y[3])

@@ -354,6 +354,31 @@ def test_divergence_is_detected():
         simulate(Broken(P8), torques=(0.3, 0.3), t_end=5.0, dt=0.01)
 
 
+def test_motion_function_run_matches_an_independent_integration():
+    """The spiral (a motion function on one track) against DOP853 at rtol 1e-12 on the numpy
+    equations, with the torque written out by hand: the scalar right-hand side, the compiled
+    motion function and the LSODA run agree with it."""
+    from scipy.integrate import solve_ivp
+
+    from app.core.tracked.kinematics import body_velocities
+
+    model = TrackedModel(P8)
+
+    def rates(t, y):
+        M_n = np.array([0.15 + 0.01 * np.sin(2 * np.pi * t), 0.15])
+        acc = model.accelerations(y[6:8], y[3], M_n)
+        bv = body_velocities(P8, y[6], y[7], y[3])
+        return [bv.x_dot, bv.y_dot, bv.z_dot, bv.beta_dot, y[6], y[7], acc[0], acc[1], 0.0]
+
+    t = np.linspace(0.0, 3.0, 31)
+    ref = solve_ivp(rates, (0.0, 3.0), np.zeros(9), "DOP853", t, rtol=1e-12, atol=1e-14).y
+    res = simulate(model, torques=("0.15 + 0.01*sin(2*pi*time)", 0.15), t_end=3.0, dt=0.1)
+    assert abs(res.beta[-1]) > 0.1  # it turns
+    names = {"x_C": 0, "y_C": 1, "beta": 3, "alpha1": 4, "alpha_dot1": 6, "alpha_dot2": 7}
+    for name, k in names.items():
+        np.testing.assert_allclose(getattr(res, name), ref[k], rtol=1e-8, atol=1e-10)
+
+
 def test_input_errors():
     model = TrackedModel(P8)
     with pytest.raises(ValueError, match="exactly one"):
