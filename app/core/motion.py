@@ -1309,6 +1309,8 @@ class MotionFunction:
         :data:`MAX_WARNINGS` and de-duplicated."""
         values = self(t)
         warnings = list(self.warnings)
+        if not any(isinstance(node, If) for node, _ in _event_nodes(self._root)):
+            return values, _cap(warnings)  # no IF: no switch to report
         grid = np.unique(_as_times(t))
         if grid.size >= 2 and not self.is_constant():
             with np.errstate(all="ignore"):

@@ -237,12 +237,17 @@ def _torque_pair(tau1: _Torque, tau2: _Torque) -> TorquePair:
         both = (tau1.constant, tau2.constant)
         return lambda _t, _y: both
     f1, f2 = tau1.scalar(), tau2.scalar()
+    same = tau1.fn is tau2.fn  # one motion function on both tracks (a straight run)
     last_t, last = math.nan, (0.0, 0.0)
 
     def pair(t: float, _y: Sequence[float]) -> tuple[float, float]:
         nonlocal last_t, last
         if t != last_t:
-            last = (f1(t), f2(t))
+            if same:
+                value = f1(t)
+                last = (value, value)
+            else:
+                last = (f1(t), f2(t))
             last_t = t
         return last
 
