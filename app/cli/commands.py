@@ -30,7 +30,8 @@ from app.cli.files import (
     write_text,
 )
 from app.cli.progress import enabled, run_with_progress
-from app.cli.registry import CliError, arg, command
+from app.cli.registry import CliError, arg, command, field_arg
+from app.core.tracked.design import SimulationSetup, TrackedDesign
 from app.core.tracked.environment import FORCES, FluidName, NormalLoad
 
 #: ``simulate``'s environment options: (flag, Environment field, argparse options).
@@ -61,6 +62,13 @@ _ENVIRONMENT_HELP = {
     "contact_length": "track contact length L of M_p (m)",
     "normal_load": "load on the tracks: net = G − F_w (default), gross = G",
 }
+
+
+def _choices(model, name: str) -> tuple[str, ...]:
+    """The words a ``Literal`` field of a core model takes (the flag's choices)."""
+    return typing.get_args(model.model_fields[name].annotation)
+
+
 #: The rolling families' runs are ``sqr DESIGN --run ...`` (the CQR has constant-speed runs only).
 _ROLLING_RUNS = {"sqr": "constant|square|circle", "cqr": "constant"}
 
@@ -121,11 +129,9 @@ def _environment_of(args: argparse.Namespace, tracked):
     DESIGN,
     OUTPUT,
     FORMAT,
-    arg("--mode", choices=("torques", "profile", "hold"), help="override the set-up's mode"),
-    arg(
-        "--contacts",
-        choices=("stop", "continue"),
-        help="what a wall contact does: stop the run there (the set-up's default) or continue",
+    *(  # the set-up's own fields, bounds and words; omitted: the design's value
+        field_arg(SimulationSetup, name, default=None, choices=_choices(SimulationSetup, name))
+        for name in ("mode", "contacts")
     ),
     arg(
         "--torques",
@@ -133,10 +139,11 @@ def _environment_of(args: argparse.Namespace, tracked):
         metavar=("M_N1", "M_N2"),
         help="sprocket torques: numbers (N·m) or motion functions of time, e.g. '0.2*sin(time)'",
     ),
-    arg("--t-end", type=float, metavar="S", help="duration (s), torque mode"),
-    arg("--dt", type=float, metavar="S", help="output step (s)"),
-    arg("--variant", choices=("consistent", "published"), help="equations of motion"),
-    arg("--slope-form", choices=("printed", "corrected"), help="eq. 3.2 as printed or corrected"),
+    *(field_arg(SimulationSetup, name, default=None) for name in ("t_end", "dt", "gamma")),
+    *(
+        field_arg(TrackedDesign, name, default=None, choices=_choices(TrackedDesign, name))
+        for name in ("variant", "slope_form")
+    ),
     arg(
         "--max-samples",
         type=int,
@@ -158,12 +165,8 @@ def simulate(args: argparse.Namespace) -> None:
     (tracked.environment); the options apply on top of it: they replace its inputs, a force
     whose inputs are incomplete keeps the params' value.  The forces used and how they were
     set are the JSON's "environment" entry (CSV: one line each on stderr)."""
-    from app.core.config import Settings
-    from app.core.motion import MotionEvaluationError, MotionSyntaxError
     from app.core.results import result_csv
-    from app.core.tracked.design import TrackedDesign
     from app.core.tracked.environment import apply_environment
-    from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout
 
     design = read_design(args.design)
     if design.family in _ROLLING_RUNS:
@@ -174,7 +177,7 @@ def simulate(args: argparse.Namespace) -> None:
         )
     tracked = tracked_of(design, "simulate", "simulation")
     setup = tracked.simulation.model_dump()
-    for key in ("mode", "t_end", "dt"):
+    for key in ("mode", "t_end", "dt", "contacts", "gamma"):
         if getattr(args, key) is not None:
             setup[key] = getattr(args, key)
     if args.torques is not None:
@@ -200,41 +203,19 @@ def simulate(args: argparse.Namespace) -> None:
         tracked = tracked.model_copy(update={"params": params})
         used = {"forces": {k: getattr(params, k) for k in FORCES}, "how": how}
 
-    settings = Settings()
-    max_samples = args.max_samples or settings.max_samples
-    timeout = settings.simulation_timeout_s if args.timeout is None else args.timeout
-    from app.core.tracked.pipe_run import simulate_design
+    from app.core.tracked.simulation_run import run_simulation
 
     def go():  # in the design's pipe: γ from its axis, the wall check, the traction verdict
-        return simulate_design(
-            tracked,
-            contact_policy=args.contacts,
-            max_samples=max_samples,
-            timeout_s=timeout or None,
-        )
+        return run_simulation(tracked, max_samples=args.max_samples, timeout_s=args.timeout)
 
     try:
-        result = run_with_progress(go, f"simulating {design.name}", show=enabled(args.progress))
-    except (MotionSyntaxError, MotionEvaluationError) as exc:
-        raise CliError(f"motion function: {exc}") from None
-    except SimulationDiverged as exc:
-        raise CliError(f"the simulation diverged: {exc}") from None
-    except SimulationTimeout as exc:
-        raise CliError(f"the simulation took too long: {exc} (raise --timeout)") from None
+        run = run_with_progress(go, f"simulating {design.name}", show=enabled(args.progress))
     except ValueError as exc:
-        raise CliError(str(exc)) from None
-    pipe_run, result = result, result.result
-    data = result.as_dict()
-    data["warnings"] = list(pipe_run.warnings)
-    data["gamma"] = pipe_run.gamma
-    data["contacts"] = [c.model_dump() for c in pipe_run.contacts]
-    data["verdict"] = pipe_run.verdict
-    data["traction"] = pipe_run.traction.model_dump()
-    for w in data["warnings"]:
+        raise CliError(_run_error(exc)) from None
+    for w in run.warnings:
         warn(str(w))
-    if csv_out := output_format(args) == "csv":  # the columns only; the verdict is JSON's
-        for key in ("gamma", "contacts", "verdict", "traction"):
-            data.pop(key)
+    csv_out = output_format(args) == "csv"  # the columns only; the verdict is JSON's
+    data = run.columns() if csv_out else run.as_dict()
     if used is not None:
         if csv_out:
             for k, v in used["how"].items():
@@ -243,6 +224,22 @@ def simulate(args: argparse.Namespace) -> None:
             data["environment"] = used
     text = result_csv(data) if csv_out else dump_json(data)
     write_text(text, args.output)
+
+
+def _run_error(exc: ValueError) -> str:
+    """A run's error as one line: the set-up field the core names, and what to do about a
+    run over its budget."""
+    from app.core.errors import error_loc, error_message
+
+    loc = error_loc(exc) or ()
+    where = ".".join(str(p) for p in loc)
+    msg = error_message(exc)
+    kind = getattr(exc, "type", None)
+    if kind == "timeout":
+        msg += " (raise --timeout)"
+    elif kind in ("motion_syntax", "motion_domain"):
+        msg = f"motion function: {msg}"
+    return f"{where}: {msg}" if where and not msg.startswith(where) else msg
 
 
 def _validation_or_text(exc: ValueError) -> str:

@@ -26,8 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.core.errors import error_message
-from app.core.motion import MotionEvaluationError, MotionSyntaxError
+from app.core.errors import error_loc, error_message
 from app.core.tracked.autofit import AutofitResult, autofit
 from app.core.tracked.design import (
     DriveSetup,
@@ -50,7 +49,7 @@ from app.core.tracked.mechanism import (
     joint_limits,
     robot_parts,
 )
-from app.core.tracked.pipe_run import PipeRun, gamma_for, simulate_design
+from app.core.tracked.pipe_run import PipeRun, gamma_for
 from app.core.tracked.pipes import (
     Elbow,
     Pipe,
@@ -61,11 +60,8 @@ from app.core.tracked.pipes import (
 )
 from app.core.tracked.placement_study import PlacementStudy, placement_study
 from app.core.tracked.profiles import profile_duration
-from app.core.tracked.simulate import (
-    SimulationDiverged,
-    SimulationResult,
-    SimulationTimeout,
-)
+from app.core.tracked.simulate import SimulationResult
+from app.core.tracked.simulation_run import run_simulation
 from app.viewer import expressions
 from app.viewer.expressions import ExpressionCheck
 
@@ -134,39 +130,26 @@ def duration_of(design: TrackedDesign) -> float | None:
 
 
 def run_design(design: TrackedDesign, *, max_samples: int, timeout_s: float | None) -> RunOutcome:
-    """Run the design's simulation set-up in its pipe (the core's ``simulate_design``: γ from
+    """Run the design's simulation set-up in its pipe (the core's ``run_simulation``: γ from
     the pipe, the wall check at every sample, the traction verdict); raise
-    :class:`RunError` for user errors.
+    :class:`RunError` for user errors, in the core's words (a sprocket torque's motion
+    function named ``M_n1`` / ``M_n2`` as the panel names it).
 
     Torque and hold modes run ``t_end`` seconds; profile mode runs for the profile's own
     duration.
     """
-    setup = design.simulation
     started = time.perf_counter()
     try:
-        if setup.mode == "profile" and setup.profile is None:
-            raise RunError("choose a motion profile")
-        if setup.mode == "torques":
-            for i, value in enumerate(setup.torques, start=1):
-                if isinstance(value, str):
-                    check = check_expression(value)
-                    if not check.ok:
-                        raise RunError(f"M_n{i}: column {check.column}: {check.message}")
-        run = simulate_design(design, max_samples=max_samples, timeout_s=timeout_s)
-    except RunError:
-        raise
-    except MotionSyntaxError as exc:
-        raise RunError(f"motion function: {exc}") from None
-    except MotionEvaluationError as exc:
-        raise RunError(f"motion function: {exc}") from None
-    except SimulationDiverged as exc:
-        raise RunError(f"the simulation diverged: {exc}") from None
-    except SimulationTimeout as exc:
-        raise RunError(f"the simulation took too long: {exc}") from None
+        run = run_simulation(design, max_samples=max_samples, timeout_s=timeout_s).pipe_run
     except ValueError as exc:
-        raise RunError(str(exc)) from None
+        loc = error_loc(exc) or ()
+        where = f"M_n{loc[1] + 1}: " if loc[:1] == ("torques",) and len(loc) > 1 else ""
+        raise RunError(where + error_message(exc)) from None
     return RunOutcome(
-        result=run.result, elapsed_s=time.perf_counter() - started, mode=setup.mode, run=run
+        result=run.result,
+        elapsed_s=time.perf_counter() - started,
+        mode=design.simulation.mode,
+        run=run,
     )
 
 

@@ -138,7 +138,6 @@ def test_simulate_profile(client):
             {"torques": [0.1, "sin(time"], "t_end": 1, "dt": 0.01},
             ["body", "torques", 1],
         ),
-        ("simulate", {"torques": [0.1, 0.1], "dt": 0.01}, ["body", "t_end"]),
     ],
 )
 def test_bad_input_is_422_naming_the_field(client, path, body, loc):
@@ -193,3 +192,13 @@ def test_simulation_wall_clock_budget():
         )
     assert r.status_code == 422
     assert r.json()["detail"][0]["type"] == "timeout"
+
+
+def test_simulate_runs_the_setups_default_duration(client):
+    """A run's length has one default, the design's simulation set-up's (5 s)."""
+    from app.core.tracked.design import SimulationSetup
+
+    out = client.post("/api/tracked/simulate", json={"torques": [0.1, 0.1], "dt": 0.5}).json()
+    assert out["t"][-1] == SimulationSetup().t_end == 5.0
+    out = client.post("/api/tracked/simulate", json={"mode": "hold", "dt": 0.5}).json()
+    assert out["t"][-1] == 5.0 and out["M_n1"][0] == out["M_n1"][-1]

@@ -52,8 +52,13 @@ def test_simulate_a_preset_matches_the_core(capsys):
     expected = simulate(
         TrackedModel(PRESETS["paper-section-8"]), torques=(0.2, 0.2), t_end=1.0, dt=0.1
     )
-    in_pipe = {k: got.pop(k) for k in ("gamma", "contacts", "verdict", "traction")}
+    in_pipe = {
+        k: got.pop(k)
+        for k in ("gamma", "gamma_source", "pipe", "clearance", "contacts", "stopped_at")
+        + ("verdict", "traction")
+    }
     assert got == json.loads(json.dumps(expected.as_dict()))
+    assert in_pipe["gamma_source"] == "pipe" and in_pipe["stopped_at"] is None
     # the design's Ø250 mm horizontal pipe: γ = 0, a straight run touches nothing
     assert in_pipe["gamma"] == 0.0 and in_pipe["contacts"] == []
     assert in_pipe["verdict"].startswith("No wall contact")
@@ -77,7 +82,8 @@ def test_simulate_csv_file_has_the_json_values(tmp_path, capsys):
     code, out, _ = _run(capsys, *args, "-o", str(target))
     assert code == 0 and out == ""
     rows = list(csv.reader(io.StringIO(target.read_text())))
-    in_pipe = ("warnings", "gamma", "contacts", "verdict", "traction")  # JSON only
+    in_pipe = ("warnings", "gamma", "gamma_source", "pipe", "contacts", "stopped_at")
+    in_pipe += ("verdict", "traction")  # JSON only; the clearance is a column
     assert rows[0] == [k for k in as_json if k not in in_pipe]
     assert len(rows) - 1 == len(as_json["t"]) == 51
     for j, name in enumerate(rows[0]):
@@ -144,7 +150,7 @@ def test_presets(capsys):
         (["simulate", "no-such-thing"], "no such file, nor a preset"),
         (["simulate", "BAD_JSON"], "not valid JSON"),
         (["simulate", "BAD_DESIGN"], "invalid design: tracked.params.m"),
-        (["simulate", "paper-section-8", "--dt", "0"], "simulation.dt"),
+        (["simulate", "paper-section-8", "--mode", "profile"], "simulation"),
         (["simulate", "paper-section-8", "--torques", "sin(", "0"], "motion function"),
         (["simulate", "paper-section-8", "--torques", "500", "500", "--t-end", "100"], "diverged"),
         (

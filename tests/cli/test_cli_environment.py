@@ -53,6 +53,11 @@ def _run(capsys, *argv: str) -> tuple[int, str, str]:
     return code, out, err
 
 
+#: What the run in the pipe adds to the JSON beside the run's columns.
+IN_PIPE = ("gamma", "gamma_source", "pipe", "clearance", "contacts", "stopped_at", "verdict")
+IN_PIPE += ("traction",)
+
+
 def _core(params, **overrides) -> dict:
     p = params.model_copy(update=overrides)
     result = simulate(TrackedModel(p), torques=(0.3, 0.25), t_end=0.5, dt=0.05)
@@ -62,7 +67,7 @@ def _core(params, **overrides) -> dict:
 def _columns(out: str) -> dict:
     """The run's columns of the CLI's JSON (without what the run in the pipe adds)."""
     got = json.loads(out)
-    for key in ("gamma", "contacts", "verdict", "traction"):
+    for key in IN_PIPE:
         got.pop(key)
     return got
 
@@ -72,7 +77,7 @@ def test_simulate_with_environment_options(capsys):
     assert code == 0 and err == ""
     got = json.loads(out)
     used = got.pop("environment")
-    in_pipe = {k: got.pop(k) for k in ("gamma", "contacts", "verdict", "traction")}
+    in_pipe = {k: got.pop(k) for k in IN_PIPE}
     assert in_pipe["gamma"] == 0.0  # the design's horizontal pipe
     expected = {"F_w": F_W, "F_D": F_D, "W_t1": W_T, "W_t2": W_T, "M_p": M_P}
     assert used["forces"] == pytest.approx(expected, rel=1e-12)
@@ -110,7 +115,8 @@ def test_csv_output_puts_the_provenance_on_stderr(tmp_path, capsys):
         f"environment: {k}" for k in ("F_w", "F_D", "W_t1", "W_t2", "M_p")
     ]
     expected = _core(PRESETS["paper-section-8"], F_w=F_W, F_D=F_D, W_t1=W_T, W_t2=W_T, M_p=M_P)
-    for j, name in enumerate(header):
+    assert header[-1] == "clearance"  # the wall check's column
+    for j, name in enumerate(header[:-1]):
         assert [float(r[j]) for r in rows] == pytest.approx(expected[name], rel=1e-12)
 
 

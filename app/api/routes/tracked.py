@@ -45,16 +45,13 @@ from app.api.tabular import (
 )
 from app.core import tables
 from app.core.designs import DesignNotFound, DesignRepository
-from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
-from app.core.results import result_csv
+from app.core.results import columns_csv
+from app.core.tracked import simulation_run
 from app.core.tracked.design import TrackedDesign
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.environment import Environment, apply_environment
 from app.core.tracked.kinematics import body_velocities
-from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
-from app.core.tracked.pipe_run import holding_torques, run_in_pipe
-from app.core.tracked.simulate import SimulationDiverged, SimulationTimeout, simulate
 
 router = APIRouter(prefix="/tracked", tags=["tracked"], route_class=StudioRoute)
 
@@ -191,30 +188,25 @@ def _stored_design(designs: DesignRepository, design_id: str) -> TrackedDesign:
     return design.tracked
 
 
-def _drive_of(req: TrackedSimulateRequest, design: TrackedDesign | None) -> dict:
-    """The run's drive (torques, profile or hold, and t_end): the request's, else the
-    design's simulation set-up."""
-    own = req.torques is not None or req.profile is not None or req.hold
-    if own or design is None:
-        if sum((req.torques is not None, req.profile is not None, req.hold)) != 1:
-            raise FieldError(
-                ("body", "torques"), "give exactly one of 'torques', 'profile' or 'hold'"
-            )
-        if req.profile is None and req.t_end is None:
-            raise FieldError(("body", "t_end"), "t_end is required with torques or hold")
-        return {
-            "torques": req.torques,
-            "profile": req.profile,
-            "hold": req.hold,
-            "t_end": req.t_end,
-        }
-    s = design.simulation
-    t_end = req.t_end if req.t_end is not None else s.t_end
-    if s.mode == "profile":
-        return {"torques": None, "profile": s.profile, "hold": False, "t_end": req.t_end}
-    if s.mode == "hold":
-        return {"torques": None, "profile": None, "hold": True, "t_end": t_end}
-    return {"torques": tuple(s.torques), "profile": None, "hold": False, "t_end": t_end}
+#: The design fields a simulation request may set (each also the request's own field).
+_DESIGN_FIELDS = ("params", "variant", "slope_form", "pipe", "mechanism", "joints")
+
+
+def _design_of(req: TrackedSimulateRequest, stored: TrackedDesign | None) -> TrackedDesign:
+    """The design the request runs: its own fields over the stored design's (or the
+    defaults'); its environment's forces applied to the params."""
+    base = stored if stored is not None else TrackedDesign()
+    given = req.model_fields_set
+    update = {
+        name: getattr(req, name)
+        for name in _DESIGN_FIELDS
+        if (stored is None or name in given) and getattr(req, name) is not None
+    }
+    try:
+        update["simulation"] = req.setup_over(base.simulation)
+    except ValueError as exc:  # the set-up fields are the request's of the same names
+        raise core_field_error(exc) from None
+    return base.model_copy(update=update)
 
 
 @router.post(
@@ -247,109 +239,26 @@ def run_simulation(
     With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
     ``params`` before the model is built; ``environment`` in the response gives the forces
     used and how (CSV: the provenance after the warnings in ``X-Studio-Warnings``)."""
-    design = None if req.design_id is None else _stored_design(designs, req.design_id)
-    given = req.model_fields_set
-
-    def pick(name: str):
-        own = getattr(req, name)
-        return (
-            own if design is None or (name in given and own is not None) else getattr(design, name)
-        )
-
-    drive_of = _drive_of(req, design)
-    for i, value in enumerate(drive_of["torques"] or ()):
-        if isinstance(value, str):
-            try:
-                compile_expression(value)
-            except MotionSyntaxError as exc:
-                raise FieldError(("body", "torques", i), str(exc), "motion_syntax") from None
-    params, used = pick("params"), None
-    env = req.environment if req.environment is not None or design is None else design.environment
+    stored = None if req.design_id is None else _stored_design(designs, req.design_id)
+    design = _design_of(req, stored)
+    env = req.environment if req.environment is not None or stored is None else stored.environment
+    used = None
     if env is not None:
-        params, used = _apply(params, env)
-    pipe = req.pipe if req.pipe is not None else (design.pipe if design is not None else None)
-    gamma = req.gamma
-    if gamma is None and design is not None and "gamma" not in given:
-        gamma = design.simulation.gamma
-    drive = ("body", "torques" if drive_of["profile"] is None else "profile")
-    kw = dict(
-        dt=req.dt if design is None or "dt" in given else design.simulation.dt,
-        initial=req.initial,
-        max_samples=settings.max_samples,
-        timeout_s=settings.simulation_timeout_s,
-    )
-    run = None
+        params, used = _apply(design.params, env)
+        design = design.model_copy(update={"params": params})
     try:
-        if pipe is None:
-            if gamma is not None:
-                params = params.model_copy(update={"gamma": gamma})
-            model = TrackedModel(params, variant=pick("variant"), slope_form=pick("slope_form"))
-            if drive_of["hold"]:
-                drive_of["torques"] = holding_torques(
-                    model, 0.0 if req.initial is None else req.initial.beta
-                )
-            result = simulate(
-                model,
-                torques=drive_of["torques"],
-                profile=drive_of["profile"],
-                t_end=drive_of["t_end"],
-                **kw,
-            )
-        else:
-            contacts = req.contacts or (design.simulation.contacts if design else "stop")
-            press = req.press_force
-            if press is None and design is not None:
-                press = design.drives.payload
-            run = run_in_pipe(
-                params,
-                pipe,
-                req.mechanism or (design.mechanism if design else Mechanism()),
-                req.joints or (design.joints if design else Joints()),
-                variant=pick("variant"),
-                slope_form=pick("slope_form"),
-                gamma=gamma,
-                contact_policy=contacts,
-                press_force=press,
-                sprocket_torque_limit=req.sprocket_torque_limit,
-                **drive_of,
-                **kw,
-            )
-            result = run.result
-    except MotionEvaluationError as exc:
-        raise FieldError(("body", "torques"), str(exc), "motion_domain") from None
-    except SimulationTimeout as exc:
-        raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
-    except SimulationDiverged as exc:
-        # What drives the run (the torques or the profile) made it diverge.
-        raise FieldError(drive, f"simulation diverged: {exc}", "diverged") from None
-    except ValueError as exc:
-        raise core_field_error(exc, default=drive) from None
-    data = result.as_dict()
-    if run is not None:
-        data["warnings"] = list(run.warnings)
-    if format == "csv":
-        texts = [*data["warnings"], *_how_texts(used)]
-        if run is not None:
-            data["clearance"] = run.clearance.tolist()
-        return csv_text_response(result_csv(data), "simulation", texts)
-    if run is None:
-        out = TrackedSimulateResponse(
-            **data,
-            environment=used,
-            gamma=params.gamma,
-            gamma_source="override" if gamma is not None else "params",
+        run = simulation_run.run_simulation(
+            design,
+            in_pipe=req.pipe is not None or stored is not None,
+            initial=req.initial,
+            press_force=req.press_force,
+            sprocket_torque_limit=req.sprocket_torque_limit,
+            max_samples=settings.max_samples,
+            timeout_s=settings.simulation_timeout_s,
         )
-        return encode_arrays(out, encoding)
-    out = TrackedSimulateResponse(
-        **data,
-        environment=used,
-        gamma=run.gamma,
-        gamma_source=run.gamma_source,
-        pipe=run.pipe,
-        clearance=run.clearance.tolist(),
-        contacts=run.contacts,
-        stopped_at=run.stopped_at,
-        verdict=run.verdict,
-        traction=run.traction,
-    )
-    return encode_arrays(out, encoding)
+    except ValueError as exc:
+        raise core_field_error(exc) from None
+    if format == "csv":
+        texts = [*run.warnings, *_how_texts(used)]
+        return csv_text_response(columns_csv(run.columns()), "simulation", texts)
+    return encode_arrays(TrackedSimulateResponse(**run.as_dict(), environment=used), encoding)

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from typing import Any
 
-from app.api.schemas.common import MIN_DT, AccelPair, Angle, Finite, SpeedPair
-from app.core.tracked.design import TorqueValue
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from app.api.schemas.common import AccelPair, Angle, Finite, SpeedPair
+from app.core.errors import FieldError
+from app.core.tracked.design import Payload, SimulationSetup
 from app.core.tracked.environment import FORCES, Environment
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
-from app.core.tracked.pipe_run import ContactPolicy, TractionVerdict
+from app.core.tracked.pipe_run import TractionVerdict
 from app.core.tracked.pipes import Pipe
-from app.core.tracked.profiles import Profile
 from app.core.tracked.simulate import InitialState
+from app.core.tracked.traction import SprocketTorqueLimit
 from app.core.tracked.wall_contacts import WallContact
 
 _PARAMS = Field(
@@ -116,45 +119,36 @@ class TorquesResponse(BaseModel):
     )
 
 
-class TrackedSimulateRequest(_Request):
+class TrackedSimulateRequest(SimulationSetup):
+    """The design's simulation set-up (``mode``, ``torques``, ``profile``, ``t_end``, ``dt``,
+    ``gamma``, ``contacts``: the fields, bounds and defaults a design stores) and the robot
+    it runs.  With a ``design_id`` every field the request leaves out is the design's.
+
+    Without a ``mode`` the fields given say it: ``profile`` a profile run, ``hold: true``
+    (kept for older clients) hold mode, else ``torques``."""
+
     params: TrackedParams = _PARAMS
     variant: Variant = "consistent"
     slope_form: SlopeForm = "printed"
-    torques: tuple[TorqueValue, TorqueValue] | None = Field(
-        None, description="[M_n1, M_n2]: numbers (N·m) or motion functions of `time`."
-    )
-    profile: Profile | None = Field(
-        None, description="Motion profile (torques by inverse dynamics)."
-    )
-    t_end: float | None = Field(
-        None,
-        ge=MIN_DT,
-        le=3600,
-        allow_inf_nan=False,
-        description="Duration (s), at least 1 µs like dt; a profile's own by default.",
-    )
-    dt: float = Field(0.01, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
     initial: InitialState | None = None
     environment: Environment | None = _ENVIRONMENT
     hold: bool = Field(
-        False,
-        description="Hold position: run under the sprocket torques that hold the robot at rest "
-        "on the pipe's slope (instead of `torques` or `profile`; needs `t_end`).",
+        False, description="Older clients' `mode: hold` (`true` without a `mode`: hold mode)."
     )
     pipe: Pipe | None = Field(
         None,
         description="The pipe the robot runs in (the object of `/api/tracked/fit`): the slope γ "
         "comes from its axis, every output sample is checked against its wall, and the "
         "traction verdict uses its surface. Omitted (and no `design_id`): a plane at "
-        "`params.gamma`, no wall check.",
+        "`params.gamma` (`gamma` overrides it), no wall check.",
     )
     design_id: str | None = Field(
         None,
         min_length=1,
         max_length=100,
         description="A stored tracked design: every field this request leaves out (params, "
-        "variant, slope_form, pipe, mechanism, joints, the drive of the run, gamma, contacts, "
-        "press_force) is the design's.",
+        "variant, slope_form, pipe, mechanism, joints, the set-up's mode, torques, profile, "
+        "t_end, dt, gamma, contacts, press_force) is the design's.",
     )
     mechanism: Mechanism | None = Field(
         None, description="Mechanism for the wall check; default: the design's or the default."
@@ -162,33 +156,54 @@ class TrackedSimulateRequest(_Request):
     joints: Joints | None = Field(
         None, description="Positioning drives (rad) for the wall check; default as mechanism."
     )
-    gamma: float | None = Field(
+    press_force: Payload | None = Field(
         None,
-        ge=-1.5707963267948966,
-        le=1.5707963267948966,
-        allow_inf_nan=False,
-        description="Override of the slope γ (rad); the pipe is then taken tilted to match.",
-    )
-    contacts: ContactPolicy | None = Field(
-        None,
-        description="What a wall contact does: `stop` the run there (default) or `continue` "
-        "and report every contact.",
-    )
-    press_force: float | None = Field(
-        None,
-        ge=0,
-        le=1e5,
-        allow_inf_nan=False,
         description="Press force per track of a pressing robot (N); default: the design's "
         "drive payload, else the robot's weight.",
     )
-    sprocket_torque_limit: float | None = Field(
-        None,
-        gt=0,
-        le=1e3,
-        allow_inf_nan=False,
-        description="Track motor torque limit (N·m) the verdict checks; omitted: not checked.",
+    sprocket_torque_limit: SprocketTorqueLimit | None = Field(
+        None, description="Track motor torque limit (N·m) the verdict checks; omitted: not checked."
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _mode_of_the_fields(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        data = {k: v for k, v in data.items() if not (k == "torques" and v is None)}
+        given = _drives_given(data)
+        return {**data, "mode": given[0]} if "mode" not in data and len(given) == 1 else data
+
+    @model_validator(mode="after")
+    def _profile_given(self) -> TrackedSimulateRequest:
+        # A design's profile may fill it in: checked on the set-up as run (setup_over).
+        own = {"torques": self.torques} if "torques" in self.model_fields_set else {}
+        own.update(profile=self.profile, hold=self.hold)
+        if "mode" not in self.model_fields_set and len(_drives_given(own)) > 1:
+            raise FieldError(
+                ("torques",), "give exactly one of 'torques', 'profile' or 'hold' (or a 'mode')"
+            )
+        return self
+
+    def setup_over(self, base: SimulationSetup) -> SimulationSetup:
+        """The set-up this request runs: its own set-up fields over ``base`` (the stored
+        design's set-up, or the defaults)."""
+        own = self.model_dump(include=SETUP_FIELDS & self.model_fields_set)
+        return SimulationSetup.model_validate({**base.model_dump(), **own})
+
+
+def _drives_given(data: dict) -> list[str]:
+    """Which of ``torques``, ``profile`` and ``hold`` a request gives."""
+    on = (
+        data.get("torques") is not None,
+        data.get("profile") is not None,
+        data.get("hold") is True,
+    )
+    return [name for name, given in zip(("torques", "profile", "hold"), on, strict=True) if given]
+
+
+#: The request fields that are the simulation set-up's.
+SETUP_FIELDS = frozenset(SimulationSetup.model_fields)
 
 
 class TrackedSimulateResponse(BaseModel):

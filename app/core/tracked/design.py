@@ -21,6 +21,7 @@ from app.core.tracked.environment import Environment
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
 from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.pipe_run import ContactPolicy
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
 from app.core.tracked.servos import DEFAULT_SERVO, MIN_RATED_FRACTION, RATED_FRACTION, SERVOS
@@ -33,14 +34,21 @@ TorqueValue = Annotated[
 ]
 
 
+SimulationMode = Literal["torques", "profile", "hold"]
+"""How a run is driven (:class:`SimulationSetup`'s ``mode``)."""
+
+Payload = Annotated[float, Field(ge=0, le=1e5, allow_inf_nan=False)]
+"""A pressing force per track (N), wherever one is accepted (drive set-up, drive torques, a
+run's press force)."""
+
+
 class SimulationSetup(BaseModel):
     """What a forward run or a profile run needs beyond the parameters."""
 
     model_config = ConfigDict(extra="forbid")
 
-    mode: str = Field(
+    mode: SimulationMode = Field(
         "torques",
-        pattern="^(torques|profile|hold)$",
         description="`torques`: forward dynamics under given sprocket torques; "
         "`profile`: a motion profile whose torques come from inverse dynamics; "
         "`hold`: the sprocket torques that hold the robot at rest on the pipe's slope.",
@@ -74,7 +82,7 @@ class SimulationSetup(BaseModel):
         "(horizontal 0, vertical π/2). Given, the pipe is taken tilted to match.",
         json_schema_extra={"symbol": "\\gamma", "unit": "rad"},
     )
-    contacts: Literal["stop", "continue"] = Field(
+    contacts: ContactPolicy = Field(
         "stop",
         description="What a wall contact does: `stop` the run at the first one, or "
         "`continue` and report every contact.",
@@ -131,12 +139,8 @@ class DriveSetup(BaseModel):
     load_case: Literal["lift_track", "vertical_press", "axial_gravity"] = Field(
         "lift_track", description="The paper's load case (section 5, simulations 1-3)."
     )
-    payload: float | None = Field(
-        None,
-        ge=0,
-        le=1e5,
-        allow_inf_nan=False,
-        description="Pressing force per track (N); empty: the robot's weight.",
+    payload: Payload | None = Field(
+        None, description="Pressing force per track (N); empty: the robot's weight."
     )
     placement: Placement = Field(
         "centre",

@@ -16,7 +16,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from app.core.config import get_settings
 from app.core.designs import Design
 from app.core.errors import FieldError
 from app.core.sweeps.registry import (
@@ -86,10 +85,9 @@ def _elbow(d: Design, cache: dict) -> dict:
 
 
 def _simulate(d: Design, cache: dict) -> dict:
-    from app.core.tracked.pipe_run import simulate_design
+    from app.core.tracked.simulation_run import run_simulation
 
-    budget = get_settings().simulation_timeout_s  # the server's limit, as for the API's run
-    run = simulate_design(d.tracked, timeout_s=budget)
+    run = run_simulation(d.tracked).pipe_run  # the server's limits, as for the API's run
     r = run.result
     first = run.contacts[0].time if run.contacts else math.nan
     return {

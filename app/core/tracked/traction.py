@@ -58,8 +58,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Annotated
 
 import numpy as np
+from pydantic import Field
 
 from app.core.errors import FieldError
 
@@ -105,6 +107,8 @@ press force a load needs (load / μ) is no longer a number a robot could make.""
 MIN_SPROCKET_TORQUE = 1e-3
 """Physical floor of a track motor's torque limit (N·m): a motor of less drives nothing, and
 the pressing it would need overflows."""
+SprocketTorqueLimit = Annotated[float, Field(ge=MIN_SPROCKET_TORQUE, le=1000, allow_inf_nan=False)]
+"""A track motor's torque limit (N·m), wherever one is accepted (traction, a run's verdict)."""
 
 
 def friction_coefficient(surface: str | None = None, mu: float | None = None) -> tuple[float, str]:
