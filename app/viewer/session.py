@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import logging
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from typing import Any
@@ -56,6 +57,7 @@ class StudioSession:
         self.built = threading.Event()
         self.disposed = threading.Event()
         self.errors: list[str] = []  # messages shown to this client (for tests and logs)
+        self.build_s = 0.0  # wall time of build(): loading the design, scene and GUI
         self.view: Any = None  # the family's studio (TrackedStudio, RollingStudio)
         self._closers: list[Callable[[], None]] = []
         self._message: viser.GuiMarkdownHandle | None = None
@@ -64,6 +66,7 @@ class StudioSession:
 
     def build(self) -> None:
         """Load the design and build the client's scene and GUI (on a worker thread)."""
+        started = time.perf_counter()
         try:
             with self.lock:
                 if self.closed.is_set():
@@ -100,6 +103,7 @@ class StudioSession:
         except Exception as exc:
             self.report_error("building the studio failed", exc)
         finally:
+            self.build_s = time.perf_counter() - started
             self.built.set()
 
     def close(self) -> None:
