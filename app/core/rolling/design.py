@@ -46,6 +46,7 @@ from typing import Annotated, Any, Literal, NamedTuple
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from app.core.control.sqr_setup import SqrController
 from app.core.errors import FieldError
 
 __all__ = [
@@ -394,6 +395,12 @@ class RunSetup(BaseModel):
         "N·m·s",
         ge=0,
         le=100,
+    )
+    controller: SqrController | None = Field(
+        None,
+        description="Closed-loop path following (SQR): the controller that sets the four leg "
+        "motors' speeds from their encoders to follow a square schedule or a circle. Null: "
+        "open loop (the run's motor laws).",
     )
 
 

@@ -67,7 +67,7 @@ def simulate_cross_sampled(
     T_c: float = 0.0,
     gamma_v: float = 0.0,
     smooth_eps: float = SMOOTH_EPS,
-    h_max: float = 5e-3,
+    h_max: float = 1e-2,
     timeout_s: float | None = None,
 ) -> SpatialRun:
     """Run the cross rig under a sampled controller (see the module docstring).
