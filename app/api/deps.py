@@ -1,4 +1,7 @@
-"""Dependencies shared by the routers (settings and the design store live on ``app.state``)."""
+"""Dependencies shared by the routers (settings and the design store live on ``app.state``).
+
+They are ``async``: FastAPI runs a plain ``def`` dependency in the thread pool, a thread hop
+per request for reading an attribute."""
 
 from __future__ import annotations
 
@@ -10,11 +13,11 @@ from app.core.config import Settings
 from app.core.designs import DesignRepository
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_designs(request: Request) -> DesignRepository:
+async def get_designs(request: Request) -> DesignRepository:
     return request.app.state.designs
 
 
