@@ -4,6 +4,9 @@ A design is what a user edits in the studio: one robot family's design model (an
 studio set-up) plus a name and notes; the model is a discriminated union on ``family``. The repository is an interface: the API and the viewer use the SQL store
 (``app.core.storage.SqlDesignRepository``, the default) or the in-memory one below through it.
 
+The writes a request makes (create, save) also come as ``submit_*``: they return a future
+instead of waiting, so that an async route awaits the commit without holding a worker thread.
+
 Every save makes a revision (``revision`` counts them; the store keeps the last
 ``max_revisions``). Restoring an old revision is a new save whose content is the old one, so
 it loses nothing; a fork is a new design (new id, revision 1) whose ``forked_from`` names the
@@ -16,6 +19,8 @@ from __future__ import annotations
 import threading
 import uuid
 from collections import OrderedDict
+from collections.abc import Callable
+from concurrent.futures import Future
 from datetime import UTC, datetime
 from typing import Annotated, Any, ClassVar, Literal, Protocol, get_args
 
@@ -253,13 +258,38 @@ def fork_name(name: str) -> str:
     return name[: NAME_MAX - len(FORK_SUFFIX)] + FORK_SUFFIX
 
 
+Change = Callable[["Design"], "Design"]
+"""A save given as a function of the stored design (``update_with``): it runs inside the
+write, on the design as stored at that moment; what it raises reaches the caller and nothing
+is written."""
+
+
+def settled(call: Callable[..., Design], *args: Any, **kwargs: Any) -> Future[Design]:
+    """``call(*args, **kwargs)`` run now, as a finished future (its result or exception)."""
+    future: Future[Design] = Future()
+    try:
+        future.set_result(call(*args, **kwargs))
+    except Exception as exc:  # noqa: BLE001 - handed to whoever awaits the future
+        future.set_exception(exc)
+    return future
+
+
 class DesignRepository(Protocol):
+    """``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
+    ``n + 1`` (``RevisionConflict`` if the stored one is not ``n``); ``submit_create`` and
+    ``submit_update`` are ``create`` and ``update_with`` returning a future."""
+
     def create(self, design: Design) -> Design: ...
     def get(self, design_id: str) -> Design: ...
     def list(
         self, *, offset: int = 0, limit: int = 50, query: str = "", family: str | None = None
     ) -> tuple[list[Design], int]: ...
     def update(self, design: Design, *, base_revision: int) -> Design: ...
+    def update_with(self, design_id: str, change: Change, *, base_revision: int) -> Design: ...
+    def submit_create(self, design: Design) -> Future[Design]: ...
+    def submit_update(
+        self, design_id: str, change: Change, *, base_revision: int
+    ) -> Future[Design]: ...
     def delete(self, design_id: str) -> None: ...
     def revisions(
         self, design_id: str, *, offset: int = 0, limit: int = 50
@@ -329,22 +359,44 @@ class InMemoryDesignRepository:
 
     def update(self, design: Design, *, base_revision: int) -> Design:
         with self._lock:
-            current = self._designs.get(design.id)
+            return self._update(design, base_revision)
+
+    def update_with(self, design_id: str, change: Change, *, base_revision: int) -> Design:
+        with self._lock:
+            current = self._designs.get(design_id)
             if current is None:
-                raise DesignNotFound(design.id)
-            if current.revision != base_revision:
-                raise RevisionConflict(current.revision, base_revision)
-            stored = design.model_copy(
-                update={
-                    "revision": current.revision + 1,
-                    "created": current.created,
-                    "updated": _now(),
-                    "schema_version": SCHEMA_VERSION,
-                }
-            )
-            self._designs[design.id] = stored
-            self._record(stored)
-            return stored.model_copy(deep=True)
+                raise DesignNotFound(design_id)
+            changed = change(current.model_copy(deep=True))
+            if changed.id != design_id:
+                raise ValueError(f"a change of design {design_id!r} gave design {changed.id!r}")
+            return self._update(changed, base_revision)
+
+    def submit_create(self, design: Design) -> Future[Design]:
+        return settled(self.create, design)  # microseconds under the lock: no thread needed
+
+    def submit_update(
+        self, design_id: str, change: Change, *, base_revision: int
+    ) -> Future[Design]:
+        return settled(self.update_with, design_id, change, base_revision=base_revision)
+
+    def _update(self, design: Design, base_revision: int) -> Design:
+        """Compare-and-set ``design`` as the next revision (the lock held)."""
+        current = self._designs.get(design.id)
+        if current is None:
+            raise DesignNotFound(design.id)
+        if current.revision != base_revision:
+            raise RevisionConflict(current.revision, base_revision)
+        stored = design.model_copy(
+            update={
+                "revision": current.revision + 1,
+                "created": current.created,
+                "updated": _now(),
+                "schema_version": SCHEMA_VERSION,
+            }
+        )
+        self._designs[design.id] = stored
+        self._record(stored)
+        return stored.model_copy(deep=True)
 
     def delete(self, design_id: str) -> None:
         with self._lock:

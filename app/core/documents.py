@@ -136,7 +136,10 @@ def upgrade(document: Document) -> Document:
 
 def load_design(document: Document) -> Design:
     """A :class:`Design` from a document of any known schema version (``ValidationError``
-    if the content is invalid)."""
+    if the content is invalid). A current document is validated as it is: validation does
+    not change its input, and the copy ``upgrade`` makes cost more than the validation."""
+    if isinstance(document, dict) and document.get("schema_version") == SCHEMA_VERSION:
+        return Design.model_validate(document)
     return Design.model_validate(upgrade(document))
 
 

@@ -9,6 +9,7 @@ middleware), a design file over ``max_import_bytes`` or with bad content 422 wit
 
 from __future__ import annotations
 
+import asyncio
 import re
 from datetime import datetime
 from typing import Annotated
@@ -77,16 +78,25 @@ def _conflict(exc: RevisionConflict) -> FieldError:
     )
 
 
+def _design_response(design: Design, status_code: int = 200) -> Response:
+    """The design as the response body, encoded once (FastAPI would validate it against
+    ``AnyDesign`` again before encoding it the same way)."""
+    return Response(design.model_dump_json(), status_code, media_type="application/json")
+
+
 @router.post("", response_model=AnyDesign, status_code=201, responses=error_responses(507))
-def create_design(req: DesignCreate, designs: DesignsDep) -> Design:
+async def create_design(req: DesignCreate, designs: DesignsDep) -> Response:
+    """A new design from a preset. Async: the write is awaited on the store's writer (no
+    worker thread is held while it commits)."""
     try:
         design = new_design(req.family, req.preset, name=req.name, notes=req.notes)
     except UnknownPreset as exc:
         raise FieldError(("body", "preset"), str(exc)) from None
     try:
-        return designs.create(design)
+        stored = await asyncio.wrap_future(designs.submit_create(design))
     except StoreFull as exc:
         raise store_full_error(exc) from None
+    return _design_response(stored, 201)
 
 
 @router.get("", response_model=DesignList)
@@ -261,25 +271,37 @@ def _check_robot_fields(changes: dict, current: Design) -> None:
             )
 
 
-@router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
-def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Design:
-    current = _get(designs, design_id)
+def _changed(req: DesignUpdate, current: Design) -> Design:
+    """``current`` with the changes ``req`` gives (run by the store inside the save, on the
+    design as stored at that moment)."""
     _check_read_only(req, current)
-    changes = req.model_dump(exclude_unset=True, exclude={"revision", *req.READ_ONLY, *req.IGNORED})
+    given = req.model_fields_set - {"revision", *req.READ_ONLY, *req.IGNORED}
+    changes = {name: getattr(req, name) for name in given}  # validated models, not dumps
     _check_robot_fields(changes, current)
     try:
-        # Re-validate the whole design: a change may break a cross-field rule (family ↔ model).
-        updated = type(current).model_validate({**current.model_dump(), **changes})
+        # The whole design is checked again: a change may break a cross-field rule (family ↔
+        # model). Its parts are validated models already: they are taken as they are.
+        return type(current).model_validate({**dict(current), **changes})
     except ValidationError as exc:
         raise RequestValidationError(
             [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
         ) from None
+
+
+@router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
+async def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Response:
+    """Save a change. Async like ``create_design``: the stored design is read, changed and
+    written by the store in one transaction."""
+    future = designs.submit_update(
+        design_id, lambda current: _changed(req, current), base_revision=req.revision
+    )
     try:
-        return designs.update(updated, base_revision=req.revision)
+        stored = await asyncio.wrap_future(future)
     except RevisionConflict as exc:
         raise _conflict(exc) from None
     except DesignNotFound:
         raise _not_found(design_id) from None
+    return _design_response(stored)
 
 
 @router.delete("/{design_id}", status_code=204)

@@ -37,7 +37,8 @@ class StoreClosed(RuntimeError):
 
 class GroupCommitWriter:
     """``run(op)`` runs ``op(connection)`` in the writer thread inside a write transaction
-    (its own savepoint) and returns its result once that transaction is committed."""
+    (its own savepoint) and returns its result once that transaction is committed;
+    ``submit(op)`` queues it and returns a future of that result."""
 
     def __init__(self, engine: Engine, *, max_batch: int = MAX_BATCH) -> None:
         self._engine = engine
@@ -50,7 +51,13 @@ class GroupCommitWriter:
         self._closed = False
 
     def run(self, op: Callable[[sa.Connection], T]) -> T:
-        future: Future = Future()
+        return self.submit(op).result()
+
+    def submit(self, op: Callable[[sa.Connection], T]) -> Future[T]:
+        """Queue ``op``; the future holds its result (or exception) once its transaction is
+        committed. The caller does not wait: an event loop awaits the future instead of
+        holding a worker thread for the length of the commit."""
+        future: Future[T] = Future()
         with self._lock:
             if self._closed:
                 raise StoreClosed("the design store is closed")
@@ -60,7 +67,7 @@ class GroupCommitWriter:
                 )
                 self._thread.start()
             self._queue.put((op, future))
-        return future.result()
+        return future
 
     def close(self) -> None:
         """Write what is queued, then stop the thread."""

@@ -15,24 +15,31 @@ transaction:
 * on SQLite (one writer at a time, an fsync per commit) the writes of the process go through
   one writer thread that commits those waiting together
   (:mod:`app.core.storage.group_commit`); each still returns only once committed.
+  ``submit_create`` and ``submit_update`` hand the write to that thread and return its
+  future at once (elsewhere they run the write on a small pool of this repository's own).
+* ``update_with`` reads the stored design, applies the change and writes the result in one
+  transaction.
 
 Documents are upgraded to the current schema when read (``app.core.documents``).
 """
 
 from __future__ import annotations
 
-import json
+import threading
 import uuid
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from typing import TypeVar
 
 import sqlalchemy as sa
+from pydantic_core import from_json
 from sqlalchemy.engine import Engine
 
 from app.core.designs import (
     SCHEMA_VERSION,
+    Change,
     Design,
     DesignNotFound,
     RevisionConflict,
@@ -102,10 +109,17 @@ _CURRENT = (
 _UPDATE_DESIGN = sa.update(t_designs).where(
     t_designs.c.id == sa.bindparam("b_id"), t_designs.c.revision == sa.bindparam("b_base")
 )
+_STORED = (
+    sa.select(t_designs.c.revision, t_designs.c.created, t_designs.c.document)
+    .where(t_designs.c.id == sa.bindparam("b_id"))
+    .with_for_update()
+)
+#: Threads running ``submit_*`` writes when there is no writer thread (PostgreSQL).
+SUBMIT_THREADS = 8
 
 
 def _load(document: str) -> Design:
-    return load_design(json.loads(document))
+    return load_design(from_json(document))
 
 
 class SqlDesignRepository:
@@ -128,6 +142,8 @@ class SqlDesignRepository:
         if group_commit is None:
             group_commit = sqlite_path(engine.url) is not None
         self._writer = GroupCommitWriter(engine) if group_commit else None
+        self._pool: ThreadPoolExecutor | None = None
+        self._pool_lock = threading.Lock()
 
     @classmethod
     def open(
@@ -142,14 +158,30 @@ class SqlDesignRepository:
         if self._writer is not None:
             self._writer.close()  # the queued writes first
             self._writer = GroupCommitWriter(self.engine)  # a later write reopens
+        with self._pool_lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True)
         self.engine.dispose()
 
     def _write(self, op: Callable[[sa.Connection], T]) -> T:
         """``op(connection)`` in a write transaction, committed when this returns."""
         if self._writer is not None:
             return self._writer.run(op)
+        return self._write_now(op)
+
+    def _write_now(self, op: Callable[[sa.Connection], T]) -> T:
         with self.engine.connect().execution_options(**WRITE) as conn, conn.begin():
             return op(conn)
+
+    def _submit(self, op: Callable[[sa.Connection], T]) -> Future[T]:
+        """``_write(op)`` without waiting: the future of its result."""
+        if self._writer is not None:
+            return self._writer.submit(op)
+        with self._pool_lock:
+            if self._pool is None:
+                self._pool = ThreadPoolExecutor(SUBMIT_THREADS, thread_name_prefix="design-write")
+            return self._pool.submit(self._write_now, op)
 
     @contextmanager
     def _read(self) -> Iterator[sa.Connection]:
@@ -159,12 +191,22 @@ class SqlDesignRepository:
     # -- designs -------------------------------------------------------------------------
 
     def create(self, design: Design) -> Design:
+        return self._write(self._creating(design))
+
+    def submit_create(self, design: Design) -> Future[Design]:
+        return self._submit(self._creating(design))
+
+    def _creating(self, design: Design) -> Callable[[sa.Connection], Design]:
         now = _now()
         stored = design.model_copy(
             update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
         )
-        self._write(lambda conn: self._insert(conn, stored))
-        return stored
+
+        def op(conn: sa.Connection) -> Design:
+            self._insert(conn, stored)
+            return stored
+
+        return op
 
     def _insert(self, conn: sa.Connection, design: Design) -> None:
         count = conn.execute(_COUNT_DESIGNS).scalar_one()
@@ -209,10 +251,36 @@ class SqlDesignRepository:
     def update(self, design: Design, *, base_revision: int) -> Design:
         return self._write(lambda conn: self._save(conn, design, base_revision))
 
-    def _save(self, conn: sa.Connection, design: Design, base_revision: int) -> Design:
+    def update_with(self, design_id: str, change: Change, *, base_revision: int) -> Design:
+        return self._write(self._changing(design_id, change, base_revision))
+
+    def submit_update(
+        self, design_id: str, change: Change, *, base_revision: int
+    ) -> Future[Design]:
+        return self._submit(self._changing(design_id, change, base_revision))
+
+    def _changing(
+        self, design_id: str, change: Change, base_revision: int
+    ) -> Callable[[sa.Connection], Design]:
+        def op(conn: sa.Connection) -> Design:
+            row = conn.execute(_STORED, {"b_id": design_id}).one_or_none()
+            if row is None:
+                raise DesignNotFound(design_id)
+            changed = change(_load(row.document))
+            if changed.id != design_id:
+                raise ValueError(f"a change of design {design_id!r} gave design {changed.id!r}")
+            return self._save(conn, changed, base_revision, current=row)
+
+        return op
+
+    def _save(
+        self, conn: sa.Connection, design: Design, base_revision: int, current: sa.Row | None = None
+    ) -> Design:
         """Compare-and-set ``design`` as revision ``base_revision + 1`` (inside ``conn``'s
-        write transaction); keeps the stored ``created``."""
-        current = conn.execute(_CURRENT, {"b_id": design.id}).one_or_none()
+        write transaction); keeps the stored ``created``. ``current``: the design's row, if
+        already read in this transaction."""
+        if current is None:
+            current = conn.execute(_CURRENT, {"b_id": design.id}).one_or_none()
         if current is None:
             raise DesignNotFound(design.id)
         if current.revision != base_revision:

@@ -150,3 +150,62 @@ def test_delete_removes_the_history(sql_repo):
     with sql_repo.engine.connect() as conn:
         left = conn.exec_driver_sql("SELECT count(*) FROM design_revisions").scalar_one()
     assert left == 0
+
+
+def test_update_with_changes_the_design_as_stored(any_repo):
+    d = any_repo.create(_design("a"))
+    seen: list[Design] = []
+
+    def rename(current: Design) -> Design:
+        seen.append(current)
+        return current.model_copy(update={"name": current.name + "+b"})
+
+    d2 = any_repo.update_with(d.id, rename, base_revision=1)
+    assert seen == [d] and d2.name == "a+b" and d2.revision == 2
+    assert any_repo.get(d.id) == d2
+    with pytest.raises(RevisionConflict) as conflict:
+        any_repo.update_with(d.id, rename, base_revision=1)
+    assert conflict.value.current == 2
+    with pytest.raises(DesignNotFound):
+        any_repo.update_with("nope", rename, base_revision=1)
+
+    class Refused(Exception):
+        pass
+
+    def refuse(current: Design) -> Design:
+        raise Refused
+
+    with pytest.raises(Refused):
+        any_repo.update_with(d.id, refuse, base_revision=2)
+    assert any_repo.get(d.id) == d2  # nothing written
+    with pytest.raises(ValueError, match="gave design"):  # a change cannot retarget the save
+        any_repo.update_with(d.id, lambda c: c.model_copy(update={"id": "x"}), base_revision=2)
+    assert any_repo.revisions(d.id)[1] == 2
+
+
+def test_submitted_writes_resolve_as_the_calls_would(any_repo):
+    d = any_repo.submit_create(_design("a")).result(timeout=30)
+    assert any_repo.get(d.id) == d and d.revision == 1
+    change = lambda c: c.model_copy(update={"notes": "n"})  # noqa: E731
+    d2 = any_repo.submit_update(d.id, change, base_revision=1).result(timeout=30)
+    assert d2.revision == 2 and any_repo.get(d.id).notes == "n"
+    stale = any_repo.submit_update(d.id, change, base_revision=1)
+    with pytest.raises(RevisionConflict):
+        stale.result(timeout=30)
+
+
+def test_submitted_writes_without_a_writer_thread(tmp_path):
+    """Where writes do not go through the writer thread (PostgreSQL), ``submit_*`` run them
+    on the store's own threads: the caller still does not wait."""
+    from tests.core.storage.conftest import sqlite_url
+
+    repo = SqlDesignRepository.open(sqlite_url(tmp_path))
+    direct = SqlDesignRepository(repo.engine, group_commit=False)
+    try:
+        d = direct.submit_create(_design("a")).result(timeout=30)
+        change = lambda c: c.model_copy(update={"name": "b"})  # noqa: E731
+        assert direct.submit_update(d.id, change, base_revision=1).result(timeout=30).revision == 2
+        assert repo.get(d.id).name == "b"
+    finally:
+        direct.close()
+        repo.close()
