@@ -282,11 +282,35 @@ def cross_xml(sp: SphereParams, rig: CrossRig, *, gamma_v: float, ts: float = 1e
 
 
 def run_cross_mujoco(
-    sp: SphereParams, rig: CrossRig, speeds, t_end, *, gamma_v, ts=2e-4, kp=1e5, every=50
+    sp: SphereParams,
+    rig: CrossRig,
+    speeds,
+    t_end,
+    *,
+    gamma_v,
+    ts=2e-4,
+    kp=1e5,
+    every=50,
+    control=None,
+    period=None,
 ):
     """Point-mass legs made to follow θ̇_k = u_k − a_k·Ω (``speeds(t)`` → 4 values) by a PD
-    controller whose forces act between shell and mass (internal); (t, x, y) samples."""
+    controller whose forces act between shell and mass (internal); (t, x, y) samples.
+
+    With ``control(t, alpha) -> speeds`` (and ``speeds`` None) the speeds come from a sampled
+    controller instead, called every ``period`` s and held in between; ``alpha`` are the
+    motor angles its encoders read, from MuJoCo's state: each leg's tilt about its axis
+    (``atan2(ρ·e_k, −ρ_z)``) plus the shell's rotation about that axis (``∫ a_k·Ω dt``)."""
     _mj()
+    held: list[float] = []
+    if control is not None:
+        held[:] = [float(v) for v in control(0.0, np.zeros(rig.n))]
+        every_sample = max(int(round(period / ts)), 1)
+
+        def speeds(_t):
+            return held
+
+        psi = [0.0] * rig.n
     m = mujoco.MjModel.from_xml_string(cross_xml(sp, rig, gamma_v=gamma_v, ts=ts))
     d = mujoco.MjData(m)
     kd = 2 * math.sqrt(kp * float(rig.mass[0]))
@@ -311,8 +335,20 @@ def run_cross_mujoco(
         Ox = R[0] * w0 + R[1] * w1 + R[2] * w2
         Oy = R[3] * w0 + R[4] * w1 + R[5] * w2
         Oz = R[6] * w0 + R[7] * w1 + R[8] * w2
-        u = speeds(d.time + 0.5 * ts)
         P, V = qpos[7:19].tolist(), qvel[6:18].tolist()
+        if control is not None:
+            if i and i % every_sample == 0:
+                alpha = []
+                for k, (_, r, _ax, _ay, ex, ey) in enumerate(legs):
+                    lx, ly, lz = P[3 * k], P[3 * k + 1], P[3 * k + 2] - r
+                    px = R[0] * lx + R[1] * ly + R[2] * lz
+                    py = R[3] * lx + R[4] * ly + R[5] * lz
+                    pz = R[6] * lx + R[7] * ly + R[8] * lz
+                    alpha.append(math.atan2(px * ex + py * ey, -pz) + psi[k])
+                held[:] = [float(v) for v in control(i * ts, np.array(alpha))]
+            for k, (_, _, ax, ay, _, _) in enumerate(legs):
+                psi[k] += ts * (ax * Ox + ay * Oy)
+        u = speeds(d.time + 0.5 * ts)
         ctrl = []
         for k, (mk, r, ax, ay, ex, ey) in enumerate(legs):
             thd = u[k] - (ax * Ox + ay * Oy)
