@@ -56,6 +56,7 @@ __all__ = [
     "ControlTrace",
     "ControlledRun",
     "SaturationEvent",
+    "set_point_at",
     "simulate_controlled",
     "stiff_rate",
 ]
@@ -148,6 +149,11 @@ def stiff_rate(model: TrackedModel) -> float:
     )
     M = np.asarray(model.mass_matrix(0.0), dtype=float)
     return float(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(M, D)))))
+
+
+def set_point_at(spec: TorqueSpec, t: float) -> float:
+    """A set-point (number or motion function of ``time``) at one instant."""
+    return _scalar(spec)(t)
 
 
 def _scalar(spec: TorqueSpec) -> Callable[[float], float]:
