@@ -10,11 +10,9 @@ eq. 3.2 with the plant's own slips (the signal is the true value; a loop's
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal, get_args
-
-import numpy as np
 
 from app.core.tracked.params import TrackedParams
 
@@ -36,20 +34,20 @@ class Signal:
     name: str
     unit: str
     description: str
-    read: Callable[[np.ndarray, TrackedParams], float]
+    read: Callable[[Sequence[float], TrackedParams], float]
 
 
-def _speeds(y: np.ndarray, p: TrackedParams) -> tuple[float, float]:
+def _speeds(y: Sequence[float], p: TrackedParams) -> tuple[float, float]:
     """Track ground speeds ``v_i = r (1 − s_i) α̇_i`` (eq. 3.2)."""
     return p.r * (1 - p.s1) * y[6], p.r * (1 - p.s2) * y[7]
 
 
-def _V(y: np.ndarray, p: TrackedParams) -> float:
+def _V(y: Sequence[float], p: TrackedParams) -> float:
     v1, v2 = _speeds(y, p)
     return 0.5 * (v1 + v2)
 
 
-def _beta_dot(y: np.ndarray, p: TrackedParams) -> float:
+def _beta_dot(y: Sequence[float], p: TrackedParams) -> float:
     v1, v2 = _speeds(y, p)
     return (v2 - v1) / p.H
 
@@ -88,6 +86,6 @@ TRACKED_SIGNALS: dict[str, Signal] = {
 assert tuple(TRACKED_SIGNALS) == get_args(TrackedSignal)
 
 
-def tracked_signal(name: str, y: np.ndarray, params: TrackedParams) -> float:
+def tracked_signal(name: str, y: Sequence[float], params: TrackedParams) -> float:
     """The value of signal ``name`` in the tracked state ``y``."""
     return float(TRACKED_SIGNALS[name].read(y, params))

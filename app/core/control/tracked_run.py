@@ -37,7 +37,8 @@ from app.core.control.tracked import (
     derive_gains,
 )
 from app.core.tracked.dynamics import TrackedModel
-from app.core.tracked.kinematics import body_velocities, heading_vectors
+from app.core.tracked.forward_rhs import state_rates
+from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.simulate import (
     MAX_SAMPLES,
     MAX_TRACK_SPEED,
@@ -167,39 +168,26 @@ def _scalar(spec: TorqueSpec) -> Callable[[float], float]:
     return lambda t: value
 
 
-def _rhs(model: TrackedModel) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-    p = model.params
-    rho1, rho2 = p.r * (1 - p.s1), p.r * (1 - p.s2)
-    gamma, form, H = p.gamma, model.slope_form, p.H
-
-    def f(y: np.ndarray, M: np.ndarray) -> np.ndarray:
-        acc = model.accelerations(y[6:8], y[3], M)
-        V = 0.5 * (rho1 * y[6] + rho2 * y[7])
-        d, _, _ = heading_vectors(y[3], gamma, form)
-        return np.array(
-            [
-                V * float(d[0]),
-                V * float(d[1]),
-                V * float(d[2]),
-                (rho2 * y[7] - rho1 * y[6]) / H,
-                y[6],
-                y[7],
-                float(acc[0]),
-                float(acc[1]),
-                V * math.cos(y[3]),
-            ]
-        )
-
-    return f
+def _rhs(model: TrackedModel) -> tuple[Callable[[float, list[float]], list[float]], list[float]]:
+    """The forward run's right-hand side (:func:`~app.core.tracked.forward_rhs.state_rates`,
+    the same equations as the open-loop run) under the held torques, and the two-element
+    list that holds them."""
+    held = [0.0, 0.0]
+    return state_rates(model, lambda t, y: (held[0], held[1])), held
 
 
-def _rk4(f, y: np.ndarray, M: np.ndarray, h: float, n: int) -> np.ndarray:
+def _rk4(f, y: list[float], h: float, n: int) -> list[float]:
+    """``n`` classical Runge-Kutta steps of ``h`` on floats (the torques are held)."""
+    half, sixth = 0.5 * h, h / 6.0
     for _ in range(n):
-        k1 = f(y, M)
-        k2 = f(y + 0.5 * h * k1, M)
-        k3 = f(y + 0.5 * h * k2, M)
-        k4 = f(y + h * k3, M)
-        y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        k1 = f(0.0, y)
+        k2 = f(0.0, [a + half * b for a, b in zip(y, k1, strict=True)])
+        k3 = f(0.0, [a + half * b for a, b in zip(y, k2, strict=True)])
+        k4 = f(0.0, [a + h * b for a, b in zip(y, k3, strict=True)])
+        y = [
+            a + sixth * (b1 + 2.0 * (b2 + b3) + b4)
+            for a, b1, b2, b3, b4 in zip(y, k1, k2, k3, k4, strict=True)
+        ]
     return y
 
 
@@ -520,10 +508,10 @@ def _run(
     names = list(cmd.loops)
     command_tick = masks[-1]
     initial = initial or InitialState()
-    y = np.array([*(getattr(initial, k) for k in InitialState.model_fields), 0.0], dtype=float)
+    y = [*(float(getattr(initial, k)) for k in InitialState.model_fields), 0.0]
     p0 = plant.params
     rho = np.array([p0.r * (1 - p0.s1), p0.r * (1 - p0.s2)])
-    f, params = _rhs(plant), p0
+    (f, held), params = _rhs(plant), p0
     rate = max(stiff_rate(plant), stiff_rate(after) if after is not None else 0.0)
     h_max = MAX_STEP if rate == 0 else min(MAX_STEP, 2.5 / rate)
     deadline = None if timeout_s is None else _time.monotonic() + timeout_s
@@ -540,7 +528,7 @@ def _run(
     for k in range(allt.size):
         t = float(allt[k])
         if after is not None and params is p0 and t >= step_time - _TIME_TOL:
-            f, params = _rhs(after), after.params
+            (f, held), params = _rhs(after), after.params
         due = {name: bool(masks[i][k]) for i, name in enumerate(names)}
         cmd.sample(t, y, params, due, bool(command_tick[k]))
         if command_tick[k]:
@@ -554,7 +542,8 @@ def _run(
             break
         h = float(allt[k + 1]) - t
         n = max(1, math.ceil(h / h_max - 1e-9))
-        y = _rk4(f, y, cmd.M, h / n, n)
+        held[0], held[1] = float(cmd.M[0]), float(cmd.M[1])
+        y = _rk4(f, y, h / n, n)
         _check(y, rho, float(allt[k + 1]), max_track_speed)
         if deadline is not None and k % 256 == 0 and _time.monotonic() > deadline:
             raise SimulationTimeout(
@@ -564,8 +553,8 @@ def _run(
     return _Run(result, cmd, refs, meas, asked, allt[ticks], cmd_M, cmd_asked)
 
 
-def _check(y: np.ndarray, rho: np.ndarray, t: float, bound: float) -> None:
-    if not np.all(np.isfinite(y)):
+def _check(y: list[float], rho: np.ndarray, t: float, bound: float) -> None:
+    if not all(math.isfinite(v) for v in y):
         raise SimulationDiverged(f"at t = {t:.6g} s the state became non-finite")
     v1, v2 = rho[0] * y[6], rho[1] * y[7]
     if max(abs(v1), abs(v2)) > bound:
