@@ -45,7 +45,8 @@ from app.core.control.pid import (
     pid_step,
     sensor_rng,
 )
-from app.core.rolling.design import RollingDesign
+from app.core.errors import FieldError
+from app.core.rolling.design import RollingDesign, RunSetup
 from app.core.rolling.dynamics import G_STD
 from app.core.rolling.mass import mass_properties
 from app.core.rolling.sampled import simulate_cross_sampled
@@ -62,6 +63,7 @@ __all__ = [
     "PairModel",
     "SqrLoop",
     "auto_gains",
+    "controlled_trajectory",
     "run_controlled",
 ]
 
@@ -414,7 +416,7 @@ def _run(design, ctrl, ref, *, feedback, t_end, dt, T_c, gamma_v, timeout_s):
         gamma_v=gamma_v,
         timeout_s=timeout_s,
     )
-    summary = {"R1": design.shell.R1, "closed_loop": feedback, "period": ctrl.period}
+    summary = {"R1": design.shell.R1, "period": ctrl.period}
     traj = _trajectory("controlled", run, list(ref.warnings), summary, t0)
     return loop, traj
 
@@ -428,11 +430,21 @@ def run_controlled(
     T_c: float = 0.0,
     gamma_v: float = 0.01,
     compare: bool = True,
+    max_samples: int | None = None,
     timeout_s: float | None = None,
 ) -> ControlledRun:
     """Run the closed loop on the 3-D plant and, with ``compare``, the open-loop runs of
-    :class:`ControlledRun` on the same path; measures for each."""
+    :class:`ControlledRun` on the same path; measures for each.  ``max_samples`` bounds
+    both the output samples (``t_end/dt``) and the controller's (``t_end/period``)."""
     t0 = _time.perf_counter()
+    if max_samples is not None:
+        if int(round(t_end / dt)) + 1 > max_samples:
+            raise FieldError(("dt",), f"t_end/dt gives more than {max_samples} samples")
+        if int(math.ceil(t_end / ctrl.period)) > max_samples:
+            raise FieldError(
+                ("controller", "period"),
+                f"period: t_end/period gives more than {max_samples} controller samples",
+            )
     ref = reference(ctrl, design.shell.R1, t_end + ctrl.period)
     deadline = None if timeout_s is None else _time.monotonic() + timeout_s
 
@@ -441,7 +453,6 @@ def run_controlled(
 
     common = dict(t_end=t_end, dt=dt, T_c=T_c, gamma_v=gamma_v)
     loop, traj = _run(design, ctrl, ref, feedback=True, timeout_s=left(), **common)
-    traj.summary.update(gains=loop.gains.as_dict())
     out = ControlledRun(
         trajectory=traj,
         series=loop.series,
@@ -459,3 +470,46 @@ def run_controlled(
             out.open_loop_lambda = path_metrics(ref, cp.t, cp.x, cp.y)
     out.compute_s = _time.perf_counter() - t0
     return out
+
+
+#: The measures a controlled run's summary carries, closed loop and (``open_loop_…``) open.
+SUMMARY_MEASURES = ("path_error_max", "path_error_rms", "corner_overshoot", "time_to_complete")
+
+
+def controlled_trajectory(
+    design: RollingDesign,
+    run: RunSetup,
+    *,
+    max_samples: int | None = None,
+    timeout_s: float | None = None,
+) -> Trajectory:
+    """A run set-up with a controller (``run.controller``; its ``t_end``, ``dt``, ``T_c``,
+    ``gamma_v``): the closed-loop run as a :class:`Trajectory` of kind ``controlled``
+    whose ``control`` is the :class:`ControlledRun` record and whose summary carries the
+    path measures of both loops.  The run's ``kind`` and motor functions are not used:
+    the controller sets the four motors."""
+    if run.controller is None:
+        raise FieldError(("controller",), "controller: this run has none")
+    if design.family != "sqr":
+        raise FieldError(
+            ("controller",), "controller: path following is for the spherical robot (sqr)"
+        )
+    res = run_controlled(
+        design,
+        run.controller,
+        t_end=run.t_end,
+        dt=run.dt,
+        T_c=run.T_c,
+        gamma_v=run.gamma_v,
+        max_samples=max_samples,
+        timeout_s=timeout_s,
+    )
+    traj = res.trajectory
+    traj.control = res.as_dict()
+    for name in SUMMARY_MEASURES:
+        traj.summary[name] = getattr(res.metrics, name)
+        if res.open_loop is not None:
+            traj.summary[f"open_loop_{name}"] = getattr(res.open_loop, name)
+    traj.summary["corners"] = list(res.reference.corners)
+    traj.compute_s = res.compute_s
+    return traj

@@ -140,6 +140,9 @@ class Trajectory:
     warnings: list[str] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
     compute_s: float = 0.0
+    #: A closed-loop run's controller record (``app.core.control.sqr.ControlledRun``:
+    #: set-point and measured series, gains, path measures); None for an open-loop run.
+    control: dict[str, Any] | None = None
 
     def is_finite(self) -> bool:
         """All arrays finite (a diverged run is not)."""
@@ -180,6 +183,7 @@ class Trajectory:
             "warnings": list(self.warnings),
             "summary": clean(self.summary),
             "compute_s": self.compute_s,
+            "control": None if self.control is None else clean(self.control),
         }
 
 
