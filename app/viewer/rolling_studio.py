@@ -33,6 +33,7 @@ from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
+from app.viewer.rolling_control_panel import ControlPanel
 from app.viewer.rolling_design_panel import DesignPanel
 from app.viewer.rolling_gui import RUN_LABELS, RollingGui
 from app.viewer.rolling_runs_panel import RunsPanel
@@ -92,6 +93,7 @@ class RollingStudio(StudioBase):
         self.setup_panel = SetupPanel(self)
         self.runs = RunsPanel(self, self.setup_panel, CAMERA_OFFSET)
         self.worker = self.runs.worker
+        self.control_panel = ControlPanel(self)
 
     @property
     def jobs(self) -> int:
@@ -135,6 +137,7 @@ class RollingStudio(StudioBase):
         leg_names = [leg.name for leg in d.legs] if d.legs is not None else []
         self.gui = RollingGui(self.client.gui)
         self.gui.build(self.design.name, d.family, self.design_panel.presets, leg_names)
+        self.control_panel.build(self.gui.tabs)
         if s.closed.is_set():
             return
         self.geometry = rr.geometry(d)
@@ -150,6 +153,7 @@ class RollingStudio(StudioBase):
         self.design_panel.wire(guard)
         self.setup_panel.wire(guard)
         self.runs.wire(guard)
+        self.control_panel.wire(guard)
         for kind, panel in (("run", g.run_playback), ("walk", g.walk_playback)):
             self._wire_playback(
                 panel,
@@ -169,6 +173,7 @@ class RollingStudio(StudioBase):
         self.design_panel.show_preset()
         self.gui.set_design_message("")
         self.setup_panel.show()
+        self.control_panel.show()
         self.runs.leave_results()
         self._show_design(self.rolling)
         self._show_timing(Timing(0.0, 0.0, self.analysis.elapsed_s, self._redraw_s), None)

@@ -1,0 +1,333 @@
+"""The rolling studio's *Control* tab: the SQR's closed-loop path follower and its plots.
+
+The tab edits the run set-up's controller (``RunSetup.controller``, stored with the design:
+on/off, path, radius, rate, sample period, motor limit), runs the closed loop and its
+open-loop comparison on its own worker thread (:func:`app.core.control.sqr.run_controlled`,
+outside the session lock) and shows set-point against measured — the encoders' estimate —
+for x, y, heading and speed, the path error of both loops, the motor commands against the
+motors' limits, and the measures (path error, corner overshoot, time to complete).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import viser
+
+from app.core.control.sqr import ControlledRun, run_controlled
+from app.core.control.sqr_setup import SqrController
+from app.core.errors import FieldError
+from app.core.rolling.design import RollingDesign
+from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
+from app.viewer.callbacks import named
+from app.viewer.markdown import md_escape
+from app.viewer.plots import PlotSeries, decimate, fill_plots
+from app.viewer.rolling_host import RollingHost
+from app.viewer.run_worker import RunWorker
+
+#: Path dropdown labels → the set-up's ``path``.
+PATH_LABELS = {"Square (the paper's schedule)": "schedule", "Circle": "circle"}
+_FIELDS = SqrController.model_fields
+#: Extra time after a schedule's end, and one lap plus this fraction for a circle.
+SETTLE_S = 4.0
+CIRCLE_MARGIN = 0.1
+
+
+def default_duration(ctrl: SqrController, R1: float) -> float:
+    """Run long enough to finish the path: the paper's square 80 s, a circle one lap + 10 %."""
+    if ctrl.path == "circle":
+        lap = 2 * math.pi * ctrl.radius / (R1 * ctrl.circle_rate)
+        return min(round(lap * (1 + CIRCLE_MARGIN), 1), 600.0)
+    return 80.0
+
+
+def _bounds(name: str) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for m in _FIELDS[name].metadata:
+        for key in ("ge", "gt"):
+            if getattr(m, key, None) is not None:
+                out["min"] = float(getattr(m, key))
+        for key in ("le", "lt"):
+            if getattr(m, key, None) is not None:
+                out["max"] = float(getattr(m, key))
+    return out
+
+
+class ControlPanel:
+    """The *Control* tab of one session."""
+
+    def __init__(self, host: RollingHost) -> None:
+        self.host = host
+        self.result: ControlledRun | None = None
+        self.plots: dict[str, viser.GuiUplotHandle] = {}
+        session = host.session
+        self.worker = RunWorker(
+            session,
+            name=f"studio-control-{session.client_id}",
+            kinds=("control",),
+            read=lambda _kind, request: (request, host.rolling.model_copy(deep=True)),
+            work=self._do_job,
+            on_busy=self._set_busy,
+        )
+
+    # -- construction ----------------------------------------------------------------------
+
+    def build(self, tabs: Any) -> None:
+        gui = self.host.gui.gui
+        self.tab = tabs.add_tab("Control", icon=viser.Icon.STEERING_WHEEL)
+        with self.tab:
+            gui.add_markdown(
+                "Closed-loop path following on the four motor encoders (SQR). The run sets "
+                "the motor speeds every sample period from the estimated position; the "
+                "comparison runs the same path open loop (the paper's motor functions)."
+            )
+            self.enabled = gui.add_checkbox(
+                "Closed loop",
+                False,
+                hint="Store a controller with the design's run set-up (off: open loop).",
+            )
+            self.path = gui.add_dropdown(
+                "Path", tuple(PATH_LABELS), hint=_FIELDS["path"].description
+            )
+            d = SqrController()
+            self.radius = gui.add_number(
+                "Radius [m]",
+                d.radius,
+                step=0.05,
+                hint=_FIELDS["radius"].description,
+                **_bounds("radius"),
+            )
+            self.circle_rate = gui.add_number(
+                "Rolling rate [rad/s]",
+                d.circle_rate,
+                step=0.1,
+                hint=_FIELDS["circle_rate"].description,
+                **_bounds("circle_rate"),
+            )
+            self.period = gui.add_number(
+                "Sample period [ms]",
+                d.period * 1e3,
+                step=1.0,
+                hint=_FIELDS["period"].description,
+                min=_bounds("period")["min"] * 1e3,
+                max=_bounds("period")["max"] * 1e3,
+            )
+            self.motor_limit = gui.add_number(
+                "Motor limit [rad/s]",
+                d.motor_limit,
+                step=0.5,
+                hint=_FIELDS["motor_limit"].description,
+                **_bounds("motor_limit"),
+            )
+            self.duration = gui.add_number(
+                "Duration [s]",
+                80.0,
+                step=1.0,
+                min=1.0,
+                max=600.0,
+                hint="How long the closed and open loops run (not stored): the square "
+                "takes 80 s, a circle one lap and a tenth.",
+            )
+            self.run = gui.add_button("Run closed loop", icon=viser.Icon.PLAYER_PLAY)
+            self.message = gui.add_markdown("")
+            self.measures = gui.add_markdown("")
+            self.results = gui.add_folder("Set-point vs measured")
+            self.results.visible = False
+
+    def wire(self, guard: Callable[[Any], Any]) -> None:
+        for widget in (
+            self.enabled,
+            self.path,
+            self.radius,
+            self.circle_rate,
+            self.period,
+            self.motor_limit,
+        ):
+            widget.on_update(guard(named("editing the controller", self._on_edit)))
+        self.run.on_click(guard(named("running the closed loop", lambda _e: self.request())))
+
+    # -- the set-up ------------------------------------------------------------------------
+
+    def _controller(self) -> SqrController:
+        return SqrController(
+            path=PATH_LABELS[self.path.value],
+            radius=float(self.radius.value),
+            circle_rate=float(self.circle_rate.value),
+            period=float(self.period.value) / 1e3,
+            motor_limit=float(self.motor_limit.value),
+        )
+
+    def show(self) -> None:
+        """Show the stored controller (connect, reload)."""
+        rolling = self.host.rolling
+        ctrl = rolling.setup.run.controller
+        self.enabled.value = ctrl is not None
+        c = ctrl or SqrController()
+        self.path.value = next(k for k, v in PATH_LABELS.items() if v == c.path)
+        self.radius.value = c.radius
+        self.circle_rate.value = c.circle_rate
+        self.period.value = c.period * 1e3
+        self.motor_limit.value = c.motor_limit
+        self.duration.value = default_duration(c, rolling.shell.R1)
+        sqr = rolling.family == "sqr"
+        self.run.disabled = not sqr
+        if not sqr:
+            self.message.content = "Path following is for the spherical robot (SQR)."
+
+    def _on_edit(self, _event: Any) -> None:
+        stored = self.host.rolling.setup.run.controller
+        try:
+            ctrl = self._controller()
+        except ValueError as exc:
+            self.message.content = "⚠ " + md_escape(str(exc))
+            self.show()
+            return
+        base = stored.model_dump() if stored is not None else {}
+        base.update(
+            ctrl.model_dump(include={"path", "radius", "circle_rate", "period", "motor_limit"})
+        )
+        value = base if self.enabled.value else None
+        if self.host.edit_setup("run", "controller", {"controller": value}, self.show):
+            self.message.content = ""
+            self.duration.value = default_duration(ctrl, self.host.rolling.shell.R1)
+
+    # -- runs ------------------------------------------------------------------------------
+
+    def request(self) -> None:
+        ctrl = self.host.rolling.setup.run.controller or self._controller()
+        self.worker.submit("control", (ctrl, float(self.duration.value)))
+        self.message.content = "Running the closed and the open loop…"
+
+    def _do_job(self, _kind: str, job: tuple[tuple[SqrController, float], RollingDesign]) -> None:
+        session = self.host.session
+        (ctrl, t_end), design = job
+        run = design.setup.run
+        try:
+            out = run_controlled(
+                design if design.state == "closed" else design.closed(),
+                ctrl,
+                t_end=t_end,
+                dt=max(run.dt, 0.02),
+                T_c=run.T_c,
+                gamma_v=run.gamma_v,
+                max_samples=session.settings.max_samples,
+                timeout_s=session.settings.simulation_timeout_s,
+            )
+        except (FieldError, SimulationTimeout, SimulationFailed) as exc:
+            session.call(self._show_error, str(exc))
+            return
+        except Exception as exc:
+            session.report_error("the closed-loop run failed", exc)
+            session.call(self._show_error, f"the closed-loop run failed: {exc}")
+            return
+        session.call(self._show, out)
+
+    def _set_busy(self, busy: bool) -> None:
+        self.run.disabled = busy or self.host.rolling.family != "sqr"
+
+    def _show_error(self, message: str) -> None:
+        self.message.content = "⚠ " + md_escape(message)
+
+    def _show(self, r: ControlledRun) -> None:
+        self.result = r
+        sat = float(np.mean(r.series.saturated)) if r.series.saturated else 0.0
+        self.message.content = (
+            f"<small>{len(r.series.t)} controller samples in {r.compute_s:.1f} s; commands "
+            f"at the motor limit in {sat:.1%} of them.</small>"
+        )
+        self.measures.content = measures_table(r)
+        self.results.visible = True
+        fill_plots(self.host.gui.gui, self.plots, self.results, plot_series(r))
+
+
+def _fmt(v: float | None, scale: float = 1.0, unit: str = "") -> str:
+    return "—" if v is None else f"{v * scale:.1f}{unit}"
+
+
+def measures_table(r: ControlledRun) -> str:
+    """The closed and open loops' measures as a markdown table (mm and s)."""
+    cols = [("closed loop", r.metrics), ("open loop", r.open_loop)]
+    if r.open_loop_lambda is not None:
+        cols.append(("open loop, λ = atan(R1/R)", r.open_loop_lambda))
+    cols = [(n, m) for n, m in cols if m is not None]
+    head = "| | " + " | ".join(n for n, _ in cols) + " |\n|---|" + "---|" * len(cols) + "\n"
+    rows = [
+        ("Path error, max [mm]", lambda m: _fmt(m.path_error_max, 1e3)),
+        ("Path error, RMS [mm]", lambda m: _fmt(m.path_error_rms, 1e3)),
+        ("Corner overshoot [mm]", lambda m: _fmt(m.corner_overshoot, 1e3)),
+        ("Time to complete [s]", lambda m: _fmt(m.time_to_complete)),
+        ("End error [mm]", lambda m: _fmt(m.end_error, 1e3)),
+    ]
+    body = "".join(f"| {name} | " + " | ".join(f(m) for _, m in cols) + " |\n" for name, f in rows)
+    g = r.gains
+    gains = (
+        f"<small>Gains{' (derived from the design)' if g.derived else ''}: "
+        f"kp = {g.position.kp:.4g} (rad/s)/m, ki = {g.position.ki:.4g} (rad/s)/(m·s), "
+        f"swing {g.swing:.4g} rad/s/rad, rate {g.rate:.4g}; period "
+        f"{g.position.period * 1e3:g} ms, limit ±{g.position.u_max:g} rad/s.</small>"
+    )
+    return head + body + "\n" + gains
+
+
+def plot_series(r: ControlledRun) -> PlotSeries:
+    """Set-point vs measured (the encoders' estimate) and the plant's true value."""
+    s = r.series.as_dict()
+    t = np.asarray(s["t"])
+    idx = decimate(t.size)
+    tr = r.trajectory
+    t_s = t[idx]
+
+    def true(a: np.ndarray) -> np.ndarray:
+        return np.interp(t_s, tr.t, a)
+
+    def a(name: str, scale: float = 1.0) -> np.ndarray:
+        return np.asarray(s[name], dtype=float)[idx] * scale
+
+    cmd = np.asarray(s["commands"], dtype=float)[:, idx]
+    lim = r.gains.position.u_max
+    err = r.reference.distance(tr.x, tr.y)
+    series: PlotSeries = {
+        "x": (
+            "x [m]",
+            (t_s, a("x_set"), a("x"), true(tr.x)),
+            ("set-point", "measured", "true"),
+            ("#888", "#1f77b4", "#2ca02c"),
+        ),
+        "y": (
+            "y [m]",
+            (t_s, a("y_set"), a("y"), true(tr.y)),
+            ("set-point", "measured", "true"),
+            ("#888", "#1f77b4", "#2ca02c"),
+        ),
+        "heading": (
+            "Heading [°]",
+            (t_s, a("heading_set", 180 / math.pi), a("heading", 180 / math.pi)),
+            ("set-point", "measured"),
+            ("#888", "#1f77b4"),
+        ),
+        "speed": (
+            "Speed [mm/s]",
+            (t_s, a("speed_set", 1e3), a("speed", 1e3)),
+            ("set-point", "measured"),
+            ("#888", "#1f77b4"),
+        ),
+        "commands": (
+            "Motor commands [rad/s]",
+            (t_s, cmd[0], cmd[1], np.full(t_s.size, lim), np.full(t_s.size, -lim)),
+            ("motors 1/3", "motors 2/4", "+limit", "−limit"),
+            ("#1f77b4", "#ff7f0e", "#d62728", "#d62728"),
+        ),
+    }
+    if r.open_trajectory is not None:
+        ol = r.open_trajectory
+        ti = decimate(tr.t.size)
+        series["error"] = (
+            "Distance from the path [mm]",
+            (tr.t[ti], err[ti] * 1e3, r.reference.distance(ol.x, ol.y)[ti] * 1e3),
+            ("closed loop", "open loop"),
+            ("#1f77b4", "#d62728"),
+        )
+    return series
