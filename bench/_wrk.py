@@ -37,13 +37,15 @@ class Load:
     p50_ms: float
     p99_ms: float
     errors: int  # non-2xx/3xx responses and socket errors
+    load: str = ""  # the machine's load average when the run ended
 
     def line(self, anchor: Load | None = None) -> str:
         ratio = f"{self.rps / anchor.rps:5.2f} x {anchor.label}" if anchor else ""
         errors = f"  errors {self.errors}" if self.errors else ""
+        load = f"  ({self.load})" if self.load else ""
         return (
             f"  {self.label:<34} {self.rps:8.0f} req/s  p50 {self.p50_ms:7.2f} ms  "
-            f"p99 {self.p99_ms:8.2f} ms  {ratio}{errors}"
+            f"p99 {self.p99_ms:8.2f} ms  {ratio}{errors}{load}"
         )
 
 
@@ -132,8 +134,10 @@ def run(
     body: object | None = None,
     seconds: float = 10,
     connections: int = CONNECTIONS,
+    lua: str | None = None,
 ) -> Load:
-    """wrk at ``connections`` for ``seconds`` against one URL (a JSON body if given)."""
+    """wrk at ``connections`` for ``seconds`` against one URL (a JSON body if given; ``lua``:
+    a wrk script of its own instead, e.g. one that makes each request from the last answer)."""
     script = None
     args = [wrk_path(), "-t1", f"-c{connections}", f"-d{seconds:g}s", "--timeout", "10s"]
     args += ["--latency", "-s"]
@@ -143,13 +147,22 @@ def run(
         if body is not None:
             f.write(f"wrk.body = {json.dumps(json.dumps(body))}\n")
             f.write('wrk.headers["Content-Type"] = "application/json"\n')
+        if lua is not None:
+            f.write(lua)
     try:
         out = subprocess.run(
             [*args, script, url], capture_output=True, text=True, timeout=seconds + 30, check=True
         ).stdout
     finally:
         os.unlink(script)
-    return Load(label, _rps(out), _percentile(out, "50%"), _percentile(out, "99%"), _errors(out))
+    return Load(
+        label,
+        _rps(out),
+        _percentile(out, "50%"),
+        _percentile(out, "99%"),
+        _errors(out),
+        load_average(),
+    )
 
 
 def _rps(out: str) -> float:
@@ -168,6 +181,14 @@ def _errors(out: str) -> int:
     if m := re.search(r"Socket errors: connect (\d+), read (\d+), write (\d+), timeout (\d+)", out):
         errors += sum(int(x) for x in m.groups())
     return errors
+
+
+def load_average() -> str:
+    """The 1, 5 and 15 minute load averages (what else the machine was doing)."""
+    try:
+        return "load average " + ", ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "load average ?"
 
 
 def machine() -> str:
