@@ -3,7 +3,8 @@
 Lifecycle (driven by FastAPI's lifespan): ``start()`` binds viser to 127.0.0.1 on
 ``settings.viser_port`` (0 = any free port; browsers reach it only through the relay in
 ``app.api.routes.viewer``), ``port`` is the port actually bound, ``stop()`` closes every
-session and the server.
+session and the server. The port refuses any connection without this viewer's secret
+(:mod:`app.viewer.internal_port`); ``upstream_headers()`` carry it, for the relay.
 
 Each connected browser gets a :class:`~app.viewer.session.StudioSession` built from the
 design named by its websocket path (see ``app.viewer.routing``). Connect and disconnect
@@ -21,6 +22,7 @@ import viser
 
 from app.core.config import Settings
 from app.core.designs import DesignRepository
+from app.viewer.internal_port import InternalPort
 from app.viewer.routing import design_id_from_path, request_path_of
 from app.viewer.session import StudioSession
 
@@ -34,14 +36,14 @@ class StudioViewer:
         self._server: viser.ViserServer | None = None
         self._sessions: dict[int, StudioSession] = {}
         self._lock = threading.Lock()
+        self._internal_port = InternalPort()
 
     # -- lifecycle -----------------------------------------------------------------------
 
     def start(self) -> None:
         if self._server is not None:
             return
-        server = viser.ViserServer(
-            host="127.0.0.1",
+        server = self._internal_port.start_viser(
             port=self.settings.viser_port,
             label="Locomotion Studio",
             verbose=False,
@@ -70,6 +72,10 @@ class StudioViewer:
         if self._server is None:
             raise RuntimeError("the viewer is not running")
         return self._server.get_port()
+
+    def upstream_headers(self) -> dict[str, str]:
+        """The headers a connection to ``port`` needs (the relay's, and the tests')."""
+        return self._internal_port.headers()
 
     @property
     def server(self) -> viser.ViserServer:

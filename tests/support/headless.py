@@ -1,8 +1,9 @@
 """A headless viser client: drives a studio session without a browser; used by the viewer tests
 and the benchmarks.
 
-:class:`HeadlessClient` connects to the viser port (or the studio's relay) as viser's bundled
-browser client does and speaks its wire protocol (viser 1.1.1):
+:class:`HeadlessClient` connects to the viser port (with the viewer's secret headers, as the
+relay does) or to the studio's relay, as viser's bundled browser client does, and speaks its
+wire protocol (viser 1.1.1):
 
 - to the server: plain msgpack of a message's ``as_serializable_dict()``. The first message is
   a ``ViewerCameraMessage``: it is what makes viser announce the client (``on_client_connect``),
@@ -90,9 +91,21 @@ class HeadlessClient:
     gone; with ``record=True``, ``events`` lists every message received (:data:`Received`).
     """
 
-    def __init__(self, url: str, *, record: bool = False, open_timeout: float = 10.0) -> None:
+    def __init__(
+        self,
+        url: str,
+        *,
+        record: bool = False,
+        open_timeout: float = 10.0,
+        headers: dict[str, str] | None = None,
+    ) -> None:
         self.ws: ClientConnection = connect(
-            url, subprotocols=[PROTOCOL], max_size=None, compression=None, open_timeout=open_timeout
+            url,
+            subprotocols=[PROTOCOL],
+            max_size=None,
+            compression=None,
+            open_timeout=open_timeout,
+            additional_headers=headers,
         )
         self.received = 0
         self.closed = threading.Event()
@@ -159,7 +172,9 @@ def open_session(
     :func:`app.viewer.routing.upstream_path` of a design) and return it with the session it
     opened, once that session is built (its scene and GUI exist)."""
     before = set(viewer.sessions())
-    client = HeadlessClient(f"ws://127.0.0.1:{viewer.port}{path}", record=record)
+    client = HeadlessClient(
+        f"ws://127.0.0.1:{viewer.port}{path}", record=record, headers=viewer.upstream_headers()
+    )
     try:
         new = wait_for(
             lambda: set(viewer.sessions()) - before, timeout=timeout, what="the session to open"

@@ -11,7 +11,8 @@
 * Bounds: a browser's frame over :data:`~app.api.limits.MAX_VIEWER_FRAME_BYTES` closes the
   socket (1009; the server refuses it while reading, the relay checks again), and at most
   ``Settings.max_viewer_connections`` relays are open at once (1013 beyond). The Origin of
-  the socket is checked by :mod:`app.api.security`.
+  the socket is checked by :mod:`app.api.security`. The upstream connection carries the
+  viewer's secret (:mod:`app.viewer.internal_port`): viser's port answers nobody else.
 * ``GET /studio/{design_id}`` - the studio page: a header with the design's name and a link
   home, and the viewer (an iframe on ``/viewer/{design_id}/``) filling the rest.
 """
@@ -178,6 +179,7 @@ async def _connect_and_relay(websocket: WebSocket, viewer: Any, path: str) -> No
     try:
         upstream = await websockets.connect(
             uri,
+            additional_headers=viewer.upstream_headers(),  # viser's port refuses any other
             subprotocols=protocols or None,
             max_size=None,
             compression=None,
