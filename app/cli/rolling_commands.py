@@ -2,14 +2,16 @@
 
 ``python -m app sqr DESIGN`` prints the analysis of POST /api/rolling/sqr/analyze (``--format
 csv``: ``quantity,value`` rows);
-``--run constant|square|circle`` runs a trajectory instead (the arrays of
+``--run constant|square|circle|functions`` runs the design's run set-up instead (the arrays of
 POST /api/rolling/sqr/simulate; ``--format csv`` writes one row per sample).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import typing
+
+from pydantic import ValidationError
 
 from app.cli.files import (
     DESIGN,
@@ -17,84 +19,101 @@ from app.cli.files import (
     OUTPUT,
     PROGRESS,
     read_design,
+    validation_message,
     warn,
     write_result,
 )
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command, field_arg
 from app.core.errors import error_message
-from app.core.rolling.design import AnalysisSetup
+from app.core.rolling.design import AnalysisSetup, RunKind
+from app.core.rolling.runs import RollingRun
+from app.core.rolling.trajectories import SPEED_LEVELS
+
+
+def _speed_arg():
+    """``--speed``: the constant run's motor speed, a number (rad/s, the field's bounds) or a
+    level word (low, medium, fast)."""
+    flag = field_arg(RollingRun, "omega", "--speed", dest="speed", default=None)
+    number = flag.options["type"]
+
+    def speed(text: str) -> float:
+        return SPEED_LEVELS[text] if text in SPEED_LEVELS else number(text)
+
+    speed.__name__ = "speed"
+    flag.options.update(type=speed, metavar="RAD_S|" + "|".join(SPEED_LEVELS))
+    return flag
+
+
+#: ``--run``'s flags: the run set-up's fields (flag dest → field); omitted: the design's.
+_RUN_FLAGS = {"speed": "omega", "lam": "lam", "drive": "drive", "t_end": "t_end", "dt": "dt"}
 
 
 @command(
     "sqr",
-    "rolling quadruped: mass properties, φ̈ and slope limit, or a constant/square/circle run",
+    "rolling quadruped: mass properties, φ̈ and slope limit, or a run of its run set-up",
     DESIGN,
     OUTPUT,
     FORMAT,
     arg("--model", choices=("rigorous", "paper"), default="rigorous", help="rolling model"),
-    *(field_arg(AnalysisSetup, name) for name in ("gamma", "T_c", "gamma_v", "omega")),
+    *(
+        field_arg(AnalysisSetup, name, default=None)
+        for name in ("gamma", "T_c", "gamma_v", "omega")
+    ),
     arg(
         "--run",
-        dest="trajectory",
-        choices=("constant", "square", "circle"),
-        help="run a trajectory instead of analyze",
+        dest="kind",
+        choices=typing.get_args(RunKind),
+        help="run instead of analyze (the design's run set-up, this kind)",
     ),
-    arg("--speed", default="medium", help="constant run: motor speed (rad/s) or low|medium|fast"),
+    _speed_arg(),
+    *(field_arg(RollingRun, name, default=None) for name in ("lam", "drive", "t_end", "dt")),
     arg(
-        "--lam",
-        type=float,
-        default=math.radians(15.3),
-        metavar="RAD",
-        help="circle run: lateral tilt λ",
+        "--functions",
+        nargs=4,
+        metavar=("F1", "F2", "F3", "F4"),
+        help="functions run: the four leg motors' speeds as motion functions of time (rad/s)",
     ),
-    arg("--t-end", type=float, metavar="S", help="run duration (s)"),
-    arg("--dt", type=float, default=0.02, metavar="S", help="run output step (s)"),
     PROGRESS,
 )
 def sqr(args: argparse.Namespace) -> None:
-    """Eqs 26–39 (`paper`) or the derived rigorous model; runs use the 3-D rolling model."""
+    """Eqs 26–39 (`paper`) or the derived rigorous model, with the design's analysis set-up
+    (flags override it); runs (``--run``) use the design's run set-up (flags override it; a
+    kind other than the stored one starts from that kind's duration and step) and the 3-D
+    rolling model.  --T-c and --gamma-v set the run's friction too."""
     from app.core.designs import ROLLING_FAMILIES
     from app.core.rolling import analyze
-    from app.core.rolling import trajectories as traj
+    from app.core.rolling.runs import run_rolling
     from app.core.tables import sqr_analysis_table, sqr_run_table
 
     design = read_design(args.design)
     if design.family not in ROLLING_FAMILIES:
         raise CliError(f"sqr: a {design.family} design is not a rolling quadruped")
     rolling = design.rolling
+    friction = {k: getattr(args, k) for k in ("T_c", "gamma_v") if getattr(args, k) is not None}
     try:
-        if args.trajectory is None:
-            result = analyze(
-                rolling,
-                model=args.model,
-                gamma=args.gamma,
-                T_c=args.T_c,
-                gamma_v=args.gamma_v,
-                omega=args.omega,
-            )
+        if args.kind is None:
+            setup = rolling.setup.analysis.model_dump()
+            given = {
+                k: getattr(args, k) for k in ("gamma", "omega") if getattr(args, k) is not None
+            }
+            result = analyze(rolling, model=args.model, **{**setup, **given, **friction})
             write_result(result, args, sqr_analysis_table)
             return
-        kw = {"dt": args.dt, "T_c": args.T_c}
-        if args.t_end is not None:
-            kw["t_end"] = args.t_end
-        if args.trajectory == "constant":
-            speed = args.speed if args.speed in traj.SPEED_LEVELS else float(args.speed)
-
-            def go():
-                return traj.constant_speed(rolling, speed, **kw)
-        elif args.trajectory == "square":
-
-            def go():
-                return traj.square_path(rolling, **kw)
-        else:
-
-            def go():
-                return traj.circle_path(rolling, args.lam, **kw)
-
+        stored = rolling.setup.run.model_dump()
+        if stored["kind"] != args.kind:  # the kind's own duration and step
+            stored = {k: v for k, v in stored.items() if k not in ("t_end", "dt")}
+        flags = {f: getattr(args, d) for d, f in _RUN_FLAGS.items() if getattr(args, d) is not None}
+        if args.functions:
+            flags["functions"] = tuple(args.functions)
+        run_setup = RollingRun.model_validate({**stored, **flags, **friction, "kind": args.kind})
         run = run_with_progress(
-            go, f"{args.trajectory} run of {design.name}", show=enabled(args.progress)
+            lambda: run_rolling(rolling, run_setup),
+            f"{args.kind} run of {design.name}",
+            show=enabled(args.progress),
         )
+    except ValidationError as exc:
+        raise CliError(f"invalid run set-up: {validation_message(exc)}") from None
     except ValueError as exc:
         raise CliError(error_message(exc)) from None
     data = run.as_dict()

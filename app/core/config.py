@@ -186,3 +186,13 @@ class Settings(BaseSettings):
 @lru_cache
 def get_settings() -> Settings:
     return Settings()
+
+
+def run_limits(max_samples: int | None, timeout_s: float | None) -> tuple[int, float | None]:
+    """The sample bound and wall-clock budget of one run (a simulation, a rolling run): the
+    given ones, else the settings' ``max_samples`` and ``simulation_timeout_s``; a budget of
+    0 is none.  The one default of every caller (API, viewer, CLI, sweeps)."""
+    settings = None if max_samples is not None and timeout_s is not None else get_settings()
+    samples = settings.max_samples if max_samples is None else int(max_samples)
+    budget = settings.simulation_timeout_s if timeout_s is None else float(timeout_s)
+    return samples, (budget or None)

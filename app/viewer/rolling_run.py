@@ -25,11 +25,12 @@ import numpy as np
 import viser.transforms as tf
 from pydantic import ValidationError
 
-from app.core.motion import MotionEvaluationError, MotionSyntaxError
+from app.core.errors import error_loc, error_message
 from app.core.rolling import analyze, spatial, trajectories, walking
 from app.core.rolling import design as core_design
-from app.core.rolling.design import RollingDesign
+from app.core.rolling.design import RollingDesign, RunSetup
 from app.core.rolling.mass import mass_properties
+from app.core.rolling.runs import GaitRun, RollingRun, run_gait, run_rolling
 from app.viewer import expressions
 from app.viewer.expressions import ExpressionCheck
 
@@ -220,19 +221,9 @@ def check_expression(text: str) -> ExpressionCheck:
 _RUN = core_design.RunSetup()  # the defaults of a run are the set-up's
 
 
-@dataclass(frozen=True)
-class RunRequest:
-    """A run of the studio's *Runs* tab (SI: s, rad/s, rad, N·m, N·m·s)."""
-
-    kind: str = _RUN.kind
-    t_end: float = _RUN.t_end
-    dt: float = _RUN.dt
-    omega: float = _RUN.omega
-    lam: float = _RUN.lam
-    drive: float = _RUN.drive
-    functions: tuple[str, ...] = _RUN.functions
-    T_c: float = _RUN.T_c
-    gamma_v: float = _RUN.gamma_v
+#: A run of the studio's *Runs* tab: the design's run set-up (the core's model, its bounds
+#: and defaults) with what only a run sets.
+RunRequest = RollingRun
 
 
 @dataclass
@@ -272,56 +263,21 @@ class RunResult:
         return float(self.t[-1])
 
 
-def _closed(design: RollingDesign) -> RollingDesign:
-    if design.state == "closed":
-        return design
-    try:
-        return design.closed()
-    except (ValidationError, ValueError) as exc:
-        text = _validation_text(exc) if isinstance(exc, ValidationError) else str(exc)
-        raise RunError(f"the robot rolls only closed, and it cannot close: {text}") from None
-
-
 def run(
-    design: RollingDesign, req: RunRequest, *, timeout_s: float | None, max_samples: int
+    design: RollingDesign, req: RunSetup, *, timeout_s: float | None, max_samples: int
 ) -> RunResult:
-    """Run ``req`` for the design (closed first if it is open).
+    """Run ``req`` for the design (the core's ``run_rolling``: closed first if it is open).
 
-    :class:`RunError` for what the user can fix; its ``loc`` is the core's (e.g.
-    ``("motors", 2)`` for the third motor function)."""
-    if req.kind not in KINDS:
-        raise RunError(f"kind: one of {', '.join(KINDS)}")
-    rolling = _closed(design)
+    :class:`RunError` for what the user can fix; its ``loc`` is the set-up field the core
+    names (e.g. ``("functions", 2)`` for the third motor function)."""
     started = time.perf_counter()
-    common = dict(
-        t_end=req.t_end,
-        dt=req.dt,
-        T_c=req.T_c,
-        gamma_v=req.gamma_v,
-        max_samples=min(max_samples, MAX_RUN_SAMPLES),
-        timeout_s=timeout_s,
-    )
     try:
-        if req.kind == KIND_CONSTANT:
-            traj = trajectories.constant_speed(rolling, req.omega, **common)
-        elif req.kind == KIND_SQUARE:
-            traj = trajectories.square_path(rolling, **common)
-        elif req.kind == KIND_FUNCTIONS:
-            traj = trajectories.motor_run(rolling, list(req.functions), **common)
-        else:
-            traj = trajectories.circle_path(
-                rolling, req.lam, omega=req.drive, t_ramp=min(1.0, req.t_end / 4), **common
-            )
-    except trajectories.InputError as exc:
-        raise RunError(str(exc), loc=exc.loc) from None
-    except (MotionSyntaxError, MotionEvaluationError) as exc:
-        raise RunError(f"motor function: {exc}") from None
-    except spatial.SimulationTimeout as exc:
-        raise RunError(f"the run took too long: {exc}") from None
-    except spatial.SimulationFailed as exc:
-        raise RunError(f"the run failed: {exc}") from None
+        traj = run_rolling(
+            design, req, max_samples=min(max_samples, MAX_RUN_SAMPLES), timeout_s=timeout_s
+        )
+        rolling = design if design.state == "closed" else design.closed()
     except ValueError as exc:
-        raise RunError(str(exc)) from None
+        raise RunError(error_message(exc), loc=error_loc(exc)) from None
     if req.kind == KIND_CONSTANT:
         result = _constant_result(rolling, traj)
     elif req.kind == KIND_CIRCLE:
@@ -434,15 +390,8 @@ def _circle_result(design: RollingDesign, traj: Any) -> RunResult:
 # ------------------------------------------------------------------------------ gait
 
 
-@dataclass(frozen=True)
-class WalkRequest:
-    state: str = "open"
-    stride: float = 0.06
-    step_height: float = 0.02
-    t_shift: float = 0.5
-    t_swing: float = 0.5
-    cycles: int = 2
-    dt: float = 0.02
+#: A crawl gait of the studio's *Walk* tab: the design's gait set-up (the core's model).
+WalkRequest = GaitRun
 
 
 @dataclass
@@ -473,19 +422,9 @@ class WalkResult:
 def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkResult:
     started = time.perf_counter()
     try:
-        g = walking.crawl_gait(
-            design,
-            state=req.state,
-            stride=float(req.stride),
-            step_height=float(req.step_height),
-            t_shift=float(req.t_shift),
-            t_swing=float(req.t_swing),
-            cycles=int(req.cycles),
-            dt=float(req.dt),
-            max_samples=min(max_samples, MAX_RUN_SAMPLES),
-        )
+        g = run_gait(design, req, max_samples=min(max_samples, MAX_RUN_SAMPLES))
     except ValueError as exc:
-        raise RunError(str(exc)) from None
+        raise RunError(error_message(exc), loc=error_loc(exc)) from None
     polygons = [walking.support_polygon(g.feet[i, g.stance[i], :2]) for i in range(len(g.t))]
     worst = int(np.argmin(g.margin))
     summary = (

@@ -816,7 +816,7 @@ REGRESSIONS = [
         "/api/rolling/sqr/simulate",
         {"motors": ["IF(time: 1e308, -1e308, 1e308)", 0, 0, 0], "t_end": 0.2},
         422,
-        ["body", "motors"],
+        ["body", "functions"],  # the older `motors` are the run set-up's `functions`
     ),
     (
         "put",

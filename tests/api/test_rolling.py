@@ -168,16 +168,43 @@ def test_simulate_circle(client):
     assert s["radius_quasi_static"] == pytest.approx(0.12 / math.tan(math.radians(12.1)))
 
 
+def test_the_request_is_the_designs_run_setup(client):
+    """The request's fields are the design's RunSetup's; the older shape runs the same."""
+    from app.core.rolling.design import RUN_DEFAULTS
+
+    circle = {"lam": math.radians(12.1), "t_ramp": 0.5, "t_end": 4, "dt": 0.1}
+    new = _post(client, "/api/rolling/sqr/simulate", {"kind": "circle", "drive": 1.5, **circle})
+    old = _post(
+        client,
+        "/api/rolling/sqr/simulate",
+        {"trajectory": {"kind": "circle", "omega": 1.5, **circle}},
+    )
+    assert new["x"] == old["x"] and new["kind"] == "circle"
+    # an omitted t_end and dt are the kind's (the one default of every layer)
+    out = _post(client, "/api/rolling/sqr/simulate", {"kind": "square"})
+    assert out["t"][-1] == pytest.approx(RUN_DEFAULTS["square"].t_end)
+    assert out["t"][1] == pytest.approx(RUN_DEFAULTS["square"].dt)
+    words = _post(
+        client,
+        "/api/rolling/sqr/simulate",
+        {"trajectory": {"kind": "constant", "omega": "fast"}, "t_end": 1},
+    )
+    assert words["summary"]["omega"] == 4.0
+
+
 @pytest.mark.parametrize(
     ("body", "loc"),
     [
-        ({}, ["body", "motors"]),
+        ({"kind": "zigzag"}, ["body", "kind"]),
         ({"motors": ["1"] * 4, "trajectory": {"kind": "square"}}, ["body", "motors"]),
-        ({"motors": ["1", "1", "IF(time: 1, 2", "1"]}, ["body", "motors", 2]),
-        ({"motors": ["1", "1", "1"]}, ["body", "motors"]),
+        # the older `motors` are the set-up's `functions`
+        ({"motors": ["1", "1", "IF(time: 1, 2", "1"]}, ["body", "functions", 2]),
+        ({"kind": "functions", "functions": ["1", "1", "IF(", "1"]}, ["body", "functions", 2]),
+        ({"motors": ["1", "1", "1"]}, ["body", "functions", 3]),  # the fourth is missing
         ({"motors": ["1"] * 4, "t_end": 601}, ["body", "t_end"]),
         ({"motors": ["1"] * 4, "t_end": 500, "dt": 0.001}, ["body", "dt"]),
-        ({"trajectory": {"kind": "circle", "lam": 2.0}}, ["body", "trajectory", "circle", "lam"]),
+        ({"trajectory": {"kind": "circle", "lam": 2.0}}, ["body", "lam"]),
+        ({"kind": "circle", "drive": 1e4}, ["body", "drive"]),
         (
             {"trajectory": {"kind": "square"}, "design": {"family": "cqr"}},
             ["body", "design", "family"],

@@ -83,3 +83,33 @@ def test_simulate_of_a_rolling_design_points_at_the_sqr_command(capsys, design, 
     code, out, err = _run(capsys, *argv)
     assert code == 0, err
     assert json.loads(out)["t"][0] == 0
+
+
+def test_a_run_is_the_designs_run_setup_with_the_flags_over_it(capsys):
+    """``--run KIND`` runs the design's run set-up: the kind's own duration and step
+    (RUN_DEFAULTS) unless given, a flag outside its field's bounds refused by argparse."""
+    from app.core.rolling.design import RUN_DEFAULTS
+
+    code, out, _ = _run(capsys, "sqr", "sqr-default", "--run", "circle", "--t-end", "2")
+    assert code == 0
+    got = json.loads(out)
+    assert got["kind"] == "circle" and got["t"][-1] == pytest.approx(2.0)
+    assert got["t"][1] == pytest.approx(RUN_DEFAULTS["circle"].dt)
+    assert got["summary"]["omega"] == pytest.approx(2.0)  # the set-up's drive
+    with pytest.raises(SystemExit):
+        _run(capsys, "sqr", "sqr-default", "--run", "circle", "--lam", "2.0")
+    code, out, _ = _run(
+        capsys,
+        "sqr",
+        "sqr-default",
+        "--run",
+        "functions",
+        "--t-end",
+        "1",
+        "--functions",
+        "1",
+        "1",
+        "1",
+        "1",
+    )
+    assert code == 0 and json.loads(out)["kind"] == "functions"

@@ -431,8 +431,8 @@ def test_run_geometry_helpers():
         assert tf.SO3(q).apply(np.array([0.0, 0.0, 1.0])) == pytest.approx(d / np.linalg.norm(d))
     assert rr.check_expression("IF(time-1: 1, 2").column is not None
     assert rr.check_expression("").ok is False
-    with pytest.raises(rr.RunError, match="kind"):
-        rr.run(rr.preset("sqr-default"), rr.RunRequest(kind="zigzag"), timeout_s=5, max_samples=10)
+    with pytest.raises(ValueError, match="kind"):  # the run set-up refuses an unknown kind
+        rr.RunRequest(kind="zigzag")
     with pytest.raises(rr.RunError) as info:
         rr.run(
             rr.preset("sqr-default"),
@@ -440,7 +440,7 @@ def test_run_geometry_helpers():
             timeout_s=5,
             max_samples=10_000,
         )
-    assert info.value.loc == ("motors", 3)
+    assert info.value.loc == ("functions", 3)
 
 
 class _HandTimer:

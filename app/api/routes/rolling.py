@@ -36,16 +36,7 @@ from app.core import tables
 from app.core.rolling import analyze as core_analyze
 from app.core.rolling import cqr
 from app.core.rolling.design import PRESETS, RollingDesign, get_preset
-from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
-from app.core.rolling.trajectories import (
-    RUN_T_END,
-    InputError,
-    circle_path,
-    constant_speed,
-    motor_run,
-    square_path,
-)
-from app.core.rolling.walking import crawl_gait
+from app.core.rolling.runs import run_gait, run_rolling
 
 router = APIRouter(prefix="/rolling", tags=["rolling"], route_class=StudioRoute)
 
@@ -107,46 +98,16 @@ def simulate(
     req: RollingSimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
 ) -> RollingSimulateResponse | Response:
     """A run over time: the paper's constant-speed, square and circular runs, or four
-    motion functions on the four-motor rig.  Bounded by ``max_samples``, ``t_end`` ≤ 600 s
-    and the wall-clock budget ``simulation_timeout_s``."""
-    if (req.motors is None) == (req.trajectory is None):
-        raise FieldError(("body", "motors"), "give exactly one of 'motors' or 'trajectory'")
+    motion functions on the four-motor rig (the design's run set-up, run by the core's
+    ``run_rolling``; an open design runs closed).  Bounded by ``max_samples``, ``t_end`` ≤
+    600 s and the wall-clock budget ``simulation_timeout_s``."""
     design = _design(req)
-    kind = "motors" if req.trajectory is None else req.trajectory.kind
-    t_end = req.t_end if req.t_end is not None else RUN_T_END[kind]
-    common = dict(
-        t_end=t_end,
-        dt=req.dt,
-        T_c=req.T_c,
-        gamma_v=req.gamma_v,
-        max_samples=settings.max_samples,
-        timeout_s=settings.simulation_timeout_s,
-    )
-    tr = req.trajectory
-    drive = ("body", "motors" if kind == "motors" else "trajectory")
     try:
-        if kind == "motors":
-            traj = motor_run(design, req.motors, **common)
-        elif kind == "constant":
-            traj = constant_speed(design, tr.omega, motor_accel=tr.motor_accel, **common)
-        elif kind == "square":
-            traj = square_path(design, **common)
-        else:
-            traj = circle_path(design, tr.lam, omega=tr.omega, t_ramp=tr.t_ramp, **common)
-    except InputError as exc:
-        loc = exc.loc
-        if loc[0] in ("lam", "omega", "t_ramp", "motor_accel"):
-            loc = ("trajectory", *loc)
-        raise FieldError(("body", *loc), exc.msg, exc.kind) from None
-    except SimulationTimeout as exc:
-        raise FieldError(("body", "t_end"), f"simulation took too long: {exc}", "timeout") from None
-    except SimulationFailed as exc:
-        # What drives the run (the motor laws or the built-in run) made it fail.
-        raise FieldError(drive, f"simulation failed: {exc}", "diverged") from None
+        traj = run_rolling(
+            design, req, max_samples=settings.max_samples, timeout_s=settings.simulation_timeout_s
+        )
     except ValueError as exc:
-        raise _value_error(exc, drive) from None
-    if not traj.is_finite():
-        raise FieldError(drive, "simulation diverged (non-finite state)", "diverged")
+        raise core_field_error(exc) from None
     data = traj.as_dict()
     if format == "csv":
         return csv_response(tables.sqr_run_table(data), "sqr-simulate")
@@ -200,20 +161,7 @@ def gait(
     """A statically stable crawl gait: feet, joints, mass centre and stability margin."""
     design = _design(req)
     try:
-        g = crawl_gait(
-            design,
-            state=req.state,
-            stride=req.stride,
-            body_height=req.body_height,
-            clearance=req.clearance,
-            step_height=req.step_height,
-            t_shift=req.t_shift,
-            t_swing=req.t_swing,
-            cycles=req.cycles,
-            dt=req.dt,
-            body_shift=req.body_shift,
-            max_samples=max(1, settings.max_samples // GAIT_SAMPLE_SHARE),
-        )
+        g = run_gait(design, req, max_samples=max(1, settings.max_samples // GAIT_SAMPLE_SHARE))
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
     i = int(g.margin.argmin())

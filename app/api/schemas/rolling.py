@@ -11,19 +11,20 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, WrapValidator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    WrapValidator,
+    model_validator,
+)
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from app.api.schemas.common import MIN_DT
-from app.core.motion import MAX_EXPRESSION_LENGTH
-from app.core.rolling.design import AnalysisSetup, GaitSetup, RollingDesign
-from app.core.rolling.trajectories import (
-    DEFAULT_GAMMA_V,
-    DEFAULT_MOTOR_ACCEL,
-    MAX_T_END,
-    RUN_T_END,
-    SPEED_LEVELS,
-)
+from app.core.errors import FieldError
+from app.core.rolling.design import AnalysisSetup, RollingDesign
+from app.core.rolling.runs import GaitRun, RollingRun, kind_defaults
+from app.core.rolling.trajectories import SPEED_LEVELS
 
 _HALF_PI = math.pi / 2
 
@@ -90,73 +91,51 @@ class AnalyzeResponse(BaseModel):
 
 
 # ----------------------------------------------------------------- simulate
-Motor = (
-    Annotated[float, Field(allow_inf_nan=False, ge=-1e3, le=1e3)]
-    | Annotated[str, Field(min_length=1, max_length=MAX_EXPRESSION_LENGTH)]
-)
+class RollingSimulateRequest(RollingRun):
+    """The design's run set-up (``kind``: constant, square, circle or functions; ``omega``,
+    ``lam``, ``drive``, ``functions``, ``t_end``, ``dt``, ``T_c``, ``gamma_v``: the fields,
+    bounds and defaults a design stores; an omitted ``t_end`` / ``dt`` is the kind's) for a
+    design or a preset.
 
+    Older clients' shapes are still read: ``motors`` (four laws) is a ``functions`` run,
+    ``trajectory`` ``{kind, omega (rad/s or low / medium / fast), motor_accel}`` a constant
+    run, ``{kind: square}`` the square, ``{kind: circle, lam, omega, t_ramp}`` a circle
+    (its ``omega`` is the ``drive``)."""
 
-class ConstantTrajectory(_Request):
-    kind: Literal["constant"]
-    omega: (
-        Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)]
-        | Literal["low", "medium", "fast"]
-    ) = Field(
-        "medium",
-        description=f"Motor speed (rad/s, legs relative to the shell) or a level {SPEED_LEVELS}.",
-    )
-    motor_accel: Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)] | None = Field(
-        DEFAULT_MOTOR_ACCEL, description="Motors' acceleration limit (rad/s²); null or 0: a step."
-    )
-
-
-class SquareTrajectory(_Request):
-    kind: Literal["square"]
-
-
-class CircleTrajectory(_Request):
-    kind: Literal["circle"]
-    lam: Finite = Field(
-        math.radians(15.3),
-        ge=-math.radians(80),
-        le=math.radians(80),
-        description="Lateral tilt λ of the legs' assembly (rad); paper: 15.3°, 12.1°, 8.3°, 5.7°.",
-    )
-    omega: Finite = Field(2.0, ge=-1e3, le=1e3, description="Drive motor speed (rad/s).")
-    t_ramp: Finite = Field(0.0, ge=0, le=MAX_T_END, description="Time to reach λ (s).")
-
-
-TrajectorySpec = Annotated[
-    ConstantTrajectory | SquareTrajectory | CircleTrajectory, Field(discriminator="kind")
-]
-
-
-class RollingSimulateRequest(_Request):
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
-    motors: list[Motor] | None = Field(
-        None,
-        min_length=4,
-        max_length=4,
-        description="Four motor laws (motion functions of `time`, or numbers): the speeds "
-        "(rad/s) of the legs relative to the shell on the cross rig (axes at 45°, 135°, "
-        "225°, 315°).",
-    )
-    trajectory: TrajectorySpec | None = Field(
-        None, description="A built-in run: `constant`, `square` (the paper's), `circle`."
-    )
-    t_end: float | None = Field(
-        None,
-        gt=0,
-        le=MAX_T_END,
-        allow_inf_nan=False,
-        description=f"Duration (s, ≤ {MAX_T_END:g}); default per run: "
-        + ", ".join(f"{k} {v:g}" for k, v in RUN_T_END.items())
-        + ".",
-    )
-    dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
-    T_c: NonNeg = Field(0.0, description="Coulomb rolling-friction torque (N·m).")
-    gamma_v: NonNeg = Field(DEFAULT_GAMMA_V, description="Viscous rolling friction (N·m·s).")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _kind_defaults(cls, data: Any) -> Any:  # RollingRun's, after the older shapes
+        return kind_defaults(_older_shape(data))
+
+
+def _older_shape(data: Any) -> Any:
+    """A request in the older ``motors`` / ``trajectory`` shape as a run set-up."""
+    if not isinstance(data, dict) or ("motors" not in data and "trajectory" not in data):
+        return data
+    data = dict(data)
+    motors, spec = data.pop("motors", None), data.pop("trajectory", None)
+    if (motors is None) == (spec is None):
+        raise FieldError(("motors",), "give exactly one of 'motors' or 'trajectory'")
+    if motors is not None:
+        laws = motors
+        if isinstance(motors, list):
+            laws = [
+                str(v) if isinstance(v, int | float) and not isinstance(v, bool) else v
+                for v in motors
+            ]
+        return {**data, "kind": "functions", "functions": laws}
+    if not isinstance(spec, dict):
+        return {**data, "trajectory": spec}  # refused as an unknown field
+    spec = dict(spec)
+    kind = spec.pop("kind", None)
+    if kind == "circle" and "omega" in spec:
+        spec["drive"] = spec.pop("omega")
+    elif kind == "constant" and spec.get("omega") in SPEED_LEVELS:
+        spec["omega"] = SPEED_LEVELS[spec["omega"]]
+    return {**data, "kind": kind, **spec}
 
 
 class RollingSimulateResponse(BaseModel):
@@ -212,20 +191,13 @@ class LegTorqueResponse(BaseModel):
 
 
 # ---------------------------------------------------------------------- gait
-class GaitRequest(GaitSetup):
+class GaitRequest(GaitRun):
     """The design's gait set-up (state, stride, step height, phase durations, cycles: the
-    fields, bounds and defaults a design stores), and what only a request sets."""
+    fields, bounds and defaults a design stores), what only a gait run sets (body height,
+    clearance, dt, body shift), for a design or a preset."""
 
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
-    body_height: float | None = Field(
-        None, gt=0, le=10, allow_inf_nan=False, description="Shell-centre height (m)."
-    )
-    clearance: float = Field(
-        0.01, ge=0, le=10, allow_inf_nan=False, description="Default height above R1 (m)."
-    )
-    dt: float = Field(0.02, ge=MIN_DT, le=10, allow_inf_nan=False, description="Output step (s).")
-    body_shift: Literal["optimal", "uniform"] = "optimal"
 
 
 class GaitStepOut(BaseModel):

@@ -18,7 +18,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from app.core.config import get_settings
+from app.core.config import run_limits
 from app.core.errors import FieldError
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 
@@ -28,7 +28,7 @@ from .pipe_run import PipeRun, holding_torques, run_in_pipe
 from .simulate import InitialState, SimulationDiverged, SimulationResult, SimulationTimeout
 from .simulate import simulate as simulate_model
 
-__all__ = ["DesignRun", "run_limits", "run_simulation", "setup_drive"]
+__all__ = ["DesignRun", "run_simulation", "setup_drive"]
 
 
 @dataclass(frozen=True)
@@ -71,15 +71,6 @@ class DesignRun:
         return data
 
 
-def run_limits(max_samples: int | None, timeout_s: float | None) -> tuple[int, float | None]:
-    """The sample bound and the wall-clock budget of one run: the given ones, else the
-    server's settings (``max_samples``, ``simulation_timeout_s``); a budget of 0 is none."""
-    settings = None if max_samples is not None and timeout_s is not None else get_settings()
-    samples = settings.max_samples if max_samples is None else int(max_samples)
-    budget = settings.simulation_timeout_s if timeout_s is None else float(timeout_s)
-    return samples, (budget or None)
-
-
 def setup_drive(setup: SimulationSetup) -> dict[str, Any]:
     """What drives a run of ``setup``: ``torques`` and ``t_end``, the ``profile`` (its own
     duration) or ``hold`` and ``t_end`` (keyword arguments of :func:`.pipe_run.run_in_pipe`)."""
@@ -116,7 +107,7 @@ def run_simulation(
     """Run ``design.simulation`` (module docstring).  ``in_pipe=False``: on the plane of
     ``params.gamma`` (the set-up's ``gamma`` overrides it), no wall check.  ``press_force``
     (N per track) defaults to the drive set-up's payload; ``max_samples`` and ``timeout_s``
-    to the settings (:func:`run_limits`)."""
+    to the settings (:func:`app.core.config.run_limits`)."""
     setup = design.simulation
     _check_functions(setup)
     drive = setup_drive(setup)
