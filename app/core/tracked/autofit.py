@@ -31,6 +31,7 @@ import numpy as np
 from app.core.errors import FieldError
 
 from .fit import ANGLE_TOL, GAP_TOL, FitResult, check_fit, check_fit_batch, resolve_mode
+from .fit_batches import run_search
 from .mechanism import (
     Joints,
     Mechanism,
@@ -73,17 +74,21 @@ def _components(mech: Mechanism, q: np.ndarray, res: dict):
     joint-limit margins (ring and arm angles times the ring pivot radius) and the ρ margins
     of the spread stops.  Valid: both tracks in contact, stable, fits apart from the
     margins."""
-    q = np.atleast_2d(q)
-    rows = [res["part_clearance"].T, res["self_clearance"].T]
-    scale = mech.ring_pivot_radius
-    for k, (lo, hi) in enumerate(joint_limits(mech).values()):
-        rows.append(scale * np.minimum(q[:, k] - lo, hi - q[:, k])[None, :])
+    qT = np.atleast_2d(q).T  # a row per joint
+    lo, hi = np.array(list(joint_limits(mech).values())).T[..., None]
     r_lo, r_hi = mech.rho_range
-    for f, r in ((0, 1), (3, 4)):
-        rho = mech.rho_from_half_spread(0.5 * (q[:, f] - q[:, r]))
-        rho = np.where(q[:, f] - q[:, r] > 0, rho, -1.0)
-        rows.append(np.stack([rho - r_lo, r_hi - rho]))
-    comp = np.nan_to_num(np.concatenate(rows, 0), nan=-1.0)
+    spread = qT[[0, 3]] - qT[[1, 4]]  # left, right: front ring − rear ring
+    rho = np.where(spread > 0, mech.rho_from_half_spread(0.5 * spread), -1.0)
+    rows = [
+        res["part_clearance"].T,
+        res["self_clearance"].T,
+        mech.ring_pivot_radius * np.minimum(qT - lo, hi - qT),
+        rho[:1] - r_lo,
+        r_hi - rho[:1],
+        rho[1:] - r_lo,
+        r_hi - rho[1:],
+    ]
+    comp = np.nan_to_num(np.concatenate(rows, 0), copy=False, nan=-1.0)
     gap = res["track_gap"]
     contact = res["track_in_contact"]
     valid = (
@@ -158,7 +163,13 @@ _UPSAMPLE = 8
 
 
 def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
-    """For each stance: the best slack over the free parameter and where (and the grid).
+    """For each stance: the best slack over the free parameter and where (and the grid)
+    (:func:`_best_free_search` run alone)."""
+    return run_search(mech, _best_free_search(mech, pipe, mode, stances, n_free), tol, angle_tol)
+
+
+def _best_free_search(mech, pipe, mode, stances, n_free):
+    """The search of :func:`_best_free` (a :mod:`.fit_batches` search).
 
     The margins (:func:`_components`) are evaluated on a grid of ``n_free`` values and each
     margin is interpolated linearly between neighbouring grid points (they are smooth; their
@@ -174,7 +185,7 @@ def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
     valid = np.zeros(free.shape, dtype=bool)
     if ok.any():
         q = pose_family(mech, pipe, mode, S[ok], free[ok])
-        res = check_fit_batch(mech, q, pipe, tol=tol, angle_tol=angle_tol, mode=mode)
+        res = yield pipe, q, mode
         c, v = _components(mech, q, res)
         comp = np.full((len(c),) + free.shape, -1.0)  # (C, S, F): a margin per row
         comp[:, ok] = c
@@ -187,7 +198,13 @@ def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
     grid_sl[~ok] = -np.inf
     # interpolation between valid neighbours
     u = np.arange(_UPSAMPLE) / _UPSAMPLE
-    left, right = comp[:, :, :-1].copy(), comp[:, :, 1:].copy()  # (C, S, F-1)
+    left, right = comp[:, :, :-1], comp[:, :, 1:]  # (C, S, F-1)
+    # Between two grid points the interpolated minimum is at most the smallest of the
+    # margins' larger ends, so a margin whose smaller end exceeds that on every interval is
+    # never the minimum: only the others are interpolated (the same minimum, less work).
+    upper = np.maximum(left, right).min(0)
+    binding = (np.minimum(left, right) <= upper).any(axis=(1, 2))
+    left, right = left[binding], right[binding]
     mid_sl = np.stack([((1 - uk) * left + uk * right).min(0) for uk in u], -1)  # (S, F-1, U)
     pair_ok = (valid[:, :-1] & valid[:, 1:])[..., None]
     mid_sl = np.where(pair_ok, mid_sl, -np.inf)
@@ -201,14 +218,19 @@ def _best_free(mech, pipe, mode, stances, n_free, tol, angle_tol):
 
 def max_slack(mech, pipe, *, tol=GAP_TOL, angle_tol=ANGLE_TOL, max_wall_angle=MAX_WALL_ANGLE):
     """Largest slack of any resting pose on the stance grid: (slack, stance, free)."""
+    return run_search(mech, max_slack_search(mech, pipe, max_wall_angle), tol, angle_tol)
+
+
+def max_slack_search(mech, pipe, max_wall_angle=MAX_WALL_ANGLE):
+    """The search of :func:`max_slack` (for :func:`.fit_batches.run_searches`)."""
     a, b = _stance_range(mech, pipe, max_wall_angle)
     stances = np.linspace(a, b, _N_STANCE)
-    best, free, _, _ = _best_free(mech, pipe, "resting", stances, _N_FREE, tol, angle_tol)
+    best, free, _, _ = yield from _best_free_search(mech, pipe, "resting", stances, _N_FREE)
     i = int(np.argmax(best))
     return float(best[i]), float(stances[i]), float(free[i])
 
 
-def _verify(mech, pipe, cands, need, tol, angle_tol):
+def _verify(mech, pipe, cands, need):
     """Widest of the candidate (stance, free, step) triples whose pose really has slack ≥
     need, trying nine free values within ± half a grid step (one vectorized check)."""
     cands = sorted(cands, key=lambda c: -c[0])[:8]
@@ -220,7 +242,7 @@ def _verify(mech, pipe, cands, need, tol, angle_tol):
     lo, hi = _free_range(mech, pipe, st)
     fr = np.clip(fr, lo, hi)
     q = pose_family(mech, pipe, "resting", st, fr)
-    res = check_fit_batch(mech, q, pipe, tol=tol, angle_tol=angle_tol, mode="resting")
+    res = yield pipe, q, "resting"
     sl = np.where(res["fits"], np.nan_to_num(slack(mech, q, res), nan=-np.inf), -np.inf)
     sl = sl.reshape(len(cands), len(off))
     for k, c in enumerate(cands):
@@ -232,12 +254,20 @@ def _verify(mech, pipe, cands, need, tol, angle_tol):
 
 def search_resting(mech, pipe, *, margin, tol, angle_tol, max_wall_angle):
     """(stance, free, slack) of the widest resting pose with slack ≥ ``margin`` (else ≥ 0),
-    None if none.  A grid of 32 stances, then a finer grid of 24 stances between the last
-    feasible one and the next (about 0.08° or 0.15 mm resolution); the widest candidates
-    are verified by the fit check itself (:func:`_verify`)."""
+    None if none (:func:`resting_search` run alone)."""
+    search = resting_search(mech, pipe, margin=margin, max_wall_angle=max_wall_angle)
+    return run_search(mech, search, tol, angle_tol)
+
+
+def resting_search(mech, pipe, *, margin, max_wall_angle):
+    """The search of :func:`search_resting` (for :func:`.fit_batches.run_searches`).
+
+    A grid of 32 stances, then a finer grid of 24 stances between the last feasible one and
+    the next (about 0.08° or 0.15 mm resolution); the widest candidates are verified by the
+    fit check itself (:func:`_verify`)."""
     a, b = _stance_range(mech, pipe, max_wall_angle)
     stances = np.linspace(a, b, _N_STANCE)
-    best, free, _, _ = _best_free(mech, pipe, "resting", stances, _N_FREE, tol, angle_tol)
+    best, free, _, _ = yield from _best_free_search(mech, pipe, "resting", stances, _N_FREE)
     lo_f, hi_f = _free_range(mech, pipe, stances)
     step = np.nan_to_num((hi_f - lo_f) / (_N_FREE - 1))
     if not np.any(best >= 0.0):
@@ -247,7 +277,7 @@ def search_resting(mech, pipe, *, margin, tol, angle_tol, max_wall_angle):
             fine = np.linspace(
                 stances[max(i - 1, 0)], stances[min(i + 1, len(stances) - 1)], _N_FINE
             )
-            fb, ff, _, _ = _best_free(mech, pipe, "resting", fine, _N_FREE, tol, angle_tol)
+            fb, ff, _, _ = yield from _best_free_search(mech, pipe, "resting", fine, _N_FREE)
             l2, h2 = _free_range(mech, pipe, fine)
             stances = np.concatenate([stances, fine])
             best, free = np.concatenate([best, fb]), np.concatenate([free, ff])
@@ -265,7 +295,7 @@ def search_resting(mech, pipe, *, margin, tol, angle_tol, max_wall_angle):
             if hi is None:
                 break
             fine = np.linspace(lo, hi, _N_FINE + 2)[1:-1]
-            fb, ff, _, _ = _best_free(mech, pipe, "resting", fine, _N_FREE, tol, angle_tol)
+            fb, ff, _, _ = yield from _best_free_search(mech, pipe, "resting", fine, _N_FREE)
             l2, h2 = _free_range(mech, pipe, fine)
             good = np.nonzero(fb >= need)[0]
             cands += [(fine[k], ff[k], (h2[k] - l2[k]) / (_N_FREE - 1)) for k in good]
@@ -274,7 +304,7 @@ def search_resting(mech, pipe, *, margin, tol, angle_tol, max_wall_angle):
                 lo, hi = fine[j], (fine[j + 1] if j + 1 < len(fine) else hi)
             else:
                 hi = fine[0]
-        found = _verify(mech, pipe, cands, need, tol, angle_tol)
+        found = yield from _verify(mech, pipe, cands, need)
         if found is not None:
             return found
     return None

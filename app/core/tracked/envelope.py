@@ -10,11 +10,13 @@
   tracks on opposite walls: a flat track of width w touches a round wall with its edges, so
   ``D = 2 √((E/2)² + (w/2)²)`` (and the rest of the robot must fit).
 
-Limits are found by bisection (to 0.01 mm) on the auto-fit searches of :mod:`.autofit`, so
-"fits just above, no fit just below" holds for :func:`~.autofit.autofit` by construction.
-The smallest pipe and duct are bracketed first by the zero of auto-fit's best slack (a
-single vectorized check a size) so that only a 0.4 mm bracket is bisected; the ranges scan
-11 sizes.  Bounded: at most 40 bisection steps per limit.  ``paper`` holds the paper's figures.
+Limits are found to 0.01 mm on the auto-fit searches of :mod:`.autofit`, so "fits just
+above, no fit just below" holds for :func:`~.autofit.autofit` by construction.  The smallest
+pipe and duct are bracketed first by the zero of auto-fit's best slack (a single vectorized
+check a size) so that only a 0.4 mm bracket is bisected (the two ends of a bracket searched
+together, :mod:`.fit_batches`); the ranges scan 11 sizes, then check every 0.01 mm across
+the scan step at each end in one vectorized pass.  Bounded: at most 40 bisection steps per
+limit.  ``paper`` holds the paper's figures.
 """
 
 from __future__ import annotations
@@ -27,8 +29,10 @@ import numpy as np
 
 from app.core.errors import FieldError
 
-from .autofit import MAX_WALL_ANGLE, max_slack, pose_family, search_resting
-from .fit import ANGLE_TOL, GAP_TOL, check_fit_batch
+from .autofit import MAX_WALL_ANGLE, max_slack, pose_family, resting_search, search_resting
+from .fit import ANGLE_TOL, GAP_TOL
+from .fit_batches import PipeRows, run_searches
+from .fit_kernel import kernel
 from .mechanism import Mechanism
 from .pipes import Pipe
 
@@ -101,6 +105,14 @@ def _resting_ok(mech: Mechanism, pipe: Pipe) -> bool:
     return found is not None
 
 
+def _resting_ok_many(mech: Mechanism, pipes: list[Pipe]) -> list[bool]:
+    """:func:`_resting_ok` of several pipes, their searches' fit checks in shared passes."""
+    searches = [
+        resting_search(mech, pipe, margin=0.0, max_wall_angle=MAX_WALL_ANGLE) for pipe in pipes
+    ]
+    return [found is not None for found in run_searches(mech, searches, GAP_TOL, ANGLE_TOL)]
+
+
 def _slack(mech: Mechanism, pipe: Pipe) -> float:
     return max_slack(mech, pipe, tol=GAP_TOL, angle_tol=ANGLE_TOL, max_wall_angle=MAX_WALL_ANGLE)[0]
 
@@ -130,7 +142,7 @@ def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
     step = _GUESS
     lo_g, hi_g = max(guess - step, a), min(guess + step, b)
     for _ in range(8):  # widen until auto-fit's criterion brackets the limit
-        lo_ok, hi_ok = ok(lo_g), ok(hi_g)
+        lo_ok, hi_ok = _resting_ok_many(mech, [make(lo_g), make(hi_g)])
         if not lo_ok and hi_ok:
             return _bisect(ok, lo_g, hi_g)
         step *= 4
@@ -173,42 +185,58 @@ def _slack_zero(slack, a: float, sa: float, b: float, sb: float) -> float:
     return b - sb * (b - a) / (sb - sa)
 
 
-def _interval(ok, xs: np.ndarray) -> tuple[float, float] | None:
-    """[lo, hi] of the feasible x, from a scan ``xs`` refined by bisection at both ends
-    (assumes one interval)."""
-    good = [ok(float(x)) for x in xs]
+def _interval(ok_many, xs: np.ndarray) -> tuple[float, float] | None:
+    """[lo, hi] of the feasible x (assumes one interval): ``ok_many`` on the scan ``xs``,
+    then on a grid at most ``_RES`` fine across the scan step at each end (one batch for
+    both ends): lo is the first feasible, hi the last feasible point of its grid."""
+    good = ok_many(xs)
     if not any(good):
         return None
     i0 = good.index(True)
     i1 = len(good) - 1 - good[::-1].index(True)
-    lo = float(xs[0]) if i0 == 0 else _bisect(ok, float(xs[i0 - 1]), float(xs[i0]))
-    hi = float(xs[i1])
+    ends = []
+    if i0 > 0:
+        ends.append(_fine(float(xs[i0 - 1]), float(xs[i0])))
     if i1 < len(xs) - 1:
-        a, b = float(xs[i1]), float(xs[i1 + 1])
-        for _ in range(40):
-            if b - a <= _RES:
-                break
-            m = 0.5 * (a + b)
-            a, b = (m, b) if ok(m) else (a, m)
-        hi = a
+        ends.append(_fine(float(xs[i1]), float(xs[i1 + 1])))
+    verdicts = ok_many(np.concatenate(ends)) if ends else []
+    lo, hi = float(xs[i0]), float(xs[i1])
+    k = 0
+    if i0 > 0:
+        grid, k = ends[0], len(ends[0])
+        lo = float(grid[verdicts[:k].index(True)])  # the grid ends with a feasible x
+    if i1 < len(xs) - 1:
+        grid, fine = ends[-1], verdicts[k:]
+        hi = float(grid[fine.index(False) - 1])  # the grid starts feasible, ends infeasible
     return lo, hi
 
 
-def _parallel_fits(mech: Mechanism, e: float) -> bool:
-    """The parallel pose with extension e fits a tall duct exactly e wide (tracks pressing
-    its side walls): joint limits and self-interference of the pose."""
-    pipe = Pipe(shape="rectangular", width=e, height=2.0)
-    q = pose_family(mech, pipe, "pressing", 0.0, e)
-    return bool(check_fit_batch(mech, q[None], pipe, mode="pressing")["fits"][0])
+def _fine(a: float, b: float) -> np.ndarray:
+    """a, b and the points between them at most ``_RES`` apart."""
+    return np.linspace(a, b, max(2, math.ceil((b - a) / _RES) + 1))
+
+
+def _pressing_fits(mech: Mechanism, pipes: PipeRows, extension: np.ndarray) -> list[bool]:
+    """Whether the parallel pose with the running surfaces ``extension`` (N,) apart fits the
+    pipe of its row pressing: one kernel pass (the sizes are the envelope's own, inside the
+    model's bounds)."""
+    q = pose_family(mech, None, "pressing", 0.0, extension)
+    return kernel(mech, q, pipes, "pressing", GAP_TOL, ANGLE_TOL)["fits"].tolist()
 
 
 def parallel_extension_range(mech: Mechanism) -> tuple[float, float] | None:
     """(E_lo, E_hi): distances between the running surfaces in the parallel pose (Fig. 8c,
-    d) within the joint limits and free of self-interference."""
+    d) within the joint limits and free of self-interference: the pose fits a tall duct
+    (2 m) exactly E wide, the tracks pressing its side walls."""
     r_lo, r_hi = mech.rho_range
     hp = mech.pivot_height
     xs = np.linspace(2 * (r_lo + hp), 2 * (r_hi + hp), _SCAN)
-    return _interval(lambda e: _parallel_fits(mech, e), xs)
+
+    def ok_many(es):
+        es = np.asarray(es, dtype=float)
+        return _pressing_fits(mech, PipeRows("rectangular", es / 2, np.full(len(es), 1.0)), es)
+
+    return _interval(ok_many, xs)
 
 
 def _vertical_range(mech: Mechanism, ext: tuple[float, float] | None):
@@ -218,14 +246,13 @@ def _vertical_range(mech: Mechanism, ext: tuple[float, float] | None):
         return None
     w = mech.track_width
 
-    def ok(d: float) -> bool:
-        pipe = Pipe(diameter=d, orientation="vertical")
-        e = 2 * math.sqrt((d / 2) ** 2 - (w / 2) ** 2)
-        q = pose_family(mech, pipe, "pressing", 0.0, e)
-        return bool(check_fit_batch(mech, q[None], pipe)["fits"][0])
+    def ok_many(ds):
+        ds = np.asarray(ds, dtype=float)
+        e = 2 * np.sqrt((ds / 2) ** 2 - (w / 2) ** 2)
+        return _pressing_fits(mech, PipeRows("circular", ds / 2, ds / 2), e)
 
     xs = np.linspace(2 * math.hypot(ext[0] / 2, w / 2), 2 * math.hypot(ext[1] / 2, w / 2), _SCAN)
-    return _interval(ok, xs)
+    return _interval(ok_many, xs)
 
 
 @lru_cache(maxsize=32)

@@ -277,6 +277,8 @@ def _rest_on_one_track(out: _Outlines, edges, rows, R: float, r2: float):
     edges, or the top of one edge's circle; the higher of the two tracks' poses); where the
     tracks fit in no pose, the edges' centroid."""
     sub = [(ey[rows], ez[rows]) for ey, ez in edges]
+    if np.ndim(R):  # a pipe size per row (several pipes in one pass)
+        R, r2 = R[rows], r2[rows]
 
     def candidates():
         for k, (i, j) in enumerate(((0, 1), (2, 3))):
