@@ -10,7 +10,11 @@ Prints wall-clock times only; nothing here asserts on them.  Sections:
    ``fastapi.testclient.TestClient(app.api.main.create_app())``;
 5. the run in the pipe: a 10 s run at 1 kHz with the wall check at every output sample
    (``app.core.tracked.wall_contacts``) beside the same run without it, for a straight run
-   (all samples the same pose: checked once) and a drifting heading (10 001 poses).
+   (all samples the same pose: checked once), a drifting heading and the spiral (10 001
+   poses each, every contact reported).
+
+``python bench/bench_tracked.py pipe`` runs section 5 only (names: inverse, forward,
+profiles, api, pipe).
 """
 
 from __future__ import annotations
@@ -132,20 +136,21 @@ def bench_api() -> None:
 
 
 def bench_in_pipe() -> None:
-    print("5. Run in the pipe: 10 s at 1 kHz, with and without the per-sample wall check")
+    print("5. Run in a Ø250 mm pipe: 10 s at 1 kHz, with and without the per-sample wall check")
     from app.core.tracked.mechanism import Joints, Mechanism
     from app.core.tracked.pipe_run import run_in_pipe
     from app.core.tracked.pipes import Pipe
     from app.core.tracked.wall_contacts import wall_check
 
-    mech, joints, pipe = Mechanism(), Joints(), Pipe(diameter=0.30)
+    mech, joints, pipe = Mechanism(), Joints(), Pipe(diameter=0.25)
     model = TrackedModel(TrackedParams())
     for label, torques in (
         ("straight, constant (0.15, 0.15) N·m", (0.15, 0.15)),
         ("heading drifting, 0.15 + 0.002*sin(time) on track 1", ("0.15 + 0.002*sin(time)", 0.15)),
+        ("spiral, IF(time-1: 0, 0.3, 0.2) on track 1, 0.2", ("IF(time-1: 0, 0.3, 0.2)", 0.2)),
     ):
-        run_s, res = timed(lambda tq=torques: simulate(model, torques=tq, t_end=10.0, dt=1e-3), 2)
-        check_s, wall = timed(lambda r=res: wall_check(mech, joints, pipe, r.t, r.x_C, r.beta), 2)
+        run_s, res = timed(lambda tq=torques: simulate(model, torques=tq, t_end=10.0, dt=1e-3), 3)
+        check_s, wall = timed(lambda r=res: wall_check(mech, joints, pipe, r.t, r.x_C, r.beta), 3)
         both_s, run = timed(
             lambda tq=torques: run_in_pipe(
                 TrackedParams(),
@@ -159,28 +164,38 @@ def bench_in_pipe() -> None:
             ),
             2,
         )
-        poses = np.unique(np.stack([res.x_C, res.beta]), axis=1).shape[1]
+        moves = np.r_[True, (np.diff(res.x_C) != 0) | (np.diff(res.beta) != 0)].sum()
+        turn = math.degrees(float(np.ptp(res.beta)))
         line(f"{label}: run alone", run_s, f"{res.t.size} samples")
         line(
             "  wall check of its samples",
             check_s,
-            f"{poses} poses, {check_s / run_s:.2f} × the run, {len(wall.contacts)} contacts",
+            f"{check_s / run_s:.2f} × the run; {moves} poses, β over {turn:.4g}°, "
+            f"{len(wall.contacts)} contacts",
         )
         line(
             "  run in the pipe (run + check + traction)",
             both_s,
-            f"β(10 s) = {math.degrees(run.result.beta[-1]):.3g}°, {run.traction.motion}",
+            f"{run.traction.motion}, first contact "
+            + (f"t = {run.contacts[0].time:.3g} s" if run.contacts else "none"),
         )
 
 
-def main() -> None:
+SECTIONS = {
+    "inverse": bench_inverse_dynamics,
+    "forward": bench_forward,
+    "profiles": bench_profiles,
+    "api": bench_api,
+    "pipe": bench_in_pipe,
+}
+
+
+def main(names: list[str]) -> None:
+    """Every section, or the ones named (e.g. ``python bench/bench_tracked.py pipe``)."""
     print(f"Locomotion Studio tracked-robot benchmark (numpy {np.__version__})")
-    bench_inverse_dynamics()
-    bench_forward()
-    bench_profiles()
-    bench_api()
-    bench_in_pipe()
+    for name in names or SECTIONS:
+        SECTIONS[name]()
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

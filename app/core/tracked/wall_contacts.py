@@ -27,6 +27,11 @@ form per point, the largest of them; for a round pipe ``−√(R² − Y²) − 
 robot is not moved: its tracks stay pressed on the walls, so a heading change pushes a track
 end into the wall.  Clearance per fit part (:data:`.fit.PART_NAMES`, the rollers counted with
 their track): the least over its points; a part touches the wall where it is below −EPS.
+
+Cost: the points are placed once; per sample only the pose changes, and
+:func:`.wall_sweep.sweep` evaluates at each sample only the points a bound keeps (those that
+can be the seat's or their part's worst there) — the same values as evaluating them all.  A
+pose equal to the one before (a straight run, a hold) is evaluated once.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ from pydantic import BaseModel, Field
 from .fit import EPS, GAP_TOL, PART_NAMES, check_fit, check_fit_batch, resolve_mode, wall_code
 from .mechanism import SIDES, Joints, Mechanism, link_transforms, robot_parts
 from .pipes import WALLS, Pipe, point_clearance
+from .wall_sweep import MovingPoints, point_yz, sweep
 
 __all__ = [
     "RIM_POINTS",
@@ -160,15 +166,6 @@ def _place(res: dict) -> tuple[np.ndarray, np.ndarray]:
     return R, np.array([0.0, y, z])
 
 
-def _needed_lift(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
-    """Least lift that puts each point on or above the lower wall (nan: it cannot be)."""
-    if pipe.shape == "circular":
-        R = pipe.diameter / 2
-        under = R * R - Y * Y
-        return np.where(under >= 0, -np.sqrt(np.maximum(under, 0.0)) - Z, np.nan)
-    return -pipe.half_extents[1] - Z
-
-
 def _walls(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
     yz = np.stack([Y, Z], -1)
     if pipe.shape == "rectangular":
@@ -178,14 +175,23 @@ def _walls(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
 
 class _Placed:
     """The part points placed in the pipe at β = 0, x_C = 0, and their clearances when the
-    robot is turned and shifted in its plane of motion (module docstring)."""
+    robot is turned and shifted in its plane of motion (module docstring; evaluated by
+    :func:`.wall_sweep.sweep`)."""
 
     def __init__(self, pp: PartPoints, R, C, pipe: Pipe, mode: str, tol: float) -> None:
-        self.pp, self.C, self.pipe, self.mode = pp, C, pipe, mode
-        self.P = pp.points @ R.T + C  # pipe frame
-        self.d = self.P - C
-        self.allowance = np.where(pp.running, tol, 0.0)
-        self.starts = np.flatnonzero(np.r_[True, pp.part[1:] != pp.part[:-1]])
+        order = np.lexsort((pp.running, pp.part))  # by part, then allowance
+        P = pp.points[order] @ R.T + C  # pipe frame
+        d = P - C
+        self.pipe, self.resting = pipe, mode == "resting"
+        self.mp = MovingPoints(
+            c_y=float(C[1]),
+            dx=d[:, 0].copy(),
+            dy=d[:, 1].copy(),
+            z=P[:, 2].copy(),
+            part=pp.part[order],
+            allowance=np.where(pp.running[order], tol, 0.0),
+            running=pp.running[order],
+        )
 
     @staticmethod
     def sagitta(mech: Mechanism) -> float:
@@ -193,38 +199,22 @@ class _Placed:
         rad = max(mech.ring_radius, mech.body_radius, mech.roller_radius)
         return rad * (1 - math.cos(math.pi / COARSE_RIM_POINTS))
 
-    def _yz(self, lateral: np.ndarray, beta: np.ndarray):
-        sb, cb = np.sin(beta)[:, None], np.cos(beta)[:, None]
-        Y = self.C[1] + (-self.d[:, 0] * sb + self.d[:, 1] * cb) - lateral[:, None]
-        Z = np.broadcast_to(self.P[:, 2], Y.shape).copy()
-        lift = np.zeros(len(beta))
-        if self.mode == "resting":
-            run = self.pp.running
-            need = _needed_lift(self.pipe, Y[:, run], Z[:, run])
-            ok = np.isfinite(need)
-            lift = np.where(ok.any(axis=1), np.max(np.where(ok, need, -np.inf), axis=1), 0.0)
-            Z += lift[:, None]
-        return Y, Z, lift
-
     def clearances(self, lateral: np.ndarray, beta: np.ndarray):
         """Per-sample clearance of every fit part ``(n, parts)`` and the seating lift."""
-        n = len(beta)
-        out = np.empty((n, len(PART_NAMES)))
-        lift = np.zeros(n)
-        for lo in range(0, n, _CHUNK):
-            sl = slice(lo, min(n, lo + _CHUNK))
-            Y, Z, lift[sl] = self._yz(lateral[sl], beta[sl])
-            cl = point_clearance(self.pipe, np.stack([Y, Z], -1)) + self.allowance
-            out[sl] = np.minimum.reduceat(cl, self.starts, axis=1)
-        return out, lift
+        return sweep(self.mp, self.pipe, self.resting, lateral, beta)
 
-    def wall_of(self, part: int, lateral: float, beta: float) -> str:
-        """Wall nearest to the part's worst point at one sample."""
-        Y, Z, _ = self._yz(np.array([lateral]), np.array([beta]))
-        cols = np.flatnonzero(self.pp.part == part)
-        cl = point_clearance(self.pipe, np.stack([Y[0, cols], Z[0, cols]], -1))
-        k = cols[int(np.argmin(cl + self.allowance[cols]))]
-        return WALLS[int(_walls(self.pipe, Y[0, k], Z[0, k]))]
+    def walls_of(self, parts, lateral, beta, lift) -> list[str]:
+        """Wall nearest to each part's worst point at its sample (one entry per sample;
+        ``lift``: the seating lift there)."""
+        mp, pipe = self.mp, self.pipe
+        walls = np.zeros(len(parts), dtype=np.intp)
+        for j in np.unique(parts):
+            rows, cols = np.flatnonzero(parts == j), np.flatnonzero(mp.part == j)
+            Y, Z = point_yz(mp, cols, lateral[rows, None], beta[rows, None], lift[rows, None])
+            cl = point_clearance(pipe, np.stack([Y, Z], -1)) + mp.allowance[cols]
+            k = np.argmin(cl, axis=1)
+            walls[rows] = _walls(pipe, Y[np.arange(len(rows)), k], Z[np.arange(len(rows)), k])
+        return [WALLS[int(c)] for c in walls]
 
 
 def wall_check(
@@ -250,9 +240,10 @@ def wall_check(
     beta = np.asarray(beta, dtype=float)
     res = check_fit_batch(mech, joints.as_array()[None], pipe, tol=tol, mode=m)
     R, C = _place(res)
-    # equal poses (a straight run: all of them) are checked once
-    poses, inverse = np.unique(np.stack([lateral, beta], -1), axis=0, return_inverse=True)
-    lat_u, beta_u = poses[:, 0].copy(), poses[:, 1].copy()
+    # a pose equal to the one before (a straight run: all of them) is checked once
+    new = np.r_[True, (lateral[1:] != lateral[:-1]) | (beta[1:] != beta[:-1])][: len(beta)]
+    inverse = np.cumsum(new) - 1
+    lat_u, beta_u = lateral[new], beta[new]
     coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, m, tol)
     clearance, lift = coarse.clearances(lat_u, beta_u)
     # the coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones: a coarse clearance
@@ -264,13 +255,12 @@ def wall_check(
     if near.size:
         fine = _Placed(part_points(mech, joints, RIM_POINTS), R, C, pipe, m, tol)
         clearance[near], lift[near] = fine.clearances(lat_u[near], beta_u[near])
-    inverse = inverse.reshape(-1)
     clearance, lift = clearance[inverse], lift[inverse]
     fit_reasons: list[str] = []
     self_cl = res["self_clearance"][0]
     if bool(res["interference"][0]) or float(self_cl.min()) < -EPS:
         fit_reasons = check_fit(mech, joints, pipe, tol=tol, mode=m).reasons
-    contacts = _events(t, clearance, lateral, beta, fit_reasons, fine)
+    contacts = _events(t, clearance, lift, lateral, beta, fit_reasons, fine)
     if fit_reasons and not (contacts and contacts[0].index == 0):
         pair = str(res["self_names"][int(np.argmin(self_cl))])
         contacts.insert(
@@ -300,13 +290,14 @@ def _drift_words(x: float, beta: float) -> str:
     return " and ".join(words)
 
 
-def _events(t, clearance, lateral, beta, fit_reasons, placed) -> list[WallContact]:
+def _events(t, clearance, lift, lateral, beta, fit_reasons, placed) -> list[WallContact]:
     touching = clearance < -EPS
     onset = touching & ~np.vstack([np.zeros((1, touching.shape[1]), bool), touching[:-1]])
+    rows, cols = np.nonzero(onset)
+    walls = placed.walls_of(cols, lateral[rows], beta[rows], lift[rows])
     out = []
-    for i, j in zip(*np.nonzero(onset), strict=True):
+    for i, j, wall in zip(rows, cols, walls, strict=True):
         part, c = PART_NAMES[j], float(clearance[i, j])
-        wall = placed.wall_of(j, float(lateral[i]), float(beta[i]))
         if i == 0 and fit_reasons:
             text = "at t = 0 s the configuration does not fit: " + "; ".join(fit_reasons)
         else:

@@ -132,6 +132,28 @@ def test_spiral_contact_is_the_first_sample_the_independent_check_fails():
     assert stopped.contacts[0].part == first.part and "stops there" in stopped.verdict
 
 
+def test_drifting_heading_contact_is_the_first_sample_the_independent_check_fails():
+    # a slow torque ripple on one track: the heading drifts a few degrees and C slides
+    # sideways until a track end reaches the wall
+    drift = ("0.3 + 0.02*sin(time)", 0.3)
+    run = run_in_pipe(
+        P8, ROUND, MECH, JOINTS, torques=drift, t_end=1.0, dt=0.02, contact_policy="continue"
+    )
+    r = run.result
+    assert np.all(np.diff(r.beta[1:]) < 0) and len(np.unique(r.beta)) == r.t.size
+    independent = np.array(
+        [_independent_clearance(ROUND, JOINTS, x, b) for x, b in zip(r.x_C, r.beta, strict=True)]
+    )
+    fails = np.flatnonzero(independent < -EPS)
+    assert 0 < fails[0] < r.t.size - 1 and run.contacts[0].index == fails[0]
+    k = fails[0]
+    np.testing.assert_allclose(run.wall.min_clearance[:k], independent[:k], atol=1e-4)
+    signs = (run.wall.min_clearance < -EPS) == (independent < -EPS)
+    assert np.all(signs), np.flatnonzero(~signs)
+    first = run.contacts[0]
+    assert first.part.endswith("track") and f"{math.degrees(r.beta[k]):.1f}°" in first.text
+
+
 def test_turn_in_place_in_a_narrow_pipe_hits_the_wall():
     from app.core.tracked.profiles import TurnProfile
 
