@@ -23,19 +23,17 @@ import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, Field
 
 from app.core.control.pid import PIDConfig, PIDState, measure, pid_initial, pid_step, sensor_rng
 from app.core.control.signals import tracked_signal
 from app.core.control.tracked import (
-    LoopGains,
     TrackedController,
     TrackedDisturbance,
     derive_gains,
 )
+from app.core.control.tracked_trace import ControlTrace, saturation_events
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.forward_rhs import state_rates
 from app.core.tracked.kinematics import body_velocities
@@ -54,9 +52,7 @@ from app.core.tracked.simulate import (
 __all__ = [
     "MAX_CONTROL_SAMPLES",
     "MAX_STEP",
-    "ControlTrace",
     "ControlledRun",
-    "SaturationEvent",
     "set_point_at",
     "simulate_controlled",
     "stiff_rate",
@@ -71,60 +67,6 @@ MAX_CONTROL_SAMPLES = 2_000_000
 V_MIN = 1e-3
 """m/s: below this speed the lateral loop cannot steer (β_ref = heading set-point)."""
 _TIME_TOL = 1e-9  # s: instants closer than this are one instant
-
-
-class SaturationEvent(BaseModel):
-    """A stretch of control samples where a motor was asked for more than its limit."""
-
-    motor: Literal["M_n1", "M_n2"] = Field(description="The sprocket whose torque saturated.")
-    start: float = Field(description="First sample asking beyond the limit (s).")
-    end: float = Field(description="Last such sample of the stretch (s).")
-    peak: float = Field(description="Largest torque asked for in the stretch (N·m, signed).")
-    limit: float = Field(description="The motor's torque limit (N·m).")
-    text: str = Field(description="The event in words.")
-
-
-@dataclass(frozen=True)
-class ControlTrace:
-    """Set-point vs measured per active loop and torque asked vs applied, on the output grid.
-
-    A loop that is off has ``None`` series. ``saturated`` marks output samples where the
-    held torque is at its limit."""
-
-    t: np.ndarray
-    speed_ref: np.ndarray | None
-    speed: np.ndarray | None
-    beta_ref: np.ndarray | None
-    beta: np.ndarray | None
-    lateral_ref: np.ndarray | None
-    lateral: np.ndarray | None
-    M_n1_asked: np.ndarray
-    M_n2_asked: np.ndarray
-    saturated: np.ndarray
-    torque_limit: float
-    saturation: tuple[SaturationEvent, ...]
-    gains: LoopGains
-    feedback: bool
-    samples: int  # control samples taken (all loops)
-
-    def series(self) -> dict[str, list[float] | list[bool]]:
-        """The per-sample series as lists (the loops that are on)."""
-        out: dict[str, list] = {}
-        for name in (
-            "speed_ref",
-            "speed",
-            "beta_ref",
-            "beta",
-            "lateral_ref",
-            "lateral",
-            "M_n1_asked",
-            "M_n2_asked",
-        ):
-            value = getattr(self, name)
-            if value is not None:
-                out[name] = np.asarray(value, float).tolist()
-        out["saturated"] = [bool(x) for x in self.saturated]
-        return out
 
 
 @dataclass(frozen=True)
@@ -268,31 +210,6 @@ def _feedforward(model: TrackedModel) -> Callable[[float], float]:
         inv = model.inverse_dynamics(sign * 1e-3 / rho, np.zeros(2), 0.0)
         value[sign] = float(np.mean(inv.M_n))
     return lambda v: value[float(np.sign(v))]
-
-
-def _events(t, asked, limit) -> tuple[SaturationEvent, ...]:
-    out = []
-    for i, motor in enumerate(("M_n1", "M_n2")):
-        a = asked[:, i]
-        over = np.abs(a) > limit * (1 + 1e-12)
-        if not over.any():
-            continue
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], over.astype(int), [0]])))
-        for lo, hi in zip(edges[::2], edges[1::2], strict=True):
-            seg = a[lo:hi]
-            peak = float(seg[np.argmax(np.abs(seg))])
-            out.append(
-                SaturationEvent(
-                    motor=motor,
-                    start=float(t[lo]),
-                    end=float(t[hi - 1]),
-                    peak=peak,
-                    limit=limit,
-                    text=f"{motor} saturates from t = {t[lo]:.4g} s to {t[hi - 1]:.4g} s: "
-                    f"asked up to {peak:.3g} N·m, limit ±{limit:.3g} N·m",
-                )
-            )
-    return tuple(sorted(out, key=lambda e: e.start))
 
 
 class _Command:
@@ -462,7 +379,7 @@ class _Run:
             M_n2_asked=self.asked[:, 1],
             saturated=np.any(np.abs(self.asked) > lim * (1 + 1e-12), axis=1),
             torque_limit=lim,
-            saturation=_events(self.command_t, self.command_asked, lim),
+            saturation=saturation_events(self.command_t, self.command_asked, lim),
             gains=cmd.gains,
             feedback=feedback,
             samples=cmd.samples,
