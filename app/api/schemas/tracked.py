@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from app.api.schemas.common import AccelPair, Angle, Finite, SpeedPair
+from app.core.control.tracked_trace import ControlReport
 from app.core.errors import FieldError
 from app.core.tracked.design import Payload, SimulationSetup
 from app.core.tracked.environment import FORCES, Environment
@@ -248,4 +249,10 @@ class TrackedSimulateResponse(BaseModel):
     traction: TractionVerdict | None = Field(
         None,
         description="Whether the wall friction carries the run: climbs, holds, rolls_back, slides.",
+    )
+    control: ControlReport | None = Field(
+        None,
+        description="With a `controller` or a `disturbance`: set-point vs measured per loop, "
+        "the torques asked for against the motor limit, saturation events and, with "
+        "`compare_open_loop`, the open loop on the same disturbance.",
     )

@@ -140,6 +140,11 @@ class TrackedController(BaseModel):
         gt=0,
         le=1e3,
     )
+    compare_open_loop: bool = Field(
+        False,
+        description="Also run the same command without feedback on the same plant and "
+        "disturbance (the open loop of the comparison).",
+    )
     speed_pid: PIDConfig | None = Field(
         None, description="Speed loop (output N·m per m/s); null: derived from the plant."
     )

@@ -8,7 +8,7 @@ run of the comparison beside it when asked for.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import Literal
 
 import numpy as np
@@ -60,6 +60,21 @@ class ControlTrace:
     gains: LoopGains
     feedback: bool
     samples: int  # control samples taken (all loops)
+
+    def cut(self, n: int) -> ControlTrace:
+        """The first ``n`` output samples (a run stopped at a wall contact)."""
+        end = float(self.t[n - 1])
+        arrays = {
+            f.name: getattr(self, f.name)[:n]
+            for f in fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
+        kept = tuple(
+            e if e.end <= end else e.model_copy(update={"end": end})
+            for e in self.saturation
+            if e.start <= end
+        )
+        return replace(self, **arrays, saturation=kept)
 
     def series(self) -> dict[str, list[float] | list[bool]]:
         """The per-sample series as lists (the loops that are on)."""

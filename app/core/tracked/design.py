@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from app.core.control.tracked import TrackedController, TrackedDisturbance
 from app.core.errors import FieldError
 from app.core.tracked.drives import DriveTorqueResult, drive_torques
 from app.core.tracked.environment import Environment
@@ -86,6 +87,17 @@ class SimulationSetup(BaseModel):
         "stop",
         description="What a wall contact does: `stop` the run at the first one, or "
         "`continue` and report every contact.",
+    )
+    controller: TrackedController | None = Field(
+        None,
+        description="Closed-loop control of a torque or hold run: speed control and heading "
+        'hold along the pipe axis (shortest form `{"heading_hold": true}`, gains derived '
+        "from the design); empty: open loop.",
+    )
+    disturbance: TrackedDisturbance | None = Field(
+        None,
+        description="What the plant does differently from the design (unequal slip, a step "
+        "in the pull force): the controller is tuned for the design, the run meets this.",
     )
 
     @model_validator(mode="after")

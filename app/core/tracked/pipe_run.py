@@ -39,6 +39,9 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, Field
 
+from app.core.control.tracked import TrackedController, TrackedDisturbance
+from app.core.control.tracked_run import simulate_controlled
+from app.core.control.tracked_trace import ControlTrace
 from app.core.errors import FieldError
 
 from .drives import DEFAULT_G, default_payload
@@ -116,6 +119,7 @@ class PipeRun:
     traction: TractionVerdict
     verdict: str
     warnings: tuple[str, ...]
+    control: ControlTrace | None = None  # a closed-loop run's controller side
 
     @property
     def clearance(self) -> np.ndarray:
@@ -287,10 +291,15 @@ def run_in_pipe(
     sprocket_torque_limit: float | None = None,
     max_samples: int | None = None,
     timeout_s: float | None = None,
+    controller: TrackedController | None = None,
+    disturbance: TrackedDisturbance | None = None,
+    feedback: bool = True,
 ) -> PipeRun:
     """Run the robot in ``pipe`` (module docstring).  Exactly one of ``torques``, ``profile``
     and ``hold``.  Raises what :func:`.simulate.simulate` raises, ``ValueError`` for a bad
-    γ or policy."""
+    γ or policy.  With a ``controller`` or a ``disturbance`` the run is the sampled one of
+    :func:`app.core.control.tracked_run.simulate_controlled` (``feedback=False``: its open
+    loop), and the verdict checks the controller's torque limit unless one is given."""
     if sum((torques is not None, profile is not None, bool(hold))) != 1:
         raise ValueError("give exactly one of 'torques', 'profile' or 'hold'")
     if contact_policy not in ("stop", "continue"):
@@ -305,16 +314,40 @@ def run_in_pipe(
     if hold:
         torques = holding_torques(model, beta0)
     kw = {} if max_samples is None else {"max_samples": max_samples}
-    result = simulate(
-        model,
-        torques=torques,
-        profile=profile,
-        t_end=t_end,
-        dt=dt,
-        initial=initial,
-        timeout_s=timeout_s,
-        **kw,
-    )
+    control = None
+    if controller is not None or disturbance is not None:
+        if profile is not None:
+            raise FieldError(
+                ("controller",),
+                "controller: a profile run follows its motion by inverse dynamics; control "
+                "and disturbances act on a torque or hold run",
+            )
+        controlled = simulate_controlled(
+            model,
+            controller or TrackedController(),
+            torques=torques,
+            t_end=t_end,
+            dt=dt,
+            initial=initial,
+            disturbance=disturbance,
+            feedback=feedback,
+            timeout_s=timeout_s,
+            **kw,
+        )
+        result, control = controlled.result, controlled.trace
+        if sprocket_torque_limit is None and controller is not None:
+            sprocket_torque_limit = controller.torque_limit
+    else:
+        result = simulate(
+            model,
+            torques=torques,
+            profile=profile,
+            t_end=t_end,
+            dt=dt,
+            initial=initial,
+            timeout_s=timeout_s,
+            **kw,
+        )
     wall = wall_check(mech, joints, run_pipe, result.t, result.x_C, result.beta, mode=fit_mode)
     contacts = list(wall.contacts)
     stopped = None
@@ -325,6 +358,7 @@ def run_in_pipe(
         if first.index + 1 < result.t.size:
             stopped = first.time
             result = result.cut(first.index + 1)
+            control = None if control is None else control.cut(first.index + 1)
             warnings.append(f"run stopped at the first wall contact, t = {first.time:.3g} s")
     tv = traction_verdict(
         model,
@@ -355,6 +389,7 @@ def run_in_pipe(
         traction=tv,
         verdict=verdict,
         warnings=tuple(warnings),
+        control=control,
     )
 
 

@@ -19,6 +19,14 @@ from typing import Any
 from pydantic import ValidationError
 
 from app.core.config import run_limits
+from app.core.control.tracked_compare import (
+    applied,
+    closed_loop_of,
+    compared,
+    pipe_control_report,
+    plane_controlled,
+)
+from app.core.control.tracked_trace import ControlReport, control_report
 from app.core.errors import FieldError
 from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_expression
 
@@ -41,6 +49,7 @@ class DesignRun:
     gamma_source: str
     pipe_run: PipeRun | None
     warnings: tuple[str, ...]
+    control: ControlReport | None = None  # with a controller or a disturbance
 
     def columns(self) -> dict[str, list[float]]:
         """The per-sample columns of a CSV: the result's, and in a pipe ``clearance``."""
@@ -68,6 +77,8 @@ class DesignRun:
                 verdict=run.verdict,
                 traction=run.traction.model_dump(mode="json"),
             )
+        if self.control is not None:
+            data["control"] = self.control.model_dump(mode="json")
         return data
 
 
@@ -114,31 +125,52 @@ def run_simulation(
     at = ("profile",) if setup.mode == "profile" else ("torques",)
     samples, budget = run_limits(max_samples, timeout_s)
     limits = {"max_samples": samples, "timeout_s": budget, "initial": initial, "dt": setup.dt}
+    control = closed_loop_of(setup)
+    if control and setup.mode == "profile":
+        raise FieldError(
+            ("controller",),
+            "controller: a profile run follows its motion by inverse dynamics; control and "
+            "disturbances act on a torque or hold run",
+        )
     try:
         if in_pipe:
-            run = run_in_pipe(
-                design.params,
-                design.pipe,
-                design.mechanism,
-                design.joints,
-                variant=design.variant,
-                slope_form=design.slope_form,
-                gamma=setup.gamma,
-                contact_policy=setup.contacts,
-                press_force=design.drives.payload if press_force is None else press_force,
-                sprocket_torque_limit=sprocket_torque_limit,
-                **drive,
-                **limits,
-            )
-            return DesignRun(run.result, run.gamma, run.gamma_source, run, run.warnings)
+
+            def pipe_run(**loop) -> PipeRun:
+                return run_in_pipe(
+                    design.params,
+                    design.pipe,
+                    design.mechanism,
+                    design.joints,
+                    variant=design.variant,
+                    slope_form=design.slope_form,
+                    gamma=setup.gamma,
+                    contact_policy=setup.contacts,
+                    press_force=design.drives.payload if press_force is None else press_force,
+                    sprocket_torque_limit=sprocket_torque_limit,
+                    **drive,
+                    **limits,
+                    **loop,
+                )
+
+            run = pipe_run(**control)
+            report = None
+            if control:
+                opened = pipe_run(**control, feedback=False) if compared(setup) else None
+                report = pipe_control_report(run, opened)
+            return DesignRun(run.result, run.gamma, run.gamma_source, run, run.warnings, report)
         params = design.params
         if setup.gamma is not None:
             params = params.model_copy(update={"gamma": setup.gamma})
         model = TrackedModel(params, variant=design.variant, slope_form=design.slope_form)
         if drive.pop("hold", False):
             drive["torques"] = holding_torques(model, 0.0 if initial is None else initial.beta)
-        result = simulate_model(model, **drive, **limits)
         source = "override" if setup.gamma is not None else "params"
+        if control:
+            run, opened = plane_controlled(model, drive, control, compared(setup), limits)
+            report = control_report(run.trace, applied(run.result), open_loop=opened)
+            result = run.result
+            return DesignRun(result, params.gamma, source, None, tuple(result.warnings), report)
+        result = simulate_model(model, **drive, **limits)
         return DesignRun(result, params.gamma, source, None, tuple(result.warnings))
     except MotionEvaluationError as exc:
         raise FieldError(("torques",), str(exc), "motion_domain") from None
