@@ -11,6 +11,10 @@ FastAPI then validates the body in pydantic's lax mode, where ``true`` and ``"1.
 numbers. :class:`StudioRoute` first validates the body against the same model in strict JSON
 mode (a number is a JSON number, a boolean a JSON boolean): a scalar that only the strict
 check refuses is a 422 naming the field, whatever lax validation would have made of it.
+
+A body over :data:`OFF_LOOP_BYTES` is parsed and checked on a worker thread, so that a large
+upload does not hold up the cheap routes (FastAPI's own validation of the parsed value still
+runs on the event loop).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from collections.abc import Callable
 from typing import Annotated, Any
 
 from fastapi import Request, Response
+from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
@@ -30,17 +35,28 @@ from starlette.types import Receive, Scope, Send
 from app.api.errors import error_body, error_responses
 from app.core.jsontext import JSONTextError, loads
 
+#: A body this large is parsed and strictly checked on a worker thread: on the event loop
+#: that work would hold up every other request, a cheap one included, for as long as it takes
+#: (below it, the hop to a thread costs about as much as the work).
+OFF_LOOP_BYTES = 64 * 1024
+
+
+def _parse(body: bytes) -> Any:
+    """The strict JSON value of ``body``; its errors as FastAPI reports them."""
+    try:
+        return loads(body)
+    except JSONTextError as exc:
+        raise json.JSONDecodeError(exc.msg, body.decode("utf-8", "replace"), exc.pos) from None
+
 
 class StrictJSONRequest(Request):
     async def json(self) -> Any:
         if not hasattr(self, "_json"):
             body = await self.body()
-            try:
-                self._json = loads(body)
-            except JSONTextError as exc:
-                raise json.JSONDecodeError(
-                    exc.msg, body.decode("utf-8", "replace"), exc.pos
-                ) from None
+            if len(body) > OFF_LOOP_BYTES:
+                self._json = await run_in_threadpool(_parse, body)
+            else:
+                self._json = _parse(body)
         return self._json
 
 
@@ -76,19 +92,31 @@ async def _check_strict(request: StrictJSONRequest, adapter: TypeAdapter) -> Non
         await request.json()  # strict parsing first: its errors are FastAPI's to report
     except json.JSONDecodeError:
         return
+    if len(body) > OFF_LOOP_BYTES:
+        errors = await run_in_threadpool(_strict_errors, body, adapter)
+    else:
+        errors = _strict_errors(body, adapter)
+    if errors:
+        raise RequestValidationError(errors, body=body)
+
+
+def _strict_errors(body: bytes, adapter: TypeAdapter) -> list[dict[str, Any]]:
+    """The scalars of ``body`` (valid JSON) that only strict validation refuses, as 422
+    errors at ``["body", ...]``; none when the body is valid, or wrong in lax mode too
+    (FastAPI then reports it as it always does)."""
     try:
         adapter.validate_json(body, strict=True)
     except ValidationError as strict:
         try:
             adapter.validate_json(body)
         except ValidationError:
-            return  # wrong either way: FastAPI reports it as it always does
-        errors = [e for e in strict.errors(include_url=False) if e["type"] in SCALAR_TYPE_ERRORS]
-        if not errors:
-            return
-        raise RequestValidationError(
-            [{**e, "loc": ("body", *e["loc"])} for e in errors], body=body
-        ) from None
+            return []
+        return [
+            {**e, "loc": ("body", *e["loc"])}
+            for e in strict.errors(include_url=False)
+            if e["type"] in SCALAR_TYPE_ERRORS
+        ]
+    return []
 
 
 _BODY_METHODS = {"POST", "PUT", "PATCH"}

@@ -149,7 +149,8 @@ async def import_design(request: Request, designs: DesignsDep, settings: Setting
     else:
         raw, loc, label = await request.body(), ("body",), None
     try:
-        design = read_design_file(parse_json(raw, max_bytes=settings.max_import_bytes))
+        # up to max_import_bytes to parse and validate: on a worker thread, not the event loop
+        design = await run_in_threadpool(_read_file, raw, settings.max_import_bytes)
     except DocumentError as exc:
         msg = exc.msg if label is None else f"{label}: {exc.msg}"
         raise FieldError((*loc, *exc.loc), msg, exc.type) from None
@@ -165,6 +166,10 @@ async def import_design(request: Request, designs: DesignsDep, settings: Setting
         return await run_in_threadpool(designs.create, fresh)
     except StoreFull as exc:
         raise store_full_error(exc) from None
+
+
+def _read_file(raw: bytes, max_bytes: int) -> Design:
+    return read_design_file(parse_json(raw, max_bytes=max_bytes))
 
 
 async def _uploaded_file(request: Request, max_bytes: int) -> tuple[bytes, tuple[str, ...], str]:

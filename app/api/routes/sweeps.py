@@ -18,6 +18,7 @@ from functools import partial
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Path, Query, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
@@ -321,7 +322,7 @@ async def run_optimize(
     Runs in the heavy pool within ``optimize_budget_s`` (no evaluation starts after it; the
     best feasible point so far is the answer and the message says the budget ran out); the
     request is stopped outright (422 ``timeout``) ``heavy_timeout_s`` after that."""
-    stored = _stored(designs, req.design_id)
+    stored = await run_in_threadpool(_stored, designs, req.design_id)  # not on the event loop
     budget = settings.optimize_budget_s
     result = await offload(
         request, _optimize, req, stored, budget, timeout_s=budget + settings.heavy_timeout_s

@@ -31,6 +31,7 @@ from typing import Any
 import viser
 import websockets
 from fastapi import APIRouter, Request, WebSocket
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from starlette.requests import HTTPConnection
 from starlette.websockets import WebSocketDisconnect, WebSocketState
@@ -129,7 +130,8 @@ async def viewer_socket_without_design(websocket: WebSocket) -> None:
 
 @router.websocket("/viewer/{design_id}")
 async def viewer_socket(websocket: WebSocket, design_id: str) -> None:
-    if _design_name(websocket, design_id) is None:
+    # a store read may wait on the database: on a worker thread, not the event loop
+    if await run_in_threadpool(_design_name, websocket, design_id) is None:
         await websocket.close(code=4404, reason="unknown design")
         return
     await _open_relay(websocket, upstream_path(design_id))
