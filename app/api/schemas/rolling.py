@@ -21,6 +21,7 @@ from pydantic import (
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from app.core.control.sqr_result import ControlRecord
 from app.core.errors import FieldError
 from app.core.rolling.design import AnalysisSetup, RollingDesign
 from app.core.rolling.runs import GaitRun, RollingRun, kind_defaults
@@ -159,6 +160,11 @@ class RollingSimulateResponse(BaseModel):
         "square's `corners` [[x, y], ...] (m)."
     )
     compute_s: float = Field(description="Wall-clock time of the run (s).")
+    control: ControlRecord | None = Field(
+        None,
+        description="A run with a `controller`: its set-point vs measured series, gains and "
+        "path measures, with the open-loop comparison's (null: an open-loop run).",
+    )
 
 
 # ---------------------------------------------------------------- leg torque

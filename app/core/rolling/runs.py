@@ -18,6 +18,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, model_validator
 
 from app.core.config import get_settings, run_limits
+from app.core.control.sqr import controlled_trajectory
 from app.core.errors import FieldError
 
 from . import spatial, trajectories, walking
@@ -59,7 +60,9 @@ def kind_defaults(data: Any) -> Any:
     """``data`` with the duration and step of its run kind where it gives none."""
     if not isinstance(data, dict):
         return data
-    defaults = RUN_DEFAULTS.get(data.get("kind", "constant"))
+    # a controlled run follows the controller's path: the square's duration unless given
+    kind = data.get("kind", "square" if data.get("controller") is not None else "constant")
+    defaults = RUN_DEFAULTS.get(kind)
     if defaults is None:
         return data  # an unknown kind: the field says so
     return {"t_end": defaults.t_end, "dt": defaults.dt, **data}
@@ -96,8 +99,12 @@ def run_rolling(
     common = dict(t_end=run.t_end, dt=run.dt, T_c=run.T_c, gamma_v=run.gamma_v)
     common.update(max_samples=samples, timeout_s=budget)
     drive = ("functions",) if run.kind in ("square", "functions") else ("kind",)
+    if run.controller is not None:  # the controller sets the motors (closed loop)
+        drive = ("controller",)
     try:
-        if run.kind == "constant":
+        if run.controller is not None:
+            traj = controlled_trajectory(rolling, run, max_samples=samples, timeout_s=budget)
+        elif run.kind == "constant":
             traj = trajectories.constant_speed(
                 rolling, run.omega, motor_accel=extra.motor_accel, **common
             )
