@@ -3,7 +3,10 @@
 ``python -m app sqr DESIGN`` prints the analysis of POST /api/rolling/sqr/analyze (``--format
 csv``: ``quantity,value`` rows);
 ``--run constant|square|circle|functions`` runs the design's run set-up instead (the arrays of
-POST /api/rolling/sqr/simulate; ``--format csv`` writes one row per sample).
+POST /api/rolling/sqr/simulate; ``--format csv`` writes one row per sample);
+``--closed-loop`` (or any of ``--path``, ``--radius``, ``--period``, ``--motor-limit``) runs its
+controller: the SQR's path follower on the encoders (the JSON's ``control`` block: set-point vs
+measured, gains, the measures of the closed and the open loop).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from app.cli.files import (
 )
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command, field_arg
+from app.core.control.sqr_setup import SqrController
 from app.core.errors import error_message
 from app.core.rolling.design import AnalysisSetup, RunKind
 from app.core.rolling.runs import RollingRun
@@ -47,6 +51,22 @@ def _speed_arg():
 
 #: ``--run``'s flags: the run set-up's fields (flag dest → field); omitted: the design's.
 _RUN_FLAGS = {"speed": "omega", "lam": "lam", "drive": "drive", "t_end": "t_end", "dt": "dt"}
+#: The controller's flags (flag dest → SqrController field); any of them closes the loop.
+_CONTROL_FLAGS = {
+    "ctrl_path": "path",
+    "ctrl_radius": "radius",
+    "ctrl_period": "period",
+    "ctrl_motor_limit": "motor_limit",
+}
+
+
+def _controller(args: argparse.Namespace, stored: dict | None) -> dict | None:
+    """The run's controller: the stored one (or the default) with the flags over it; None
+    when neither ``--closed-loop`` nor a controller flag is given."""
+    flags = {f: getattr(args, d) for d, f in _CONTROL_FLAGS.items() if getattr(args, d) is not None}
+    if not (args.closed_loop or flags):
+        return None
+    return {**(stored or {}), **flags}
 
 
 @command(
@@ -74,6 +94,16 @@ _RUN_FLAGS = {"speed": "omega", "lam": "lam", "drive": "drive", "t_end": "t_end"
         metavar=("F1", "F2", "F3", "F4"),
         help="functions run: the four leg motors' speeds as motion functions of time (rad/s)",
     ),
+    arg(
+        "--closed-loop",
+        action="store_true",
+        help="run the design's controller (its run set-up's; else the default: the paper's "
+        "square on the encoders); implies a run",
+    ),
+    *(
+        field_arg(SqrController, field, f"--{field.replace('_', '-')}", dest=dest, default=None)
+        for dest, field in _CONTROL_FLAGS.items()
+    ),
     PROGRESS,
 )
 def sqr(args: argparse.Namespace) -> None:
@@ -91,6 +121,9 @@ def sqr(args: argparse.Namespace) -> None:
         raise CliError(f"sqr: a {design.family} design is not a rolling quadruped")
     rolling = design.rolling
     friction = {k: getattr(args, k) for k in ("T_c", "gamma_v") if getattr(args, k) is not None}
+    controller = _controller(args, rolling.setup.run.model_dump()["controller"])
+    if controller is not None and args.kind is None:
+        args.kind = "square"  # a closed loop is a run (the square's duration unless given)
     try:
         if args.kind is None:
             setup = rolling.setup.analysis.model_dump()
@@ -106,6 +139,8 @@ def sqr(args: argparse.Namespace) -> None:
         flags = {f: getattr(args, d) for d, f in _RUN_FLAGS.items() if getattr(args, d) is not None}
         if args.functions:
             flags["functions"] = tuple(args.functions)
+        if controller is not None:
+            flags["controller"] = controller
         run_setup = RollingRun.model_validate({**stored, **flags, **friction, "kind": args.kind})
         run = run_with_progress(
             lambda: run_rolling(rolling, run_setup),
