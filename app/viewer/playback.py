@@ -10,6 +10,11 @@ it around every tick (advance the time and deliver the frame), so a tick can nev
 with the owner's ``pause``/``seek`` made under that lock: after ``pause()`` returns, no frame
 computed before it arrives late. ``on_frame`` is never called while the clock's own inner
 lock is held; lock order is always owner's lock, then the clock's.
+
+Clocks that move the same robot (the studio's run playback, the Fit tab's positioning
+trajectory) share a :class:`ClockGroup`: the clock that takes the stage — plays, seeks or
+loads a trajectory — pauses the one that moved the robot last and tells its owner
+(``on_yield``), so two clocks never move one robot.
 """
 
 from __future__ import annotations
@@ -68,6 +73,25 @@ class Trajectory:
         )
 
 
+class ClockGroup:
+    """Clocks that move one robot; the last to take the stage holds it (module docstring)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._holder: Playback | None = None
+
+    @property
+    def holder(self) -> Playback | None:
+        return self._holder
+
+    def take(self, clock: Playback) -> None:
+        """``clock`` moves the robot from now on: the previous holder pauses and yields."""
+        with self._lock:
+            previous, self._holder = self._holder, clock
+        if previous is not None and previous is not clock:
+            previous.yield_stage()
+
+
 class Playback:
     """Play / pause / seek over a trajectory; the thread is started on the first ``play``."""
 
@@ -79,8 +103,12 @@ class Playback:
         name: str = "playback",
         rate_hz: float = RATE_HZ,
         lock: Any = None,
+        group: ClockGroup | None = None,
+        on_yield: Callable[[], None] | None = None,
     ) -> None:
         self._on_frame = on_frame
+        self._group = group
+        self._on_yield = on_yield
         self._owner_lock = lock
         self._on_stopped = on_stopped
         self._name = name
@@ -125,6 +153,8 @@ class Playback:
 
     def load(self, trajectory: Trajectory | None) -> None:
         """Show a new trajectory from its start (paused)."""
+        if trajectory is not None:
+            self._take_stage()
         with self._lock:
             self._trajectory = trajectory
             self._time = 0.0
@@ -133,6 +163,9 @@ class Playback:
             self._on_frame(0.0)
 
     def play(self) -> None:
+        if self._closed.is_set() or self._trajectory is None:
+            return
+        self._take_stage()
         with self._lock:
             if self._closed.is_set() or self._trajectory is None:
                 return
@@ -149,12 +182,25 @@ class Playback:
             self._playing = False
 
     def seek(self, t: float) -> None:
+        if self._trajectory is None:
+            return
+        self._take_stage()
         with self._lock:
             if self._trajectory is None:
                 return
             self._time = float(np.clip(t, 0.0, self._trajectory.t_end))
             t = self._time
         self._on_frame(t)
+
+    def yield_stage(self) -> None:
+        """Another clock of the group moves the robot now: pause, and tell the owner."""
+        self.pause()
+        if self._on_yield is not None:
+            self._on_yield()
+
+    def _take_stage(self) -> None:
+        if self._group is not None:
+            self._group.take(self)
 
     def close(self, join_timeout: float | None = None) -> None:
         """Stop the thread (it exits within one period); optionally wait for it."""

@@ -1,7 +1,7 @@
 """What the tracked and the rolling studio do alike for their session.
 
 :class:`StudioBase` holds the session and its client, the camera that follows the robot, the
-playback clock, the save-state and error display, and the teardown; each studio adds its own
+playback clock (in the group of clocks that move the robot, ``clocks``), the save-state and error display, and the teardown; each studio adds its own
 :class:`~app.viewer.run_worker.RunWorker` (``self.worker``) and fills in the hooks
 ``_show_time`` (a playback frame), ``_forget_results`` (on close) and the widgets.
 """
@@ -18,7 +18,7 @@ from app.core.designs import Design
 from app.viewer.callbacks import named
 from app.viewer.camera import CameraFollower
 from app.viewer.markdown import md_escape
-from app.viewer.playback import Playback
+from app.viewer.playback import ClockGroup, Playback
 from app.viewer.playback_panel import PlaybackPanel, speed_factor
 from app.viewer.run_worker import RunWorker
 
@@ -36,8 +36,12 @@ class StudioBase:
         self.gui = None
         self.scene = None
         self.camera = CameraFollower(self.client, camera_offset, camera_target)
+        self.clocks = ClockGroup()  # the clocks that move the robot: one at a time
         self.playback = Playback(
-            self._frame_from_thread, name=f"studio-playback-{session.client_id}", lock=session.lock
+            self._frame_from_thread,
+            name=f"studio-playback-{session.client_id}",
+            lock=session.lock,
+            group=self.clocks,
         )
 
     @property

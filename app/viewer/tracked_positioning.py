@@ -6,8 +6,11 @@ rolled, in the spirit of Fig. 4, from the shown joints) under the drive set-up's
 force placement (``drives.drive_torques`` with the trajectory: inverse dynamics at every
 sample), then plays it back: the mechanism moves through the sampled joints, each driven link
 is coloured by its drive's margin at that instant (green ≥ 20 %, amber, red over rated), and
-the torque plot's cursor (a vertical mark at the shown time) follows the same clock.  No
-physics here: the samples, torques and ratings are the core's.
+the torque plot's cursor (a vertical mark at the shown time) follows the same clock.  That
+clock and the run's playback share the studio's :class:`~app.viewer.playback.ClockGroup`:
+playing (or scrubbing) one pauses the other, and the mechanism returns to the shown joints
+when the run's playback takes over.  No physics here: the samples, torques and ratings are
+the core's.
 """
 
 from __future__ import annotations
@@ -61,6 +64,8 @@ class PositioningPanel:
             self._frame_from_thread,
             name=f"studio-positioning-{studio.session.client_id}",
             lock=studio.session.lock,
+            group=studio.clocks,
+            on_yield=self._restore,
         )
 
     def build(self) -> None:
@@ -102,9 +107,16 @@ class PositioningPanel:
         )
         self._draw_plot(0)
         zero = np.zeros(len(s.t))
+        # the run's playback pauses: one clock of the studio's group moves the robot
         self.clock.load(Trajectory(t=np.asarray(s.t, float), x=zero, y=zero, z=zero, beta=zero))
-        self.studio.playback.pause()  # one clock moves the robot at a time
         self.clock.play()
+
+    def _restore(self) -> None:
+        """Another clock (the run's playback) moves the robot now: the mechanism back at the
+        shown joints; that clock's frames colour it."""
+        view = self.studio.fitting.view
+        if view is not None and self.studio.scene is not None:
+            self.studio.scene.fit.set_parts(view.parts)
 
     def _data(self, k: int) -> tuple:
         s = self.result.series

@@ -11,7 +11,7 @@ import viser.transforms as tf
 
 from app.viewer import tracked_scene as ts
 from app.viewer.markdown import expression_message
-from app.viewer.playback import Playback, Trajectory
+from app.viewer.playback import ClockGroup, Playback, Trajectory
 from app.viewer.plots import decimate
 from app.viewer.tracked_gui import param_display, pretty_symbol
 from tests.viewer.fake_browser import wait_for
@@ -65,6 +65,36 @@ def test_playback_pause_and_loop():
     pb.close(join_timeout=2)
     with pytest.raises(ValueError):
         pb.set_speed(0)
+
+
+def test_clocks_of_a_group_take_turns():
+    group = ClockGroup()
+    yields: list[str] = []
+    run_frames: list[float] = []
+    run = Playback(
+        run_frames.append, rate_hz=100, group=group, on_yield=lambda: yields.append("run")
+    )
+    other = Playback(lambda t: None, rate_hz=100, group=group, on_yield=lambda: yields.append("o"))
+    try:
+        run.load(_trajectory(5.0))
+        run.play()
+        assert group.holder is run and yields == []
+        other.load(_trajectory(5.0))  # a new trajectory on the other clock: the run pauses
+        assert not run.playing and yields == ["run"] and group.holder is other
+        other.play()
+        other.seek(0.5)  # the holder's own commands yield nothing
+        assert other.playing and yields == ["run"]
+        n = len(run_frames)
+        run.seek(1.0)  # scrubbing the run takes the robot back
+        assert not other.playing and yields == ["run", "o"] and run_frames[n:] == [1.0]
+        run.play()
+        wait_for(lambda: run.time > 1.05, what="the run plays on")
+        assert not other.playing and yields == ["run", "o"]
+        Playback(lambda t: None, group=group).play()  # nothing loaded: takes nothing
+        assert group.holder is run
+    finally:
+        run.close(1.0)
+        other.close(1.0)
 
 
 def test_scene_geometry_helpers():

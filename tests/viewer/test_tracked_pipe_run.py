@@ -126,3 +126,38 @@ def test_positioning_trajectory_plays_in_the_scene(viewer, make_design, open_bro
     margin = 1 - abs(series.torque[k, 0]) / rated["left_front_ring"]
     assert studio.scene.fit.colour_of("left_front_ring") == fs.margin_colour(margin)
     assert "paper ≤ 3.6" in panel.message.content
+
+
+def test_one_clock_moves_the_robot_at_a_time(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    gui, panel = studio.gui, studio.positioning
+    browser.click(gui.run)
+    wait_for(lambda: studio.runs >= 1, what="a run")
+    shown = {n: tuple(h.position) for n, h in studio.scene.fit.parts.items()}
+    # the positioning trajectory plays (6 s): the run's playback does not
+    browser.click(panel.play)
+    wait_for(lambda: panel.frames > 3, what="trajectory frames")
+    assert panel.clock.playing and not studio.playback.playing
+    # the run's Play: the trajectory's clock pauses, the mechanism is back at the shown joints
+    browser.click(gui.play)
+    wait_for(lambda: studio.playback.playing, what="the run plays")
+    assert not panel.clock.playing
+    frames, at = panel.frames, panel.shown_time
+    wait_for(lambda: studio.playback.time > 0.3, what="run frames")
+    assert panel.frames == frames and panel.shown_time == at
+    for name, position in shown.items():
+        np.testing.assert_allclose(studio.scene.fit.parts[name].position, position, atol=1e-9)
+    # the trajectory again: the run pauses where it was
+    browser.click(panel.play)
+    wait_for(lambda: panel.clock.playing, what="the trajectory plays again")
+    assert not studio.playback.playing
+    run_time = studio.playback.time
+    wait_for(lambda: panel.frames > frames + 3, what="more trajectory frames")
+    assert studio.playback.time == run_time
+    # scrubbing the run's time slider takes the robot too
+    browser.set_value(gui.playback_panel.time, 1.0)
+    wait_for(lambda: studio.playback.time == pytest.approx(1.0), what="the run at 1 s")
+    assert not panel.clock.playing
+    assert session.errors == []
