@@ -14,6 +14,7 @@ from functools import partial
 
 from pydantic import ValidationError
 
+from app.cli.control_options import CONTROL_ARGS, apply_control_options, number_or_text
 from app.cli.files import (
     DESIGN,
     FORMAT,
@@ -152,6 +153,7 @@ def _environment_of(args: argparse.Namespace, tracked):
     ),
     arg("--timeout", type=float, metavar="S", help="wall-clock budget (s; default: the settings')"),
     *_environment_args(),
+    *CONTROL_ARGS,
     PROGRESS,
 )
 def simulate(args: argparse.Namespace) -> None:
@@ -181,9 +183,10 @@ def simulate(args: argparse.Namespace) -> None:
         if getattr(args, key) is not None:
             setup[key] = getattr(args, key)
     if args.torques is not None:
-        setup["torques"] = tuple(_number_or_text(v) for v in args.torques)
+        setup["torques"] = tuple(number_or_text(v) for v in args.torques)
         if args.mode is None:
             setup["mode"] = "torques"
+    apply_control_options(args, setup)
     changes = {"simulation": setup}
     if args.variant:
         changes["variant"] = args.variant
@@ -244,13 +247,6 @@ def _run_error(exc: ValueError) -> str:
 
 def _validation_or_text(exc: ValueError) -> str:
     return validation_message(exc) if isinstance(exc, ValidationError) else str(exc)
-
-
-def _number_or_text(value: str) -> float | str:
-    try:
-        return float(value)
-    except ValueError:
-        return value
 
 
 _ROBOT_FORMATS = ("design", "urdf", "mjcf", "stl", "glb", "pipe-stl", "pipe-glb")
