@@ -171,3 +171,60 @@ def test_a_sweep_larger_than_the_rows_fetched_says_so(live, new_page, artifacts)
     counts = page.locator("#summary tr[data-column='pipe.diameter'] td").nth(1)
     assert counts.inner_text() == str(total)
     screenshot(page, artifacts, "62-sweeps-page-truncated")
+
+
+def test_a_sweep_point_that_fits_opens_showing_fits(live, new_page, artifacts):
+    """An ``autofit`` sweep point whose row says it fits opens in the studio at the joints
+    auto-fit found there, and the Fit tab says "✓ Fits" (the base design's joints do not fit
+    that pipe, so a point opened at them would say "Does not fit")."""
+    from app.core.tracked.autofit import autofit
+    from app.core.tracked.mechanism import Mechanism
+    from app.core.tracked.pipes import Pipe
+    from app.viewer import tracked_fit_scene as fs
+    from app.viewer import tracked_scene as ts
+    from tests.browser.conftest import close_webgl_notice, viewer_frame, wait_for_scene
+
+    base = live.create_design("Autofit sweep base")
+    diameters = [0.22, 0.28, 0.3]
+    sw = new_page()
+    sw.set_default_timeout(60_000)
+    sw.goto(f"{live.base_url}/static/sweeps.html?design={base['id']}")
+    sw.get_by_text("base: “Autofit sweep base” (tracked, revision 1)").wait_for()
+    sw.locator("#parameters").fill(json.dumps({"pipe.diameter": {"values": diameters}}))
+    sw.locator("#fixed").fill("{}")
+    sw.locator("#analyses").fill("autofit")
+    sw.get_by_role("button", name="Start sweep").click()
+    sw.locator("#status").filter(has_text="done: 3 / 3 points").wait_for()
+    sweep_id = re.search(r"id=([0-9a-f]{32})", sw.url).group(1)
+    status, body = live.request("GET", f"/api/sweeps/{sweep_id}?limit=3")
+    assert status == 200, body
+    row = next(r for r in body["rows"] if r["pipe.diameter"] == pytest.approx(0.28))
+    assert row["autofit.fits"] is True
+    pipe = {**base["tracked"]["pipe"], "diameter": 0.28}
+    status, at_base = live.request(
+        "POST", "/api/tracked/fit", {"pipe": pipe, "joints": base["tracked"]["joints"]}
+    )
+    assert status == 200 and at_base["fits"] is False, at_base  # the base joints do not fit
+
+    sw.locator(f"#plot circle[data-index='{row['index']}']").click()
+    with sw.expect_popup() as info:
+        sw.get_by_role("button", name="Open in studio").click()
+    studio = info.value
+    studio.set_default_timeout(60_000)
+    studio.wait_for_url(re.compile(r"/studio/[0-9a-f]{32}$"))
+    design_id = studio.url.rsplit("/", 1)[1]
+    status, made = live.request("GET", f"/api/designs/{design_id}")
+    assert made["tracked"]["pipe"]["diameter"] == pytest.approx(0.28)
+    # the point's design holds auto-fit's joints (the core's, in this process: the API's
+    # heavy routes share the loaded machine with the browser)
+    found = autofit(Mechanism(**made["tracked"]["mechanism"]), Pipe(**pipe))
+    assert found.joints is not None and found.fit.fits
+    assert made["tracked"]["joints"] == pytest.approx(found.joints.model_dump())
+
+    frame = viewer_frame(studio)
+    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
+    frame.get_by_role("tab", name="Fit").click()
+    close_webgl_notice(frame)
+    frame.get_by_text("✓ Fits").first.wait_for()
+    assert frame.get_by_text("Does not fit").count() == 0
+    screenshot(studio, artifacts, "63-sweep-point-opens-fitting")
