@@ -32,8 +32,9 @@ from app.cli.files import (
 )
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command, field_arg
-from app.core.tracked.design import SimulationSetup, TrackedDesign
+from app.core.tracked.design import DriveSetup, SimulationSetup, TrackedDesign
 from app.core.tracked.environment import FORCES, FluidName, NormalLoad
+from app.core.tracked.fit import FitMode
 
 #: ``simulate``'s environment options: (flag, Environment field, argparse options).
 _ENVIRONMENT_OPTIONS = (
@@ -245,6 +246,18 @@ def _run_error(exc: ValueError) -> str:
     return f"{where}: {msg}" if where and not msg.startswith(where) else msg
 
 
+_DRIVE_FLAGS = ("load_case", "placement", "payload", "servo", "rated_fraction", "safety_factor")
+
+
+def _drive_setup(args: argparse.Namespace, tracked) -> DriveSetup:
+    """The design's drive set-up with the flags given over its fields."""
+    given = {k: getattr(args, k) for k in _DRIVE_FLAGS if getattr(args, k, None) is not None}
+    try:
+        return DriveSetup.model_validate({**tracked.drives.model_dump(), **given})
+    except ValidationError as exc:
+        raise CliError(f"invalid drive set-up: {validation_message(exc)}") from None
+
+
 def _validation_or_text(exc: ValueError) -> str:
     return validation_message(exc) if isinstance(exc, ValidationError) else str(exc)
 
@@ -323,18 +336,11 @@ def export(args: argparse.Namespace) -> None:
     DESIGN,
     OUTPUT,
     FORMAT,
-    arg(
-        "--load-case",
-        choices=("lift_track", "vertical_press", "axial_gravity"),
-        default="lift_track",
-        help="load case (default lift_track: body horizontal, tracks in the air)",
+    *(  # the design's drive set-up, each flag over its field (omitted: the design's)
+        field_arg(DriveSetup, name, default=None, choices=_choices(DriveSetup, name))
+        for name in ("load_case", "placement")
     ),
-    arg(
-        "--payload",
-        type=float,
-        metavar="N",
-        help="force per track of vertical_press/axial_gravity (N)",
-    ),
+    field_arg(DriveSetup, "payload", default=None),
     arg(
         "--drive",
         nargs=2,
@@ -352,8 +358,7 @@ def export(args: argparse.Namespace) -> None:
     ),
     arg("--t-end", type=float, metavar="S", help="trajectory duration (s), with --drive"),
     arg("--dt", type=float, default=0.01, metavar="S", help="trajectory step (s), with --drive"),
-    arg("--servo", default=None, help="servo of every drive (catalog key; default hitec_hs7950th)"),
-    arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
+    *(field_arg(DriveSetup, name, default=None) for name in ("servo", "rated_fraction")),
     arg(
         "--max-samples",
         type=int,
@@ -411,15 +416,17 @@ def drive_torques(args: argparse.Namespace) -> None:
     except ValidationError as exc:
         raise CliError(f"invalid trajectory: {validation_message(exc)}") from None
     max_samples = args.max_samples or Settings().max_samples
+    setup = _drive_setup(args, tracked)
     try:
         result = run(
             tracked.mechanism,
             tracked.joints,
-            args.load_case,
-            payload=args.payload,
+            setup.load_case,
+            payload=setup.case_payload if args.payload is None else args.payload,
+            placement=setup.placement,
             trajectory=traj,
-            servo=args.servo,
-            rated_fraction=args.rated_fraction,
+            servo=setup.servo,
+            rated_fraction=setup.rated_fraction,
             max_samples=max_samples,
         )
     except ValueError as exc:
@@ -438,16 +445,10 @@ def drive_torques(args: argparse.Namespace) -> None:
     FORMAT,
     arg("--surface", default=None, help="wall surface preset (default: the pipe's surface)"),
     arg("--mu", type=float, default=None, help="friction coefficient (instead of --surface)"),
-    arg(
-        "--safety-factor",
-        type=float,
-        default=1.5,
-        metavar="SF",
-        help="multiplies the loads (default 1.5)",
-    ),
+    field_arg(DriveSetup, "safety_factor", default=None),
     arg(
         "--mode",
-        choices=("auto", "resting", "pressing"),
+        choices=typing.get_args(FitMode),
         default="auto",
         help="placement in the pipe",
     ),
@@ -459,18 +460,17 @@ def drive_torques(args: argparse.Namespace) -> None:
         action="store_true",
         help="use the design's dynamics parameters (default: its masses, dry)",
     ),
-    arg("--servo", default=None, help="servo of the positioning drives (catalog key)"),
-    arg("--rated-fraction", type=float, metavar="F", help="rated torque as a fraction of stall"),
+    *(field_arg(DriveSetup, name, default=None) for name in ("servo", "rated_fraction")),
     arg("--sprocket-torque-limit", type=float, metavar="NM", help="track motor torque (N·m)"),
 )
 def traction(args: argparse.Namespace) -> None:
     """Wall-press force to hold and to climb the design's pipe, the positioning-drive torque
     that produces it, the sprocket torque to climb, and what limits the design - the result
     of POST /api/tracked/traction (JSON; CSV: quantity,value rows, the notes left out)."""
-    from app.core.tracked.servos import DEFAULT_SERVO
     from app.core.tracked.traction import traction as run
 
     tracked = tracked_of(read_design(args.design), "traction", "positioning drives")
+    setup = _drive_setup(args, tracked)
     try:
         result = run(
             tracked.mechanism,
@@ -478,10 +478,10 @@ def traction(args: argparse.Namespace) -> None:
             joints=None if args.autofit else tracked.joints,
             surface=args.surface,
             mu=args.mu,
-            safety_factor=args.safety_factor,
+            safety_factor=setup.safety_factor,
             params=tracked.params if args.design_params else None,
-            servo=args.servo or DEFAULT_SERVO,
-            rated_fraction=args.rated_fraction,
+            servo=setup.servo,
+            rated_fraction=setup.rated_fraction,
             sprocket_torque_limit=args.sprocket_torque_limit,
             mode=None if args.mode == "auto" else args.mode,
         )

@@ -9,6 +9,7 @@ entries (envelope, elbow): the tables of ``app.core.tables``, as ``?format=csv``
 from __future__ import annotations
 
 import argparse
+import typing
 from functools import partial
 
 from app.cli.files import DESIGN, FORMAT, OUTPUT, read_design, tracked_of, write_result
@@ -16,10 +17,11 @@ from app.cli.registry import CliError, arg, command, field_arg
 from app.core import tables
 from app.core.errors import error_message
 from app.core.tracked.design import ElbowSetup
+from app.core.tracked.fit import FitMode
 
 MODE = arg(
     "--mode",
-    choices=("auto", "resting", "pressing"),
+    choices=typing.get_args(FitMode),
     default="auto",
     help="resting on the lower wall, pressing opposite walls; auto: pressing when vertical",
 )

@@ -467,6 +467,7 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
           mechanism: t.mechanism,
           joints: t.joints,
           load_case: d.load_case,
+          placement: d.placement,
           servo: d.servo,
           rated_fraction: d.rated_fraction,
         };

@@ -233,3 +233,29 @@ def test_trajectory_samples_are_bounded(small):
     assert small.post("/api/tracked/drive-torques", json=body).status_code == 422
     body["trajectory"]["dt"] = 0.025  # 401 samples
     assert small.post("/api/tracked/drive-torques", json=body).status_code == 200
+
+
+def test_drive_torques_take_the_load_placement(client):
+    """The design's drive set-up's ``placement`` reaches the torques: the wall force P of
+    vertical_press at the track's outer edge instead of below the pivot turns the arm (its
+    axis along the track) by P·w/2 more (the force normal to the running surface, half the
+    track width w off the axis), and equals the design's own call."""
+    from app.core.tracked.design import DriveSetup, TrackedDesign, design_drive_torques
+
+    P = 10.0
+
+    def arms(placement):
+        body = {"load_case": "vertical_press", "payload": P, "placement": placement}
+        r = client.post("/api/tracked/drive-torques", json=body)
+        assert r.status_code == 200, r.text
+        return {d["name"]: d["torque"] for d in r.json()["drives"]}
+
+    centre, edge = arms("centre"), arms("outer_edge")
+    for side in ("left", "right"):
+        turn = edge[f"{side}_arm"] - centre[f"{side}_arm"]
+        assert abs(turn) == pytest.approx(P * M.track_width / 2, rel=1e-9)
+    setup = DriveSetup(load_case="vertical_press", payload=P, placement="outer_edge")
+    own = design_drive_torques(TrackedDesign(drives=setup))
+    assert dict(zip(JOINT_NAMES, own.torque.tolist(), strict=True)) == pytest.approx(edge)
+    bad = client.post("/api/tracked/drive-torques", json={"placement": "middle"})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["body", "placement"]

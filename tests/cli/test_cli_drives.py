@@ -34,8 +34,12 @@ def test_drive_torques_json_and_csv(capsys):
     )
     assert code == 0, err
     got = json.loads(out)
-    expected = drive_torques(M, Joints(), "vertical_press").to_dict()
+    # the design's drive set-up with the flag over its load case (the design's own call)
+    from app.core.tracked.design import DriveSetup, drive_torques_for
+
+    expected = drive_torques_for(M, Joints(), DriveSetup(load_case="vertical_press")).to_dict()
     assert got == json.loads(json.dumps(expected))
+    assert got["drives"] == drive_torques(M, Joints(), "vertical_press").to_dict()["drives"]
     code, out, _ = _run(capsys, "drive-torques", "paper-section-8", "--demo", "--format", "csv")
     assert code == 0
     lines = out.strip().splitlines()

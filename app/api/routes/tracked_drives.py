@@ -55,7 +55,8 @@ def run_drive_torques(
     format: FormatQuery = "json",
     table: DriveTable = None,
 ) -> DriveTorquesResponse | Response:
-    """Holding torques of the six positioning drives for a load case (paper section 5), the
+    """Holding torques of the six positioning drives for a load case (paper section 5) with
+    its force at ``placement`` on the running surface (a design's ``tracked.drives``), the
     torques along imposed drive motions, peaks and servo margins."""
     try:
         # The design's joints first: with a trajectory a joint named by the run is its drive's.
@@ -68,6 +69,7 @@ def run_drive_torques(
             req.joints,
             req.load_case,
             payload=req.payload,
+            placement=req.placement,
             loads=req.loads,
             trajectory=req.trajectory,
             servo=req.servo,

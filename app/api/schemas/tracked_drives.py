@@ -6,25 +6,25 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.core.tracked.design import DriveSetup, Payload
 from app.core.tracked.drives import LoadCase, Loads, Trajectory
 from app.core.tracked.environment import Environment
+from app.core.tracked.fit import FitMode
+from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipes import Pipe, Surface
-from app.core.tracked.servos import DEFAULT_SERVO, MIN_RATED_FRACTION, SERVOS
-from app.core.tracked.traction import MIN_MU, MIN_SPROCKET_TORQUE
+from app.core.tracked.servos import DEFAULT_SERVO, SERVOS, RatedFraction
+from app.core.tracked.traction import MIN_MU, SafetyFactor, SprocketTorqueLimit
 
 _MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
 _SERVO = Field(
     DEFAULT_SERVO, description="Servo of every drive (catalog key): " + ", ".join(SERVOS) + "."
 )
 _FRACTION = Field(
-    None,
-    ge=MIN_RATED_FRACTION,
-    le=1,
-    allow_inf_nan=False,
-    description="Rated torque as a fraction of the stall torque (default: the studio's 0.5).",
+    None, description="Rated torque as a fraction of the stall torque (default: the studio's 0.5)."
 )
+_SETUP = DriveSetup.model_fields
 
 
 class _Request(BaseModel):
@@ -40,19 +40,19 @@ class DriveTorquesRequest(_Request):
         "vertical, tracks pressing the wall with the payload), `axial_gravity` (gravity along "
         "the body axis, payload on the tracks), `custom` (give `loads`).",
     )
-    payload: float | None = Field(
+    payload: Payload | None = Field(
         None,
-        ge=0,
-        le=1e5,
-        allow_inf_nan=False,
         description="Force per track (N) of vertical_press / axial_gravity; default the robot's "
         "weight.",
+    )
+    placement: Placement = Field(
+        _SETUP["placement"].default, description=_SETUP["placement"].description
     )
     loads: Loads | None = Field(None, description="Gravity and track forces of a custom case.")
     trajectory: Trajectory | None = Field(None, description="Imposed drive motions.")
     servo: str = _SERVO
     servos: dict[str, str] | None = Field(None, description="Servo per drive name (overrides).")
-    rated_fraction: float | None = _FRACTION
+    rated_fraction: RatedFraction | None = _FRACTION
     include_series: bool = Field(True, description="Return the time series of a trajectory.")
 
 
@@ -127,23 +127,19 @@ class TractionRequest(_Request):
     mu: float | None = Field(
         None, ge=MIN_MU, le=5, allow_inf_nan=False, description="Friction coefficient (wins)."
     )
-    safety_factor: float = Field(
-        1.5, ge=1, le=10, allow_inf_nan=False, description="Multiplies the loads."
+    safety_factor: SafetyFactor = Field(
+        _SETUP["safety_factor"].default, description="Multiplies the loads."
     )
     params: TrackedParams | None = Field(
         None, description="Dynamics parameters; omitted: the design's masses, dry, no tether."
     )
     environment: Environment | None = None
     servo: str = _SERVO
-    rated_fraction: float | None = _FRACTION
-    sprocket_torque_limit: float | None = Field(
-        None,
-        ge=MIN_SPROCKET_TORQUE,
-        le=1000,
-        allow_inf_nan=False,
-        description="Track motor torque (N·m).",
+    rated_fraction: RatedFraction | None = _FRACTION
+    sprocket_torque_limit: SprocketTorqueLimit | None = Field(
+        None, description="Track motor torque (N·m)."
     )
-    mode: Literal["auto", "resting", "pressing"] = "auto"
+    mode: FitMode = "auto"
 
 
 class TractionResponse(BaseModel):

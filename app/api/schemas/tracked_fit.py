@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Literal
-
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.tracked.design import ElbowSetup
+from app.core.tracked.fit import FitMode
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.pipes import Pipe
-
-FitMode = Literal["auto", "resting", "pressing"]
 
 _MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
 _MODE = Field(

@@ -17,7 +17,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.control.tracked import TrackedController, TrackedDisturbance
 from app.core.errors import FieldError
-from app.core.tracked.drives import DriveTorqueResult, drive_torques
+from app.core.tracked.drives import DriveTorqueResult, PaperLoadCase, drive_torques
 from app.core.tracked.environment import Environment
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
@@ -25,9 +25,9 @@ from app.core.tracked.params import SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipe_run import ContactPolicy
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
-from app.core.tracked.servos import DEFAULT_SERVO, MIN_RATED_FRACTION, RATED_FRACTION, SERVOS
+from app.core.tracked.servos import DEFAULT_SERVO, RATED_FRACTION, SERVOS, RatedFraction
 from app.core.tracked.simulate import MIN_T_END
-from app.core.tracked.traction import DEFAULT_SAFETY_FACTOR
+from app.core.tracked.traction import DEFAULT_SAFETY_FACTOR, SafetyFactor
 
 TorqueValue = Annotated[
     float | Annotated[str, Field(min_length=1, max_length=4000)],
@@ -148,7 +148,7 @@ class DriveSetup(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    load_case: Literal["lift_track", "vertical_press", "axial_gravity"] = Field(
+    load_case: PaperLoadCase = Field(
         "lift_track", description="The paper's load case (section 5, simulations 1-3)."
     )
     payload: Payload | None = Field(
@@ -161,19 +161,11 @@ class DriveSetup(BaseModel):
         "the track, or an edge.",
     )
     servo: str = Field(DEFAULT_SERVO, description="Servo of all six drives (catalog key).")
-    rated_fraction: float = Field(
-        RATED_FRACTION,
-        ge=MIN_RATED_FRACTION,
-        le=1,
-        allow_inf_nan=False,
-        description="Rated torque as a fraction of stall torque (assumption).",
+    rated_fraction: RatedFraction = Field(
+        RATED_FRACTION, description="Rated torque as a fraction of stall torque (assumption)."
     )
-    safety_factor: float = Field(
-        DEFAULT_SAFETY_FACTOR,
-        ge=1,
-        le=10,
-        allow_inf_nan=False,
-        description="Traction safety factor.",
+    safety_factor: SafetyFactor = Field(
+        DEFAULT_SAFETY_FACTOR, description="Traction safety factor."
     )
 
     @model_validator(mode="after")

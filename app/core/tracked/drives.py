@@ -100,6 +100,7 @@ __all__ = [
     "DriveMotion",
     "DriveTorqueResult",
     "LoadCase",
+    "PaperLoadCase",
     "Loads",
     "TorqueSeries",
     "TrackForce",
@@ -125,7 +126,9 @@ MAX_TRACK_FORCES = 64
 MIN_DT = 1e-6
 """Smallest sample step (s): t_end/dt stays a finite sample count."""
 
-LoadCase = Literal["lift_track", "vertical_press", "axial_gravity", "custom"]
+PaperLoadCase = Literal["lift_track", "vertical_press", "axial_gravity"]
+"""The paper's load cases (section 5, simulations 1-3): a design's drive set-up takes one."""
+LoadCase = Literal[PaperLoadCase, "custom"]
 LOAD_CASES: dict[str, str] = {
     "lift_track": "Body horizontal, upright and fixed; the tracks in the air (gravity −z of "
     "the body frame, no external forces). Paper section 5, simulation 1.",

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -98,6 +99,11 @@ def _kernel(mech: Mechanism, q, pipe: Pipe, mode: str, tol: float, angle_tol: fl
             f"joints: expected rows of 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}",
         )
     return kernel(mech, q, pipe, mode, tol, angle_tol, **kw)
+
+
+FitMode = Literal["auto", "resting", "pressing"]
+"""How the robot sits in its pipe: ``resting`` on the lower wall, ``pressing`` opposite walls,
+``auto`` the pipe's default (pressing in vertical pipes, resting otherwise)."""
 
 
 def resolve_mode(pipe: Pipe, mode: str | None) -> str:

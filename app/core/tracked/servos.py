@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Annotated
 
 import numpy as np
+from pydantic import Field
 
 from app.core.errors import FieldError
 
@@ -50,6 +52,8 @@ RATED_FRACTION = 0.5
 MIN_RATED_FRACTION = 0.01
 """Physical floor of ``rated_fraction``: a servo rated below 1 % of its stall torque is no
 rating (and 1 − peak/rated stays finite: a fraction of 5e-324 gave margins of −2.5e306 or −∞)."""
+RatedFraction = Annotated[float, Field(ge=MIN_RATED_FRACTION, le=1, allow_inf_nan=False)]
+"""A servo's rated torque as a fraction of its stall torque, wherever one is accepted."""
 
 
 @dataclass(frozen=True)

@@ -98,6 +98,8 @@ FRICTION: dict[str, tuple[float, str]] = {
 """Representative friction coefficients μ per wall surface (module docstring), with notes."""
 
 DEFAULT_SAFETY_FACTOR = 1.5
+SafetyFactor = Annotated[float, Field(ge=1, le=10, allow_inf_nan=False)]
+"""The traction check's safety factor (friction force ≥ SF × what it carries)."""
 DEFAULT_CLIMB_SPEED = 0.05  # m/s; the steady torques do not depend on it (only its sign)
 
 
