@@ -21,7 +21,7 @@ from app.core import tables
 from app.core.tracked.autofit import autofit
 from app.core.tracked.elbow import elbow_passage
 from app.core.tracked.envelope import envelope
-from app.core.tracked.fit import check_fit
+from app.core.tracked.fit_cache import fit_report
 from app.core.tracked.reports import AutofitReport, ElbowReport, EnvelopeReport, FitReport
 
 router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
@@ -41,14 +41,13 @@ _SCALARS = "quantity,value rows (nested entries as dotted names)"
 
 
 @router.post("/fit", response_model=FitReport, responses=csv_responses(_PARTS))
-def fit(
+async def fit(
     req: FitRequest, format: FormatQuery = "json", table: FitTable = None
 ) -> FitReport | Response:
     """Does the robot in this configuration fit the pipe, and do both tracks touch the wall?"""
+    # on the event loop: one bounded check (about a millisecond), a repeated one remembered
     try:
-        result = FitReport.model_validate(
-            check_fit(req.mechanism, req.joints, req.pipe, mode=_mode(req.mode))
-        )
+        result = fit_report(req.mechanism, req.joints, req.pipe, _mode(req.mode))
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
