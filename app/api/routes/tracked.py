@@ -143,13 +143,13 @@ def kinematics(
     response_model_exclude_none=True,
     responses=csv_responses("quantity,value rows (M_n[0], mass_matrix[0][1], ...)"),
 )
-def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesResponse | Response:
+async def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesResponse | Response:
     """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20).
 
     With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
     ``params`` first (normal load at the request's γ); ``environment`` in the response gives
     the forces used and how (CSV: ``environment.forces.*`` rows, the provenance in
-    ``X-Studio-Warnings``)."""
+    ``X-Studio-Warnings``).  One state's closed forms: computed on the event loop."""
     params, used = req.params, None
     if req.environment is not None:
         params, used = _apply(req.params, req.environment, req.gamma)
