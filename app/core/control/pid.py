@@ -29,7 +29,7 @@ from :func:`sensor_rng`, so a run is reproducible from the stored seed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 import numpy as np
@@ -231,7 +231,7 @@ def pid_step(
             increment = 0.0  # the error pushes further into the limit: hold the integral
     elif cfg.anti_windup == "back_calculation":
         increment += t * back_calculation_gain(cfg) * (u - u_unsat)
-    nxt = replace(state, integral=state.integral + increment, derivative=d, previous=measurement)
+    nxt = PIDState(state.integral + increment, d, measurement)
     return PIDOutput(u, u_unsat, saturated), nxt
 
 

@@ -236,15 +236,17 @@ class _Command:
         self.c = self.c_un = self.d = self.d_un = 0.0  # closed-loop common / differential
         self.c_open = self.d_open = 0.0  # the open-loop torques' parts
         self.u_lat = self.beta_ref = 0.0
-        self.M = np.zeros(2)
-        self.asked = np.zeros(2)
+        self.M: tuple[float, float] = (0.0, 0.0)
+        self.asked: tuple[float, float] = (0.0, 0.0)
+        steps = {"lateral": self._lateral, "heading": self._heading, "speed": self._speed}
+        self._steps = [steps[name] for name in self.loops]
         self.samples = 0
 
     @property
     def periods(self) -> list[float]:
         """The loops' periods and, last, the command's (the fastest loop's)."""
-        own = [lp.cfg.period for lp in self.loops.values()] or [self.ctl.period]
-        return [*own, min(own)]
+        own = [lp.cfg.period for lp in self.loops.values()]
+        return [*own, min(own, default=self.ctl.period)]
 
     def _lateral(self, t, y, params) -> None:
         lp = self.loops["lateral"]
@@ -270,29 +272,27 @@ class _Command:
         self.c = lp.step(v_r, lp.read(y, params), self.ff(v_r), (-room, room))
         self.c_un = lp.u_unsat
 
-    def sample(self, t: float, y: np.ndarray, params, due: dict[str, bool], command: bool) -> None:
-        """Sample the loops that are due at ``t`` and update the held torques."""
+    def sample(self, t: float, y, params, due: list[bool], command: bool) -> None:
+        """Sample the loops that are due at ``t`` (``due`` in the order of ``loops``) and
+        update the held torques."""
         if self.replay is not None:  # the open loop: the recorded command, no feedback
             if command:
-                self.M = self.asked = self.replay(t)
+                self.M = self.asked = tuple(self.replay(t))
                 self.beta_ref = self.heading_ref(t)
             return
         if command:
             t1, t2 = self.tau[0](t), self.tau[1](t)
             self.c_open, self.d_open = 0.5 * (t1 + t2), 0.5 * (t2 - t1)
-        for name, fn in (
-            ("lateral", self._lateral),
-            ("heading", self._heading),
-            ("speed", self._speed),
-        ):
-            if name in self.loops and due[name]:
+        for fn, now in zip(self._steps, due, strict=True):
+            if now:
                 self.samples += 1
                 fn(t, y, params)
         if command:
             c, c_un = (self.c, self.c_un) if self.speed_on else (self.c_open, self.c_open)
             d, d_un = self.d_open + self.d, self.d_open + self.d_un
-            self.asked = np.array([c_un - d_un, c_un + d_un])
-            self.M = np.clip(np.array([c - d, c + d]), -self.lim, self.lim)
+            lim = self.lim
+            self.asked = (c_un - d_un, c_un + d_un)
+            self.M = (max(-lim, min(lim, c - d)), max(-lim, min(lim, c + d)))
 
 
 def _replay(times: np.ndarray, M: np.ndarray) -> Callable[[float], np.ndarray]:
@@ -422,8 +422,8 @@ def _run(
     step_time = math.inf if step_time is None else step_time
     periods = cmd.periods
     allt, out_idx, masks = _instants(t_out, periods, [step_time])
-    names = list(cmd.loops)
-    command_tick = masks[-1]
+    due_at = [m.tolist() for m in masks[:-1]]
+    command_tick = masks[-1].tolist()
     initial = initial or InitialState()
     y = [*(float(getattr(initial, k)) for k in InitialState.model_fields), 0.0]
     p0 = plant.params
@@ -446,8 +446,7 @@ def _run(
         t = float(allt[k])
         if after is not None and params is p0 and t >= step_time - _TIME_TOL:
             (f, held), params = _rhs(after), after.params
-        due = {name: bool(masks[i][k]) for i, name in enumerate(names)}
-        cmd.sample(t, y, params, due, bool(command_tick[k]))
+        cmd.sample(t, y, params, [d[k] for d in due_at], command_tick[k])
         if command_tick[k]:
             cmd_M[i_cmd], cmd_asked[i_cmd] = cmd.M, cmd.asked
             i_cmd += 1
@@ -459,7 +458,7 @@ def _run(
             break
         h = float(allt[k + 1]) - t
         n = max(1, math.ceil(h / h_max - 1e-9))
-        held[0], held[1] = float(cmd.M[0]), float(cmd.M[1])
+        held[0], held[1] = cmd.M
         y = _rk4(f, y, h / n, n)
         _check(y, rho, float(allt[k + 1]), max_track_speed)
         if deadline is not None and k % 256 == 0 and _time.monotonic() > deadline:
