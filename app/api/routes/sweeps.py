@@ -316,7 +316,7 @@ async def run_optimize(
     settings: SettingsDep,
     format: FormatQuery = "json",
     table: OptimizeTable = None,
-) -> dict[str, Any] | Response:
+) -> OptimizeResult | Response:
     """scipy.optimize (COBYLA) over design parameters with output constraints.
 
     Runs in the heavy pool within ``optimize_budget_s`` (no evaluation starts after it; the
@@ -331,7 +331,7 @@ async def run_optimize(
     return json_or_csv(result, format, evaluations, "optimize")
 
 
-def _optimize(req: OptimizeRequest, stored: Design | None, budget_s: float) -> dict[str, Any]:
+def _optimize(req: OptimizeRequest, stored: Design | None, budget_s: float) -> OptimizeResult:
     """In a heavy worker: the optimisation, a bad spec as the 422 naming its field."""
     try:
         return optimize(req, stored, time_budget_s=budget_s)

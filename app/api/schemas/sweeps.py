@@ -7,11 +7,12 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.designs import NAME_MAX
-from app.core.sweeps.optimize import OptimizeSpec
+from app.core.sweeps.optimize import OptimizeResult, OptimizeSpec
 from app.core.sweeps.spec import SweepSpec
 
 SweepRequest = SweepSpec
 OptimizeRequest = OptimizeSpec
+__all__ = ["OptimizeResult"]  # the core's result model, the optimize route's response
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
 Cell = bool | int | float | str | None
@@ -29,34 +30,6 @@ class ColumnSummary(BaseModel):
     mean: float | None = None
     std: float | None = None
     true_fraction: float | None = None
-
-
-class Evaluation(BaseModel):
-    point: dict[str, float] = Field(description="The design parameters evaluated (SI).")
-    objective: float | None
-    constraints: list[float | None] = Field(description="The constrained outputs' values.")
-    error: str | None
-
-
-class ConstraintActivity(BaseModel):
-    output: str
-    op: Literal[">=", "<="]
-    bound: float
-    value: float | None
-    slack: float = Field(description="How far the optimum is inside the bound (output units).")
-    active: bool = Field(description="Within 1 % of the bound.")
-
-
-class OptimizeResult(BaseModel):
-    success: bool
-    message: str
-    stopped_by_budget: bool = Field(description="The time budget ended the search.")
-    optimum: dict[str, float] | None = Field(description="The best feasible point (SI).")
-    objective: float | None
-    constraints: list[ConstraintActivity] = Field(description="At the optimum.")
-    bounds_active: dict[str, bool] = Field(description="Per variable: at its lo or hi bound.")
-    n_evaluations: int
-    evaluations: list[Evaluation]
 
 
 class SweepCreated(BaseModel):

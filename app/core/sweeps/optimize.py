@@ -55,6 +55,41 @@ class OptimizeSpec(BaseModel):
     max_evaluations: int = Field(60, ge=2, le=MAX_EVALUATIONS)
 
 
+class Evaluation(BaseModel):
+    """One evaluation of the search: the point, the objective and constraint values, or why
+    it failed."""
+
+    point: dict[str, float] = Field(description="The design parameters evaluated (SI).")
+    objective: float | None
+    constraints: list[float | None] = Field(description="The constrained outputs' values.")
+    error: str | None
+
+
+class ConstraintActivity(BaseModel):
+    """A constraint at the optimum: its value, how far inside its bound, active or not."""
+
+    output: str
+    op: Literal[">=", "<="]
+    bound: float
+    value: float | None
+    slack: float = Field(description="How far the optimum is inside the bound (output units).")
+    active: bool = Field(description="Within 1 % of the bound.")
+
+
+class OptimizeResult(BaseModel):
+    """What :func:`optimize` answers (the ``/api/optimize`` response)."""
+
+    success: bool
+    message: str
+    stopped_by_budget: bool = Field(description="The time budget ended the search.")
+    optimum: dict[str, float] | None = Field(description="The best feasible point (SI).")
+    objective: float | None
+    constraints: list[ConstraintActivity] = Field(description="At the optimum.")
+    bounds_active: dict[str, bool] = Field(description="Per variable: at its lo or hi bound.")
+    n_evaluations: int
+    evaluations: list[Evaluation]
+
+
 def _analysis_of(output: str) -> str:
     return output.split(".", 1)[0]
 
@@ -95,7 +130,7 @@ def validate(spec: OptimizeSpec, stored: Design | None = None) -> tuple[Design, 
 
 def optimize(
     spec: OptimizeSpec, stored: Design | None = None, *, time_budget_s: float | None = None
-) -> dict[str, Any]:
+) -> OptimizeResult:
     base, names = validate(spec, stored)
     deadline = math.inf if time_budget_s is None else time.monotonic() + time_budget_s
     out_of_time = False
@@ -217,9 +252,9 @@ def optimize(
         }
     else:
         bound_active = {}
-    return {
-        "success": best is not None,
-        "message": (
+    return OptimizeResult(
+        success=best is not None,
+        message=(
             "optimum among the feasible evaluations"
             if best is not None
             else "no feasible point found"
@@ -231,11 +266,11 @@ def optimize(
             else ""
         )
         + f" (scipy: {res.message})",
-        "stopped_by_budget": out_of_time,
-        "optimum": best["point"] if best else None,
-        "objective": best["objective"] if best else None,
-        "constraints": activity,
-        "bounds_active": bound_active,
-        "n_evaluations": len(evaluations),
-        "evaluations": evaluations,
-    }
+        stopped_by_budget=out_of_time,
+        optimum=best["point"] if best else None,
+        objective=best["objective"] if best else None,
+        constraints=activity,
+        bounds_active=bound_active,
+        n_evaluations=len(evaluations),
+        evaluations=evaluations,
+    )

@@ -43,7 +43,7 @@ def test_optimize_reports_optimum_constraints_and_evaluations():
             "max_evaluations": 12,
         }
     )
-    r = optimize(spec)
+    r = optimize(spec).model_dump()
     assert 1 <= r["n_evaluations"] <= 12
     assert r["success"]
     c = r["constraints"][0]
