@@ -111,6 +111,34 @@ window.__benchSetBox = (id, value) => {
 }"""
 
 
+class BrowserCpu:
+    """CPU seconds the browser's processes (renderer, software-GL GPU process, ...) used: a
+    figure that a loaded machine inflates far less than wall-clock time."""
+
+    def __init__(self) -> None:
+        import psutil
+
+        self._me = psutil.Process()
+
+    def seconds(self) -> float:
+        total = 0.0
+        for proc in self._me.children(recursive=True):
+            try:
+                if "chrom" in proc.name():
+                    t = proc.cpu_times()
+                    total += t.user + t.system
+            except Exception:  # a process that just ended
+                pass
+        return total
+
+
+CPU: BrowserCpu | None = None
+
+
+def cpu_s() -> float:
+    return CPU.seconds() if CPU is not None else 0.0
+
+
 def load() -> str:
     a, b, c = os.getloadavg()
     return f"load average {a:.2f} {b:.2f} {c:.2f}"
@@ -187,16 +215,24 @@ def bench_open(live, browser, design_id: str, loads: int):
     context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
     page.set_default_timeout(60_000)
+    cpu0 = cpu_s()
     first, frame, session = open_studio(page, live, design_id)
     show("first load of a fresh browser", [first], [session.build_s * 1e3])
-    after, builds = [], []
+    after, builds, cpu = [], [], [(cpu_s() - cpu0) * 1e3]
     for k in range(loads):
         if k and over_budget():
             break
+        cpu0 = cpu_s()
         ms, frame, session = open_studio(page, live, design_id)
+        cpu.append((cpu_s() - cpu0) * 1e3)
         after.append(ms)
         builds.append(session.build_s * 1e3)
     show("after the first load (reloads)", after, builds)
+    renderer = frame.evaluate("() => window.location.search") or "full resolution"
+    print(
+        f"  browser CPU: first load {cpu[0]:.0f} ms, reloads p50 "
+        f"{statistics.median(cpu[1:] or cpu):.0f} ms; viewer {renderer}"
+    )
     return context, page, frame, session
 
 
@@ -212,6 +248,7 @@ def bench_slider(page, frame, session, moves: int) -> None:
     builds = studio.scene.fit.mesh_builds
     studio.fitting.timings.clear()
     drawn, state, missed = [], [], 0
+    cpu0 = cpu_s()
     for k in range(moves):
         if k and over_budget():
             break
@@ -234,12 +271,14 @@ def bench_slider(page, frame, session, moves: int) -> None:
         state.append(out[0])
         drawn.append(out[1])
     server = [(c + d) * 1e3 for c, d in studio.fitting.timings]
+    per_move = (cpu_s() - cpu0) * 1e3 / max(1, len(drawn) + missed)
     show("input event → new colour in the scene tree", state)
     show("input event → frame drawn with it", drawn, server)
     same = frame.evaluate("(p) => window.__benchMeshMessages(p)", PART_PREFIX) == meshes
     print(
         f"  missed {missed}; part meshes re-sent: {studio.scene.fit.mesh_builds - builds} "
-        f"(scene tree's mesh messages unchanged: {same}); {load()}"
+        f"(scene tree's mesh messages unchanged: {same}); browser CPU {per_move:.0f} ms "
+        f"a change; {load()}"
     )
 
 
@@ -298,7 +337,7 @@ def bench_drag(page, frame, session, drags: int) -> None:
 
 def bench_run(live, browser, design_id: str, runs: int) -> None:
     print(f"4. Run → plots, the design's default run, {runs} fresh pages ({load()})")
-    drawn, server = [], []
+    drawn, server, cpu = [], [], []
     for k in range(runs):
         if k and over_budget():
             break
@@ -309,6 +348,7 @@ def bench_run(live, browser, design_id: str, runs: int) -> None:
         frame.get_by_role("tab", name="Simulate").click()
         close_webgl_notice(frame)
         time.sleep(0.3)  # the tab's content is laid out
+        cpu0 = cpu_s()
         out = frame.evaluate(
             """() => {
                 const run = Array.from(document.querySelectorAll('button'))
@@ -322,11 +362,14 @@ def bench_run(live, browser, design_id: str, runs: int) -> None:
             }"""
         )
         if out is not None:
+            cpu.append((cpu_s() - cpu0) * 1e3)
             drawn.append(out[1])
             text = frame.locator("text=/[0-9]+ samples, [0-9]+ ms/").first.inner_text()
             server.append(float(re.search(r"samples, ([0-9]+) ms", text).group(1)))
         context.close()
     show("click → plots drawn (first run of a page)", drawn, server)
+    if cpu:
+        print(f"  browser CPU until the plots are drawn: {statistics.median(cpu):.0f} ms")
 
 
 def bench_hip(live, browser, changes: int) -> None:
@@ -385,6 +428,8 @@ def main() -> None:
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
+    global CPU
+    CPU = BrowserCpu()
     started = time.monotonic()
     BUDGET_S["deadline"] = started + args.budget
     print(f"studio latency in Debian's Chromium, software WebGL; {os.cpu_count()} cores")
