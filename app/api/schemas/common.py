@@ -13,8 +13,6 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 MAX_SPROCKET_SPEED = 1e4  # rad/s
 MAX_SPROCKET_ACCEL = 1e6  # rad/s²
 MAX_ANGLE = 1e6  # rad (headings may wind up over long runs)
-# Smallest output step: t_end/dt stays a finite sample count (a dt of 5e-324 s overflows it).
-MIN_DT = 1e-6  # s
 
 SpeedPair = Annotated[
     list[

@@ -6,13 +6,13 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.api.schemas.common import AccelPair, Angle, Finite, SpeedPair
+from app.api.schemas.common import AccelPair, Angle, SpeedPair
 from app.core.control.tracked_trace import ControlReport
 from app.core.errors import FieldError
 from app.core.tracked.design import Payload, SimulationSetup
 from app.core.tracked.environment import FORCES, Environment
 from app.core.tracked.mechanism import Joints, Mechanism
-from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.params import Slope, SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipe_run import TractionVerdict
 from app.core.tracked.pipes import Pipe
 from app.core.tracked.simulate import InitialState
@@ -23,12 +23,7 @@ _PARAMS = Field(
     default_factory=TrackedParams,
     description="Robot parameters; any omitted field takes the `paper-section-8` value.",
 )
-_GAMMA = Field(
-    None,
-    ge=-1.5707963267948966,
-    le=1.5707963267948966,
-    description="Slope angle γ (rad); defaults to params.gamma.",
-)
+_GAMMA = Field(None, description="Slope angle γ (rad); defaults to params.gamma.")
 
 
 _ENVIRONMENT = Field(
@@ -83,7 +78,7 @@ class KinematicsRequest(_Request):
     params: TrackedParams = _PARAMS
     alpha_dot: SpeedPair = Field(description="Sprocket angular velocities [α̇1, α̇2] (rad/s).")
     beta: Angle = Field(0.0, description="Heading angle β (rad), positive towards x.")
-    gamma: Finite | None = _GAMMA
+    gamma: Slope | None = _GAMMA
     slope_form: SlopeForm = Field(
         "printed", description="Eq. 3.2 as printed (default) or corrected."
     )
@@ -106,7 +101,7 @@ class TorquesRequest(_Request):
     alpha_dot: SpeedPair = Field(description="[α̇1, α̇2] (rad/s).")
     alpha_ddot: AccelPair = Field(description="[α̈1, α̈2] (rad/s²).")
     beta: Angle = 0.0
-    gamma: Finite | None = _GAMMA
+    gamma: Slope | None = _GAMMA
     environment: Environment | None = _ENVIRONMENT
 
 

@@ -9,13 +9,14 @@ from pydantic import BaseModel, ConfigDict, Field
 from app.core.tracked.design import DriveSetup, Payload
 from app.core.tracked.drives import LoadCase, Loads, Trajectory
 from app.core.tracked.environment import Environment
+from app.core.tracked.export import PipeLength
 from app.core.tracked.fit import FitMode
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipes import Pipe, Surface
 from app.core.tracked.servos import DEFAULT_SERVO, SERVOS, RatedFraction
-from app.core.tracked.traction import MIN_MU, SafetyFactor, SprocketTorqueLimit
+from app.core.tracked.traction import FrictionCoefficient, SafetyFactor, SprocketTorqueLimit
 
 _MECH = Field(default_factory=Mechanism, description="Mechanism; omitted fields take the defaults.")
 _SERVO = Field(
@@ -124,9 +125,7 @@ class TractionRequest(_Request):
     surface: Surface | None = Field(
         None, description="Wall surface preset; omitted (and no mu): the pipe's surface."
     )
-    mu: float | None = Field(
-        None, ge=MIN_MU, le=5, allow_inf_nan=False, description="Friction coefficient (wins)."
-    )
+    mu: FrictionCoefficient | None = Field(None, description="Friction coefficient (wins).")
     safety_factor: SafetyFactor = Field(
         _SETUP["safety_factor"].default, description="Multiplies the loads."
     )
@@ -182,4 +181,4 @@ class ExportRequest(_Request):
 class PipeExportRequest(_Request):
     pipe: Pipe
     format: Literal["stl", "glb"] = "stl"
-    length: float = Field(1.0, ge=0.01, le=100, allow_inf_nan=False, description="Length (m).")
+    length: PipeLength = Field(1.0, description="Length (m).")

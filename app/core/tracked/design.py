@@ -21,7 +21,7 @@ from app.core.tracked.drives import DriveTorqueResult, PaperLoadCase, drive_torq
 from app.core.tracked.environment import Environment
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
-from app.core.tracked.params import SlopeForm, TrackedParams, Variant
+from app.core.tracked.params import Slope, SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipe_run import ContactPolicy
 from app.core.tracked.pipes import BendPlane, Pipe
 from app.core.tracked.profiles import Profile
@@ -74,14 +74,10 @@ class SimulationSetup(BaseModel):
         description="Output step (s), ≥ 1 µs.",
         json_schema_extra={"symbol": "\\Delta t", "unit": "s"},
     )
-    gamma: float | None = Field(
+    gamma: Slope | None = Field(
         None,
-        ge=-math.pi / 2,
-        le=math.pi / 2,
-        allow_inf_nan=False,
         description="Slope γ of the dynamics (rad); empty: the pipe axis' inclination "
         "(horizontal 0, vertical π/2). Given, the pipe is taken tilted to match.",
-        json_schema_extra={"symbol": "\\gamma", "unit": "rad"},
     )
     contacts: ContactPolicy = Field(
         "stop",

@@ -43,9 +43,11 @@ with one named node per part (and the pipe).  ``pipe_file`` writes a straight pi
 from __future__ import annotations
 
 import math
+from typing import Annotated
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
+from pydantic import Field
 
 from app.core.errors import FieldError
 
@@ -462,6 +464,10 @@ def robot_file(
     if fmt == "glb":
         return robot_glb(mech, joints, pipe)
     raise FieldError(("format",), f"format: {fmt!r} is not one of {', '.join(FORMATS)}")
+
+
+PipeLength = Annotated[float, Field(ge=0.01, le=100, allow_inf_nan=False)]
+"""Length (m) of an exported straight piece of pipe."""
 
 
 def pipe_file(pipe: Pipe, fmt: str = "stl", length: float = 1.0) -> bytes:

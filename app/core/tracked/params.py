@@ -18,7 +18,7 @@ run at all.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -50,6 +50,10 @@ MAX_LENGTH = 100.0  # m
 MAX_MASS = 1e6  # kg
 MAX_INERTIA = 1e6  # kg·m²
 MAX_FORCE = 1e8  # N (N·m for M_p)
+
+
+Slope = Annotated[float, Field(ge=-_HALF_PI, le=_HALF_PI, allow_inf_nan=False)]
+"""A slope angle γ (rad), wherever one is accepted: the params', a run's override, a state's."""
 
 
 def _f(default: float, description: str, symbol: str, unit: str, **bounds: float):

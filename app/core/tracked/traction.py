@@ -106,6 +106,8 @@ DEFAULT_CLIMB_SPEED = 0.05  # m/s; the steady torques do not depend on it (only 
 MIN_MU = 0.01
 """Physical floor of a given friction coefficient (PTFE on steel is ≈ 0.04): below it the
 press force a load needs (load / μ) is no longer a number a robot could make."""
+FrictionCoefficient = Annotated[float, Field(ge=MIN_MU, le=5, allow_inf_nan=False)]
+"""A wall friction coefficient μ given as a number (instead of a surface preset)."""
 MIN_SPROCKET_TORQUE = 1e-3
 """Physical floor of a track motor's torque limit (N·m): a motor of less drives nothing, and
 the pressing it would need overflows."""
