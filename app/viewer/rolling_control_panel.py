@@ -31,6 +31,8 @@ from app.viewer.run_worker import RunWorker
 #: Path dropdown labels → the set-up's ``path``.
 PATH_LABELS = {"Square (the paper's schedule)": "schedule", "Circle": "circle"}
 _FIELDS = SqrController.model_fields
+#: The controller's fields the tab edits (the gains and the encoder stay as stored).
+TAB_FIELDS = ("path", "heading", "rate", "radius", "circle_rate", "period", "motor_limit")
 #: Extra time after a schedule's end, and one lap plus this fraction for a circle.
 SETTLE_S = 4.0
 CIRCLE_MARGIN = 0.1
@@ -93,6 +95,12 @@ class ControlPanel:
                 "Path", tuple(PATH_LABELS), hint=_FIELDS["path"].description
             )
             d = SqrController()
+            self.heading = gui.add_text(
+                "Heading h(t) [rad]", d.heading, hint=_FIELDS["heading"].description
+            )
+            self.rate = gui.add_text(
+                "Rolling rate (t) [rad/s]", d.rate, hint=_FIELDS["rate"].description
+            )
             self.radius = gui.add_number(
                 "Radius [m]",
                 d.radius,
@@ -141,6 +149,8 @@ class ControlPanel:
         for widget in (
             self.enabled,
             self.path,
+            self.heading,
+            self.rate,
             self.radius,
             self.circle_rate,
             self.period,
@@ -154,6 +164,8 @@ class ControlPanel:
     def _controller(self) -> SqrController:
         return SqrController(
             path=PATH_LABELS[self.path.value],
+            heading=self.heading.value,
+            rate=self.rate.value,
             radius=float(self.radius.value),
             circle_rate=float(self.circle_rate.value),
             period=float(self.period.value) / 1e3,
@@ -167,6 +179,9 @@ class ControlPanel:
         self.enabled.value = ctrl is not None
         c = ctrl or SqrController()
         self.path.value = next(k for k, v in PATH_LABELS.items() if v == c.path)
+        self.heading.value = c.heading
+        self.rate.value = c.rate
+        self._show_path_inputs(c.path)
         self.radius.value = c.radius
         self.circle_rate.value = c.circle_rate
         self.period.value = c.period * 1e3
@@ -177,6 +192,11 @@ class ControlPanel:
         if not sqr:
             self.message.content = "Path following is for the spherical robot (SQR)."
 
+    def _show_path_inputs(self, path: str) -> None:
+        schedule = path == "schedule"
+        self.heading.visible = self.rate.visible = schedule
+        self.radius.visible = self.circle_rate.visible = not schedule
+
     def _on_edit(self, _event: Any) -> None:
         stored = self.host.rolling.setup.run.controller
         try:
@@ -186,10 +206,9 @@ class ControlPanel:
             self.show()
             return
         base = stored.model_dump() if stored is not None else {}
-        base.update(
-            ctrl.model_dump(include={"path", "radius", "circle_rate", "period", "motor_limit"})
-        )
+        base.update(ctrl.model_dump(include=set(TAB_FIELDS)))
         value = base if self.enabled.value else None
+        self._show_path_inputs(ctrl.path)
         if self.host.edit_setup("run", "controller", {"controller": value}, self.show):
             self.message.content = ""
             self.duration.value = default_duration(ctrl, self.host.rolling.shell.R1)
@@ -232,7 +251,6 @@ class ControlPanel:
         self.message.content = "⚠ " + md_escape(message)
 
     def _show(self, r: ControlledRun) -> None:
-        self.result = r
         sat = float(np.mean(r.series.saturated)) if r.series.saturated else 0.0
         self.message.content = (
             f"<small>{len(r.series.t)} controller samples in {r.compute_s:.1f} s; commands "
@@ -241,6 +259,7 @@ class ControlPanel:
         self.measures.content = measures_table(r)
         self.results.visible = True
         fill_plots(self.host.gui.gui, self.plots, self.results, plot_series(r))
+        self.result = r  # last: tests wait on it
 
 
 def _fmt(v: float | None, scale: float = 1.0, unit: str = "") -> str:

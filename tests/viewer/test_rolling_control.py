@@ -65,6 +65,17 @@ def test_control_tab_turned_off_stores_no_controller(viewer, repo, open_browser)
     panel = session.view.control_panel
     assert panel.enabled.value and panel.path.value.startswith("Square")
     assert panel.duration.value == 80.0
+    assert panel.heading.visible and not panel.radius.visible
+    # a heading that does not parse is refused by the set-up model: the stored one stays
+    browser.set_value(panel.heading, "IF(time")
+    wait_for(lambda: "⚠" in panel.message.content, what="the refusal")
+    assert "heading" in panel.message.content
+    wait_for(lambda: panel.heading.value == SqrController().heading, what="the stored heading")
+    browser.set_value(panel.heading, "IF(time-10: 0, 0, PI/2)")
+    wait_for(
+        lambda: repo.get(design.id).rolling.setup.run.controller.heading.startswith("IF(time-10"),
+        what="the new heading saved",
+    )
     browser.set_value(panel.enabled, False)
     wait_for(
         lambda: repo.get(design.id).rolling.setup.run.controller is None,

@@ -1,0 +1,71 @@
+"""The rolling studio's Control tab in a real browser: the closed loop switched on (stored
+with the design), a short run of the paper's square, the set-point vs measured plots and the
+closed/open-loop measures drawn. Screenshots in test-artifacts/browser/ (look at them)."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import pytest
+
+from app.viewer import rolling_scene as rs
+from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
+from tests.viewer.fake_browser import wait_for
+
+pytestmark = pytest.mark.browser
+
+
+def _session_of(live: Any, design_id: str) -> Any:
+    sessions = wait_for(
+        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
+        what="the design's session",
+    )
+    return sessions[-1]
+
+
+def _input(frame: Any, label: str) -> Any:
+    """The input in the GUI row of ``label`` (viser 1.1.1 ties few labels to their input)."""
+    row = frame.locator("label").filter(has_text=re.compile(f"^{re.escape(label)}$")).first
+    return row.locator("xpath=ancestor::div[2]").locator("input").first
+
+
+def test_control_tab_runs_the_closed_loop_and_plots_it(live, new_page, artifacts):
+    status, design = live.request(
+        "POST", "/api/designs", {"name": "Controlled", "family": "sqr", "preset": "sqr-default"}
+    )
+    assert status == 201, design
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, (rs.NODE_LOWER, rs.NODE_LEGS))
+    close_webgl_notice(frame)
+    session = _session_of(live, design["id"])
+    screenshot(page, artifacts, "rolling-control-00-tabs")
+    frame.get_by_role("tab", name="Control").click(force=True)
+    frame.get_by_text("Closed-loop path following").first.wait_for()
+    screenshot(page, artifacts, "rolling-control-00b-tab")
+    _input(frame, "Closed loop").click()
+    wait_for(
+        lambda: (
+            live.request("GET", f"/api/designs/{design['id']}")[1]["rolling"]["setup"]["run"][
+                "controller"
+            ]
+            is not None
+        ),
+        what="the controller stored",
+    )
+    duration = _input(frame, "Duration [s]")
+    duration.fill("24")
+    duration.press("Enter")
+    wait_for(lambda: session.view.control_panel.duration.value == 24.0, what="the duration")
+    frame.get_by_role("button", name="Run closed loop").click()
+    wait_for(lambda: session.view.control_panel.result is not None, timeout=120, what="the run")
+    frame.locator(".uplot canvas").first.wait_for(state="visible")
+    assert session.errors == []
+    frame.get_by_text(re.compile("Corner overshoot")).first.wait_for()
+    wait_for(lambda: frame.locator(".uplot").count() == 6, what="the six plots")
+    screenshot(page, artifacts, "rolling-control-01-square-closed-loop")
+    frame.get_by_text("Set-point vs measured").first.scroll_into_view_if_needed()
+    frame.locator(".uplot").nth(4).scroll_into_view_if_needed()
+    screenshot(page, artifacts, "rolling-control-02-plots")
