@@ -205,7 +205,8 @@ def _best_free_search(mech, pipe, mode, stances, n_free):
     upper = np.maximum(left, right).min(0)
     binding = (np.minimum(left, right) <= upper).any(axis=(1, 2))
     left, right = left[binding], right[binding]
-    mid_sl = np.stack([((1 - uk) * left + uk * right).min(0) for uk in u], -1)  # (S, F-1, U)
+    w = u[:, None, None, None]  # (U, 1, 1, 1) against (C, S, F-1): all upsampled points at once
+    mid_sl = np.moveaxis(((1 - w) * left + w * right).min(1), 0, -1)  # (S, F-1, U)
     pair_ok = (valid[:, :-1] & valid[:, 1:])[..., None]
     mid_sl = np.where(pair_ok, mid_sl, -np.inf)
     mid_free = (1 - u) * free[:, :-1, None] + u * free[:, 1:, None]
