@@ -113,23 +113,29 @@ class PairModel:
         """Natural frequency of the legs' swing, ``√(m g r / (A − 2b + C))`` (rad/s)."""
         return math.sqrt(self.m * self.g * self.r / self.inertia)
 
-    def rates(self, th: np.ndarray, q: np.ndarray, w: np.ndarray):
-        """θ̇, q̇ and the shell's rolling rates of both pairs (q: the pair's momentum)."""
+    def rates(self, th0, th1, q0, q1, w0, w1) -> tuple[float, ...]:
+        """θ̇, q̇ of both pairs and their shell rolling rates φ̇ (q: the pair's momentum),
+        in plain floats (the observer steps every sample)."""
         b, C, A = self.b, self.C, self.A
-        c0, c1 = math.cos(th[0]), math.cos(th[1])
-        p0 = (q[0] - (b * c0 - C) * w[0]) / (A - 2 * b * c0 + C)
-        p1 = (q[1] - (b * c1 - C) * w[1]) / (A - 2 * b * c1 + C)
-        t0, t1 = w[0] - p0, w[1] - p1
+        c0, c1 = math.cos(th0), math.cos(th1)
+        p0 = (q0 - (b * c0 - C) * w0) / (A - 2 * b * c0 + C)
+        p1 = (q1 - (b * c1 - C) * w1) / (A - 2 * b * c1 + C)
+        t0, t1 = w0 - p0, w1 - p1
         f0, f1 = self.gamma_v * p0, self.gamma_v * p1
         om = math.hypot(p0, p1)
         if self.T_c and om > 0:
             k = self.T_c * math.tanh(om / self.eps) / om
             f0, f1 = f0 + k * p0, f1 + k * p1
         mgr = self.m * self.g * self.r
-        s0, s1 = math.sin(th[0]), math.sin(th[1])
-        q0 = mgr * s0 - f0 + b * s0 * p0 * t0
-        q1 = mgr * s1 - f1 + b * s1 * p1 * t1
-        return np.array([t0, t1]), np.array([q0, q1]), np.array([p0, p1])
+        s0, s1 = math.sin(th0), math.sin(th1)
+        return (
+            t0,
+            t1,
+            mgr * s0 - f0 + b * s0 * p0 * t0,
+            mgr * s1 - f1 + b * s1 * p1 * t1,
+            p0,
+            p1,
+        )
 
     def linear(self, period: float) -> tuple[np.ndarray, np.ndarray]:
         """The pair's model linearised about the legs hanging, sampled with a zero-order
@@ -275,16 +281,34 @@ class SqrLoop:
         """Advance the observer over one period with the speeds held (RK4)."""
         n = max(int(math.ceil(T / OBSERVER_STEP)), 1)
         h = T / n
-        th, q, w = self.th, self.q, self.u
+        (t0, t1), (q0, q1) = self.th.tolist(), self.q.tolist()
+        w0, w1 = self.u.tolist()
         f = self.model.rates
         for _ in range(n):
-            a1, b1, _ = f(th, q, w)
-            a2, b2, _ = f(th + 0.5 * h * a1, q + 0.5 * h * b1, w)
-            a3, b3, _ = f(th + 0.5 * h * a2, q + 0.5 * h * b2, w)
-            a4, b4, _ = f(th + h * a3, q + h * b3, w)
-            th = th + (h / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
-            q = q + (h / 6) * (b1 + 2 * b2 + 2 * b3 + b4)
-        self.th, self.q = th, q
+            a = f(t0, t1, q0, q1, w0, w1)
+            b = f(
+                t0 + 0.5 * h * a[0],
+                t1 + 0.5 * h * a[1],
+                q0 + 0.5 * h * a[2],
+                q1 + 0.5 * h * a[3],
+                w0,
+                w1,
+            )
+            c = f(
+                t0 + 0.5 * h * b[0],
+                t1 + 0.5 * h * b[1],
+                q0 + 0.5 * h * b[2],
+                q1 + 0.5 * h * b[3],
+                w0,
+                w1,
+            )
+            d = f(t0 + h * c[0], t1 + h * c[1], q0 + h * c[2], q1 + h * c[3], w0, w1)
+            t0 += h / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
+            t1 += h / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
+            q0 += h / 6 * (a[2] + 2 * b[2] + 2 * c[2] + d[2])
+            q1 += h / 6 * (a[3] + 2 * b[3] + 2 * c[3] + d[3])
+        self.th, self.q = np.array([t0, t1]), np.array([q0, q1])
+        self.phid = np.array(f(t0, t1, q0, q1, w0, w1)[4:])
 
     def read(self, alpha: np.ndarray) -> np.ndarray:
         """The pairs' encoder angles ᾱ_j = (α_j − α_{j+2})/2 as the encoders read them."""
@@ -298,7 +322,6 @@ class SqrLoop:
         abar = self.read(np.asarray(alpha, dtype=float))
         if self.q is not None:
             self._propagate(T)
-            self.phid = self.model.rates(self.th, self.q, self.u)[2]
         s_hat = self.R1 * (abar - self.th)
         xy = s_hat @ self.e
         v = self.R1 * (self.phid @ self.e)
