@@ -19,6 +19,7 @@ from typing import get_args
 
 from pydantic import BaseModel, Field
 
+from app.core.control.sqr_setup import PathKind
 from app.core.designs import DESIGN_CLASSES, FAMILIES, Family, default_preset, presets_of
 from app.core.rolling.design import RunKind
 from app.core.scene import SCENE_CONTENTS
@@ -98,6 +99,14 @@ RUN_KINDS = {
     "circle": ("Circular path (tilt λ)", "A circle at a lateral tilt λ (Fig. 15a)."),
     "functions": ("Motor functions", "Four motor functions of `time` (3-D model)."),
 }
+#: Label and meaning of each target path of the SQR's path follower (``PathKind``).
+CONTROL_PATHS = {
+    "schedule": (
+        "Square (the paper's schedule)",
+        "Heading and rolling rate as motion functions of `time` (default: the paper's square).",
+    ),
+    "circle": ("Circle", "A circle of a given radius at a constant rolling rate."),
+}
 #: Label and meaning of each motion profile of the tracked robot (``Profile``'s kinds).
 PROFILE_KINDS = {
     "straight": ("Straight run", "Run along the heading."),
@@ -132,6 +141,10 @@ def contact_policies() -> list[Word]:
 
 def run_kinds() -> list[Word]:
     return labelled(get_args(RunKind), RUN_KINDS)
+
+
+def control_paths() -> list[Word]:
+    return labelled(get_args(PathKind), CONTROL_PATHS)
 
 
 def profile_kinds() -> list[Word]:

@@ -22,14 +22,15 @@ from app.core.control.sqr_setup import SqrController
 from app.core.errors import FieldError
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
+from app.core.vocabulary import control_paths
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.plots import PlotSeries, decimate, fill_plots
 from app.viewer.rolling_host import RollingHost
 from app.viewer.run_worker import RunWorker
 
-#: Path dropdown labels → the set-up's ``path``.
-PATH_LABELS = {"Square (the paper's schedule)": "schedule", "Circle": "circle"}
+#: Path dropdown labels (the vocabulary's) → the set-up's ``path``.
+PATH_LABELS = {w.label: w.name for w in control_paths()}
 _FIELDS = SqrController.model_fields
 #: The controller's fields the tab edits (the gains and the encoder stay as stored).
 TAB_FIELDS = ("path", "heading", "rate", "radius", "circle_rate", "period", "motor_limit")
