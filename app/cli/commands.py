@@ -66,11 +66,6 @@ _ENVIRONMENT_HELP = {
 }
 
 
-def _choices(model, name: str) -> tuple[str, ...]:
-    """The words a ``Literal`` field of a core model takes (the flag's choices)."""
-    return typing.get_args(model.model_fields[name].annotation)
-
-
 #: The rolling families' runs are ``sqr DESIGN --run ...`` (the CQR has constant-speed runs only).
 _ROLLING_RUNS = {"sqr": "constant|square|circle", "cqr": "constant"}
 
@@ -132,8 +127,7 @@ def _environment_of(args: argparse.Namespace, tracked):
     OUTPUT,
     FORMAT,
     *(  # the set-up's own fields, bounds and words; omitted: the design's value
-        field_arg(SimulationSetup, name, default=None, choices=_choices(SimulationSetup, name))
-        for name in ("mode", "contacts")
+        field_arg(SimulationSetup, name, default=None) for name in ("mode", "contacts")
     ),
     arg(
         "--torques",
@@ -142,10 +136,7 @@ def _environment_of(args: argparse.Namespace, tracked):
         help="sprocket torques: numbers (N·m) or motion functions of time, e.g. '0.2*sin(time)'",
     ),
     *(field_arg(SimulationSetup, name, default=None) for name in ("t_end", "dt", "gamma")),
-    *(
-        field_arg(TrackedDesign, name, default=None, choices=_choices(TrackedDesign, name))
-        for name in ("variant", "slope_form")
-    ),
+    *(field_arg(TrackedDesign, name, default=None) for name in ("variant", "slope_form")),
     arg(
         "--max-samples",
         type=int,
@@ -337,8 +328,7 @@ def export(args: argparse.Namespace) -> None:
     OUTPUT,
     FORMAT,
     *(  # the design's drive set-up, each flag over its field (omitted: the design's)
-        field_arg(DriveSetup, name, default=None, choices=_choices(DriveSetup, name))
-        for name in ("load_case", "placement")
+        field_arg(DriveSetup, name, default=None) for name in ("load_case", "placement")
     ),
     field_arg(DriveSetup, "payload", default=None),
     arg(

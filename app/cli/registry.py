@@ -16,6 +16,7 @@ line on stderr and exits with 1 (usage errors: argparse, exit 2).
 from __future__ import annotations
 
 import argparse
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Annotated, Any
@@ -42,8 +43,9 @@ def arg(*flags: str, **options: Any) -> Arg:
 
 def field_arg(model: type[BaseModel], name: str, *flags: str, **options: Any) -> Arg:
     """A flag that sets the field ``name`` of a set-up model: the field's own default, its
-    description (and unit) as the help, and its type and bounds checked by the field itself
-    (``--gamma 2`` is refused as the API and a design refuse it)."""
+    description (and unit) as the help, its type and bounds checked by the field itself
+    (``--gamma 2`` is refused as the API and a design refuse it), a ``Literal``'s words as
+    its choices."""
     info = model.model_fields[name]
     kind = TypeAdapter(Annotated[info.annotation, info])
 
@@ -60,15 +62,27 @@ def field_arg(model: type[BaseModel], name: str, *flags: str, **options: Any) ->
         else None
     )
     help_text = (info.description or name).split(". Default")[0]
+    words = _words(info.annotation)
     options = {
         "dest": name,
         "type": parse,
+        **({"choices": words} if words else {}),
         "default": info.get_default(call_default_factory=True),
         "metavar": str(unit).upper() if unit else None,
         "help": help_text + " (default %(default)s)",
         **options,
     }
     return Arg(flags or (f"--{name.replace('_', '-')}",), options)
+
+
+def _words(annotation: Any) -> tuple[str, ...] | None:
+    """The words of a ``Literal`` field (also an optional one): the flag's choices."""
+    if typing.get_origin(annotation) is typing.Literal:
+        return typing.get_args(annotation)
+    for arg_type in typing.get_args(annotation):  # X | None
+        if typing.get_origin(arg_type) is typing.Literal:
+            return typing.get_args(arg_type)
+    return None
 
 
 Run = Callable[[argparse.Namespace], int | None]
