@@ -17,7 +17,6 @@ upgraded when read (``app.core.documents``).
 from __future__ import annotations
 
 import threading
-import uuid
 from collections import OrderedDict
 from collections.abc import Callable
 from concurrent.futures import Future
@@ -28,6 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pydantic_core import from_json
 
 from app.core.errors import FieldError
+from app.core.ids import new_id
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
 from app.core.tracked import params as tracked_params
@@ -62,7 +62,7 @@ class Design(BaseModel):
     TITLE: ClassVar[str]
     """What the family's robot is, for people (page taglines, headers)."""
 
-    id: str = Field(default_factory=lambda: uuid.uuid4().hex, description="Unguessable id (UUID4).")
+    id: str = Field(default_factory=new_id, description="Unguessable id (UUID4).")
     name: str = Field("Untitled design", min_length=1, max_length=NAME_MAX)
     family: Family
     notes: str = Field("", max_length=20_000)
@@ -454,7 +454,7 @@ class InMemoryDesignRepository:
         source = self.get(design_id) if revision is None else self.get_revision(design_id, revision)
         forked = source.model_copy(
             update={
-                "id": uuid.uuid4().hex,
+                "id": new_id(),
                 "name": name or fork_name(source.name),
                 "forked_from": design_id,
             },

@@ -4,12 +4,14 @@ SQLite has one writer at a time and, with ``synchronous=FULL``, a commit costs a
 Thirty-two request threads each opening its own ``BEGIN IMMEDIATE`` took turns through
 SQLite's busy handler, which sleeps and retries with growing waits and no fairness: 170
 saves/s with p99 ≈ 3 s.  Here the requests queue their write (a function of a connection);
-the writer thread takes all that are waiting (up to ``max_batch``), runs each in its own
-SAVEPOINT of one transaction and commits once.  Each write's own failure (a revision
-conflict, a full store) rolls back its savepoint only, and that caller gets its exception;
-the others are committed together.  A caller's call returns only after the commit that
-holds its write (durability unchanged: nothing acknowledged can be lost), in the order
-queued (no starvation).  SAVEPOINT is standard SQL, so the writer works on any dialect.
+the writer thread takes all that are waiting (up to ``max_batch``), runs them in one
+transaction and commits once.  Each write's own failure (a revision conflict, a full store)
+reaches its caller only: the batch is then rolled back and run again with each write in its
+own SAVEPOINT, whose rollback undoes that write alone, and the others are committed
+together (writes rarely fail, and a savepoint per write costs the writer a third of its
+time), so a write may run twice: it must depend on the database only.  A caller's call
+returns only after the commit that holds its write (durability unchanged: nothing
+acknowledged can be lost), in the order queued (no starvation).  SAVEPOINT is standard SQL, so the writer works on any dialect.
 """
 
 from __future__ import annotations
@@ -100,27 +102,55 @@ class GroupCommitWriter:
                 return
 
     def _commit(self, batch: list[tuple[Callable[[sa.Connection], Any], Future]]) -> None:
-        outcomes: dict[Future, tuple[Any, BaseException | None]] = {}
+        ops, futures = [], []
+        for op, future in batch:
+            if future.set_running_or_notify_cancel():  # not cancelled while it waited
+                ops.append(op)
+                futures.append(future)
+        outcomes: list[tuple[Any, BaseException | None]] = []
         try:
-            with self._engine.connect().execution_options(**WRITE) as conn, conn.begin():
-                for op, future in batch:
-                    if not future.set_running_or_notify_cancel():
-                        continue
-                    try:
-                        with conn.begin_nested():
-                            outcomes[future] = (op(conn), None)
-                    except Exception as exc:  # noqa: BLE001 - this write's own failure
-                        outcomes[future] = (None, exc)
+            if not self._run(ops, outcomes, careful=len(ops) == 1):
+                outcomes.clear()  # a write failed: none of the batch was kept; again, carefully
+                self._run(ops, outcomes, careful=True)
         except Exception as exc:  # noqa: BLE001 - connect, BEGIN or COMMIT failed: nothing written
-            for _, future in batch:
-                # a connect or BEGIN failure comes before any write was started
-                if not future.done() and (
-                    future.running() or future.set_running_or_notify_cancel()
-                ):
-                    future.set_exception(outcomes.get(future, (None, None))[1] or exc)
+            for i, future in enumerate(futures):
+                own = outcomes[i][1] if i < len(outcomes) else None
+                future.set_exception(own or exc)
             return
-        for future, (result, exc) in outcomes.items():
+        for future, (result, exc) in zip(futures, outcomes, strict=True):
             if exc is None:
                 future.set_result(result)
             else:
                 future.set_exception(exc)
+
+    def _run(
+        self,
+        ops: list[Callable[[sa.Connection], Any]],
+        outcomes: list[tuple[Any, BaseException | None]],
+        *,
+        careful: bool,
+    ) -> bool:
+        """Run ``ops`` in one transaction and commit, their outcomes in ``outcomes``.
+
+        ``careful``: each op in its own savepoint (its failure rolls back its writes only).
+        Otherwise no savepoints (two statements and their compilation less per write, about
+        a third of the writer's time): the first failure rolls the whole transaction back and
+        this returns False, for the caller to run the batch again carefully. A lone op needs
+        no savepoint: its failure is the transaction's."""
+        with self._engine.connect().execution_options(**WRITE) as conn, conn.begin() as tx:
+            for op in ops:
+                if careful and len(ops) > 1:
+                    try:
+                        with conn.begin_nested():
+                            outcomes.append((op(conn), None))
+                    except Exception as exc:  # noqa: BLE001 - this write's own failure
+                        outcomes.append((None, exc))
+                    continue
+                try:
+                    outcomes.append((op(conn), None))
+                except Exception as exc:  # noqa: BLE001 - handed back below
+                    tx.rollback()
+                    if len(ops) > 1:
+                        return False
+                    outcomes.append((None, exc))
+        return True

@@ -26,7 +26,6 @@ Documents are upgraded to the current schema when read (``app.core.documents``).
 from __future__ import annotations
 
 import threading
-import uuid
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
@@ -49,6 +48,7 @@ from app.core.designs import (
     fork_name,
 )
 from app.core.documents import dump_design, load_design
+from app.core.ids import new_id
 from app.core.storage.engine import WRITE, make_engine, sqlite_path
 from app.core.storage.group_commit import GroupCommitWriter
 from app.core.storage.migrate import migrate
@@ -143,6 +143,7 @@ class SqlDesignRepository:
             group_commit = sqlite_path(engine.url) is not None
         self._writer = GroupCommitWriter(engine) if group_commit else None
         self._pool: ThreadPoolExecutor | None = None
+        self._counted: tuple[sa.RootTransaction | None, int] | None = None  # _designs_held
         self._pool_lock = threading.Lock()
 
     @classmethod
@@ -209,12 +210,26 @@ class SqlDesignRepository:
         return op
 
     def _insert(self, conn: sa.Connection, design: Design) -> None:
-        count = conn.execute(_COUNT_DESIGNS).scalar_one()
+        count = self._designs_held(conn)
         if count >= self.max_designs:
             raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
         document = dump_design(design)  # the row and its first revision hold the same text
         conn.execute(_INSERT_DESIGN, {"id": design.id, **_row_values(design, document)})
         conn.execute(_INSERT_REVISION, _revision_values(design, document))
+        self._counted = (conn.get_transaction(), count + 1)
+
+    def _designs_held(self, conn: sa.Connection) -> int:
+        """How many designs the store holds, inside ``conn``'s write transaction: counted
+        once per transaction (a count reads the whole table: per create, its cost grew with
+        the store), then kept by this transaction's inserts and deletes. The write lock is
+        held from the count on, so no other process changes it meanwhile."""
+        tx = conn.get_transaction()
+        counted = self._counted
+        if counted is not None and counted[0] is tx:
+            return counted[1]
+        count = conn.execute(_COUNT_DESIGNS).scalar_one()
+        self._counted = (tx, count)
+        return count
 
     def get(self, design_id: str) -> Design:
         with self._read() as conn:
@@ -317,6 +332,9 @@ class SqlDesignRepository:
             result = conn.execute(sa.delete(t_designs).where(t_designs.c.id == design_id))
             if result.rowcount != 1:
                 raise DesignNotFound(design_id)
+            counted = self._counted
+            if counted is not None and counted[0] is conn.get_transaction():
+                self._counted = (counted[0], counted[1] - 1)
 
         self._write(op)
 
@@ -403,7 +421,7 @@ class SqlDesignRepository:
             now = _now()
             forked = source.model_copy(
                 update={
-                    "id": uuid.uuid4().hex,
+                    "id": new_id(),
                     "name": name or fork_name(source.name),
                     "forked_from": design_id,
                     "revision": 1,

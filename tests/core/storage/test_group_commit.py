@@ -9,7 +9,7 @@ import threading
 import pytest
 import sqlalchemy as sa
 
-from app.core.designs import Design, RevisionConflict
+from app.core.designs import Design, RevisionConflict, StoreFull
 from app.core.storage import SqlDesignRepository, make_engine
 from app.core.storage.group_commit import GroupCommitWriter, StoreClosed
 from tests.core.storage.conftest import sqlite_url
@@ -122,5 +122,95 @@ def test_concurrent_saves_of_one_design_keep_compare_and_set(tmp_path):
         assert repo.get(d.id).notes == wins[0].notes
         _, total = repo.revisions(d.id)
         assert total == 2
+    finally:
+        repo.close()
+
+
+def _statements(engine) -> list[str]:
+    seen: list[str] = []
+    sa.event.listen(engine, "before_cursor_execute", lambda c, cur, stmt, *a: seen.append(stmt))
+    return seen
+
+
+def test_a_batch_whose_writes_succeed_takes_no_savepoints(engine):
+    writer = GroupCommitWriter(engine)
+    statements = _statements(engine)
+    try:
+        results = _queue_behind_a_blocked_writer(writer, [_insert(k) for k in range(N)])
+    finally:
+        writer.close()
+    assert results == {-1: "held", **dict.fromkeys(range(N), 1)}
+    assert not [s for s in statements if "SAVEPOINT" in s.upper()]
+    assert sorted(_rows(engine)) == list(range(N))
+
+
+def test_a_failing_write_runs_its_batch_again_each_write_in_its_savepoint(engine):
+    writer = GroupCommitWriter(engine)
+    runs: list[int] = []
+
+    def counted(k: int, v: str):
+        insert = _insert(k, v)
+
+        def op(conn):
+            runs.append(k)
+            return insert(conn)
+
+        return op
+
+    ops = [counted(0, "a"), counted(0, "duplicate"), counted(1, "b")]
+    statements = _statements(engine)
+    try:
+        results = _queue_behind_a_blocked_writer(writer, ops)
+    finally:
+        writer.close()
+    assert runs == [0, 0, 0, 0, 1]  # up to the failure, then all three in savepoints
+    assert sum(s.upper().startswith("SAVEPOINT") for s in statements) == 3
+    assert results[0] == 1 and results[2] == 1 and isinstance(results[1], sa.exc.IntegrityError)
+    assert _rows(engine) == {0: "a", 1: "b"}
+
+
+def test_a_lone_failing_write_is_not_run_again(engine):
+    writer = GroupCommitWriter(engine)
+    runs: list[int] = []
+
+    def failing(conn):
+        runs.append(1)
+        conn.exec_driver_sql("INSERT INTO t VALUES (5, 'x')")
+        raise RuntimeError("refused after writing")
+
+    try:
+        with pytest.raises(RuntimeError):
+            writer.run(failing)
+        assert writer.run(_insert(6)) == 1
+    finally:
+        writer.close()
+    assert runs == [1] and _rows(engine) == {6: "x"}  # its own row rolled back with it
+
+
+def test_the_store_bound_holds_within_one_batch(tmp_path):
+    """The design count is read once per batch and kept by its creates and deletes."""
+    repo = SqlDesignRepository.open(sqlite_url(tmp_path), max_designs=5)
+    try:
+        first, gone = repo.create(Design(name="first")), repo.create(Design(name="gone"))
+
+        ops = [
+            repo._creating(Design(name="a")),
+            repo._creating(Design(name="b")),
+            repo._creating(Design(name="c")),  # the store is full (5) after this one
+            repo._creating(Design(name="d")),
+        ]
+        results = _queue_behind_a_blocked_writer(repo._writer, ops)
+        made = [r for i, r in results.items() if i >= 0 and isinstance(r, Design)]
+        full = [i for i, r in results.items() if isinstance(r, StoreFull)]
+        assert len(made) == 3 and len(full) == 1  # whichever was queued last
+        assert repo.list(limit=50)[1] == 5
+        repo.delete(gone.id)
+        ops = [repo._creating(Design(name="e")), repo._creating(Design(name="f"))]
+        results = _queue_behind_a_blocked_writer(repo._writer, ops)
+        assert sorted(type(r).__name__ for i, r in results.items() if i >= 0) == [
+            "StoreFull",
+            "TrackedStudioDesign",
+        ]
+        assert repo.get(first.id).name == "first" and repo.list(limit=50)[1] == 5
     finally:
         repo.close()
