@@ -199,16 +199,20 @@ def _best_free_search(mech, pipe, mode, stances, n_free):
     # interpolation between valid neighbours
     u = np.arange(_UPSAMPLE) / _UPSAMPLE
     left, right = comp[:, :, :-1], comp[:, :, 1:]  # (C, S, F-1)
-    # Between two grid points the interpolated minimum is at most the smallest of the
-    # margins' larger ends, so a margin whose smaller end exceeds that on every interval is
-    # never the minimum: only the others are interpolated (the same minimum, less work).
-    upper = np.maximum(left, right).min(0)
-    binding = (np.minimum(left, right) <= upper).any(axis=(1, 2))
-    left, right = left[binding], right[binding]
-    w = u[:, None, None, None]  # (U, 1, 1, 1) against (C, S, F-1): all upsampled points at once
-    mid_sl = np.moveaxis(((1 - w) * left + w * right).min(1), 0, -1)  # (S, F-1, U)
-    pair_ok = (valid[:, :-1] & valid[:, 1:])[..., None]
-    mid_sl = np.where(pair_ok, mid_sl, -np.inf)
+    # Between two grid points the interpolated minimum is at most ``upper``, the smallest of
+    # the margins' larger ends.  Only intervals where that can reach the stance's best grid
+    # slack can hold the stance's best (the first best wins, interpolated points first), and
+    # only margins whose smaller end is within ``upper`` can be the minimum there: the rest
+    # are not interpolated (the same best slack and place, less work).
+    upper = np.maximum(left, right).min(0)  # (S, F-1)
+    pair_ok = valid[:, :-1] & valid[:, 1:]
+    hot = pair_ok & (upper >= grid_sl.max(1)[:, None])
+    mid_sl = np.full((*hot.shape, _UPSAMPLE), -np.inf)  # (S, F-1, U)
+    if hot.any():
+        lh, rh = left[:, hot], right[:, hot]  # (C, K)
+        binding = (np.minimum(lh, rh) <= upper[hot]).any(axis=1)
+        w = u[:, None, None]  # (U, 1, 1) against (C, K): all upsampled points at once
+        mid_sl[hot] = ((1 - w) * lh[binding] + w * rh[binding]).min(1).T
     mid_free = (1 - u) * free[:, :-1, None] + u * free[:, 1:, None]
     all_sl = np.concatenate([mid_sl.reshape(len(stances), -1), grid_sl], 1)
     all_free = np.concatenate([mid_free.reshape(len(stances), -1), free], 1)
