@@ -38,6 +38,7 @@ from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots, marks
 from app.viewer.studio_gui import StudioGui
+from app.viewer.tracked_control_panel import ControlGui
 from app.viewer.tracked_env_gui import EnvironmentGui
 from app.viewer.units import Display, number_input
 
@@ -159,6 +160,7 @@ class TrackedGui(StudioGui):
         self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
         self.tab_fit = self.tabs.add_tab("Fit", icon=viser.Icon.RULER_MEASURE)
         self.tab_simulate = self.tabs.add_tab("Simulate", icon=viser.Icon.PLAYER_PLAY)
+        self.tab_control = self.tabs.add_tab("Control", icon=viser.Icon.STEERING_WHEEL)
         self.tab_view = self.tabs.add_tab("View", icon=viser.Icon.EYE)
         with self.tab_design:
             self._build_design()
@@ -167,6 +169,9 @@ class TrackedGui(StudioGui):
             self.fit.build(mechanism if mechanism is not None else Mechanism())
         with self.tab_simulate:
             self._build_simulate()
+        with self.tab_control:
+            self.control = ControlGui(gui)
+            self.control.build()
         with self.tab_view:
             self._build_view()
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.control.tracked_trace import ControlReport
 from app.core.errors import error_loc, error_message
 from app.core.tracked.autofit import AutofitResult, autofit
 from app.core.tracked.design import (
@@ -114,6 +115,7 @@ class RunOutcome:
     elapsed_s: float
     mode: str
     run: PipeRun  # the run in the pipe: γ, wall check, contacts, traction verdict
+    control: ControlReport | None = None  # the controller's side of a closed-loop run
 
 
 def check_expression(text: str) -> ExpressionCheck:
@@ -140,16 +142,18 @@ def run_design(design: TrackedDesign, *, max_samples: int, timeout_s: float | No
     """
     started = time.perf_counter()
     try:
-        run = run_simulation(design, max_samples=max_samples, timeout_s=timeout_s).pipe_run
+        done = run_simulation(design, max_samples=max_samples, timeout_s=timeout_s)
     except ValueError as exc:
         loc = error_loc(exc) or ()
         where = f"M_n{loc[1] + 1}: " if loc[:1] == ("torques",) and len(loc) > 1 else ""
         raise RunError(where + error_message(exc)) from None
+    run = done.pipe_run
     return RunOutcome(
         result=run.result,
         elapsed_s=time.perf_counter() - started,
         mode=design.simulation.mode,
         run=run,
+        control=done.control,
     )
 
 

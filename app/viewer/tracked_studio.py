@@ -35,6 +35,7 @@ from app.viewer.markdown import md_escape
 from app.viewer.playback import Trajectory
 from app.viewer.run_worker import RunWorker
 from app.viewer.studio_base import StudioBase
+from app.viewer.tracked_control_panel import ControlPanel
 from app.viewer.tracked_env_panel import EnvironmentPanel
 from app.viewer.tracked_fit_panel import FitPanel
 from app.viewer.tracked_gui import (
@@ -117,6 +118,7 @@ class TrackedStudio(StudioBase):
         )
         self.fitting = FitPanel(self)
         self.environment = EnvironmentPanel(self)
+        self.control = ControlPanel(self)
         self.positioning = PositioningPanel(self)
 
     @property
@@ -149,6 +151,7 @@ class TrackedStudio(StudioBase):
         self.positioning.build()
         self.fitting.wire()
         self.environment.wire()
+        self.control.wire()
         self.positioning.wire()
         self.fitting.start_envelope()
         self.reset_camera()
@@ -207,6 +210,7 @@ class TrackedStudio(StudioBase):
         g.set_params(d.params)
         g.set_param_message("")
         self.environment.reload()
+        self.control.reload()
         setup = d.simulation
         if setup.profile is not None:
             self._profiles[setup.profile.kind] = setup.profile
@@ -560,6 +564,7 @@ class TrackedStudio(StudioBase):
             contact_times=tuple(c.time for c in run.contacts),
         )
         self.gui.playback_panel.set_range(self.trajectory.t_end, dt)
+        self.control.show(r.t, outcome.control)
         self.scene.set_plane_normal(pipe_frame(run.pipe)[:3, 2])
         if run.pipe != self.scene.pipe:  # γ overridden (or no longer): tilt pipe and robot
             self._show_pipe_of_run(run.pipe)

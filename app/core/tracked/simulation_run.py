@@ -144,18 +144,22 @@ def run_simulation(
                     variant=design.variant,
                     slope_form=design.slope_form,
                     gamma=setup.gamma,
-                    contact_policy=setup.contacts,
                     press_force=design.drives.payload if press_force is None else press_force,
                     sprocket_torque_limit=sprocket_torque_limit,
+                    **{"contact_policy": setup.contacts, **loop},
                     **drive,
                     **limits,
-                    **loop,
                 )
 
             run = pipe_run(**control)
             report = None
             if control:
-                opened = pipe_run(**control, feedback=False) if compared(setup) else None
+                # the whole open-loop path, its first contact reported (not cut there)
+                opened = (
+                    pipe_run(**control, feedback=False, contact_policy="continue")
+                    if compared(setup)
+                    else None
+                )
                 report = pipe_control_report(run, opened)
             return DesignRun(run.result, run.gamma, run.gamma_source, run, run.warnings, report)
         params = design.params
