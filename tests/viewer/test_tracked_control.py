@@ -38,7 +38,11 @@ def test_apply_saves_the_controller_and_plots_the_loops(viewer, repo, make_desig
         0.011
     )
     assert set(cg.plots) == {"speed", "beta", "lateral", "torque"}
-    assert [s["label"] for s in cg.plots["beta"].series][1:] == ["set-point", "measured", "open loop"]
+    assert [s["label"] for s in cg.plots["beta"].series][1:] == [
+        "set-point",
+        "measured",
+        "open loop",
+    ]
     text = cg.summary.content
     assert "within the motor limit" in text and "Open loop on the same plant" in text
     # the closed loop held the axis: the run in the pipe touched nothing
