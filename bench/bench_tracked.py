@@ -151,8 +151,9 @@ def bench_in_pipe() -> None:
     ):
         run_s, res = timed(lambda tq=torques: simulate(model, torques=tq, t_end=10.0, dt=1e-3), 3)
         check_s, wall = timed(lambda r=res: wall_check(mech, joints, pipe, r.t, r.x_C, r.beta), 3)
-        both_s, run = timed(
-            lambda tq=torques: run_in_pipe(
+
+        def in_pipe(tq=torques, policy="continue"):
+            return run_in_pipe(
                 TrackedParams(),
                 pipe,
                 mech,
@@ -160,10 +161,11 @@ def bench_in_pipe() -> None:
                 torques=tq,
                 t_end=10.0,
                 dt=1e-3,
-                contact_policy="continue",
-            ),
-            2,
-        )
+                contact_policy=policy,
+            )
+
+        both_s, run = timed(in_pipe, 2)
+        stop_s, stopped = timed(lambda: in_pipe(policy="stop"), 2)
         moves = np.r_[True, (np.diff(res.x_C) != 0) | (np.diff(res.beta) != 0)].sum()
         turn = math.degrees(float(np.ptp(res.beta)))
         line(f"{label}: run alone", run_s, f"{res.t.size} samples")
@@ -174,10 +176,15 @@ def bench_in_pipe() -> None:
             f"{len(wall.contacts)} contacts",
         )
         line(
-            "  run in the pipe (run + check + traction)",
+            "  run in the pipe, every contact (run + check + traction)",
             both_s,
             f"{run.traction.motion}, first contact "
             + (f"t = {run.contacts[0].time:.3g} s" if run.contacts else "none"),
+        )
+        line(
+            "  run in the pipe, stopped at the first contact (default)",
+            stop_s,
+            f"{stopped.wall.t.size} samples checked, {stopped.result.t.size} kept",
         )
 
 

@@ -348,7 +348,16 @@ def run_in_pipe(
             timeout_s=timeout_s,
             **kw,
         )
-    wall = wall_check(mech, joints, run_pipe, result.t, result.x_C, result.beta, mode=fit_mode)
+    wall = wall_check(
+        mech,
+        joints,
+        run_pipe,
+        result.t,
+        result.x_C,
+        result.beta,
+        mode=fit_mode,
+        until_first=contact_policy == "stop",
+    )
     contacts = list(wall.contacts)
     stopped = None
     warnings = list(result.warnings)

@@ -217,6 +217,37 @@ class _Placed:
         return [WALLS[int(c)] for c in walls]
 
 
+_FIRST_CHUNK = 256  # poses checked first when the run stops at its first contact
+
+
+class _Fine:
+    """The fine rims' points, placed when first needed."""
+
+    def __init__(self, mech, joints, R, C, pipe, mode, tol) -> None:
+        self._args = (mech, joints, R, C, pipe, mode, tol)
+        self._placed: _Placed | None = None
+
+    @property
+    def placed(self) -> _Placed:
+        if self._placed is None:
+            mech, joints, R, C, pipe, mode, tol = self._args
+            self._placed = _Placed(part_points(mech, joints, RIM_POINTS), R, C, pipe, mode, tol)
+        return self._placed
+
+
+def _pose_clearances(coarse: _Placed, fine: _Fine, mech: Mechanism, lateral, beta):
+    """Clearances and lifts at the poses: the coarse rims first; where their verdict can be
+    wrong, the fine ones.  The coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones:
+    a coarse clearance beyond that is clear, one below −EPS a contact for sure (its points
+    are on the rims); the poses in between are checked again with the fine rims."""
+    clearance, lift = coarse.clearances(lateral, beta)
+    low = clearance.min(axis=1, initial=np.inf)
+    near = np.flatnonzero((low < coarse.sagitta(mech) + EPS) & (low >= -EPS))
+    if near.size:
+        clearance[near], lift[near] = fine.placed.clearances(lateral[near], beta[near])
+    return clearance, lift
+
+
 def wall_check(
     mech: Mechanism,
     joints: Joints,
@@ -227,12 +258,14 @@ def wall_check(
     *,
     mode: str | None = None,
     tol: float = GAP_TOL,
+    until_first: bool = False,
 ) -> WallCheck:
     """Clearances of every part at every sample of a run (module docstring).
 
     ``lateral`` = x_C (m, towards the right track), ``beta`` = β (rad, 0 along the axis) per
-    sample.  The joints' own verdict
-    (self-collision, interference at β = 0) comes from the fit kernel: if they do not fit,
+    sample.  ``until_first``: the run stops at its first contact, so the samples are checked
+    in growing chunks up to the first chunk with one (the arrays end there).  The joints' own
+    verdict (self-collision, interference at β = 0) comes from the fit kernel: if they do not fit,
     the contact is at t = 0 with the fit check's reason."""
     m = resolve_mode(pipe, mode)
     t = np.asarray(t, dtype=float)
@@ -245,16 +278,21 @@ def wall_check(
     inverse = np.cumsum(new) - 1
     lat_u, beta_u = lateral[new], beta[new]
     coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, m, tol)
-    clearance, lift = coarse.clearances(lat_u, beta_u)
-    # the coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones: a coarse clearance
-    # beyond that is clear, one below −EPS a contact for sure (its points are on the rims);
-    # the samples in between are checked again with the fine rims
-    low = clearance.min(axis=1)
-    near = np.flatnonzero((low < coarse.sagitta(mech) + EPS) & (low >= -EPS))
-    fine = coarse
-    if near.size:
-        fine = _Placed(part_points(mech, joints, RIM_POINTS), R, C, pipe, m, tol)
-        clearance[near], lift[near] = fine.clearances(lat_u[near], beta_u[near])
+    fine = _Fine(mech, joints, R, C, pipe, m, tol)
+    if until_first:  # in growing chunks, up to the first with a contact
+        parts, done, size = [], 0, _FIRST_CHUNK
+        while done < len(beta_u):
+            sl = slice(done, done + size)
+            parts.append(_pose_clearances(coarse, fine, mech, lat_u[sl], beta_u[sl]))
+            done, size = done + len(beta_u[sl]), 2 * size
+            if parts[-1][0].min(initial=np.inf) < -EPS:
+                break
+        clearance = np.concatenate([c for c, _ in parts] or [np.zeros((0, len(PART_NAMES)))])
+        lift = np.concatenate([li for _, li in parts] or [np.zeros(0)])
+        keep = int(np.searchsorted(inverse, done))  # the samples of the poses checked
+        t, lateral, beta, inverse = t[:keep], lateral[:keep], beta[:keep], inverse[:keep]
+    else:
+        clearance, lift = _pose_clearances(coarse, fine, mech, lat_u, beta_u)
     clearance, lift = clearance[inverse], lift[inverse]
     fit_reasons: list[str] = []
     self_cl = res["self_clearance"][0]
@@ -290,11 +328,11 @@ def _drift_words(x: float, beta: float) -> str:
     return " and ".join(words)
 
 
-def _events(t, clearance, lift, lateral, beta, fit_reasons, placed) -> list[WallContact]:
+def _events(t, clearance, lift, lateral, beta, fit_reasons, fine: _Fine) -> list[WallContact]:
     touching = clearance < -EPS
     onset = touching & ~np.vstack([np.zeros((1, touching.shape[1]), bool), touching[:-1]])
     rows, cols = np.nonzero(onset)
-    walls = placed.walls_of(cols, lateral[rows], beta[rows], lift[rows])
+    walls = fine.placed.walls_of(cols, lateral[rows], beta[rows], lift[rows]) if rows.size else []
     out = []
     for i, j, wall in zip(rows, cols, walls, strict=True):
         part, c = PART_NAMES[j], float(clearance[i, j])

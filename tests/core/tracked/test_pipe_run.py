@@ -154,6 +154,19 @@ def test_drifting_heading_contact_is_the_first_sample_the_independent_check_fail
     assert first.part.endswith("track") and f"{math.degrees(r.beta[k]):.1f}°" in first.text
 
 
+def test_a_run_that_stops_checks_its_samples_up_to_the_contact_only():
+    kw = {"torques": SPIRAL, "t_end": 5.0, "dt": 0.005}
+    full = run_in_pipe(P8, ROUND, MECH, JOINTS, contact_policy="continue", **kw)
+    stopped = run_in_pipe(P8, ROUND, MECH, JOINTS, **kw)
+    first = full.contacts[0]
+    assert stopped.contacts[0] == first and stopped.result.t.size == first.index + 1
+    n = stopped.wall.t.size  # the chunks checked: the first holds the contact
+    assert first.index < n < full.wall.t.size == 1001
+    np.testing.assert_array_equal(stopped.wall.clearance, full.wall.clearance[:n])
+    np.testing.assert_array_equal(stopped.wall.lift, full.wall.lift[:n])
+    np.testing.assert_array_equal(stopped.clearance, full.clearance[: first.index + 1])
+
+
 def test_turn_in_place_in_a_narrow_pipe_hits_the_wall():
     from app.core.tracked.profiles import TurnProfile
 
