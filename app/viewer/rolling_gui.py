@@ -288,7 +288,7 @@ class RollingGui(StudioGui):
             hint="Off: a run's whole path is framed when it is loaded.",
         )
         self.show_path = gui.add_checkbox("Show path", True)
-        self.reset_camera = gui.add_button("Reset camera", icon=viser.Icon.CAMERA)
+        self.reset_camera = gui.add_button("Frame robot", icon=viser.Icon.CAMERA)
         gui.add_markdown(
             "x: forward (rolling direction), y: rolling axis, z: up. Blue: shell (lower half "
             "carries the hips, the lid turns about the rear hinge). Orange: legs. Red: the "

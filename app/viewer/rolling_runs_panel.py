@@ -190,7 +190,7 @@ class RunsPanel:
         if r.t_end >= 40:  # long runs: start faster
             g.run_playback.speed.value = "8×"
         self.load("run")
-        self._frame_path(r.x, r.y)
+        self.host.reset_camera()  # the robot at its start, framed; the camera follows it
 
     def _show_walk(self, w: rr.WalkResult, design: RollingDesign) -> None:
         g = self.host.gui
@@ -316,13 +316,3 @@ class RunsPanel:
 
     def _on_show_path(self, event: Any) -> None:
         self.host.scene.set_path_visible(bool(event.target.value))
-
-    def _frame_path(self, x: np.ndarray, y: np.ndarray) -> None:
-        """Point the camera so that a run's whole path is in view."""
-        lo = np.array([float(np.min(x)), float(np.min(y))])
-        hi = np.array([float(np.max(x)), float(np.max(y))])
-        centre = np.array([*(lo + hi) / 2, 0.0])
-        extent = max(float(np.max(hi - lo)), 0.5)
-        direction = self.camera_offset / np.linalg.norm(self.camera_offset)
-        host = self.host
-        host.camera.place(host.scene.robot_position(), centre + direction * extent * 1.3, centre)

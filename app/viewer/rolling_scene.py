@@ -33,6 +33,7 @@ import viser.transforms as tf
 from app.viewer.rolling_run import Geometry
 
 NODE_GRID = "/ground"
+GROUND_Z = 0.0  # the ground plane the robot rolls and walks on
 NODE_ROBOT = "/robot"
 NODE_SHELL = "/robot/shell"
 NODE_LOWER = "/robot/shell/lower"
@@ -241,7 +242,7 @@ class RollingScene:
             section_size=0.5,
             infinite_grid=True,
             fade_distance=10.0,
-            position=(0.0, 0.0, -0.0005),
+            position=(0.0, 0.0, GROUND_Z - 0.0005),
             shadow_opacity=0.2,
         )
         self.robot = scene.add_frame(NODE_ROBOT, show_axes=False)
@@ -513,6 +514,19 @@ class RollingScene:
 
     def robot_position(self) -> np.ndarray:
         return np.asarray(self.robot.position, dtype=float)
+
+    def view_sphere(self) -> tuple[np.ndarray, float]:
+        """Centre and radius of what the camera frames: the shell and the legs."""
+        g = self.geometry
+        reach = g.R1 if g.family == "sqr" else float(np.hypot(g.R1, g.length / 2))
+        for points in (g.joints, g.leg_points):
+            if points is not None and np.size(points):
+                reach = max(reach, float(np.max(np.linalg.norm(np.asarray(points), axis=-1))))
+        return self.robot_position(), reach
+
+    def ground_z(self) -> float:
+        """Height of the ground grid."""
+        return GROUND_Z
 
     # -- walking ---------------------------------------------------------------------------
 

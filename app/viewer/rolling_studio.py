@@ -146,6 +146,7 @@ class RollingStudio(StudioBase):
         self.reload()
         self._wire()
         self.reset_camera()
+        self.watch_camera()
 
     def _wire(self) -> None:
         g = self.gui

@@ -107,7 +107,21 @@ class StudioBase:
             self._follow_camera()
 
     def reset_camera(self) -> None:
-        self.camera.reset(self.scene.robot_position())
+        """Frame the robot (and the pipe around it): the "Frame robot" button, a reload, a
+        pipe change, a run, an elbow animation."""
+        centre, radius = self.scene.view_sphere()
+        self.camera.frame(self.scene.robot_position(), centre, radius, self.scene.ground_z())
+
+    def frame_if_lost(self) -> None:
+        """Frame the robot if the camera does not show it whole (the user's view is kept
+        while it does)."""
+        centre, radius = self.scene.view_sphere()
+        if not self.camera.sees(centre, radius):
+            self.reset_camera()
+
+    def watch_camera(self) -> None:
+        """Keep the user's orbit above the ground (a camera below it is lifted)."""
+        self.camera.keep_above(lambda: None if self.scene is None else self.scene.ground_z())
 
     def _follow_camera(self) -> None:
         self.camera.follow(self.scene.robot_position(), bool(self.gui.follow.value))

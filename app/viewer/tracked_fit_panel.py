@@ -326,8 +326,10 @@ class FitPanel:
         g.set_autofit_message("")
         self.pipe = pipe
         self._elbow_stale()
+        self.studio.pipe_changed()  # the old run's path and pose go
         self.scene.set_pipe(pipe)
         self.refresh()
+        self.studio.reset_camera()  # robot and new pipe in view
         self.schedule_save()
 
     def _on_elbow(self) -> None:
@@ -381,6 +383,7 @@ class FitPanel:
         self.refresh(shown)
         self.scene.set_elbow(self.pipe, self.elbow, ELBOW_STRAIGHT)
         self.scene.show_elbow(True)
+        self.studio.reset_camera()  # the whole elbow in view
         g.show_elbow_mode(True)
         self._worst_shown = False
         self.elbow_result = result  # the frames colour the worst part from it
@@ -439,6 +442,7 @@ class FitPanel:
         self.scene.show_elbow(False)
         self.gui.show_elbow_mode(False)
         self.refresh()
+        self.studio.frame_if_lost()
 
     def _elbow_stale(self) -> None:
         """A joint or pipe change invalidates the elbow result shown."""

@@ -183,6 +183,8 @@ class FitScene:
         self.elbow_shown = False
         self.cut = True  # draw the lower half of the wall only
         self.mesh_builds = 0  # part meshes (re)built (tests: a joint move builds none)
+        self.reach = 0.0  # m: radius about the body frame's origin that holds every part
+        self.elbow_sphere: tuple[np.ndarray, float] | None = None  # (centre, radius), scene
 
     # -- robot ---------------------------------------------------------------------------
 
@@ -193,6 +195,14 @@ class FitScene:
         """Pose every part in the body frame; (re)build the meshes only if a shape or size
         changed."""
         signature = tuple((p.name, p.shape, tuple(round(s, 12) for s in p.size)) for p in parts)
+        self.reach = max(
+            (
+                float(np.linalg.norm(np.asarray(p.transform)[:3, 3]))
+                + float(np.linalg.norm(p.size)) / 2
+                for p in parts
+            ),
+            default=0.0,
+        )
         if signature != self._signature:
             for handle in self.parts.values():
                 handle.remove()
@@ -310,6 +320,9 @@ class FitScene:
         vertices, faces = elbow_geometry(pipe, setup, straight, cut=self.cut)
         self.elbow = self._add_wall(NODE_ELBOW, vertices, faces, ELBOW_COLOR, self.elbow_shown)
         self._elbow_key = key
+        scene_v = np.asarray(vertices, dtype=float) @ CORE_TO_SCENE[:3, :3].T + CORE_TO_SCENE[:3, 3]
+        lo, hi = scene_v.min(axis=0), scene_v.max(axis=0)
+        self.elbow_sphere = ((lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2)
 
     def show_elbow(self, shown: bool) -> None:
         """Show the elbow instead of the straight pipe (or back); contacts belong to the

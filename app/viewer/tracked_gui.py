@@ -317,7 +317,7 @@ class TrackedGui(StudioGui):
         )
         self.follow = gui.add_checkbox("Camera follows robot", True)
         self.show_path = gui.add_checkbox("Show path of C", True)
-        self.reset_camera = gui.add_button("Reset camera", icon=viser.Icon.CAMERA)
+        self.reset_camera = gui.add_button("Frame robot", icon=viser.Icon.CAMERA)
         gui.add_markdown(
             "y: direction of motion (pipe axis), x: lateral, z: up; heading β positive "
             "towards x. Track 1 (F) is the right track, track 2 (G) the left one. Red: the "

@@ -268,6 +268,33 @@ class TrackedScene:
         self._pipe_span = (float(np.min(y)) - PIPE_MARGIN, float(np.max(y)) + PIPE_MARGIN)
         self._fit_pipe()
 
+    def clear_path(self) -> None:
+        """No path of C (the run it belonged to is stale, e.g. after a pipe change); the
+        next :meth:`set_pipe` draws the pipe's span before any run."""
+        if self._path is not None:
+            self._path.remove()
+            self._path = None
+        self._path_xyz = None
+        self._pipe_span = PIPE_SPAN
+
+    def view_sphere(self) -> tuple[np.ndarray, float]:
+        """Centre and radius (scene frame) of what the camera frames: the robot and the pipe's
+        cross-section around it, or the whole elbow while it is shown."""
+        if self.elbow_shown and self.fit.elbow_sphere is not None:
+            return self.fit.elbow_sphere
+        pipe = self._pipe
+        radius = 0.0
+        if pipe is not None:
+            if pipe.diameter is not None:
+                radius = pipe.diameter / 2
+            else:
+                radius = math.hypot(pipe.width or 0.0, pipe.height or 0.0) / 2
+        return self.robot_position(), max(self.fit.reach, radius, 0.05)
+
+    def ground_z(self) -> float:
+        """Height of the ground grid (just below the pipe)."""
+        return float(self.grid.position[2])
+
     def set_path_visible(self, visible: bool) -> None:
         self._path_visible = visible
         if self._path is not None:

@@ -155,6 +155,7 @@ class TrackedStudio(StudioBase):
         self.positioning.wire()
         self.fitting.start_envelope()
         self.reset_camera()
+        self.watch_camera()
 
     def _wire(self) -> None:
         g = self.gui
@@ -574,6 +575,18 @@ class TrackedStudio(StudioBase):
             self.playback.seek(min(at, self.trajectory.t_end))
         if was_playing:
             self.playback.play()
+        self.frame_if_lost()
+
+    def pipe_changed(self) -> None:
+        """The pipe changed (Fit tab): the last run's path and playback belong to the old
+        pipe. Before the new pipe is drawn: the robot goes back to rest (in the new pipe's
+        plane of motion) and the old path goes; a re-run draws the new one."""
+        self.playback.load(None)
+        self.trajectory = None
+        self.scene.clear_path()
+        self.scene.set_plane_normal(pipe_frame(self.fitting.pipe)[:3, 2])
+        self.scene.set_pose(0.0, 0.0, 0.0, 0.0)
+        self.gui.playback_panel.show_time(0.0)
 
     def _show_pipe_of_run(self, pipe: Any) -> None:
         """Draw ``pipe`` and the robot in it at the shown joints (the fit check's pose)."""
