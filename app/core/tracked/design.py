@@ -78,6 +78,7 @@ class SimulationSetup(BaseModel):
         None,
         description="Slope γ of the dynamics (rad); empty: the pipe axis' inclination "
         "(horizontal 0, vertical π/2). Given, the pipe is taken tilted to match.",
+        json_schema_extra={"symbol": "\\gamma", "unit": "rad"},
     )
     contacts: ContactPolicy = Field(
         "stop",
