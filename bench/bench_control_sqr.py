@@ -72,7 +72,8 @@ def main() -> None:
     design = get_preset("sqr-default")
     repeat = 1 if args.quick else 3
     _times(design, 30.0, repeat)
-    _measures(design, SqrController(), 80.0, "the paper's square, 80 s")
+    _measures(design, SqrController(), 80.0, "the paper's square, 80 s (preview 1 s)")
+    _measures(design, SqrController(preview=0.0), 80.0, "the paper's square, 80 s (preview 0)")
     _measures(design, SqrController(path="circle", radius=1.0), 30.0, "circle R = 1 m, 30 s")
 
 

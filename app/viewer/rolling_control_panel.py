@@ -33,7 +33,16 @@ from app.viewer.run_worker import RunWorker
 PATH_LABELS = {w.label: w.name for w in control_paths()}
 _FIELDS = SqrController.model_fields
 #: The controller's fields the tab edits (the gains and the encoder stay as stored).
-TAB_FIELDS = ("path", "heading", "rate", "radius", "circle_rate", "period", "motor_limit")
+TAB_FIELDS = (
+    "path",
+    "heading",
+    "rate",
+    "radius",
+    "circle_rate",
+    "period",
+    "motor_limit",
+    "preview",
+)
 #: Extra time after a schedule's end, and one lap plus this fraction for a circle.
 SETTLE_S = 4.0
 CIRCLE_MARGIN = 0.1
@@ -131,6 +140,13 @@ class ControlPanel:
                 hint=_FIELDS["motor_limit"].description,
                 **_bounds("motor_limit"),
             )
+            self.preview = gui.add_number(
+                "Preview [s]",
+                d.preview,
+                step=0.1,
+                hint=_FIELDS["preview"].description,
+                **_bounds("preview"),
+            )
             self.duration = gui.add_number(
                 "Duration [s]",
                 80.0,
@@ -156,6 +172,7 @@ class ControlPanel:
             self.circle_rate,
             self.period,
             self.motor_limit,
+            self.preview,
         ):
             widget.on_update(guard(named("editing the controller", self._on_edit)))
         self.run.on_click(guard(named("running the closed loop", lambda _e: self.request())))
@@ -171,6 +188,7 @@ class ControlPanel:
             circle_rate=float(self.circle_rate.value),
             period=float(self.period.value) / 1e3,
             motor_limit=float(self.motor_limit.value),
+            preview=float(self.preview.value),
         )
 
     def show(self) -> None:
@@ -187,6 +205,7 @@ class ControlPanel:
         self.circle_rate.value = c.circle_rate
         self.period.value = c.period * 1e3
         self.motor_limit.value = c.motor_limit
+        self.preview.value = c.preview
         self.duration.value = default_duration(c, rolling.shell.R1)
         sqr = rolling.family == "sqr"
         self.run.disabled = not sqr

@@ -24,7 +24,9 @@ Control per pair, one PID block each (:mod:`app.core.control.pid`)::
 later, ``k_s`` the swing gain on the observer's tilt (``θ_ss`` the steady tilt at the
 feed-forward speed: the pendulum is otherwise damped only by the rolling resistance),
 ``k_r`` the rate gain on the observer's momentum expressed as the rolling rate it would
-settle at.  Null gains are derived by a discrete LQR of the linearised pair model.
+settle at.  Null gains are derived by a discrete LQR of the linearised pair model; with
+``preview`` the LQ preview of the schedule's coming speed changes is added (the corner's
+manoeuvre starts before the corner).
 """
 
 from __future__ import annotations
@@ -184,18 +186,41 @@ class Gains:
         }
 
 
+def _lqr(model: PairModel, period: float, motor_limit: float):
+    """The pair's discrete LQR: sampled model, Riccati solution, gain and input weight."""
+    ad, bd = model.linear(period)
+    q = np.diag([LQR_POSITION**-2, LQR_TILT**-2, 0.0, (2 * LQR_POSITION) ** -2])
+    r = np.array([[(0.5 * motor_limit) ** -2]])
+    p = solve_discrete_are(ad, bd, q, r)
+    k = np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad)
+    return ad, bd, p, k, r
+
+
 def auto_gains(model: PairModel, period: float, motor_limit: float) -> tuple[float, ...]:
     """Derived gains ``kp`` ((rad/s)/m), ``ki`` ((rad/s)/(m·s)), swing gain (rad/s per rad)
     and rate gain (rad/s per rad/s): the discrete LQR of the pair's linearised model
     (:meth:`PairModel.linear`) with Bryson's weights — position error
     :data:`LQR_POSITION`, tilt :data:`LQR_TILT`, a speed change of half the motor limit,
     the integral weighted as twice the position scale (``docs/control_sqr.md``)."""
-    ad, bd = model.linear(period)
-    q = np.diag([LQR_POSITION**-2, LQR_TILT**-2, 0.0, (2 * LQR_POSITION) ** -2])
-    r = np.array([[(0.5 * motor_limit) ** -2]])
-    p = solve_discrete_are(ad, bd, q, r)
-    k = np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad).ravel()
+    k = _lqr(model, period, motor_limit)[3].ravel()
     return float(k[0]), float(k[3]), float(k[1]), float(k[2] * (model.A - model.b))
+
+
+def preview_gains(model: PairModel, period: float, motor_limit: float, n: int) -> np.ndarray:
+    """Weights ``L_j`` (j = 0 … n−1) of the LQ preview of a known change of the feed-forward
+    speed ``w_k = u_ff,k+1 − u_ff,k``: ``δu_k = −Σ_j L_j w_{k+j}`` with
+    ``L_j = (R + BᵀPB)⁻¹ Bᵀ (A − BK)ᵀʲ P E``; ``E`` is how the change moves the deviation
+    state (the steady momentum and tilt jump with the speed, ``docs/control_sqr.md``)."""
+    ad, bd, p, k, r = _lqr(model, period, motor_limit)
+    e = np.array([0.0, -model.gamma_v / (model.m * model.g * model.r), -(model.A - model.b), 0.0])
+    acl_t = (ad - bd @ k).T
+    g = np.linalg.solve(r + bd.T @ p @ bd, bd.T).ravel()
+    out = np.empty(n)
+    v = p @ e
+    for j in range(n):
+        out[j] = g @ v
+        v = acl_t @ v
+    return out
 
 
 def gains_for(ctrl: SqrController, model: PairModel) -> Gains:
@@ -275,6 +300,23 @@ class SqrLoop:
         self.phid = np.zeros(2)
         self.heading = 0.0
         self.series = ControlSeries()
+        self.preview = self._preview() if ctrl.preview > 0 and feedback else None
+
+    def _preview(self) -> np.ndarray:
+        """The preview feed-forward of every sample (pairs × samples) from the path ahead."""
+        T = self.ctrl.period
+        h = max(int(round(self.ctrl.preview / T)), 1)
+        n = int(math.floor(self.ref.t[-1] / T + 1e-9))
+        tk = np.arange(n + 1) * T
+        x, y = self.ref.at(tk)
+        ff = self.e @ np.vstack([np.diff(x), np.diff(y)]) / (T * self.R1)  # (2, n)
+        w = np.concatenate([np.diff(ff, axis=1), np.zeros((2, h))], axis=1)
+        lj = preview_gains(self.model, T, self.ctrl.motor_limit, h)
+        pre = np.empty((2, n))
+        for j in (0, 1):
+            # δu_k = −Σ_j L_j w_{k+j}: a correlation of the changes ahead with the weights
+            pre[j] = -np.correlate(w[j], lj, mode="valid")[:n]
+        return pre
 
     # -- estimation --------------------------------------------------------------------
     def _propagate(self, T: float) -> None:
@@ -339,6 +381,9 @@ class SqrLoop:
             q = (m.b - m.C) * self.u if self.q is None else self.q
             inner = ff - g.swing * (self.th - m.steady_tilt(ff))
             inner = inner - g.rate * (q / (m.A - m.b) - ff)
+            if self.preview is not None:
+                k = min(int(round(t / T)), self.preview.shape[1] - 1)
+                inner = inner + self.preview[:, k]
             for j in (0, 1):
                 out, self.pid[j] = pid_step(
                     g.position, self.pid[j], float(s_ref[j]), float(s_hat[j]), float(inner[j])

@@ -131,6 +131,16 @@ class SqrController(BaseModel):
         ge=-1e4,
         le=1e4,
     )
+    preview: float = _f(
+        1.0,
+        "How far ahead the controller reads the path's set-points (LQ preview: it starts a "
+        "corner's manoeuvre before the corner; the schedule is known in advance). Default "
+        "1 s (the swing's time scale; longer changes nothing); 0: it reacts to the present "
+        "set-point only.",
+        "s",
+        ge=0,
+        le=10,
+    )
     encoder: Sensor = Field(
         Sensor(quantum=2 * math.pi / ENCODER_COUNTS),
         description="What each of the four motor encoders reads of its motor angle (rad): "

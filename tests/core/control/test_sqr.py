@@ -14,15 +14,21 @@ pair 2/4 goes on).  The distance of the centre from the side ``x = L`` is
 * open loop (the paper's step, Δu = −2ω0): ``∫ 2ω0 κ cos ω_n t dt`` up to ω_n t = π/2, so
   ``E_ol = √2 R1 ω0 κ/ω_n`` = 60 mm; the swing of 0.7 rad softens it (sin θ < θ) by ~12 %
   (the run: 53 mm);
-* closed loop: the controller brakes at the motor limit (its commands sit at −u_max after
-  the corner), Δu = −(u_max + ω0) = −5 rad/s until φ̇ = −ω0, i.e. ``cos ψ = (Δ − 2ω0)/(Δκ)``
-  and ``E_cl = (R1/√2)(Δ κ sin ψ − (Δ − 2ω0) ψ)/ω_n`` = 39.4 mm.
+* closed loop reacting to the present set-point (``preview = 0``): it brakes at the motor
+  limit after the corner, Δu = −(u_max + ω0) = −5 rad/s until φ̇ = −ω0, i.e. after
+  ``T_r = ψ/ω_n`` with ``cos ψ = (Δ − 2ω0)/(Δκ)`` (0.33 s), and
+  ``E_cl = (R1/√2)(Δ κ sin ψ − (Δ − 2ω0) ψ)/ω_n`` = 39.4 mm: the closed forms' ratio is
+  1.53, 1.35 with the open loop's softening; the test asks for 1.2;
+* closed loop with preview (the default, 1 s): the schedule is known, so the same reversal
+  can be centred on the corner: the speed along e₁ ramps from +ω0 to −ω0 over ``T_r``, the
+  robot cuts inside by the ramp's deficit ``R1 ω0 T_r/4`` along e₁, a distance
+  ``E_pv = R1 ω0 T_r/(4√2)`` = 6.9 mm from both sides: a factor 53/6.9 = 7.7 below the open
+  loop; the test asks for 5 (and E_pv within 25 %).
 
-The ratio of the closed forms is 1.53; with the open loop's 12 % softening 1.35; the test
-asks for 1.2 (closed within 10 % of its closed form).  After the corner the open loop's
-swing decays only with the rolling resistance (ζ = γ_v/(2√(I_P K)) = 0.07, time constant
-1/(ζ ω_n) = 5 s of the 19 s side) while the closed loop damps it within a second: the RMS
-path error over the run drops by more than 2 (≈ E·√(τ/4T_side): 13 mm against ~5 mm).
+After the corner the open loop's swing decays only with the rolling resistance
+(ζ = γ_v/(2√(I_P K)) = 0.07, time constant 1/(ζ ω_n) = 5 s of the 19 s side) while the
+closed loop damps it within a second: the RMS path error over the run drops by more than 2
+(≈ E·√(τ/4T_side): 13 mm against ~5 mm reacting, less with preview).
 """
 
 from __future__ import annotations
@@ -58,6 +64,11 @@ def square():
     return run_controlled(DEFAULT, SqrController(), t_end=80.0, dt=0.05)
 
 
+@pytest.fixture(scope="module")
+def reactive():
+    return run_controlled(DEFAULT, SqrController(preview=0.0), t_end=80.0, dt=0.05, compare=False)
+
+
 def _pair_closed_forms(u_max: float = 4.0, w0: float = 1.0):
     mp = mass_properties(DEFAULT)
     m, r = mp.M_mc / 2, mp.r_axis
@@ -71,7 +82,8 @@ def _pair_closed_forms(u_max: float = 4.0, w0: float = 1.0):
     d = u_max + w0
     psi = math.acos((d - 2 * w0) / (d * kappa))
     e_cl = R1 / math.sqrt(2) * (d * kappa * math.sin(psi) - (d - 2 * w0) * psi) / wn
-    return e_ol, e_cl, wn
+    e_pv = R1 * w0 * (psi / wn) / (4 * math.sqrt(2))
+    return e_ol, e_cl, e_pv, wn
 
 
 def test_sampled_runner_is_the_plant_under_held_speeds():
@@ -109,19 +121,26 @@ def test_open_loop_feed_forward_is_the_papers_motor_functions(square):
     assert np.max(np.hypot(ol.x - paper.x, ol.y - paper.y)) < 1e-6
 
 
-def test_closed_loop_corner_error_is_smaller_by_the_derived_factor(square):
-    e_ol, e_cl, _ = _pair_closed_forms()
+def test_closed_loop_corner_error_is_smaller_by_the_derived_factor(square, reactive):
+    e_ol, e_cl, e_pv, _ = _pair_closed_forms()
     assert e_ol == pytest.approx(0.060, abs=1.5e-3)
     assert e_cl == pytest.approx(0.0394, abs=1e-3)
-    closed, opened = square.metrics, square.open_loop
+    assert e_pv == pytest.approx(0.0069, abs=3e-4)
+    opened = square.open_loop
     assert 0.85 * e_ol < opened.corner_overshoot < e_ol
-    assert closed.corner_overshoot < 1.1 * e_cl
-    assert closed.corner_overshoot < opened.corner_overshoot / 1.2
+    # reacting to the present set-point: the saturated braking after the corner
+    assert reactive.metrics.corner_overshoot < 1.1 * e_cl
+    assert reactive.metrics.corner_overshoot < opened.corner_overshoot / 1.2
+    # with preview (the default): the reversal centred on the corner
+    closed = square.metrics
+    assert closed.corner_overshoot < 1.25 * e_pv
+    assert closed.corner_overshoot < opened.corner_overshoot / 5
     for c, o in zip(closed.corner_errors[:3], opened.corner_errors[:3], strict=True):
-        assert c < o / 1.2
-    assert closed.path_error_rms < opened.path_error_rms / 2
-    # the motors stop after 76 s in the open loop; the closed loop holds the end point
-    assert closed.end_error < 0.1 * opened.end_error
+        assert c < o / 5
+    for m in (closed, reactive.metrics):
+        assert m.path_error_rms < opened.path_error_rms / 2
+        # the motors stop after 76 s in the open loop; the closed loop holds the end point
+        assert m.end_error < 0.1 * opened.end_error
 
 
 def test_estimates_follow_the_plant_and_commands_stay_within_the_motor_limit(square):
@@ -138,7 +157,7 @@ def test_estimates_follow_the_plant_and_commands_stay_within_the_motor_limit(squ
 
 
 def test_swing_frequency_of_the_pair_model():
-    _, _, wn = _pair_closed_forms()
+    *_, wn = _pair_closed_forms()
     assert PairModel.from_design(DEFAULT, gamma_v=0.01, T_c=0.0).omega_n == pytest.approx(wn)
     # open loop: the legs swing to θ ≈ κ·2ω0/ω_n after a reversal (0.71 rad; run: 0.69)
     run = square_path(DEFAULT, t_end=25.0, dt=0.02)

@@ -6,9 +6,9 @@ along θ̇_k = u_k − a_k·Ω); the controller object (:class:`SqrLoop`) is ste
 MuJoCo's loop every 0.02 s and reads its encoders from MuJoCo's state (each leg's tilt
 about its axis plus the shell's rotation about it), not from the studio's.  The studio's
 run uses the same point-mass rig (no leg inertia about its own centre) so that both engines
-carry the same robot.
+carry the same robot; the controller is the default one (LQR gains, 1 s preview).
 
-Agreement reached (one run, asserted with margin): 0.7 mm over the 80 s square, 0.02 % of the
+Agreement reached (one run, asserted with margin): 0.63 mm over the 80 s square, 0.02 % of the
 3.22 m side (the test asks for 1 %); the rest is MuJoCo's soft contact, the PD that makes its
 masses follow the motor law at the 1 ms step, and the encoders' count flipping at a few
 samples where the two runs differ by micrometres.
