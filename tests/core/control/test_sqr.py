@@ -33,6 +33,7 @@ closed loop damps it within a second: the RMS path error over the run drops by m
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -187,3 +188,18 @@ def test_user_gains_and_a_low_motor_limit_saturate():
     cmd = np.array(run.series.commands)
     assert np.max(np.abs(cmd)) == pytest.approx(1.2)
     assert any(run.series.saturated)
+
+
+def test_controller_is_stored_and_exported_with_the_design():
+    from app.core.designs import new_design
+    from app.core.documents import export_file, read_design_file
+
+    design = new_design("sqr", "sqr-default", name="stored controller")
+    data = design.rolling.model_dump()
+    data["setup"]["run"]["controller"] = {"path": "circle", "radius": 0.7, "preview": 0.5}
+    design = design.model_copy(update={"rolling": type(design.rolling).model_validate(data)})
+    back = read_design_file(json.loads(json.dumps(export_file(design))))
+    ctrl = back.rolling.setup.run.controller
+    assert ctrl == SqrController(path="circle", radius=0.7, preview=0.5)
+    # a design without one (every design stored before) reads as open loop
+    assert new_design("sqr", "sqr-default").rolling.setup.run.controller is None
