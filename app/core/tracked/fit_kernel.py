@@ -247,22 +247,26 @@ def _settle_circle(out: _Outlines, R: float, n: int):
     centre behind both running surfaces."""
     edges = out.edge_list()
     r2 = (R * (1 + 1e-12) + 1e-12) ** 2
-    mids = [(out.mid_y[k], out.mid_z[k], out.ny[k], out.nz[k]) for k in (0, 1)]
-
-    def candidates():
-        for i in (0, 1):
-            for j in (2, 3):
-                others = (edges[1 - i], edges[5 - j])
-                for cy, cz in _circle_pair(*edges[i], *edges[j], R):
-                    with np.errstate(invalid="ignore"):
-                        ok = np.isfinite(cy + cz)
-                        for ey, ez in others:
-                            ok &= (cy - ey) ** 2 + (cz - ez) ** 2 <= r2
-                        for my, mz, ny, nz in mids:
-                            ok &= (cy - my) * ny + (cz - mz) * nz < 0
-                    yield cy, cz, ok
-
-    best_y, best_z, found = _highest(candidates(), n)
+    # the eight candidates at once, rows in the order (edge i, edge j, side): i of the left
+    # track, j of the right, each pair's two circle intersections (first of equal ones wins)
+    pairs = [(i, j) for i in (0, 1) for j in (2, 3)]
+    ay, az, by, bz, oy1, oz1, oy2, oz2 = (
+        np.stack([edges[e(i, j)][c] for i, j in pairs])
+        for e in (lambda i, j: i, lambda i, j: j, lambda i, j: 1 - i, lambda i, j: 5 - j)
+        for c in (0, 1)
+    )
+    (c0y, c0z), (c1y, c1z) = _circle_pair(ay, az, by, bz, R)
+    cy = np.stack([c0y, c1y], 1).reshape(8, n)
+    cz = np.stack([c0z, c1z], 1).reshape(8, n)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(cy + cz)
+        for ey, ez in ((oy1, oz1), (oy2, oz2)):
+            ok &= (cy - ey.repeat(2, 0)) ** 2 + (cz - ez.repeat(2, 0)) ** 2 <= r2
+        for k in (0, 1):
+            ok &= (cy - out.mid_y[k]) * out.ny[k] + (cz - out.mid_z[k]) * out.nz[k] < 0
+    score = np.fmax(cz, -1e300) + (ok - 1.0) * 1e301  # as in _highest
+    pick = (np.argmax(score, 0), np.arange(n))
+    best_y, best_z, found = cy[pick], cz[pick], score[pick] > -1e299
     missing = ~found
     if np.any(missing):
         rows = np.nonzero(missing)[0]
