@@ -57,6 +57,7 @@ def _measures(design, ctrl: SqrController, t_end: float, title: str) -> None:
         ("corner overshoot [mm]", lambda m: m.corner_overshoot * 1e3),
         ("time to complete [s]", lambda m: m.time_to_complete),
         ("end error [mm]", lambda m: m.end_error * 1e3),
+        ("peak motor torque [mN·m]", lambda m: m.peak_torque * 1e3),
     )
     for name, f in rows:
         vals = [f(m) for _, m in cols]

@@ -299,6 +299,7 @@ def measures_table(r: ControlledRun) -> str:
         ("Corner overshoot [mm]", lambda m: _fmt(m.corner_overshoot, 1e3)),
         ("Time to complete [s]", lambda m: _fmt(m.time_to_complete)),
         ("End error [mm]", lambda m: _fmt(m.end_error, 1e3)),
+        ("Peak motor torque [mN·m]", lambda m: _fmt(m.peak_torque, 1e3)),
     ]
     body = "".join(f"| {name} | " + " | ".join(f(m) for _, m in cols) + " |\n" for name, f in rows)
     g = r.gains

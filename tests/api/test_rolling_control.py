@@ -41,6 +41,10 @@ def test_shortest_controller_runs_the_papers_square_closed_loop(client):
         c["open_loop"]["corner_overshoot"]
     )
     assert max(abs(u) for row in s["commands"] for u in row) <= 4.0
+    assert c["metrics"]["peak_torque"] == pytest.approx(core.metrics.peak_torque)
+    assert out["summary"]["peak_torque"] == pytest.approx(
+        max(map(abs, sum(out["motor_torques"], [])))
+    )
 
 
 def test_open_loop_runs_carry_no_control_block(client):

@@ -526,22 +526,28 @@ def run_controlled(
         series=loop.series,
         gains=loop.gains,
         reference=ref,
-        metrics=path_metrics(ref, traj.t, traj.x, traj.y),
+        metrics=path_metrics(ref, traj.t, traj.x, traj.y, traj.motor_torques),
     )
     if compare:
         _, ol = _run(design, ctrl, ref, feedback=False, timeout_s=left(), **common)
         out.open_trajectory = ol
-        out.open_loop = path_metrics(ref, ol.t, ol.x, ol.y)
+        out.open_loop = path_metrics(ref, ol.t, ol.x, ol.y, ol.motor_torques)
         if ctrl.path == "circle":
             lam = math.atan(design.shell.R1 / ctrl.radius)
             cp = circle_path(design, lam, omega=ctrl.circle_rate, timeout_s=left(), **common)
-            out.open_loop_lambda = path_metrics(ref, cp.t, cp.x, cp.y)
+            out.open_loop_lambda = path_metrics(ref, cp.t, cp.x, cp.y, cp.motor_torques)
     out.compute_s = _time.perf_counter() - t0
     return out
 
 
 #: The measures a controlled run's summary carries, closed loop and (``open_loop_…``) open.
-SUMMARY_MEASURES = ("path_error_max", "path_error_rms", "corner_overshoot", "time_to_complete")
+SUMMARY_MEASURES = (
+    "path_error_max",
+    "path_error_rms",
+    "corner_overshoot",
+    "time_to_complete",
+    "peak_torque",
+)
 
 
 def controlled_trajectory(

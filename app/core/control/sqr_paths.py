@@ -179,7 +179,8 @@ class PathMetrics:
     from the target path, ``corner_errors`` the largest distance after each corner and
     ``corner_overshoot`` their maximum, ``time_to_complete`` (None: not completed within the
     run), ``tol`` the completion tolerance, ``end_error`` the final distance from the
-    path's end point (schedule) or from the moving reference point (circle)."""
+    path's end point (schedule) or from the moving reference point (circle), and
+    ``peak_torque`` the largest motor torque the run needed (N·m; None: not given)."""
 
     path_error_max: float
     path_error_rms: float
@@ -188,6 +189,7 @@ class PathMetrics:
     time_to_complete: float | None
     tol: float
     end_error: float
+    peak_torque: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -198,11 +200,19 @@ class PathMetrics:
             "time_to_complete": self.time_to_complete,
             "tol": self.tol,
             "end_error": self.end_error,
+            "peak_torque": self.peak_torque,
         }
 
 
-def path_metrics(ref: Reference, t: np.ndarray, x: np.ndarray, y: np.ndarray) -> PathMetrics:
-    """The measures of the module docstring for a run sampled at ``t``."""
+def path_metrics(
+    ref: Reference,
+    t: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    torques: np.ndarray | None = None,
+) -> PathMetrics:
+    """The measures of the module docstring for a run sampled at ``t`` (``torques``: the
+    motors' torques over the run, for ``peak_torque``)."""
     t, x, y = (np.asarray(a, dtype=float) for a in (t, x, y))
     dist = ref.distance(x, y)
     corners = list(ref.corners)
@@ -238,4 +248,5 @@ def path_metrics(ref: Reference, t: np.ndarray, x: np.ndarray, y: np.ndarray) ->
         time_to_complete=complete,
         tol=tol,
         end_error=end_error,
+        peak_torque=None if torques is None else float(np.max(np.abs(torques))),
     )

@@ -52,6 +52,7 @@ class PathMeasures(BaseModel):
     time_to_complete: float | None = Field(description="None: not completed within the run.")
     tol: float | None = Field(description="Completion tolerance (m).")
     end_error: float | None
+    peak_torque: float | None = Field(None, description="Largest motor torque (N·m).")
 
 
 class ControlRecord(BaseModel):
