@@ -8,10 +8,11 @@ notes in ``X-Studio-Warnings``).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from fastapi import APIRouter
 from fastapi.responses import Response
+from pydantic import BaseModel
 
 from app.api.deps import SettingsDep
 from app.api.errors import core_field_error as field_error
@@ -43,6 +44,12 @@ _DRIVE_ROWS = (
 )
 
 
+def _fields(req: BaseModel, names: str) -> dict[str, Any]:
+    """The request's fields ``names`` (space-separated) as the core call's keywords of the
+    same names (the models as they are, not dumped)."""
+    return {name: getattr(req, name) for name in names.split()}
+
+
 @router.post(
     "/drive-torques",
     response_model=DriveTorquesResponse,
@@ -68,14 +75,8 @@ def run_drive_torques(
             req.mechanism,
             req.joints,
             req.load_case,
-            payload=req.payload,
-            placement=req.placement,
-            loads=req.loads,
-            trajectory=req.trajectory,
-            servo=req.servo,
-            servos=req.servos,
-            rated_fraction=req.rated_fraction,
             max_samples=settings.max_samples,
+            **_fields(req, "payload placement loads trajectory servo servos rated_fraction"),
         )
     except ValueError as exc:  # a trajectory's motion errors too, at their drive
         raise field_error(exc) from None
@@ -97,16 +98,12 @@ def run_traction(req: TractionRequest, format: FormatQuery = "json") -> Traction
         result = traction(
             req.mechanism,
             req.pipe,
-            joints=req.joints,
-            surface=req.surface,
-            mu=req.mu,
-            safety_factor=req.safety_factor,
-            params=req.params,
-            environment=req.environment,
-            servo=req.servo,
-            rated_fraction=req.rated_fraction,
-            sprocket_torque_limit=req.sprocket_torque_limit,
             mode=None if req.mode == "auto" else req.mode,
+            **_fields(
+                req,
+                "joints surface mu safety_factor params environment servo rated_fraction "
+                "sprocket_torque_limit",
+            ),
         )
     except ValueError as exc:
         raise field_error(exc) from None

@@ -335,11 +335,18 @@ def _doc_with(plan: SweepPlan, point: dict) -> dict:
     return doc
 
 
+def _outputs(names: str) -> dict[str, str]:
+    """Output kinds in order from ``"fits? min_clearance stable?"`` (``?``: a boolean)."""
+    return {n.rstrip("?"): BOOL if n.endswith("?") else FLOAT for n in names.split()}
+
+
+_DRIVE_OUTPUTS = " ".join(f"{n}_{k}" for n in JOINT_NAMES for k in ("torque", "margin"))
+
 register(
     Analysis(
         "fit",
         ("tracked",),
-        {"fits": BOOL, "min_clearance": FLOAT, "stable": BOOL},
+        _outputs("fits? min_clearance stable?"),
         _fit,
         batch=fit_vectorized,
         description="Fit check of the design's joints in its pipe.",
@@ -347,7 +354,7 @@ register(
     Analysis(
         "autofit",
         ("tracked",),
-        {"fits": BOOL, "slack": FLOAT, "stance": FLOAT},
+        _outputs("fits? slack stance"),
         _autofit,
         description="Widest resting stance / pressing pose in the pipe.",
         chunk=32,
@@ -355,13 +362,10 @@ register(
     Analysis(
         "envelope",
         ("tracked",),
-        {
-            "round_min_diameter": FLOAT,
-            "duct_min_width": FLOAT,
-            "vertical_min_diameter": FLOAT,
-            "vertical_max_diameter": FLOAT,
-            "vertical_range": FLOAT,
-        },
+        _outputs(
+            "round_min_diameter duct_min_width vertical_min_diameter vertical_max_diameter "
+            "vertical_range"
+        ),
         _envelope,
         description="Smallest round pipe and duct, vertical-pipe range.",
         chunk=8,
@@ -369,7 +373,7 @@ register(
     Analysis(
         "elbow",
         ("tracked",),
-        {"passes": BOOL, "worst_clearance": FLOAT, "min_bend_radius": FLOAT},
+        _outputs("passes? worst_clearance min_bend_radius"),
         _elbow,
         description="Passage of the design's elbow (auto-fit along the way).",
         chunk=8,
@@ -377,19 +381,10 @@ register(
     Analysis(
         "simulate",
         ("tracked",),
-        {
-            "x_C_end": FLOAT,
-            "y_C_end": FLOAT,
-            "beta_end": FLOAT,
-            "V_C_end": FLOAT,
-            "V_C_max": FLOAT,
-            "s_C_end": FLOAT,
-            "v_s_end": FLOAT,
-            "gamma": FLOAT,
-            "contact": BOOL,
-            "first_contact_time": FLOAT,
-            "slides": BOOL,
-        },
+        _outputs(
+            "x_C_end y_C_end beta_end V_C_end V_C_max s_C_end v_s_end gamma contact? "
+            "first_contact_time slides?"
+        ),
         _simulate,
         description="The design's simulation set-up (torques, profile or hold) in its "
         "pipe: γ from the pipe, the wall check and its contact policy, the traction "
@@ -399,13 +394,7 @@ register(
     Analysis(
         "drives",
         ("tracked",),
-        {
-            **{f"{n}_{k}": FLOAT for n in JOINT_NAMES for k in ("torque", "margin")},
-            "min_margin": FLOAT,
-            "ok": BOOL,
-            "limiting_drive_index": FLOAT,
-            "rated_torque": FLOAT,
-        },
+        _outputs(_DRIVE_OUTPUTS + " min_margin ok? limiting_drive_index rated_torque"),
         _drives,
         batch=drives_vectorized,
         description="Positioning-drive holding torques (N·m, peak |τ|) of the design's "
@@ -416,17 +405,10 @@ register(
     Analysis(
         "traction",
         ("tracked",),
-        {
-            "can_hold": BOOL,
-            "can_climb": BOOL,
-            "required_press_force": FLOAT,
-            "required_drive_torque": FLOAT,
-            "sprocket_torque": FLOAT,
-            "max_press_force": FLOAT,
-            "mu": FLOAT,
-            "limited_by_code": FLOAT,
-            "hold_limited_by_code": FLOAT,
-        },
+        _outputs(
+            "can_hold? can_climb? required_press_force required_drive_torque sprocket_torque "
+            "max_press_force mu limited_by_code hold_limited_by_code"
+        ),
         _traction,
         description="Hold / climb in the design's pipe at its joints (μ of pipe.surface, "
         "drives.safety_factor, servo, rated_fraction; params): press force (N), drive and "
