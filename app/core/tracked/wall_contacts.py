@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from pydantic import BaseModel, Field
@@ -235,6 +236,16 @@ class _Fine:
         return self._placed
 
 
+@lru_cache(maxsize=16)
+def _placed(mech: Mechanism, joints: Joints, pipe: Pipe, mode: str, tol: float):
+    """The fit kernel's verdict of the joints and the coarse and fine points placed in the
+    pipe (the same for every run of one configuration: kept for the next)."""
+    res = check_fit_batch(mech, joints.as_array()[None], pipe, tol=tol, mode=mode)
+    R, C = _place(res)
+    coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, mode, tol)
+    return res, coarse, _Fine(mech, joints, R, C, pipe, mode, tol)
+
+
 def _pose_clearances(coarse: _Placed, fine: _Fine, mech: Mechanism, lateral, beta):
     """Clearances and lifts at the poses: the coarse rims first; where their verdict can be
     wrong, the fine ones.  The coarse rims lie up to ρ (1 − cos(π/n)) inside the true ones:
@@ -271,14 +282,11 @@ def wall_check(
     t = np.asarray(t, dtype=float)
     lateral = np.asarray(lateral, dtype=float)
     beta = np.asarray(beta, dtype=float)
-    res = check_fit_batch(mech, joints.as_array()[None], pipe, tol=tol, mode=m)
-    R, C = _place(res)
+    res, coarse, fine = _placed(mech, joints, pipe, m, tol)
     # a pose equal to the one before (a straight run: all of them) is checked once
     new = np.r_[True, (lateral[1:] != lateral[:-1]) | (beta[1:] != beta[:-1])][: len(beta)]
     inverse = np.cumsum(new) - 1
     lat_u, beta_u = lateral[new], beta[new]
-    coarse = _Placed(part_points(mech, joints, COARSE_RIM_POINTS), R, C, pipe, m, tol)
-    fine = _Fine(mech, joints, R, C, pipe, m, tol)
     if until_first:  # in growing chunks, up to the first with a contact
         parts, done, size = [], 0, _FIRST_CHUNK
         while done < len(beta_u):

@@ -24,7 +24,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .pipes import Pipe, point_clearance
+from .pipes import Pipe
 
 __all__ = ["BLOCK", "MovingPoints", "needed_lift", "point_yz", "sweep"]
 
@@ -34,6 +34,9 @@ BLOCK = 128
 1000 ω L / 2 more for ω rad a sample, measured); the sum is least near L = √(3e-3 P / ω):
 a block of ``BLOCK`` samples that turns faster is split into blocks of that length (a power
 of two, at least 4)."""
+CHUNK = 1024
+"""Poses per pass (whole blocks): a pass' temporaries (≈ 40 kept points a pose) stay in the
+cache."""
 MARGIN = 1e-9
 """m: widens every bound, far above the rounding of the formulas (≈ 1e-15 m at |Y| ≤ 10 m)."""
 MARGIN_SQ = 1e-12
@@ -81,7 +84,8 @@ class MovingPoints:
         point (B, P), for one point per class and block ``q`` (B, classes)."""
         dx, dy, klass = self.dx, self.dy, self.klass
         if len(q) * len(dx) < 4 * self._table_size:  # few blocks: not worth a table
-            return np.hypot(dx[q][:, klass] - dx, dy[q][:, klass] - dy)
+            ex, ey = dx[q][:, klass] - dx, dy[q][:, klass] - dy
+            return np.sqrt(ex * ex + ey * ey)
         table, row, col = self._table
         return table[row[q][:, klass] + col]
 
@@ -106,13 +110,8 @@ class MovingPoints:
 def point_yz(mp: MovingPoints, cols, lateral, beta, lift=0.0):
     """Cross-section coordinates of the points ``cols`` at the poses (broadcast: a pose per
     row and a point per column, or a (pose, point) per entry)."""
-    return _yz(mp, cols, lateral, np.sin(beta), np.cos(beta), lift)
-
-
-def _yz(mp: MovingPoints, cols, lateral, sb, cb, lift=0.0):
-    Y = mp.c_y + (-mp.dx[cols] * sb + mp.dy[cols] * cb) - lateral
-    Z = mp.z[cols] + lift
-    return Y, Z
+    Y = mp.c_y + (-mp.dx[cols] * np.sin(beta) + mp.dy[cols] * np.cos(beta)) - lateral
+    return Y, mp.z[cols] + lift
 
 
 def needed_lift(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
@@ -127,26 +126,48 @@ def needed_lift(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
 def sweep(mp: MovingPoints, pipe: Pipe, resting: bool, lateral, beta, block: int = BLOCK):
     """Clearance of every part at every pose ``(n, parts)`` and the seating lift ``(n,)``
     (zero unless ``resting``): the least over each part's points of ``point_clearance`` plus
-    the allowance, after seating on the highest needed lift of the running points."""
+    the allowance, after seating on the highest needed lift of the running points.  In
+    chunks of :data:`CHUNK` poses (whole blocks), whose temporaries stay in the cache."""
     lateral = np.asarray(lateral, dtype=float)
     beta = np.asarray(beta, dtype=float)
     n = len(beta)
     out = np.empty((n, mp.parts))
     lift = np.zeros(n)
-    if n == 0:
-        return out, lift
+    step = max(block, CHUNK // block * block)
+    for lo in range(0, n, step):
+        sl = slice(lo, min(n, lo + step))
+        out[sl], lift[sl] = _sweep(mp, pipe, resting, lateral[sl], beta[sl], block)
+    return out, lift
+
+
+def _sweep(mp: MovingPoints, pipe: Pipe, resting: bool, lateral, beta, block: int):
+    n = len(beta)
+    out = np.empty((n, mp.parts))
+    lift = np.zeros(n)
     blocks = _Blocks(mp, lateral, beta, block)
     trig = np.sin(beta), np.cos(beta)
     if resting:
         lift = _seat(mp, pipe, blocks, lateral, trig)
     keep = _worst_candidates(mp, pipe, blocks, lift)
-    sample, col = blocks.pairs(keep)
-    Y, Z = _yz(mp, col, lateral[sample], trig[0][sample], trig[1][sample], lift[sample])
-    cl = point_clearance(pipe, np.stack([Y, Z], -1)) + mp.allowance[col]
-    key = sample * mp.parts + mp.part[col]
-    seg = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    out.reshape(-1)[key[seg]] = np.minimum.reduceat(cl, seg)
+    col, per = blocks.pairs(keep)
+    Y, Z = blocks.yz(mp, col, per, lateral, trig, lift)
+    cl = _clearance(pipe, Y, Z) + mp.allowance[col]
+    # a new (sample, part) where the part changes or a sample's pairs start
+    part = mp.part[col]
+    seg = np.r_[True, part[1:] != part[:-1]]
+    seg[np.cumsum(per)[:-1]] = True
+    seg = np.flatnonzero(seg)
+    key = np.repeat(np.arange(n) * mp.parts, per)[seg] + part[seg]
+    out.reshape(-1)[key] = np.minimum.reduceat(cl, seg)
     return out, lift
+
+
+def _clearance(pipe: Pipe, Y, Z):
+    """:func:`.pipes.point_clearance` of the points (Y, Z)."""
+    if pipe.shape == "circular":
+        return pipe.diameter / 2 - np.hypot(Y, Z)
+    hw, hh = pipe.half_extents
+    return np.minimum(hw - np.abs(Y), hh - np.abs(Z))
 
 
 class _Blocks:
@@ -164,7 +185,7 @@ class _Blocks:
     def abs_y(self, mp: MovingPoints, cols):
         """Interval of |Y| of the points ``cols`` over each block: within r ∆β + ∆x_C of the
         middle pose's (r: the point's distance from C in the plane)."""
-        reach = np.hypot(mp.dx[cols], mp.dy[cols])
+        reach = mp.reach[cols]
         delta = reach * self.b_half[:, None] + self.l_half[:, None] + MARGIN
         mid = np.abs(self.Ym[:, cols])
         return np.maximum(mid - delta, 0.0), mid + delta
@@ -175,14 +196,22 @@ class _Blocks:
 
     def pairs(self, keep: np.ndarray):
         """(sample, point) of every kept point at every sample of its block, ordered by
-        sample, then point."""
+        sample, then point; and how many pairs each sample has."""
         b, p = np.nonzero(keep)
         k = np.bincount(b, minlength=len(self.starts))
         per = np.repeat(k, self.counts)  # kept points of each sample's block
         first = np.repeat(np.cumsum(k) - k, self.counts)  # where they start in p
         start = np.cumsum(per) - per  # where each sample's pairs start
-        sample = np.repeat(np.arange(len(per)), per)
-        return sample, p[np.repeat(first - start, per) + np.arange(int(per.sum()))]
+        return p[np.repeat(first - start, per) + np.arange(int(per.sum()))], per
+
+    @staticmethod
+    def yz(mp: MovingPoints, col, per, lateral, trig, lift=None):
+        """Y and Z of the points ``col`` at the samples, ``per`` pairs each (the formulas of
+        :func:`point_yz`; a sample's values repeated, not gathered)."""
+        sb, cb = np.repeat(trig[0], per), np.repeat(trig[1], per)
+        Y = mp.c_y + (-mp.dx[col] * sb + mp.dy[col] * cb) - np.repeat(lateral, per)
+        Z = mp.z[col] if lift is None else mp.z[col] + np.repeat(lift, per)
+        return Y, Z
 
 
 def _block_starts(beta: np.ndarray, points: int, block: int) -> np.ndarray:
@@ -222,13 +251,11 @@ def _seat(mp: MovingPoints, pipe: Pipe, blocks: _Blocks, lateral, trig) -> np.nd
     best = need_lo.max(axis=1, keepdims=True)  # the needed lift is at least this
     keep = (need_hi > -np.inf) & (need_hi >= best - MARGIN)
     keep[~keep.any(axis=1), 0] = True  # no running point can seat: one gives "none"
-    sample, k = blocks.pairs(keep)
-    col = run[k]
-    Y, Z = _yz(mp, col, lateral[sample], trig[0][sample], trig[1][sample])
+    k, per = blocks.pairs(keep)
+    Y, Z = blocks.yz(mp, run[k], per, lateral, trig)
     need = needed_lift(pipe, Y, Z)
     need = np.where(np.isfinite(need), need, -np.inf)
-    seg = np.flatnonzero(np.r_[True, sample[1:] != sample[:-1]])
-    high = np.maximum.reduceat(need, seg)
+    high = np.maximum.reduceat(need, np.cumsum(per) - per)
     return np.where(high > -np.inf, high, 0.0)
 
 
