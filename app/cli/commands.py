@@ -34,6 +34,7 @@ from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command, field_arg
 from app.core.tracked.design import DriveSetup, SimulationSetup, TrackedDesign
 from app.core.tracked.environment import FORCES, FluidName, NormalLoad
+from app.core.tracked.export import FORMATS, PIPE_FORMATS
 from app.core.tracked.fit import FitMode
 
 #: ``simulate``'s environment options: (flag, Environment field, argparse options).
@@ -253,7 +254,7 @@ def _validation_or_text(exc: ValueError) -> str:
     return validation_message(exc) if isinstance(exc, ValidationError) else str(exc)
 
 
-_ROBOT_FORMATS = ("design", "urdf", "mjcf", "stl", "glb", "pipe-stl", "pipe-glb")
+_ROBOT_FORMATS = ("design", *FORMATS, *(f"pipe-{f}" for f in PIPE_FORMATS))
 _SUFFIX_FORMAT = {".urdf": "urdf", ".xml": "mjcf", ".mjcf": "mjcf", ".stl": "stl", ".glb": "glb"}
 
 

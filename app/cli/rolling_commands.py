@@ -31,6 +31,7 @@ from app.cli.registry import CliError, arg, command, field_arg
 from app.core.control.sqr_setup import SqrController
 from app.core.errors import error_message
 from app.core.rolling.design import AnalysisSetup, RunKind
+from app.core.rolling.dynamics import Model
 from app.core.rolling.runs import RollingRun
 from app.core.rolling.trajectories import SPEED_LEVELS
 
@@ -75,7 +76,7 @@ def _controller(args: argparse.Namespace, stored: dict | None) -> dict | None:
     DESIGN,
     OUTPUT,
     FORMAT,
-    arg("--model", choices=("rigorous", "paper"), default="rigorous", help="rolling model"),
+    arg("--model", choices=typing.get_args(Model), default="rigorous", help="rolling model"),
     *(
         field_arg(AnalysisSetup, name, default=None)
         for name in ("gamma", "T_c", "gamma_v", "omega")

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+import typing
 from pathlib import Path
 
 from app.cli.registry import CliError, arg, command
+from app.core.validation.rows import Subset
 
 FORMATS = {".html": "html", ".htm": "html", ".json": "json"}
 
@@ -30,7 +32,7 @@ FORMATS = {".html": "html", ".htm": "html", ".json": "json"}
     ),
     arg(
         "--subset",
-        choices=("fast", "full"),
+        choices=typing.get_args(Subset),
         default="full",
         help="fast: point checks, closed forms and short MuJoCo runs; full: also the long runs",
     ),

@@ -8,7 +8,7 @@ notes in ``X-Studio-Warnings``).
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 from fastapi import APIRouter
 from fastapi.responses import Response
@@ -29,7 +29,7 @@ from app.api.schemas.tracked_drives import (
 from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
 from app.core import tables
 from app.core.tracked.drives import drive_torques
-from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, pipe_file, robot_file
+from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, RobotFormat, pipe_file, robot_file
 from app.core.tracked.mechanism import check_joints
 from app.core.tracked.traction import traction
 
@@ -150,7 +150,7 @@ def export_pipe(req: PipeExportRequest) -> Response:
     response_class=Response,
 )
 @heavy
-def export_robot(fmt: Literal["urdf", "mjcf", "stl", "glb"], req: ExportRequest) -> Response:
+def export_robot(fmt: RobotFormat, req: ExportRequest) -> Response:
     """The robot in the given configuration as URDF, MJCF, STL or GLB."""
     try:
         data = robot_file(

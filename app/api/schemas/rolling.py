@@ -9,7 +9,7 @@ used.  Design errors are 422s whose ``loc`` names the field: ``design.shell.R2``
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 from pydantic import (
     BaseModel,
@@ -24,6 +24,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 from app.core.control.sqr_result import ControlRecord
 from app.core.errors import FieldError
 from app.core.rolling.design import AnalysisSetup, RollingDesign
+from app.core.rolling.dynamics import Model
 from app.core.rolling.runs import GaitRun, RollingRun, kind_defaults
 from app.core.rolling.trajectories import SPEED_LEVELS
 
@@ -75,7 +76,7 @@ class AnalyzeRequest(AnalysisSetup):
 
     design: DesignIn = _DESIGN
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
-    model: Literal["rigorous", "paper"] = Field(
+    model: Model = Field(
         "rigorous", description="`rigorous` (planar rolling without slip) or `paper` (eqs 33/35)."
     )
 

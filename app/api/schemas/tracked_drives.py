@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Literal
-
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.tracked.design import DriveSetup, Payload
 from app.core.tracked.drives import LoadCase, Loads, Trajectory
 from app.core.tracked.environment import Environment
-from app.core.tracked.export import PipeLength
+from app.core.tracked.export import PipeFormat, PipeLength
 from app.core.tracked.fit import FitMode
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import Joints, Mechanism
@@ -180,5 +178,5 @@ class ExportRequest(_Request):
 
 class PipeExportRequest(_Request):
     pipe: Pipe
-    format: Literal["stl", "glb"] = "stl"
+    format: PipeFormat = "stl"
     length: PipeLength = Field(1.0, description="Length (m).")

@@ -43,7 +43,7 @@ with one named node per part (and the pipe).  ``pipe_file`` writes a straight pi
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import Annotated, Literal, get_args
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -79,7 +79,10 @@ __all__ = [
     "urdf",
 ]
 
-FORMATS = ("urdf", "mjcf", "stl", "glb")
+RobotFormat = Literal["urdf", "mjcf", "stl", "glb"]
+PipeFormat = Literal["stl", "glb"]
+FORMATS: tuple[str, ...] = get_args(RobotFormat)
+PIPE_FORMATS: tuple[str, ...] = get_args(PipeFormat)
 MEDIA_TYPES = {
     "urdf": "application/xml",
     "mjcf": "application/xml",

@@ -29,6 +29,9 @@ Verdict = Literal["agrees", "differs", "fails", "not run"]
 Family = Literal["tracked", "rolling"]
 VERDICTS: tuple[Verdict, ...] = ("agrees", "differs", "fails", "not run")
 
+Subset = Literal["fast", "full"]
+"""Which validation cases run: the fast checks, or all of them."""
+
 
 class Value(BaseModel):
     """One number (or a statement where the source gives none) with what it is."""
@@ -121,7 +124,7 @@ class Report(BaseModel):
     studio_version: str
     created: str = Field(description="UTC date and time, ISO 8601.")
     engines: list[Engine]
-    subset: Literal["fast", "full"]
+    subset: Subset
     seconds: dict[str, float] = Field(description="Wall-clock time per subset run.")
     rows: list[Row]
 
