@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -68,6 +69,16 @@ class AutofitResult:
         return AutofitReport.model_validate(self).model_dump(mode="json")
 
 
+@lru_cache(maxsize=64)
+def _limits(mech: Mechanism) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+    """The joint limits as columns (6, 1) and ``mech.rho_range``, once per mechanism (the
+    searches ask for them on every check)."""
+    lo, hi = np.array(list(joint_limits(mech).values())).T[..., None]
+    lo.setflags(write=False)
+    hi.setflags(write=False)
+    return lo, hi, mech.rho_range
+
+
 def _components(mech: Mechanism, q: np.ndarray, res: dict):
     """Margins (C, N) (m; a row per margin, so that the minimum over them runs along rows)
     whose minimum is the slack, and a validity flag (N,): part and self clearances, the
@@ -75,8 +86,7 @@ def _components(mech: Mechanism, q: np.ndarray, res: dict):
     of the spread stops.  Valid: both tracks in contact, stable, fits apart from the
     margins."""
     qT = np.atleast_2d(q).T  # a row per joint
-    lo, hi = np.array(list(joint_limits(mech).values())).T[..., None]
-    r_lo, r_hi = mech.rho_range
+    lo, hi, (r_lo, r_hi) = _limits(mech)
     spread = qT[[0, 3]] - qT[[1, 4]]  # left, right: front ring − rear ring
     rho = np.where(spread > 0, mech.rho_from_half_spread(0.5 * spread), -1.0)
     rows = [
@@ -137,7 +147,7 @@ def pose_family(mech: Mechanism, pipe: Pipe, mode: str, stance, free) -> np.ndar
 
 def _free_range(mech: Mechanism, pipe: Pipe, stance: np.ndarray):
     """Interval of the free parameter where ρ is within the spread limits (NaN if empty)."""
-    r_lo, r_hi = mech.rho_range
+    r_lo, r_hi = _limits(mech)[2]
     if pipe.shape == "circular":
         R = pipe.diameter / 2
         d = math.sqrt(max(R**2 - (mech.track_width / 2) ** 2, 0.0)) - mech.pivot_height
