@@ -225,13 +225,19 @@ def _mm(x: float) -> str:
     return f"{x * 1e3:.1f} mm" if abs(x) >= 1e-4 else f"{x * 1e3:.2f} mm"
 
 
+_TAN_28 = math.tan(math.radians(28.0))
+
+
 def _wall_word(pipe: Pipe, yz) -> str:
-    """Wall nearest to a point beyond it."""
-    yz = np.asarray(yz, dtype=float)
+    """Wall nearest to a point beyond it (:func:`wall_code` of one point, on floats)."""
+    y, z = float(yz[0]), float(yz[1])
+    k = _TAN_28
     if pipe.shape == "rectangular":
         hw, hh = pipe.half_extents
-        yz = yz / np.array([hw, hh])
-    return WALLS[int(wall_code(pipe, yz))] + " wall"
+        y, z, k = y / hw, z / hh, 1.0
+    if abs(z) >= k * abs(y):
+        return WALLS[0 if z < 0 else 1] + " wall"
+    return WALLS[2 if y > 0 else 3] + " wall"
 
 
 def check_fit(
