@@ -225,19 +225,12 @@ def _circle_pair(ay, az, by, bz, R):
     return (my - h * dz, mz + h * dy), (my + h * dz, mz - h * dy)
 
 
-def _highest(cands, n: int):
-    """The highest admissible candidate: ``cands`` yields (y, z, ok) rows in order, the first
-    of equally high ones wins (as an argmax); (y, z, found)."""
-    ys, zs, best, k_best = [], [], np.full(n, -np.inf), np.zeros(n)
-    for k, (cy, cz, ok) in enumerate(cands):
-        score = np.fmax(cz, -1e300) + (ok - 1.0) * 1e301  # masked without np.where
-        better = score > best
-        k_best += better * (k - k_best)
-        best = np.maximum(best, score)
-        ys.append(cy)
-        zs.append(cz)
-    pick = (k_best.astype(np.intp), np.arange(n))
-    return np.stack(ys)[pick], np.stack(zs)[pick], best > -1e299
+def _highest(cy, cz, ok):
+    """The highest admissible of the candidate centres (K, n): the first of equally high ones
+    wins (an argmax over the rows in order); (y, z, found) per column."""
+    score = np.fmax(cz, -1e300) + (ok - 1.0) * 1e301  # masked without np.where
+    pick = (np.argmax(score, 0), np.arange(cy.shape[1]))
+    return cy[pick], cz[pick], score[pick] > -1e299
 
 
 def _settle_circle(out: _Outlines, R: float, n: int):
@@ -264,9 +257,7 @@ def _settle_circle(out: _Outlines, R: float, n: int):
             ok &= (cy - ey.repeat(2, 0)) ** 2 + (cz - ez.repeat(2, 0)) ** 2 <= r2
         for k in (0, 1):
             ok &= (cy - out.mid_y[k]) * out.ny[k] + (cz - out.mid_z[k]) * out.nz[k] < 0
-    score = np.fmax(cz, -1e300) + (ok - 1.0) * 1e301  # as in _highest
-    pick = (np.argmax(score, 0), np.arange(n))
-    best_y, best_z, found = cy[pick], cz[pick], score[pick] > -1e299
+    best_y, best_z, found = _highest(cy, cz, ok)
     missing = ~found
     if np.any(missing):
         rows = np.nonzero(missing)[0]
@@ -283,22 +274,24 @@ def _rest_on_one_track(out: _Outlines, edges, rows, R: float, r2: float):
     sub = [(ey[rows], ez[rows]) for ey, ez in edges]
     if np.ndim(R):  # a pipe size per row (several pipes in one pass)
         R, r2 = R[rows], r2[rows]
-
-    def candidates():
-        for k, (i, j) in enumerate(((0, 1), (2, 3))):
-            my, mz = out.mid_y[k][rows], out.mid_z[k][rows]
-            ny, nz = out.ny[k][rows], out.nz[k][rows]
-            pair = _circle_pair(*sub[i], *sub[j], R)
-            tops = [(sub[e][0], sub[e][1] + R) for e in (i, j)]
-            for cy, cz in (*pair, *tops):
-                with np.errstate(invalid="ignore"):
-                    ok = np.isfinite(cy + cz)
-                    for ey, ez in sub:
-                        ok &= (cy - ey) ** 2 + (cz - ez) ** 2 <= r2
-                    ok &= (cy - my) * ny + (cz - mz) * nz < 0
-                yield cy, cz, ok
-
-    cy, cz, found = _highest(candidates(), len(rows))
+    # per track k (edges i, j): the two circle intersections, then the top of each edge's
+    # circle - eight candidate rows in that order
+    ay, az, by, bz = (
+        np.stack([sub[e][c] for e in ends]) for ends in ((0, 2), (1, 3)) for c in (0, 1)
+    )
+    (c0y, c0z), (c1y, c1z) = _circle_pair(ay, az, by, bz, R)
+    cy = np.stack([c0y, c1y, ay, by], 1).reshape(8, len(rows))
+    cz = np.stack([c0z, c1z, az + R, bz + R], 1).reshape(8, len(rows))
+    mid = [
+        np.stack([a[k][rows] for k in (0, 1)]).repeat(4, 0)
+        for a in (out.mid_y, out.mid_z, out.ny, out.nz)
+    ]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(cy + cz)
+        for ey, ez in sub:
+            ok &= (cy - ey) ** 2 + (cz - ez) ** 2 <= r2
+        ok &= (cy - mid[0]) * mid[2] + (cz - mid[1]) * mid[3] < 0
+    cy, cz, found = _highest(cy, cz, ok)
     none = ~found
     cy[none] = sum(e[0][none] for e in sub) / 4
     cz[none] = sum(e[1][none] for e in sub) / 4
