@@ -82,6 +82,8 @@ class FitPanel:
             on_stopped=self._elbow_end_from_thread,
             name=f"studio-elbow-{cid}",
             lock=studio.session.lock,
+            group=studio.clocks,  # another clock moving the robot pauses it and leaves the elbow
+            on_yield=self.leave_elbow,
         )
 
     @property

@@ -161,3 +161,25 @@ def test_one_clock_moves_the_robot_at_a_time(viewer, make_design, open_browser):
     wait_for(lambda: studio.playback.time == pytest.approx(1.0), what="the run at 1 s")
     assert not panel.clock.playing
     assert session.errors == []
+
+
+def test_the_elbow_passage_gives_way_to_the_positioning_trajectory(
+    viewer, make_design, open_browser
+):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    fitting, panel = studio.fitting, studio.positioning
+    browser.set_value(studio.gui.fit.bend_radius, 400.0)
+    wait_for(lambda: session.design.tracked.elbow.bend_radius == pytest.approx(0.4), what="saved")
+    browser.click(studio.gui.fit.animate)
+    wait_for(lambda: studio.scene.elbow_shown and fitting.elbow_clock.playing, what="elbow plays")
+    browser.click(panel.play)
+    wait_for(lambda: panel.frames > 0, what="trajectory frames")
+    assert panel.clock.playing and not fitting.elbow_clock.playing
+    assert not studio.scene.elbow_shown and studio.scene.fit.pipe.visible
+    # and the elbow again: the trajectory pauses
+    browser.click(studio.gui.fit.animate)
+    wait_for(lambda: fitting.elbow_clock.playing, what="the elbow plays again")
+    assert not panel.clock.playing and studio.scene.elbow_shown
+    assert session.errors == []
