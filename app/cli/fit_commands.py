@@ -46,10 +46,6 @@ def _call(fn, *a, **kw):
         raise CliError(error_message(exc)) from None
 
 
-def _mode(args: argparse.Namespace) -> str | None:
-    return None if args.mode == "auto" else args.mode
-
-
 @command(
     "fit",
     "check the design's joints in its pipe: clearances, contacts, reasons",
@@ -62,10 +58,9 @@ def _mode(args: argparse.Namespace) -> str | None:
 def fit(args: argparse.Namespace) -> None:
     """Per-part clearance (m, negative = interference), track contacts and the reasons of a
     misfit, as POST /api/tracked/fit."""
-    from app.core.tracked.fit import check_fit
+    from app.core.tracked.pipe_checks import fit_of
 
-    t = _tracked(args.design, "fit")
-    result = _call(check_fit, t.mechanism, t.joints, t.pipe, mode=_mode(args)).to_dict()
+    result = _call(fit_of, _tracked(args.design, "fit"), args.mode).to_dict()
     write_result(result, args, partial(tables.fit_table, table=args.table))
 
 
@@ -81,10 +76,9 @@ def fit(args: argparse.Namespace) -> None:
 def autofit(args: argparse.Namespace) -> None:
     """The widest resting stance (horizontal) or the parallel extension pressing opposite
     walls (vertical), as POST /api/tracked/autofit; `joints` is null if none exists."""
-    from app.core.tracked.autofit import autofit as run
+    from app.core.tracked.pipe_checks import autofit_of
 
-    t = _tracked(args.design, "autofit")
-    result = _call(run, t.mechanism, t.pipe, mode=_mode(args)).to_dict()
+    result = _call(autofit_of, _tracked(args.design, "autofit"), args.mode).to_dict()
     write_result(result, args, partial(tables.fit_table, table=args.table))
 
 
@@ -97,9 +91,9 @@ def autofit(args: argparse.Namespace) -> None:
 )
 def envelope(args: argparse.Namespace) -> None:
     """The mechanism's envelope beside the paper's figures, as POST /api/tracked/envelope."""
-    from app.core.tracked.envelope import envelope as run
+    from app.core.tracked.pipe_checks import envelope_of
 
-    result = _call(run, _tracked(args.design, "envelope").mechanism).to_dict()
+    result = _call(envelope_of, _tracked(args.design, "envelope")).to_dict()
     write_result(result, args, tables.envelope_table)
 
 
@@ -123,13 +117,10 @@ def envelope(args: argparse.Namespace) -> None:
 def elbow(args: argparse.Namespace) -> None:
     """Worst clearance along the bend and where, and the smallest bend radius passed, as
     POST /api/tracked/elbow."""
-    from app.core.tracked.elbow import elbow_passage
+    from app.core.tracked.pipe_checks import elbow_of
 
     t = _tracked(args.design, "elbow")
-    radius = t.elbow.bend_radius if args.bend_radius is None else args.bend_radius
-    plane = args.plane or t.elbow.plane
-    joints = t.joints if args.fixed else None
-    result = _call(
-        elbow_passage, t.mechanism, joints, t.pipe, radius, plane, mode=_mode(args)
-    ).to_dict()
+    given = {k: getattr(args, k) for k in ("bend_radius", "plane") if getattr(args, k) is not None}
+    setup = _call(ElbowSetup.model_validate, {**t.elbow.model_dump(), **given})
+    result = _call(elbow_of, t, setup, fixed=args.fixed, mode=args.mode).to_dict()
     write_result(result, args, tables.elbow_table)

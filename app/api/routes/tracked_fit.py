@@ -18,10 +18,8 @@ from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
 from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
 from app.core import tables
-from app.core.tracked.autofit import autofit
-from app.core.tracked.elbow import elbow_passage
-from app.core.tracked.envelope import envelope
 from app.core.tracked.fit_cache import fit_report
+from app.core.tracked.pipe_checks import autofit_of, elbow_of, envelope_of
 from app.core.tracked.reports import AutofitReport, ElbowReport, EnvelopeReport, FitReport
 
 router = APIRouter(prefix="/tracked", tags=["tracked fit"], route_class=StudioRoute)
@@ -61,9 +59,7 @@ def run_autofit(
 ) -> AutofitReport | Response:
     """Joint angles that put both tracks on the wall (widest resting stance, or pressing)."""
     try:
-        result = AutofitReport.model_validate(
-            autofit(req.mechanism, req.pipe, mode=_mode(req.mode))
-        )
+        result = AutofitReport.model_validate(autofit_of(req, req.mode))
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
@@ -75,7 +71,7 @@ def run_autofit(
 def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> EnvelopeReport | Response:
     """Smallest round pipe and duct, vertical-pipe range and parallel-extension range."""
     try:
-        result = EnvelopeReport.model_validate(envelope(req.mechanism))
+        result = EnvelopeReport.model_validate(envelope_of(req))
     except ValueError as exc:
         raise field_error(exc) from None
     return json_or_csv(result, format, tables.envelope_table, "envelope")
@@ -91,14 +87,7 @@ def elbow(req: ElbowRequest, format: FormatQuery = "json") -> ElbowReport | Resp
     """Can the robot pass a 90° elbow, the worst clearance and where, the smallest radius."""
     try:
         result = ElbowReport.model_validate(
-            elbow_passage(
-                req.mechanism,
-                req.joints,
-                req.pipe,
-                req.bend_radius,
-                req.plane,
-                mode=_mode(req.mode),
-            )
+            elbow_of(req, req, fixed=req.joints is not None, mode=req.mode)
         )
     except ValueError as exc:
         raise field_error(exc) from None

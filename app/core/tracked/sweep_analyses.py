@@ -33,18 +33,17 @@ from app.core.tracked.mechanism import JOINT_NAMES
 
 
 def _fit(d: Design, cache: dict) -> dict:
-    from app.core.tracked.fit import check_fit
+    from app.core.tracked.pipe_checks import fit_of
 
-    t = d.tracked
-    r = check_fit(t.mechanism, t.joints, t.pipe)
+    r = fit_of(d.tracked)
     return {"fits": r.fits, "min_clearance": r.min_clearance, "stable": r.stable}
 
 
 def _autofit(d: Design, cache: dict) -> dict:
-    from app.core.tracked.autofit import autofit
+    from app.core.tracked.pipe_checks import autofit_of
 
     t = d.tracked
-    r = _cached(cache, "autofit" + _key(t.mechanism, t.pipe), lambda: autofit(t.mechanism, t.pipe))
+    r = _cached(cache, "autofit" + _key(t.mechanism, t.pipe), lambda: autofit_of(t))
     return {
         "fits": bool(r.joints is not None and r.fit is not None and r.fit.fits),
         "slack": r.slack,
@@ -53,10 +52,10 @@ def _autofit(d: Design, cache: dict) -> dict:
 
 
 def _envelope(d: Design, cache: dict) -> dict:
-    from app.core.tracked.envelope import envelope
+    from app.core.tracked.pipe_checks import envelope_of
 
-    mech = d.tracked.mechanism
-    e = _cached(cache, "envelope" + _key(mech), lambda: envelope(mech))
+    t = d.tracked
+    e = _cached(cache, "envelope" + _key(t.mechanism), lambda: envelope_of(t))
     vr = e.vertical_diameter_range
     return {
         "round_min_diameter": e.round_min_diameter,
@@ -68,14 +67,10 @@ def _envelope(d: Design, cache: dict) -> dict:
 
 
 def _elbow(d: Design, cache: dict) -> dict:
-    from app.core.tracked.elbow import elbow_passage
+    from app.core.tracked.pipe_checks import elbow_of
 
     t = d.tracked
-    r = _cached(
-        cache,
-        "elbow" + _key(t.mechanism, t.pipe, t.elbow),
-        lambda: elbow_passage(t.mechanism, None, t.pipe, t.elbow.bend_radius, t.elbow.plane),
-    )
+    r = _cached(cache, "elbow" + _key(t.mechanism, t.pipe, t.elbow), lambda: elbow_of(t, t.elbow))
     wc = r.worst_clearance
     return {
         "passes": r.passes,
