@@ -29,7 +29,14 @@ import numpy as np
 
 from app.core.errors import FieldError
 
-from .autofit import MAX_WALL_ANGLE, max_slack, pose_family, resting_search, search_resting
+from .autofit import (
+    MAX_WALL_ANGLE,
+    max_slack,
+    max_slack_search,
+    pose_family,
+    resting_search,
+    search_resting,
+)
 from .fit import ANGLE_TOL, GAP_TOL
 from .fit_batches import PipeRows, run_searches
 from .fit_kernel import kernel
@@ -113,6 +120,12 @@ def _resting_ok_many(mech: Mechanism, pipes: list[Pipe]) -> list[bool]:
     return [found is not None for found in run_searches(mech, searches, GAP_TOL, ANGLE_TOL)]
 
 
+def _slack_many(mech: Mechanism, pipes: list[Pipe]) -> list[float]:
+    """:func:`_slack` of several pipes, their checks in one pass."""
+    searches = [max_slack_search(mech, pipe, MAX_WALL_ANGLE) for pipe in pipes]
+    return [best[0] for best in run_searches(mech, searches, GAP_TOL, ANGLE_TOL)]
+
+
 def _slack(mech: Mechanism, pipe: Pipe) -> float:
     return max_slack(mech, pipe, tol=GAP_TOL, angle_tol=ANGLE_TOL, max_wall_angle=MAX_WALL_ANGLE)[0]
 
@@ -123,11 +136,11 @@ def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
     bisection on auto-fit's own criterion between a verified infeasible and a verified
     feasible size about it - so the answer is auto-fit's, however good the guess was."""
     ok = lambda x: _resting_ok(mech, make(x))  # noqa: E731
+    slack_at = lru_cache(maxsize=None)(lambda x: _slack(mech, make(x)))  # falsi may repeat
     sizes = np.geomspace(lo, hi, 12)
     slack = {}  # the scan's first size with slack ≥ 0, by binary search over the scan
     i, j = 0, len(sizes) - 1
-    for end in (i, j):
-        slack[end] = _slack(mech, make(float(sizes[end])))
+    slack[i], slack[j] = _slack_many(mech, [make(float(sizes[i])), make(float(sizes[j]))])
     if slack[i] >= 0:
         return float(sizes[0]) if ok(float(sizes[0])) else _scan(ok, sizes)
     if slack[j] < 0:
@@ -138,7 +151,7 @@ def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
         i, j = (m, j) if slack[m] < 0 else (i, m)
     k = j
     a, b = float(sizes[k - 1]), float(sizes[k])
-    guess = _slack_zero(lambda x: _slack(mech, make(x)), a, slack[k - 1], b, slack[k])
+    guess = _slack_zero(slack_at, a, slack[k - 1], b, slack[k])
     step = _GUESS
     lo_g, hi_g = max(guess - step, a), min(guess + step, b)
     for _ in range(8):  # widen until auto-fit's criterion brackets the limit
