@@ -155,9 +155,13 @@ def _min_size(mech: Mechanism, make, lo: float, hi: float) -> float | None:
     step = _GUESS
     lo_g, hi_g = max(guess - step, a), min(guess + step, b)
     for _ in range(8):  # widen until auto-fit's criterion brackets the limit
-        lo_ok, hi_ok = _resting_ok_many(mech, [make(lo_g), make(hi_g)])
+        # the bracket's ends and its midpoint, the bisection's first step, in shared passes
+        mid = 0.5 * (lo_g + hi_g)
+        lo_ok, hi_ok, mid_ok = _resting_ok_many(mech, [make(lo_g), make(hi_g), make(mid)])
         if not lo_ok and hi_ok:
-            return _bisect(ok, lo_g, hi_g)
+            if hi_g - lo_g <= _RES:
+                return hi_g
+            return _bisect(ok, lo_g, mid) if mid_ok else _bisect(ok, mid, hi_g)
         step *= 4
         lo_g = max(lo_g - step, a) if lo_ok else lo_g
         hi_g = min(hi_g + step, b) if not hi_ok else hi_g
