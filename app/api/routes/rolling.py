@@ -122,22 +122,10 @@ def simulate(
 def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorqueResponse | Response:
     """Leg-1 motor torque of the CQR: eq. 15 and eq. 18 as printed, eq. 15 corrected, and
     the complete derivation (with and without the leg's own inertia), side by side."""
-    design = _design(req)
-    if design.legs is None:
-        raise FieldError(("body", "design", "legs"), "the leg torque needs joint-angle legs")
-    p = cqr.leg_parameters(design, req.leg, req.phi_roll)
-    for name in (*cqr.LEG_GEOMETRY, "J"):
-        v = getattr(req, name)
-        if v is not None:
-            p[name] = float(v)
-    torques = cqr.leg_torques(
-        p,
-        alpha_s=req.alpha_s,
-        alpha_1=req.alpha_1,
-        omega_s=req.omega_s,
-        omega_1=req.omega_1,
-        beta=req.beta,
-    )
+    try:
+        p, torques = cqr.leg_torque_of(_design(req), req)
+    except ValueError as exc:
+        raise core_field_error(exc) from None
     out = LegTorqueResponse(params=p, **torques)
     return json_or_csv(out, format, tables.leg_torque_table, "leg-torque")
 

@@ -13,7 +13,6 @@ from typing import Annotated, Any
 
 from pydantic import (
     BaseModel,
-    ConfigDict,
     Field,
     ValidationError,
     WrapValidator,
@@ -23,6 +22,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.control.sqr_result import ControlRecord
 from app.core.errors import FieldError
+from app.core.rolling.cqr import LegTorqueSetup
 from app.core.rolling.design import AnalysisSetup, RollingDesign
 from app.core.rolling.dynamics import Model
 from app.core.rolling.runs import GaitRun, RollingRun, kind_defaults
@@ -55,18 +55,12 @@ def _design_errors(value: Any, handler, _info) -> RollingDesign | None:
 
 
 DesignIn = Annotated[RollingDesign | None, WrapValidator(_design_errors)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-NonNeg = Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)]
 
 _DESIGN = Field(
     None,
     description="The robot (shell R1, R2, M_ball; legs with joint angles or `leg_masses`). "
     "Omitted: the `preset`.",
 )
-
-
-class _Request(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 # ------------------------------------------------------------------ analyze
@@ -169,23 +163,11 @@ class RollingSimulateResponse(BaseModel):
 
 
 # ---------------------------------------------------------------- leg torque
-class LegTorqueRequest(_Request):
+class LegTorqueRequest(LegTorqueSetup):
+    """The leg torque's inputs (the core's) for a design or a preset."""
+
     design: DesignIn = _DESIGN
     preset: str = Field("cqr-default", description="Preset used when `design` is omitted.")
-    leg: int = Field(0, ge=0, le=3, description="Leg index (0 front-left … 3 rear-right).")
-    phi_roll: Finite = Field(0.0, ge=-1e4, le=1e4, description="Rolling angle of the shell (rad).")
-    m: NonNeg | None = Field(None, description="Override: leg mass (kg).")
-    l: NonNeg | None = Field(None, description="Override: hip → leg mass centre (m).")  # noqa: E741
-    R: NonNeg | None = Field(None, description="Override: hip distance from the axis (m).")
-    R1: NonNeg | None = Field(None, description="Override: outer radius (m).")
-    phi: Finite | None = Field(None, description="Override: attachment angle φ (rad).")
-    theta1: Finite | None = Field(None, description="Override: motor angle θ_1 (rad).")
-    J: NonNeg | None = Field(None, description="Override: leg inertia about its mass centre.")
-    alpha_s: Finite = Field(0.0, ge=-1e6, le=1e6, description="Shell angular acceleration.")
-    alpha_1: Finite = Field(0.0, ge=-1e6, le=1e6, description="Motor angular acceleration.")
-    omega_s: Finite = Field(0.0, ge=-1e4, le=1e4, description="Shell angular velocity (rad/s).")
-    omega_1: Finite = Field(0.0, ge=-1e4, le=1e4, description="Motor angular velocity (rad/s).")
-    beta: Finite = Field(0.0, ge=-1e4, le=1e4, description="Heading β (rad), eq. 15 only.")
 
 
 class LegTorqueResponse(BaseModel):

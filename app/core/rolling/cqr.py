@@ -34,8 +34,10 @@ centripetal term, and the leg's rotation with the shell adds ``l α_s``).
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.errors import FieldError
 
@@ -206,3 +208,45 @@ def leg_torques(
         "complete": float(torque_complete(**geo, **st, J=params["J"])),
         "complete_point_mass": float(torque_complete(**geo, **st, J=0.0)),
     }
+
+
+_NonNeg = Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)]
+_Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class LegTorqueSetup(BaseModel):
+    """The inputs of the CQR leg torque (:func:`leg_torque_of`): which leg at which rolling
+    angle, overrides of its leg data, and the state (SI, rad)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    leg: int = Field(0, ge=0, le=3, description="Leg index (0 front-left … 3 rear-right).")
+    phi_roll: _Finite = Field(0.0, ge=-1e4, le=1e4, description="Rolling angle of the shell (rad).")
+    m: _NonNeg | None = Field(None, description="Override: leg mass (kg).")
+    l: _NonNeg | None = Field(None, description="Override: hip → leg mass centre (m).")  # noqa: E741
+    R: _NonNeg | None = Field(None, description="Override: hip distance from the axis (m).")
+    R1: _NonNeg | None = Field(None, description="Override: outer radius (m).")
+    phi: _Finite | None = Field(None, description="Override: attachment angle φ (rad).")
+    theta1: _Finite | None = Field(None, description="Override: motor angle θ_1 (rad).")
+    J: _NonNeg | None = Field(None, description="Override: leg inertia about its mass centre.")
+    alpha_s: _Finite = Field(0.0, ge=-1e6, le=1e6, description="Shell angular acceleration.")
+    alpha_1: _Finite = Field(0.0, ge=-1e6, le=1e6, description="Motor angular acceleration.")
+    omega_s: _Finite = Field(0.0, ge=-1e4, le=1e4, description="Shell angular velocity (rad/s).")
+    omega_1: _Finite = Field(0.0, ge=-1e4, le=1e4, description="Motor angular velocity (rad/s).")
+    beta: _Finite = Field(0.0, ge=-1e4, le=1e4, description="Heading β (rad), eq. 15 only.")
+
+
+def leg_torque_of(
+    design: RollingDesign, setup: LegTorqueSetup
+) -> tuple[dict[str, float], dict[str, float]]:
+    """The leg data (the design's at ``setup.leg`` and ``phi_roll``, the overrides over them)
+    and the leg-1 motor torque in every form (:func:`leg_torques`)."""
+    if design.legs is None:
+        raise FieldError(("design", "legs"), "legs: the leg torque needs joint-angle legs")
+    p = leg_parameters(design, setup.leg, setup.phi_roll)
+    for name in (*LEG_GEOMETRY, "J"):
+        value = getattr(setup, name)
+        if value is not None:
+            p[name] = float(value)
+    state = {k: getattr(setup, k) for k in ("alpha_s", "alpha_1", "omega_s", "omega_1", "beta")}
+    return p, leg_torques(p, **state)
