@@ -13,10 +13,10 @@
 Limits are found to 0.01 mm on the auto-fit searches of :mod:`.autofit`, so "fits just
 above, no fit just below" holds for :func:`~.autofit.autofit` by construction.  The smallest
 pipe and duct are bracketed first by the zero of auto-fit's best slack (a single vectorized
-check a size) so that only a 0.4 mm bracket is bisected (the two ends of a bracket searched
-together, :mod:`.fit_batches`); the ranges scan 11 sizes, then check every 0.01 mm across
-the scan step at each end in one vectorized pass.  Bounded: at most 40 bisection steps per
-limit.  ``paper`` holds the paper's figures.
+check a size) so that only a 0.4 mm bracket is bisected (the bracket's ends and midpoint
+searched together, :mod:`.fit_batches`); the ranges scan 11 sizes, then check every 0.01 mm
+across the scan step at each end in one vectorized pass.  Bounded: at most 40 bisection
+steps per limit.  ``paper`` holds the paper's figures.
 """
 
 from __future__ import annotations

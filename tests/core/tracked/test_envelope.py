@@ -134,3 +134,14 @@ def test_to_dict_and_deviation():
 def test_a_narrower_mechanism_changes_the_envelope():
     wide = envelope(Mechanism(spread_min=math.radians(44.0)))
     assert wide.parallel_extension_range[1] > ENV.parallel_extension_range[1] + 1 * MM
+
+
+def test_round_limit_is_tight_to_the_resolution():
+    """The round limit is auto-fit's own to 0.01 mm: a resting pose at the limit, none 0.01 mm
+    below it.  (Near the duct limit auto-fit's criterion is not monotone at that scale, so
+    only the bisection's own bracket holds there: test_duct_limit_fits_above_not_below.)"""
+    from app.core.tracked.envelope import _RES
+
+    d = ENV.round_min_diameter
+    assert autofit(M, Pipe(diameter=d)).joints is not None
+    assert autofit(M, Pipe(diameter=d - _RES)).joints is None
