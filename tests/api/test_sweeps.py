@@ -174,7 +174,16 @@ def test_analyses_are_listed_with_descriptions(client):
     r = client.get("/api/sweeps/analyses", params={"family": "tracked"})
     assert r.status_code == 200, r.text
     items = {a["name"]: a for a in r.json()["items"]}
-    assert {"fit", "autofit", "envelope", "elbow", "simulate", "drives", "traction"} == set(items)
+    assert {
+        "fit",
+        "autofit",
+        "envelope",
+        "elbow",
+        "simulate",
+        "drives",
+        "traction",
+        "control",
+    } == set(items)
     assert all(a["description"] and a["families"] == ["tracked"] for a in items.values())
     assert items["drives"]["vectorized"] and not items["traction"]["vectorized"]
     assert items["drives"]["outputs"]["drives.ok"] == "bool"

@@ -24,7 +24,15 @@ from app.core.control.tracked_run import ControlledRun, set_point_at, simulate_c
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.simulate import InitialState
 
-__all__ = ["Loop", "StepMetrics", "StepResponse", "step_metrics", "tracked_step_response"]
+__all__ = [
+    "Loop",
+    "RunCosts",
+    "StepMetrics",
+    "StepResponse",
+    "run_costs",
+    "step_metrics",
+    "tracked_step_response",
+]
 
 Loop = Literal["speed", "heading", "lateral"]
 """The tracked robot's loops (:mod:`.tracked`)."""
@@ -142,3 +150,47 @@ def tracked_step_response(
     }[loop]
     metrics = step_metrics(tr.t, meas, amplitude, initial=0.0, band=band)
     return StepResponse(loop, tr.t, ref, meas, metrics, run)
+
+
+class RunCosts(BaseModel):
+    """What a closed-loop run cost, for a sweep or an optimisation to weigh (SI units)."""
+
+    path_error: float = Field(description="RMS lateral offset of C from the pipe axis (m).")
+    max_lateral: float = Field(description="Largest |lateral offset| (m).")
+    heading_error: float = Field(description="RMS heading error β − β_ref (rad); 0 if off.")
+    speed_error: float = Field(description="RMS speed error (m/s); 0 without speed control.")
+    energy: float = Field(
+        description="Mechanical energy the track motors deliver, ∫ Σ max(0, M_ni α̇_i) dt (J); "
+        "braking is not recovered."
+    )
+    peak_torque: float = Field(description="Largest |sprocket torque| applied (N·m).")
+    saturated_time: float = Field(description="Time with a motor asked beyond its limit (s).")
+
+
+def _rms(t: np.ndarray, e: np.ndarray) -> float:
+    if t.size < 2:
+        return float(abs(e[0])) if e.size else 0.0
+    return float(np.sqrt(np.trapezoid(e**2, t) / (t[-1] - t[0])))
+
+
+def run_costs(result, trace) -> RunCosts:
+    """The costs of a run (:class:`~app.core.tracked.simulate.SimulationResult`) under its
+    controller's trace (:class:`~.tracked_trace.ControlTrace`), over the output samples
+    (trapezoidal rule)."""
+    t = np.asarray(result.t, dtype=float)
+    power = np.maximum(0.0, result.M_n1 * result.alpha_dot1) + np.maximum(
+        0.0, result.M_n2 * result.alpha_dot2
+    )
+    energy = float(np.trapezoid(power, t)) if t.size > 1 else 0.0
+    heading = 0.0 if trace.beta is None else _rms(t, trace.beta - trace.beta_ref)
+    speed = 0.0 if trace.speed is None else _rms(t, trace.speed - trace.speed_ref)
+    dt = np.diff(t, append=t[-1])
+    return RunCosts(
+        path_error=_rms(t, result.x_C),
+        max_lateral=float(np.max(np.abs(result.x_C))),
+        heading_error=heading,
+        speed_error=speed,
+        energy=energy,
+        peak_torque=float(np.max(np.abs(np.stack([result.M_n1, result.M_n2])))),
+        saturated_time=float(np.sum(dt[trace.saturated])),
+    )
