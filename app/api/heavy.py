@@ -15,7 +15,9 @@ server's thread pool, where forty slow simulations held every thread and the GIL
   one gets ``503`` with ``Retry-After`` at once (as does one that waited longer than its
   budget for a worker);
 * a run past its budget (``STUDIO_HEAVY_TIMEOUT_S``; the optimisation its own) is stopped,
-  its worker killed and replaced, and the request answers ``422`` of type ``timeout``.
+  its worker killed and replaced, and the request answers ``422`` of type ``timeout``;
+* a client that closes its connection while its task waits or runs gives the task up: it
+  is dropped or its worker killed and replaced, so the next request does not wait for it.
 
 The marked function must be a module-level sync function whose parameters are plain request
 data (bodies, queries, settings): they are pickled to the worker.  A design-store parameter
@@ -33,6 +35,7 @@ import inspect
 import typing
 import weakref
 from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass
 from typing import Any
 
@@ -196,7 +199,9 @@ def heavy(
         shape = _Shape.of(request.scope.get("route"))
         timeout_s = budget(request.app.state.settings)
         future = pool.submit(run_endpoint, module, name, kwargs, shape, timeout_s=timeout_s)
-        rendered: _Rendered = await asyncio.wrap_future(future)
+        rendered = await _unless_client_leaves(request, pool, future)
+        if rendered is None:
+            return Response(status_code=CLIENT_GONE)
         return rendered.response()
 
     offloaded.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
@@ -215,7 +220,42 @@ async def offload(
     if timeout_s is None:
         timeout_s = request.app.state.settings.heavy_timeout_s
     pool: BoundedPool = request.app.state.heavy
-    return await asyncio.wrap_future(pool.submit(fn, *args, timeout_s=timeout_s))
+    result = await _unless_client_leaves(request, pool, pool.submit(fn, *args, timeout_s=timeout_s))
+    if result is None:
+        raise ClientGone
+    return result
+
+
+class ClientGone(Exception):
+    """The client closed its connection while its heavy task ran (answered with
+    :data:`CLIENT_GONE`, which nobody reads)."""
+
+
+#: Status of the answer to a client that is gone ("client closed request", as nginx logs it).
+CLIENT_GONE = 499
+
+
+async def _unless_client_leaves(request: Request, pool: BoundedPool, future: Future) -> Any:
+    """The task's result, or None once the client has closed its connection: the task is
+    then given up (``BoundedPool.abandon``), so that a client gone does not keep a worker
+    busy up to the task's budget while the next requests wait."""
+    result = asyncio.ensure_future(asyncio.wrap_future(future))
+    gone = asyncio.ensure_future(_disconnected(request))
+    try:
+        await asyncio.wait({result, gone}, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        gone.cancel()
+    if result.done():
+        return result.result()
+    pool.abandon(future)
+    result.cancel()
+    return None
+
+
+async def _disconnected(request: Request) -> None:
+    """Returns when the client has gone (the body was read: what arrives now is the end)."""
+    while (await request.receive())["type"] != "http.disconnect":
+        pass
 
 
 def make_pool(settings: Settings) -> BoundedPool:
@@ -248,7 +288,8 @@ def stop_workers(pool: BoundedPool) -> None:
 
 
 def install_heavy_handlers(app: FastAPI) -> None:
-    """``PoolBusy`` → 503 with ``Retry-After``; ``TaskTimeout`` → 422 ``timeout``."""
+    """``PoolBusy`` → 503 with ``Retry-After``; ``TaskTimeout`` → 422 ``timeout``; a client
+    gone → an empty 499 (nobody reads it)."""
 
     @app.exception_handler(PoolBusy)
     async def _busy(_: Request, exc: PoolBusy) -> JSONResponse:
@@ -269,3 +310,7 @@ def install_heavy_handlers(app: FastAPI) -> None:
     @app.exception_handler(TaskTimeout)
     async def _timeout(_: Request, exc: TaskTimeout) -> JSONResponse:
         return JSONResponse(status_code=422, content=error_body(("body",), str(exc), "timeout"))
+
+    @app.exception_handler(ClientGone)
+    async def _gone(_: Request, exc: ClientGone) -> Response:
+        return Response(status_code=CLIENT_GONE)

@@ -8,6 +8,8 @@ that runs too long. :class:`BoundedPool` can:
 * a task that waited longer than ``queue_timeout_s`` for a worker fails with ``PoolBusy`` too;
 * a task that runs longer than its ``timeout_s`` fails with :class:`TaskTimeout` and its
   worker process is killed (SIGKILL) and replaced, so the core is free again at once;
+* ``abandon(future)`` gives a task up (its client went away): dropped if it waits, its
+  worker killed and replaced if it runs (:class:`TaskAbandoned`);
 * ``close(grace_s)`` refuses new tasks and fails the waiting ones at once, and stops the
   running ones after ``grace_s``; ``shutdown`` kills every worker: no child process outlives
   the pool.
@@ -77,6 +79,10 @@ class PoolClosed(RuntimeError):
     """The pool was shut down before the task finished."""
 
 
+class TaskAbandoned(RuntimeError):
+    """The caller gave the task up (``abandon``) before it finished."""
+
+
 class WorkerDied(RuntimeError):
     """The worker process running the task ended without an answer."""
 
@@ -133,6 +139,7 @@ class _Task:
     timeout_s: float
     future: Future = field(default_factory=Future)
     queued_at: float = field(default_factory=time.monotonic)
+    abandoned: threading.Event = field(default_factory=threading.Event)
 
 
 class _Worker:
@@ -188,6 +195,9 @@ class _Worker:
             if left <= 0:
                 self.stop()
                 return "error", TaskTimeout(task.timeout_s)
+            if task.abandoned.is_set():
+                self.stop()
+                return "error", TaskAbandoned("the task was given up before it finished")
             try:
                 if self._tasks.poll(min(left, POLL_S)):
                     return self._tasks.recv()
@@ -238,6 +248,7 @@ class BoundedPool:
         self._stop_at = math.inf  # when running tasks are stopped (set by close)
         self._threads: list[threading.Thread] = []
         self._slots: list[_Worker] = []
+        self._tasks: dict[Future, _Task] = {}  # waiting or running, for abandon
 
     # -- use ------------------------------------------------------------------------------
 
@@ -265,9 +276,21 @@ class BoundedPool:
             self._start()
             # queued under the lock: a close() cannot put its stop markers ahead of it
             task = _Task(fn, args, kwargs, timeout_s)
+            self._tasks[task.future] = task
             task.future.add_done_callback(self._finished)
             self._queue.put(task)
         return task.future
+
+    def abandon(self, future: Future) -> None:
+        """The caller no longer wants ``future``'s result (its client went away): a waiting
+        task is dropped, a running one is stopped within ``POLL_S`` (its worker killed and
+        replaced, as past its budget), so that the core is free for the next request."""
+        if future.cancel():  # still waiting
+            return
+        with self._lock:
+            task = self._tasks.get(future)
+        if task is not None:
+            task.abandoned.set()
 
     def close(self, grace_s: float = 0.0) -> None:
         """Refuse new tasks and fail the waiting ones (``PoolClosed``) now; stop the running
@@ -301,9 +324,10 @@ class BoundedPool:
 
     # -- inside ---------------------------------------------------------------------------
 
-    def _finished(self, _: Future) -> None:
+    def _finished(self, future: Future) -> None:
         with self._lock:
             self._in_flight -= 1
+            self._tasks.pop(future, None)
 
     def _start(self) -> None:
         """Start the dispatchers (and their workers) on first use; called under the lock."""

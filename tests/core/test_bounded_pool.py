@@ -9,7 +9,13 @@ import time
 import psutil
 import pytest
 
-from app.core.bounded_pool import BoundedPool, PoolBusy, PoolClosed, TaskTimeout
+from app.core.bounded_pool import (
+    BoundedPool,
+    PoolBusy,
+    PoolClosed,
+    TaskAbandoned,
+    TaskTimeout,
+)
 
 
 def _pid() -> int:
@@ -124,3 +130,22 @@ def test_close_refuses_new_work_and_stops_the_running_after_the_grace():
         assert _gone(pid)
     finally:
         pool.shutdown()
+
+
+def test_an_abandoned_task_frees_its_worker(pool):
+    first = pool.submit(_pid, timeout_s=60).result(60)
+    running = pool.submit(_sleep, 60.0, timeout_s=120)
+    waiting = pool.submit(_sleep, 0.0, timeout_s=60)
+    deadline = time.monotonic() + 30
+    while not running.running():  # the worker has it
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    pool.abandon(waiting)  # waiting: dropped, never run
+    assert waiting.cancelled()
+    pool.abandon(running)  # running: its worker killed (as past a budget) and replaced
+    with pytest.raises(TaskAbandoned):
+        running.result(30)
+    assert _gone(first)
+    assert pool.in_flight == 0
+    assert pool.submit(_pid, timeout_s=60).result(60) not in (first, os.getpid())
+    pool.abandon(running)  # already over: nothing happens
