@@ -6,11 +6,11 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.api.schemas.common import AccelPair, Angle, SpeedPair
 from app.core.control.tracked_trace import ControlReport
 from app.core.errors import FieldError
 from app.core.tracked.design import Payload, SimulationSetup
 from app.core.tracked.environment import FORCES, Environment
+from app.core.tracked.kinematics import AccelPair, Angle, SpeedPair
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import Slope, SlopeForm, TrackedParams, Variant
 from app.core.tracked.pipe_run import TractionVerdict
