@@ -10,6 +10,7 @@ motors' limits, and the measures (path error, corner overshoot, time to complete
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from typing import Any
@@ -23,6 +24,7 @@ from app.core.errors import FieldError
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
 from app.core.vocabulary import control_paths
+from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.plots import PlotSeries, decimate, fill_plots
@@ -71,8 +73,9 @@ def _bounds(name: str) -> dict[str, float]:
 class ControlPanel:
     """The *Control* tab of one session."""
 
-    def __init__(self, host: RollingHost) -> None:
+    def __init__(self, host: RollingHost, play: Callable[[Any, RollingDesign], None]) -> None:
         self.host = host
+        self._play = play  # loads a run result into the studio's playback (the Runs tab's)
         self.result: ControlledRun | None = None
         self.plots: dict[str, viser.GuiUplotHandle] = {}
         session = host.session
@@ -245,8 +248,9 @@ class ControlPanel:
         (ctrl, t_end), design = job
         run = design.setup.run
         try:
+            closed = design if design.state == "closed" else design.closed()
             out = run_controlled(
-                design if design.state == "closed" else design.closed(),
+                closed,
                 ctrl,
                 t_end=t_end,
                 dt=max(run.dt, 0.02),
@@ -262,7 +266,7 @@ class ControlPanel:
             session.report_error("the closed-loop run failed", exc)
             session.call(self._show_error, f"the closed-loop run failed: {exc}")
             return
-        session.call(self._show, out)
+        session.call(self._show, out, closed, design)
 
     def _set_busy(self, busy: bool) -> None:
         self.run.disabled = busy or self.host.rolling.family != "sqr"
@@ -270,7 +274,9 @@ class ControlPanel:
     def _show_error(self, message: str) -> None:
         self.message.content = "⚠ " + md_escape(message)
 
-    def _show(self, r: ControlledRun) -> None:
+    def _show(self, r: ControlledRun, closed: RollingDesign, design: RollingDesign) -> None:
+        """The run's measures and plots; its trajectory (of the ``closed`` design) into the
+        playback unless the robot changed since ``design`` was read."""
         sat = float(np.mean(r.series.saturated)) if r.series.saturated else 0.0
         self.message.content = (
             f"<small>{len(r.series.t)} controller samples in {r.compute_s:.1f} s; commands "
@@ -279,6 +285,12 @@ class ControlPanel:
         self.measures.content = measures_table(r)
         self.results.visible = True
         fill_plots(self.host.gui.gui, self.plots, self.results, plot_series(r))
+        # the closed loop's run in the scene: the Runs tab's playback plays it
+        traj = dataclasses.replace(
+            r.trajectory, summary={k: v for k, v in r.trajectory.summary.items() if k != "corners"}
+        )
+        self._play(rr.cross_result(closed, traj), design)
+        self.message.content += " <small>Loaded into the Runs tab's playback.</small>"
         self.result = r  # last: tests wait on it
 
 

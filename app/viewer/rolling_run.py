@@ -357,6 +357,15 @@ def _cross_result(design: RollingDesign, traj: Any) -> RunResult:
     return _base(design, traj, legs_wxyz=None, arms=arms, summary=text)
 
 
+def cross_result(design: RollingDesign, traj: Any) -> RunResult:
+    """A four-motor-rig trajectory computed elsewhere (the Control tab's closed loop) as a
+    run result the playback can show."""
+    result = _cross_result(design, traj)
+    result.kind = traj.kind
+    result.elapsed_s = traj.compute_s
+    return result
+
+
 def _circle_result(design: RollingDesign, traj: Any) -> RunResult:
     # Drawing: the legs' assembly is the core's rigid pendulum. Its frame is the design
     # pose turned by R_y(pose_angle) (mass centre straight below the axle); the core turns

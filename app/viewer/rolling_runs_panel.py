@@ -192,6 +192,10 @@ class RunsPanel:
         self.load("run")
         self.host.reset_camera()  # the robot at its start, framed; the camera follows it
 
+    def show_result(self, r: rr.RunResult, design: RollingDesign) -> None:
+        """Show and load a run computed elsewhere (the Control tab's closed loop)."""
+        self._show_run(r, design)
+
     def _show_walk(self, w: rr.WalkResult, design: RollingDesign) -> None:
         g = self.host.gui
         if self._stale(design):

@@ -93,7 +93,7 @@ class RollingStudio(StudioBase):
         self.setup_panel = SetupPanel(self)
         self.runs = RunsPanel(self, self.setup_panel, CAMERA_OFFSET)
         self.worker = self.runs.worker
-        self.control_panel = ControlPanel(self)
+        self.control_panel = ControlPanel(self, play=self.runs.show_result)
 
     @property
     def jobs(self) -> int:

@@ -1,6 +1,6 @@
 """The rolling studio's Control tab in a real browser: the closed loop switched on (stored
 with the design), a short run of the paper's square, the set-point vs measured plots and the
-closed/open-loop measures drawn. Screenshots in test-artifacts/browser/ (look at them)."""
+closed/open-loop measures drawn, the run in the scene's playback. Screenshots in test-artifacts/browser/ (look at them)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,18 @@ from typing import Any
 import pytest
 
 from app.viewer import rolling_scene as rs
-from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
+from tests.browser.conftest import (
+    capture_scene,
+    close_webgl_notice,
+    screenshot,
+    viewer_frame,
+    wait_for_scene,
+)
 from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
+
+SCENE_BOX = (0, 60, 820, 790)  # the 3D view left of the GUI panel
 
 
 def _session_of(live: Any, design_id: str) -> Any:
@@ -69,3 +77,10 @@ def test_control_tab_runs_the_closed_loop_and_plots_it(live, new_page, artifacts
     frame.get_by_text("Set-point vs measured").first.scroll_into_view_if_needed()
     frame.locator(".uplot").nth(4).scroll_into_view_if_needed()
     screenshot(page, artifacts, "rolling-control-02-plots")
+    # the closed loop's run is in the Runs tab's playback: the robot at the first corner
+    assert session.view.run_result.kind == "controlled"
+    frame.get_by_role("tab", name="Runs").click(force=True)
+    session.call(session.view.playback.seek, 21.0)
+    wait_for(lambda: session.view.scene.robot.position[1] > 0.2, what="the robot past the corner")
+    session.call(session.view.reset_camera)
+    capture_scene(page, frame, artifacts, "rolling-control-03-scene", SCENE_BOX, robot=False)

@@ -50,6 +50,10 @@ def test_control_tab_stores_the_controller_and_plots_set_point_vs_measured(
     assert f"{core.metrics.path_error_max * 1e3:.1f}" in panel.measures.content
     lim = panel.plots["commands"].data[3]
     assert np.all(lim == stored.motor_limit)
+    # the closed loop's run is in the scene's playback (the Runs tab's)
+    studio = session.view
+    assert studio.loaded == "run" and studio.run_result.kind == "controlled"
+    np.testing.assert_allclose(studio.run_result.x, panel.result.trajectory.x)
 
 
 def test_control_tab_turned_off_stores_no_controller(viewer, repo, open_browser):
