@@ -90,3 +90,12 @@ def test_a_profile_run_has_no_controller(client):
     r = client.post("/api/tracked/simulate", json=body)
     assert r.status_code == 422, r.text
     assert field_of(r)[-1] == "controller"
+
+
+def test_too_many_control_samples_are_refused_before_the_run(client):
+    # 1 hour at 100 kHz: 3.6e8 samples, refused up front (no array of that size is made)
+    body = {"t_end": 3600, "dt": 1.0, "controller": {"heading_hold": True, "period": 1e-5}}
+    r = client.post("/api/tracked/simulate", json=body)
+    assert r.status_code == 422, r.text
+    assert field_of(r)[-2:] == ["controller", "period"]
+    assert "exceed the bound" in r.text

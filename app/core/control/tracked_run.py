@@ -34,6 +34,7 @@ from app.core.control.tracked import (
     derive_gains,
 )
 from app.core.control.tracked_trace import ControlTrace, saturation_events
+from app.core.errors import FieldError
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.forward_rhs import state_rates
 from app.core.tracked.kinematics import body_velocities
@@ -137,13 +138,15 @@ def _instants(t_out: np.ndarray, periods: list[float], extra: list[float]):
     """All instants of the run (sorted, merged within ``_TIME_TOL``), the output samples'
     indices in it and a tick mask per period."""
     t_end = float(t_out[-1])
-    ticks = [np.arange(math.floor(t_end / T + 1e-9) + 1) * T for T in periods]
-    count = t_out.size + sum(k.size for k in ticks)
-    if count > MAX_CONTROL_SAMPLES:
-        raise ValueError(
-            f"controller: {count} samples in {t_end:g} s exceed the bound of "
-            f"{MAX_CONTROL_SAMPLES}: lengthen the period or shorten t_end"
+    counts = [math.floor(t_end / T + 1e-9) + 1 for T in periods]
+    count = t_out.size + sum(counts)
+    if count > MAX_CONTROL_SAMPLES:  # checked before anything that size is made
+        raise FieldError(
+            ("controller", "period"),
+            f"controller.period: {count} samples in {t_end:g} s exceed the bound of "
+            f"{MAX_CONTROL_SAMPLES}: lengthen the period or shorten t_end",
         )
+    ticks = [np.arange(n) * T for n, T in zip(counts, periods, strict=True)]
     allt = np.sort(np.concatenate([t_out, *ticks, [e for e in extra if 0 < e < t_end]]))
     keep = np.concatenate([[True], np.diff(allt) > _TIME_TOL])
     allt = allt[keep]

@@ -411,8 +411,8 @@ def simulate_design(
 ) -> PipeRun:
     """:func:`run_in_pipe` with a :class:`~.design.TrackedDesign`'s own set-up: its
     parameters, pipe, mechanism, joints and simulation (mode, torques or profile, γ override,
-    contact policy; ``contact_policy`` given wins); the press force is the drive set-up's
-    payload."""
+    contact policy, controller and disturbance; ``contact_policy`` given wins); the press
+    force is the drive set-up's payload."""
     s = design.simulation
     mode = {"torques": {"torques": tuple(s.torques), "t_end": s.t_end}}.get(s.mode)
     if s.mode == "profile":
@@ -432,5 +432,7 @@ def simulate_design(
         press_force=design.drives.payload,
         max_samples=max_samples,
         timeout_s=timeout_s,
+        controller=s.controller,
+        disturbance=s.disturbance,
         **mode,
     )
