@@ -17,6 +17,7 @@ MAX_PLOT_POINTS = 2000  # samples sent to a plot; the result itself keeps all of
 
 #: One series of plots: key → (title, (t, y1, y2, ...), labels of y1..., colours of y1...).
 PlotSeries = dict[str, tuple[str, tuple, Sequence[str], Sequence[str]]]
+Y_AXIS_PX = 64.0  # width of a plot's y values (CSS px)
 
 
 def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
@@ -66,6 +67,8 @@ def add_plot(
             "x": vu.Scale(time=False, auto=True),
             MARKER_SCALE: vu.Scale(auto=False, range=(0.0, 1.0)),
         },
+        # the y values' column fits "-0.0025" (the default 50 px cut the minus sign off)
+        axes=(vu.Axis(), vu.Axis(size=Y_AXIS_PX)),
         legend=vu.Legend(show=True),
         aspect=1.6,
     )
