@@ -1,0 +1,66 @@
+"""The tracked studio's Control tab in a real browser: heading hold and speed control switched
+on against 1 % unequal slip, applied and run; the loops' set-point vs measured plots (the open
+loop beside them) and the torque against the motor limit drawn, the saturation said.
+Screenshots in test-artifacts/browser/ (look at them)."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import pytest
+
+from app.viewer import tracked_fit_scene as fs
+from app.viewer import tracked_scene as ts
+from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
+from tests.viewer.fake_browser import wait_for
+
+pytestmark = pytest.mark.browser
+
+
+def _input(frame: Any, label: str) -> Any:
+    """The input in the GUI row of ``label`` (viser 1.1.1 ties few labels to their input)."""
+    row = frame.locator("label").filter(has_text=re.compile(f"^{re.escape(label)}")).first
+    return row.locator("xpath=ancestor::div[2]").locator("input").first
+
+
+def test_control_tab_holds_the_heading_and_plots_the_loops(live, new_page, artifacts):
+    design = live.create_design("Heading hold")
+    page = new_page()
+    page.set_default_timeout(60_000)
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
+    close_webgl_notice(frame)
+    session = wait_for(
+        lambda: next(
+            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
+            None,
+        ),
+        what="the session",
+    )
+    frame.get_by_role("tab", name="Control").click(force=True)
+    frame.get_by_text("Closed loop: speed control").first.wait_for()
+    screenshot(page, artifacts, "tracked-control-00-tab")
+    for label in ("Heading hold", "Speed control", "Compare with the open loop"):
+        _input(frame, label).click()
+    frame.get_by_text("Disturbance").first.click()
+    _input(frame, "Disturb the plant").click()
+    s2 = _input(frame, "Slip s2 of the plant")
+    s2.fill("0.021")
+    s2.press("Enter")
+    cg = session.view.gui.control
+    wait_for(lambda: abs(cg.disturb["s2"].value - 0.021) < 1e-12, what="s2 typed")
+    wait_for(lambda: cg.flags["compare_open_loop"].value, what="the boxes ticked")
+    frame.get_by_role("button", name="Apply and run").click()
+    wait_for(lambda: session.view.control.shown >= 1, timeout=120, what="the run's loops")
+    stored = live.request("GET", f"/api/designs/{design['id']}")[1]["tracked"]["simulation"]
+    assert stored["controller"]["heading_hold"] and stored["disturbance"]["s2"] == 0.021
+    frame.get_by_text(re.compile("within the motor limit")).first.wait_for()
+    wait_for(lambda: frame.locator(".uplot").count() >= 4, what="the loops' plots")
+    assert session.errors == []
+    screenshot(page, artifacts, "tracked-control-01-run")
+    frame.locator(".uplot").nth(2).scroll_into_view_if_needed()
+    screenshot(page, artifacts, "tracked-control-02-plots")
+    frame.locator(".uplot").nth(3).scroll_into_view_if_needed()
+    screenshot(page, artifacts, "tracked-control-03-torque")
