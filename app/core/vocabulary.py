@@ -78,6 +78,10 @@ class Vocabulary(BaseModel):
     contact_policies: list[Word] = Field(description="What a wall contact does to a run.")
     run_kinds: list[Word] = Field(description="Runs of the rolling quadrupeds.")
     profile_kinds: list[Word] = Field(description="Motion profiles of the tracked robot.")
+    papers: list[Word] = Field(
+        description="The validation report's papers (label: short; description: the title)."
+    )
+    verdicts: list[Term] = Field(description="The validation report's verdicts.")
 
 
 SAMPLINGS = {  # what each of the sweep spec's samplings does (the words: ``Sampling``)
@@ -112,6 +116,16 @@ PROFILE_KINDS = {
     "straight": ("Straight run", "Run along the heading."),
     "turn": ("Turn in place", "Turn about the body centre."),
     "arc": ("Arc", "Drive along an arc."),
+}
+
+#: Short label of each paper of the validation report (its title: ``validation.html``'s).
+PAPER_LABELS = {"tracked": "tracked in-pipe robot", "rolling": "rolling quadrupeds"}
+#: What each verdict of the validation report means (``validation.rows``).
+VERDICT_MEANINGS = {
+    "agrees": "Studio, independent check and paper match.",
+    "differs": "Studio and check match, the paper does not (for the reason given).",
+    "fails": "The studio disagrees with its independent check.",
+    "not run": "The check's engine is not installed.",
 }
 
 
@@ -149,6 +163,24 @@ def control_paths() -> list[Word]:
 
 def profile_kinds() -> list[Word]:
     return labelled(literal_values(Profile), PROFILE_KINDS)
+
+
+def papers() -> list[Word]:
+    # imported here: the validation package registers its cases (sympy, MuJoCo) on import
+    from app.core.validation.html import FAMILY_TITLES
+    from app.core.validation.rows import Family
+
+    table = {k: (label, FAMILY_TITLES[k]) for k, label in PAPER_LABELS.items()}
+    return labelled(get_args(Family), table)
+
+
+def verdicts() -> list[Term]:
+    from app.core.validation.rows import Verdict
+
+    table = {v: (v, VERDICT_MEANINGS[v]) for v in VERDICT_MEANINGS}
+    return [
+        Term(name=w.name, description=w.description) for w in labelled(get_args(Verdict), table)
+    ]
 
 
 def _analyses() -> list[AnalysisTerm]:
@@ -203,4 +235,6 @@ def vocabulary() -> Vocabulary:
         contact_policies=contact_policies(),
         run_kinds=run_kinds(),
         profile_kinds=profile_kinds(),
+        papers=papers(),
+        verdicts=verdicts(),
     )

@@ -9,14 +9,18 @@ function showError(message) {
   box.hidden = !message;
 }
 
-// family name → its title (the vocabulary's), for a new design's default name
-const familyTitles = {};
-async function openInStudio(preset, button, family = "tracked") {
+// The page's card of each robot (a family's design field): its preset list and name input.
+const CARDS = {
+  tracked: { presets: "#presets", name: "#design-name" },
+  rolling: { presets: "#rolling-presets", name: "#rolling-design-name" },
+};
+// family name → its vocabulary entry (title, robot field), for a new design's default name
+const families = {};
+async function openInStudio(preset, button, family) {
   showError("");
   button.disabled = true;
-  const field = family === "tracked" ? "#design-name" : "#rolling-design-name";
-  const typed = $(field).value.trim();
-  const name = typed || `${familyTitles[family] || family} (${preset})`;
+  const typed = $(CARDS[families[family].robot_field].name).value.trim();
+  const name = typed || `${families[family].title} (${preset})`;
   try {
     const design = await api("/api/designs", {
       method: "POST",
@@ -43,19 +47,17 @@ function presetItem(preset, family) {
 // The presets of each family, in the card of its robot (the tracked robot, the rolling
 // quadrupeds); the family filter offers the vocabulary's families.
 async function loadPresets() {
-  const list = $("#presets");
-  const rolling = $("#rolling-presets");
+  const lists = Object.values(CARDS).map((card) => $(card.presets));
   try {
     const vocab = await vocabulary();
-    for (const f of vocab.families) familyTitles[f.name] = f.title;
+    for (const f of vocab.families) families[f.name] = f;
     $("#design-family").append(...vocab.families.map((f) => el("option", { value: f.name, title: f.title }, f.name)));
     const items = (family) => family.presets.map((preset) => presetItem(preset, family.name));
-    list.replaceChildren(...vocab.families.filter((f) => f.robot_field === "tracked").flatMap(items));
-    rolling.replaceChildren(...vocab.families.filter((f) => f.robot_field === "rolling").flatMap(items));
+    for (const [field, card] of Object.entries(CARDS)) {
+      $(card.presets).replaceChildren(...vocab.families.filter((f) => f.robot_field === field).flatMap(items));
+    }
   } catch (err) {
-    const failed = () => el("li", { class: "error" }, `Could not load the presets: ${err.message}`);
-    list.replaceChildren(failed());
-    rolling.replaceChildren(failed());
+    for (const list of lists) list.replaceChildren(el("li", { class: "error" }, `Could not load the presets: ${err.message}`));
   }
 }
 
@@ -69,7 +71,7 @@ function designRow(d) {
     { "data-design-id": d.id },
     el("td", {}, d.name),
     el("td", {}, d.family),
-    el("td", {}, (d.family === "tracked" && d.tracked && d.tracked.preset) || ""),
+    el("td", {}, (d.tracked && d.tracked.preset) || ""),
     el("td", {}, String(d.revision)),
     el("td", {}, new Date(d.updated).toLocaleString()),
     el(

@@ -6,17 +6,16 @@
 // (once per point, from the design as it was swept, with the fixed and the point's values).
 // Families, samplings and each family's analyses: the vocabulary (GET /api/vocabulary); the
 // analyses' descriptions and outputs: GET /api/sweeps/analyses.
-import { $, api, svg as svgEl, vocabulary } from "./common.js";
+import { $, api, el, svg as svgEl, vocabulary } from "./common.js";
 
-// Default parameters, fixed values and analyses of a new sweep, per family.
-const DEFAULTS = {
+// Example parameters and fixed values of a new sweep, per robot (the family's design field);
+// its analysis: the family's first (the vocabulary's).
+const EXAMPLES = {
   tracked: {
     parameters: '{\n  "pipe.diameter": {"grid": [0.2, 0.32, 25]},\n  "joints.left_front_ring": {"grid": [1.4, 2.1, 25]}\n}',
     fixed: '{"pipe.shape": "circular"}',
-    analyses: "fit",
   },
-  sqr: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}", analyses: "sqr" },
-  cqr: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}", analyses: "cqr" },
+  rolling: { parameters: '{\n  "shell.R1": {"grid": [0.12, 0.16, 9]}\n}', fixed: "{}" },
 };
 const ROWS = 20000; // rows fetched (and plotted) per poll: the first ones
 const ROWS_EVERY_MS = 2000; // while a sweep runs, its rows are fetched at most this often
@@ -31,7 +30,7 @@ let base = null; // the stored base design shown ({id, name, family}) or null
 // The family and sampling choices (the vocabulary's), before anything reads them.
 const vocab = await vocabulary();
 const families = Object.fromEntries(vocab.families.map((f) => [f.name, f]));
-const option = (value, title) => Object.assign(document.createElement("option"), { value, textContent: value, title });
+const option = (value, title) => el("option", { value, title }, value);
 $("#family").replaceChildren(...vocab.families.map((f) => option(f.name, f.title)));
 $("#sampling").replaceChildren(...vocab.samplings.map((s) => option(s.name, s.description)));
 
@@ -53,25 +52,21 @@ function showKnown() {
   box.replaceChildren(
     document.createTextNode("available (click to add):"),
     ...items.map((a) => {
-      const row = document.createElement("div");
-      row.className = "analysis";
-      row.dataset.analysis = a.name;
-      const name = Object.assign(document.createElement("a"), { href: "#", textContent: a.name });
-      name.addEventListener("click", (ev) => { ev.preventDefault(); addAnalysis(a.name); });
-      row.title = "outputs: " + Object.keys(a.outputs).join(", ");
-      row.append(name, document.createTextNode(" — " + a.description));
-      return row;
+      const onclick = (ev) => { ev.preventDefault(); addAnalysis(a.name); };
+      const title = "outputs: " + Object.keys(a.outputs).join(", ");
+      return el("div", { class: "analysis", "data-analysis": a.name, title },
+        el("a", { href: "#", onclick }, a.name), ` — ${a.description}`);
     }),
   );
 }
 api("/api/sweeps/analyses").then((body) => { analyses = body.items; showKnown(); }).catch(() => {});
 function setFamily(family) {
   const known = families[family];
-  const d = DEFAULTS[family] || { parameters: "{}", fixed: "{}", analyses: known ? known.analyses[0] || "" : "" };
+  const d = (known && EXAMPLES[known.robot_field]) || { parameters: "{}", fixed: "{}" };
   $("#family").value = family;
   $("#parameters").value = d.parameters;
   $("#fixed").value = d.fixed;
-  $("#analyses").value = d.analyses;
+  $("#analyses").value = known ? known.analyses[0] || "" : "";
   showKnown();
 }
 $("#family").addEventListener("change", () => setFamily($("#family").value));
@@ -107,21 +102,15 @@ async function loadHistory() {
   $("#history-empty").hidden = items.length > 0;
   $("#history").hidden = items.length === 0;
   $("#history").tBodies[0].replaceChildren(...items.map((j) => {
-    const tr = document.createElement("tr");
-    tr.dataset.sweepId = j.id;
-    if (current && current.id === j.id) tr.className = "current";
     const p = j.progress;
     const size = p.done === p.total ? `${p.total} points` : `${p.done} / ${p.total} points`;
-    const link = Object.assign(document.createElement("a"), {
+    const link = el("a", {
       href: `?design=${encodeURIComponent(base.id)}&id=${encodeURIComponent(j.id)}`,
-      textContent: "open",
-    });
-    link.addEventListener("click", (ev) => { ev.preventDefault(); openSweep(j.id); });
-    const cell = (text) => Object.assign(document.createElement("td"), { textContent: text });
-    const open = document.createElement("td");
-    open.append(link);
-    tr.append(cell(j.status), cell(size), cell(when(j.created)), open);
-    return tr;
+      onclick: (ev) => { ev.preventDefault(); openSweep(j.id); },
+    }, "open");
+    const cell = (text) => el("td", { text });
+    const attrs = { "data-sweep-id": j.id, class: current && current.id === j.id ? "current" : null };
+    return el("tr", attrs, cell(j.status), cell(size), cell(when(j.created)), el("td", {}, link));
   }));
 }
 
@@ -240,11 +229,9 @@ function showSummary(summary) {
   const names = Object.keys(summary).filter((k) => k !== "errors");
   $("#summary").tBodies[0].replaceChildren(...names.map((k) => {
     const s = summary[k];
-    const tr = document.createElement("tr");
-    tr.dataset.column = k;
     const cells = [k, s.count, s.min, s.max, s.mean, s.std, s.true_fraction != null ? `${(100 * s.true_fraction).toFixed(1)} %` : null];
-    tr.append(...cells.map((v, i) => Object.assign(document.createElement("td"), { textContent: i === 0 ? v : fmt(v), className: i === 0 ? "" : "num" })));
-    return tr;
+    return el("tr", { "data-column": k },
+      ...cells.map((v, i) => el("td", { text: i === 0 ? v : fmt(v), class: i === 0 ? null : "num" })));
   }));
   const errors = summary.errors ? summary.errors.count : 0;
   $("#summary-errors").textContent = `rows with an error: ${errors}`;
@@ -318,11 +305,9 @@ function select(row) {
   selected = row;
   $("#point").hidden = false;
   $("#studio-link").hidden = true;
-  $("#point-table").replaceChildren(...Object.entries(row).map(([k, v]) => {
-    const tr = document.createElement("tr");
-    tr.append(Object.assign(document.createElement("td"), { textContent: k }), Object.assign(document.createElement("td"), { textContent: String(v) }));
-    return tr;
-  }));
+  $("#point-table").replaceChildren(
+    ...Object.entries(row).map(([k, v]) => el("tr", {}, el("td", { text: k }), el("td", { text: String(v) }))),
+  );
   plot();
 }
 
@@ -349,5 +334,5 @@ const params = new URLSearchParams(location.search);
 const designParam = params.get("design");
 const id = params.get("id");
 if (designParam) { $("#design-id").value = designParam; }
-if (id) { current = { id, spec: null, fill: true }; follow(); }
+if (id) { current = { id, spec: null, fill: true }; follow(); } else setFamily($("#family").value);
 if (designParam) loadDesign(designParam, { keepForm: Boolean(id) });

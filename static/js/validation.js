@@ -1,12 +1,12 @@
 // The validation page: the committed report (GET /api/validation) as tables per paper, with
 // each row's plot from GET /api/validation/plot.svg and filters by paper, verdict and text.
-import { $, api, el } from "./common.js";
+// The papers (their titles) and the verdicts: the vocabulary (GET /api/vocabulary).
+import { $, api, el, vocabulary } from "./common.js";
 
+// how a verdict looks (the page's style sheet); the verdicts themselves are the vocabulary's
 const VERDICT_CLASS = { agrees: "ok", differs: "diff", fails: "bad", "not run": "skip" };
-const FAMILY_TITLES = {
-  tracked: "Tracked in-pipe robot — Virtual prototyping, design and analysis of an in-pipe inspection mobile robot",
-  rolling: "Rolling quadrupeds SQR and CQR — Two bioinspired mobile manipulators with rolling locomotion",
-};
+let papers = []; // [{name, label, description: the title}]
+let verdicts = []; // [{name, description}]
 
 function fmt(v) {
   if (v === null || v === undefined) return "—";
@@ -65,7 +65,7 @@ function render(report) {
   const box = $("#report");
   box.replaceChildren();
   let shown = 0;
-  for (const [fam, title] of Object.entries(FAMILY_TITLES)) {
+  for (const { name: fam, description: title } of papers) {
     if (family && fam !== family) continue;
     const rows = report.rows.filter(
       (r) =>
@@ -86,7 +86,7 @@ function render(report) {
     const summary = el(
       "p",
       { class: "counts family-counts" },
-      ...Object.keys(VERDICT_CLASS).map((v) =>
+      ...verdicts.map(({ name: v }) =>
         el("span", { class: VERDICT_CLASS[v] }, `${all.filter((r) => r.verdict === v).length} ${v}`),
       ),
     );
@@ -100,7 +100,7 @@ function render(report) {
 }
 
 function showMeta(report) {
-  const counts = { agrees: 0, differs: 0, fails: 0, "not run": 0 };
+  const counts = Object.fromEntries(verdicts.map((v) => [v.name, 0]));
   for (const r of report.rows) counts[r.verdict] += 1;
   const engines = report.engines.map((e) => `${e.name} ${e.version || "not installed"}`).join(", ");
   const times = Object.entries(report.seconds).map(([k, v]) => `${k} ${v.toFixed(1)} s`).join(", ");
@@ -112,8 +112,18 @@ function showMeta(report) {
   );
 }
 
+// The filters offer the vocabulary's papers and verdicts (after "both" / "all").
+function fillFilters() {
+  $("#family").append(...papers.map((p) => el("option", { value: p.name, title: p.description }, p.label)));
+  $("#verdict").append(...verdicts.map((v) => el("option", { value: v.name, title: v.description }, v.name)));
+}
+
 async function main() {
   try {
+    const vocab = await vocabulary();
+    papers = vocab.papers;
+    verdicts = vocab.verdicts;
+    fillFilters();
     const report = await api("/api/validation");
     showMeta(report);
     render(report);
