@@ -14,11 +14,12 @@ message naming the field.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, get_args
 
 import annotated_types as at
 import viser
 from pydantic import BaseModel
+from pydantic.fields import FieldInfo
 
 from app.viewer.units import NO_UNIT, Display, shown_as
 
@@ -47,11 +48,21 @@ class Control:
     precision: int = 4
 
 
+def _constraints(info: FieldInfo) -> list[Any]:
+    """The field's own constraints and those of an annotated type it is, or may be
+    (``Slope | None`` with ``Slope = Annotated[float, Field(ge=…, le=…)]``)."""
+    found = list(info.metadata)
+    for arm in get_args(info.annotation) or (info.annotation,):
+        for m in getattr(arm, "__metadata__", ()):
+            found.extend(m.metadata if isinstance(m, FieldInfo) else [m])
+    return found
+
+
 def field_spec(model: type[BaseModel], name: str) -> FieldSpec:
     """Default, bounds, unit, symbol and description of ``model``'s field ``name``."""
     info = model.model_fields[name]
     lower = upper = None
-    for m in info.metadata:
+    for m in _constraints(info):
         if isinstance(m, at.Ge):
             lower = m.ge
         elif isinstance(m, at.Gt):

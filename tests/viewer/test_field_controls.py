@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from typing import get_args
+from typing import Annotated, get_args
 
 import pytest
 import viser
@@ -141,6 +141,7 @@ class _Model(BaseModel):
     b: float = Field(0.0, ge=-math.pi, lt=math.pi, json_schema_extra={"unit": "rad"})
     n: int = Field(3, ge=1, le=9, description="How many.")
     free: float = 1.0
+    slope: Annotated[float, Field(ge=-1.5, le=1.5)] | None = None  # bounds in the type
 
 
 def test_field_spec_reads_bounds_default_and_unit():
@@ -151,6 +152,8 @@ def test_field_spec_reads_bounds_default_and_unit():
     free = fc.field_spec(_Model, "free")
     assert (free.lower, free.upper, free.unit, free.symbol) == (None, None, "", "free")
     assert fc.field_spec(_Model, "n").description == "How many."
+    slope = fc.field_spec(_Model, "slope")
+    assert (slope.lower, slope.upper, slope.default) == (-1.5, 1.5, None)
 
 
 def test_controls_of_a_field_in_display_units(server):
