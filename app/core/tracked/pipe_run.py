@@ -64,7 +64,6 @@ __all__ = [
     "holding_torques",
     "pipe_at",
     "run_in_pipe",
-    "simulate_design",
     "traction_verdict",
 ]
 
@@ -399,40 +398,4 @@ def run_in_pipe(
         verdict=verdict,
         warnings=tuple(warnings),
         control=control,
-    )
-
-
-def simulate_design(
-    design,
-    *,
-    contact_policy: ContactPolicy | None = None,
-    max_samples: int | None = None,
-    timeout_s: float | None = None,
-) -> PipeRun:
-    """:func:`run_in_pipe` with a :class:`~.design.TrackedDesign`'s own set-up: its
-    parameters, pipe, mechanism, joints and simulation (mode, torques or profile, γ override,
-    contact policy, controller and disturbance; ``contact_policy`` given wins); the press
-    force is the drive set-up's payload."""
-    s = design.simulation
-    mode = {"torques": {"torques": tuple(s.torques), "t_end": s.t_end}}.get(s.mode)
-    if s.mode == "profile":
-        mode = {"profile": s.profile}
-    elif s.mode == "hold":
-        mode = {"hold": True, "t_end": s.t_end}
-    return run_in_pipe(
-        design.params,
-        design.pipe,
-        design.mechanism,
-        design.joints,
-        dt=s.dt,
-        variant=design.variant,
-        slope_form=design.slope_form,
-        gamma=s.gamma,
-        contact_policy=contact_policy or s.contacts,
-        press_force=design.drives.payload,
-        max_samples=max_samples,
-        timeout_s=timeout_s,
-        controller=s.controller,
-        disturbance=s.disturbance,
-        **mode,
     )

@@ -17,9 +17,10 @@ from app.core.tracked.fit import EPS, GAP_TOL, check_fit
 from app.core.tracked.geometry import part_mesh
 from app.core.tracked.mechanism import Joints, Mechanism, link_transforms, robot_parts
 from app.core.tracked.params import TrackedParams
-from app.core.tracked.pipe_run import gamma_for, pipe_at, run_in_pipe, simulate_design
+from app.core.tracked.pipe_run import gamma_for, pipe_at, run_in_pipe
 from app.core.tracked.pipes import Pipe, pipe_frame
 from app.core.tracked.simulate import simulate
+from app.core.tracked.simulation_run import run_simulation
 
 MECH = Mechanism()
 JOINTS = Joints()
@@ -253,10 +254,10 @@ def test_design_runs_in_its_pipe():
     design = TrackedDesign(
         pipe=VERTICAL, joints=_vertical_joints(), simulation=SimulationSetup(mode="hold", t_end=1.0)
     )
-    run = simulate_design(design)
+    run = run_simulation(design).pipe_run
     assert run.gamma == math.pi / 2 and run.traction.motion == "holds"
     d2 = design.model_copy(update={"simulation": SimulationSetup(torques=(0, 0), t_end=0.2)})
-    assert simulate_design(d2).traction.motion == "rolls_back"
+    assert run_simulation(d2).pipe_run.traction.motion == "rolls_back"
 
 
 def test_t_end_has_a_floor_and_tiny_runs_return_at_once():
