@@ -32,7 +32,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from app.core.control.pid import MIN_PERIOD, PIDConfig
+from app.core.control.pid import MIN_PERIOD, PIDConfig, Sensor
 from app.core.tracked.dynamics import TrackedModel
 
 __all__ = [
@@ -155,6 +155,31 @@ class TrackedController(BaseModel):
         None,
         description="Lateral loop (output lateral velocity, m/s per m); null: derived.",
     )
+    speed_sensor: Sensor | None = Field(
+        None,
+        description="Noise and resolution of the speed signal for a derived speed loop (a "
+        "loop given explicitly has its own sensor); null: exact.",
+    )
+    heading_sensor: Sensor | None = Field(
+        None,
+        description="Noise and resolution of β for a derived heading loop; null: exact.",
+    )
+    lateral_sensor: Sensor | None = Field(
+        None,
+        description="Noise and resolution of the lateral offset for a derived lateral loop; "
+        "null: exact.",
+    )
+
+    @field_validator("speed_pid", "heading_pid", "lateral_pid")
+    @classmethod
+    def _some_gain(cls, value: PIDConfig | None):
+        # a loop given explicitly replaces the derived one whole: without a gain it does nothing
+        if value is not None and value.kp == value.ki == value.kd == 0:
+            raise ValueError(
+                "all gains are 0: give kp, ki or kd, or leave the loop null for the gains "
+                "derived from the plant"
+            )
+        return value
 
     @field_validator("speed", "lateral", "heading")
     @classmethod
@@ -241,9 +266,20 @@ def derive_gains(model: TrackedModel, ctl: TrackedController) -> LoopGains:
     lim = ctl.torque_limit
     common = {"period": ctl.period, "u_min": -lim, "u_max": lim}
     w_v, w_b, w_x = ctl.speed_bandwidth, ctl.heading_bandwidth, ctl.lateral_bandwidth
-    speed = ctl.speed_pid or PIDConfig(kp=2 * w_v / g.b_V, ki=w_v**2 / g.b_V, **common)
-    heading = ctl.heading_pid or PIDConfig(
-        kp=3 * w_b**2 / g.b_beta, ki=w_b**3 / g.b_beta, kd=3 * w_b / g.b_beta, **common
+
+    def sensed(name: str) -> dict:
+        sensor = getattr(ctl, f"{name}_sensor")
+        return {} if sensor is None else {"sensor": sensor}
+
+    speed = ctl.speed_pid or PIDConfig(
+        kp=2 * w_v / g.b_V, ki=w_v**2 / g.b_V, **common, **sensed("speed")
     )
-    lateral = ctl.lateral_pid or PIDConfig(kp=w_x, period=ctl.period)
+    heading = ctl.heading_pid or PIDConfig(
+        kp=3 * w_b**2 / g.b_beta,
+        ki=w_b**3 / g.b_beta,
+        kd=3 * w_b / g.b_beta,
+        **common,
+        **sensed("heading"),
+    )
+    lateral = ctl.lateral_pid or PIDConfig(kp=w_x, period=ctl.period, **sensed("lateral"))
     return LoopGains(speed=speed, heading=heading, lateral=lateral)

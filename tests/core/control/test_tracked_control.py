@@ -170,3 +170,35 @@ def test_shortest_form_and_bad_input():
         TrackedController.model_validate({"heading_hold": True, "gain": 3})
     with pytest.raises(ValidationError):
         TrackedController.model_validate({"torque_limit": 0})
+
+
+def test_noisy_and_quantised_sensors_are_seeded_and_the_loops_cope():
+    def run(seed):
+        ctl = TrackedController(
+            heading_hold=True,
+            speed_control=True,
+            period=0.01,
+            heading_sensor={"noise_std": 1e-3, "seed": seed},
+            speed_sensor={"quantum": 1e-3},
+        )
+        return simulate_controlled(
+            MODEL, ctl, t_end=10.0, dt=0.01, disturbance=TrackedDisturbance(s2=P.s2 + 0.01)
+        )
+
+    a, b, c = run(3), run(3), run(4)
+    assert a.trace.gains.heading.sensor.noise_std == 1e-3  # derived gains, given sensor
+    np.testing.assert_array_equal(a.result.beta, b.result.beta)  # reproducible from the seed
+    assert not np.array_equal(a.result.beta, c.result.beta)
+    r = a.result
+    assert np.max(np.abs(r.x_C)) < 1e-3
+    # the speed is read to 1 mm/s: the integral holds the reading, the speed stays within it
+    late = r.t > 6.0
+    assert abs(np.mean(r.V_C[late]) - 0.1) < 1e-3
+    assert np.max(np.abs(r.beta[late])) < 0.01  # 1 mrad of noise moves β by much less
+
+
+def test_a_given_loop_without_gains_is_refused():
+    with pytest.raises(ValidationError) as err:
+        TrackedController.model_validate({"heading_hold": True, "heading_pid": {"period": 0.01}})
+    assert err.value.errors()[0]["loc"] == ("heading_pid",)
+    assert "all gains are 0" in str(err.value)
