@@ -82,6 +82,10 @@ def create_app(
         description="Design studio for a tracked in-pipe robot and rolling quadrupeds. "
         "SI units throughout (m, kg, s, N, N·m, rad).",
         lifespan=lifespan,
+        # FastAPI's OpenTelemetry logs: their default provider counts as configured, which
+        # wrapped every request in telemetry no exporter reads (a tenth of a cheap request's
+        # time). Traces and metrics still follow a provider that is set up.
+        telemetry={"logs": False},
         docs_url=None,  # served with local assets: app.api.docs
         redoc_url=None,
     )
