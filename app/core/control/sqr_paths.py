@@ -10,7 +10,8 @@ Measures (``docs/control_sqr.md``): the distance of the robot's centre from the 
 (its maximum and RMS: the *path error*), the largest distance in the window after each corner
 (the *corner overshoot*), and the *time to complete*: a schedule is complete when the robot
 reaches the path's end point within ``tol`` (1 % of the longest side) and stays there; a
-circle when the robot has gone once round the circle's centre.
+circle when the robot has gone once round the circle's centre (None: not within the run,
+or the schedule goes on past its end).
 """
 
 from __future__ import annotations
@@ -234,7 +235,7 @@ def path_metrics(
     else:
         ex, ey = ref.at(ref.end if ref.end is not None else t[-1])
         far = np.hypot(x - ex, y - ey) > tol
-        if far[-1]:
+        if ref.end is None or far[-1]:  # the path goes on past the run, or not reached
             complete = None
         else:
             last_far = np.flatnonzero(far)
