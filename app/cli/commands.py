@@ -479,8 +479,9 @@ def traction(args: argparse.Namespace) -> None:
     except ValueError as exc:
         raise CliError(str(exc)) from None
     from app.core.tables import traction_table
+    from app.core.tracked.reports import TractionReport
 
-    write_result(result.to_dict(), args, traction_table)
+    write_result(TractionReport.model_validate(result).model_dump(), args, traction_table)
 
 
 @command("presets", "list the presets a design can start from")

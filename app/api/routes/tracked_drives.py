@@ -108,7 +108,7 @@ def run_traction(req: TractionRequest, format: FormatQuery = "json") -> Traction
     except ValueError as exc:
         raise field_error(exc) from None
     return json_or_csv(
-        TractionResponse(**result.to_dict()), format, tables.traction_table, "traction"
+        TractionResponse.model_validate(result), format, tables.traction_table, "traction"
     )
 
 

@@ -13,6 +13,7 @@ from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipes import Pipe, Surface
+from app.core.tracked.reports import TractionReport
 from app.core.tracked.servos import DEFAULT_SERVO, SERVOS, RatedFraction
 from app.core.tracked.traction import FrictionCoefficient, SafetyFactor, SprocketTorqueLimit
 
@@ -139,31 +140,7 @@ class TractionRequest(_Request):
     mode: FitMode = "auto"
 
 
-class TractionResponse(BaseModel):
-    can_hold: bool
-    can_climb: bool
-    required_press_force: float | None
-    required_drive_torque: float | None
-    sprocket_torque: float | None
-    limited_by: str | None
-    hold_limited_by: str | None
-    press_force_hold: float | None
-    press_force_climb: float | None
-    drive_torques: dict[str, float] | None
-    mu: float
-    mu_source: str
-    safety_factor: float
-    mode: str
-    joints: Joints | None = Field(description="The configuration checked (rad).")
-    weight: float
-    axial_load_hold: float
-    axial_load_climb: float | None
-    normal_forces: dict[str, float] | None
-    max_press_force: float | None
-    sprocket_torque_limit: float | None
-    servo: str
-    gamma: float
-    notes: list[str]
+TractionResponse = TractionReport  # the core's result model
 
 
 class ExportRequest(_Request):

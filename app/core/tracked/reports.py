@@ -1,4 +1,5 @@
-"""Typed results of the fit analyses (fit check, auto-fit, envelope, elbow passage), SI units.
+"""Typed results of the pipe analyses (fit check, auto-fit, envelope, elbow passage,
+traction), SI units.
 
 Each model reads the core's result object directly (``FitReport.model_validate(result)``,
 from its attributes), so a field is declared once here - with its unit - and the API
@@ -15,7 +16,14 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_valida
 
 from .mechanism import Joints
 
-__all__ = ["AutofitReport", "ElbowReport", "EnvelopeFigures", "EnvelopeReport", "FitReport"]
+__all__ = [
+    "AutofitReport",
+    "ElbowReport",
+    "EnvelopeFigures",
+    "EnvelopeReport",
+    "FitReport",
+    "TractionReport",
+]
 
 
 def _plain(value: Any) -> Any:
@@ -186,3 +194,41 @@ class ElbowReport(_Report):
     message: str
     worst_transform: Matrix4
     joints: Joints | None = Field(description="The joints at the worst sample (rad).")
+
+
+class TractionReport(_Report):
+    """Can the robot hold / climb its pipe (:func:`.traction.traction`): the press force,
+    drive and sprocket torques it needs, and what limits it."""
+
+    can_hold: bool
+    can_climb: bool
+    required_press_force: float | None = Field(description="Press force to climb (N).")
+    required_drive_torque: float | None = Field(
+        description="Positioning-drive torque that produces it (N·m)."
+    )
+    sprocket_torque: float | None = Field(description="Sprocket torque to climb (N·m).")
+    limited_by: str | None = Field(description="What stops the climb; null: nothing.")
+    hold_limited_by: str | None = Field(description="What stops the hold; null: nothing.")
+    press_force_hold: float | None = Field(description="Press force to hold (N).")
+    press_force_climb: float | None = Field(description="Press force to climb (N).")
+    drive_torques: dict[str, float] | None = Field(
+        description="Per positioning drive: its torque at the press force (N·m)."
+    )
+    mu: float = Field(description="Friction coefficient used.")
+    mu_source: str = Field(description="Where μ came from (a surface preset or given).")
+    safety_factor: float
+    mode: str = Field(description="`resting` or `pressing`.")
+    joints: Joints | None = Field(description="The configuration checked (rad).")
+    weight: float = Field(description="Robot weight (N).")
+    axial_load_hold: float = Field(description="Load along the axis to hold (N).")
+    axial_load_climb: float | None = Field(description="Load along the axis to climb (N).")
+    normal_forces: dict[str, float] | None = Field(
+        description="Per track: the wall's normal force (N)."
+    )
+    max_press_force: float | None = Field(
+        description="Largest press force the positioning drives make (N)."
+    )
+    sprocket_torque_limit: float | None = Field(description="Track motor limit checked (N·m).")
+    servo: str
+    gamma: float = Field(description="Slope of the pipe axis (rad).")
+    notes: list[str]

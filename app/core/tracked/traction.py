@@ -188,34 +188,6 @@ class TractionResult:
     gamma: float
     notes: list[str] = field(default_factory=list)
 
-    def to_dict(self) -> dict:
-        return {
-            "can_hold": self.can_hold,
-            "can_climb": self.can_climb,
-            "required_press_force": self.required_press_force,
-            "press_force_hold": self.press_force_hold,
-            "press_force_climb": self.press_force_climb,
-            "required_drive_torque": self.required_drive_torque,
-            "drive_torques": self.drive_torques,
-            "sprocket_torque": self.sprocket_torque,
-            "limited_by": self.limited_by,
-            "hold_limited_by": self.hold_limited_by,
-            "mu": self.mu,
-            "mu_source": self.mu_source,
-            "safety_factor": self.safety_factor,
-            "mode": self.mode,
-            "joints": None if self.joints is None else self.joints.model_dump(),
-            "weight": self.weight,
-            "axial_load_hold": self.axial_load_hold,
-            "axial_load_climb": self.axial_load_climb,
-            "normal_forces": self.normal_forces,
-            "max_press_force": self.max_press_force,
-            "sprocket_torque_limit": self.sprocket_torque_limit,
-            "servo": self.servo,
-            "gamma": self.gamma,
-            "notes": list(self.notes),
-        }
-
 
 def _normals(mech: Mechanism, q: np.ndarray) -> dict[str, np.ndarray]:
     """Outward running-surface normals of the tracks in the body frame (3D)."""
