@@ -19,6 +19,7 @@ differential torque, on the same plant and disturbance.
 
 from __future__ import annotations
 
+import bisect
 import math
 import time as _time
 from collections.abc import Callable
@@ -280,7 +281,7 @@ class _Command:
         update the held torques."""
         if self.replay is not None:  # the open loop: the recorded command, no feedback
             if command:
-                self.M = self.asked = tuple(self.replay(t))
+                self.M = self.asked = self.replay(t)
                 self.beta_ref = self.heading_ref(t)
             return
         if command:
@@ -298,10 +299,14 @@ class _Command:
             self.M = (max(-lim, min(lim, c - d)), max(-lim, min(lim, c + d)))
 
 
-def _replay(times: np.ndarray, M: np.ndarray) -> Callable[[float], np.ndarray]:
-    def at(t: float) -> np.ndarray:
-        i = int(np.searchsorted(times, t + _TIME_TOL, side="right")) - 1
-        return M[max(i, 0)]
+def _replay(times: np.ndarray, M: np.ndarray) -> Callable[[float], tuple[float, float]]:
+    """The recorded command held at ``t``: the last one at or before it (Python floats: the
+    right-hand side's arithmetic stays on floats)."""
+    at_times = (np.asarray(times, dtype=float) - _TIME_TOL).tolist()
+    values = [(float(a), float(b)) for a, b in np.asarray(M, dtype=float)]
+
+    def at(t: float) -> tuple[float, float]:
+        return values[max(bisect.bisect_right(at_times, t) - 1, 0)]
 
     return at
 
