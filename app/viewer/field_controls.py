@@ -153,16 +153,21 @@ def slider_from_field(
     control: Control,
     within: tuple[float, float] | None = None,
     hint: str | None = None,
+    start: float | None = None,
     **kw: Any,
 ) -> viser.GuiSliderHandle:
     """A slider of ``model.name``: the core's bounds (narrowed to ``within``, display units)
-    as its range, its default as the first value, its description as the hint."""
+    as its range, its default as the first value (``start``, SI, for a field whose default
+    is None), its description as the hint."""
     spec = field_spec(model, name)
     display = display_of(model, name, control)
     lo, hi = shown_range(spec, display, within)
     if lo is None or hi is None or control.step is None:
         raise ValueError(f"{model.__name__}.{name}: a slider needs both bounds and a step")
-    value = min(max(round(display.show(spec.default), 9), lo), hi)
+    first = spec.default if spec.default is not None else start
+    if first is None:
+        raise ValueError(f"{model.__name__}.{name}: no default; give the first value")
+    value = min(max(round(display.show(first), 9), lo), hi)
     handle = gui.add_slider(
         label_of(control, display),
         min=lo,

@@ -17,11 +17,13 @@ import typing
 
 import viser
 
-from app.core.tracked.design import DriveSetup, ElbowSetup
+from app.core.tracked.design import DriveSetup, ElbowSetup, TrackedDesign
+from app.core.tracked.drives import LOAD_CASES
 from app.core.tracked.load_placement import PLACEMENTS
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism
 from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeShape
-from app.core.tracked.servos import SERVOS
+from app.core.tracked.servos import RATED_FRACTION, SERVOS
+from app.viewer.field_controls import Control, display_of, slider_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.tracked_fit_scene import AMBER, GREEN, GREY, MARGIN_AMBER_BELOW, RED
 from app.viewer.tracked_run import limits_of
@@ -45,11 +47,20 @@ JOINT_HINTS = {
     "arm": "Arm drive: rotation of the track about its pivot axis relative to the front arm.",
 }
 
-# Slider ranges (mm); a stored value outside is shown by widening the range.
+# The part of the core's range the sliders show (mm; the core bounds a pipe at MAX_SIZE):
+# a stored value outside is shown by widening the range.
 DIAMETER_RANGE = (80.0, 1000.0)
 SIDE_RANGE = (50.0, 1000.0)
 BEND_RANGE = (60.0, 3000.0)
-INCLINATION_RANGE = (-90.0, 90.0)
+FRACTION_RANGE = (10.0, 100.0)  # % of stall, within the core's rated fraction
+DEFAULT_PIPE = TrackedDesign.model_fields["pipe"].get_default(call_default_factory=True)
+DIAMETER = Control("Ø", "mm", LENGTH.step, LENGTH.precision)
+WIDTH = Control("Width", "mm", LENGTH.step, LENGTH.precision)
+HEIGHT = Control("Height", "mm", LENGTH.step, LENGTH.precision)
+INCLINATION = Control("Inclination", "°", 0.5)
+BEND_RADIUS = Control("Bend radius", "mm", BEND.step, BEND.precision)
+RATED_SHARE = Control("Rated / stall", "%", 5.0)
+RATED = display_of(DriveSetup, "rated_fraction", RATED_SHARE)
 
 
 def _hex(rgb: tuple[int, int, int]) -> str:
@@ -81,7 +92,6 @@ COLOUR_MODES = (COLOUR_CLEARANCE, COLOUR_MARGIN, COLOUR_OWN)
 FIT_LOAD_CASES = tuple(typing.get_args(DriveSetup.model_fields["load_case"].annotation))
 SERVO_LABELS = {key: servo.name for key, servo in SERVOS.items()}
 SERVO_KEYS = {label: key for key, label in SERVO_LABELS.items()}
-FRACTION_RANGE = (10.0, 100.0)  # % of stall
 
 
 def _mm(x: float | None, digits: int = 1) -> str:
@@ -157,9 +167,8 @@ class FitGui:
             self.load_case = gui.add_dropdown(
                 "Load case",
                 FIT_LOAD_CASES,
-                hint="Paper section 5: lift_track - body fixed, tracks in the air; "
-                "vertical_press - body vertical, tracks pressing the wall; axial_gravity - "
-                "gravity along the body axis, payload on the tracks.",
+                hint="Paper section 5. "
+                + " ".join(f"{c}: {LOAD_CASES[c]}" for c in FIT_LOAD_CASES),
             )
             self.payload = gui.add_text(
                 "Payload per track [N]",
@@ -178,40 +187,29 @@ class FitGui:
             self.servo = gui.add_dropdown(
                 "Servo", tuple(SERVO_LABELS.values()), hint="Servo of all six drives."
             )
-            self.rated_fraction = _slider(
+            self.rated_fraction = slider_from_field(
                 gui,
-                "Rated / stall [%]",
-                *FRACTION_RANGE,
-                5.0,
-                50.0,
+                DriveSetup,
+                "rated_fraction",
+                RATED_SHARE,
+                FRACTION_RANGE,
                 hint="Rated (continuous) torque as a share of the stall torque. Hitec "
-                "publishes stall only; 50 % is the studio's assumption.",
+                f"publishes stall only; {RATED_FRACTION:.0%} is the studio's assumption.",
             )
             self.drives_message = gui.add_markdown("", visible=False)
             self.drives_table = gui.add_markdown("")
         self.pipe_folder = gui.add_folder("Pipe")
         with self.pipe_folder:
             self.shape = gui.add_dropdown("Section", typing.get_args(PipeShape))
-            self.diameter = _slider(
-                gui, "Ø [mm]", *DIAMETER_RANGE, LENGTH.step, 250.0, hint="Inner diameter."
+            side = DEFAULT_PIPE.diameter  # a rectangular pipe has no default: start square
+            self.diameter = slider_from_field(
+                gui, Pipe, "diameter", DIAMETER, DIAMETER_RANGE, start=side
             )
-            self.width = _slider(
-                gui,
-                "Width [mm]",
-                *SIDE_RANGE,
-                LENGTH.step,
-                250.0,
-                visible=False,
-                hint="Inner width (lateral).",
+            self.width = slider_from_field(
+                gui, Pipe, "width", WIDTH, SIDE_RANGE, start=side, visible=False
             )
-            self.height = _slider(
-                gui,
-                "Height [mm]",
-                *SIDE_RANGE,
-                LENGTH.step,
-                250.0,
-                visible=False,
-                hint="Inner height.",
+            self.height = slider_from_field(
+                gui, Pipe, "height", HEIGHT, SIDE_RANGE, start=side, visible=False
             )
             self.orientation = gui.add_dropdown(
                 "Orientation",
@@ -219,14 +217,8 @@ class FitGui:
                 hint="horizontal/inclined: the robot rests on its tracks; vertical: the "
                 "tracks press on opposite walls.",
             )
-            self.inclination = _slider(
-                gui,
-                "Inclination [°]",
-                *INCLINATION_RANGE,
-                0.5,
-                0.0,
-                visible=False,
-                hint="Inclination of the pipe axis above the horizontal.",
+            self.inclination = slider_from_field(
+                gui, Pipe, "inclination", INCLINATION, visible=False
             )
             self.surface = gui.add_dropdown(
                 "Wall surface", tuple(SURFACES), hint="Wall material (used by traction later)."
@@ -234,12 +226,12 @@ class FitGui:
             self.pipe_message = gui.add_markdown("", visible=False)
         self.elbow_folder = gui.add_folder("Elbow")
         with self.elbow_folder:
-            self.bend_radius = _slider(
+            self.bend_radius = slider_from_field(
                 gui,
-                "Bend radius [mm]",
-                *BEND_RANGE,
-                BEND.step,
-                500.0,
+                ElbowSetup,
+                "bend_radius",
+                BEND_RADIUS,
+                BEND_RANGE,
                 hint="Centreline radius of the 90° elbow (the design's pipe section).",
             )
             self.plane = gui.add_dropdown(
@@ -293,7 +285,7 @@ class FitGui:
         self.placement.value = setup.placement
         self.payload.value = "" if setup.payload is None else f"{setup.payload:.6g}"
         self.servo.value = SERVO_LABELS[setup.servo]
-        set_slider(self.rated_fraction, 100.0 * setup.rated_fraction)
+        set_slider(self.rated_fraction, RATED.show(setup.rated_fraction))
         self.payload.visible = setup.uses_payload(setup.load_case)
 
     def drives_fields(self) -> dict:
@@ -311,7 +303,7 @@ class FitGui:
             "placement": self.placement.value,
             "payload": payload,
             "servo": SERVO_KEYS[self.servo.value],
-            "rated_fraction": self.rated_fraction.value / 100.0,
+            "rated_fraction": RATED.store(self.rated_fraction.value),
         }
 
     def set_drives_message(self, text: str) -> None:

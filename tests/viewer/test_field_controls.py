@@ -17,8 +17,9 @@ import viser
 from pydantic import BaseModel, Field
 
 from app.core.rolling.design import RUN_DEFAULTS, AnalysisSetup, GaitSetup, Leg, RunSetup, Shell
-from app.core.tracked.design import SimulationSetup
+from app.core.tracked.design import DriveSetup, ElbowSetup, SimulationSetup, TrackedDesign
 from app.core.tracked.params import TrackedParams
+from app.core.tracked.pipes import Pipe
 from app.viewer import field_controls as fc
 from app.viewer.rolling_gui import RollingGui
 from app.viewer.tracked_gui import CONTACT_CHOICES, PROFILE_MODELS, TrackedGui
@@ -127,6 +128,35 @@ def test_tracked_controls_have_the_core_bounds_and_defaults(server):
     assert list(CONTACT_CHOICES.values()) == list(
         get_args(SimulationSetup.model_fields["contacts"].annotation)
     )
+
+
+def test_fit_tab_sliders_lie_in_the_core_bounds_and_start_at_its_defaults(server):
+    gui = TrackedGui(server.gui)
+    gui.build("Fit bounds")
+    fit = gui.fit
+    pipe = TrackedDesign().pipe
+    assert fit.diameter.value == pytest.approx(pipe.diameter * 1000.0)
+    assert fit.bend_radius.value == pytest.approx(ElbowSetup().bend_radius * 1000.0)
+    assert fit.rated_fraction.value == pytest.approx(DriveSetup().rated_fraction * 100.0)
+    assert fit.inclination.value == pytest.approx(0.0)
+    sliders = (
+        (fit.diameter, Pipe, "diameter"),
+        (fit.width, Pipe, "width"),
+        (fit.height, Pipe, "height"),
+        (fit.inclination, Pipe, "inclination"),
+        (fit.bend_radius, ElbowSetup, "bend_radius"),
+        (fit.rated_fraction, DriveSetup, "rated_fraction"),
+    )
+    for handle, model, name in sliders:
+        prop = _schema_field(model, name)
+        prop = {**prop, **next((o for o in prop.get("anyOf", []) if "type" in o), {})}
+        factor = {"[mm]": 1000.0, "[°]": 180.0 / math.pi, "[%]": 100.0}[handle.label[-4:].strip()]
+        lo = prop.get("minimum", prop.get("exclusiveMinimum")) * factor
+        hi = prop.get("maximum", prop.get("exclusiveMaximum")) * factor
+        assert lo <= handle.min < handle.max <= hi + 1e-9, name
+    # the rated share reaches the core's 100 %, the inclination its whole ±90°
+    assert fit.rated_fraction.max == pytest.approx(100.0)
+    assert (fit.inclination.min, fit.inclination.max) == pytest.approx((-90.0, 90.0))
 
 
 def test_a_set_up_value_shown_in_a_slider_stays_within_it(server):

@@ -127,7 +127,12 @@ class ElbowSetup(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     bend_radius: float = Field(
-        0.5, gt=0, le=100, allow_inf_nan=False, description="Centreline bend radius (m)."
+        0.5,
+        gt=0,
+        le=100,
+        allow_inf_nan=False,
+        description="Centreline bend radius (m).",
+        json_schema_extra={"symbol": "R_b", "unit": "m"},
     )
     plane: BendPlane = Field("horizontal", description="Plane the elbow turns in.")
 
