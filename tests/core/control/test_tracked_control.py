@@ -202,3 +202,24 @@ def test_a_given_loop_without_gains_is_refused():
         TrackedController.model_validate({"heading_hold": True, "heading_pid": {"period": 0.01}})
     assert err.value.errors()[0]["loc"] == ("heading_pid",)
     assert "all gains are 0" in str(err.value)
+
+
+def test_speed_control_climbs_a_vertical_pipe_if_the_motors_can_hold_it():
+    # γ = 90°, dry: at a steady climb each sprocket gives ½ (G sin γ + P_u) r (1 − s)
+    # = 0.848 N·m (eq. 4.19 at α̈ = 0): beyond the default 0.5 N·m limit, within 1 N·m
+    params = P.model_copy(update={"gamma": np.pi / 2, "F_w": 0.0})
+    hold = 0.5 * (P.G + P.P_u) * RHO
+    ctl = TrackedController(speed_control=True, heading_hold=True, speed=0.05, period=0.01)
+    strong = simulate_controlled(
+        TrackedModel(params), ctl.model_copy(update={"torque_limit": 1.0}), t_end=4.0, dt=0.01
+    )
+    r = strong.result
+    assert abs(r.V_C[-1] - 0.05) < 1e-4 and r.z_C[-1] > 0.1
+    assert r.M_n1[-1] == pytest.approx(hold, rel=1e-4)
+    # at 0.5 N·m the motors saturate from the start and the robot rolls back down
+    weak = simulate_controlled(TrackedModel(params), ctl, t_end=2.0, dt=0.01)
+    assert weak.trace.saturation[0].start == 0.0 and weak.trace.saturation[0].end == 2.0
+    assert weak.result.z_C[-1] < 0 and np.all(weak.result.M_n1 == 0.5)
+    g = plant_gains(TrackedModel(params))
+    # V' = b_V (M − hold) with the torque at its limit: the fall is the closed form's
+    assert weak.result.s_C[-1] == pytest.approx(0.5 * g.b_V * (0.5 - hold) * 2.0**2, rel=1e-6)
