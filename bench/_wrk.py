@@ -38,14 +38,16 @@ class Load:
     p99_ms: float
     errors: int  # non-2xx/3xx responses and socket errors
     load: str = ""  # the machine's load average when the run ended
+    cpu_ms: float | None = None  # the server's CPU time per request (all its threads)
 
     def line(self, anchor: Load | None = None) -> str:
         ratio = f"{self.rps / anchor.rps:5.2f} x {anchor.label}" if anchor else ""
         errors = f"  errors {self.errors}" if self.errors else ""
         load = f"  ({self.load})" if self.load else ""
+        cpu = f"  server CPU {self.cpu_ms:.2f} ms/req" if self.cpu_ms is not None else ""
         return (
             f"  {self.label:<34} {self.rps:8.0f} req/s  p50 {self.p50_ms:7.2f} ms  "
-            f"p99 {self.p99_ms:8.2f} ms  {ratio}{errors}{load}"
+            f"p99 {self.p99_ms:8.2f} ms  {ratio}{errors}{cpu}{load}"
         )
 
 
@@ -135,9 +137,14 @@ def run(
     seconds: float = 10,
     connections: int = CONNECTIONS,
     lua: str | None = None,
+    server_cpu: bool = False,
 ) -> Load:
     """wrk at ``connections`` for ``seconds`` against one URL (a JSON body if given; ``lua``:
-    a wrk script of its own instead, e.g. one that makes each request from the last answer)."""
+    a wrk script of its own instead, e.g. one that makes each request from the last answer).
+    ``server_cpu``: also the CPU time the server process spent per request, a figure that
+    other work on the machine disturbs far less than the latencies."""
+    process = _listening_process(url) if server_cpu else None
+    cpu_before = _cpu_s(process)
     script = None
     args = [wrk_path(), "-t1", f"-c{connections}", f"-d{seconds:g}s", "--timeout", "10s"]
     args += ["--latency", "-s"]
@@ -155,7 +162,7 @@ def run(
         ).stdout
     finally:
         os.unlink(script)
-    return Load(
+    load = Load(
         label,
         _rps(out),
         _percentile(out, "50%"),
@@ -163,6 +170,30 @@ def run(
         _errors(out),
         load_average(),
     )
+    if process is not None:
+        requests = int(re.search(r"(\d+) requests in", out).group(1))
+        load.cpu_ms = 1e3 * (_cpu_s(process) - cpu_before) / max(1, requests)
+    return load
+
+
+def _listening_process(url: str):  # type: ignore[no-untyped-def]
+    """The local process listening on ``url``'s port (None without psutil)."""
+    try:
+        import psutil
+    except ImportError:
+        return None
+    port = int(re.search(r":(\d+)", url.split("//", 1)[1]).group(1))
+    for conn in psutil.net_connections("tcp"):
+        if conn.status == psutil.CONN_LISTEN and conn.laddr.port == port and conn.pid:
+            return psutil.Process(conn.pid)
+    return None
+
+
+def _cpu_s(process) -> float:  # type: ignore[no-untyped-def]
+    if process is None:
+        return 0.0
+    times = process.cpu_times()
+    return times.user + times.system
 
 
 def _rps(out: str) -> float:

@@ -68,14 +68,21 @@ def _post(url: str, body: object) -> dict:
 def design_writes(api: str, seconds: float) -> list[_wrk.Load]:
     """Creates, then saves of ``SAVED_DESIGNS`` designs made for them."""
     creates = _wrk.run(
-        "POST /api/designs (create)", api + "/designs", method="POST", body=DESIGN, seconds=seconds
+        "POST /api/designs (create)",
+        api + "/designs",
+        method="POST",
+        body=DESIGN,
+        seconds=seconds,
+        server_cpu=True,
     )
     made = [_post(api + "/designs", {**DESIGN, "name": f"saved {i}"}) for i in range(SAVED_DESIGNS)]
     lua = _SAVES_LUA % {
         "ids": ", ".join(json.dumps(d["id"]) for d in made),
         "tracked": json.dumps(json.dumps(made[0]["tracked"])),
     }
-    saves = _wrk.run("PUT /api/designs/{id} (save)", api + "/designs", seconds=seconds, lua=lua)
+    saves = _wrk.run(
+        "PUT /api/designs/{id} (save)", api + "/designs", seconds=seconds, lua=lua, server_cpu=True
+    )
     return [creates, saves]
 
 
