@@ -223,3 +223,24 @@ def test_speed_control_climbs_a_vertical_pipe_if_the_motors_can_hold_it():
     g = plant_gains(TrackedModel(params))
     # V' = b_V (M − hold) with the torque at its limit: the fall is the closed form's
     assert weak.result.s_C[-1] == pytest.approx(0.5 * g.b_V * (0.5 - hold) * 2.0**2, rel=1e-6)
+
+
+def test_set_points_are_motion_functions_of_time():
+    # a smooth STEP from 0 to 0.1 m/s over 2 s; the heading set-point ramps at 0.01 rad/s
+    ctl = TrackedController(
+        speed_control=True,
+        heading_hold=True,
+        lateral_hold=False,
+        speed="STEP(time, 0, 0, 2, 0.1)",
+        heading="0.01*time",
+        period=0.01,
+    )
+    run = simulate_controlled(MODEL, ctl, t_end=4.0, dt=0.01)
+    t, tr = run.result.t, run.trace
+    x = np.clip(t / 2.0, 0, 1)
+    np.testing.assert_allclose(tr.speed_ref, 0.1 * x**2 * (3 - 2 * x), atol=1e-12)  # Adams STEP
+    np.testing.assert_allclose(tr.beta_ref, 0.01 * t, atol=1e-12)
+    late = t > 3.0
+    assert np.max(np.abs(tr.speed[late] - 0.1)) < 1e-3
+    # a ramp through a loop with two integrators (plant and PID) is followed without lag
+    assert np.max(np.abs(tr.beta[late] - tr.beta_ref[late])) < 1e-4
