@@ -245,9 +245,12 @@ def _drive_setup(args: argparse.Namespace, tracked) -> DriveSetup:
     """The design's drive set-up with the flags given over its fields."""
     given = {k: getattr(args, k) for k in _DRIVE_FLAGS if getattr(args, k, None) is not None}
     try:
-        return DriveSetup.model_validate({**tracked.drives.model_dump(), **given})
+        setup = DriveSetup.model_validate({**tracked.drives.model_dump(), **given})
     except ValidationError as exc:
         raise CliError(f"invalid drive set-up: {validation_message(exc)}") from None
+    if "payload" in given and not setup.uses_payload(setup.load_case):
+        raise CliError(f"--payload: not used by load case {setup.load_case}")
+    return setup
 
 
 def _validation_or_text(exc: ValueError) -> str:
@@ -374,8 +377,8 @@ def drive_torques(args: argparse.Namespace) -> None:
 
     from app.core import tables
     from app.core.config import Settings
+    from app.core.tracked.design import drive_torques_for
     from app.core.tracked.drives import DriveMotion, Trajectory, demo_trajectory
-    from app.core.tracked.drives import drive_torques as run
 
     tracked = tracked_of(read_design(args.design), "drive-torques", "positioning drives")
     given = sum(
@@ -409,16 +412,8 @@ def drive_torques(args: argparse.Namespace) -> None:
     max_samples = args.max_samples or Settings().max_samples
     setup = _drive_setup(args, tracked)
     try:
-        result = run(
-            tracked.mechanism,
-            tracked.joints,
-            setup.load_case,
-            payload=setup.case_payload if args.payload is None else args.payload,
-            placement=setup.placement,
-            trajectory=traj,
-            servo=setup.servo,
-            rated_fraction=setup.rated_fraction,
-            max_samples=max_samples,
+        result = drive_torques_for(
+            tracked.mechanism, tracked.joints, setup, trajectory=traj, max_samples=max_samples
         )
     except ValueError as exc:
         raise CliError(str(exc)) from None

@@ -152,3 +152,31 @@ def test_a_rolling_design_is_refused_by_name(capsys, command):
     code, out, err = _run(capsys, command, "sqr-default")
     assert code == 1 and out == ""
     assert err.startswith(f"error: {command}: the sqr family has no ") and err.count("\n") == 1
+
+
+def test_drive_flags_go_over_the_designs_drive_setup(tmp_path, capsys):
+    """drive-torques runs the design's drive set-up (load case, payload, placement, servo);
+    a flag replaces its field, a payload the load case does not use is refused."""
+    from app.core.designs import new_design
+    from app.core.documents import export_file
+    from app.core.tracked.design import DriveSetup, drive_torques_for
+
+    design = new_design("tracked", "paper-section-8", name="edge press")
+    setup = DriveSetup(load_case="vertical_press", payload=12.0, placement="outer_edge")
+    design = design.model_copy(
+        update={"tracked": design.tracked.model_copy(update={"drives": setup})}
+    )
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(export_file(design)))
+    code, out, err = _run(capsys, "drive-torques", str(path))
+    assert code == 0, err
+    assert json.loads(out)["drives"] == json.loads(
+        json.dumps(drive_torques_for(M, Joints(), setup).to_dict()["drives"])
+    )
+    code, out, _ = _run(capsys, "drive-torques", str(path), "--placement", "centre")
+    centre = drive_torques_for(M, Joints(), setup.model_copy(update={"placement": "centre"}))
+    assert json.loads(out)["drives"] == json.loads(json.dumps(centre.to_dict()["drives"]))
+    code, _, err = _run(
+        capsys, "drive-torques", str(path), "--load-case", "lift_track", "--payload", "3"
+    )
+    assert code == 1 and "--payload" in err

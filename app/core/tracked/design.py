@@ -17,7 +17,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.control.tracked import TrackedController, TrackedDisturbance
 from app.core.errors import FieldError
-from app.core.tracked.drives import DriveTorqueResult, PaperLoadCase, drive_torques
+from app.core.tracked.drives import DriveTorqueResult, PaperLoadCase, Trajectory, drive_torques
 from app.core.tracked.environment import Environment
 from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import SIDES, Joints, Mechanism, check_joints, link_transforms
@@ -221,9 +221,17 @@ class TrackedDesign(BaseModel):
         return self
 
 
-def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> DriveTorqueResult:
-    """Holding torques and servo ratings of a configuration under ``setup``
-    (``drives.drive_torques``; the payload is passed only to the load cases that use it)."""
+def drive_torques_for(
+    mech: Mechanism,
+    joints: Joints,
+    setup: DriveSetup,
+    *,
+    trajectory: Trajectory | None = None,
+    max_samples: int | None = None,
+) -> DriveTorqueResult:
+    """Holding torques and servo ratings of a configuration under ``setup``, along
+    ``trajectory`` if given (``drives.drive_torques``; the payload is passed only to the load
+    cases that use it).  The one call of the viewer's margins, the CLI and the sweeps."""
     return drive_torques(
         mech,
         joints,
@@ -232,6 +240,8 @@ def drive_torques_for(mech: Mechanism, joints: Joints, setup: DriveSetup) -> Dri
         servo=setup.servo,
         rated_fraction=setup.rated_fraction,
         placement=setup.placement,
+        trajectory=trajectory,
+        max_samples=max_samples,
     )
 
 
