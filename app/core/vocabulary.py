@@ -17,17 +17,19 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import get_args
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, TypeAdapter
 
 from app.core.control.sqr_setup import PathKind
 from app.core.designs import DESIGN_CLASSES, FAMILIES, Family, default_preset, presets_of
 from app.core.rolling.design import RunKind
 from app.core.scene import SCENE_CONTENTS
-from app.core.sweeps.spec import Sampling
+from app.core.sweeps.spec import Sampling, SweepSpec
 from app.core.tracked import drives, export, pipes, servos
 from app.core.tracked.design import DriveSetup, SimulationSetup
+from app.core.tracked.drives import Trajectory
 from app.core.tracked.mechanism import JOINT_NAMES
 from app.core.tracked.profiles import Profile
+from app.core.tracked.traction import FrictionCoefficient
 
 
 class Term(BaseModel):
@@ -41,6 +43,18 @@ class Word(Term):
     """A word a user picks from a list, with the label a control shows for it."""
 
     label: str = Field(description="How a dropdown names the word.")
+
+
+class FieldTerm(BaseModel):
+    """A number field a page edits, as the core declares it (SI): its bounds, default, unit."""
+
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_minimum: bool = Field(False, description="The minimum itself is refused.")
+    exclusive_maximum: bool = Field(False, description="The maximum itself is refused.")
+    default: float | None = None
+    unit: str = ""
+    description: str = ""
 
 
 class ServoTerm(Term):
@@ -82,6 +96,9 @@ class Vocabulary(BaseModel):
         description="The validation report's papers (label: short; description: the title)."
     )
     verdicts: list[Term] = Field(description="The validation report's verdicts.")
+    fields: dict[str, FieldTerm] = Field(
+        description="Number fields the pages edit (dotted path → bounds, default, unit)."
+    )
 
 
 SAMPLINGS = {  # what each of the sweep spec's samplings does (the words: ``Sampling``)
@@ -183,6 +200,46 @@ def verdicts() -> list[Term]:
     ]
 
 
+def _term(schema: dict) -> FieldTerm:
+    """A number's JSON schema (an optional number: its number arm) as a :class:`FieldTerm`."""
+    arm = next((o for o in schema.get("anyOf", []) if o.get("type") in ("number", "integer")), {})
+    both = {**arm, **schema}
+    lo, hi = both.get("minimum"), both.get("maximum")
+    return FieldTerm(
+        minimum=lo if lo is not None else both.get("exclusiveMinimum"),
+        maximum=hi if hi is not None else both.get("exclusiveMaximum"),
+        exclusive_minimum=lo is None and "exclusiveMinimum" in both,
+        exclusive_maximum=hi is None and "exclusiveMaximum" in both,
+        default=both.get("default"),
+        unit=str(both.get("unit", "")),
+        description=both.get("description", ""),
+    )
+
+
+def field_term(model: type[BaseModel], name: str) -> FieldTerm:
+    """``model.name`` as the model's JSON schema declares it."""
+    return _term(model.model_json_schema()["properties"][name])
+
+
+def page_fields() -> dict[str, FieldTerm]:
+    """The number fields of the drives panel (drive set-up, trajectory, traction) and of the
+    sweeps page."""
+    return {
+        "drives.payload": field_term(DriveSetup, "payload"),
+        "drives.rated_fraction": field_term(DriveSetup, "rated_fraction"),
+        "drives.safety_factor": field_term(DriveSetup, "safety_factor"),
+        "trajectory.t_end": field_term(Trajectory, "t_end"),
+        "trajectory.dt": field_term(Trajectory, "dt"),
+        "traction.mu": _term(
+            TypeAdapter(FrictionCoefficient).json_schema()
+            | {"description": "Friction coefficient (instead of the surface's)."}
+        ),
+        "pipe.inclination": field_term(pipes.Pipe, "inclination"),
+        "sweep.n": field_term(SweepSpec, "n"),
+        "sweep.seed": field_term(SweepSpec, "seed"),
+    }
+
+
 def _analyses() -> list[AnalysisTerm]:
     from app.core.sweeps.analyses import ANALYSES
 
@@ -237,4 +294,5 @@ def vocabulary() -> Vocabulary:
         profile_kinds=profile_kinds(),
         papers=papers(),
         verdicts=verdicts(),
+        fields=page_fields(),
     )

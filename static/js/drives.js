@@ -236,6 +236,18 @@ function renderPlot(plot, drives, data) {
 const numberField = (id, label, attrs) =>
   el("label", { class: "dp-field", for: id }, el("span", { text: label }), el("input", { id, type: "number", ...attrs }));
 
+// An input's min, max and hint from a field of the vocabulary (the core's declaration, SI),
+// shown as SI × ``factor`` (100 for %, 180/π for degrees).
+const shownRound = (x) => String(Number(x.toPrecision(12)));
+function bounds(field, factor = 1) {
+  return {
+    min: field.minimum === null ? null : shownRound(field.minimum * factor),
+    max: field.maximum === null ? null : shownRound(field.maximum * factor),
+    title: field.description || null,
+    step: "any",
+  };
+}
+
 const option = (value, text) => el("option", { value, text });
 
 // The fields of the design's drive set-up (tracked.drives) ⇄ the panel's inputs.
@@ -285,6 +297,8 @@ class DriveSetUp {
 // its fields show the stored set-up when the design has been read.
 export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer }) {
   const drives = family.drives;
+  const field = (path, factor) => bounds(vocab.fields[path], factor);
+  const DEG = 180 / Math.PI;
   const setUp = new DriveSetUp(vocab);
 
   const toggle = el("button", {
@@ -343,12 +357,12 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
         "The design's drive set-up, also under “Drive margins” in the viewer's Fit tab: a change here is saved."),
       el("div", { class: "dp-row" },
         el("label", { class: "dp-field dp-grow", for: "dp-load-case" }, el("span", { text: "Load case" }), setUp.loadCase),
-        numberField("dp-payload", "Payload per track (N)", { min: "0", step: "any", placeholder: "robot's weight" }),
+        numberField("dp-payload", "Payload per track (N)", { ...field("drives.payload"), placeholder: "robot's weight" }),
       ),
       el("div", { class: "dp-row" },
         el("label", { class: "dp-field dp-grow", for: "dp-servo" }, el("span", { text: "Servo" }), setUp.servo),
-        numberField("dp-rated", "Rated / stall (%)", { min: "1", max: "100", step: "any" }),
-        numberField("dp-safety", "Safety factor", { min: "1", max: "10", step: "any" }),
+        numberField("dp-rated", "Rated / stall (%)", field("drives.rated_fraction", 100)),
+        numberField("dp-safety", "Safety factor", field("drives.safety_factor")),
       ),
       el("p", { class: "muted dp-hint", id: "dp-setup-status" }),
     ),
@@ -363,8 +377,8 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
           " (s, rad). Empty drives hold the design's position."),
         el("div", { class: "dp-row" }, el("span", { class: "muted", text: "Presets:" }), ...presetButtons),
         el("div", { class: "dp-row" },
-          numberField("dp-t-end", "t_end (s)", { min: "0", step: "any", value: "6" }),
-          numberField("dp-dt", "dt (s)", { min: "0", step: "any", value: "0.02" }),
+          numberField("dp-t-end", "t_end (s)", { ...field("trajectory.t_end"), value: "6" }),
+          numberField("dp-dt", "dt (s)", { ...field("trajectory.dt"), value: String(vocab.fields["trajectory.dt"].default) }),
         ),
         ...motionRows,
         el("div", { class: "dp-row" }, runTrajButton),
@@ -377,11 +391,11 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
       el("h2", { text: "Traction in the pipe" }),
       el("div", { class: "dp-row" },
         el("label", { class: "dp-field", for: "dp-surface" }, el("span", { text: "Surface" }), surface),
-        numberField("dp-mu", "or μ", { min: "0", max: "5", step: "any", placeholder: "preset" }),
+        numberField("dp-mu", "or μ", { ...field("traction.mu"), placeholder: "preset" }),
       ),
       el("div", { class: "dp-row" },
         el("label", { class: "dp-field", for: "dp-orientation" }, el("span", { text: "Pipe axis" }), orientation),
-        numberField("dp-inclination", "Inclination (°)", { min: "-90", max: "90", step: "any", placeholder: "inclined only" }),
+        numberField("dp-inclination", "Inclination (°)", { ...field("pipe.inclination", DEG), placeholder: "inclined only" }),
       ),
       el("div", { class: "dp-row" }, tractionButton),
       tractionError,

@@ -33,6 +33,11 @@ const families = Object.fromEntries(vocab.families.map((f) => [f.name, f]));
 const option = (value, title) => el("option", { value, title }, value);
 $("#family").replaceChildren(...vocab.families.map((f) => option(f.name, f.title)));
 $("#sampling").replaceChildren(...vocab.samplings.map((s) => option(s.name, s.description)));
+for (const name of ["n", "seed"]) { // the spec's bounds (the vocabulary's)
+  const f = vocab.fields[`sweep.${name}`];
+  for (const [attr, v] of [["min", f.minimum], ["max", f.maximum]]) if (v !== null) $(`#${name}`).setAttribute(attr, String(v));
+  $(`#${name}`).title = f.description;
+}
 
 function addAnalysis(name) {
   const list = $("#analyses").value.split(",").map((x) => x.trim()).filter(Boolean);

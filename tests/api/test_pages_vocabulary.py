@@ -5,8 +5,11 @@ the reason."""
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
+
+import pytest
 
 from app.core.vocabulary import vocabulary
 
@@ -68,3 +71,36 @@ def test_the_check_finds_a_re_declared_word():
     page = "const CASES = ['lift_track', \"vertical_press\"];\n<option>agrees</option>"
     literals = _literals(page)
     assert {"lift_track", "vertical_press", "agrees"} <= literals
+
+
+def test_no_page_declares_a_number_bound():
+    """Number inputs take min/max from the vocabulary's ``fields`` (the core's bounds)."""
+    found = []
+    for path in sorted(STATIC.rglob("*")):
+        if path.suffix in (".js", ".html"):
+            text = path.read_text(encoding="utf-8")
+            for m in re.finditer(r"<input[^>]*\b(min|max)=\"|\b(min|max): \"[-\d]", text):
+                found.append(f"{path.relative_to(STATIC).as_posix()}: {m.group(0)}")
+    assert found == []
+
+
+def test_the_pages_fields_are_the_cores_bounds():
+    from app.core.sweeps.spec import SweepSpec
+    from app.core.tracked.design import DriveSetup
+    from app.core.tracked.servos import MIN_RATED_FRACTION
+    from app.core.tracked.traction import MIN_MU
+
+    fields = vocabulary().fields
+    assert (fields["drives.rated_fraction"].minimum, fields["drives.rated_fraction"].maximum) == (
+        MIN_RATED_FRACTION,
+        1.0,
+    )
+    assert fields["drives.rated_fraction"].default == DriveSetup().rated_fraction
+    assert fields["traction.mu"].minimum == MIN_MU
+    assert fields["pipe.inclination"].maximum == pytest.approx(math.pi / 2)
+    assert fields["pipe.inclination"].unit == "rad"
+    assert fields["trajectory.t_end"].exclusive_minimum and fields["trajectory.t_end"].minimum == 0
+    assert (
+        fields["sweep.n"].minimum
+        == SweepSpec.model_json_schema()["properties"]["n"]["anyOf"][0]["minimum"]
+    )

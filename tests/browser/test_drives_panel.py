@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 from app.viewer import tracked_scene as ts
-from tests.browser.conftest import capture_scene, viewer_frame, wait_for_scene
+from tests.browser.conftest import capture_scene, screenshot, viewer_frame, wait_for_scene
 
 pytestmark = pytest.mark.browser
 
@@ -143,3 +143,29 @@ def test_drives_panel_starts_from_the_designs_drive_set_up(live, new_page):
     # rated = 0.25 × stall of the HS-7950TH at 7.4 V (35 kg·cm × 0.0980665 N·m per kg·cm)
     rated = page.locator("#dp-drives-table tbody tr").first.locator("td").nth(3).inner_text()
     assert float(rated) == pytest.approx(0.25 * 35.0 * 0.0980665, abs=1e-3)
+
+
+def test_the_panels_number_inputs_have_the_cores_bounds(live, new_page, artifacts):
+    """The inputs' min/max are the core's bounds (the vocabulary's fields), shown in the
+    inputs' units: the rated share in %, the inclination in degrees."""
+    from app.core.tracked.design import DriveSetup
+    from app.core.tracked.servos import MIN_RATED_FRACTION
+    from app.core.tracked.traction import MIN_MU
+
+    design = live.create_design("Drive panel bounds")
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    page.get_by_role("button", name="Drives & export").click()
+    page.locator("#drives-panel").wait_for(state="visible")
+
+    def attrs(sel: str) -> tuple:
+        el = page.locator(sel)
+        return el.get_attribute("min"), el.get_attribute("max")
+
+    safety = DriveSetup.model_json_schema()["properties"]["safety_factor"]
+    assert attrs("#dp-rated") == (f"{100 * MIN_RATED_FRACTION:g}", "100")
+    assert attrs("#dp-safety") == (f"{safety['minimum']:g}", f"{safety['maximum']:g}")
+    assert attrs("#dp-mu")[0] == f"{MIN_MU:g}"
+    assert attrs("#dp-inclination") == ("-90", "90")
+    assert attrs("#dp-payload")[0] == "0"
+    screenshot(page, artifacts, "42-drives-panel-bounds")
