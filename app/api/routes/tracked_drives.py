@@ -83,7 +83,7 @@ def run_drive_torques(
     if format == "csv":
         data = result.to_dict(series=True)
         return csv_response(tables.drive_torques_table(data, table), "drive-torques")
-    return DriveTorquesResponse(**result.to_dict(series=req.include_series))
+    return DriveTorquesResponse.model_validate(result.to_dict(series=req.include_series))
 
 
 @router.post(

@@ -13,7 +13,7 @@ from app.core.tracked.load_placement import Placement
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import TrackedParams
 from app.core.tracked.pipes import Pipe, Surface
-from app.core.tracked.reports import TractionReport
+from app.core.tracked.reports import DriveTorquesReport, TractionReport
 from app.core.tracked.servos import DEFAULT_SERVO, SERVOS, RatedFraction
 from app.core.tracked.traction import FrictionCoefficient, SafetyFactor, SprocketTorqueLimit
 
@@ -56,65 +56,7 @@ class DriveTorquesRequest(_Request):
     include_series: bool = Field(True, description="Return the time series of a trajectory.")
 
 
-class DriveEntry(BaseModel):
-    name: str
-    kind: str
-    torque: float = Field(description="Static holding torque at `joints` (N·m, signed).")
-    peak_torque: float = Field(description="Max |torque| over the trajectory (N·m).")
-    rated_torque: float
-    stall_torque: float
-    margin: float = Field(description="1 − peak/rated.")
-    ok: bool
-    servo: str
-
-
-class ServoInfo(BaseModel):
-    """A catalogue servo (Hitec publishes stall torque only; rated is the studio's fraction)."""
-
-    key: str
-    name: str
-    voltage: float = Field(description="Supply voltage (V).")
-    stall_torque: float = Field(description="Stall torque (N·m).")
-    rated_torque: float = Field(description="Rated torque (N·m).")
-    speed: float = Field(description="No-load speed (rad/s).")
-    mass: float = Field(description="Mass (kg).")
-    source: str
-    rated_source: str
-
-
-class PaperPeak(BaseModel):
-    """The paper's reported peak torque beside the studio's, per drive kind."""
-
-    kind: str
-    label: str
-    paper_peak: float | None = Field(description="Paper's peak torque (N·m).")
-    studio_peak: float = Field(description="Studio's peak torque (N·m).")
-    load_case: str
-    payload: float | None = Field(description="Force per track (N).")
-    note: str
-
-
-class TorqueSeries(BaseModel):
-    """The drive torques along a trajectory."""
-
-    t: list[float] = Field(description="Times (s).")
-    torques: dict[str, list[float]] = Field(description="Per drive: its torque (N·m).")
-    positions: dict[str, list[float]] = Field(description="Per drive: its angle (rad).")
-    peak_time: dict[str, float] = Field(description="Per drive: when |torque| peaks (s).")
-    warnings: list[str]
-
-
-class DriveTorquesResponse(BaseModel):
-    drives: list[DriveEntry]
-    total_mass: float = Field(description="Robot mass (kg).")
-    load_case: str
-    payload: float | None = Field(description="Force per track (N).")
-    gravity: list[float] = Field(description="Gravity in the body frame (m/s²).")
-    limiting_drive: str
-    servo: ServoInfo
-    paper: list[PaperPeak]
-    assumptions: list[str]
-    time_series: TorqueSeries | None = None
+DriveTorquesResponse = DriveTorquesReport  # the core's result model
 
 
 class TractionRequest(_Request):

@@ -1,5 +1,5 @@
 """Typed results of the pipe analyses (fit check, auto-fit, envelope, elbow passage,
-traction), SI units.
+traction, drive torques), SI units.
 
 Each model reads the core's result object directly (``FitReport.model_validate(result)``,
 from its attributes), so a field is declared once here - with its unit - and the API
@@ -22,6 +22,7 @@ __all__ = [
     "EnvelopeFigures",
     "EnvelopeReport",
     "FitReport",
+    "DriveTorquesReport",
     "TractionReport",
 ]
 
@@ -232,3 +233,70 @@ class TractionReport(_Report):
     servo: str
     gamma: float = Field(description="Slope of the pipe axis (rad).")
     notes: list[str]
+
+
+class DriveEntry(BaseModel):
+    """One positioning drive: its holding and peak torque, its servo's rating and margin."""
+
+    name: str
+    kind: str
+    torque: float = Field(description="Static holding torque at `joints` (N·m, signed).")
+    peak_torque: float = Field(description="Max |torque| over the trajectory (N·m).")
+    rated_torque: float
+    stall_torque: float
+    margin: float = Field(description="1 − peak/rated.")
+    ok: bool
+    servo: str
+
+
+class ServoInfo(BaseModel):
+    """A catalogue servo (Hitec publishes stall torque only; rated is the studio's fraction)."""
+
+    key: str
+    name: str
+    voltage: float = Field(description="Supply voltage (V).")
+    stall_torque: float = Field(description="Stall torque (N·m).")
+    rated_torque: float = Field(description="Rated torque (N·m).")
+    speed: float = Field(description="No-load speed (rad/s).")
+    mass: float = Field(description="Mass (kg).")
+    source: str
+    rated_source: str
+
+
+class PaperPeak(BaseModel):
+    """The paper's reported peak torque beside the studio's, per drive kind."""
+
+    kind: str
+    label: str
+    paper_peak: float | None = Field(description="Paper's peak torque (N·m).")
+    studio_peak: float = Field(description="Studio's peak torque (N·m).")
+    load_case: str
+    payload: float | None = Field(description="Force per track (N).")
+    note: str
+
+
+class TorqueSeriesReport(BaseModel):
+    """The drive torques along a trajectory."""
+
+    t: list[float] = Field(description="Times (s).")
+    torques: dict[str, list[float]] = Field(description="Per drive: its torque (N·m).")
+    positions: dict[str, list[float]] = Field(description="Per drive: its angle (rad).")
+    peak_time: dict[str, float] = Field(description="Per drive: when |torque| peaks (s).")
+    warnings: list[str]
+
+
+class DriveTorquesReport(BaseModel):
+    """The positioning drives' torques of a load case (:func:`.drives.drive_torques`): per
+    drive its torque, peak and servo margin, the limiting drive, the paper's peaks beside the
+    studio's, and along a trajectory the time series."""
+
+    drives: list[DriveEntry]
+    total_mass: float = Field(description="Robot mass (kg).")
+    load_case: str
+    payload: float | None = Field(description="Force per track (N).")
+    gravity: list[float] = Field(description="Gravity in the body frame (m/s²).")
+    limiting_drive: str
+    servo: ServoInfo
+    paper: list[PaperPeak]
+    assumptions: list[str]
+    time_series: TorqueSeriesReport | None = None
