@@ -209,3 +209,14 @@ def test_the_run_kinds_defaults_are_the_cores():
     from app.core.rolling.trajectories import RUN_T_END
 
     assert RUN_T_END == {"constant": 20.0, "square": 80.0, "circle": 30.0, "motors": 20.0}
+
+
+def test_the_tracks_are_numbered_alike_in_the_hints_and_the_scene(server):
+    """Track 1 (centre F, +H/2 on the lateral axis) is the right track wherever it is named:
+    the s_1 / s_2 hints (the core's descriptions), the scene's nodes, the View tab."""
+    from app.viewer import tracked_scene as ts
+
+    gui = TrackedGui(server.gui)
+    gui.build("Tracks")
+    assert "right track" in gui.params["s1"].hint and "left track" in gui.params["s2"].hint
+    assert ts.NODE_TRACK_1.endswith("right_track") and ts.NODE_TRACK_2.endswith("left_track")

@@ -83,8 +83,22 @@ class TrackedParams(BaseModel):
         ge=MIN_LENGTH,
         le=MAX_LENGTH,
     )
-    s1: float = _f(0.011, "Slip of track/sprocket 1 (left), eq. 3.3.", "s_1", "1", ge=0, lt=1)
-    s2: float = _f(0.011, "Slip of track/sprocket 2 (right), eq. 3.3.", "s_2", "1", ge=0, lt=1)
+    s1: float = _f(
+        0.011,
+        "Slip of track/sprocket 1 (centre F at +H/2 on the lateral axis: the right track), eq. 3.3.",
+        "s_1",
+        "1",
+        ge=0,
+        lt=1,
+    )
+    s2: float = _f(
+        0.011,
+        "Slip of track/sprocket 2 (centre G at −H/2: the left track), eq. 3.3.",
+        "s_2",
+        "1",
+        ge=0,
+        lt=1,
+    )
     m: float = _f(
         1.1,
         "Mass of one track drive module (sprocket, idlers, housing, track), eq. 4.11.",
