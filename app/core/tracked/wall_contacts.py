@@ -30,8 +30,9 @@ their track): the least over its points; a part touches the wall where it is bel
 
 Cost: the points are placed once; per sample only the pose changes, and
 :func:`.wall_sweep.sweep` evaluates at each sample only the points a bound keeps (those that
-can be the seat's or their part's worst there) — the same values as evaluating them all.  A
-pose equal to the one before (a straight run, a hold) is evaluated once.
+can be the seat's or their part's worst there) — the same values as evaluating them all; a
+compiled loop (numba) when installed, else numpy.  A pose equal to the one before (a straight
+run, a hold) is evaluated once.
 """
 
 from __future__ import annotations

@@ -14,7 +14,9 @@ in the plane; the lift within the block's exact range) discards the points that 
 highest running point of the seat, or the least clearance of their part, anywhere in the
 block.  The points left are evaluated at the block's samples with the same formulas as a full
 evaluation, so the result is the full evaluation's, value for value.  The bound and why it is
-safe: docs/derivations.md, "Wall check of a run: points that cannot be the worst".
+safe: docs/derivations.md, "Wall check of a run: points that cannot be the worst".  With
+numba installed the blocks run in the compiled loop of :mod:`.wall_sweep_jit` (the same
+values); this module's numpy path is the fallback.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from functools import cached_property
 
 import numpy as np
 
+from . import wall_sweep_jit
 from .pipes import Pipe
 
 __all__ = ["BLOCK", "MovingPoints", "needed_lift", "point_yz", "sweep"]
@@ -123,16 +126,32 @@ def needed_lift(pipe: Pipe, Y: np.ndarray, Z: np.ndarray) -> np.ndarray:
     return -pipe.half_extents[1] - Z
 
 
-def sweep(mp: MovingPoints, pipe: Pipe, resting: bool, lateral, beta, block: int = BLOCK):
+def sweep(
+    mp: MovingPoints,
+    pipe: Pipe,
+    resting: bool,
+    lateral,
+    beta,
+    block: int = BLOCK,
+    compiled: bool | None = None,
+):
     """Clearance of every part at every pose ``(n, parts)`` and the seating lift ``(n,)``
     (zero unless ``resting``): the least over each part's points of ``point_clearance`` plus
-    the allowance, after seating on the highest needed lift of the running points.  In
-    chunks of :data:`CHUNK` poses (whole blocks), whose temporaries stay in the cache."""
-    lateral = np.asarray(lateral, dtype=float)
-    beta = np.asarray(beta, dtype=float)
+    the allowance, after seating on the highest needed lift of the running points.
+
+    ``compiled`` (default: when numba is installed) runs the blocks in the compiled loop of
+    :mod:`.wall_sweep_jit`; otherwise numpy, in chunks of :data:`CHUNK` poses (whole
+    blocks) whose temporaries stay in the cache.  Both give the full evaluation's values."""
+    lateral = np.ascontiguousarray(lateral, dtype=float)
+    beta = np.ascontiguousarray(beta, dtype=float)
     n = len(beta)
     out = np.empty((n, mp.parts))
     lift = np.zeros(n)
+    if wall_sweep_jit.AVAILABLE if compiled is None else compiled:
+        if n:
+            starts = _block_starts(beta, len(mp.z), block)
+            wall_sweep_jit.sweep_blocks(mp, pipe, resting, lateral, beta, starts, out, lift)
+        return out, lift
     step = max(block, CHUNK // block * block)
     for lo in range(0, n, step):
         sl = slice(lo, min(n, lo + step))

@@ -18,6 +18,14 @@ from app.core.tracked.wall_contacts import (
     part_points,
 )
 from app.core.tracked.wall_sweep import needed_lift, point_yz, sweep
+from app.core.tracked.wall_sweep_jit import AVAILABLE
+
+PATHS = [
+    pytest.param(False, id="numpy"),
+    pytest.param(
+        True, id="compiled", marks=pytest.mark.skipif(not AVAILABLE, reason="numba absent")
+    ),
+]
 
 MECH = Mechanism()
 
@@ -65,6 +73,7 @@ def _poses(kind: str, n: int = 3000):
     return np.where(t > 2.0, -0.01, 0.0), beta
 
 
+@pytest.mark.parametrize("compiled", PATHS)
 @pytest.mark.parametrize("kind", ["straight", "drift", "spin", "walk", "steps"])
 @pytest.mark.parametrize(
     "pipe",
@@ -76,23 +85,25 @@ def _poses(kind: str, n: int = 3000):
     ],
     ids=["round", "wide", "vertical", "duct"],
 )
-def test_the_kept_points_give_the_full_evaluation(pipe, kind):
+def test_the_kept_points_give_the_full_evaluation(pipe, kind, compiled):
     joints = Joints() if pipe.orientation != "vertical" else autofit(MECH, pipe).joints
     lateral, beta = _poses(kind)
     placed = _placed(pipe, joints, COARSE_RIM_POINTS)
     want, want_lift = _every_point(placed, lateral, beta)
     for block in (1, 8, 32, 100):
-        got, lift = sweep(placed.mp, pipe, placed.resting, lateral, beta, block)
+        got, lift = sweep(placed.mp, pipe, placed.resting, lateral, beta, block, compiled)
         assert np.array_equal(lift, want_lift)
         assert np.array_equal(got, want), np.argwhere(got != want)[:5]
 
 
-def test_fine_rims_and_a_subset_of_samples():
+@pytest.mark.parametrize("compiled", PATHS)
+def test_fine_rims_and_a_subset_of_samples(compiled):
     pipe = Pipe(diameter=0.25)
     placed = _placed(pipe, Joints(), RIM_POINTS)
     lateral, beta = _poses("walk", 1500)
     pick = np.flatnonzero(np.arange(1500) % 7 < 3)  # samples that are not consecutive
     want, want_lift = _every_point(placed, lateral[pick], beta[pick])
-    got, lift = sweep(placed.mp, pipe, True, lateral[pick], beta[pick])
+    got, lift = sweep(placed.mp, pipe, True, lateral[pick], beta[pick], compiled=compiled)
     assert np.array_equal(got, want) and np.array_equal(lift, want_lift)
-    assert sweep(placed.mp, pipe, True, np.zeros(0), np.zeros(0))[0].shape == (0, 11)
+    empty = sweep(placed.mp, pipe, True, np.zeros(0), np.zeros(0), compiled=compiled)
+    assert empty[0].shape == (0, 11)
