@@ -51,29 +51,25 @@ _ENVIRONMENT_OPTIONS = (
     ("--contact-length", "contact_length", {"type": float, "metavar": "M"}),
     ("--normal-load", "normal_load", {"choices": typing.get_args(NormalLoad)}),
 )
-_ENVIRONMENT_HELP = {
-    "fluid": "fluid preset giving the density (air 1.204, water 998.2, seawater 1025, "
-    "sewage 1010, oil 850 kg/m³)",
-    "density": "fluid density (kg/m³; wins over --fluid)",
-    "g": "gravitational acceleration (m/s², default 9.81)",
-    "displaced_volume": "displaced volume V of the buoyancy F_w = ρ g V (m³, default 0.0019)",
-    "drag_coefficient": "drag coefficient C_d of F_D = ½ ρ C_d A v²",
-    "frontal_area": "frontal area A of the drag (m²)",
-    "speed": "speed v at which the constant drag is evaluated (m/s)",
-    "rolling_coefficient": "rolling resistance coefficient f of W_t = f N per track",
-    "transverse_coefficient": "lateral resistance coefficient μ_t of M_p = μ_t W L / 4",
-    "contact_length": "track contact length L of M_p (m)",
-    "normal_load": "load on the tracks: net = G − F_w (default), gross = G",
-}
 
 
 #: The rolling families' runs are ``sqr DESIGN --run ...`` (the CQR has constant-speed runs only).
 _ROLLING_RUNS = {"sqr": "constant|square|circle", "cqr": "constant"}
 
 
+def _environment_help(name: str) -> str:
+    """A flag's help: the environment field's own description and unit."""
+    from app.core.tracked.environment import Environment
+
+    info = Environment.model_fields[name]
+    extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+    unit = extra.get("unit")
+    return (info.description or name) + (f" ({unit})" if unit else "")
+
+
 def _environment_args():
     return tuple(
-        arg(flag, dest=f"env_{name}", help=_ENVIRONMENT_HELP[name], **options)
+        arg(flag, dest=f"env_{name}", help=_environment_help(name), **options)
         for flag, name, options in _ENVIRONMENT_OPTIONS
     ) + (
         arg(

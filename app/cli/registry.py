@@ -63,6 +63,7 @@ def field_arg(model: type[BaseModel], name: str, *flags: str, **options: Any) ->
     )
     help_text = (info.description or name).split(". Default")[0]
     words = _words(info.annotation)
+    given = options
     options = {
         "dest": name,
         "type": parse,
@@ -72,6 +73,8 @@ def field_arg(model: type[BaseModel], name: str, *flags: str, **options: Any) ->
         "help": help_text + " (default %(default)s)",
         **options,
     }
+    if "default" in given and given["default"] is None and "help" not in given:  # the design's
+        options["help"] = help_text + " (default: the design's)"
     return Arg(flags or (f"--{name.replace('_', '-')}",), options)
 
 
