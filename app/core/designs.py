@@ -277,7 +277,9 @@ def settled(call: Callable[..., Design], *args: Any, **kwargs: Any) -> Future[De
 class DesignRepository(Protocol):
     """``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
     ``n + 1`` (``RevisionConflict`` if the stored one is not ``n``); ``submit_create`` and
-    ``submit_update`` are ``create`` and ``update_with`` returning a future."""
+    ``submit_update`` are ``create`` and ``update_with`` returning a future. ``delete``
+    keeps the design and its revisions aside (at most ``max_designs`` deleted designs, the
+    oldest forgotten first); ``undelete`` brings it back as it was."""
 
     def create(self, design: Design) -> Design: ...
     def get(self, design_id: str) -> Design: ...
@@ -291,6 +293,8 @@ class DesignRepository(Protocol):
         self, design_id: str, change: Change, *, base_revision: int
     ) -> Future[Design]: ...
     def delete(self, design_id: str) -> None: ...
+    def undelete(self, design_id: str) -> Design: ...
+    def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]: ...
     def revisions(
         self, design_id: str, *, offset: int = 0, limit: int = 50
     ) -> tuple[list[RevisionInfo], int]: ...
@@ -310,6 +314,8 @@ class InMemoryDesignRepository:
     def __init__(self, max_designs: int = 10_000, max_revisions: int = 1000) -> None:
         self._designs: OrderedDict[str, Design] = OrderedDict()
         self._history: dict[str, OrderedDict[int, Design]] = {}
+        # deleted designs, oldest deleted first: id → (design, its revisions)
+        self._deleted: OrderedDict[str, tuple[Design, OrderedDict[int, Design]]] = OrderedDict()
         self._lock = threading.Lock()
         self._max = max_designs
         self._max_revisions = max_revisions
@@ -400,9 +406,29 @@ class InMemoryDesignRepository:
 
     def delete(self, design_id: str) -> None:
         with self._lock:
-            if self._designs.pop(design_id, None) is None:
+            design = self._designs.pop(design_id, None)
+            if design is None:
                 raise DesignNotFound(design_id)
-            self._history.pop(design_id, None)
+            self._deleted[design_id] = (design, self._history.pop(design_id, OrderedDict()))
+            while len(self._deleted) > self._max:
+                self._deleted.popitem(last=False)
+
+    def undelete(self, design_id: str) -> Design:
+        with self._lock:
+            if design_id not in self._deleted:
+                raise DesignNotFound(design_id)
+            if len(self._designs) >= self._max:
+                raise StoreFull(f"the store holds its maximum of {self._max} designs")
+            design, history = self._deleted.pop(design_id)
+            self._designs[design_id] = design
+            self._history[design_id] = history
+            return design.model_copy(deep=True)
+
+    def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]:
+        start = prefix.casefold()
+        with self._lock:
+            names = [d.name for d in self._designs.values()]
+        return sorted(n for n in names if n.casefold().startswith(start))[:limit]
 
     def revisions(
         self, design_id: str, *, offset: int = 0, limit: int = 50

@@ -1,5 +1,6 @@
 // Landing page: presets of the tracked robot and of the rolling quadrupeds, "Open in studio",
-// the list of stored designs (open, download), and the import of a design file.
+// the list of stored designs (open, download, delete with a confirmation and an undo), and the
+// import of a design file.
 // Families, their titles and presets: the vocabulary (GET /api/vocabulary).
 import { $, api, el, vocabulary } from "./common.js";
 
@@ -20,12 +21,10 @@ async function openInStudio(preset, button, family) {
   showError("");
   button.disabled = true;
   const typed = $(CARDS[families[family].robot_field].name).value.trim();
-  const name = typed || `${families[family].title} (${preset})`;
+  // no name typed: the server names it after the preset, unique among the designs
+  const body = typed ? { name: typed, family, preset } : { family, preset };
   try {
-    const design = await api("/api/designs", {
-      method: "POST",
-      body: JSON.stringify({ name, family, preset }),
-    });
+    const design = await api("/api/designs", { method: "POST", body: JSON.stringify(body) });
     window.location.assign(`/studio/${encodeURIComponent(design.id)}`);
   } catch (err) {
     showError(`Could not create the design: ${err.message}`);
@@ -83,8 +82,42 @@ function designRow(d) {
         { class: "button secondary", href: `/api/designs/${encodeURIComponent(d.id)}/export`, download: "" },
         "Download",
       ),
+      el("button", { type: "button", class: "button secondary danger", "data-action": "delete", onclick: () => deleteDesign(d) }, "Delete"),
     ),
   );
+}
+
+// Delete after a confirmation; the status line offers an undo (the server keeps deleted
+// designs with their revisions: POST /api/designs/{id}/undelete brings one back as it was).
+async function deleteDesign(d) {
+  if (!window.confirm(`Delete “${d.name}”? You can undo it from this page.`)) return;
+  try {
+    await api(`/api/designs/${encodeURIComponent(d.id)}`, { method: "DELETE" });
+  } catch (err) {
+    showDeleted(`Could not delete “${d.name}”: ${err.message}`, null);
+    return;
+  }
+  showDeleted(`Deleted “${d.name}”.`, d);
+  await loadDesigns();
+}
+
+async function undoDelete(d) {
+  try {
+    await api(`/api/designs/${encodeURIComponent(d.id)}/undelete`, { method: "POST" });
+    showDeleted(`Restored “${d.name}”.`, null);
+  } catch (err) {
+    showDeleted(`Could not restore “${d.name}”: ${err.message}`, null);
+  }
+  await loadDesigns();
+}
+
+function showDeleted(message, undoable) {
+  const box = $("#delete-status");
+  const undo = undoable
+    ? el("button", { type: "button", class: "secondary", id: "undo-delete", onclick: () => undoDelete(undoable) }, "Undo")
+    : null;
+  box.replaceChildren(...[el("span", {}, message), undo].filter(Boolean));
+  box.hidden = false;
 }
 
 async function loadDesigns() {

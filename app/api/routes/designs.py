@@ -1,5 +1,5 @@
-"""Designs: create from a preset, read, update with optimistic concurrency, delete, list;
-revisions (list, show, restore), fork, export to and import from a design file, the scene
+"""Designs: create from a preset (a name left out is the preset's, kept unique), read,
+update with optimistic concurrency, delete and undelete, list; revisions (list, show, restore), fork, export to and import from a design file, the scene
 as GLB.
 
 A stale ``revision`` on update gets 409 whose ``detail[0].ctx.current_revision`` is the
@@ -10,7 +10,6 @@ middleware), a design file over ``max_import_bytes`` or with bad content 422 wit
 from __future__ import annotations
 
 import asyncio
-import re
 from datetime import datetime
 from typing import Annotated
 from urllib.parse import quote
@@ -34,6 +33,7 @@ from app.api.schemas.designs import (
     DesignUpdate,
     RevisionList,
 )
+from app.core.design_names import default_name, file_name, unique_name
 from app.core.designs import (
     DESIGN_CLASSES,
     AnyDesign,
@@ -45,6 +45,7 @@ from app.core.designs import (
     RevisionNotFound,
     StoreFull,
     UnknownPreset,
+    default_preset,
     new_design,
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
@@ -86,12 +87,19 @@ def _design_response(design: Design, status_code: int = 200) -> Response:
 
 @router.post("", response_model=AnyDesign, status_code=201, responses=error_responses(507))
 async def create_design(req: DesignCreate, designs: DesignsDep) -> Response:
-    """A new design from a preset. Async: the write is awaited on the store's writer (no
-    worker thread is held while it commits)."""
+    """A new design from a preset; without a ``name``, the preset's ("SQR default"), made
+    unique among the stored designs' ("SQR default (2)"). Async: the write is awaited on the
+    store's writer (no worker thread is held while it commits)."""
     try:
-        design = new_design(req.family, req.preset, name=req.name, notes=req.notes)
+        design = new_design(req.family, req.preset, notes=req.notes)
     except UnknownPreset as exc:
         raise FieldError(("body", "preset"), str(exc)) from None
+    if "name" in req.model_fields_set:
+        design.name = req.name
+    else:
+        base = default_name(req.family, req.preset or default_preset(req.family))
+        taken = await run_in_threadpool(designs.names_starting, base)
+        design.name = unique_name(base, taken)
     try:
         stored = await asyncio.wrap_future(designs.submit_create(design))
     except StoreFull as exc:
@@ -311,11 +319,28 @@ async def update_design(design_id: DesignId, req: DesignUpdate, designs: Designs
 
 @router.delete("/{design_id}", status_code=204)
 def delete_design(design_id: DesignId, designs: DesignsDep) -> Response:
+    """Delete the design: it and its revisions are kept aside, and
+    ``POST /api/designs/{id}/undelete`` brings them back."""
     try:
         designs.delete(design_id)
     except DesignNotFound:
         raise _not_found(design_id) from None
     return Response(status_code=204)
+
+
+@router.post("/{design_id}/undelete", response_model=AnyDesign, responses=error_responses(404, 507))
+def undelete_design(design_id: DesignId, designs: DesignsDep) -> Response:
+    """Bring a deleted design back as it was, with its revisions (404 if no deleted design
+    has this id: never deleted, brought back already, or forgotten as one of the oldest
+    beyond the store's bound)."""
+    try:
+        return _design_response(designs.undelete(design_id))
+    except DesignNotFound:
+        raise FieldError(
+            ("path", "design_id"), f"no deleted design with id {design_id!r}", "not_found", 404
+        ) from None
+    except StoreFull as exc:
+        raise store_full_error(exc) from None
 
 
 # -- revisions and forks --------------------------------------------------------------------
@@ -398,14 +423,9 @@ def fork_design(
 # -- design files ---------------------------------------------------------------------------
 
 
-def _filename(name: str, suffix: str = ".design.json") -> str:
-    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")[:80] or "design"
-    return f"{stem}{suffix}"
-
-
 def _disposition(name: str, suffix: str) -> str:
     utf8_name = quote(f"{name[:80]}{suffix}", safe="")
-    return f"attachment; filename=\"{_filename(name, suffix)}\"; filename*=UTF-8''{utf8_name}"
+    return f"attachment; filename=\"{file_name(name, suffix)}\"; filename*=UTF-8''{utf8_name}"
 
 
 @router.get(

@@ -19,6 +19,9 @@ transaction:
   future at once (elsewhere they run the write on a small pool of this repository's own).
 * ``update_with`` reads the stored design, applies the change and writes the result in one
   transaction.
+* ``delete`` moves the design and its revisions to ``deleted_designs`` (and
+  ``deleted_design_revisions``) in one transaction; ``undelete`` moves them back, as they
+  were. The deleted designs kept are bounded by ``max_designs``, the oldest deleted purged.
 
 Documents are upgraded to the current schema when read (``app.core.documents``).
 """
@@ -52,6 +55,8 @@ from app.core.ids import new_id
 from app.core.storage.engine import WRITE, make_engine, sqlite_path
 from app.core.storage.group_commit import GroupCommitWriter
 from app.core.storage.migrate import migrate
+from app.core.storage.tables import deleted_designs as t_deleted
+from app.core.storage.tables import deleted_revisions as t_deleted_revisions
 from app.core.storage.tables import designs as t_designs
 from app.core.storage.tables import revisions as t_revisions
 
@@ -114,6 +119,33 @@ _STORED = (
     .where(t_designs.c.id == sa.bindparam("b_id"))
     .with_for_update()
 )
+_LAST = "\U0010ffff"  # after every text starting with the prefix (names_starting's range)
+
+
+def _move(
+    conn: sa.Connection,
+    design_id: str,
+    source: tuple[sa.Table, sa.Table],
+    target: tuple[sa.Table, sa.Table],
+) -> None:
+    """Copy a design's row and its revisions from one pair of tables (designs, revisions) to
+    the other; the deleted designs' table has one column more, ``deleted``."""
+    (rows, revs), (to_rows, to_revs) = source, target
+    columns = [c.name for c in t_designs.c]
+    select = sa.select(*(rows.c[n] for n in columns)).where(rows.c.id == design_id)
+    if "deleted" in to_rows.c:
+        columns = [*columns, "deleted"]
+        select = select.add_columns(sa.literal(_now(), sa.DateTime(timezone=True)))
+    conn.execute(sa.insert(to_rows).from_select(columns, select))
+    rev_columns = [c.name for c in t_revisions.c]
+    conn.execute(
+        sa.insert(to_revs).from_select(
+            rev_columns,
+            sa.select(*(revs.c[n] for n in rev_columns)).where(revs.c.design_id == design_id),
+        )
+    )
+
+
 #: Threads running ``submit_*`` writes when there is no writer thread (PostgreSQL).
 SUBMIT_THREADS = 8
 
@@ -327,7 +359,11 @@ class SqlDesignRepository:
         return stored
 
     def delete(self, design_id: str) -> None:
+        """Move the design and its revisions to the deleted designs (``undelete`` brings
+        them back)."""
+
         def op(conn: sa.Connection) -> None:
+            _move(conn, design_id, (t_designs, t_revisions), (t_deleted, t_deleted_revisions))
             conn.execute(sa.delete(t_revisions).where(t_revisions.c.design_id == design_id))
             result = conn.execute(sa.delete(t_designs).where(t_designs.c.id == design_id))
             if result.rowcount != 1:
@@ -335,8 +371,63 @@ class SqlDesignRepository:
             counted = self._counted
             if counted is not None and counted[0] is conn.get_transaction():
                 self._counted = (counted[0], counted[1] - 1)
+            self._purge_deleted(conn)
 
         self._write(op)
+
+    def _purge_deleted(self, conn: sa.Connection) -> None:
+        """Forget the oldest deleted designs beyond ``max_designs`` of them."""
+        held = conn.execute(sa.select(sa.func.count()).select_from(t_deleted)).scalar_one()
+        if held <= self.max_designs:
+            return
+        oldest = (
+            conn.execute(
+                sa.select(t_deleted.c.id)
+                .order_by(t_deleted.c.deleted, t_deleted.c.id)
+                .limit(held - self.max_designs)
+            )
+            .scalars()
+            .all()
+        )
+        conn.execute(
+            sa.delete(t_deleted_revisions).where(t_deleted_revisions.c.design_id.in_(oldest))
+        )
+        conn.execute(sa.delete(t_deleted).where(t_deleted.c.id.in_(oldest)))
+
+    def undelete(self, design_id: str) -> Design:
+        """Bring a deleted design back as it was, with its revisions (``DesignNotFound`` if
+        no deleted design has this id)."""
+
+        def op(conn: sa.Connection) -> Design:
+            document = conn.execute(
+                sa.select(t_deleted.c.document).where(t_deleted.c.id == design_id)
+            ).scalar_one_or_none()
+            if document is None:
+                raise DesignNotFound(design_id)
+            count = self._designs_held(conn)
+            if count >= self.max_designs:
+                raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
+            _move(conn, design_id, (t_deleted, t_deleted_revisions), (t_designs, t_revisions))
+            conn.execute(
+                sa.delete(t_deleted_revisions).where(t_deleted_revisions.c.design_id == design_id)
+            )
+            conn.execute(sa.delete(t_deleted).where(t_deleted.c.id == design_id))
+            self._counted = (conn.get_transaction(), count + 1)
+            return _load(document)
+
+        return self._write(op)
+
+    def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]:
+        """Names of designs that start with ``prefix`` (ignoring case), at most ``limit``."""
+        start = prefix.casefold()
+        with self._read() as conn:
+            names = conn.execute(
+                sa.select(t_designs.c.name)
+                .where(t_designs.c.search_name >= start, t_designs.c.search_name < start + _LAST)
+                .order_by(t_designs.c.search_name)
+                .limit(limit)
+            ).scalars()
+            return [n for n in names if n.casefold().startswith(start)]
 
     # -- revisions -----------------------------------------------------------------------
 

@@ -47,3 +47,38 @@ revisions = sa.Table(
     sa.Column("created", sa.DateTime(timezone=True), nullable=False),
     sa.Column("document", sa.Text, nullable=False),
 )
+
+# Deleted designs, kept so that a delete can be undone (``undelete``): the design's row and
+# all its revisions, moved here by ``delete`` in one transaction and back by ``undelete``.
+deleted_designs = sa.Table(
+    "deleted_designs",
+    metadata,
+    sa.Column("id", sa.String(100), primary_key=True),
+    sa.Column("name", sa.String(200), nullable=False),
+    sa.Column("search_name", sa.String(800), nullable=False),
+    sa.Column("family", sa.String(32), nullable=False),
+    sa.Column("revision", sa.Integer, nullable=False),
+    sa.Column("schema_version", sa.Integer, nullable=False),
+    sa.Column("created", sa.DateTime(timezone=True), nullable=False),
+    sa.Column("updated", sa.DateTime(timezone=True), nullable=False),
+    sa.Column("forked_from", sa.String(100), nullable=True),
+    sa.Column("document", sa.Text, nullable=False),
+    sa.Column("deleted", sa.DateTime(timezone=True), nullable=False),
+    sa.Index("ix_deleted_designs_deleted", "deleted"),
+)
+
+deleted_revisions = sa.Table(
+    "deleted_design_revisions",
+    metadata,
+    sa.Column(
+        "design_id",
+        sa.String(100),
+        sa.ForeignKey("deleted_designs.id", ondelete="CASCADE"),
+        primary_key=True,
+    ),
+    sa.Column("revision", sa.Integer, primary_key=True),
+    sa.Column("name", sa.String(200), nullable=False),
+    sa.Column("schema_version", sa.Integer, nullable=False),
+    sa.Column("created", sa.DateTime(timezone=True), nullable=False),
+    sa.Column("document", sa.Text, nullable=False),
+)

@@ -1,0 +1,46 @@
+"""Names of designs and of the files made from them: a new design's default name, kept
+unique among the stored ones ("SQR default (2)"), and a safe file name from a design's name
+(exports are named after the design)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+
+from app.core.designs import NAME_MAX, Family
+
+FILE_STEM_MAX = 80
+
+
+def default_name(family: Family, preset: str) -> str:
+    """A new design's name from its preset: ``"SQR default"`` for ``sqr-default``,
+    ``"Tracked paper section 8"`` for the tracked ``paper-section-8``."""
+    words = preset.split("-")
+    if words[0].casefold() == family.casefold():
+        words[0] = words[0].upper() if len(words[0]) <= 3 else words[0].capitalize()
+    else:
+        words.insert(0, family.capitalize())
+    return " ".join(w for w in words if w)[:NAME_MAX]
+
+
+def unique_name(name: str, taken: Iterable[str]) -> str:
+    """``name``, or ``"name (2)"``, ``"name (3)"``, … the first that no name in ``taken``
+    is (ignoring case), shortened so that it stays a valid name."""
+    used = {t.casefold() for t in taken}
+    if name.casefold() not in used:
+        return name
+    n = 2
+    while True:
+        suffix = f" ({n})"
+        candidate = name[: NAME_MAX - len(suffix)] + suffix
+        if candidate.casefold() not in used:
+            return candidate
+        n += 1
+
+
+def file_name(name: str, suffix: str, fallback: str = "design") -> str:
+    """A file name safe in any file system and header from a design's name: runs of other
+    characters than ASCII letters, digits, ``.``, ``_`` and ``-`` become ``-``; at most
+    ``FILE_STEM_MAX`` characters before ``suffix``; ``fallback`` when nothing is left."""
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")[:FILE_STEM_MAX].strip("-.")
+    return f"{stem or fallback}{suffix}"

@@ -1,0 +1,58 @@
+"""Deleting a design from the landing page: a confirmation first, then an undo that brings it
+back with its revisions."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.browser.conftest import screenshot
+
+pytestmark = pytest.mark.browser
+
+
+def test_delete_asks_first_and_can_be_undone(live, new_page, artifacts):
+    d = live.create_design("Delete me softly")
+    status, _ = live.request("PUT", f"/api/designs/{d['id']}", {"revision": 1, "notes": "v2"})
+    assert status == 200
+    page = new_page()
+    page.goto(live.base_url + "/")
+    page.fill("#design-search", "delete me softly")
+    row = page.locator(f"#designs tbody tr[data-design-id='{d['id']}']")
+    row.wait_for()
+    row.scroll_into_view_if_needed()
+    screenshot(page, artifacts, "70-landing-delete-before")
+
+    asked: list[str] = []
+
+    def answer(accept: bool):
+        def on_dialog(dialog):
+            asked.append(dialog.message)
+            dialog.accept() if accept else dialog.dismiss()
+
+        return on_dialog
+
+    # cancelled: nothing happens
+    page.once("dialog", answer(False))
+    row.get_by_role("button", name="Delete").click()
+    page.wait_for_function("true")
+    assert asked and "Delete me softly" in asked[0]
+    assert row.is_visible()
+    assert live.request("GET", f"/api/designs/{d['id']}")[0] == 200
+
+    # confirmed: the row goes, the status offers an undo
+    page.once("dialog", answer(True))
+    row.get_by_role("button", name="Delete").click()
+    page.get_by_text("Deleted “Delete me softly”.").wait_for()
+    page.get_by_text("No design matches.").wait_for()
+    assert live.request("GET", f"/api/designs/{d['id']}")[0] == 404
+    screenshot(page, artifacts, "71-landing-deleted-undo-offered")
+
+    page.click("#undo-delete")
+    page.get_by_text("Restored “Delete me softly”.").wait_for()
+    row.wait_for()
+    status, back = live.request("GET", f"/api/designs/{d['id']}")
+    assert status == 200 and back["revision"] == 2 and back["notes"] == "v2"
+    status, revisions = live.request("GET", f"/api/designs/{d['id']}/revisions")
+    assert revisions["total"] == 2
+    assert page.locator("#undo-delete").count() == 0
+    screenshot(page, artifacts, "72-landing-restored")
