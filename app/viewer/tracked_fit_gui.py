@@ -33,14 +33,8 @@ ANGLE = Display("°", 180.0 / math.pi, 0.1, 1)
 LENGTH = Display("mm", 1e3, 0.5, 1)
 BEND = Display("mm", 1e3, 1.0, 0)
 
-JOINT_LABELS = {
-    "left_front_ring": "Left front ring [°]",
-    "left_rear_ring": "Left rear ring [°]",
-    "left_arm": "Left arm [°]",
-    "right_front_ring": "Right front ring [°]",
-    "right_rear_ring": "Right rear ring [°]",
-    "right_arm": "Right arm [°]",
-}
+#: The drives' slider labels: the core's names, read out ("left_front_ring" → "Left front ring").
+JOINT_LABELS = {n: f"{n.replace('_', ' ').capitalize()} [{ANGLE.unit}]" for n in JOINT_NAMES}
 JOINT_HINTS = {
     "ring": "Ring drive: angle of the ring's arm pivot from straight down towards the track's "
     "own side. The front − rear spread is limited by the arm-ring stops.",

@@ -220,3 +220,11 @@ def test_the_tracks_are_numbered_alike_in_the_hints_and_the_scene(server):
     gui.build("Tracks")
     assert "right track" in gui.params["s1"].hint and "left track" in gui.params["s2"].hint
     assert ts.NODE_TRACK_1.endswith("right_track") and ts.NODE_TRACK_2.endswith("left_track")
+
+
+def test_the_viewers_run_kinds_are_the_cores():
+    from app.core.rolling.design import RunKind
+    from app.viewer import rolling_run as rr
+    from app.viewer.rolling_gui import RUN_LABELS
+
+    assert rr.KINDS == get_args(RunKind) == tuple(RUN_LABELS)
