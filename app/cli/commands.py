@@ -33,6 +33,7 @@ from app.cli.files import (
 from app.cli.progress import enabled, run_with_progress
 from app.cli.registry import CliError, arg, command, field_arg
 from app.core.tracked.design import DriveSetup, SimulationSetup, TrackedDesign
+from app.core.tracked.drives import Trajectory
 from app.core.tracked.environment import FORCES, FluidName, NormalLoad
 from app.core.tracked.export import FORMATS, PIPE_FORMATS
 from app.core.tracked.fit import FitMode
@@ -346,8 +347,15 @@ def export(args: argparse.Namespace) -> None:
     arg(
         "--demo", action="store_true", help="the studio's Fig. 4-like trajectory of the left track"
     ),
-    arg("--t-end", type=float, metavar="S", help="trajectory duration (s), with --drive"),
-    arg("--dt", type=float, default=0.01, metavar="S", help="trajectory step (s), with --drive"),
+    field_arg(
+        Trajectory, "t_end", default=None, metavar="S", help="trajectory duration (s), with --drive"
+    ),
+    field_arg(
+        Trajectory,
+        "dt",
+        metavar="S",
+        help="trajectory step (s), with --drive (default %(default)s)",
+    ),
     *(field_arg(DriveSetup, name, default=None) for name in ("servo", "rated_fraction")),
     arg(
         "--max-samples",
@@ -374,7 +382,7 @@ def drive_torques(args: argparse.Namespace) -> None:
     from app.core import tables
     from app.core.config import Settings
     from app.core.tracked.design import drive_torques_for
-    from app.core.tracked.drives import DriveMotion, Trajectory, demo_trajectory
+    from app.core.tracked.drives import DriveMotion, demo_trajectory
 
     tracked = tracked_of(read_design(args.design), "drive-torques", "positioning drives")
     given = sum(
