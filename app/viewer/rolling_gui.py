@@ -284,8 +284,9 @@ class RollingGui(StudioGui):
         gui = self.gui
         self.follow = gui.add_checkbox(
             "Camera follows robot",
-            False,
-            hint="Off: a run's whole path is framed when it is loaded.",
+            True,
+            hint="A run or a gait starts with the robot framed; on, the camera moves with it "
+            "(a long run's path does not shrink the robot to a dot); off, it stays put.",
         )
         self.show_path = gui.add_checkbox("Show path", True)
         self.reset_camera = gui.add_button("Frame robot", icon=viser.Icon.CAMERA)

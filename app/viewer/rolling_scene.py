@@ -513,7 +513,7 @@ class RollingScene:
             end.visible = True
 
     def robot_position(self) -> np.ndarray:
-        return np.asarray(self.robot.position, dtype=float)
+        return np.array(self.robot.position, dtype=float)  # a copy, not the handle's array
 
     def view_sphere(self) -> tuple[np.ndarray, float]:
         """Centre and radius of what the camera frames: the shell and the legs."""

@@ -74,6 +74,9 @@ class StudioSession:
                 self.client.gui.configure_theme(
                     control_width="large", show_share_button=False, show_logo=False
                 )
+                # docked: the 3D view ends where the panel begins (the robot is framed in
+                # what is visible, no pixels drawn under the panel; the user can resize it)
+                self.client.gui.main_panel.dock_right()
                 if self.design_id is None:
                     self._show_page_message(
                         "**No design selected.** Open a design from the "

@@ -80,3 +80,28 @@ def test_frame_and_orbit_stay_above_the_ground():
     on_camera(client.camera)  # above ground now: left alone
     assert follower.lifts == 1
     assert cam.lifted(np.array([0.0, 0.0, 1.0]), 0.0) is None
+
+
+def test_follow_moves_the_camera_with_a_robot_whose_position_array_changes_in_place():
+    client = _Client()
+    follower = cam.CameraFollower(client, np.array([0.3, -0.4, 0.2]), np.zeros(3))
+    robot = np.array([0.0, 0.0, 0.1])  # a scene handle's array, updated in place below
+    follower.reset(robot)
+    offset = client.camera.position - robot
+    robot[:] = [1.0, 3.0, 0.1]  # the next pose, written into the same array
+    follower.follow(robot, True)
+    assert client.camera.position == pytest.approx(robot + offset)
+    assert client.camera.look_at == pytest.approx(robot)
+    # a report the browser sent before that move (the old view) is not taken for an orbit
+    follower._moved_at -= 10 * cam.SETTLE_S
+    client.camera.position = np.array([0.3, -0.4, 0.3])  # = the first reset's view
+    client.camera.look_at = np.array([0.0, 0.0, 0.1])
+    robot[:] = [2.0, 3.0, 0.1]
+    follower.follow(robot, True)
+    assert client.camera.look_at == pytest.approx(robot)
+    # a view the studio never set is the user's: kept relative to the robot
+    follower._moved_at -= 10 * cam.SETTLE_S
+    client.camera.position = robot + [0.0, -0.5, 0.5]
+    robot[:] = [2.0, 4.0, 0.1]
+    follower.follow(robot, True)
+    assert client.camera.position == pytest.approx(robot + [0.0, -0.5, 0.5])
