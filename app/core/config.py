@@ -101,6 +101,12 @@ class Settings(BaseSettings):
         ge=1,
         description="Most points of one sweep when no Dask scheduler is configured.",
     )
+    fit_kernel: Literal["auto", "numpy"] = Field(
+        "auto",
+        description="Kernel of the batched fit checks: `auto` - the compiled one (numba) once "
+        "it has compiled in the background, the numpy one until then and where numba is "
+        "missing; `numpy` - the numpy one always (the same numbers, slower).",
+    )
     dask_scheduler: str | None = Field(
         None,
         validation_alias=AliasChoices("STUDIO_DASK_SCHEDULER", "DASK_SCHEDULER", "dask_scheduler"),

@@ -39,7 +39,7 @@ from .autofit import (
 )
 from .fit import ANGLE_TOL, GAP_TOL
 from .fit_batches import PipeRows, run_searches
-from .fit_kernel import kernel
+from .fit_compiled import batch_kernel
 from .mechanism import Mechanism
 from .pipes import Pipe
 
@@ -238,7 +238,7 @@ def _pressing_fits(mech: Mechanism, pipes: PipeRows, extension: np.ndarray) -> l
     pipe of its row pressing: one kernel pass (the sizes are the envelope's own, inside the
     model's bounds)."""
     q = pose_family(mech, None, "pressing", 0.0, extension)
-    return kernel(mech, q, pipes, "pressing", GAP_TOL, ANGLE_TOL)["fits"].tolist()
+    return batch_kernel(mech, q, pipes, "pressing", GAP_TOL, ANGLE_TOL)["fits"].tolist()
 
 
 def parallel_extension_range(mech: Mechanism) -> tuple[float, float] | None:

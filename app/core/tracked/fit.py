@@ -38,6 +38,7 @@ import numpy as np
 
 from app.core.errors import FieldError
 
+from .fit_compiled import batch_kernel
 from .fit_kernel import EPS, PART_NAMES, SELF_NAMES, beyond_treads, kernel
 from .mechanism import JOINT_NAMES, SIDES, Joints, Mechanism, check_joints
 from .pipes import WALLS, Pipe, check_pipe_for_track, pipe_frame
@@ -98,7 +99,9 @@ def _kernel(mech: Mechanism, q, pipe: Pipe, mode: str, tol: float, angle_tol: fl
             ("joints",),
             f"joints: expected rows of 6 values ({', '.join(JOINT_NAMES)}), got {q.shape}",
         )
-    return kernel(mech, q, pipe, mode, tol, angle_tol, **kw)
+    if kw.get("details"):  # the single check's words: the numpy kernel's extra arrays
+        return kernel(mech, q, pipe, mode, tol, angle_tol, **kw)
+    return batch_kernel(mech, q, pipe, mode, tol, angle_tol)
 
 
 FitMode = Literal["auto", "resting", "pressing"]

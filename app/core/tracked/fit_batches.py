@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 
 from .fit import _check_tols, resolve_mode
-from .fit_kernel import CHUNK, kernel
+from .fit_compiled import batch_kernel
+from .fit_kernel import CHUNK
 from .mechanism import Mechanism
 from .pipes import Pipe, check_pipe_for_track
 
@@ -96,7 +97,8 @@ def _checked(mech, requests: list[Request], mode: str, tol: float, angle_tol: fl
         part = requests[start:stop]
         counts = [len(q) for _, q, _ in part]
         pipes = PipeRows.repeat([p for p, _, _ in part], counts)
-        res = kernel(mech, np.concatenate([q for _, q, _ in part]), pipes, mode, tol, angle_tol)
+        rows = np.concatenate([q for _, q, _ in part])
+        res = batch_kernel(mech, rows, pipes, mode, tol, angle_tol)
         lo = 0
         for k, n in enumerate(counts):
             yield start + k, {key: value[lo : lo + n] for key, value in res.items()}
