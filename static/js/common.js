@@ -5,6 +5,12 @@
 
 export const $ = (sel, root = document) => root.querySelector(sel);
 
+// A message box: shows ``message`` (hidden when it is empty).
+export function showMessage(box, message) {
+  box.textContent = message || "";
+  box.hidden = !message;
+}
+
 const SVG_NS = "http://www.w3.org/2000/svg";
 
 function build(node, attrs, children, setAttribute) {

@@ -8,7 +8,7 @@
 // trajectory (POST /api/tracked/drive-torques), traction in the design's pipe
 // (POST /api/tracked/traction) and robot files (POST /api/tracked/export/{format}).
 // Word lists (drives, load cases, surfaces, orientations, servos, formats): the vocabulary.
-import { $, ApiError, api, designPath, el, getDesign, request, svg } from "./common.js";
+import { $, ApiError, api, designPath, el, getDesign, request, showMessage, svg } from "./common.js";
 
 const COLOURS = ["#1f6feb", "#8250df", "#bf3989", "#1a7f37", "#bc4c00", "#0a7b83"];
 
@@ -20,8 +20,7 @@ const r6 = (x) => Number(x.toFixed(4));
 const clamp = (x, lo, hi) => Math.min(Math.max(x, lo), hi);
 
 function showError(box, err) {
-  box.textContent = err ? (err instanceof ApiError ? err.message : `Error: ${err.message || err}`) : "";
-  box.hidden = !err;
+  showMessage(box, err ? (err instanceof ApiError ? err.message : `Error: ${err.message || err}`) : "");
 }
 
 async function busy(button, fn) {

@@ -2,13 +2,9 @@
 // the list of stored designs (open, download, delete with a confirmation and an undo), and the
 // import of a design file.
 // Families, their titles and presets: the vocabulary (GET /api/vocabulary).
-import { $, api, el, vocabulary } from "./common.js";
+import { $, api, el, showMessage, vocabulary } from "./common.js";
 
-function showError(message) {
-  const box = $("#error");
-  box.textContent = message;
-  box.hidden = !message;
-}
+const showError = (message) => showMessage($("#error"), message);
 
 // The page's card of each robot (a family's design field): its preset list and name input.
 const CARDS = {
@@ -186,9 +182,8 @@ $("#designs-next").addEventListener("click", () => {
 
 function showImport(message, ok) {
   const box = $("#import-status");
-  box.textContent = message;
   box.className = ok ? "ok" : "error";
-  box.hidden = !message;
+  showMessage(box, message);
 }
 
 async function importFile(input) {

@@ -4,15 +4,13 @@
 // The family's own panels load only for a design of that family: the positioning drives
 // and robot exports ("Drives & export", drives.js) for a family whose vocabulary entry has
 // drives (the tracked robot), nothing of it on a rolling quadruped.
-import { $, api, el, embeddedVocabulary } from "./common.js";
+import { $, api, el, embeddedVocabulary, showMessage } from "./common.js";
 import { mountDrivesPanel } from "./drives.js";
 
 const designId = document.body.dataset.designId;
 
 function showError(message) {
-  const box = $("#studio-error");
-  box.textContent = message;
-  box.hidden = !message;
+  showMessage($("#studio-error"), message);
   if (message) $("#revisions").hidden = false;
 }
 
