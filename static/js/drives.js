@@ -577,8 +577,10 @@ export function mountDrivesPanel({ designId, vocab, family, nav, reloadViewer })
     exportStatus.textContent = "";
     await busy(button, async () => {
       try {
-        const t = (await stored()).tracked;
-        const response = await post(`/api/tracked/export/${format}`, { mechanism: t.mechanism, joints: t.joints });
+        const design = await stored();
+        const t = design.tracked;
+        const named = `?${new URLSearchParams({ name: design.name })}`; // the file is named after the design
+        const response = await post(`/api/tracked/export/${format}${named}`, { mechanism: t.mechanism, joints: t.joints });
         const blob = await response.blob();
         const name = filenameOf(response, `robot.${format}`);
         const url = URL.createObjectURL(blob);

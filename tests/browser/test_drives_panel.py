@@ -100,11 +100,11 @@ def test_drives_panel_load_case_trajectory_traction_and_export(live, new_page, a
     with page.expect_download() as info:
         page.get_by_role("button", name="URDF").click()
     download = info.value
-    assert download.suggested_filename == "tracked_robot.urdf"
+    assert download.suggested_filename == "Drives panel.urdf"  # named after the design
     path = download.path()
     head = open(path, "rb").read(200).lstrip()
     assert head.startswith(b"<?xml") or head.startswith(b"<robot")
-    page.get_by_text("downloaded tracked_robot.urdf").wait_for()
+    page.get_by_text("downloaded Drives panel.urdf").wait_for()
 
     # screenshots: the results (table, paper peaks, plot), then traction and export; the
     # viewer (narrowed by the panel, its GUI over the robot here) must still show the scene

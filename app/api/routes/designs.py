@@ -12,7 +12,6 @@ from __future__ import annotations
 import asyncio
 from datetime import datetime
 from typing import Annotated
-from urllib.parse import quote
 
 from fastapi import APIRouter, Body, Path, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
@@ -22,6 +21,7 @@ from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.api.deps import DesignsDep, SettingsDep
+from app.api.downloads import attachment
 from app.api.errors import FieldError, error_responses, store_full_error
 from app.api.requests import StudioRoute
 from app.api.schemas.designs import (
@@ -33,7 +33,7 @@ from app.api.schemas.designs import (
     DesignUpdate,
     RevisionList,
 )
-from app.core.design_names import default_name, file_name, unique_name
+from app.core.design_names import default_name, unique_name
 from app.core.designs import (
     DESIGN_CLASSES,
     AnyDesign,
@@ -423,11 +423,6 @@ def fork_design(
 # -- design files ---------------------------------------------------------------------------
 
 
-def _disposition(name: str, suffix: str) -> str:
-    utf8_name = quote(f"{name[:80]}{suffix}", safe="")
-    return f"attachment; filename=\"{file_name(name, suffix)}\"; filename*=UTF-8''{utf8_name}"
-
-
 @router.get(
     "/{design_id}/export",
     responses={200: {"model": DesignFile, "description": "A design file."}},
@@ -438,7 +433,7 @@ def export_design(design_id: DesignId, designs: DesignsDep) -> JSONResponse:
     return JSONResponse(
         export_file(design),
         headers={
-            "Content-Disposition": _disposition(design.name, ".design.json"),
+            "Content-Disposition": attachment(design.name, ".design.json"),
             "Cache-Control": "no-store",
         },
     )
@@ -466,7 +461,7 @@ def scene_glb_download(design_id: DesignId, designs: DesignsDep) -> Response:
         data,
         media_type="model/gltf-binary",
         headers={
-            "Content-Disposition": _disposition(design.name, ".glb"),
+            "Content-Disposition": attachment(design.name, ".glb"),
             "Cache-Control": "no-store",
         },
     )

@@ -15,6 +15,7 @@ from fastapi.responses import Response
 from pydantic import BaseModel
 
 from app.api.deps import SettingsDep
+from app.api.downloads import DownloadName, attachment
 from app.api.errors import core_field_error as field_error
 from app.api.heavy import heavy
 from app.api.requests import StudioRoute
@@ -112,11 +113,12 @@ def run_traction(req: TractionRequest, format: FormatQuery = "json") -> Traction
     )
 
 
-def _download(data: bytes, media_type: str, filename: str) -> Response:
+def _download(data: bytes, media_type: str, name: str, suffix: str, fallback: str) -> Response:
+    """``data`` as the file ``<name><suffix>`` (``fallback`` when no name is given)."""
     return Response(
         data,
         media_type=media_type,
-        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+        headers={"Content-Disposition": attachment(name, suffix, fallback)},
     )
 
 
@@ -126,13 +128,15 @@ def _download(data: bytes, media_type: str, filename: str) -> Response:
     response_class=Response,
 )
 @heavy
-def export_pipe(req: PipeExportRequest) -> Response:
-    """A straight piece of the pipe as a mesh (STL or GLB), world frame."""
+def export_pipe(req: PipeExportRequest, name: DownloadName = "") -> Response:
+    """A straight piece of the pipe as a mesh (STL or GLB), world frame; the file is named
+    ``<name> pipe`` (``pipe`` without a name)."""
     try:
         data = pipe_file(req.pipe, req.format, req.length)
     except ValueError as exc:
         raise field_error(exc) from None
-    return _download(data, MEDIA_TYPES[req.format], f"pipe{SUFFIXES[req.format]}")
+    stem = f"{name} pipe" if name.strip() else ""
+    return _download(data, MEDIA_TYPES[req.format], stem, SUFFIXES[req.format], "pipe")
 
 
 @router.post(
@@ -150,16 +154,17 @@ def export_pipe(req: PipeExportRequest) -> Response:
     response_class=Response,
 )
 @heavy
-def export_robot(fmt: RobotFormat, req: ExportRequest) -> Response:
-    """The robot in the given configuration as URDF, MJCF, STL or GLB."""
+def export_robot(fmt: RobotFormat, req: ExportRequest, name: DownloadName = "") -> Response:
+    """The robot in the given configuration as URDF, MJCF, STL or GLB; the file is named
+    after ``name`` (the design's), ``tracked_robot`` without one."""
     try:
         data = robot_file(
             fmt, req.mechanism, req.joints, pipe=req.pipe, servo=req.servo, floating=req.floating
         )
     except ValueError as exc:
         raise field_error(exc) from None
-    name = "tracked_robot" + (".mjcf.xml" if fmt == "mjcf" else SUFFIXES[fmt])
+    suffix = ".mjcf.xml" if fmt == "mjcf" else SUFFIXES[fmt]
     media = MEDIA_TYPES[fmt]
     if fmt in ("urdf", "mjcf"):
         media += "; charset=utf-8"
-    return _download(data, media, name)
+    return _download(data, media, name, suffix, "tracked_robot")

@@ -1,0 +1,29 @@
+"""Downloads named after the design: the ``Content-Disposition`` of a file made from a design
+(its name made safe by the core's ``file_name``, and the name itself as ``filename*``), and
+the ``name`` query parameter of the routes that make files from a request body."""
+
+from __future__ import annotations
+
+from typing import Annotated
+from urllib.parse import quote
+
+from fastapi import Query
+
+from app.core.design_names import FILE_STEM_MAX, file_name
+
+DownloadName = Annotated[
+    str,
+    Query(
+        max_length=200,
+        description="Name the file after this (the design's name, made safe for a file name).",
+    ),
+]
+
+
+def attachment(name: str, suffix: str, fallback: str = "design") -> str:
+    """``attachment; filename="<safe name><suffix>"`` and, for a non-empty ``name``, the
+    name as typed (UTF-8) in ``filename*``."""
+    plain = f'attachment; filename="{file_name(name, suffix, fallback)}"'
+    if not name.strip():
+        return plain
+    return f"{plain}; filename*=UTF-8''{quote(f'{name[:FILE_STEM_MAX]}{suffix}', safe='')}"
