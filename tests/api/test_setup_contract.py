@@ -223,3 +223,25 @@ def test_the_older_rolling_shapes_are_read_as_the_setup():
         RollingSimulateRequest.model_validate({"trajectory": {"kind": "circle", "omega": 1e4}})
     req = RollingSimulateRequest.model_validate({"motors": [1, "2", 3, 4]})
     assert req.kind == "functions" and req.functions == ("1", "2", "3", "4")
+
+
+@pytest.mark.parametrize(
+    ("request_schema", "setup"),
+    [
+        ("TrackedSimulateRequest", "SimulationSetup"),
+        ("RollingSimulateRequest", "RunSetup"),
+        ("GaitRequest", "GaitSetup"),
+        ("AnalyzeRequest", "AnalysisSetup"),
+        ("ElbowRequest", "ElbowSetup"),
+    ],
+)
+def test_a_request_takes_every_field_of_its_setup_as_the_setup_declares_it(
+    components, request_schema, setup
+):
+    """The request is the set-up (each of its fields, with the same schema: type, bounds,
+    words, default, description), plus what only a request sets."""
+    theirs = components[setup]["properties"]
+    ours = components[request_schema]["properties"]
+    assert set(theirs) <= set(ours)
+    for name, prop in theirs.items():
+        assert ours[name] == prop, f"{request_schema}.{name}"
