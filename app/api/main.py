@@ -17,6 +17,7 @@ from app.api.heavy import install_heavy_handlers, make_pool, stop_workers
 from app.api.limits import BodySizeLimitMiddleware
 from app.api.paths import STATIC_DIR
 from app.api.routes import (
+    control,
     designs,
     health,
     motion,
@@ -117,6 +118,7 @@ def create_app(
         tracked_drives,
         rolling,
         sweeps,
+        control,
         validation,
     ):
         app.include_router(module.router, prefix="/api")

@@ -37,6 +37,7 @@ from fastapi.testclient import TestClient
 
 from app.api.main import create_app
 from app.core.config import Settings
+from app.core.designs import new_design
 
 WATCHDOG_S = 20.0
 CASES_PER_ROUTE = 0 if os.environ.get("STUDIO_BAD_INPUT_ALL") else 70
@@ -95,6 +96,12 @@ BASES: dict[tuple[str, str], Any] = {
     ("post", "/api/tracked/export/pipe"): {"pipe": PIPE, "format": "stl", "length": 0.2},
     ("post", "/api/tracked/export/{fmt}"): {"joints": {"left_arm": 0.6723}},
     ("post", "/api/rolling/sqr/analyze"): {"preset": "sqr-default", "gamma": 0.1},
+    ("post", "/api/control/step-response"): {
+        "design": new_design("sqr").model_dump(mode="json"),
+        "loop": "position_13",
+        "amplitude": 0.005,
+        "t_end": 0.2,
+    },
     ("post", "/api/rolling/sqr/simulate"): {
         "trajectory": {"kind": "constant", "omega": 1.0},
         "t_end": 0.2,
