@@ -95,7 +95,8 @@ def test_the_report_documents_its_units(client):
 
 
 def test_the_route_runs_in_the_heavy_pool(client):
-    route = next(r for r in client.app.routes if getattr(r, "path", "") == URL)
-    assert getattr(route.endpoint, "studio_heavy", False)
+    from app.api.routes import control
+
+    assert getattr(control.step_response, "studio_heavy", False)
     spec = client.get("/openapi.json").json()
     assert "503" in spec["paths"][URL]["post"]["responses"]
