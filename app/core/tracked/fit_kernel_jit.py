@@ -298,11 +298,9 @@ def _row(i, q, hw, hh, R, r2, g, lo, hi, circular, resting, tol, angle_tol, kw, 
         cy, cz, none = _settle(ey, ez, mid, hw[i], r2[i])
         vy, vz = com_y - cy, com_z - cz
         norm = np.sqrt(vy * vy + vz * vz)
-        if norm > 1e-12:
+        if norm > 1e-12:  # else upright: ψ = 0 (wrapped: (0 + π) mod 2π − π = 0 exactly)
             psi = (-0.5 * math.pi - np.arctan2(vz, vy) + math.pi) % (2 * math.pi) - math.pi
             cs, sn = -vz / norm, -vy / norm
-        else:
-            psi = (0.0 + math.pi) % (2 * math.pi) - math.pi
         rolled = True
         oy, oz = cy, cz
         ty = -(cs * cy - sn * cz)
@@ -360,21 +358,16 @@ def _row(i, q, hw, hh, R, r2, g, lo, hi, circular, resting, tol, angle_tol, kw, 
             cl_z = hh[i] - (np.abs(pz) + (a * np.abs(uz) + b * np.abs(vz)))
             F[i, _PART + 5 + k] = _min(cl_y, cl_z)
     for k in range(2):
-        tops = sides[k][2]
-        tcl = (0.0, 0.0)
-        for c in range(2):
-            y, z = tops[2 * c], tops[2 * c + 1]
-            if circular:
-                v = R[i] - np.sqrt((y - oy) ** 2 + (z - oz) ** 2)
-            else:  # a duct: never rolled
-                v = _min(hw[i] - np.abs(y + ty), hh[i] - np.abs(z + tz))
-            tcl = (v, tcl[1]) if c == 0 else (tcl[0], v)
-        F[i, _PART + 9 + k] = _min(tcl[0], tcl[1])
+        t0y, t0z, t1y, t1z = sides[k][2]
+        if circular:
+            top0 = R[i] - np.sqrt((t0y - oy) ** 2 + (t0z - oz) ** 2)
+            top1 = R[i] - np.sqrt((t1y - oy) ** 2 + (t1z - oz) ** 2)
+        else:  # a duct: never rolled
+            top0 = _min(hw[i] - np.abs(t0y + ty), hh[i] - np.abs(t0z + tz))
+            top1 = _min(hw[i] - np.abs(t1y + ty), hh[i] - np.abs(t1z + tz))
+        F[i, _PART + 9 + k] = _min(top0, top1)
 
     # --- tracks: running-surface edges, gap, tilt, wall
-    codes = (0, 0)
-    nys, nzs = (0.0, 0.0), (0.0, 0.0)
-    mids = (0.0, 0.0)
     for k in range(2):
         S = sides[k]
         bny, bnz = S[0][0], S[0][1]
@@ -418,11 +411,6 @@ def _row(i, q, hw, hh, R, r2, g, lo, hi, circular, resting, tol, angle_tol, kw, 
         g_k = _min(F[i, _EDGE_CL + 2 * k + 0], F[i, _EDGE_CL + 2 * k + 1])
         F[i, _GAP + k] = g_k
         B[i, _CONTACT + k] = (np.abs(g_k) <= tol) & (np.abs(angle) <= angle_tol)
-        mid_y = 0.5 * (F[i, _EDGES + 4 * k + 2 * 0 + 0] + F[i, _EDGES + 4 * k + 2 * 1 + 0])
-        codes = (code, codes[1]) if k == 0 else (codes[0], code)
-        nys = (ny, nys[1]) if k == 0 else (nys[0], ny)
-        nzs = (nz, nzs[1]) if k == 0 else (nzs[0], nz)
-        mids = (mid_y, mids[1]) if k == 0 else (mids[0], mid_y)
 
     # --- self clearances (body frame): tracks apart (SAT), tracks and arms to the body
     dy, dz = Rr[1][4] - L[1][4], Rr[1][5] - L[1][5]
@@ -475,15 +463,19 @@ def _row(i, q, hw, hh, R, r2, g, lo, hi, circular, resting, tol, angle_tol, kw, 
     else:
         F[i, _COM + 0] = com_y + ty
         F[i, _COM + 1] = com_z + tz
-    if resting:
-        m_lo, m_hi = _min(mids[0], mids[1]), _max(mids[0], mids[1])
-        down = (nzs[0] < 0) & (nzs[1] < 0)
+    # the stance, from the pipe-frame normals, wall codes and edges written above
+    ny0, nz0, ny1, nz1 = F[i, _NORMAL], F[i, _NORMAL + 1], F[i, _NORMAL + 2], F[i, _NORMAL + 3]
+    if resting:  # both running surfaces face the lower half, the CoM between their middles
+        mid0 = 0.5 * (F[i, _EDGES + 0] + F[i, _EDGES + 2])
+        mid1 = 0.5 * (F[i, _EDGES + 4] + F[i, _EDGES + 6])
+        m_lo, m_hi = _min(mid0, mid1), _max(mid0, mid1)
+        down = (nz0 < 0) & (nz1 < 0)
         if not circular:
-            down &= (codes[0] == 0) & (codes[1] == 0)
+            down &= (W[i, 0] == 0) & (W[i, 1] == 0)
         B[i, _STABLE] = both & down & (F[i, _COM + 0] > m_lo) & (F[i, _COM + 0] < m_hi)
-    else:
-        opposite = nys[0] * nys[1] + nzs[0] * nzs[1] < -cos2a
-        B[i, _STABLE] = both & opposite & (codes[0] != codes[1])
+    else:  # both on opposite walls
+        opposite = ny0 * ny1 + nz0 * nz1 < -cos2a
+        B[i, _STABLE] = both & opposite & (W[i, 0] != W[i, 1])
     F[i, _POSE + 0], F[i, _POSE + 1], F[i, _POSE + 2] = ty, tz, psi
     B[i, _NO_SETTLE] = none
 
