@@ -229,6 +229,12 @@ class RevisionInfo(BaseModel):
     created: datetime = Field(description="When this revision was saved.")
     name: str
     schema_version: int
+    summary: str = Field(
+        "",
+        description="What changed from the revision before, in one line "
+        '("pipe.diameter 250 → 300 mm; name"); "created" for the first, "" when the one '
+        "before was pruned.",
+    )
 
 
 class DesignNotFound(KeyError):

@@ -103,6 +103,7 @@ function revisionItem(r, current) {
     el("span", { class: "rev" }, `r${r.revision}`),
     el("span", { class: "when" }, new Date(r.created).toLocaleString()),
     el("span", { class: "name" }, r.name),
+    r.summary ? el("span", { class: "summary", title: r.summary }, r.summary) : null,
   );
   if (r.revision === current) {
     item.append(el("span", { class: "muted" }, "current"));

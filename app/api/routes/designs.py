@@ -49,6 +49,7 @@ from app.core.designs import (
     new_design,
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
+from app.core.revision_summary import summaries
 from app.core.scene import design_scene_glb
 
 router = APIRouter(prefix="/designs", tags=["designs"], route_class=StudioRoute)
@@ -353,12 +354,22 @@ def list_revisions(
     offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,
     limit: Annotated[int, Query(ge=1, le=PAGE_MAX)] = 50,
 ) -> RevisionList:
-    """The design's saved revisions, newest first."""
+    """The design's saved revisions, newest first, each with a one-line summary of what
+    changed from the revision before."""
     current = _get(designs, design_id)
     try:
         items, total = designs.revisions(design_id, offset=offset, limit=limit)
     except DesignNotFound:
         raise _not_found(design_id) from None
+
+    def load(revision: int) -> Design | None:
+        try:
+            return designs.get_revision(design_id, revision)
+        except (DesignNotFound, RevisionNotFound):
+            return None
+
+    texts = summaries([i.revision for i in items], load)
+    items = [i.model_copy(update={"summary": texts[i.revision]}) for i in items]
     return RevisionList(
         design_id=design_id,
         current=current.revision,
