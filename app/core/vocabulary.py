@@ -9,7 +9,8 @@ What a family offers says which panels a page shows for it: positioning ``drives
 robot ``export_formats`` are the tracked robot's (empty for the rolling quadrupeds).
 
 Words a user picks from a list also have a label here, once (``CONTACT_POLICIES``,
-``RUN_KINDS``, ``PROFILE_KINDS``): the studio's dropdowns and the pages show these.
+``RUN_KINDS``, ``PROFILE_KINDS``, ``CONTROL_PATHS``, ``CONTROL_LOOPS``): the studio's
+dropdowns and the pages show these.
 """
 
 from __future__ import annotations
@@ -57,6 +58,13 @@ class FieldTerm(BaseModel):
     description: str = ""
 
 
+class LoopWord(Word):
+    """A loop of a family's controller a step response can be put on."""
+
+    family: Family = Field(description="The family whose controller has the loop.")
+    unit: str = Field(description="Unit of the loop's set-point and step (SI).")
+
+
 class ServoTerm(Term):
     rated_torque: float = Field(description="Rated torque at the default rated fraction (N·m).")
     stall_torque: float = Field(description="Stall torque (N·m).")
@@ -92,6 +100,10 @@ class Vocabulary(BaseModel):
     contact_policies: list[Word] = Field(description="What a wall contact does to a run.")
     run_kinds: list[Word] = Field(description="Runs of the rolling quadrupeds.")
     profile_kinds: list[Word] = Field(description="Motion profiles of the tracked robot.")
+    control_paths: list[Word] = Field(description="Target paths of the SQR's path follower.")
+    control_loops: list[LoopWord] = Field(
+        description="The controllers' loops a step response is run for, per family."
+    )
     papers: list[Word] = Field(
         description="The validation report's papers (label: short; description: the title)."
     )
@@ -127,6 +139,19 @@ CONTROL_PATHS = {
         "Heading and rolling rate as motion functions of `time` (default: the paper's square).",
     ),
     "circle": ("Circle", "A circle of a given radius at a constant rolling rate."),
+}
+#: Label and meaning of each loop of the controllers (``step_response.LOOPS``), per family.
+CONTROL_LOOPS = {
+    "tracked": {
+        "speed": ("Speed", "Speed control: both sprockets' common torque on the speed V_C."),
+        "heading": ("Heading β", "Heading hold: the differential torque on the heading β."),
+        "lateral": ("Lateral offset", "Steering C back to the pipe axis (through β)."),
+    },
+    "sqr": {
+        "position_13": ("Position, motors 1/3", "Motor pair 1/3's position loop (along e₁)."),
+        "position_24": ("Position, motors 2/4", "Motor pair 2/4's position loop (along e₂)."),
+        "speed": ("Rolling speed", "A speed set-point along e₁: feed-forward and position loop."),
+    },
 }
 #: Label and meaning of each motion profile of the tracked robot (``Profile``'s kinds).
 PROFILE_KINDS = {
@@ -176,6 +201,16 @@ def run_kinds() -> list[Word]:
 
 def control_paths() -> list[Word]:
     return labelled(get_args(PathKind), CONTROL_PATHS)
+
+
+def control_loops() -> list[LoopWord]:
+    from app.core.control.step_response import LOOP_UNITS, LOOPS
+
+    return [
+        LoopWord(family=f, unit=LOOP_UNITS[f][w.name], **w.model_dump())
+        for f, loops in LOOPS.items()
+        for w in labelled(loops, CONTROL_LOOPS[f])
+    ]
 
 
 def profile_kinds() -> list[Word]:
@@ -292,6 +327,8 @@ def vocabulary() -> Vocabulary:
         contact_policies=contact_policies(),
         run_kinds=run_kinds(),
         profile_kinds=profile_kinds(),
+        control_paths=control_paths(),
+        control_loops=control_loops(),
         papers=papers(),
         verdicts=verdicts(),
         fields=page_fields(),

@@ -108,3 +108,18 @@ def test_a_word_without_a_label_is_an_error():
     assert [w.label for w in labelled(("a",), {"a": ("A", "an a")})] == ["A"]
     with pytest.raises(KeyError, match="no label for b"):
         labelled(("a", "b"), {"a": ("A", "an a")})
+
+
+def test_the_controllers_words_are_the_ones_the_api_accepts(client, vocab, schemas):
+    components = schemas["components"]["schemas"]
+    paths = components["SqrController"]["properties"]["path"]["enum"]
+    assert [w["name"] for w in vocab["control_paths"]] == paths
+    loops = vocab["control_loops"]
+    assert {w["name"] for w in loops} == set(_enum(schemas, "StepResponseRequest", "loop"))
+    assert {w["family"] for w in loops} == {"tracked", "sqr"}
+    assert all(w["label"] and w["description"] for w in vocab["control_paths"] + loops)
+    for w in loops:  # each family's loop is a step the route runs, in the unit it says
+        body = {"family": w["family"], "loop": w["name"], "amplitude": 0.001, "t_end": 0.1}
+        r = client.post("/api/control/step-response", json=body)
+        assert r.status_code == 200, r.text
+        assert r.json()["unit"] == w["unit"]
