@@ -40,10 +40,6 @@ from app.core.rolling.runs import run_gait, run_rolling
 
 router = APIRouter(prefix="/rolling", tags=["rolling"], route_class=StudioRoute)
 
-#: A gait sample carries ~56 values (four legs' hips, knees, feet, joints, stance), four times a
-#: simulation sample: it gets a quarter of ``max_samples``, so that the response stays within
-#: the size (~40 MB) and time of the other runs' (at 200 000 samples it was 140 MB, over 20 s).
-GAIT_SAMPLE_SHARE = 4
 
 GaitTable = table_query(tables.GAIT_TABLES, "samples")
 
@@ -149,7 +145,7 @@ def gait(
     """A statically stable crawl gait: feet, joints, mass centre and stability margin."""
     design = _design(req)
     try:
-        g = run_gait(design, req, max_samples=max(1, settings.max_samples // GAIT_SAMPLE_SHARE))
+        g = run_gait(design, req, max_samples=settings.max_samples)
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
     i = int(g.margin.argmin())

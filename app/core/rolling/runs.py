@@ -166,12 +166,21 @@ class GaitRun(GaitSetup):
     )
 
 
+#: A gait sample carries ~56 values (four legs' hips, knees, feet, joints, stance), four times
+#: a simulation sample: a gait gets a quarter of the run's sample bound, so that its response
+#: stays within the size (~40 MB) and time of the other runs' (200 000 samples were 140 MB,
+#: over 20 s).
+GAIT_SAMPLE_SHARE = 4
+
+
 def run_gait(
     design: RollingDesign, gait: GaitSetup, *, max_samples: int | None = None
 ) -> walking.Gait:
     """The crawl gait of ``gait`` for the design (``walking.crawl_gait``); ``ValueError``
-    naming the field (the gait set-up's names)."""
+    naming the field (the gait set-up's names).  ``max_samples``: the run's sample bound (by
+    default the settings'), of which a gait takes ``1 / GAIT_SAMPLE_SHARE``."""
     run = gait if isinstance(gait, GaitRun) else GaitRun.model_validate(gait.model_dump())
-    samples = get_settings().max_samples if max_samples is None else max_samples
+    bound = get_settings().max_samples if max_samples is None else max_samples
+    samples = max(1, bound // GAIT_SAMPLE_SHARE)
     fields = run.model_dump(include=set(GaitRun.model_fields))
     return walking.crawl_gait(design, **fields, max_samples=samples)
