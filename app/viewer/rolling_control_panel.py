@@ -5,7 +5,12 @@ on/off, path, radius, rate, sample period, motor limit), runs the closed loop an
 open-loop comparison on its own worker thread (:func:`app.core.control.sqr.run_controlled`,
 outside the session lock) and shows set-point against measured — the encoders' estimate —
 for x, y, heading and speed, the path error of both loops, the motor commands against the
-motors' limits, and the measures (path error, corner overshoot, time to complete).
+motors' limits, and the measures (path error, corner overshoot, time to complete). Its
+*Step response* folder steps one loop of the controller (the loops are the vocabulary's:
+:func:`app.core.vocabulary.control_loops`) through the core's
+:func:`~app.core.control.sqr_tuning.sqr_step_response` on the same worker and shows the
+response against its set-point with the rise time, overshoot, settling time and
+steady-state error.
 """
 
 from __future__ import annotations
@@ -20,10 +25,11 @@ import viser
 
 from app.core.control.sqr import ControlledRun, run_controlled
 from app.core.control.sqr_setup import SqrController
+from app.core.control.sqr_tuning import SqrStepResponse, sqr_step_response
 from app.core.errors import FieldError
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
-from app.core.vocabulary import control_paths
+from app.core.vocabulary import control_loops, control_paths
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
@@ -33,6 +39,11 @@ from app.viewer.run_worker import RunWorker
 
 #: Path dropdown labels (the vocabulary's) → the set-up's ``path``.
 PATH_LABELS = {w.label: w.name for w in control_paths()}
+#: Step-response loop labels (the vocabulary's, the SQR's loops) → the loop's word.
+LOOP_LABELS = {w.label: w.name for w in control_loops() if w.family == "sqr"}
+#: How the tab shows a loop's unit (the core's is SI): m → mm, m/s → mm/s.
+SHOWN_UNITS = {"m": ("mm", 1e3), "m/s": ("mm/s", 1e3)}
+LOOP_UNITS = {w.name: w.unit for w in control_loops() if w.family == "sqr"}
 _FIELDS = SqrController.model_fields
 #: The controller's fields the tab edits (the gains and the encoder stay as stored).
 TAB_FIELDS = (
@@ -77,12 +88,14 @@ class ControlPanel:
         self.host = host
         self._play = play  # loads a run result into the studio's playback (the Runs tab's)
         self.result: ControlledRun | None = None
+        self.step_result: SqrStepResponse | None = None
         self.plots: dict[str, viser.GuiUplotHandle] = {}
+        self.step_plots: dict[str, viser.GuiUplotHandle] = {}
         session = host.session
         self.worker = RunWorker(
             session,
             name=f"studio-control-{session.client_id}",
-            kinds=("control",),
+            kinds=("control", "step"),
             read=lambda _kind, request: (request, host.rolling.model_copy(deep=True)),
             work=self._do_job,
             on_busy=self._set_busy,
@@ -164,6 +177,27 @@ class ControlPanel:
             self.measures = gui.add_markdown("")
             self.results = gui.add_folder("Set-point vs measured")
             self.results.visible = False
+            with gui.add_folder("Step response", expand_by_default=False):
+                self.step_loop = gui.add_dropdown(
+                    "Loop",
+                    tuple(LOOP_LABELS),
+                    hint="The controller's loop that gets a set-point step (from rest).",
+                )
+                self.step_size = gui.add_number(
+                    "Step [mm or mm/s]",
+                    5.0,
+                    step=1.0,
+                    min=-1e4,
+                    max=1e4,
+                    hint="Size of the set-point step: a position (mm) or a speed (mm/s).",
+                )
+                self.step_duration = gui.add_number(
+                    "Watched for [s]", 5.0, step=0.5, min=0.1, max=60.0
+                )
+                self.step_run = gui.add_button("Step response")
+                self.step_folder = gui.add_folder("Response")
+                with self.step_folder:
+                    self.step_metrics = gui.add_markdown("")
 
     def wire(self, guard: Callable[[Any], Any]) -> None:
         for widget in (
@@ -179,6 +213,9 @@ class ControlPanel:
         ):
             widget.on_update(guard(named("editing the controller", self._on_edit)))
         self.run.on_click(guard(named("running the closed loop", lambda _e: self.request())))
+        self.step_run.on_click(
+            guard(named("running a step response", lambda _e: self.request_step()))
+        )
 
     # -- the set-up ------------------------------------------------------------------------
 
@@ -211,7 +248,7 @@ class ControlPanel:
         self.preview.value = c.preview
         self.duration.value = default_duration(c, rolling.shell.R1)
         sqr = rolling.family == "sqr"
-        self.run.disabled = not sqr
+        self.run.disabled = self.step_run.disabled = not sqr
         if not sqr:
             self.message.content = "Path following is for the spherical robot (SQR)."
 
@@ -243,7 +280,20 @@ class ControlPanel:
         self.worker.submit("control", (ctrl, float(self.duration.value)))
         self.message.content = "Running the closed and the open loop…"
 
-    def _do_job(self, _kind: str, job: tuple[tuple[SqrController, float], RollingDesign]) -> None:
+    def request_step(self) -> None:
+        ctrl = self.host.rolling.setup.run.controller or self._controller()
+        loop = LOOP_LABELS[self.step_loop.value]
+        size = float(self.step_size.value) / SHOWN_UNITS[LOOP_UNITS[loop]][1]
+        if size == 0:
+            self.message.content = "⚠ A step needs a size other than 0."
+            return
+        self.worker.submit("step", (ctrl, loop, size, float(self.step_duration.value)))
+        self.message.content = "Running the step response…"
+
+    def _do_job(self, kind: str, job: tuple[tuple, RollingDesign]) -> None:
+        if kind == "step":
+            self._do_step(job)
+            return
         session = self.host.session
         (ctrl, t_end), design = job
         run = design.setup.run
@@ -268,8 +318,34 @@ class ControlPanel:
             return
         session.call(self._show, out, closed, design)
 
+    def _do_step(self, job: tuple[tuple[SqrController, str, float, float], RollingDesign]):
+        session = self.host.session
+        (ctrl, loop, size, t_end), design = job
+        run = design.setup.run
+        try:
+            closed = design if design.state == "closed" else design.closed()
+            out = sqr_step_response(
+                closed,
+                ctrl,
+                loop,  # type: ignore[arg-type]  # a word of LOOP_LABELS
+                size,
+                t_end=t_end,
+                T_c=run.T_c,
+                gamma_v=run.gamma_v,
+                timeout_s=session.settings.simulation_timeout_s,
+            )
+        except (FieldError, SimulationTimeout, SimulationFailed, ValueError) as exc:
+            session.call(self._show_error, str(exc))
+            return
+        except Exception as exc:
+            session.report_error("the step response failed", exc)
+            session.call(self._show_error, f"the step response failed: {exc}")
+            return
+        session.call(self._show_step, out)
+
     def _set_busy(self, busy: bool) -> None:
         self.run.disabled = busy or self.host.rolling.family != "sqr"
+        self.step_run.disabled = self.run.disabled
 
     def _show_error(self, message: str) -> None:
         self.message.content = "⚠ " + md_escape(message)
@@ -292,6 +368,47 @@ class ControlPanel:
         self._play(rr.cross_result(closed, traj), design)
         self.message.content += " <small>Loaded into the Runs tab's playback.</small>"
         self.result = r  # last: tests wait on it
+
+    def _show_step(self, r: SqrStepResponse) -> None:
+        """The step response's plot (set-point, the plant, the encoders' estimate) and its
+        metrics."""
+        self.message.content = ""
+        self.step_metrics.content = step_table(r)
+        fill_plots(self.host.gui.gui, self.step_plots, self.step_folder, step_series(r))
+        self.step_result = r  # last: tests wait on it
+
+
+def step_series(r: SqrStepResponse) -> PlotSeries:
+    """Set-point, the plant's response and the encoders' estimate, in the tab's units."""
+    shown, scale = SHOWN_UNITS[LOOP_UNITS[r.loop]]
+    idx = decimate(r.t.size)
+    t = r.t[idx]
+    estimate = np.interp(t, r.t_est, r.estimate)
+    label = next(k for k, v in LOOP_LABELS.items() if v == r.loop)
+    return {
+        "step": (
+            f"Step response: {label} [{shown}]",
+            (t, r.setpoint[idx] * scale, r.measured[idx] * scale, estimate * scale),
+            ("set-point", "plant", "encoders' estimate"),
+            ("#888", "#2ca02c", "#1f77b4"),
+        )
+    }
+
+
+def step_table(r: SqrStepResponse) -> str:
+    """The step response's metrics as a markdown table (s, %, the tab's unit)."""
+    m = r.metrics
+    shown, scale = SHOWN_UNITS[LOOP_UNITS[r.loop]]
+
+    def s(v: float | None) -> str:
+        return "not reached" if v is None else f"{v:.3g} s"
+
+    return (
+        "| Rise time (10→90 %) | Overshoot | Settling time "
+        f"({m.band:.0%}) | Steady-state error |\n|---|---|---|---|\n"
+        f"| {s(m.rise_time)} | {m.overshoot:.3g} % | {s(m.settling_time)} | "
+        f"{m.steady_state_error * scale:.3g} {shown} |\n"
+    )
 
 
 def _fmt(v: float | None, scale: float = 1.0, unit: str = "") -> str:

@@ -85,3 +85,32 @@ def test_control_tab_turned_off_stores_no_controller(viewer, repo, open_browser)
         lambda: repo.get(design.id).rolling.setup.run.controller is None,
         what="the controller removed",
     )
+
+
+def test_step_response_of_a_loop_plots_the_cores_response_and_its_metrics(
+    viewer, repo, open_browser
+):
+    from app.core.control.sqr_tuning import sqr_step_response
+    from app.core.vocabulary import control_loops
+
+    design = repo.create(new_design("sqr", "sqr-default", name="Stepped ball"))
+    browser, session = open_browser(design.id)
+    panel = session.view.control_panel
+    # the loops offered are the vocabulary's SQR loops, by their labels
+    sqr_loops = [w for w in control_loops() if w.family == "sqr"]
+    assert list(panel.step_loop.options) == [w.label for w in sqr_loops]
+    label = next(w.label for w in sqr_loops if w.name == "position_24")
+    browser.set_value(panel.step_loop, label)
+    browser.set_value(panel.step_size, 5.0)  # mm
+    browser.set_value(panel.step_duration, 2.0)
+    wait_for(lambda: panel.step_duration.value == 2.0, what="the duration")
+    browser.click(panel.step_run)
+    wait_for(lambda: panel.step_result is not None, what="the step response", timeout=120)
+    assert session.errors == []
+    core = sqr_step_response(design.rolling, SqrController(), "position_24", 0.005, t_end=2.0)
+    data = panel.step_plots["step"].data
+    np.testing.assert_allclose(data[2], core.measured * 1e3, atol=1e-9)  # mm
+    assert np.all(data[1] == 5.0)
+    table = panel.step_metrics.content
+    assert f"{core.metrics.rise_time:.3g} s" in table and "Overshoot" in table
+    assert f"{core.metrics.overshoot:.3g} %" in table
