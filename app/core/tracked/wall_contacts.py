@@ -47,7 +47,7 @@ from pydantic import BaseModel, Field
 from .fit import EPS, GAP_TOL, PART_NAMES, check_fit, check_fit_batch, resolve_mode, wall_code
 from .mechanism import SIDES, Joints, Mechanism, link_transforms, robot_parts
 from .pipes import WALLS, Pipe, point_clearance
-from .wall_sweep import MovingPoints, point_yz, sweep
+from .wall_sweep import MovingPoints, point_yz, sweep, worst_points
 
 __all__ = [
     "RIM_POINTS",
@@ -209,6 +209,11 @@ class _Placed:
         """Wall nearest to each part's worst point at its sample (one entry per sample;
         ``lift``: the seating lift there)."""
         mp, pipe = self.mp, self.pipe
+        arg = worst_points(mp, pipe, lateral, beta, lift)
+        if arg is not None:
+            k = arg[np.arange(len(parts)), parts]
+            Y, Z = point_yz(mp, k, lateral, beta, lift)
+            return [WALLS[int(c)] for c in _walls(pipe, Y, Z)]
         walls = np.zeros(len(parts), dtype=np.intp)
         for j in np.unique(parts):
             rows, cols = np.flatnonzero(parts == j), np.flatnonzero(mp.part == j)
@@ -353,8 +358,8 @@ def _events(t, clearance, lift, lateral, beta, fit_reasons, fine: _Fine) -> list
                 f"at t = {t[i]:.3g} s the {_label(part)} touches the {wall} wall{depth}: "
                 + _drift_words(float(lateral[i]), float(beta[i]))
             )
-        out.append(
-            WallContact(
+        out.append(  # built from checked values: a spinning run has hundreds
+            WallContact.model_construct(
                 time=float(t[i]), index=int(i), part=part, clearance=c, wall=wall, text=text
             )
         )

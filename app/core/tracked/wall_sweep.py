@@ -29,7 +29,7 @@ import numpy as np
 from . import wall_sweep_jit
 from .pipes import Pipe
 
-__all__ = ["BLOCK", "MovingPoints", "needed_lift", "point_yz", "sweep"]
+__all__ = ["BLOCK", "MovingPoints", "needed_lift", "point_yz", "sweep", "worst_points"]
 
 BLOCK = 128
 """Longest block (samples).  The bound's cost per sample falls with the block's length L
@@ -76,6 +76,11 @@ class MovingPoints:
     @cached_property
     def class_starts(self) -> np.ndarray:
         return np.flatnonzero(np.r_[True, np.diff(self.klass) != 0])
+
+    @cached_property
+    def clusters(self) -> tuple:
+        """The points in clusters for the compiled loop (:func:`.wall_sweep_jit.clusters`)."""
+        return wall_sweep_jit.clusters(self)
 
     @cached_property
     def reach(self) -> np.ndarray:
@@ -157,6 +162,21 @@ def sweep(
         sl = slice(lo, min(n, lo + step))
         out[sl], lift[sl] = _sweep(mp, pipe, resting, lateral[sl], beta[sl], block)
     return out, lift
+
+
+def worst_points(mp: MovingPoints, pipe: Pipe, lateral, beta, lift) -> np.ndarray | None:
+    """Index of each part's worst point at each pose lifted by ``lift`` ``(n, parts)``: the
+    first of the points with the least clearance (as ``argmin`` over all of them); ``None``
+    without numba (the compiled loop finds them)."""
+    if not wall_sweep_jit.AVAILABLE:
+        return None
+    n = len(beta)
+    out, arg = np.empty((n, mp.parts)), np.empty((n, mp.parts), dtype=np.intp)
+    lift = np.array(lift, dtype=float)
+    lateral, beta = (np.ascontiguousarray(v, dtype=float) for v in (lateral, beta))
+    if n:
+        wall_sweep_jit.sweep_blocks(mp, pipe, False, lateral, beta, np.arange(n), out, lift, arg)
+    return arg
 
 
 def _sweep(mp: MovingPoints, pipe: Pipe, resting: bool, lateral, beta, block: int):

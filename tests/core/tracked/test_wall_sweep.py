@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.core.tracked import wall_sweep_jit
 from app.core.tracked.autofit import autofit
 from app.core.tracked.fit import GAP_TOL, check_fit_batch, resolve_mode
 from app.core.tracked.mechanism import Joints, Mechanism
@@ -16,8 +17,9 @@ from app.core.tracked.wall_contacts import (
     _place,
     _Placed,
     part_points,
+    wall_check,
 )
-from app.core.tracked.wall_sweep import needed_lift, point_yz, sweep
+from app.core.tracked.wall_sweep import needed_lift, point_yz, sweep, worst_points
 from app.core.tracked.wall_sweep_jit import AVAILABLE
 
 PATHS = [
@@ -107,3 +109,42 @@ def test_fine_rims_and_a_subset_of_samples(compiled):
     assert np.array_equal(got, want) and np.array_equal(lift, want_lift)
     empty = sweep(placed.mp, pipe, True, np.zeros(0), np.zeros(0), compiled=compiled)
     assert empty[0].shape == (0, 11)
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba absent")
+@pytest.mark.parametrize("kind", ["straight", "spin", "walk"])
+@pytest.mark.parametrize(
+    "pipe",
+    [Pipe(diameter=0.25), Pipe(shape="rectangular", width=0.26, height=0.22)],
+    ids=["round", "duct"],
+)
+def test_the_worst_point_of_each_part_is_the_first_least(pipe, kind):
+    """The compiled loop's worst points (the contact's wall is read from them) are numpy's
+    argmin over every point of the part, ties (a symmetric pose) going to the first."""
+    placed = _placed(pipe, Joints(), RIM_POINTS)
+    mp = placed.mp
+    lateral, beta = (v[::29] for v in _poses(kind))
+    _, lift = _every_point(placed, lateral, beta)
+    Y, Z = point_yz(mp, slice(None), lateral[:, None], beta[:, None], lift[:, None])
+    cl = point_clearance(pipe, np.stack([Y, Z], -1)) + mp.allowance
+    want = np.stack(
+        [np.flatnonzero(mp.part == j)[np.argmin(cl[:, mp.part == j], axis=1)] for j in range(11)],
+        -1,
+    )
+    assert np.array_equal(worst_points(mp, pipe, lateral, beta, lift), want)
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba absent")
+@pytest.mark.parametrize("kind", ["drift", "spin"])
+def test_a_run_checked_without_numba_is_the_same(monkeypatch, kind):
+    """The whole check of a run (clearances, lifts, contacts with their walls and words)
+    is the same on the numpy path as in the compiled loop."""
+    pipe = Pipe(diameter=0.25)
+    lateral, beta = _poses(kind)
+    t = np.arange(len(beta)) * 1e-3
+    fast = wall_check(MECH, Joints(), pipe, t, lateral, beta)
+    monkeypatch.setattr(wall_sweep_jit, "AVAILABLE", False)
+    slow = wall_check(MECH, Joints(), pipe, t, lateral, beta)
+    assert fast.contacts and fast.contacts == slow.contacts
+    assert np.array_equal(fast.clearance, slow.clearance)
+    assert np.array_equal(fast.lift, slow.lift)
