@@ -25,7 +25,6 @@ from app.api.schemas.rolling import (
     AnalyzeResponse,
     GaitRequest,
     GaitResponse,
-    GaitStepOut,
     LegTorqueRequest,
     LegTorqueResponse,
     RollingSimulateRequest,
@@ -148,23 +147,5 @@ def gait(
         g = run_gait(design, req, max_samples=settings.max_samples)
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
-    i = int(g.margin.argmin())
-    out = GaitResponse(
-        state=g.state,
-        leg_names=[leg.name for leg in design.legs],
-        t=g.t.tolist(),
-        body=g.body.tolist(),
-        hips=g.hips.tolist(),
-        knees=g.knees.tolist(),
-        feet=g.feet.tolist(),
-        joint_angles=g.joint_angles.tolist(),
-        stance=g.stance.tolist(),
-        cm=g.cm.tolist(),
-        margin=g.margin.tolist(),
-        min_margin=float(g.margin[i]),
-        t_min_margin=float(g.t[i]),
-        mass=g.mass,
-        steps=[GaitStepOut(**s.__dict__) for s in g.steps],
-        params=g.params,
-    )
+    out = GaitResponse.of(g, [leg.name for leg in design.legs])
     return json_or_csv(out, format, partial(tables.gait_table, table=table or "samples"), "gait")

@@ -25,6 +25,7 @@ from app.core.errors import FieldError
 from app.core.rolling.cqr import LegTorqueSetup
 from app.core.rolling.design import AnalysisSetup, RollingDesign
 from app.core.rolling.dynamics import Model
+from app.core.rolling.reports import AnalysisReport, GaitReport, LegTorqueReport
 from app.core.rolling.runs import GaitRun, RollingRun, kind_defaults
 from app.core.rolling.trajectories import SPEED_LEVELS
 
@@ -75,15 +76,7 @@ class AnalyzeRequest(AnalysisSetup):
     )
 
 
-class AnalyzeResponse(BaseModel):
-    I_ball: float = Field(description="Shell inertia, eq. 28 (kg·m²).")
-    I_legs: float = Field(description="Legs' inertia: eq. 29 (paper) / about the axis (kg·m²).")
-    I: float = Field(description="Inertia of the φ̈ equation (kg·m²).")  # noqa: E741
-    M_mc: float = Field(description="Legs' mass, eq. 21 (kg).")
-    r_mc: float = Field(description="Legs' mass-centre distance (m): eq. 27 / from the axis.")
-    theta_mc: float = Field(description="Tilt from the downward vertical towards +x (rad).")
-    phi_ddot: float = Field(description="Rolling acceleration (rad/s²).")
-    max_slope: float = Field(description="Steepest slope (rad): eq. 39 / rigorous.")
+AnalyzeResponse = AnalysisReport  # the core's result model
 
 
 # ----------------------------------------------------------------- simulate
@@ -170,13 +163,7 @@ class LegTorqueRequest(LegTorqueSetup):
     preset: str = Field("cqr-default", description="Preset used when `design` is omitted.")
 
 
-class LegTorqueResponse(BaseModel):
-    params: dict[str, float]
-    eq15: float = Field(description="Eq. 15 as printed (N·m).")
-    eq15_corrected: float = Field(description="Eq. 15 with Sβ Cβ → Sβ² (= eq. 18).")
-    eq18: float = Field(description="Eq. 18 as printed (N·m).")
-    complete: float = Field(description="Complete derivation, with the leg's own inertia J.")
-    complete_point_mass: float = Field(description="Complete derivation with J = 0.")
+LegTorqueResponse = LegTorqueReport  # the core's result model
 
 
 # ---------------------------------------------------------------------- gait
@@ -189,31 +176,4 @@ class GaitRequest(GaitRun):
     preset: str = Field("sqr-default", description="Preset used when `design` is omitted.")
 
 
-class GaitStepOut(BaseModel):
-    kind: str
-    t0: float
-    t1: float
-    leg: int | None
-    x0: float
-    x1: float
-
-
-class GaitResponse(BaseModel):
-    state: str
-    leg_names: list[str]
-    t: list[float]
-    body: list[list[float]] = Field(description="Shell centre [x, y, z] (m).")
-    hips: list[list[list[float]]]
-    knees: list[list[list[float]]]
-    feet: list[list[list[float]]] = Field(description="Per sample, per leg [x, y, z] (m).")
-    joint_angles: list[list[list[float]]] = Field(description="Per sample, per leg [q_h, q_k].")
-    stance: list[list[bool]]
-    cm: list[list[float]] = Field(description="Whole-robot mass centre [x, y, z] (m).")
-    margin: list[float] = Field(description="Stability margin (m), > 0: statically stable.")
-    min_margin: float
-    t_min_margin: float
-    mass: float
-    steps: list[GaitStepOut]
-    params: dict[str, float | int | str] = Field(
-        description="The gait's inputs as used (stride, body_height, ... in m and s)."
-    )
+GaitResponse = GaitReport  # the core's result model
