@@ -379,7 +379,8 @@ class ControlPanel:
 
 
 def step_series(r: SqrStepResponse) -> PlotSeries:
-    """Set-point, the plant's response and the encoders' estimate, in the tab's units."""
+    """Set-point, the encoders' estimate and the plant's response (drawn last, on top), in
+    the tab's units."""
     shown, scale = SHOWN_UNITS[LOOP_UNITS[r.loop]]
     idx = decimate(r.t.size)
     t = r.t[idx]
@@ -388,9 +389,9 @@ def step_series(r: SqrStepResponse) -> PlotSeries:
     return {
         "step": (
             f"Step response: {label} [{shown}]",
-            (t, r.setpoint[idx] * scale, r.measured[idx] * scale, estimate * scale),
-            ("set-point", "plant", "encoders' estimate"),
-            ("#888", "#2ca02c", "#1f77b4"),
+            (t, r.setpoint[idx] * scale, estimate * scale, r.measured[idx] * scale),
+            ("set-point", "encoders' estimate", "plant"),
+            ("#888", "#1f77b4", "#2ca02c"),
         )
     }
 

@@ -109,7 +109,7 @@ def test_step_response_of_a_loop_plots_the_cores_response_and_its_metrics(
     assert session.errors == []
     core = sqr_step_response(design.rolling, SqrController(), "position_24", 0.005, t_end=2.0)
     data = panel.step_plots["step"].data
-    np.testing.assert_allclose(data[2], core.measured * 1e3, atol=1e-9)  # mm
+    np.testing.assert_allclose(data[3], core.measured * 1e3, atol=1e-9)  # mm, the plant
     assert np.all(data[1] == 5.0)
     table = panel.step_metrics.content
     assert f"{core.metrics.rise_time:.3g} s" in table and "Overshoot" in table
