@@ -27,27 +27,35 @@ from .design import RUN_DEFAULTS, GaitSetup, RollingDesign, RunSetup
 __all__ = ["GaitRun", "RollingRun", "kind_defaults", "run_gait", "run_rolling"]
 
 
+def _field(default: Any, unit: str, description: str, **bounds: float) -> Any:
+    """A finite number field with its bounds, unit and description."""
+    return Field(
+        default,
+        allow_inf_nan=False,
+        description=description,
+        json_schema_extra={"unit": unit},
+        **bounds,
+    )
+
+
 class RollingRun(RunSetup):
     """A run of the design's set-up, and what only a run sets.  ``t_end`` and ``dt`` left
     out are the kind's (``RUN_DEFAULTS``: constant 20 s, square 80 s, circle 30 s,
     functions 20 s)."""
 
-    motor_accel: float | None = Field(
+    motor_accel: float | None = _field(
         trajectories.DEFAULT_MOTOR_ACCEL,
+        "rad/s²",
+        "Constant-speed run: the motors' acceleration limit (rad/s²); null or 0: a step.",
         ge=0,
         le=1e6,
-        allow_inf_nan=False,
-        description="Constant-speed run: the motors' acceleration limit (rad/s²); null or 0: "
-        "a step.",
-        json_schema_extra={"unit": "rad/s²"},
     )
-    t_ramp: float | None = Field(
+    t_ramp: float | None = _field(
         None,
+        "s",
+        "Circular path: time to reach the tilt λ (s); empty: min(1 s, t_end / 4).",
         ge=0,
         le=trajectories.MAX_T_END,
-        allow_inf_nan=False,
-        description="Circular path: time to reach the tilt λ (s); empty: min(1 s, t_end / 4).",
-        json_schema_extra={"unit": "s"},
     )
 
     @model_validator(mode="before")
@@ -137,30 +145,13 @@ def run_rolling(
 class GaitRun(GaitSetup):
     """The design's gait set-up, and what only a gait run sets."""
 
-    body_height: float | None = Field(
-        None,
-        gt=0,
-        le=10,
-        allow_inf_nan=False,
-        description="Shell-centre height (m); empty: R1 + clearance.",
-        json_schema_extra={"unit": "m"},
+    body_height: float | None = _field(
+        None, "m", "Shell-centre height (m); empty: R1 + clearance.", gt=0, le=10
     )
-    clearance: float = Field(
-        0.01,
-        ge=0,
-        le=10,
-        allow_inf_nan=False,
-        description="Default height of the shell above the ground (m).",
-        json_schema_extra={"unit": "m"},
+    clearance: float = _field(
+        0.01, "m", "Default height of the shell above the ground (m).", ge=0, le=10
     )
-    dt: float = Field(
-        0.02,
-        ge=1e-4,
-        le=10,
-        allow_inf_nan=False,
-        description="Output step (s).",
-        json_schema_extra={"unit": "s"},
-    )
+    dt: float = _field(0.02, "s", "Output step (s).", ge=1e-4, le=10)
     body_shift: Literal["optimal", "uniform"] = Field(
         "optimal", description="How the body shifts between swings: `optimal` or `uniform`."
     )
