@@ -26,6 +26,7 @@ from app.core.control.tuning import Loop, StepResponse, tracked_step_response
 from app.core.errors import error_message
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.params import TrackedParams
+from app.core.vocabulary import control_loops
 from app.viewer.callbacks import named
 from app.viewer.field_controls import Control, number_from_field
 from app.viewer.markdown import md_escape, set_message
@@ -35,8 +36,10 @@ from app.viewer.units import DEG
 
 __all__ = ["ControlGui", "ControlPanel", "LOOPS"]
 
-LOOPS: tuple[str, ...] = typing.get_args(Loop)
-"""The loops a step response can be run for (the core's word list)."""
+#: Step-response loop labels (the vocabulary's tracked loops) → the loop's word.
+LOOP_LABELS = {w.label: w.name for w in control_loops() if w.family == "tracked"}
+LOOPS: tuple[str, ...] = tuple(LOOP_LABELS.values())
+"""The loops a step response can be run for (the core's words, through the vocabulary)."""
 
 _NUMBERS = {  # controller field -> the viewer's words, shown unit, step
     "torque_limit": Control("Torque limit", step=0.01, precision=3),
@@ -118,7 +121,8 @@ class ControlGui:
         with self.results:
             self.summary = gui.add_markdown("Run the design to see the loops.")
         with gui.add_folder("Step response", expand_by_default=False):
-            self.step_loop = gui.add_dropdown("Loop", LOOPS, initial_value=LOOPS[1])
+            labels = tuple(LOOP_LABELS)
+            self.step_loop = gui.add_dropdown("Loop", labels, initial_value=labels[1])
             self.step_size = gui.add_number(
                 "Step (SI: m/s, rad or m)", 0.05, step=0.01, hint="Size of the set-point step."
             )
@@ -314,7 +318,7 @@ class ControlPanel:
             g.set_message(f"⚠ {md_escape(error_message(exc))}")
             return
         model = TrackedModel(d.params, variant=d.variant, slope_form=d.slope_form)
-        loop = typing.cast(Loop, g.step_loop.value)
+        loop = typing.cast(Loop, LOOP_LABELS[g.step_loop.value])
         try:
             r = tracked_step_response(model, ctl, loop, float(g.step_size.value), timeout_s=30.0)
         except ValueError as exc:

@@ -71,7 +71,8 @@ def test_step_response_reports_its_metrics(viewer, make_design, open_browser):
     design = make_design()
     browser, session = open_browser(design.id)
     panel, cg = session.view.control, session.view.gui.control
-    assert LOOPS == ("speed", "heading", "lateral") and cg.step_loop.value == "heading"
+    assert LOOPS == ("speed", "heading", "lateral")
+    assert cg.step_loop.value == "Heading β"  # the vocabulary's label of the heading loop
     browser.click(cg.step_run)
     wait_for(lambda: panel.steps >= 1, timeout=60, what="the step response")
     assert "Rise time" in cg.metrics.content and "overshoot" in cg.metrics.content
