@@ -70,11 +70,12 @@ _ROBOT_DRAWN_JS = """(names) => {
 }"""
 
 # ``change()`` runs at t0; then every animation frame checks ``changed()``; once true, the
-# first frame rendered afterwards ends the measurement: [ms to the state, ms to that frame].
+# first frame rendered afterwards ends the measurement: [ms to the state, ms to that frame,
+# frames rendered meanwhile].
 _AFTER_FRAME_JS = """() => {
 window.__benchUntilDrawn = (change, changed, limitMs) => new Promise((resolve) => {
     const frames = () => window.__viserTestpoints.rendererInfo.render.frame;
-    const t0 = performance.now();
+    const t0 = performance.now(), f0 = frames();
     change();
     let seenAt = null, frameAt = null;
     const tick = () => {
@@ -83,7 +84,8 @@ window.__benchUntilDrawn = (change, changed, limitMs) => new Promise((resolve) =
         if (seenAt === null) {
             if (changed()) { seenAt = now; frameAt = frames(); }
         } else if (frames() > frameAt) {
-            return resolve([seenAt - t0, now - t0]);
+            return resolve([seenAt - t0, now - t0, frames() - f0,
+                performance.timeOrigin + t0, performance.timeOrigin + seenAt]);
         }
         requestAnimationFrame(tick);
     };
@@ -247,7 +249,18 @@ def bench_slider(page, frame, session, moves: int) -> None:
     meshes = frame.evaluate("(p) => window.__benchMeshMessages(p)", PART_PREFIX)
     builds = studio.scene.fit.mesh_builds
     studio.fitting.timings.clear()
-    drawn, state, missed = [], [], 0
+    drawn, state, frames, missed = [], [], [], 0
+    # when the server's callback of each change starts and ends (epoch s, as the page's clock)
+    calls: list[tuple[float, float]] = []
+    on_joint = studio.fitting._on_joint
+
+    def timed_on_joint(name, handle):
+        started = time.time()
+        on_joint(name, handle)
+        calls.append((started, time.time()))
+
+    studio.fitting._on_joint = timed_on_joint
+    uplink, downlink = [], []
     cpu0 = cpu_s()
     for k in range(moves):
         if k and over_budget():
@@ -270,15 +283,24 @@ def bench_slider(page, frame, session, moves: int) -> None:
             continue
         state.append(out[0])
         drawn.append(out[1])
+        frames.append(out[2])
+        mine = [c for c in calls if c[0] * 1e3 >= out[3] - 5]
+        if mine:
+            uplink.append(mine[0][0] * 1e3 - out[3])
+            downlink.append(out[4] - mine[0][1] * 1e3)
+    studio.fitting._on_joint = on_joint
     server = [(c + d) * 1e3 for c, d in studio.fitting.timings]
     per_move = (cpu_s() - cpu0) * 1e3 / max(1, len(drawn) + missed)
     show("input event → new colour in the scene tree", state)
     show("input event → frame drawn with it", drawn, server)
+    show("  of which: input event → server callback", uplink)
+    show("  of which: server callback done → colour in tree", downlink)
     same = frame.evaluate("(p) => window.__benchMeshMessages(p)", PART_PREFIX) == meshes
     print(
         f"  missed {missed}; part meshes re-sent: {studio.scene.fit.mesh_builds - builds} "
         f"(scene tree's mesh messages unchanged: {same}); browser CPU {per_move:.0f} ms "
-        f"a change; {load()}"
+        f"a change; frames drawn until it shows p50 {statistics.median(frames or [0]):.0f}; "
+        f"{load()}"
     )
 
 
@@ -337,7 +359,7 @@ def bench_drag(page, frame, session, drags: int) -> None:
 
 def bench_run(live, browser, design_id: str, runs: int) -> None:
     print(f"4. Run → plots, the design's default run, {runs} fresh pages ({load()})")
-    drawn, server, cpu = [], [], []
+    drawn, server, cpu, frames = [], [], [], []
     for k in range(runs):
         if k and over_budget():
             break
@@ -364,12 +386,16 @@ def bench_run(live, browser, design_id: str, runs: int) -> None:
         if out is not None:
             cpu.append((cpu_s() - cpu0) * 1e3)
             drawn.append(out[1])
+            frames.append(out[2])
             text = frame.locator("text=/[0-9]+ samples, [0-9]+ ms/").first.inner_text()
             server.append(float(re.search(r"samples, ([0-9]+) ms", text).group(1)))
         context.close()
     show("click → plots drawn (first run of a page)", drawn, server)
     if cpu:
-        print(f"  browser CPU until the plots are drawn: {statistics.median(cpu):.0f} ms")
+        print(
+            f"  browser CPU until the plots are drawn: {statistics.median(cpu):.0f} ms; "
+            f"3D frames drawn meanwhile p50 {statistics.median(frames):.0f}"
+        )
 
 
 def bench_hip(live, browser, changes: int) -> None:

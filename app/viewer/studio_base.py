@@ -94,7 +94,13 @@ class StudioBase:
         panel.loop.on_update(guard(named("loop", loop)))
 
     def _frame_from_thread(self, t: float) -> None:
-        self.session.call(self._show_time, t)
+        self.session.call(self._show_frame, t)
+
+    def _show_frame(self, t: float) -> None:
+        """One playback frame as one update (pose, colours, camera, time slider): the
+        browser draws a 3D frame per batch of scene changes."""
+        with self.client.atomic():
+            self._show_time(t)
 
     def _show_time(self, t: float) -> None:
         raise NotImplementedError

@@ -535,6 +535,13 @@ class TrackedStudio(StudioBase):
         self.gui.set_sim_message("⚠ " + md_escape(message))
 
     def _show_outcome(self, outcome: Any) -> None:
+        """The run's plots, path, playback and camera, sent as one update: the browser
+        draws 3D frames for scene changes, and one batch costs one frame, not one each."""
+        with self.client.atomic():
+            self._show_outcome_now(outcome)
+        self.client.flush()
+
+    def _show_outcome_now(self, outcome: Any) -> None:
         r, run = outcome.result, outcome.run
         self.result, self.run = r, run
         was_playing, at = self.playback.playing, self.playback.time
