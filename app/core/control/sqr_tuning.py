@@ -39,6 +39,7 @@ __all__ = [
     "SQR_LOOP_UNITS",
     "SqrLoopName",
     "SqrStepResponse",
+    "motor_energy",
     "period_mean_speed",
     "sqr_step_response",
 ]
@@ -98,6 +99,17 @@ def _reference(loop: str, amplitude: float, e: np.ndarray, t_end: float) -> Refe
         end=None if loop == "speed" else 0.0,
         side=side,
     )
+
+
+def motor_energy(t, speeds, torques) -> float:
+    """Mechanical energy the leg motors deliver, ``∫ Σ_k max(0, τ_k u_k) dt`` (J; trapezoidal
+    rule over the samples ``t``, speeds and torques ``(motors, samples)``): braking is not
+    recovered (as the tracked robot's :func:`.tuning.run_costs`)."""
+    t = np.asarray(t, dtype=float)
+    if t.size < 2:
+        return 0.0
+    power = np.maximum(0.0, np.asarray(torques) * np.asarray(speeds)).sum(axis=0)
+    return float(np.trapezoid(power, t))
 
 
 def period_mean_speed(t: np.ndarray, s: np.ndarray, period: float) -> np.ndarray:

@@ -21,10 +21,12 @@ def _rolling(d: Design, cache: dict) -> dict:
 def _control(d: Design, cache: dict) -> dict:
     """The design's run set-up with its controller (the default one if it has none) closed
     loop, without the open-loop comparison: the path measures, the peak torque and the
-    share of samples at the motor limit (NaN for a path not completed)."""
+    share of samples at the motor limit, the energy the motors deliver (NaN for a path not
+    completed)."""
     from app.core.config import run_limits
     from app.core.control.sqr import run_controlled
     from app.core.control.sqr_setup import SqrController
+    from app.core.control.sqr_tuning import motor_energy
 
     rolling = d.rolling if d.rolling.state == "closed" else d.rolling.closed()
     run = rolling.setup.run
@@ -40,7 +42,7 @@ def _control(d: Design, cache: dict) -> dict:
         max_samples=samples,
         timeout_s=budget,
     )
-    m = res.metrics
+    m, tr = res.metrics, res.trajectory
     done = m.time_to_complete
     return {
         "path_error_max": m.path_error_max,
@@ -49,6 +51,7 @@ def _control(d: Design, cache: dict) -> dict:
         "time_to_complete": math.nan if done is None else done,
         "end_error": m.end_error,
         "peak_torque": m.peak_torque,
+        "energy": motor_energy(tr.t, tr.motor_speeds, tr.motor_torques),
         "saturated": float(np.mean(res.series.saturated)) if res.series.saturated else 0.0,
     }
 
@@ -62,6 +65,7 @@ _CONTROL_OUT = {
         "time_to_complete",
         "end_error",
         "peak_torque",
+        "energy",
         "saturated",
     )
 }
@@ -87,8 +91,9 @@ register(
         _control,
         description="SQR closed-loop path following of the run set-up's controller (the "
         "default, the paper's square, if none) over the run's t_end: path error, corner "
-        "overshoot, time to complete (NaN: not completed), peak motor torque, share of "
-        "commands at the motor limit. Sweep e.g. setup.run.controller.motor_limit.",
+        "overshoot, time to complete (NaN: not completed), peak motor torque, energy the "
+        "motors deliver (J), share of commands at the motor limit. Sweep or optimise e.g. "
+        "setup.run.controller.motor_limit, .swing_gain or (given explicitly) .position.kp.",
         chunk=1,
     ),
     Analysis(
