@@ -209,9 +209,8 @@ class _Placed:
         """Wall nearest to each part's worst point at its sample (one entry per sample;
         ``lift``: the seating lift there)."""
         mp, pipe = self.mp, self.pipe
-        arg = worst_points(mp, pipe, lateral, beta, lift)
-        if arg is not None:
-            k = arg[np.arange(len(parts)), parts]
+        k = worst_points(mp, pipe, lateral, beta, lift, parts)
+        if k is not None:
             Y, Z = point_yz(mp, k, lateral, beta, lift)
             return [WALLS[int(c)] for c in _walls(pipe, Y, Z)]
         walls = np.zeros(len(parts), dtype=np.intp)
@@ -358,8 +357,8 @@ def _events(t, clearance, lift, lateral, beta, fit_reasons, fine: _Fine) -> list
                 f"at t = {t[i]:.3g} s the {_label(part)} touches the {wall} wall{depth}: "
                 + _drift_words(float(lateral[i]), float(beta[i]))
             )
-        out.append(  # built from checked values: a spinning run has hundreds
-            WallContact.model_construct(
+        out.append(
+            WallContact(
                 time=float(t[i]), index=int(i), part=part, clearance=c, wall=wall, text=text
             )
         )

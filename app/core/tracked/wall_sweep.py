@@ -164,19 +164,21 @@ def sweep(
     return out, lift
 
 
-def worst_points(mp: MovingPoints, pipe: Pipe, lateral, beta, lift) -> np.ndarray | None:
-    """Index of each part's worst point at each pose lifted by ``lift`` ``(n, parts)``: the
-    first of the points with the least clearance (as ``argmin`` over all of them); ``None``
-    without numba (the compiled loop finds them)."""
+def worst_points(mp: MovingPoints, pipe: Pipe, lateral, beta, lift, parts) -> np.ndarray | None:
+    """Index of the worst point of the part ``parts[i]`` at the pose i lifted by ``lift[i]``:
+    the first of its points with the least clearance (as ``argmin`` over all of them);
+    ``None`` without numba (the compiled loop finds them)."""
     if not wall_sweep_jit.AVAILABLE:
         return None
     n = len(beta)
     out, arg = np.empty((n, mp.parts)), np.empty((n, mp.parts), dtype=np.intp)
     lift = np.array(lift, dtype=float)
     lateral, beta = (np.ascontiguousarray(v, dtype=float) for v in (lateral, beta))
-    if n:
-        wall_sweep_jit.sweep_blocks(mp, pipe, False, lateral, beta, np.arange(n), out, lift, arg)
-    return arg
+    parts = np.asarray(parts, dtype=np.intp)
+    if n:  # a block per pose, its one part
+        sweep = wall_sweep_jit.sweep_blocks
+        sweep(mp, pipe, False, lateral, beta, np.arange(n), out, lift, arg, only=parts)
+    return arg[np.arange(n), parts]
 
 
 def _sweep(mp: MovingPoints, pipe: Pipe, resting: bool, lateral, beta, block: int):

@@ -38,7 +38,7 @@ NEAR = 1e-12
 def _sweep_blocks(
     c_y, dx, dy, z, reach, allowance, cstart, cpart, crun,
     gstart, cg, gx, gy, gz, g_reach, g_ry, g_rz,
-    beta, lateral, sb, cb, starts, circular, R, hw, hh, resting, out, lift, arg,
+    beta, lateral, sb, cb, starts, only, pc, circular, R, hw, hh, resting, out, lift, arg,
 ):  # fmt: skip
     n, P, C, G = beta.shape[0], dx.shape[0], cstart.shape[0] - 1, gx.shape[0]
     ya, yb, za, zb, Ym = np.empty(P), np.empty(P), np.empty(P), np.empty(P), np.empty(P)
@@ -67,7 +67,8 @@ def _sweep_blocks(
         bm, bh = 0.5 * (b_lo + b_hi), 0.5 * (b_hi - b_lo)
         lm, lh = 0.5 * (l_lo + l_hi), 0.5 * (l_hi - l_lo)
         sm, cm = math.sin(bm), math.cos(bm)
-        for g in range(G):  # |Y| of every member of a cluster over the block
+        c0, c1 = (0, C) if only[k] < 0 else (pc[only[k]], pc[only[k] + 1])  # classes checked
+        for g in range(cg[c0], cg[c1]):  # |Y| of every member of a cluster over the block
             mid = abs(c_y + (-gx[g] * sm + gy[g] * cm) - lm)
             d = g_reach[g] * bh + lh + MARGIN + g_ry[g]
             gya[g], gyb[g] = max(mid - d, 0.0), mid + d
@@ -123,13 +124,13 @@ def _sweep_blocks(
         for i in range(i0 + 1, i1):
             z_lo, z_hi = min(z_lo, lift[i]), max(z_hi, lift[i])
         L_mid, L_half = 0.5 * (z_lo + z_hi), 0.5 * (z_hi - z_lo)
-        for g in range(G):  # |Z| of every member of a cluster over the block
+        for g in range(cg[c0], cg[c1]):  # |Z| of every member of a cluster over the block
             a, b = gz[g] - g_rz[g] + z_lo, gz[g] + g_rz[g] + z_hi
             gza[g] = min(abs(a), abs(b)) if a * b > 0 else 0.0
             gzb[g] = max(abs(a), abs(b))
         # per class, the points that can be its worst: clusters first, then their members
         m = 0
-        for c in range(C):
+        for c in range(c0, c1):
             if circular:
                 best = -np.inf
                 for g in range(cg[c], cg[c + 1]):
@@ -191,7 +192,7 @@ def _sweep_blocks(
             for j in range(out.shape[1]):
                 out[i, j] = np.inf
             first = 0
-            for c in range(C):
+            for c in range(c0, c1):
                 worst, at = np.inf, -1
                 if circular:
                     top = -1.0
@@ -201,6 +202,9 @@ def _sweep_blocks(
                         sY[j], sZ[j], sS[j] = Y, Z, Y * Y + Z * Z
                         top = max(top, sS[j])
                     near = top - top * NEAR
+                    if R - math.sqrt(top) + ka[first] > out[i, cpart[c]] + MARGIN:
+                        first = kend[c]  # the part has a worse point: no hypot needed
+                        continue
                     for j in range(first, kend[c]):
                         if sS[j] >= near:
                             v = R - math.hypot(sY[j], sZ[j]) + ka[j]
@@ -246,20 +250,30 @@ def clusters(mp, size: int = CLUSTER, extent: float = EXTENT):
     return gstart, cg, gx, gy, gz, np.hypot(gx, gy), ry + MARGIN, rz + MARGIN
 
 
-def sweep_blocks(mp, pipe, resting: bool, lateral, beta, starts, out, lift, arg=None) -> None:
+def sweep_blocks(
+    mp, pipe, resting: bool, lateral, beta, starts, out, lift, arg=None, only=None
+) -> None:
     """Fill ``out`` (n, parts) and ``lift`` (n,) for the samples ``lateral``, ``beta`` taken
     in blocks starting at ``starts`` (the module docstring); ``mp``: :class:`.MovingPoints`.
     Not ``resting``: the points are lifted by the given ``lift``.  ``arg`` (n, parts), if
-    given, receives each part's worst point (the first of them in the points' order)."""
+    given, receives each part's worst point (the first of them in the points' order);
+    ``only`` (per block, not resting): the one part checked there (the others stay inf)."""
     cstart = np.r_[mp.class_starts, len(mp.dx)].astype(np.intp)
     first = mp.class_starts
+    cpart = mp.part[first].astype(np.intp)
+    pc = np.searchsorted(cpart, np.arange(mp.parts + 1)).astype(np.intp)  # a part's classes
     circular = pipe.shape == "circular"
     hw, hh = pipe.half_extents
+    starts = np.asarray(starts, dtype=np.intp)
     if arg is None:
         arg = np.empty(out.shape, dtype=np.intp)
+    if only is None:
+        only = np.full(len(starts), -1, dtype=np.intp)
+    elif resting:
+        raise ValueError("one part per block is checked only at given lifts")
     _kernel(
-        mp.c_y, mp.dx, mp.dy, mp.z, mp.reach, mp.allowance, cstart,
-        mp.part[first].astype(np.intp), mp.running[first].copy(), *mp.clusters, beta, lateral,
-        np.sin(beta), np.cos(beta), np.asarray(starts, dtype=np.intp),
-        circular, pipe.diameter / 2 if circular else 0.0, hw, hh, bool(resting), out, lift, arg,
+        mp.c_y, mp.dx, mp.dy, mp.z, mp.reach, mp.allowance, cstart, cpart,
+        mp.running[first].copy(), *mp.clusters, beta, lateral, np.sin(beta), np.cos(beta),
+        starts, np.asarray(only, dtype=np.intp), pc, circular,
+        pipe.diameter / 2 if circular else 0.0, hw, hh, bool(resting), out, lift, arg,
     )  # fmt: skip

@@ -131,7 +131,9 @@ def test_the_worst_point_of_each_part_is_the_first_least(pipe, kind):
         [np.flatnonzero(mp.part == j)[np.argmin(cl[:, mp.part == j], axis=1)] for j in range(11)],
         -1,
     )
-    assert np.array_equal(worst_points(mp, pipe, lateral, beta, lift), want)
+    for j in range(11):
+        parts = np.full(len(beta), j)
+        assert np.array_equal(worst_points(mp, pipe, lateral, beta, lift, parts), want[:, j])
 
 
 @pytest.mark.skipif(not AVAILABLE, reason="numba absent")
