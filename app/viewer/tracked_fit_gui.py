@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 import typing
+from collections.abc import Callable
+from typing import Any
 
 import viser
 
@@ -25,6 +27,7 @@ from app.core.tracked.pipes import SURFACES, BendPlane, Orientation, Pipe, PipeS
 from app.core.tracked.servos import RATED_FRACTION, SERVOS
 from app.viewer.field_controls import Control, display_of, slider_from_field
 from app.viewer.markdown import md_escape, set_message
+from app.viewer.range_notes import explain_range
 from app.viewer.tracked_fit_scene import AMBER, GREEN, GREY, MARGIN_AMBER_BELOW, RED
 from app.viewer.tracked_run import limits_of
 from app.viewer.units import Display
@@ -410,6 +413,36 @@ class FitGui:
 
     def set_elbow_result(self, text: str) -> None:
         set_message(self.elbow_result, text)
+
+    def range_notes(self) -> list[tuple[viser.GuiInputHandle, Callable[[Any], None]]]:
+        """Each slider's note for a number typed beyond its range (``range_notes``), with the
+        message line of its part of the tab."""
+        pipe, drives = self.set_pipe_message, self.set_drives_message
+        return [
+            (handle, explain_range(handle, model, name, control, show, within))
+            for handle, model, name, control, within, show in (
+                (self.diameter, Pipe, "diameter", DIAMETER, DIAMETER_RANGE, pipe),
+                (self.width, Pipe, "width", WIDTH, SIDE_RANGE, pipe),
+                (self.height, Pipe, "height", HEIGHT, SIDE_RANGE, pipe),
+                (self.inclination, Pipe, "inclination", INCLINATION, None, pipe),
+                (
+                    self.rated_fraction,
+                    DriveSetup,
+                    "rated_fraction",
+                    RATED_SHARE,
+                    FRACTION_RANGE,
+                    drives,
+                ),
+                (
+                    self.bend_radius,
+                    ElbowSetup,
+                    "bend_radius",
+                    BEND_RADIUS,
+                    BEND_RANGE,
+                    self.set_elbow_result,
+                ),
+            )
+        ]
 
     # -- results -------------------------------------------------------------------------
 

@@ -123,6 +123,8 @@ class FitPanel:
         for handle in (g.bend_radius, g.plane):
             handle.on_update(guard(named("changing the elbow", lambda _e: self._on_elbow())))
         g.adaptive.on_update(guard(named("changing the elbow", lambda _e: self._on_adaptive())))
+        for handle, note in g.range_notes():  # after the handlers above: they clear messages
+            handle.on_update(guard(named("explaining a refused number", note)))
         g.animate.on_click(
             guard(named("the elbow passage", lambda _e: self.check_elbow(animate=True)))
         )

@@ -1,0 +1,52 @@
+"""The note a control shows for a number typed beyond its range (no browser: the callback
+fed values as the number box sends them, typed then clamped)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+from app.core.tracked.design import DriveSetup
+from app.core.tracked.pipes import Pipe
+from app.viewer.field_controls import Control
+from app.viewer.range_notes import explain_range, range_text
+
+MM = Control("Ø", "mm", 1.0, 1)
+
+
+def test_range_text_names_the_typed_value_the_bound_kept_and_the_core_bounds():
+    assert range_text("Ø", 5000, 1000, (80, 1000), (0, 10000), "mm") == (
+        "Ø 5000 mm is above the largest value here, 1000 mm: set to 1000 mm "
+        "(the design allows up to 10000 mm)."
+    )
+    assert range_text("share", 0.01, 0.05, (0.05, 1), (0.05, 1), "") == (
+        "share 0.01 is below the smallest value here, 0.05: set to 0.05."
+    )
+    assert range_text("x", -3, -1, (-1, 1), (-2, 2), "°").endswith(
+        "(the design allows -2 ° to 2 °)."
+    )
+
+
+def test_the_note_is_shown_for_the_typed_value_and_again_for_the_clamp_that_follows():
+    shown: list[str] = []
+    handle = SimpleNamespace(value=250.0)
+    note = explain_range(handle, Pipe, "diameter", MM, shown.append, (80.0, 1000.0))
+    for value in (300.0, 5000.0, 1000.0, 900.0):
+        handle.value = value
+        note(None)
+    typed = "Ø 5000 mm is above the largest value here, 1000 mm: set to 1000 mm"
+    assert len(shown) == 2 and shown[0] == shown[1] and shown[0].startswith(typed)
+    # a value at the bound reached by the slider itself (no typed value before) says nothing
+    handle.value = 1000.0
+    note(None)
+    assert len(shown) == 2
+
+
+def test_a_field_whose_control_shows_its_whole_range_gives_no_core_bounds():
+    shown: list[str] = []
+    handle = SimpleNamespace(value=0.5)
+    share = Control("rated share", None, 0.01, 2)
+    note = explain_range(handle, DriveSetup, "rated_fraction", share, shown.append)
+    handle.value = 7.0
+    note(None)
+    assert shown and "the design allows" not in shown[0]
+    assert shown[0].startswith("rated share 7 is above the largest value here, ")
