@@ -141,7 +141,9 @@ def bench_in_pipe() -> None:
     from app.core.tracked.pipe_run import run_in_pipe
     from app.core.tracked.pipes import Pipe
     from app.core.tracked.wall_contacts import wall_check
+    from app.core.tracked.wall_sweep_jit import AVAILABLE
 
+    print("  (wall check: " + ("the compiled loop, numba)" if AVAILABLE else "numpy, no numba)"))
     mech, joints, pipe = Mechanism(), Joints(), Pipe(diameter=0.25)
     model = TrackedModel(TrackedParams())
     for label, torques in (

@@ -1,13 +1,15 @@
 """The wall sweep of a run as a compiled loop (numba): the values of :func:`.wall_sweep.sweep`.
 
-Per block of consecutive samples the loop bounds every point once (the intervals of |Y| and
-|Z| of docs/derivations.md, "Wall check of a run: points that cannot be the worst"), keeps
-the running points that can give the seat and, per class (part, allowance), the points that
-can be the farthest from the axis (a duct: the largest |Y| or |Z|), then evaluates the kept
-points at the block's samples with the formulas of the full evaluation.  In a round pipe the
-squared distance picks the farthest point of a class and ``hypot`` is taken only where it is
-within 1e-12 (relative) of the largest, far above its rounding; so every value is the full
-evaluation's.  Without numba :data:`AVAILABLE` is false and the numpy sweep is used.
+Per block of consecutive samples the loop bounds clusters of neighbouring points first
+(a cluster's members are within its radius of its centre), then the members of the clusters
+left: the running points that can give the seat, and per class (part, allowance) the points
+that can be the farthest from the axis (the relative bound of docs/derivations.md, "Wall
+check of a run: points that cannot be the worst"; a duct: the largest |Y| or |Z|).  The kept
+points are then evaluated at the block's samples with the formulas of the full evaluation.
+In a round pipe the squared distance picks a class' farthest point and ``hypot`` (the costly
+call) is taken only within 1e-12 (relative) of the largest, far above its rounding; so every
+value is the full evaluation's, and each part's worst point is the first of the least, as
+``argmin``.  Without numba :data:`AVAILABLE` is false and the numpy sweep is used.
 """
 
 from __future__ import annotations
@@ -28,9 +30,10 @@ AVAILABLE = njit is not None
 MARGIN = 1e-9  # m, as in wall_sweep
 MARGIN_SQ = 1e-12  # m²
 CLUSTER = 16
+"""Most points in a cluster (consecutive points of a class)."""
 EXTENT = 8e-3
-"""Points per cluster: a block bounds the clusters, then the members of the clusters that
-can hold the worst point."""
+"""m: a cluster's points are within this of its first (of the sizes tried, 2–8 mm and one
+point a cluster, the cheapest for a drifting and a spinning run)."""
 NEAR = 1e-12
 """Relative band below the largest squared distance of a class where ``hypot`` is taken."""
 
