@@ -158,7 +158,7 @@ def simulate(args: argparse.Namespace) -> None:
     whose inputs are incomplete keeps the params' value.  The forces used and how they were
     set are the JSON's "environment" entry (CSV: one line each on stderr)."""
     from app.core.results import result_csv
-    from app.core.tracked.environment import apply_environment
+    from app.core.tracked.environment import apply_environment, environment_used
 
     design = read_design(args.design)
     if design.family in _ROLLING_RUNS:
@@ -194,7 +194,7 @@ def simulate(args: argparse.Namespace) -> None:
         except ValueError as exc:
             raise CliError(f"invalid environment: {_validation_or_text(exc)}") from None
         tracked = tracked.model_copy(update={"params": params})
-        used = {"forces": {k: getattr(params, k) for k in FORCES}, "how": how}
+        used = environment_used(params, how)
 
     from app.core.tracked.simulation_run import run_simulation
 
@@ -208,13 +208,14 @@ def simulate(args: argparse.Namespace) -> None:
     for w in run.warnings:
         warn(str(w))
     csv_out = output_format(args) == "csv"  # the columns only; the verdict is JSON's
-    data = run.columns() if csv_out else run.as_dict()
-    if used is not None:
-        if csv_out:
-            for k, v in used["how"].items():
-                print(f"environment: {k} = {used['forces'][k]:.6g}: {v}", file=sys.stderr)
-        else:
-            data["environment"] = used
+    if csv_out and used is not None:
+        for k, v in used.how.items():
+            print(f"environment: {k} = {getattr(used.forces, k):.6g}: {v}", file=sys.stderr)
+    report = run.report(environment=used).model_dump(mode="json")
+    for key in ("environment", "control"):  # present when the run has them
+        if report[key] is None:
+            del report[key]
+    data = run.columns() if csv_out else report
     text = result_csv(data) if csv_out else dump_json(data)
     write_text(text, args.output)
 

@@ -141,7 +141,7 @@ def test_bad_simulate_inputs_name_their_field(client, body, status, loc):
 
 def test_openapi_documents_the_new_fields(client):
     schema = client.get("/openapi.json").json()["components"]["schemas"]
-    props = schema["TrackedSimulateResponse"]["properties"]
+    props = schema["SimulationReport"]["properties"]  # the core's result model
     for name in ("gamma", "s_C", "v_s", "a_s", "contacts", "verdict", "traction", "clearance"):
         assert name in props and props[name].get("description") or "$ref" in str(props[name])
     req = schema["TrackedSimulateRequest"]["properties"]

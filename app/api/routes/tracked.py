@@ -24,8 +24,6 @@ from app.api.errors import FieldError, core_field_error
 from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked import (
-    ENVIRONMENT_FORCES,
-    EnvironmentForces,
     EnvironmentRequest,
     EnvironmentResponse,
     EnvironmentUsed,
@@ -49,7 +47,7 @@ from app.core.results import columns_csv
 from app.core.tracked import simulation_run
 from app.core.tracked.design import TrackedDesign
 from app.core.tracked.dynamics import TrackedModel
-from app.core.tracked.environment import Environment, apply_environment
+from app.core.tracked.environment import Environment, apply_environment, environment_used
 from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.params import TrackedParams
 
@@ -68,8 +66,7 @@ def _apply(
         # A computed force out of the parameters' bounds is the environment's fault.
         env = ("body", "environment")
         raise core_field_error(exc, under=env, default=env) from None
-    forces = EnvironmentForces(**{k: getattr(new, k) for k in ENVIRONMENT_FORCES})
-    return new, EnvironmentUsed(forces=forces, how=how)
+    return new, environment_used(new, how)
 
 
 def _how_texts(used: EnvironmentUsed | None) -> list[str]:
@@ -261,4 +258,4 @@ def run_simulation(
     if format == "csv":
         texts = [*run.warnings, *_how_texts(used)]
         return csv_text_response(columns_csv(run.columns()), "simulation", texts)
-    return encode_arrays(TrackedSimulateResponse(**run.as_dict(), environment=used), encoding)
+    return encode_arrays(run.report(environment=used), encoding)

@@ -6,18 +6,16 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from app.core.control.tracked_trace import ControlReport
 from app.core.errors import FieldError
 from app.core.tracked.design import Payload, SimulationSetup
-from app.core.tracked.environment import FORCES, Environment
+from app.core.tracked.environment import FORCES, Environment, EnvironmentUsed
 from app.core.tracked.kinematics import AccelPair, Angle, SpeedPair
 from app.core.tracked.mechanism import Joints, Mechanism
 from app.core.tracked.params import Slope, SlopeForm, TrackedParams, Variant
-from app.core.tracked.pipe_run import TractionVerdict
 from app.core.tracked.pipes import Pipe
 from app.core.tracked.simulate import InitialState
+from app.core.tracked.simulation_run import SimulationReport
 from app.core.tracked.traction import SprocketTorqueLimit
-from app.core.tracked.wall_contacts import WallContact
 
 _PARAMS = Field(
     default_factory=TrackedParams,
@@ -41,25 +39,6 @@ ENVIRONMENT_FORCES = FORCES  # the names of EnvironmentForces
 
 class _Request(BaseModel):
     model_config = ConfigDict(extra="forbid")
-
-
-class EnvironmentForces(BaseModel):
-    """The resistive forces of eq. 4.19 in use (SI)."""
-
-    F_w: float = Field(description="Buoyant force (N).")
-    F_D: float = Field(description="Hydrodynamic resistance force (N).")
-    W_t1: float = Field(description="Rolling resistance of track 1 (N).")
-    W_t2: float = Field(description="Rolling resistance of track 2 (N).")
-    M_p: float = Field(description="Moment of transverse resistance (N·m).")
-
-
-class EnvironmentUsed(BaseModel):
-    """The forces an environment gave the model, and per force how it was set: the formula
-    with its numbers (e.g. ``ρ g V = 998.2·9.81·0.0019 (ρ from fluid 'water')``), ``given``
-    (an explicit number of the environment) or ``kept from params (no ...)``."""
-
-    forces: EnvironmentForces
-    how: dict[str, str] = Field(description="Per force field: how its value was set.")
 
 
 class EnvironmentRequest(_Request):
@@ -202,52 +181,4 @@ def _drives_given(data: dict) -> list[str]:
 SETUP_FIELDS = frozenset(SimulationSetup.model_fields)
 
 
-class TrackedSimulateResponse(BaseModel):
-    t: list[float]
-    x_C: list[float]
-    y_C: list[float]
-    z_C: list[float]
-    beta: list[float]
-    alpha1: list[float]
-    alpha2: list[float]
-    alpha_dot1: list[float]
-    alpha_dot2: list[float]
-    V_C: list[float]
-    M_n1: list[float]
-    M_n2: list[float]
-    s_C: list[float] = Field(
-        description="C's displacement along the pipe axis (m, signed): the in-plane "
-        "coordinate of the plane of motion at β = 0 (x_C is the lateral one)."
-    )
-    v_s: list[float] = Field(description="C's velocity along the pipe axis, V cos β (m/s, signed).")
-    a_s: list[float] = Field(description="C's acceleration along the pipe axis (m/s²).")
-    warnings: list[str]
-    environment: EnvironmentUsed | None = Field(
-        None, description="With a request's `environment`: the forces used and how."
-    )
-    gamma: float = Field(description="Slope γ the dynamics used (rad).")
-    gamma_source: str = Field(
-        description="Where γ came from: `pipe` (its axis), `override` (the request's or the "
-        "design's `gamma`) or `params` (no pipe)."
-    )
-    pipe: Pipe | None = Field(None, description="The pipe as run (tilted to γ if overridden).")
-    clearance: list[float] | None = Field(
-        None, description="Smallest clearance of any part to the wall per sample (m)."
-    )
-    contacts: list[WallContact] | None = Field(
-        None, description="Wall contacts: time, part, clearance (m), wall and words."
-    )
-    stopped_at: float | None = Field(
-        None, description="Time the run stopped at its first contact (policy `stop`)."
-    )
-    verdict: str | None = Field(None, description="What happened in the pipe, in words.")
-    traction: TractionVerdict | None = Field(
-        None,
-        description="Whether the wall friction carries the run: climbs, holds, rolls_back, slides.",
-    )
-    control: ControlReport | None = Field(
-        None,
-        description="With a `controller` or a `disturbance`: set-point vs measured per loop, "
-        "the torques asked for against the motor limit, saturation events and, with "
-        "`compare_open_loop`, the open loop on the same disturbance.",
-    )
+TrackedSimulateResponse = SimulationReport  # the core's result model

@@ -67,7 +67,10 @@ __all__ = [
     "NormalLoad",
     "PAPER_DISPLACED_VOLUME",
     "STANDARD_GRAVITY",
+    "EnvironmentForces",
+    "EnvironmentUsed",
     "apply_environment",
+    "environment_used",
     "normal_load_per_track",
 ]
 
@@ -344,3 +347,29 @@ def apply_environment(
     # model_validate re-checks the bounds of TrackedParams (e.g. F_D ≥ 0).
     new = TrackedParams.model_validate({**params.model_dump(), **update})
     return new, how
+
+
+class EnvironmentForces(BaseModel):
+    """The resistive forces of eq. 4.19 in use (SI)."""
+
+    F_w: float = Field(description="Buoyant force (N).")
+    F_D: float = Field(description="Hydrodynamic resistance force (N).")
+    W_t1: float = Field(description="Rolling resistance of track 1 (N).")
+    W_t2: float = Field(description="Rolling resistance of track 2 (N).")
+    M_p: float = Field(description="Moment of transverse resistance (N·m).")
+
+
+class EnvironmentUsed(BaseModel):
+    """The forces an environment gave the model, and per force how it was set: the formula
+    with its numbers (e.g. ``ρ g V = 998.2·9.81·0.0019 (ρ from fluid 'water')``), ``given``
+    (an explicit number of the environment) or ``kept from params (no ...)``."""
+
+    forces: EnvironmentForces
+    how: dict[str, str] = Field(description="Per force field: how its value was set.")
+
+
+def environment_used(params: TrackedParams, how: dict[str, str]) -> EnvironmentUsed:
+    """The forces of ``params`` an environment set (:func:`apply_environment`) and how."""
+    return EnvironmentUsed(
+        forces=EnvironmentForces(**{k: getattr(params, k) for k in FORCES}), how=how
+    )

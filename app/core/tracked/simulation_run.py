@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, Field, ValidationError
 
 from app.core.config import run_limits
 from app.core.control.tracked_compare import (
@@ -32,11 +32,68 @@ from app.core.motion import MotionEvaluationError, MotionSyntaxError, compile_ex
 
 from .design import SimulationSetup, TrackedDesign
 from .dynamics import TrackedModel
-from .pipe_run import PipeRun, holding_torques, run_in_pipe
+from .environment import EnvironmentUsed
+from .pipe_run import PipeRun, TractionVerdict, holding_torques, run_in_pipe
+from .pipes import Pipe
 from .simulate import InitialState, SimulationDiverged, SimulationResult, SimulationTimeout
 from .simulate import simulate as simulate_model
+from .wall_contacts import WallContact
 
-__all__ = ["DesignRun", "run_simulation", "setup_drive"]
+__all__ = ["DesignRun", "SimulationReport", "run_simulation", "setup_drive"]
+
+
+class SimulationReport(BaseModel):
+    """A tracked run as JSON (the API's ``/simulate`` response, the CLI's ``simulate``): the
+    per-sample columns (SI), the slope used and, in a pipe, the wall check and verdicts."""
+
+    t: list[float]
+    x_C: list[float]
+    y_C: list[float]
+    z_C: list[float]
+    beta: list[float]
+    alpha1: list[float]
+    alpha2: list[float]
+    alpha_dot1: list[float]
+    alpha_dot2: list[float]
+    V_C: list[float]
+    M_n1: list[float]
+    M_n2: list[float]
+    s_C: list[float] = Field(
+        description="C's displacement along the pipe axis (m, signed): the in-plane "
+        "coordinate of the plane of motion at β = 0 (x_C is the lateral one)."
+    )
+    v_s: list[float] = Field(description="C's velocity along the pipe axis, V cos β (m/s, signed).")
+    a_s: list[float] = Field(description="C's acceleration along the pipe axis (m/s²).")
+    warnings: list[str]
+    environment: EnvironmentUsed | None = Field(
+        None, description="With a request's `environment`: the forces used and how."
+    )
+    gamma: float = Field(description="Slope γ the dynamics used (rad).")
+    gamma_source: str = Field(
+        description="Where γ came from: `pipe` (its axis), `override` (the request's or the "
+        "design's `gamma`) or `params` (no pipe)."
+    )
+    pipe: Pipe | None = Field(None, description="The pipe as run (tilted to γ if overridden).")
+    clearance: list[float] | None = Field(
+        None, description="Smallest clearance of any part to the wall per sample (m)."
+    )
+    contacts: list[WallContact] | None = Field(
+        None, description="Wall contacts: time, part, clearance (m), wall and words."
+    )
+    stopped_at: float | None = Field(
+        None, description="Time the run stopped at its first contact (policy `stop`)."
+    )
+    verdict: str | None = Field(None, description="What happened in the pipe, in words.")
+    traction: TractionVerdict | None = Field(
+        None,
+        description="Whether the wall friction carries the run: climbs, holds, rolls_back, slides.",
+    )
+    control: ControlReport | None = Field(
+        None,
+        description="With a `controller` or a `disturbance`: set-point vs measured per loop, "
+        "the torques asked for against the motor limit, saturation events and, with "
+        "`compare_open_loop`, the open loop on the same disturbance.",
+    )
 
 
 @dataclass(frozen=True)
@@ -59,27 +116,29 @@ class DesignRun:
             data["clearance"] = self.pipe_run.clearance.tolist()
         return data
 
-    def as_dict(self) -> dict[str, Any]:
-        """The run as JSON values: the per-sample columns, ``warnings``, ``gamma``,
-        ``gamma_source`` and, in a pipe, ``pipe``, ``clearance``, ``contacts``,
-        ``stopped_at``, ``verdict`` and ``traction`` (the fields of the API's response)."""
-        data: dict[str, Any] = self.result.as_dict()
-        data["warnings"] = list(self.warnings)
-        data["gamma"] = float(self.gamma)
-        data["gamma_source"] = self.gamma_source
+    def report(self, environment: EnvironmentUsed | None = None) -> SimulationReport:
+        """The run as its typed report (``environment``: the forces an environment set)."""
         run = self.pipe_run
+        in_pipe = {}
         if run is not None:
-            data.update(
-                pipe=run.pipe.model_dump(mode="json"),
+            in_pipe = dict(
+                pipe=run.pipe,
                 clearance=run.clearance.tolist(),
-                contacts=[c.model_dump(mode="json") for c in run.contacts],
+                contacts=run.contacts,
                 stopped_at=run.stopped_at,
                 verdict=run.verdict,
-                traction=run.traction.model_dump(mode="json"),
+                traction=run.traction,
             )
-        if self.control is not None:
-            data["control"] = self.control.model_dump(mode="json")
-        return data
+        columns = {k: v for k, v in self.result.as_dict().items() if k != "warnings"}
+        return SimulationReport(
+            **columns,
+            warnings=list(self.warnings),
+            environment=environment,
+            gamma=float(self.gamma),
+            gamma_source=self.gamma_source,
+            control=self.control,
+            **in_pipe,
+        )
 
 
 def setup_drive(setup: SimulationSetup) -> dict[str, Any]:

@@ -24,13 +24,14 @@ def test_hold_on_the_plane_of_an_overridden_slope_holds_with_the_closed_form_tor
     M = 0.5 * ((p.G - p.F_w) * math.sin(0.3) + p.P_u) * p.r * (1 - p.s1)
     np.testing.assert_allclose(run.result.M_n1, M, rtol=1e-12)
     assert (run.gamma, run.gamma_source, run.pipe_run) == (0.3, "override", None)
-    assert "contacts" not in run.as_dict() and "clearance" not in run.columns()
+    report = run.report().model_dump(exclude_none=True)
+    assert "contacts" not in report and "clearance" not in run.columns()
 
 
 def test_in_the_pipe_the_slope_is_the_axis_and_the_wall_is_checked():
     run = run_simulation(_design(torques=(0.1, 0.1), t_end=0.2, dt=0.1))
     assert (run.gamma, run.gamma_source) == (0.0, "pipe")
-    data = run.as_dict()
+    data = run.report().model_dump()
     assert data["verdict"].startswith("No wall contact") and data["contacts"] == []
     assert len(run.columns()["clearance"]) == len(data["t"]) == 3
 
