@@ -12,9 +12,11 @@ numbers. :class:`StudioRoute` first validates the body against the same model in
 mode (a number is a JSON number, a boolean a JSON boolean): a scalar that only the strict
 check refuses is a 422 naming the field, whatever lax validation would have made of it.
 
-A body over :data:`OFF_LOOP_BYTES` is parsed and checked on a worker thread, so that a large
-upload does not hold up the cheap routes (FastAPI's own validation of the parsed value still
-runs on the event loop).
+A body that passes the strict check is validated once: a route whose body is one model gets
+the strictly validated instance, which FastAPI takes as it is. A body over
+:data:`OFF_LOOP_BYTES` is parsed and checked on a worker thread, so that a large
+upload does not hold up the cheap routes (for a body that is not one model, FastAPI's own
+validation of the parsed value still runs on the event loop).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
-from pydantic import TypeAdapter, ValidationError
+from pydantic import BaseModel, TypeAdapter, ValidationError
 from starlette.types import Receive, Scope, Send
 
 from app.api.errors import error_body, error_responses
@@ -81,7 +83,9 @@ def _is_form(route: APIRoute) -> bool:
     return any(isinstance(p.field_info, Form) for p in route.dependant.body_params)
 
 
-async def _check_strict(request: StrictJSONRequest, adapter: TypeAdapter) -> None:
+async def _check_strict(
+    request: StrictJSONRequest, adapter: TypeAdapter, model_body: bool = False
+) -> None:
     content_type = request.headers.get("content-type", "")
     if content_type and "json" not in content_type:
         return
@@ -93,30 +97,47 @@ async def _check_strict(request: StrictJSONRequest, adapter: TypeAdapter) -> Non
     except json.JSONDecodeError:
         return
     if len(body) > OFF_LOOP_BYTES:
-        errors = await run_in_threadpool(_strict_errors, body, adapter)
+        errors, value = await run_in_threadpool(_strict_errors, body, adapter)
     else:
-        errors = _strict_errors(body, adapter)
+        errors, value = _strict_errors(body, adapter)
     if errors:
         raise RequestValidationError(errors, body=body)
+    if value is not _INVALID and model_body:
+        # Validated once: FastAPI takes an instance of the body's model as it is (its
+        # validation of one is an isinstance check), instead of validating the JSON again.
+        request._json = value
 
 
-def _strict_errors(body: bytes, adapter: TypeAdapter) -> list[dict[str, Any]]:
+_INVALID = object()
+
+
+def _strict_errors(body: bytes, adapter: TypeAdapter) -> tuple[list[dict[str, Any]], Any]:
     """The scalars of ``body`` (valid JSON) that only strict validation refuses, as 422
     errors at ``["body", ...]``; none when the body is valid, or wrong in lax mode too
-    (FastAPI then reports it as it always does)."""
+    (FastAPI then reports it as it always does). With them the strictly validated body, or
+    ``_INVALID``. (Where strict validation passes, lax validation gives the same value.)"""
     try:
-        adapter.validate_json(body, strict=True)
+        return [], adapter.validate_json(body, strict=True)
     except ValidationError as strict:
         try:
             adapter.validate_json(body)
         except ValidationError:
-            return []
-        return [
+            return [], _INVALID
+        errors = [
             {**e, "loc": ("body", *e["loc"])}
             for e in strict.errors(include_url=False)
             if e["type"] in SCALAR_TYPE_ERRORS
         ]
-    return []
+        return errors, _INVALID
+
+
+def _is_model_body(route: APIRoute) -> bool:
+    """Whether the route's body is one pydantic model, not embedded in an object."""
+    params = route.dependant.body_params
+    if len(params) != 1 or getattr(params[0].field_info, "embed", False):
+        return False
+    annotation = params[0].field_info.annotation
+    return isinstance(annotation, type) and issubclass(annotation, BaseModel)
 
 
 _BODY_METHODS = {"POST", "PUT", "PATCH"}
@@ -174,11 +195,12 @@ class StudioRoute(APIRoute):
     def get_route_handler(self) -> Callable[[Request], Any]:
         handler = super().get_route_handler()
         adapter = _strict_body(self)
+        model_body = adapter is not None and _is_model_body(self)
 
         async def strict_handler(request: Request) -> Response:
             studio_request = StrictJSONRequest(request.scope, request.receive)
             if adapter is not None:
-                await _check_strict(studio_request, adapter)
+                await _check_strict(studio_request, adapter, model_body)
             return await handler(studio_request)
 
         return strict_handler
