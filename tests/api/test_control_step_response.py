@@ -69,13 +69,29 @@ def test_a_design_given_in_full(client):
         ({"loop": "speed", "amplitude": 1e9}, ["body", "amplitude"]),
         ({"loop": "speed", "amplitude": 0.1, "t_end": 600}, ["body", "t_end"]),
         ({"loop": "speed", "amplitude": 0.1, "dt": 0}, ["body", "dt"]),
-        ({"family": "cqr", "loop": "speed", "amplitude": 0.1}, ["body", "design", "family"]),
+        ({"family": "cqr", "loop": "speed", "amplitude": 0.1}, ["body", "family"]),
     ],
 )
 def test_bad_input_is_a_422_naming_the_field(client, body, field):
     res = client.post(URL, json=body)
     assert res.status_code == 422, res.text
     assert field_of(res)[: len(field)] == field
+
+
+def test_a_design_and_a_design_id_together_are_a_422(client):
+    design = client.post("/api/designs", json={"family": "sqr"}).json()
+    body = {"design_id": design["id"], "design": design, "loop": "speed", "amplitude": 0.1}
+    res = client.post(URL, json=body)
+    assert res.status_code == 422
+    assert field_of(res) == ["body", "design"] and "not both" in res.text
+
+
+def test_a_stored_design_of_a_family_without_a_controller_is_a_422(client):
+    created = client.post("/api/designs", json={"family": "cqr"}).json()
+    body = {"design_id": created["id"], "loop": "speed", "amplitude": 0.1}
+    res = client.post(URL, json=body)
+    assert res.status_code == 422
+    assert field_of(res) == ["body", "design", "family"]
 
 
 def test_an_unknown_design_is_a_404(client):

@@ -16,6 +16,7 @@ from app.api.errors import FieldError, core_field_error
 from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.core.control.step_response import (
+    LOOPS,
     StepResponseReport,
     StepResponseSetup,
     run_step_response,
@@ -50,6 +51,10 @@ def _design(req: StepResponseRequest, designs: DesignRepository) -> Design:
     if req.design is not None:
         return req.design
     if req.design_id is None:
+        if req.family not in LOOPS:
+            raise FieldError(
+                ("body", "family"), f"family: no controller to step for the {req.family} family"
+            )
         return new_design(req.family)
     try:
         return designs.get(req.design_id)
