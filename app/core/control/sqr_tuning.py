@@ -29,6 +29,7 @@ import numpy as np
 
 from app.core.rolling.design import RollingDesign
 from app.core.rolling.spatial import cross_rig
+from app.core.rolling.trajectories import Trajectory
 
 from . import sqr
 from .sqr_paths import Reference
@@ -69,7 +70,7 @@ class SqrStepResponse:
     metrics: StepMetrics
     gains: sqr.Gains
     direction: np.ndarray
-    trajectory: object
+    trajectory: Trajectory
 
 
 def _direction(design: RollingDesign, loop: str) -> np.ndarray:
