@@ -33,6 +33,7 @@ from app.core.designs import (
     DesignRepository,
     RevisionConflict,
 )
+from app.viewer.conflict_choice import ConflictChoice
 
 log = logging.getLogger(__name__)
 
@@ -61,6 +62,7 @@ class StudioSession:
         self.view: Any = None  # the family's studio (TrackedStudio, RollingStudio)
         self._closers: list[Callable[[], None]] = []
         self._message: viser.GuiMarkdownHandle | None = None
+        self.conflict_choice = ConflictChoice(self)
 
     # -- life cycle ----------------------------------------------------------------------
 
@@ -204,8 +206,9 @@ class StudioSession:
         """Apply ``change`` to the design and store it.
 
         On a revision conflict (the design was saved elsewhere meanwhile, e.g. in another
-        tab) the stored design is reloaded, the view refreshed and the user told; the
-        change is dropped and ``False`` returned.
+        tab) the stored design is reloaded, the view refreshed and ``False`` returned; a
+        dialog offers to re-apply the change to it or to keep this window's design
+        (:mod:`app.viewer.conflict_choice`).
         """
         assert self.design is not None
         new = change(self.design)
@@ -214,17 +217,13 @@ class StudioSession:
             self.design = self.designs.update(new, base_revision=self.design.revision)
             self._save_state("saved")
             return True
-        except RevisionConflict as exc:
+        except RevisionConflict:
+            base = self.design
             self.design = self.designs.get(self.design.id)
             if self.view is not None:
                 self.view.reload()
             self._save_state("saved")
-            self.notify(
-                "Design changed elsewhere",
-                f"This design was saved from another window (now revision {exc.current}). "
-                "It has been reloaded here; your last change was not saved - please redo it.",
-                color="yellow",
-            )
+            self.conflict_choice.offer(base, new)  # re-apply, keep mine or theirs
             return False
         except DesignNotFound:
             self._save_state("error", "the design was deleted")
