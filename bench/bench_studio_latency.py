@@ -18,8 +18,15 @@ printed beside the server-side compute time of the same action and the load aver
 5. SQR hip slider → numbers: a hip value typed into its box to the frame after the readout
    shows the new θ_mc; server side, analyse + redraw.
 
+Beside the wall-clock figures: the browser's CPU time per action (a loaded machine inflates
+it far less than wall time) and the 3D frames the viewer drew meanwhile (viser handles
+scene updates at the start of a frame, so with software WebGL a frame's cost is the unit of
+latency).
+
 Prints figures only; nothing here asserts on them. Bounded in time: every wait has a
-deadline and the defaults finish in well under three minutes on an idle 2-core machine.
+deadline, each section takes samples within its share of ``--budget`` (120 s; at least one
+sample each, fewer than asked when the machine is slow: ``n=`` says how many), and a section
+that fails prints why while the others still report.
 """
 
 from __future__ import annotations
@@ -441,6 +448,21 @@ def bench_hip(live, browser, changes: int) -> None:
     context.close()
 
 
+# share of the time budget each section may take samples in (each takes at least one)
+SHARES = {"open": 0.15, "slider": 0.35, "drag": 0.1, "run": 0.25, "hip": 0.15}
+
+
+def section(name: str, budget_s: float, fn, *args):
+    """Run one section within its share of the budget; a failure is printed, not raised
+    (the other sections still report)."""
+    BUDGET_S["deadline"] = time.monotonic() + SHARES[name] * budget_s
+    try:
+        return fn(*args)
+    except Exception as exc:  # a timeout in a loaded browser: say so and go on
+        print(f"  {name}: failed ({type(exc).__name__}: {str(exc).splitlines()[0][:200]})")
+        return None
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--moves", type=int, default=50, help="slider changes in the Fit tab")
@@ -449,7 +471,10 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--hips", type=int, default=10)
     ap.add_argument(
-        "--budget", type=float, default=150.0, help="s after which sections take no more samples"
+        "--budget",
+        type=float,
+        default=120.0,
+        help="s of sampling in all (shared by the sections); the set-up comes on top",
     )
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
@@ -457,19 +482,21 @@ def main() -> None:
     global CPU
     CPU = BrowserCpu()
     started = time.monotonic()
-    BUDGET_S["deadline"] = started + args.budget
+    budget = args.budget
     print(f"studio latency in Debian's Chromium, software WebGL; {os.cpu_count()} cores")
     with serve_app() as live, sync_playwright() as p:
         browser = launch(p)
         try:
             design = live.create_design("bench latency")
-            context, page, frame, session = bench_open(live, browser, design["id"], args.loads)
-            wait_for_scene(frame, ROBOT)
-            bench_slider(page, frame, session, args.moves)
-            bench_drag(page, frame, session, args.drags)
-            context.close()
-            bench_run(live, browser, design["id"], args.runs)
-            bench_hip(live, browser, args.hips)
+            opened = section("open", budget, bench_open, live, browser, design["id"], args.loads)
+            if opened is not None:
+                context, page, frame, session = opened
+                wait_for_scene(frame, ROBOT)
+                section("slider", budget, bench_slider, page, frame, session, args.moves)
+                section("drag", budget, bench_drag, page, frame, session, args.drags)
+                context.close()
+            section("run", budget, bench_run, live, browser, design["id"], args.runs)
+            section("hip", budget, bench_hip, live, browser, args.hips)
         finally:
             browser.close()
     print(f"total {time.monotonic() - started:.0f} s; {load()}")
