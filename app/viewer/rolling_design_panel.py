@@ -48,6 +48,8 @@ class DesignPanel:
             handle.on_update(guard(self._shell_callback(name)))
         for name, handle in g.link_inputs.items():
             handle.on_update(guard(self._link_callback(name)))
+        for handle, note in g.range_notes():  # after the handlers above: they clear messages
+            handle.on_update(guard(note))
 
     # -- the preset shown ----------------------------------------------------------------
 

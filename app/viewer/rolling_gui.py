@@ -14,6 +14,7 @@ the paper's square path, circular paths, motor-function editor; playback and plo
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, get_args
 
 import numpy as np
@@ -26,6 +27,7 @@ from app.viewer.field_controls import Control, display_of, number_from_field, sl
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots
+from app.viewer.range_notes import explain_range
 from app.viewer.rolling_run import (
     CONSTANT_SPEEDS,
     KIND_CIRCLE,
@@ -120,6 +122,8 @@ class RollingGui(StudioGui):
     def __init__(self, gui: viser.GuiApi) -> None:
         super().__init__(gui)
         self.hips: list[viser.GuiSliderHandle] = []
+        # each Design-tab slider with its field, control and range (for range_notes)
+        self.ranged: list[tuple[Any, type, str, Control, tuple[float, float] | None]] = []
         self.knees: list[viser.GuiSliderHandle] = []
         self.shell_inputs: dict[str, viser.GuiNumberHandle] = {}
         self.link_inputs: dict[str, viser.GuiNumberHandle] = {}
@@ -167,6 +171,7 @@ class RollingGui(StudioGui):
             "open: lid opened, knees at their angles (walking).",
         )
         self.opening = slider_from_field(gui, Shell, "open_angle", LID)
+        self.ranged.append((self.opening, Shell, "open_angle", LID, None))
         self.design_message = gui.add_markdown("", visible=False)
         self.masses_note = gui.add_markdown(
             "<small>This design gives the legs as mass points (no joint angles).</small>",
@@ -175,11 +180,14 @@ class RollingGui(StudioGui):
         self.legs_folder = gui.add_folder("Leg joints")
         with self.legs_folder:
             self.all_hips = slider_from_field(gui, Leg, "hip_angle", ALL_HIPS, TURN)
+            self.ranged.append((self.all_hips, Leg, "hip_angle", ALL_HIPS, TURN))
             for name in leg_names:
                 hip = Control(f"{name} {HIP.words}", HIP.shown, HIP.step)
                 knee = Control(f"{name} {KNEE.words}", KNEE.shown, KNEE.step)
                 self.hips.append(slider_from_field(gui, Leg, "hip_angle", hip, TURN))
                 self.knees.append(slider_from_field(gui, Leg, "knee_angle", knee, TURN))
+                self.ranged.append((self.hips[-1], Leg, "hip_angle", hip, TURN))
+                self.ranged.append((self.knees[-1], Leg, "knee_angle", knee, TURN))
             gui.add_markdown(
                 "<small>Angles from the downward vertical towards +x (forward). The knee "
                 "counts in the open state; closed, every leg is folded (180°).</small>"
@@ -336,6 +344,15 @@ class RollingGui(StudioGui):
 
     def set_design_message(self, text: str) -> None:
         set_message(self.design_message, text)
+
+    def range_notes(self) -> list[tuple[Any, Callable[[Any], None]]]:
+        """Each Design-tab slider's note for a number typed beyond its range, shown in the
+        tab's message line (``range_notes``)."""
+        show = self.set_design_message
+        return [
+            (handle, explain_range(handle, model, name, control, show, within))
+            for handle, model, name, control, within in self.ranged
+        ]
 
     # -- set-up <-> widgets ----------------------------------------------------------------
 

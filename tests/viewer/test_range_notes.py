@@ -3,6 +3,7 @@ fed values as the number box sends them, typed then clamped)."""
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 from app.core.tracked.design import DriveSetup
@@ -50,3 +51,25 @@ def test_a_field_whose_control_shows_its_whole_range_gives_no_core_bounds():
     note(None)
     assert shown and "the design allows" not in shown[0]
     assert shown[0].startswith("rated share 7 is above the largest value here, ")
+
+
+def test_the_rolling_design_tab_explains_a_hip_angle_typed_beyond_its_slider(
+    viewer, repo, open_browser
+):
+    from app.core.designs import new_design
+    from tests.viewer.fake_browser import wait_for
+
+    design = repo.create(new_design("sqr", name="Rolling range"))
+    browser, session = open_browser(design.id)
+    gui = session.view.gui
+    hip = gui.hips[0]
+    browser.set_value(hip, 400.0)  # typed: beyond the slider's ±180°
+    note = "400 ° is above the largest value here, 180 °: set to 180 °"
+    wait_for(lambda: note in gui.design_message.content, what="the range note")
+    browser.set_value(hip, 180.0)  # the box's clamp when it loses focus
+    wait_for(
+        lambda: abs(repo.get(design.id).rolling.legs[0].hip_angle - math.pi) < 1e-9,
+        what="the clamp (180°) saved",
+    )
+    wait_for(lambda: note in gui.design_message.content, what="the note kept after the clamp")
+    assert gui.design_message.visible
