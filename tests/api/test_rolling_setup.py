@@ -26,6 +26,7 @@ SETUP = {
         "dt": 0.04,
         "T_c": 0.001,
         "gamma_v": 0.02,
+        "controller": None,
     },
     "gait": {
         "state": "closed",
