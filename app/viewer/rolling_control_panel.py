@@ -16,6 +16,7 @@ steady-state error.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from typing import Any
@@ -27,15 +28,17 @@ from app.core.control.sqr import ControlledRun, run_controlled
 from app.core.control.sqr_setup import SqrController
 from app.core.control.sqr_tuning import SqrStepResponse, sqr_step_response
 from app.core.errors import FieldError
-from app.core.rolling.design import RollingDesign
+from app.core.rolling.design import RUN_DEFAULTS, RollingDesign
 from app.core.rolling.spatial import SimulationFailed, SimulationTimeout
 from app.core.vocabulary import control_loops, control_paths
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
+from app.viewer.field_controls import Control, number_from_field
 from app.viewer.markdown import md_escape
 from app.viewer.plots import PlotSeries, decimate, fill_plots
 from app.viewer.rolling_host import RollingHost
 from app.viewer.run_worker import RunWorker
+from app.viewer.units import FACTORS
 
 #: Path dropdown labels (the vocabulary's) → the set-up's ``path``.
 PATH_LABELS = {w.label: w.name for w in control_paths()}
@@ -59,26 +62,17 @@ TAB_FIELDS = (
 #: Extra time after a schedule's end, and one lap plus this fraction for a circle.
 SETTLE_S = 4.0
 CIRCLE_MARGIN = 0.1
+MS = FACTORS["s", "ms"]
+SQUARE_DURATION = RUN_DEFAULTS["square"].t_end  # the paper's square
+MAX_DURATION = 600.0  # s: the tab's longest run (not stored; the comparison runs it twice)
 
 
 def default_duration(ctrl: SqrController, R1: float) -> float:
     """Run long enough to finish the path: the paper's square 80 s, a circle one lap + 10 %."""
     if ctrl.path == "circle":
         lap = 2 * math.pi * ctrl.radius / (R1 * ctrl.circle_rate)
-        return min(round(lap * (1 + CIRCLE_MARGIN), 1), 600.0)
-    return 80.0
-
-
-def _bounds(name: str) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for m in _FIELDS[name].metadata:
-        for key in ("ge", "gt"):
-            if getattr(m, key, None) is not None:
-                out["min"] = float(getattr(m, key))
-        for key in ("le", "lt"):
-            if getattr(m, key, None) is not None:
-                out["max"] = float(getattr(m, key))
-    return out
+        return min(round(lap * (1 + CIRCLE_MARGIN), 1), MAX_DURATION)
+    return SQUARE_DURATION
 
 
 class ControlPanel:
@@ -127,48 +121,18 @@ class ControlPanel:
             self.rate = gui.add_text(
                 "Rolling rate (t) [rad/s]", d.rate, hint=_FIELDS["rate"].description
             )
-            self.radius = gui.add_number(
-                "Radius [m]",
-                d.radius,
-                step=0.05,
-                hint=_FIELDS["radius"].description,
-                **_bounds("radius"),
-            )
-            self.circle_rate = gui.add_number(
-                "Rolling rate [rad/s]",
-                d.circle_rate,
-                step=0.1,
-                hint=_FIELDS["circle_rate"].description,
-                **_bounds("circle_rate"),
-            )
-            self.period = gui.add_number(
-                "Sample period [ms]",
-                d.period * 1e3,
-                step=1.0,
-                hint=_FIELDS["period"].description,
-                min=_bounds("period")["min"] * 1e3,
-                max=_bounds("period")["max"] * 1e3,
-            )
-            self.motor_limit = gui.add_number(
-                "Motor limit [rad/s]",
-                d.motor_limit,
-                step=0.5,
-                hint=_FIELDS["motor_limit"].description,
-                **_bounds("motor_limit"),
-            )
-            self.preview = gui.add_number(
-                "Preview [s]",
-                d.preview,
-                step=0.1,
-                hint=_FIELDS["preview"].description,
-                **_bounds("preview"),
-            )
+            number = functools.partial(number_from_field, gui, SqrController)
+            self.radius = number("radius", Control("Radius", step=0.05))
+            self.circle_rate = number("circle_rate", Control("Rolling rate", step=0.1))
+            self.period = number("period", Control("Sample period", "ms", step=1.0))
+            self.motor_limit = number("motor_limit", Control("Motor limit", step=0.5))
+            self.preview = number("preview", Control("Preview", step=0.1))
             self.duration = gui.add_number(
                 "Duration [s]",
-                80.0,
+                SQUARE_DURATION,
                 step=1.0,
                 min=1.0,
-                max=600.0,
+                max=MAX_DURATION,
                 hint="How long the closed and open loops run (not stored): the square "
                 "takes 80 s, a circle one lap and a tenth.",
             )
@@ -226,7 +190,7 @@ class ControlPanel:
             rate=self.rate.value,
             radius=float(self.radius.value),
             circle_rate=float(self.circle_rate.value),
-            period=float(self.period.value) / 1e3,
+            period=float(self.period.value) / MS,
             motor_limit=float(self.motor_limit.value),
             preview=float(self.preview.value),
         )
@@ -243,7 +207,7 @@ class ControlPanel:
         self._show_path_inputs(c.path)
         self.radius.value = c.radius
         self.circle_rate.value = c.circle_rate
-        self.period.value = c.period * 1e3
+        self.period.value = c.period * MS
         self.motor_limit.value = c.motor_limit
         self.preview.value = c.preview
         self.duration.value = default_duration(c, rolling.shell.R1)

@@ -20,6 +20,7 @@ import numpy as np
 import viser
 from pydantic import ValidationError
 
+from app.core.config import run_limits
 from app.core.control.tracked import TrackedController, TrackedDisturbance
 from app.core.control.tracked_trace import ControlReport
 from app.core.control.tuning import Loop, StepResponse, tracked_step_response
@@ -320,7 +321,8 @@ class ControlPanel:
         model = TrackedModel(d.params, variant=d.variant, slope_form=d.slope_form)
         loop = typing.cast(Loop, LOOP_LABELS[g.step_loop.value])
         try:
-            r = tracked_step_response(model, ctl, loop, float(g.step_size.value), timeout_s=30.0)
+            _, budget = run_limits(None, None)  # the settings' run budget, as for a run
+            r = tracked_step_response(model, ctl, loop, float(g.step_size.value), timeout_s=budget)
         except ValueError as exc:
             g.set_message(f"⚠ {md_escape(error_message(exc))}")
             return

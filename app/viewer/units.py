@@ -12,6 +12,7 @@ DEG = 180.0 / math.pi
 #: The studios' shown units of an SI unit: (stored, shown) → factor (``shown = stored × f``).
 FACTORS: dict[tuple[str, str], float] = {
     ("m", "mm"): 1e3,
+    ("s", "ms"): 1e3,
     ("rad", "°"): DEG,
     ("rad/s", "°/s"): DEG,
     ("rad/s²", "°/s²"): DEG,

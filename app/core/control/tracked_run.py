@@ -38,7 +38,6 @@ from app.core.control.tracked_trace import ControlTrace, saturation_events
 from app.core.errors import FieldError
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.forward_rhs import state_rates
-from app.core.tracked.kinematics import body_velocities
 from app.core.tracked.simulate import (
     MAX_SAMPLES,
     MAX_TRACK_SPEED,
@@ -47,7 +46,6 @@ from app.core.tracked.simulate import (
     SimulationResult,
     SimulationTimeout,
     TorqueSpec,
-    _along_axis,
     _grid,
 )
 
@@ -489,28 +487,8 @@ def _check(y: list[float], rho: np.ndarray, t: float, bound: float) -> None:
 
 
 def _result(plant, plant_after, step_time, t, Y, applied, warnings) -> SimulationResult:
-    p = plant.params
-    bv = body_velocities(p, Y[6], Y[7], Y[3], slope_form=plant.slope_form)
     acc = np.asarray(plant.accelerations(Y[6:8].T, Y[3], applied), dtype=float)
     if plant_after is not None:
         late = t >= step_time - _TIME_TOL
         acc[late] = plant_after.accelerations(Y[6:8, late].T, Y[3, late], applied[late])
-    v_s, a_s = _along_axis(plant, Y[6:8].T, acc, Y[3])
-    return SimulationResult(
-        t=t,
-        x_C=Y[0],
-        y_C=Y[1],
-        z_C=Y[2],
-        beta=Y[3],
-        alpha1=Y[4],
-        alpha2=Y[5],
-        alpha_dot1=Y[6],
-        alpha_dot2=Y[7],
-        V_C=np.asarray(bv.V_C, dtype=float),
-        M_n1=applied[:, 0].copy(),
-        M_n2=applied[:, 1].copy(),
-        s_C=Y[8],
-        v_s=v_s,
-        a_s=a_s,
-        warnings=tuple(warnings),
-    )
+    return SimulationResult.from_states(plant, t, Y, applied, acc, plant.slope_form, warnings)

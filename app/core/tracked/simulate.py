@@ -178,6 +178,31 @@ class SimulationResult:
     a_s: np.ndarray
     warnings: tuple[str, ...] = ()
 
+    @classmethod
+    def from_states(cls, model, t, Y, M_n: np.ndarray, acc: np.ndarray, slope_form, warnings):
+        """The result of sampled states ``Y`` (9, n: x, y, z, β, α1, α2, α̇1, α̇2, s_C) under
+        the torques ``M_n`` (n, 2) with the sprocket accelerations ``acc`` (n, 2)."""
+        bv = body_velocities(model.params, Y[6], Y[7], Y[3], slope_form=slope_form)
+        v_s, a_s = _along_axis(model, Y[6:8].T, acc, Y[3])
+        return cls(
+            t=t,
+            x_C=Y[0],
+            y_C=Y[1],
+            z_C=Y[2],
+            beta=Y[3],
+            alpha1=Y[4],
+            alpha2=Y[5],
+            alpha_dot1=Y[6],
+            alpha_dot2=Y[7],
+            V_C=np.asarray(bv.V_C, dtype=float),
+            M_n1=np.array(M_n[:, 0], dtype=float),
+            M_n2=np.array(M_n[:, 1], dtype=float),
+            s_C=Y[8],
+            v_s=v_s,
+            a_s=a_s,
+            warnings=tuple(warnings),
+        )
+
     def cut(self, n: int) -> SimulationResult:
         """The first ``n`` samples (a run stopped early)."""
         arrays = {f.name: getattr(self, f.name)[:n] for f in fields(self) if f.name != "warnings"}
@@ -520,7 +545,6 @@ def _simulate_torques(
         raise ValueError("breakpoints must be finite")
     edges = sorted({0.0, t_end, *(k for k in (*k1, *k2, *extra) if 0.0 < k < t_end)})
 
-    p = model.params
     rho = _rho(model)
     slope_form = model.slope_form
     deadline = None if timeout_s is None else _time.monotonic() + timeout_s
@@ -560,33 +584,12 @@ def _simulate_torques(
 
     if not np.all(np.isfinite(Y)):
         raise SimulationDiverged("the sampled state is non-finite")
-    bv = body_velocities(p, Y[6], Y[7], Y[3], slope_form=slope_form)
     M_n1, w1 = tau1.sample(t_out)
     M_n2, w2 = tau2.sample(t_out)
     warnings += w1 + w2
-    acc = np.asarray(
-        model.accelerations(alpha_dot=Y[6:8].T, beta=Y[3], M_n=np.stack([M_n1, M_n2], axis=-1)),
-        dtype=float,
-    )
-    v_s, a_s = _along_axis(model, Y[6:8].T, acc, Y[3])
-    return SimulationResult(
-        t=t_out,
-        x_C=Y[0],
-        y_C=Y[1],
-        z_C=Y[2],
-        beta=Y[3],
-        alpha1=Y[4],
-        alpha2=Y[5],
-        alpha_dot1=Y[6],
-        alpha_dot2=Y[7],
-        V_C=np.asarray(bv.V_C, dtype=float),
-        M_n1=M_n1,
-        M_n2=M_n2,
-        s_C=Y[8],
-        v_s=v_s,
-        a_s=a_s,
-        warnings=tuple(warnings),
-    )
+    M_n = np.stack([M_n1, M_n2], axis=-1)
+    acc = np.asarray(model.accelerations(alpha_dot=Y[6:8].T, beta=Y[3], M_n=M_n), dtype=float)
+    return SimulationResult.from_states(model, t_out, Y, M_n, acc, slope_form, warnings)
 
 
 def _along_axis(
