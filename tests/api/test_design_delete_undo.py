@@ -43,3 +43,12 @@ def test_a_design_without_a_name_gets_a_unique_default_name(client):
         client.delete(f"/api/designs/{item['id']}")
     assert create(family="cqr") == "CQR default"
     assert create(family="tracked").startswith("Tracked paper section 8")
+
+
+def test_forks_without_a_name_get_unique_names(client):
+    d = client.post("/api/designs", json={"name": "Forked often", "family": "sqr"}).json()
+    names = [client.post(f"/api/designs/{d['id']}/fork").json()["name"] for _ in range(3)]
+    assert names == ["Forked often (fork)", "Forked often (fork) (2)", "Forked often (fork) (3)"]
+    named = client.post(f"/api/designs/{d['id']}/fork", json={"name": "Forked often (fork)"})
+    assert named.json()["name"] == "Forked often (fork)"  # a name given is kept
+    assert client.post("/api/designs/nope/fork").status_code == 404

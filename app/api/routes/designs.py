@@ -46,6 +46,7 @@ from app.core.designs import (
     StoreFull,
     UnknownPreset,
     default_preset,
+    fork_name,
     new_design,
 )
 from app.core.documents import FILE_FORMAT, DocumentError, export_file, parse_json, read_design_file
@@ -419,10 +420,15 @@ def restore_revision(design_id: DesignId, revision: RevisionNo, designs: Designs
 def fork_design(
     design_id: DesignId, designs: DesignsDep, req: Annotated[DesignFork | None, Body()] = None
 ) -> Design:
-    """A new design (new id, revision 1) with this one's content; ``forked_from`` names it."""
+    """A new design (new id, revision 1) with this one's content; ``forked_from`` names it.
+    Without a ``name``: ``"<name> (fork)"``, unique among the designs (``"… (fork) (2)"``)."""
     req = req or DesignFork()
+    name = req.name
+    if name is None:
+        base = fork_name(_get(designs, design_id).name)
+        name = unique_name(base, designs.names_starting(base))
     try:
-        return designs.fork(design_id, name=req.name, revision=req.revision)
+        return designs.fork(design_id, name=name, revision=req.revision)
     except DesignNotFound:
         raise _not_found(design_id) from None
     except RevisionNotFound as exc:
