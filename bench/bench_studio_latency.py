@@ -226,7 +226,7 @@ def bench_open(live, browser, design_id: str, loads: int):
     page.set_default_timeout(60_000)
     cpu0 = cpu_s()
     first, frame, session = open_studio(page, live, design_id)
-    show("first load of a fresh browser", [first], [session.build_s * 1e3])
+    show("first load of a fresh browser", [first], [getattr(session, "build_s", 0.0) * 1e3])
     after, builds, cpu = [], [], [(cpu_s() - cpu0) * 1e3]
     for k in range(loads):
         if k and over_budget():
@@ -235,7 +235,7 @@ def bench_open(live, browser, design_id: str, loads: int):
         ms, frame, session = open_studio(page, live, design_id)
         cpu.append((cpu_s() - cpu0) * 1e3)
         after.append(ms)
-        builds.append(session.build_s * 1e3)
+        builds.append(getattr(session, "build_s", 0.0) * 1e3)
     show("after the first load (reloads)", after, builds)
     renderer = frame.evaluate("() => window.location.search") or "full resolution"
     print(

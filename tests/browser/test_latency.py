@@ -187,3 +187,10 @@ def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifa
     with Image.open(path) as img:  # the robot drawn (green: it fits), not a blank half-size view
         pixels = list(img.convert("RGB").crop(SCENE_BOX).get_flattened_data())
     assert sum(1 for r, g, b in pixels if g > 110 and g > r + 40 and g > b + 30) > 2000
+    # a reload asks no new WebGL context (the renderer's name is kept for the session) and
+    # still draws at half resolution
+    page.reload()
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES)
+    assert "fixedDpr=0.5" in frame.url
+    assert page.evaluate("() => sessionStorage.getItem('studio-webgl-renderer')") == renderer
