@@ -87,3 +87,21 @@ def explain_range(
             pending.clear()
 
     return on_update
+
+
+def then_note(
+    fn: Callable[[Any], None], note: Callable[[Any], None] | None
+) -> Callable[[Any], None]:
+    """``fn`` and then ``note`` (if any) in one callback: viser runs a handle's callbacks on a
+    thread pool, so only one callback orders the note after the tab's own message."""
+    if note is None:
+        return fn
+
+    def both(event: Any) -> None:
+        try:
+            fn(event)
+        finally:
+            note(event)
+
+    both.__name__ = getattr(fn, "__name__", "a callback")
+    return both

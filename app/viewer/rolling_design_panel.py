@@ -13,6 +13,7 @@ from typing import Any
 
 from app.viewer import rolling_run as rr
 from app.viewer.markdown import md_escape
+from app.viewer.range_notes import then_note
 from app.viewer.rolling_gui import CUSTOM, DEG, LINK_FIELDS, SHELL_FIELDS
 from app.viewer.rolling_host import RollingHost
 
@@ -36,20 +37,23 @@ class DesignPanel:
 
     def wire(self, guard: Callable[[Any], Any]) -> None:
         g = self.host.gui
+        notes = {id(handle): note for handle, note in g.range_notes()}
+
+        def noted(handle: Any, fn: Any) -> Any:  # the handler, then its range note
+            return guard(then_note(fn, notes.get(id(handle))))
+
         g.preset.on_update(guard(self._on_preset))
         g.state.on_update(guard(self._on_state))
-        g.opening.on_update(guard(self._on_opening))
-        g.all_hips.on_update(guard(self._on_all_hips))
+        g.opening.on_update(noted(g.opening, self._on_opening))
+        g.all_hips.on_update(noted(g.all_hips, self._on_all_hips))
         for i, handle in enumerate(g.hips):
-            handle.on_update(guard(self._joint_callback(i, "hip_angle")))
+            handle.on_update(noted(handle, self._joint_callback(i, "hip_angle")))
         for i, handle in enumerate(g.knees):
-            handle.on_update(guard(self._joint_callback(i, "knee_angle")))
+            handle.on_update(noted(handle, self._joint_callback(i, "knee_angle")))
         for name, handle in g.shell_inputs.items():
             handle.on_update(guard(self._shell_callback(name)))
         for name, handle in g.link_inputs.items():
             handle.on_update(guard(self._link_callback(name)))
-        for handle, note in g.range_notes():  # after the handlers above: they clear messages
-            handle.on_update(guard(note))
 
     # -- the preset shown ----------------------------------------------------------------
 

@@ -31,6 +31,7 @@ from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Playback, Trajectory
+from app.viewer.range_notes import then_note
 from app.viewer.save_throttle import SaveThrottle
 from app.viewer.tracked_fit_gui import ANGLE, COLOUR_CLEARANCE, COLOUR_MARGIN, set_slider
 from app.viewer.tracked_fit_scene import clearance_colour, drive_colours, part_colours
@@ -102,13 +103,18 @@ class FitPanel:
 
     def wire(self) -> None:
         g, guard = self.gui, self.session.guard
+        notes = {id(handle): note for handle, note in g.range_notes()}
+
+        def noted(handle: Any, fn: Any) -> Any:  # the handler, then its range note
+            return guard(then_note(fn, notes.get(id(handle))))
+
         for name, handle in g.joints.items():
             handle.on_update(guard(self._joint_callback(name)))
         g.autofit.on_click(guard(named("auto-fit", lambda _e: self.autofit())))
         g.colour_by.on_update(guard(named("colouring the parts", lambda _e: self._on_colours())))
         for handle in (g.load_case, g.placement, g.payload, g.servo, g.rated_fraction):
             handle.on_update(
-                guard(named("changing the drive set-up", lambda _e: self._on_drives()))
+                noted(handle, named("changing the drive set-up", lambda _e: self._on_drives()))
             )
         for handle in (
             g.shape,
@@ -119,12 +125,12 @@ class FitPanel:
             g.inclination,
             g.surface,
         ):
-            handle.on_update(guard(named("changing the pipe", lambda _e: self._on_pipe())))
+            handle.on_update(noted(handle, named("changing the pipe", lambda _e: self._on_pipe())))
         for handle in (g.bend_radius, g.plane):
-            handle.on_update(guard(named("changing the elbow", lambda _e: self._on_elbow())))
+            handle.on_update(
+                noted(handle, named("changing the elbow", lambda _e: self._on_elbow()))
+            )
         g.adaptive.on_update(guard(named("changing the elbow", lambda _e: self._on_adaptive())))
-        for handle, note in g.range_notes():  # after the handlers above: they clear messages
-            handle.on_update(guard(named("explaining a refused number", note)))
         g.animate.on_click(
             guard(named("the elbow passage", lambda _e: self.check_elbow(animate=True)))
         )
