@@ -237,6 +237,16 @@ class RevisionInfo(BaseModel):
     )
 
 
+class DeletedDesign(BaseModel):
+    """A deleted design that ``undelete`` can bring back."""
+
+    id: str
+    name: str
+    family: str
+    revision: int
+    deleted: datetime = Field(description="When it was deleted.")
+
+
 class DesignNotFound(KeyError):
     pass
 
@@ -300,6 +310,7 @@ class DesignRepository(Protocol):
     ) -> Future[Design]: ...
     def delete(self, design_id: str) -> None: ...
     def undelete(self, design_id: str) -> Design: ...
+    def deleted(self, *, offset: int = 0, limit: int = 50) -> tuple[list[DeletedDesign], int]: ...
     def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]: ...
     def revisions(
         self, design_id: str, *, offset: int = 0, limit: int = 50
@@ -320,8 +331,10 @@ class InMemoryDesignRepository:
     def __init__(self, max_designs: int = 10_000, max_revisions: int = 1000) -> None:
         self._designs: OrderedDict[str, Design] = OrderedDict()
         self._history: dict[str, OrderedDict[int, Design]] = {}
-        # deleted designs, oldest deleted first: id → (design, its revisions)
-        self._deleted: OrderedDict[str, tuple[Design, OrderedDict[int, Design]]] = OrderedDict()
+        # deleted designs, oldest deleted first: id → (design, its revisions, when deleted)
+        self._deleted: OrderedDict[str, tuple[Design, OrderedDict[int, Design], datetime]] = (
+            OrderedDict()
+        )
         self._lock = threading.Lock()
         self._max = max_designs
         self._max_revisions = max_revisions
@@ -415,7 +428,8 @@ class InMemoryDesignRepository:
             design = self._designs.pop(design_id, None)
             if design is None:
                 raise DesignNotFound(design_id)
-            self._deleted[design_id] = (design, self._history.pop(design_id, OrderedDict()))
+            history = self._history.pop(design_id, OrderedDict())
+            self._deleted[design_id] = (design, history, _now())
             while len(self._deleted) > self._max:
                 self._deleted.popitem(last=False)
 
@@ -425,10 +439,19 @@ class InMemoryDesignRepository:
                 raise DesignNotFound(design_id)
             if len(self._designs) >= self._max:
                 raise StoreFull(f"the store holds its maximum of {self._max} designs")
-            design, history = self._deleted.pop(design_id)
+            design, history, _ = self._deleted.pop(design_id)
             self._designs[design_id] = design
             self._history[design_id] = history
             return design.model_copy(deep=True)
+
+    def deleted(self, *, offset: int = 0, limit: int = 50) -> tuple[list[DeletedDesign], int]:
+        with self._lock:
+            newest = list(reversed(self._deleted.values()))
+        items = [
+            DeletedDesign(id=d.id, name=d.name, family=d.family, revision=d.revision, deleted=t)
+            for d, _, t in newest[offset : offset + limit]
+        ]
+        return items, len(newest)
 
     def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]:
         start = prefix.casefold()

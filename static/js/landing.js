@@ -94,7 +94,7 @@ async function deleteDesign(d) {
     return;
   }
   showDeleted(`Deleted “${d.name}”.`, d);
-  await loadDesigns();
+  await Promise.all([loadDesigns(), loadDeleted()]);
 }
 
 async function undoDelete(d) {
@@ -104,7 +104,29 @@ async function undoDelete(d) {
   } catch (err) {
     showDeleted(`Could not restore “${d.name}”: ${err.message}`, null);
   }
-  await loadDesigns();
+  await Promise.all([loadDesigns(), loadDeleted()]);
+}
+
+// The most recently deleted designs, each with a Restore (the server keeps them with their
+// revisions), so a delete can be undone after the page was left too.
+const DELETED_SHOWN = 20;
+async function loadDeleted() {
+  const box = $("#deleted-designs");
+  try {
+    const data = await api(`/api/designs/deleted?limit=${DELETED_SHOWN}`);
+    const items = data.items.map((d) =>
+      el(
+        "li",
+        { "data-design-id": d.id },
+        el("span", {}, `${d.name} · ${d.family} · deleted ${new Date(d.deleted).toLocaleString()}`),
+        el("button", { type: "button", class: "button secondary", onclick: () => undoDelete(d) }, "Restore"),
+      ),
+    );
+    $("#deleted-list").replaceChildren(...items);
+    box.hidden = !items.length;
+  } catch {
+    box.hidden = true; // the list of designs shows the store's errors
+  }
 }
 
 function showDeleted(message, undoable) {
@@ -206,3 +228,4 @@ async function importFile(input) {
 $("#import-file").addEventListener("change", (e) => importFile(e.currentTarget));
 loadPresets();
 loadDesigns();
+loadDeleted();

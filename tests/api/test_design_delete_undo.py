@@ -52,3 +52,18 @@ def test_forks_without_a_name_get_unique_names(client):
     named = client.post(f"/api/designs/{d['id']}/fork", json={"name": "Forked often (fork)"})
     assert named.json()["name"] == "Forked often (fork)"  # a name given is kept
     assert client.post("/api/designs/nope/fork").status_code == 404
+
+
+def test_the_deleted_designs_are_listed_newest_first_until_brought_back(client):
+    made = [client.post("/api/designs", json={"name": f"gone {i}"}).json() for i in range(2)]
+    for d in made:
+        assert client.delete(f"/api/designs/{d['id']}").status_code == 204
+    listed = client.get("/api/designs/deleted", params={"limit": 200}).json()
+    ids = [i["id"] for i in listed["items"]]
+    assert ids.index(made[1]["id"]) < ids.index(made[0]["id"])  # newest deleted first
+    first = next(i for i in listed["items"] if i["id"] == made[0]["id"])
+    assert first["name"] == "gone 0" and first["family"] == "tracked" and first["revision"] == 1
+    client.post(f"/api/designs/{made[0]['id']}/undelete")
+    after = client.get("/api/designs/deleted", params={"limit": 200}).json()
+    assert made[0]["id"] not in [i["id"] for i in after["items"]]
+    assert after["total"] == listed["total"] - 1

@@ -56,3 +56,23 @@ def test_delete_asks_first_and_can_be_undone(live, new_page, artifacts):
     assert revisions["total"] == 2
     assert page.locator("#undo-delete").count() == 0
     screenshot(page, artifacts, "72-landing-restored")
+
+
+def test_a_deleted_design_can_be_restored_after_the_page_was_left(live, new_page, artifacts):
+    d = live.create_design("Restore me later")
+    assert live.request("DELETE", f"/api/designs/{d['id']}")[0] == 204
+    page = new_page()
+    page.goto(live.base_url + "/")
+    deleted = page.locator("#deleted-designs")
+    deleted.locator("summary").click()
+    item = page.locator(f"#deleted-list li[data-design-id='{d['id']}']")
+    item.wait_for()
+    assert "Restore me later" in item.inner_text()
+    item.scroll_into_view_if_needed()
+    screenshot(page, artifacts, "73-landing-recently-deleted")
+    item.get_by_role("button", name="Restore").click()
+    page.get_by_text("Restored “Restore me later”.").wait_for()
+    assert live.request("GET", f"/api/designs/{d['id']}")[0] == 200
+    page.wait_for_function(
+        f"!document.querySelector(\"#deleted-list li[data-design-id='{d['id']}']\")"
+    )

@@ -26,6 +26,7 @@ from app.api.errors import FieldError, error_responses, store_full_error
 from app.api.requests import StudioRoute
 from app.api.schemas.designs import (
     MAX_REVISION,
+    DeletedList,
     DesignCreate,
     DesignFile,
     DesignFork,
@@ -234,6 +235,18 @@ async def _uploaded_file(request: Request, max_bytes: int) -> tuple[bytes, tuple
         return raw, loc, label
     finally:
         await form.close()
+
+
+@router.get("/deleted", response_model=DeletedList)
+def list_deleted(
+    designs: DesignsDep,
+    offset: Annotated[int, Query(ge=0, le=10_000_000)] = 0,
+    limit: Annotated[int, Query(ge=1, le=PAGE_MAX)] = 50,
+) -> DeletedList:
+    """The deleted designs, most recently deleted first (``POST /api/designs/{id}/undelete``
+    brings one back)."""
+    items, total = designs.deleted(offset=offset, limit=limit)
+    return DeletedList(items=items, total=total, offset=offset, limit=limit)
 
 
 @router.get("/{design_id}", response_model=AnyDesign)

@@ -5,7 +5,7 @@ from typing import Annotated, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from app.core.designs import AnyDesign, Family, RevisionInfo
+from app.core.designs import AnyDesign, DeletedDesign, Family, RevisionInfo
 from app.core.rolling.design import RollingDesign
 from app.core.tracked.design import TrackedDesign
 
@@ -78,6 +78,13 @@ class DesignFork(BaseModel):
 
 class DesignList(BaseModel):
     items: list[AnyDesign]
+    total: int
+    offset: int
+    limit: int
+
+
+class DeletedList(BaseModel):
+    items: list[DeletedDesign] = Field(description="Most recently deleted first.")
     total: int
     offset: int
     limit: int

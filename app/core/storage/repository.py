@@ -42,6 +42,7 @@ from sqlalchemy.engine import Engine
 from app.core.designs import (
     SCHEMA_VERSION,
     Change,
+    DeletedDesign,
     Design,
     DesignNotFound,
     RevisionConflict,
@@ -416,6 +417,30 @@ class SqlDesignRepository:
             return _load(document)
 
         return self._write(op)
+
+    def deleted(self, *, offset: int = 0, limit: int = 50) -> tuple[list[DeletedDesign], int]:
+        """The deleted designs, most recently deleted first."""
+        with self._read() as conn:
+            total = conn.execute(sa.select(sa.func.count()).select_from(t_deleted)).scalar_one()
+            rows = conn.execute(
+                sa.select(
+                    t_deleted.c.id,
+                    t_deleted.c.name,
+                    t_deleted.c.family,
+                    t_deleted.c.revision,
+                    t_deleted.c.deleted,
+                )
+                .order_by(t_deleted.c.deleted.desc(), t_deleted.c.id.desc())
+                .offset(offset)
+                .limit(limit)
+            ).all()
+        items = [
+            DeletedDesign(
+                id=r.id, name=r.name, family=r.family, revision=r.revision, deleted=_utc(r.deleted)
+            )
+            for r in rows
+        ]
+        return items, total
 
     def names_starting(self, prefix: str, *, limit: int = 200) -> list[str]:
         """Names of designs that start with ``prefix`` (ignoring case), at most ``limit``."""

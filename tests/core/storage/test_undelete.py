@@ -84,3 +84,15 @@ def test_names_starting(any_repo):
     assert sorted(got) == ["SQR default", "SQR defaulted", "sqr default (2)"]
     assert any_repo.names_starting("nothing") == []
     assert len(any_repo.names_starting("SQR", limit=2)) == 2
+
+
+def test_deleted_lists_newest_first(any_repo):
+    a, b = any_repo.create(_design("a")), any_repo.create(_design("b"))
+    any_repo.delete(a.id)
+    any_repo.delete(b.id)
+    items, total = any_repo.deleted()
+    assert total == 2 and [(i.id, i.name) for i in items] == [(b.id, "b"), (a.id, "a")]
+    assert items[0].deleted >= items[1].deleted
+    any_repo.undelete(b.id)
+    assert [i.id for i in any_repo.deleted()[0]] == [a.id]
+    assert any_repo.deleted(offset=1)[0] == []
