@@ -34,6 +34,7 @@ from app.api.routes import (
 from app.api.security import EdgeGuard
 from app.core.config import Settings, get_settings
 from app.core.designs import DesignRepository
+from app.core.tracked.warmup import warm_in_background
 
 log = logging.getLogger(__name__)
 
@@ -52,6 +53,7 @@ def create_app(
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        warm_in_background()  # the first Run must not wait for numba's compiler
         studio_viewer = None
         if settings.viewer_enabled:
             from app.viewer.server import StudioViewer
