@@ -19,7 +19,13 @@ pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs SI
 #: A per-point sweep of elbow passages, far more points than finish before the stop.
 SWEEP = {"parameters": {"elbow.bend_radius": {"grid": [0.2, 0.6, 2000]}}, "analyses": ["elbow"]}
 #: A simulation that computes until well after the stop.
-SLOW = {"torques": ["sin(time)", "cos(time)"], "t_end": 100.0, "dt": 1e-4}
+# slow but sound: a fast ripple keeps the integrator's steps short, the mean torque just
+# over the pull force's (no divergence before t_end)
+SLOW = {
+    "torques": ["0.15 + 0.05*sin(5000*time)", "0.15 + 0.05*cos(5000*time)"],
+    "t_end": 100.0,
+    "dt": 1e-4,
+}
 
 
 def _wait(predicate, timeout: float, what: str):

@@ -113,6 +113,7 @@ BASES: dict[tuple[str, str], Any] = {
     ("post", "/api/designs/import"): None,  # the fixture's design file
     ("put", "/api/designs/{design_id}"): {"revision": 1, "name": "renamed"},
     ("post", "/api/designs/{design_id}/fork"): {"name": "fork"},
+    ("post", "/api/designs/{design_id}/undelete"): None,
     ("post", "/api/designs/{design_id}/revisions/{revision}/restore"): None,
     ("post", "/api/sweeps"): {
         "family": "tracked",

@@ -16,7 +16,13 @@ from app.core.config import Settings
 
 #: A simulation that runs until its own budget (a 10 ms step over a 10⁵ s horizon would be
 #: 10⁷ samples; max_samples is raised so that the sample cap does not refuse it first).
-SLOW = {"torques": ["sin(time)", "cos(time)"], "t_end": 100.0, "dt": 1e-4}
+# slow but sound: a fast ripple keeps the integrator's steps short, the mean torque just
+# over the pull force's (no divergence before t_end)
+SLOW = {
+    "torques": ["0.15 + 0.05*sin(5000*time)", "0.15 + 0.05*cos(5000*time)"],
+    "t_end": 100.0,
+    "dt": 1e-4,
+}
 PIPE = {"shape": "circular", "diameter": 0.25, "orientation": "horizontal"}
 QUICK = {"torques": [0.1, 0.1], "t_end": 0.5, "dt": 0.01}
 

@@ -324,3 +324,11 @@ def test_presets_list_rolling_and_keep_tracked(client):
     default = next(p for p in out["rolling"] if p["name"] == "sqr-default")
     assert default["design"]["shell"]["R1"] == pytest.approx(0.12)
     assert len(default["design"]["legs"]) == 4
+
+
+@pytest.mark.parametrize("kind", [{}, [], 3])
+def test_simulate_a_kind_that_is_not_a_word_is_422(client, kind):
+    """The run kind's default duration is looked up only for a word (an object was a 500)."""
+    res = client.post("/api/rolling/sqr/simulate", json={"kind": kind})
+    assert res.status_code == 422, res.text
+    assert field_of(res)[:2] == ["body", "kind"]

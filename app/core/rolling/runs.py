@@ -70,7 +70,7 @@ def kind_defaults(data: Any) -> Any:
         return data
     # a controlled run follows the controller's path: the square's duration unless given
     kind = data.get("kind", "square" if data.get("controller") is not None else "constant")
-    defaults = RUN_DEFAULTS.get(kind)
+    defaults = RUN_DEFAULTS.get(kind) if isinstance(kind, str) else None
     if defaults is None:
         return data  # an unknown kind: the field says so
     return {"t_end": defaults.t_end, "dt": defaults.dt, **data}
