@@ -41,6 +41,12 @@ ENCODER_COUNTS = 1440
 MotionText = Annotated[str, Field(min_length=1, max_length=4000)]
 
 
+#: Physical floors: below them the path or the LQR's input weight (1/limit²) is degenerate
+#: (a radius or a limit of 5e-324 overflowed to a server error).
+MIN_RADIUS = 0.01  # m
+MIN_MOTOR_LIMIT = 0.01  # rad/s
+
+
 def _f(default, description: str, unit: str, **kw):
     return Field(
         default=default,
@@ -78,9 +84,9 @@ class SqrController(BaseModel):
     radius: float = _f(
         1.0,
         "Circle path: radius, turning left (counter-clockwise) from the origin towards +x. "
-        "Default 1 m.",
+        "Default 1 m; at least 1 cm.",
         "m",
-        gt=0,
+        ge=MIN_RADIUS,
         le=1000,
     )
     circle_rate: float = _f(
@@ -103,9 +109,10 @@ class SqrController(BaseModel):
     motor_limit: float = _f(
         4.0,
         "Speed limit of each leg motor (relative to the shell): the controller saturates its "
-        "commands at ±motor_limit. Default 4 rad/s (38 rpm; the paper's square needs 1).",
+        "commands at ±motor_limit. Default 4 rad/s (38 rpm; the paper's square needs 1); at "
+        "least 0.01 rad/s.",
         "rad/s",
-        gt=0,
+        ge=MIN_MOTOR_LIMIT,
         le=100,
     )
     position: PIDConfig | None = Field(
