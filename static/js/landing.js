@@ -170,6 +170,7 @@ async function loadDesigns() {
     status.textContent = data.total > data.items.length ? `Designs ${first}–${last} of ${data.total}.` : "";
     status.hidden = !status.textContent;
     table.tBodies[0].replaceChildren(...data.items.map(designRow));
+    table.dataset.query = listing.query; // which search the rows answer (tests wait on it)
     table.hidden = false;
     pager.hidden = data.total <= PAGE_SIZE;
     $("#designs-prev").disabled = data.offset === 0;

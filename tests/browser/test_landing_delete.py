@@ -17,7 +17,10 @@ def test_delete_asks_first_and_can_be_undone(live, new_page, artifacts):
     page = new_page()
     page.goto(live.base_url + "/")
     page.fill("#design-search", "delete me softly")
-    row = page.locator(f"#designs tbody tr[data-design-id='{d['id']}']")
+    # the unfiltered list may draw the row first; wait for the rows that answer the search
+    row = page.locator(
+        f"#designs[data-query='delete me softly'] tbody tr[data-design-id='{d['id']}']"
+    )
     row.wait_for()
     row.scroll_into_view_if_needed()
     screenshot(page, artifacts, "70-landing-delete-before")
