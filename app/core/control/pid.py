@@ -35,6 +35,8 @@ from typing import Literal, NamedTuple
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from app.core.fields import si_field
+
 __all__ = [
     "AntiWindup",
     "MAX_GAIN",
@@ -59,26 +61,16 @@ MIN_PERIOD = 1e-5  # s (100 kHz)
 MAX_PERIOD = 1.0  # s
 
 
-def _f(default, description: str, unit: str, **kw):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **kw,
-    )
-
-
 class Sensor(BaseModel):
     """What the controller sees of a signal: the true value plus Gaussian noise, rounded to
     the sensor's resolution (an encoder's count, in the signal's unit)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    noise_std: float = _f(
+    noise_std: float = si_field(
         0.0, "Standard deviation of the additive Gaussian sensor noise.", "signal", ge=0, le=1e6
     )
-    quantum: float = _f(
+    quantum: float = si_field(
         0.0,
         "Sensor resolution: the measured value is rounded to a multiple of this step "
         "(0 = continuous).",
@@ -96,12 +88,12 @@ class PIDConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kp: float = _f(0.0, "Proportional gain.", "output/signal", ge=0, le=MAX_GAIN)
-    ki: float = _f(0.0, "Integral gain.", "output/(signal·s)", ge=0, le=MAX_GAIN)
-    kd: float = _f(
+    kp: float = si_field(0.0, "Proportional gain.", "output/signal", ge=0, le=MAX_GAIN)
+    ki: float = si_field(0.0, "Integral gain.", "output/(signal·s)", ge=0, le=MAX_GAIN)
+    kd: float = si_field(
         0.0, "Derivative gain (on the measurement).", "output·s/signal", ge=0, le=MAX_GAIN
     )
-    period: float = _f(
+    period: float = si_field(
         1e-3,
         "Sample period: the loop samples its signal and updates its output every period "
         "and holds the output in between.",
@@ -109,33 +101,25 @@ class PIDConfig(BaseModel):
         ge=MIN_PERIOD,
         le=MAX_PERIOD,
     )
-    u_min: float | None = _f(
-        None,
-        "Lower output limit (null = unbounded).",
-        "output",
-        ge=-MAX_OUTPUT,
-        le=MAX_OUTPUT,
+    u_min: float | None = si_field(
+        None, "Lower output limit (null = unbounded).", "output", ge=-MAX_OUTPUT, le=MAX_OUTPUT
     )
-    u_max: float | None = _f(
-        None,
-        "Upper output limit (null = unbounded).",
-        "output",
-        ge=-MAX_OUTPUT,
-        le=MAX_OUTPUT,
+    u_max: float | None = si_field(
+        None, "Upper output limit (null = unbounded).", "output", ge=-MAX_OUTPUT, le=MAX_OUTPUT
     )
     anti_windup: AntiWindup = Field(
         default="clamping",
         description="Anti-windup scheme: clamping (conditional integration), "
         "back_calculation (integral tracks the saturated output) or none.",
     )
-    tracking_gain: float | None = _f(
+    tracking_gain: float | None = si_field(
         None,
         "Back-calculation gain kt (null = 1/sqrt(Ti·Td), or 1/Ti without derivative).",
         "1/s",
         gt=0,
         le=MAX_GAIN,
     )
-    derivative_filter: float = _f(
+    derivative_filter: float = si_field(
         0.0,
         "Time constant of the first-order filter on the derivative term (0 = unfiltered).",
         "s",

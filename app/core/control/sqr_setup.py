@@ -14,6 +14,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from app.core.control.pid import PIDConfig, Sensor
+from app.core.fields import si_field
 from app.core.motion import MotionSyntaxError, compile_expression
 
 __all__ = [
@@ -47,16 +48,6 @@ MIN_RADIUS = 0.01  # m
 MIN_MOTOR_LIMIT = 0.01  # rad/s
 
 
-def _f(default, description: str, unit: str, **kw):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **kw,
-    )
-
-
 class SqrController(BaseModel):
     """Closed-loop path following of the SQR's four-motor rig on its encoders' signals."""
 
@@ -81,7 +72,7 @@ class SqrController(BaseModel):
         "motor pairs at ±1 rad/s).",
         json_schema_extra={"unit": "rad/s"},
     )
-    radius: float = _f(
+    radius: float = si_field(
         1.0,
         "Circle path: radius, turning left (counter-clockwise) from the origin towards +x. "
         "Default 1 m; at least 1 cm.",
@@ -89,7 +80,7 @@ class SqrController(BaseModel):
         ge=MIN_RADIUS,
         le=1000,
     )
-    circle_rate: float = _f(
+    circle_rate: float = si_field(
         2.0,
         "Circle path: rolling rate of the shell (speed = R1·rate). Default 2 rad/s (the "
         "paper's circles' drive speed).",
@@ -97,7 +88,7 @@ class SqrController(BaseModel):
         gt=0,
         le=100,
     )
-    period: float = _f(
+    period: float = si_field(
         0.02,
         "Sample period: the encoders are read and the motor speeds set every period, held in "
         "between. Default 0.02 s (50 Hz, a small microcontroller board's loop); at least "
@@ -106,7 +97,7 @@ class SqrController(BaseModel):
         ge=1e-3,
         le=1.0,
     )
-    motor_limit: float = _f(
+    motor_limit: float = si_field(
         4.0,
         "Speed limit of each leg motor (relative to the shell): the controller saturates its "
         "commands at ±motor_limit. Default 4 rad/s (38 rpm; the paper's square needs 1); at "
@@ -121,7 +112,7 @@ class SqrController(BaseModel):
         "m of position error). Their period and output limits are the controller's `period` "
         "and ±`motor_limit`. Null: derived from the design (docs/control_sqr.md).",
     )
-    swing_gain: float | None = _f(
+    swing_gain: float | None = si_field(
         None,
         "Swing gain: the motor speed is lowered by swing_gain × the estimated leg tilt "
         "beyond its steady value (rad/s per rad). Null: derived from the design (LQR).",
@@ -129,7 +120,7 @@ class SqrController(BaseModel):
         ge=-1e4,
         le=1e4,
     )
-    rate_gain: float | None = _f(
+    rate_gain: float | None = si_field(
         None,
         "Rate gain: the motor speed is lowered by rate_gain × the excess of the estimated "
         "rolling rate over the feed-forward one (rad/s per rad/s). Null: derived from the "
@@ -138,7 +129,7 @@ class SqrController(BaseModel):
         ge=-1e4,
         le=1e4,
     )
-    preview: float = _f(
+    preview: float = si_field(
         1.0,
         "How far ahead the controller reads the path's set-points (LQ preview: it starts a "
         "corner's manoeuvre before the corner; the schedule is known in advance). Default "

@@ -33,6 +33,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from app.core.control.pid import MIN_PERIOD, PIDConfig, Sensor
+from app.core.fields import si_field
 from app.core.tracked.dynamics import TrackedModel
 
 __all__ = [
@@ -59,16 +60,6 @@ SetPoint = Annotated[
     float | Annotated[str, Field(min_length=1, max_length=4000)],
     Field(description="A constant or a motion function of `time` (the motion language)."),
 ]
-
-
-def _f(default, description: str, unit: str, **kw):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **kw,
-    )
 
 
 class TrackedController(BaseModel):
@@ -104,14 +95,10 @@ class TrackedController(BaseModel):
     heading: SetPoint = Field(
         0.0, description="Heading set-point β (rad) the lateral loop adds to."
     )
-    max_heading: float = _f(
-        0.2,
-        "Largest heading the lateral loop commands (rad).",
-        "rad",
-        gt=0,
-        le=1.2,
+    max_heading: float = si_field(
+        0.2, "Largest heading the lateral loop commands (rad).", "rad", gt=0, le=1.2
     )
-    torque_limit: float = _f(
+    torque_limit: float = si_field(
         DEFAULT_TORQUE_LIMIT,
         "Track motor torque limit per sprocket; the controller's torques saturate here "
         "(an assumption: no published figure for the track motor).",
@@ -119,7 +106,7 @@ class TrackedController(BaseModel):
         gt=0,
         le=1e3,
     )
-    period: float = _f(
+    period: float = si_field(
         1e-3,
         "Sample period of the loops whose gains are derived (a loop given explicitly samples "
         "at its own period).",
@@ -127,13 +114,13 @@ class TrackedController(BaseModel):
         ge=MIN_PERIOD,
         le=0.1,
     )
-    speed_bandwidth: float = _f(
+    speed_bandwidth: float = si_field(
         5.0, "Closed-loop pole of the derived speed loop (double pole).", "rad/s", gt=0, le=1e3
     )
-    heading_bandwidth: float = _f(
+    heading_bandwidth: float = si_field(
         10.0, "Closed-loop pole of the derived heading loop (triple pole).", "rad/s", gt=0, le=1e3
     )
-    lateral_bandwidth: float = _f(
+    lateral_bandwidth: float = si_field(
         2.0,
         "Closed-loop pole of the derived lateral loop (keep it a few times below the heading's).",
         "rad/s",
@@ -203,16 +190,16 @@ class TrackedDisturbance(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    s1: float | None = _f(
+    s1: float | None = si_field(
         None, "Slip of track 1 of the plant (null: the design's).", "1", ge=0, lt=1
     )
-    s2: float | None = _f(
+    s2: float | None = si_field(
         None, "Slip of track 2 of the plant (null: the design's).", "1", ge=0, lt=1
     )
-    pull_step: float = _f(
+    pull_step: float = si_field(
         0.0, "Step in the pull force P_u (added from pull_step_time on).", "N", ge=-1e4, le=1e4
     )
-    pull_step_time: float = _f(0.0, "Time of the pull-force step.", "s", ge=0, le=3600)
+    pull_step_time: float = si_field(0.0, "Time of the pull-force step.", "s", ge=0, le=3600)
 
     @property
     def active(self) -> bool:

@@ -48,6 +48,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from app.core.control.sqr_setup import SqrController
 from app.core.errors import FieldError
+from app.core.fields import si_field
 
 __all__ = [
     "DEFAULT_PRESET",
@@ -83,16 +84,6 @@ _PI = math.pi
 INSIDE_TOL = 1e-9
 
 
-def _f(default: Any, description: str, symbol: str, unit: str, **bounds: Any):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"symbol": symbol, "unit": unit},
-        **bounds,
-    )
-
-
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
 
@@ -102,51 +93,51 @@ class Shell(BaseModel):
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
 
-    R1: float = _f(
+    R1: float = si_field(
         0.12,
         "Outer radius of the shell (rolling radius). Default 0.12 m: a 24 cm ball, the size "
         "of a lab spherical robot that can carry four folded two-link legs inside.",
-        "R_1",
         "m",
+        symbol="R_1",
         gt=0,
         le=10,
     )
-    R2: float = _f(
+    R2: float = si_field(
         0.117,
         "Inner radius of the shell; must be smaller than R1. Default 0.117 m: a 3 mm wall "
         "(a 3-D printed ABS/PLA shell).",
-        "R_2",
         "m",
+        symbol="R_2",
         ge=0,
         le=10,
         validate_default=True,  # the default must also be checked against a smaller R1
     )
-    M_ball: float = _f(
+    M_ball: float = si_field(
         0.6,
         "Mass of the shell (both halves, hinge, shell motor, hip motor stators, battery and "
         "board). Default 0.6 kg: a 3 mm ABS sphere of R1 = 0.12 m weighs 0.56 kg "
         "(1050 kg/m³), rounded up for the fittings.",
-        "M_{ball}",
         "kg",
+        symbol="M_{ball}",
         ge=0,
         le=1e4,
     )
-    length: float = _f(
+    length: float = si_field(
         0.2,
         "Axial length of the CQR's hemi-cylinders (ignored for the SQR). Default 0.2 m: "
         "room for the four hips at y = ±0.06 m with the legs' width.",
-        "L",
         "m",
+        symbol="L",
         gt=0,
         le=20,
     )
-    open_angle: float = _f(
+    open_angle: float = si_field(
         math.radians(60.0),
         "Angle by which the shell motor turns the upper half (lid) about the rear hinge in "
         "the open state (0 = closed). Default 60°: wide enough for the legs and a front "
         "manipulator to pass.",
-        "\\delta_{open}",
         "rad",
+        symbol="\\delta_{open}",
         ge=0,
         le=_PI,
     )
@@ -174,62 +165,70 @@ class Leg(BaseModel):
         "below the centre.",
         json_schema_extra={"symbol": "p_h", "unit": "m"},
     )
-    l1: float = _f(
+    l1: float = si_field(
         0.07,
         "Length of link 1 (hip to knee). Default 0.07 m: the longest link whose folded leg "
         "fits inside the default shell at every hip angle.",
-        "l_1",
         "m",
+        symbol="l_1",
         ge=0,
         le=10,
     )
-    l2: float = _f(
+    l2: float = si_field(
         0.06,
         "Length of link 2 (knee to foot). Default 0.06 m: shorter than link 1, so the folded "
         "link lies along link 1 (Fig. 12).",
-        "l_2",
         "m",
+        symbol="l_2",
         ge=0,
         le=10,
     )
-    m1: float = _f(
-        0.04, "Mass of link 1 (uniform rod). Default 0.04 kg (printed link).", "m_1", "kg", ge=0
-    )
-    m2: float = _f(
-        0.03, "Mass of link 2 (uniform rod). Default 0.03 kg (printed link).", "m_2", "kg", ge=0
-    )
-    m_knee: float = _f(
-        0.03,
-        "Mass of the knee motor, at the knee. Default 0.03 kg (a micro servo).",
-        "m_k",
+    m1: float = si_field(
+        0.04,
+        "Mass of link 1 (uniform rod). Default 0.04 kg (printed link).",
         "kg",
+        symbol="m_1",
         ge=0,
     )
-    m_end: float = _f(
+    m2: float = si_field(
+        0.03,
+        "Mass of link 2 (uniform rod). Default 0.03 kg (printed link).",
+        "kg",
+        symbol="m_2",
+        ge=0,
+    )
+    m_knee: float = si_field(
+        0.03,
+        "Mass of the knee motor, at the knee. Default 0.03 kg (a micro servo).",
+        "kg",
+        symbol="m_k",
+        ge=0,
+    )
+    m_end: float = si_field(
         0.05,
         "End weight at the end of link 2 (foot); the paper adds end weights to increase the "
         "driving moment. Default 0.05 kg.",
-        "m_e",
         "kg",
+        symbol="m_e",
         ge=0,
     )
-    hip_angle: float = _f(
+    hip_angle: float = si_field(
         math.radians(30.0),
         "Hip motor angle: direction of link 1 from the downward vertical towards +x (about "
         "an axis parallel to y). Default 30°: the drive pose — all legs turned forwards "
         "(front links outwards, rear links inwards, paper section 2), which moves the legs' "
         "mass centre ahead of the contact point.",
-        "q_h",
         "rad",
+        symbol="q_h",
         ge=-4 * _PI,
         le=4 * _PI,
     )
-    knee_angle: float = _f(
+    knee_angle: float = si_field(
         math.radians(-60.0),
         "Knee motor angle of the open state: link 2 relative to link 1 (0 = straight, "
         "π = folded). The closed state folds the leg (π) whatever this value. Default −60°.",
-        "q_k",
         "rad",
+        symbol="q_k",
         ge=-4 * _PI,
         le=4 * _PI,
     )
@@ -244,7 +243,9 @@ class LegMass(BaseModel):
 
     model_config = ConfigDict(extra="forbid", validate_assignment=True)
 
-    mass: float = _f(0.15, "Mass of the leg and its components (eq. 20).", "m_n", "kg", ge=0)
+    mass: float = si_field(
+        0.15, "Mass of the leg and its components (eq. 20).", "kg", symbol="m_n", ge=0
+    )
     position: Vec3 = Field(
         (0.0, 0.0, -0.05),
         description="Mass centre of the leg in the shell frame (x forward, y rolling axis, "
@@ -284,24 +285,31 @@ class AnalysisSetup(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    gamma: float = _f(
+    gamma: float = si_field(
         0.0,
         "Incline of the ground (> 0 uphill towards +x). Bounded by ±45° (π/4), the range "
         "of the studio's slider. Default 0 (level ground).",
-        "\\gamma",
         "rad",
+        symbol="\\gamma",
         ge=-_PI / 4,
         le=_PI / 4,
     )
-    T_c: float = _f(0.0, "Coulomb rolling-friction torque. Default 0.", "T_c", "N·m", ge=0, le=100)
-    gamma_v: float = _f(
-        0.0, "Viscous rolling-friction coefficient. Default 0.", "\\gamma_v", "N·m·s", ge=0, le=100
+    T_c: float = si_field(
+        0.0, "Coulomb rolling-friction torque. Default 0.", "N·m", symbol="T_c", ge=0, le=100
     )
-    omega: float = _f(
+    gamma_v: float = si_field(
+        0.0,
+        "Viscous rolling-friction coefficient. Default 0.",
+        "N·m·s",
+        symbol="\\gamma_v",
+        ge=0,
+        le=100,
+    )
+    omega: float = si_field(
         0.0,
         "Shell rolling speed at which the viscous friction is evaluated. Default 0.",
-        "\\omega",
         "rad/s",
+        symbol="\\omega",
         ge=-1e3,
         le=1e3,
     )
@@ -336,29 +344,29 @@ class RunSetup(BaseModel):
         description="Which run: `constant` motor speed, the paper's `square` path, a "
         "`circle` at the tilt `lam`, or the four motor `functions` (the CQR: `constant` only).",
     )
-    omega: float = _f(
+    omega: float = si_field(
         2.0,
         "Constant-speed run: speed of the leg motors relative to the shell. Default 2 rad/s "
         "(the `medium` level).",
-        "\\omega",
         "rad/s",
+        symbol="\\omega",
         ge=-1e3,
         le=1e3,
     )
-    lam: float = _f(
+    lam: float = si_field(
         math.radians(15.3),
         "Circular path: lateral tilt λ of the legs' assembly. Default 15.3°, the first of the "
         "paper's tilts (Fig. 15a: 15.3°, 12.1°, 8.3°, 5.7°); bounded by ±80° as the core.",
-        "\\lambda",
         "rad",
+        symbol="\\lambda",
         ge=-math.radians(80.0),
         le=math.radians(80.0),
     )
-    drive: float = _f(
+    drive: float = si_field(
         2.0,
         "Circular path: drive motor speed relative to the shell. Default 2 rad/s.",
-        "\\dot\\alpha",
         "rad/s",
+        symbol="\\dot\\alpha",
         ge=-1e3,
         le=1e3,
     )
@@ -367,32 +375,37 @@ class RunSetup(BaseModel):
         description="Motor-function run: the four leg motors' speeds as motion functions of "
         "`time` (rad/s). Default the paper's square path.",
     )
-    t_end: float = _f(
+    t_end: float = si_field(
         RUN_DEFAULTS["constant"].t_end,
         "Duration of the run (at most 600 s, the core's bound). Default 20 s (a constant "
         "run's; picking a kind in the studio sets the kind's: `RUN_DEFAULTS`).",
-        "t_{end}",
         "s",
+        symbol="t_{end}",
         gt=0,
         le=600,
     )
-    dt: float = _f(
+    dt: float = si_field(
         RUN_DEFAULTS["constant"].dt,
         "Output step of the run. Default 0.02 s (a constant run's).",
-        "\\Delta t",
         "s",
+        symbol="\\Delta t",
         ge=1e-4,
         le=10,
     )
-    T_c: float = _f(
-        0.0, "Coulomb rolling-friction torque of the run. Default 0.", "T_c", "N·m", ge=0, le=100
+    T_c: float = si_field(
+        0.0,
+        "Coulomb rolling-friction torque of the run. Default 0.",
+        "N·m",
+        symbol="T_c",
+        ge=0,
+        le=100,
     )
-    gamma_v: float = _f(
+    gamma_v: float = si_field(
         0.01,
         "Viscous rolling resistance of the run. Default 0.01 N·m·s (the core's "
         "`DEFAULT_GAMMA_V`: the legs' swing dies out in ~10 s on the default SQR).",
-        "\\gamma_v",
         "N·m·s",
+        symbol="\\gamma_v",
         ge=0,
         le=100,
     )
@@ -410,15 +423,15 @@ class GaitSetup(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     state: State = Field("open", description="State the robot walks in. Default `open`.")
-    stride: float = _f(0.06, "Stride of a step. Default 0.06 m.", "s", "m", gt=0, le=1)
-    step_height: float = _f(
-        0.02, "Height a swinging foot is lifted. Default 0.02 m.", "h", "m", gt=0, le=0.5
+    stride: float = si_field(0.06, "Stride of a step. Default 0.06 m.", "m", symbol="s", gt=0, le=1)
+    step_height: float = si_field(
+        0.02, "Height a swinging foot is lifted. Default 0.02 m.", "m", symbol="h", gt=0, le=0.5
     )
-    t_shift: float = _f(
-        0.5, "Duration of a body-shift phase. Default 0.5 s.", "t_{shift}", "s", gt=0, le=60
+    t_shift: float = si_field(
+        0.5, "Duration of a body-shift phase. Default 0.5 s.", "s", symbol="t_{shift}", gt=0, le=60
     )
-    t_swing: float = _f(
-        0.5, "Duration of a swing phase. Default 0.5 s.", "t_{swing}", "s", gt=0, le=60
+    t_swing: float = si_field(
+        0.5, "Duration of a swing phase. Default 0.5 s.", "s", symbol="t_{swing}", gt=0, le=60
     )
     cycles: int = Field(2, ge=1, le=50, description="Gait cycles planned (1-50). Default 2.")
 

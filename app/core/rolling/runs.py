@@ -20,6 +20,7 @@ from pydantic import Field, ValidationError, model_validator
 from app.core.config import get_settings, run_limits
 from app.core.control.sqr import controlled_trajectory
 from app.core.errors import FieldError
+from app.core.fields import si_field
 
 from . import spatial, trajectories, walking
 from .design import RUN_DEFAULTS, GaitSetup, RollingDesign, RunSetup
@@ -27,33 +28,22 @@ from .design import RUN_DEFAULTS, GaitSetup, RollingDesign, RunSetup
 __all__ = ["GaitRun", "RollingRun", "kind_defaults", "run_gait", "run_rolling"]
 
 
-def _field(default: Any, unit: str, description: str, **bounds: float) -> Any:
-    """A finite number field with its bounds, unit and description."""
-    return Field(
-        default,
-        allow_inf_nan=False,
-        description=description,
-        json_schema_extra={"unit": unit},
-        **bounds,
-    )
-
-
 class RollingRun(RunSetup):
     """A run of the design's set-up, and what only a run sets.  ``t_end`` and ``dt`` left
     out are the kind's (``RUN_DEFAULTS``: constant 20 s, square 80 s, circle 30 s,
     functions 20 s)."""
 
-    motor_accel: float | None = _field(
+    motor_accel: float | None = si_field(
         trajectories.DEFAULT_MOTOR_ACCEL,
-        "rad/s²",
         "Constant-speed run: the motors' acceleration limit (rad/s²); null or 0: a step.",
+        "rad/s²",
         ge=0,
         le=1e6,
     )
-    t_ramp: float | None = _field(
+    t_ramp: float | None = si_field(
         None,
-        "s",
         "Circular path: time to reach the tilt λ (s); empty: min(1 s, t_end / 4).",
+        "s",
         ge=0,
         le=trajectories.MAX_T_END,
     )
@@ -145,13 +135,13 @@ def run_rolling(
 class GaitRun(GaitSetup):
     """The design's gait set-up, and what only a gait run sets."""
 
-    body_height: float | None = _field(
-        None, "m", "Shell-centre height (m); empty: R1 + clearance.", gt=0, le=10
+    body_height: float | None = si_field(
+        None, "Shell-centre height (m); empty: R1 + clearance.", "m", gt=0, le=10
     )
-    clearance: float = _field(
-        0.01, "m", "Default height of the shell above the ground (m).", ge=0, le=10
+    clearance: float = si_field(
+        0.01, "Default height of the shell above the ground (m).", "m", ge=0, le=10
     )
-    dt: float = _field(0.02, "s", "Output step (s).", ge=1e-4, le=10)
+    dt: float = si_field(0.02, "Output step (s).", "s", ge=1e-4, le=10)
     body_shift: Literal["optimal", "uniform"] = Field(
         "optimal", description="How the body shifts between swings: `optimal` or `uniform`."
     )

@@ -56,6 +56,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.core.fields import si_field, word_field
 from app.core.tracked.params import TrackedParams
 
 __all__ = [
@@ -112,20 +113,6 @@ NormalLoad = Literal["net", "gross"]
 FORCES: tuple[str, ...] = ("F_w", "F_D", "W_t1", "W_t2", "M_p")
 
 
-def _field(default, description: str, unit: str, **kwargs):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **kwargs,
-    )
-
-
-def _choice(default, description: str):
-    return Field(default=default, description=description, json_schema_extra={"unit": ""})
-
-
 class Environment(BaseModel):
     """Physical description of the surroundings; ``None`` means "not given".
 
@@ -136,17 +123,17 @@ class Environment(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    fluid: FluidName | None = _choice(
+    fluid: FluidName | None = word_field(
         None,
         "Fluid preset giving the density: "
         + ", ".join(f"{k} ({v.density:g})" for k, v in FLUIDS.items())
         + ".",
     )
-    density: float | None = _field(
+    density: float | None = si_field(
         None, "Fluid density; overrides the preset's.", "kg/m³", gt=0, le=25_000
     )
-    g: float = _field(STANDARD_GRAVITY, "Gravitational acceleration.", "m/s²", gt=0, le=100)
-    displaced_volume: float | None = _field(
+    g: float = si_field(STANDARD_GRAVITY, "Gravitational acceleration.", "m/s²", gt=0, le=100)
+    displaced_volume: float | None = si_field(
         PAPER_DISPLACED_VOLUME,
         "Volume of fluid displaced by the robot (buoyancy F_w = ρ g V). The default 1.9 dm³ "
         "is the volume implied by the paper's F_w = 18.639 N in water.",
@@ -154,13 +141,13 @@ class Environment(BaseModel):
         ge=0,
         le=100,
     )
-    drag_coefficient: float | None = _field(
+    drag_coefficient: float | None = si_field(
         None, "Drag coefficient C_d of the robot along its direction of motion.", "1", ge=0, le=100
     )
-    frontal_area: float | None = _field(
+    frontal_area: float | None = si_field(
         None, "Frontal (reference) area A for the drag force.", "m²", ge=0, le=100
     )
-    speed: float | None = _field(
+    speed: float | None = si_field(
         None,
         "Speed through the fluid at which the constant drag F_D = ½ ρ C_d A v² is evaluated "
         "(the model's F_D is a constant force).",
@@ -168,35 +155,37 @@ class Environment(BaseModel):
         ge=0,
         le=100,
     )
-    rolling_coefficient: float | None = _field(
+    rolling_coefficient: float | None = si_field(
         None, "Coefficient of rolling resistance f of a track (W_t = f N).", "1", ge=0, le=10
     )
-    transverse_coefficient: float | None = _field(
+    transverse_coefficient: float | None = si_field(
         None,
         "Coefficient of lateral (transverse) resistance μ_t of the tracks (M_p = μ_t W L / 4).",
         "1",
         ge=0,
         le=10,
     )
-    contact_length: float | None = _field(
+    contact_length: float | None = si_field(
         None, "Length L of the track in contact with the ground.", "m", gt=0, le=100
     )
-    normal_load: NormalLoad = _choice(
+    normal_load: NormalLoad = word_field(
         "net",
         "Load W pressing the tracks on the ground: 'net' = G − F_w (buoyancy relieves the "
         "tracks), 'gross' = G. Times cos γ; split equally between the two tracks.",
     )
-    F_w: float | None = _field(None, "Explicit buoyant force (wins over ρ g V).", "N", ge=0, le=1e6)
-    F_D: float | None = _field(
+    F_w: float | None = si_field(
+        None, "Explicit buoyant force (wins over ρ g V).", "N", ge=0, le=1e6
+    )
+    F_D: float | None = si_field(
         None, "Explicit hydrodynamic resistance force (wins over ½ ρ C_d A v²).", "N", ge=0, le=1e6
     )
-    W_t1: float | None = _field(
+    W_t1: float | None = si_field(
         None, "Explicit rolling resistance of track 1 (wins over f N).", "N", ge=0, le=1e6
     )
-    W_t2: float | None = _field(
+    W_t2: float | None = si_field(
         None, "Explicit rolling resistance of track 2 (wins over f N).", "N", ge=0, le=1e6
     )
-    M_p: float | None = _field(
+    M_p: float | None = si_field(
         None,
         "Explicit moment of transverse resistance (wins over μ_t W L / 4).",
         "N·m",

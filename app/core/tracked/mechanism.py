@@ -43,9 +43,10 @@ from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from app.core.errors import FieldError
+from app.core.fields import si_field
 
 from .geometry import (
     Part,
@@ -104,16 +105,6 @@ _DEG = math.pi / 180.0
 MIN_SIZE = 1e-4
 
 
-def _f(default: float, description: str, unit: str, **bounds):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **bounds,
-    )
-
-
 class Mechanism(BaseModel):
     """Dimensions, masses and joint limits of the positioning system (SI units).
 
@@ -126,11 +117,13 @@ class Mechanism(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     # --- track module (Inuktun Microtrac, section 2)
-    track_length: float = _f(0.170, "Overall length of a track module.", "m", ge=MIN_SIZE, le=2)
-    track_width: float = _f(
+    track_length: float = si_field(
+        0.170, "Overall length of a track module.", "m", ge=MIN_SIZE, le=2
+    )
+    track_width: float = si_field(
         0.050, "Width of a track module (= width of its running surface).", "m", ge=MIN_SIZE, le=1
     )
-    track_height: float = _f(
+    track_height: float = si_field(
         0.060,
         "Height of a track module, running surface to top; the ends are rounded with radius "
         "height/2 (sprocket + belt).",
@@ -138,11 +131,11 @@ class Mechanism(BaseModel):
         ge=MIN_SIZE,
         le=1,
     )
-    sprocket_radius: float = _f(
+    sprocket_radius: float = si_field(
         0.02794, "Radius of the track drive sprocket (section 8: r).", "m", ge=MIN_SIZE, le=1
     )
-    track_mass: float = _f(1.1, "Mass of one track module (section 2).", "kg", gt=0, le=100)
-    pivot_height: float = _f(
+    track_mass: float = si_field(1.1, "Mass of one track module (section 2).", "kg", gt=0, le=100)
+    pivot_height: float = si_field(
         0.030,
         "Distance from the running surface to the track's pivot axis Q (the axis of the "
         "arm-track joints), measured inwards; the pivot is on the track's centre plane.",
@@ -151,10 +144,10 @@ class Mechanism(BaseModel):
         le=1,
     )
     # --- body
-    body_radius: float = _f(
+    body_radius: float = si_field(
         0.050, "Radius of the cylindrical robot body (electronics housing).", "m", ge=MIN_SIZE, le=1
     )
-    body_mass: float = _f(
+    body_mass: float = si_field(
         1.964,
         "Mass of the body including the four ring servos and the electronics.",
         "kg",
@@ -162,26 +155,26 @@ class Mechanism(BaseModel):
         le=100,
     )
     # --- rings
-    ring_radius: float = _f(0.072, "Outer radius of a rotating ring.", "m", ge=MIN_SIZE, le=1)
-    ring_pivot_radius: float = _f(
+    ring_radius: float = si_field(0.072, "Outer radius of a rotating ring.", "m", ge=MIN_SIZE, le=1)
+    ring_pivot_radius: float = si_field(
         0.062,
         "Radius r_p of the arm pivot on a ring (distance from the body axis).",
         "m",
         ge=MIN_SIZE,
         le=1,
     )
-    ring_thickness: float = _f(0.010, "Axial thickness of a ring.", "m", ge=MIN_SIZE, le=0.2)
-    ring_mass: float = _f(0.15, "Mass of one ring.", "kg", gt=0, le=20)
+    ring_thickness: float = si_field(0.010, "Axial thickness of a ring.", "m", ge=MIN_SIZE, le=0.2)
+    ring_mass: float = si_field(0.15, "Mass of one ring.", "kg", gt=0, le=20)
     # --- arms
-    arm_length: float = _f(
+    arm_length: float = si_field(
         0.053, "Arm length L_a between its ring pivot and the track pivot.", "m", ge=MIN_SIZE, le=1
     )
-    arm_width: float = _f(
+    arm_width: float = si_field(
         0.016, "Width of an arm (in the cross-section).", "m", ge=MIN_SIZE, le=0.2
     )
-    arm_thickness: float = _f(0.008, "Axial thickness of an arm.", "m", ge=MIN_SIZE, le=0.2)
-    arm_mass: float = _f(0.06, "Mass of one arm.", "kg", gt=0, le=20)
-    servo_mass: float = _f(
+    arm_thickness: float = si_field(0.008, "Axial thickness of an arm.", "m", ge=MIN_SIZE, le=0.2)
+    arm_mass: float = si_field(0.06, "Mass of one arm.", "kg", gt=0, le=20)
+    servo_mass: float = si_field(
         0.068,
         "Mass of one positioning servo (HS-7950TH); the two arm servos are carried by the "
         "front arms, the ring servos are part of body_mass.",
@@ -189,11 +182,11 @@ class Mechanism(BaseModel):
         ge=0,
         le=10,
     )
-    axial_gap: float = _f(
+    axial_gap: float = si_field(
         0.003, "Axial clearance between a track end, the arms and the rings.", "m", ge=0, le=0.1
     )
     # --- joint limits
-    ring_min: float = _f(
+    ring_min: float = si_field(
         9.0 * _DEG,
         "Lower limit of a ring drive (angle of its arm pivot from straight down towards the "
         "track's side); > 0 keeps a side's pivots on its own half.",
@@ -201,31 +194,33 @@ class Mechanism(BaseModel):
         ge=-math.pi,
         le=math.pi,
     )
-    ring_max: float = _f(
+    ring_max: float = si_field(
         171.0 * _DEG, "Upper limit of a ring drive.", "rad", ge=-math.pi, le=math.pi
     )
-    spread_min: float = _f(
+    spread_min: float = si_field(
         46.8 * _DEG,
         "Smallest ring spread φ_front − φ_rear (arm-ring stop; largest extension).",
         "rad",
         gt=0,
         lt=math.pi,
     )
-    spread_max: float = _f(
+    spread_max: float = si_field(
         77 * _DEG,
         "Largest ring spread φ_front − φ_rear (arm-ring stop; smallest extension).",
         "rad",
         gt=0,
         lt=math.pi,
     )
-    arm_min: float = _f(
+    arm_min: float = si_field(
         -90 * _DEG,
         "Lower limit of an arm drive (track relative to its front arm).",
         "rad",
         ge=-math.pi,
         le=math.pi,
     )
-    arm_max: float = _f(90 * _DEG, "Upper limit of an arm drive.", "rad", ge=-math.pi, le=math.pi)
+    arm_max: float = si_field(
+        90 * _DEG, "Upper limit of an arm drive.", "rad", ge=-math.pi, le=math.pi
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> Mechanism:
@@ -325,14 +320,14 @@ class Joints(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    left_front_ring: float = _f(1.7777, "Left front ring drive.", "rad", ge=-10, le=10)
-    left_rear_ring: float = _f(0.5069, "Left rear ring drive.", "rad", ge=-10, le=10)
-    left_arm: float = _f(
+    left_front_ring: float = si_field(1.7777, "Left front ring drive.", "rad", ge=-10, le=10)
+    left_rear_ring: float = si_field(0.5069, "Left rear ring drive.", "rad", ge=-10, le=10)
+    left_arm: float = si_field(
         0.6723, "Left arm drive (track relative to the front arm).", "rad", ge=-10, le=10
     )
-    right_front_ring: float = _f(1.7777, "Right front ring drive.", "rad", ge=-10, le=10)
-    right_rear_ring: float = _f(0.5069, "Right rear ring drive.", "rad", ge=-10, le=10)
-    right_arm: float = _f(
+    right_front_ring: float = si_field(1.7777, "Right front ring drive.", "rad", ge=-10, le=10)
+    right_rear_ring: float = si_field(0.5069, "Right rear ring drive.", "rad", ge=-10, le=10)
+    right_arm: float = si_field(
         0.6723, "Right arm drive (track relative to the front arm).", "rad", ge=-10, le=10
     )
 

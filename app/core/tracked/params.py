@@ -22,6 +22,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.core.fields import si_field
+
 __all__ = [
     "DEFAULT_PRESET",
     "PRESETS",
@@ -56,124 +58,125 @@ Slope = Annotated[float, Field(ge=-_HALF_PI, le=_HALF_PI, allow_inf_nan=False)]
 """A slope angle γ (rad), wherever one is accepted: the params', a run's override, a state's."""
 
 
-def _f(default: float, description: str, symbol: str, unit: str, **bounds: float):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"symbol": symbol, "unit": unit},
-        **bounds,
-    )
-
-
 class TrackedParams(BaseModel):
     """Physical parameters of the two-track robot (paper sections 3, 4 and 8)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    r: float = _f(
-        0.02794, "Radius of the track drive sprockets.", "r", "m", ge=MIN_LENGTH, le=MAX_LENGTH
-    )
-    H: float = _f(
-        0.12,
-        "Distance between the track centres (points F and G); each track centre is "
-        "offset by H/2 from the frame point C (eqs 3.5-3.6).",
-        "H",
+    r: float = si_field(
+        0.02794,
+        "Radius of the track drive sprockets.",
         "m",
+        symbol="r",
         ge=MIN_LENGTH,
         le=MAX_LENGTH,
     )
-    s1: float = _f(
+    H: float = si_field(
+        0.12,
+        "Distance between the track centres (points F and G); each track centre is "
+        "offset by H/2 from the frame point C (eqs 3.5-3.6).",
+        "m",
+        symbol="H",
+        ge=MIN_LENGTH,
+        le=MAX_LENGTH,
+    )
+    s1: float = si_field(
         0.011,
         "Slip of track/sprocket 1 (centre F at +H/2 on the lateral axis: the right track), eq. 3.3.",
-        "s_1",
         "1",
+        symbol="s_1",
         ge=0,
         lt=1,
     )
-    s2: float = _f(
+    s2: float = si_field(
         0.011,
         "Slip of track/sprocket 2 (centre G at −H/2: the left track), eq. 3.3.",
-        "s_2",
         "1",
+        symbol="s_2",
         ge=0,
         lt=1,
     )
-    m: float = _f(
+    m: float = si_field(
         1.1,
         "Mass of one track drive module (sprocket, idlers, housing, track), eq. 4.11.",
-        "m",
         "kg",
+        symbol="m",
         gt=0,
         le=MAX_MASS,
     )
-    m_R: float = _f(3.04, "Mass of the robot frame.", "m_R", "kg", gt=0, le=MAX_MASS)
-    G: float = _f(
+    m_R: float = si_field(3.04, "Mass of the robot frame.", "kg", symbol="m_R", gt=0, le=MAX_MASS)
+    G: float = si_field(
         51.404,
         "Gravity force (weight) of the whole robot, (m_R + 2m)·g; enters only through "
         "G·sin(γ) in the generalized forces (eq. 4.19).",
-        "G",
         "N",
+        symbol="G",
         ge=0,
         le=MAX_FORCE,
     )
-    I_R: float = _f(
+    I_R: float = si_field(
         0.0194,
         "Moment of inertia of the robot frame about the turning axis.",
-        "I_R",
         "kg·m²",
+        symbol="I_R",
         ge=0,
         le=MAX_INERTIA,
     )
-    I_Z: float = _f(
+    I_Z: float = si_field(
         0.000651,
         "Reduced moment of inertia of one track module about the turning (z) axis, eq. 4.11.",
-        "I_Z",
         "kg·m²",
+        symbol="I_Z",
         ge=0,
         le=MAX_INERTIA,
     )
-    I_X: float = _f(
+    I_X: float = si_field(
         0.000059,
         "Reduced moment of inertia of the rotating parts of one track module about the "
         "sprocket axis, eq. 4.11.",
-        "I_X",
         "kg·m²",
+        symbol="I_X",
         ge=0,
         le=MAX_INERTIA,
     )
-    P_u: float = _f(
+    P_u: float = si_field(
         10.0,
         "Pull force (e.g. of the cable/tether) opposing forward motion.",
-        "P_u",
         "N",
+        symbol="P_u",
         ge=-MAX_FORCE,
         le=MAX_FORCE,
     )
-    F_D: float = _f(0.0, "Hydrodynamic resistance (drag) force.", "F_D", "N", ge=0, le=MAX_FORCE)
-    F_w: float = _f(
+    F_D: float = si_field(
+        0.0, "Hydrodynamic resistance (drag) force.", "N", symbol="F_D", ge=0, le=MAX_FORCE
+    )
+    F_w: float = si_field(
         18.639,
         "Buoyant force; acts through F_w·sin(γ) (eq. 4.19). 18.639 N = 1.9 kg·9.81 m/s².",
-        "F_w",
         "N",
+        symbol="F_w",
         ge=-MAX_FORCE,
         le=MAX_FORCE,
     )
-    W_t1: float = _f(0.0, "Rolling resistance force of track 1.", "W_{t1}", "N", ge=0, le=MAX_FORCE)
-    W_t2: float = _f(0.0, "Rolling resistance force of track 2.", "W_{t2}", "N", ge=0, le=MAX_FORCE)
-    M_p: float = _f(
+    W_t1: float = si_field(
+        0.0, "Rolling resistance force of track 1.", "N", symbol="W_{t1}", ge=0, le=MAX_FORCE
+    )
+    W_t2: float = si_field(
+        0.0, "Rolling resistance force of track 2.", "N", symbol="W_{t2}", ge=0, le=MAX_FORCE
+    )
+    M_p: float = si_field(
         0.0,
         "Magnitude of the moment of transverse resistance (opposes the turning rate β̇).",
-        "M_P",
         "N·m",
+        symbol="M_P",
         ge=0,
         le=MAX_FORCE,
     )
-    gamma: float = _f(
+    gamma: float = si_field(
         0.0,
         "Angle of slope inclination (positive: climbing when moving along +y).",
-        "\\gamma",
         "rad",
+        symbol="\\gamma",
         ge=-_HALF_PI,
         le=_HALF_PI,
     )

@@ -24,9 +24,10 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from app.core.errors import FieldError
+from app.core.fields import si_field, word_field
 
 __all__ = [
     "SURFACES",
@@ -77,34 +78,22 @@ MICROTRAC_SECTION = (0.050, 0.060)
 hold at least one of them (Ø ≥ its diagonal, 78.1 mm; a duct ≥ 50 mm each way)."""
 
 
-def _f(default, description: str, unit: str, **kw):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **kw,
-    )
-
-
 class Pipe(BaseModel):
     """A straight pipe or duct.  ``diameter`` for circular, ``width``/``height`` for
     rectangular sections (the other fields must be left out)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    shape: PipeShape = Field(
-        "circular", description="Cross-section shape.", json_schema_extra={"unit": ""}
-    )
-    diameter: float | None = _f(None, "Inner diameter (circular).", "m", gt=0, le=MAX_SIZE)
-    width: float | None = _f(
+    shape: PipeShape = word_field("circular", "Cross-section shape.")
+    diameter: float | None = si_field(None, "Inner diameter (circular).", "m", gt=0, le=MAX_SIZE)
+    width: float | None = si_field(
         None, "Inner width along the lateral y axis (rectangular).", "m", gt=0, le=MAX_SIZE
     )
-    height: float | None = _f(None, "Inner height along z (rectangular).", "m", gt=0, le=MAX_SIZE)
-    orientation: Orientation = Field(
-        "horizontal", description="Orientation of the pipe axis.", json_schema_extra={"unit": ""}
+    height: float | None = si_field(
+        None, "Inner height along z (rectangular).", "m", gt=0, le=MAX_SIZE
     )
-    inclination: float = _f(
+    orientation: Orientation = word_field("horizontal", "Orientation of the pipe axis.")
+    inclination: float = si_field(
         0.0,
         "Inclination γ of the axis above the horizontal (inclined pipes; 0 for horizontal, "
         "π/2 for vertical is implied).",
@@ -112,11 +101,7 @@ class Pipe(BaseModel):
         ge=-math.pi / 2,
         le=math.pi / 2,
     )
-    surface: Surface = Field(
-        "steel",
-        description="Wall surface material: " + ", ".join(SURFACES) + ".",
-        json_schema_extra={"unit": ""},
-    )
+    surface: Surface = word_field("steel", "Wall surface material: " + ", ".join(SURFACES) + ".")
 
     @model_validator(mode="after")
     def _fields_per_shape(self) -> Pipe:
@@ -235,12 +220,10 @@ class Elbow(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     pipe: Pipe
-    bend_radius: float = _f(0.5, "Centreline bend radius.", "m", gt=0, le=100)
-    plane: BendPlane = Field(
+    bend_radius: float = si_field(0.5, "Centreline bend radius.", "m", gt=0, le=100)
+    plane: BendPlane = word_field(
         "horizontal",
-        description="Bend plane: 'horizontal' turns towards the pipe's +y (left), "
-        "'vertical' towards +z (up).",
-        json_schema_extra={"unit": ""},
+        "Bend plane: 'horizontal' turns towards the pipe's +y (left), 'vertical' towards +z (up).",
     )
 
     @model_validator(mode="after")

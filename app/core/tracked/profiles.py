@@ -40,6 +40,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from app.core.fields import si_field
 from app.core.tracked.params import TrackedParams
 
 __all__ = [
@@ -64,16 +65,6 @@ MAX_ALPHA = 10_000.0  # rad/s²
 MAX_RADIUS = 10_000.0  # m
 
 
-def _f(default: float, description: str, unit: str, **bounds: float):
-    return Field(
-        default=default,
-        description=description,
-        allow_inf_nan=False,
-        json_schema_extra={"unit": unit},
-        **bounds,
-    )
-
-
 class _ProfileBase(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -82,37 +73,39 @@ class StraightProfile(_ProfileBase):
     """Straight run along the current heading, trapezoidal (or triangular) speed."""
 
     kind: Literal["straight"] = "straight"
-    distance: float = _f(
+    distance: float = si_field(
         1.0,
         "Signed distance travelled by C along the heading (negative: backwards).",
         "m",
         ge=-MAX_DISTANCE,
         le=MAX_DISTANCE,
     )
-    v_max: float = _f(0.1, "Largest speed of C.", "m/s", gt=0, le=MAX_SPEED)
-    a_max: float = _f(0.2, "Acceleration and deceleration of C.", "m/s²", gt=0, le=MAX_ACCELERATION)
+    v_max: float = si_field(0.1, "Largest speed of C.", "m/s", gt=0, le=MAX_SPEED)
+    a_max: float = si_field(
+        0.2, "Acceleration and deceleration of C.", "m/s²", gt=0, le=MAX_ACCELERATION
+    )
 
 
 class TurnProfile(_ProfileBase):
     """Turn in place (C stays put), trapezoidal turning rate."""
 
     kind: Literal["turn"] = "turn"
-    angle: float = _f(
+    angle: float = si_field(
         math.pi / 2,
         "Signed turning angle Δβ (positive: towards the x axis).",
         "rad",
         ge=-MAX_ANGLE,
         le=MAX_ANGLE,
     )
-    omega_max: float = _f(0.5, "Largest turning rate |β̇|.", "rad/s", gt=0, le=MAX_OMEGA)
-    alpha_max: float = _f(1.0, "Angular acceleration |β̈|.", "rad/s²", gt=0, le=MAX_ALPHA)
+    omega_max: float = si_field(0.5, "Largest turning rate |β̇|.", "rad/s", gt=0, le=MAX_OMEGA)
+    alpha_max: float = si_field(1.0, "Angular acceleration |β̈|.", "rad/s²", gt=0, le=MAX_ALPHA)
 
 
 class ArcProfile(_ProfileBase):
     """Drive along a circular arc, trapezoidal speed of C, β̇ = V / radius."""
 
     kind: Literal["arc"] = "arc"
-    radius: float = _f(
+    radius: float = si_field(
         0.5,
         "Signed radius of the path of C: positive turns towards +β, negative towards −β. "
         "|radius| must be at least H/2 (inner track at rest at equality).",
@@ -120,7 +113,7 @@ class ArcProfile(_ProfileBase):
         ge=-MAX_RADIUS,
         le=MAX_RADIUS,
     )
-    angle: float = _f(
+    angle: float = si_field(
         math.pi / 2,
         "Signed swept angle: positive drives forwards, negative backwards; "
         "path length |radius|·|angle|, heading change angle·sign(radius).",
@@ -128,8 +121,10 @@ class ArcProfile(_ProfileBase):
         ge=-MAX_ANGLE,
         le=MAX_ANGLE,
     )
-    v_max: float = _f(0.1, "Largest speed of C.", "m/s", gt=0, le=MAX_SPEED)
-    a_max: float = _f(0.2, "Acceleration and deceleration of C.", "m/s²", gt=0, le=MAX_ACCELERATION)
+    v_max: float = si_field(0.1, "Largest speed of C.", "m/s", gt=0, le=MAX_SPEED)
+    a_max: float = si_field(
+        0.2, "Acceleration and deceleration of C.", "m/s²", gt=0, le=MAX_ACCELERATION
+    )
 
     @field_validator("radius")
     @classmethod

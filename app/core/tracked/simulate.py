@@ -71,10 +71,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict
 from scipy.integrate import odeint, solve_ivp
 
 from app.core.errors import FieldError
+from app.core.fields import si_field
 from app.core.tracked.dynamics import TrackedModel
 from app.core.tracked.forward_rhs import TorquePair, state_rates
 from app.core.tracked.kinematics import body_velocities
@@ -123,30 +124,19 @@ _ANG = 1e6  # rad, bound of the initial angles
 _SPD = 1e5  # rad/s, bound of the initial sprocket speeds (MAX_TRACK_SPEED is checked too)
 
 
-def _init(description: str, unit: str, bound: float):
-    return Field(
-        0.0,
-        description=description,
-        allow_inf_nan=False,
-        ge=-bound,
-        le=bound,
-        json_schema_extra={"unit": unit},
-    )
-
-
 class InitialState(BaseModel):
     """State at t = 0.  A profile run starts at rest: α̇1 = α̇2 = 0."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    x_C: float = _init("x coordinate of point C.", "m", _POS)
-    y_C: float = _init("y coordinate of point C.", "m", _POS)
-    z_C: float = _init("z coordinate of point C.", "m", _POS)
-    beta: float = _init("Heading angle β (positive towards x).", "rad", _ANG)
-    alpha1: float = _init("Angle of sprocket 1.", "rad", _ANG)
-    alpha2: float = _init("Angle of sprocket 2.", "rad", _ANG)
-    alpha_dot1: float = _init("Angular velocity of sprocket 1.", "rad/s", _SPD)
-    alpha_dot2: float = _init("Angular velocity of sprocket 2.", "rad/s", _SPD)
+    x_C: float = si_field(0.0, "x coordinate of point C.", "m", ge=-_POS, le=_POS)
+    y_C: float = si_field(0.0, "y coordinate of point C.", "m", ge=-_POS, le=_POS)
+    z_C: float = si_field(0.0, "z coordinate of point C.", "m", ge=-_POS, le=_POS)
+    beta: float = si_field(0.0, "Heading angle β (positive towards x).", "rad", ge=-_ANG, le=_ANG)
+    alpha1: float = si_field(0.0, "Angle of sprocket 1.", "rad", ge=-_ANG, le=_ANG)
+    alpha2: float = si_field(0.0, "Angle of sprocket 2.", "rad", ge=-_ANG, le=_ANG)
+    alpha_dot1: float = si_field(0.0, "Angular velocity of sprocket 1.", "rad/s", ge=-_SPD, le=_SPD)
+    alpha_dot2: float = si_field(0.0, "Angular velocity of sprocket 2.", "rad/s", ge=-_SPD, le=_SPD)
 
 
 class SimulationDiverged(RuntimeError):
