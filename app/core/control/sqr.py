@@ -448,28 +448,6 @@ class ControlledRun:
         }
 
 
-def _trajectory(kind: str, run, warnings: list[str], summary: dict, t0: float) -> Trajectory:
-    return Trajectory(
-        kind=kind,
-        t=run.t,
-        x=run.x,
-        y=run.y,
-        heading=run.heading,
-        speed=run.speed,
-        omega=run.omega,
-        omega_shell=np.hypot(run.omega[:, 0], run.omega[:, 1]),
-        quat=run.quat,
-        com=run.com,
-        motor_names=run.motor_names,
-        motor_speeds=run.motor_speeds,
-        motor_angles=run.motor_angles,
-        motor_torques=run.motor_torques,
-        warnings=warnings,
-        summary=summary,
-        compute_s=_time.perf_counter() - t0,
-    )
-
-
 def _run(design, ctrl, ref, *, feedback, t_end, dt, T_c, gamma_v, timeout_s):
     t0 = _time.perf_counter()
     loop = SqrLoop(design, ctrl, ref, gamma_v=gamma_v, T_c=T_c, feedback=feedback)
@@ -485,7 +463,9 @@ def _run(design, ctrl, ref, *, feedback, t_end, dt, T_c, gamma_v, timeout_s):
         timeout_s=timeout_s,
     )
     summary = {"R1": design.shell.R1, "period": ctrl.period}
-    traj = _trajectory("controlled", run, list(ref.warnings), summary, t0)
+    traj = Trajectory.from_spatial(
+        "controlled", run, warnings=list(ref.warnings), summary=summary, started=t0
+    )
     return loop, traj
 
 

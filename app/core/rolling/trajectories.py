@@ -40,6 +40,7 @@ from .dynamics import simulate as planar_simulate
 from .mass import leg_elements
 from .spatial import (
     SimulationTimeout,
+    SpatialRun,
     _heading,
     _quat_mats,
     circle_fit,
@@ -143,6 +144,39 @@ class Trajectory:
     #: A closed-loop run's controller record (``app.core.control.sqr.ControlledRun``:
     #: set-point and measured series, gains, path measures); None for an open-loop run.
     control: dict[str, Any] | None = None
+
+    @classmethod
+    def from_spatial(
+        cls,
+        kind: str,
+        run: SpatialRun,
+        *,
+        warnings: list[str],
+        summary: dict[str, Any],
+        started: float,
+    ) -> Trajectory:
+        """A 3-D run (open or closed loop) as a Trajectory: the run's series unchanged, its
+        rolling rate the horizontal part of ω, ``compute_s`` the time since ``started`` (a
+        ``time.perf_counter()`` reading)."""
+        return cls(
+            kind=kind,
+            t=run.t,
+            x=run.x,
+            y=run.y,
+            heading=run.heading,
+            speed=run.speed,
+            omega=run.omega,
+            omega_shell=np.hypot(run.omega[:, 0], run.omega[:, 1]),
+            quat=run.quat,
+            com=run.com,
+            motor_names=run.motor_names,
+            motor_speeds=run.motor_speeds,
+            motor_angles=run.motor_angles,
+            motor_torques=run.motor_torques,
+            warnings=warnings,
+            summary=summary,
+            compute_s=_time.perf_counter() - started,
+        )
 
     def is_finite(self) -> bool:
         """All arrays finite (a diverged run is not)."""
@@ -385,35 +419,6 @@ def constant_speed(
 
 
 # ------------------------------------------------------------ cross-rig runs
-# What a 3-D run hands to its Trajectory unchanged.
-_SPATIAL_FIELDS = (
-    "t",
-    "x",
-    "y",
-    "heading",
-    "speed",
-    "omega",
-    "quat",
-    "com",
-    "motor_names",
-    "motor_speeds",
-    "motor_angles",
-    "motor_torques",
-)
-
-
-def _from_spatial(kind, run, warnings, summary, t0c) -> Trajectory:
-    """A 3-D run as a Trajectory: its rolling rate is the horizontal part of ω."""
-    return Trajectory(
-        kind=kind,
-        omega_shell=np.hypot(run.omega[:, 0], run.omega[:, 1]),
-        warnings=warnings,
-        summary=summary,
-        compute_s=_time.perf_counter() - t0c,
-        **{name: getattr(run, name) for name in _SPATIAL_FIELDS},
-    )
-
-
 def motor_run(
     design: RollingDesign,
     motors: Sequence[Any],
@@ -460,7 +465,7 @@ def motor_run(
         timeout_s=timeout_s,
     )
     summary = {"R1": design.shell.R1}
-    return _from_spatial(kind, run, warnings, summary, t0c)
+    return Trajectory.from_spatial(kind, run, warnings=warnings, summary=summary, started=t0c)
 
 
 def square_path(
@@ -574,4 +579,4 @@ def circle_path(
             radius_quasi_static=design.shell.R1 / math.tan(abs(lam)),
             mean_speed_fit=float(np.mean(run.speed[sel])),
         )
-    return _from_spatial("circle", run, [], summary, t0c)
+    return Trajectory.from_spatial("circle", run, warnings=[], summary=summary, started=t0c)
