@@ -1,6 +1,7 @@
 """Downloads named after the design: the ``Content-Disposition`` of a file made from a design
 (its name made safe by the core's ``file_name``, and the name itself as ``filename*``), and
-the ``name`` query parameter of the routes that make files from a request body."""
+the ``name`` query parameter of the routes that make files from a request body; an
+analysis' result file is ``"<design name> - <analysis>.csv"`` (:func:`result_attachment`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from urllib.parse import quote
 
 from fastapi import Query
 
-from app.core.design_names import FILE_STEM_MAX, file_name
+from app.core.design_names import FILE_STEM_MAX, file_name, result_stem
 
 DownloadName = Annotated[
     str,
@@ -27,3 +28,12 @@ def attachment(name: str, suffix: str, fallback: str = "design") -> str:
     if not name.strip():
         return plain
     return f"{plain}; filename*=UTF-8''{quote(f'{name[:FILE_STEM_MAX]}{suffix}', safe='')}"
+
+
+def result_attachment(design_name: str | None, analysis: str, suffix: str) -> str:
+    """The ``Content-Disposition`` of an analysis' result file: named after the design
+    (``"<design name> - <analysis><suffix>"``, made safe) when one is known, else
+    ``"<analysis><suffix>"`` as before."""
+    if not (design_name or "").strip():
+        return f'attachment; filename="{file_name(analysis, suffix, analysis)}"'
+    return attachment(result_stem(design_name, analysis), suffix, analysis)

@@ -1,7 +1,8 @@
 """``?format=csv`` for the analysis routes: the tables of :mod:`app.core.tables` as downloads.
 
 A CSV response is ``text/csv; charset=utf-8`` with ``Content-Disposition: attachment;
-filename="<analysis>.csv"``; the result's texts that belong to no row (warnings, notes,
+filename="<design name> - <analysis>.csv"`` (made safe; ``"<analysis>.csv"`` when no design
+is known: the stored design of the request's ``design_id``, or the ``name`` query); the result's texts that belong to no row (warnings, notes,
 reasons) travel in the ``X-Studio-Warnings`` header as a JSON list (ASCII-escaped).
 """
 
@@ -15,6 +16,7 @@ from fastapi import Query
 from fastapi.responses import Response
 from pydantic import BaseModel
 
+from app.api.downloads import DownloadName, result_attachment
 from app.core.tables import Table
 
 FormatQuery = Annotated[
@@ -23,6 +25,8 @@ FormatQuery = Annotated[
 ]
 
 CSV_MEDIA_TYPE = "text/csv; charset=utf-8"
+ResultName = DownloadName
+"""The ``name`` query of an analysis route: the CSV is named after this design name."""
 
 
 def table_query(names: tuple[str, ...], default: str) -> Any:
@@ -50,20 +54,23 @@ def csv_responses(rows: str) -> dict[int | str, dict[str, Any]]:
     }
 
 
-def csv_text_response(text: str, name: str, texts: Iterable[Any] = ()) -> Response:
-    """The CSV ``text`` as the download ``<name>.csv``, ``texts`` in ``X-Studio-Warnings``."""
+def csv_text_response(
+    text: str, name: str, texts: Iterable[Any] = (), design: str | None = None
+) -> Response:
+    """The CSV ``text`` as the download ``<design> - <name>.csv`` (``<name>.csv`` without a
+    design name), ``texts`` in ``X-Studio-Warnings``."""
     return Response(
         text,
         media_type=CSV_MEDIA_TYPE,
         headers={
-            "Content-Disposition": f'attachment; filename="{name}.csv"',
+            "Content-Disposition": result_attachment(design, name, ".csv"),
             "X-Studio-Warnings": json.dumps([str(t) for t in texts], ensure_ascii=True),
         },
     )
 
 
-def csv_response(table: Table, name: str) -> Response:
-    return csv_text_response(table.csv(), name, table.texts)
+def csv_response(table: Table, name: str, design: str | None = None) -> Response:
+    return csv_text_response(table.csv(), name, table.texts, design)
 
 
 def json_or_csv(
@@ -71,10 +78,12 @@ def json_or_csv(
     format: str,
     table: Callable[[Mapping[str, Any]], Table],
     name: str,
+    design: str | None = None,
 ) -> Any:
-    """``result`` as it is (JSON), or with ``format`` csv its ``table`` as ``<name>.csv``: the
-    table of the JSON's own values (a response model is dumped first)."""
+    """``result`` as it is (JSON), or with ``format`` csv its ``table`` as ``<name>.csv``
+    (after the ``design`` name when one is known): the table of the JSON's own values (a
+    response model is dumped first)."""
     if format != "csv":
         return result
     data = result.model_dump() if isinstance(result, BaseModel) else result
-    return csv_response(table(data), name)
+    return csv_response(table(data), name, design)

@@ -33,3 +33,15 @@ def test_file_name_is_safe_and_named_after_the_design():
     assert file_name("../../etc/passwd", ".glb") == "etc-passwd.glb"
     assert file_name("…", ".csv", fallback="tracked_robot") == "tracked_robot.csv"
     assert file_name("a" * 300, ".stl") == "a" * FILE_STEM_MAX + ".stl"
+
+
+def test_result_file_names_carry_the_design_and_the_analysis():
+    from app.core.design_names import result_file_name, result_stem
+
+    assert result_stem("Line 4", "simulate") == "Line 4 - simulate"
+    assert result_file_name("Line 4", "simulate", ".csv") == "Line-4-simulate.csv"
+    # no design (or a blank name): the analysis' name alone
+    assert result_file_name(None, "simulate", ".json") == "simulate.json"
+    assert result_file_name("   ", "fit", ".csv") == "fit.csv"
+    # a name of nothing but unsafe characters still keeps the analysis
+    assert result_file_name("Ø / ü", "gait", ".csv") == "gait.csv"

@@ -30,7 +30,14 @@ from app.api.schemas.rolling import (
     RollingSimulateRequest,
     RollingSimulateResponse,
 )
-from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
+from app.api.tabular import (
+    FormatQuery,
+    ResultName,
+    csv_response,
+    csv_responses,
+    json_or_csv,
+    table_query,
+)
 from app.core import tables
 from app.core.rolling import analyze as core_analyze
 from app.core.rolling import cqr
@@ -61,7 +68,9 @@ def _value_error(exc: ValueError, default: tuple) -> FieldError:
 @router.post(
     "/sqr/analyze", response_model=AnalyzeResponse, responses=csv_responses("quantity,value rows")
 )
-def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeResponse | Response:
+def analyze(
+    req: AnalyzeRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> AnalyzeResponse | Response:
     """Mass properties, rolling acceleration and slope limit (`paper` or `rigorous`)."""
     design = _design(req)
     try:
@@ -77,7 +86,9 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
         raise _value_error(exc, ("body",)) from None
     if not all(math.isfinite(v) for v in out.values()):
         raise FieldError(("body", "design"), "the design gives non-finite mass properties")
-    return json_or_csv(AnalyzeResponse(**out), format, tables.sqr_analysis_table, "sqr-analyze")
+    return json_or_csv(
+        AnalyzeResponse(**out), format, tables.sqr_analysis_table, "sqr-analyze", name
+    )
 
 
 @router.post(
@@ -90,7 +101,10 @@ def analyze(req: AnalyzeRequest, format: FormatQuery = "json") -> AnalyzeRespons
 )
 @heavy
 def simulate(
-    req: RollingSimulateRequest, settings: SettingsDep, format: FormatQuery = "json"
+    req: RollingSimulateRequest,
+    settings: SettingsDep,
+    format: FormatQuery = "json",
+    name: ResultName = "",
 ) -> RollingSimulateResponse | Response:
     """A run over time: the paper's constant-speed, square and circular runs, or four
     motion functions on the four-motor rig (the design's run set-up, run by the core's
@@ -105,7 +119,7 @@ def simulate(
         raise core_field_error(exc) from None
     data = traj.as_dict()
     if format == "csv":
-        return csv_response(tables.sqr_run_table(data), "sqr-simulate")
+        return csv_response(tables.sqr_run_table(data), "sqr-simulate", name)
     return RollingSimulateResponse(**data)
 
 
@@ -114,7 +128,9 @@ def simulate(
     response_model=LegTorqueResponse,
     responses=csv_responses("quantity,value rows (params.m, ..., eq15, eq18, complete, ...)"),
 )
-def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorqueResponse | Response:
+def leg_torque(
+    req: LegTorqueRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> LegTorqueResponse | Response:
     """Leg-1 motor torque of the CQR: eq. 15 and eq. 18 as printed, eq. 15 corrected, and
     the complete derivation (with and without the leg's own inertia), side by side."""
     try:
@@ -122,7 +138,7 @@ def leg_torque(req: LegTorqueRequest, format: FormatQuery = "json") -> LegTorque
     except ValueError as exc:
         raise core_field_error(exc) from None
     out = LegTorqueResponse(params=p, **torques)
-    return json_or_csv(out, format, tables.leg_torque_table, "leg-torque")
+    return json_or_csv(out, format, tables.leg_torque_table, "leg-torque", name)
 
 
 @router.post(
@@ -139,6 +155,7 @@ def gait(
     req: GaitRequest,
     settings: SettingsDep,
     format: FormatQuery = "json",
+    name: ResultName = "",
     table: GaitTable = None,
 ) -> GaitResponse | Response:
     """A statically stable crawl gait: feet, joints, mass centre and stability margin."""
@@ -148,4 +165,6 @@ def gait(
     except ValueError as exc:
         raise _value_error(exc, ("body",)) from None
     out = GaitResponse.of(g, [leg.name for leg in design.legs])
-    return json_or_csv(out, format, partial(tables.gait_table, table=table or "samples"), "gait")
+    return json_or_csv(
+        out, format, partial(tables.gait_table, table=table or "samples"), "gait", name
+    )

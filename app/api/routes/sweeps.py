@@ -22,6 +22,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
+from app.api.downloads import result_attachment
 from app.api.errors import FieldError, error_body, error_responses, store_full_error
 from app.api.heavy import offload
 from app.api.requests import StudioRoute
@@ -36,7 +37,7 @@ from app.api.schemas.sweeps import (
     SweepRequest,
     SweepStatus,
 )
-from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
+from app.api.tabular import FormatQuery, ResultName, csv_responses, json_or_csv, table_query
 from app.core.designs import AnyDesign, Design, DesignNotFound, Family, StoreFull
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, JobsFull, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
@@ -220,7 +221,18 @@ def cancel_sweep(
     return {"id": job.id, "status": job.status, "progress": job.progress()}
 
 
-def _download(request: Request, sweep_id: str, kind: str) -> Response:
+def _design_name(designs, design_id: str | None) -> str:
+    """The name of the design a sweep started from ("" without one, or once it is deleted)."""
+    if design_id is None:
+        return ""
+    try:
+        return designs.get(design_id).name
+    except DesignNotFound:
+        return ""
+
+
+def _download(request: Request, designs, sweep_id: str, kind: str) -> Response:
+    """The sweep's rows as a file named after its design: ``"<design> - sweep-<id>.csv"``."""
     m = manager(request)
     job = _job(request, sweep_id)
     table = m.table(job)
@@ -234,7 +246,9 @@ def _download(request: Request, sweep_id: str, kind: str) -> Response:
         body,
         media_type=media,
         headers={
-            "Content-Disposition": f'attachment; filename="sweep-{job.id[:8]}.{kind}"',
+            "Content-Disposition": result_attachment(
+                _design_name(designs, job.design_id), f"sweep-{job.id[:8]}", f".{kind}"
+            ),
             "X-Sweep-Status": job.status,
         },
     )
@@ -245,8 +259,8 @@ def _download(request: Request, sweep_id: str, kind: str) -> Response:
     response_class=Response,
     responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}}}},
 )
-def result_csv(sweep_id: SweepId, request: Request) -> Response:
-    return _download(request, sweep_id, "csv")
+def result_csv(sweep_id: SweepId, request: Request, designs: DesignsDep) -> Response:
+    return _download(request, designs, sweep_id, "csv")
 
 
 @router.get(
@@ -260,8 +274,8 @@ def result_csv(sweep_id: SweepId, request: Request) -> Response:
         }
     },
 )
-def result_parquet(sweep_id: SweepId, request: Request) -> Response:
-    return _download(request, sweep_id, "parquet")
+def result_parquet(sweep_id: SweepId, request: Request, designs: DesignsDep) -> Response:
+    return _download(request, designs, sweep_id, "parquet")
 
 
 @router.post(
@@ -315,6 +329,7 @@ async def run_optimize(
     designs: DesignsDep,
     settings: SettingsDep,
     format: FormatQuery = "json",
+    name: ResultName = "",
     table: OptimizeTable = None,
 ) -> OptimizeResult | Response:
     """scipy.optimize (COBYLA) over design parameters with output constraints.
@@ -328,7 +343,8 @@ async def run_optimize(
         request, _optimize, req, stored, budget, timeout_s=budget + settings.heavy_timeout_s
     )
     evaluations = partial(optimize_table, table=table or "evaluations")
-    return json_or_csv(result, format, evaluations, "optimize")
+    design_name = name or (stored.name if stored is not None else "")
+    return json_or_csv(result, format, evaluations, "optimize", design_name)
 
 
 def _optimize(req: OptimizeRequest, stored: Design | None, budget_s: float) -> OptimizeResult:

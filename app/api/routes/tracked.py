@@ -36,6 +36,7 @@ from app.api.schemas.tracked import (
 )
 from app.api.tabular import (
     FormatQuery,
+    ResultName,
     csv_response,
     csv_responses,
     csv_text_response,
@@ -83,7 +84,7 @@ def _how_texts(used: EnvironmentUsed | None) -> list[str]:
     ),
 )
 def environment(
-    req: EnvironmentRequest, format: FormatQuery = "json"
+    req: EnvironmentRequest, format: FormatQuery = "json", name: ResultName = ""
 ) -> EnvironmentResponse | Response:
     """The resistive forces of eq. 4.19 from physical inputs, each overridable by a number.
 
@@ -109,7 +110,7 @@ def environment(
     out = EnvironmentResponse(params=params, forces=used.forces, how=used.how)
     if format == "csv":
         table = tables.scalar_table(out.model_dump(), skip=("how",), texts=_how_texts(used))
-        return csv_response(table, "environment")
+        return csv_response(table, "environment", name)
     return out
 
 
@@ -119,7 +120,7 @@ def environment(
     responses=csv_responses("quantity,value rows"),
 )
 def kinematics(
-    req: KinematicsRequest, format: FormatQuery = "json"
+    req: KinematicsRequest, format: FormatQuery = "json", name: ResultName = ""
 ) -> KinematicsResponse | Response:
     """Velocities of C, F and G (eqs 3.1, 3.2, 3.4–3.6) for given sprocket speeds."""
     v = body_velocities(
@@ -131,7 +132,7 @@ def kinematics(
         slope_form=req.slope_form,
     )
     out = KinematicsResponse(**{k: float(getattr(v, k)) for k in KinematicsResponse.model_fields})
-    return json_or_csv(out, format, tables.kinematics_table, "kinematics")
+    return json_or_csv(out, format, tables.kinematics_table, "kinematics", name)
 
 
 @router.post(
@@ -140,7 +141,9 @@ def kinematics(
     response_model_exclude_none=True,
     responses=csv_responses("quantity,value rows (M_n[0], mass_matrix[0][1], ...)"),
 )
-async def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesResponse | Response:
+async def torques(
+    req: TorquesRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> TorquesResponse | Response:
     """Inverse dynamics: sprocket torques M_n1, M_n2 for a state (Maggi, eqs 4.16–4.20).
 
     With ``environment`` (see ``POST /api/tracked/environment``) its forces replace those of
@@ -167,7 +170,7 @@ async def torques(req: TorquesRequest, format: FormatQuery = "json") -> TorquesR
     if used is not None:  # the forces as rows, their provenance as texts
         data["environment"] = {"forces": data["environment"]["forces"]}
     table = tables.torques_table(data)
-    return csv_response(replace(table, texts=[*table.texts, *_how_texts(used)]), "torques")
+    return csv_response(replace(table, texts=[*table.texts, *_how_texts(used)]), "torques", name)
 
 
 def _stored_design(designs: DesignRepository, design_id: str) -> TrackedDesign:
@@ -218,6 +221,7 @@ def run_simulation(
     settings: SettingsDep,
     designs: DesignsDep,
     format: FormatQuery = "json",
+    name: ResultName = "",
     encoding: EncodingQuery = "json",
 ) -> TrackedSimulateResponse | Response:
     """Forward dynamics under sprocket torques, a motion profile with inverse-dynamics torques,
@@ -257,5 +261,6 @@ def run_simulation(
         raise core_field_error(exc) from None
     if format == "csv":
         texts = [*run.warnings, *_how_texts(used)]
-        return csv_text_response(columns_csv(run.columns()), "simulation", texts)
+        design_name = name or (designs.get(req.design_id).name if req.design_id else "")
+        return csv_text_response(columns_csv(run.columns()), "simulation", texts, design_name)
     return encode_arrays(run.report(environment=used), encoding)

@@ -27,7 +27,14 @@ from app.api.schemas.tracked_drives import (
     TractionRequest,
     TractionResponse,
 )
-from app.api.tabular import FormatQuery, csv_response, csv_responses, json_or_csv, table_query
+from app.api.tabular import (
+    FormatQuery,
+    ResultName,
+    csv_response,
+    csv_responses,
+    json_or_csv,
+    table_query,
+)
 from app.core import tables
 from app.core.tracked.drives import drive_torques
 from app.core.tracked.export import MEDIA_TYPES, SUFFIXES, RobotFormat, pipe_file, robot_file
@@ -61,6 +68,7 @@ def run_drive_torques(
     req: DriveTorquesRequest,
     settings: SettingsDep,
     format: FormatQuery = "json",
+    name: ResultName = "",
     table: DriveTable = None,
 ) -> DriveTorquesResponse | Response:
     """Holding torques of the six positioning drives for a load case (paper section 5) with
@@ -83,7 +91,7 @@ def run_drive_torques(
         raise field_error(exc) from None
     if format == "csv":
         data = result.to_dict(series=True)
-        return csv_response(tables.drive_torques_table(data, table), "drive-torques")
+        return csv_response(tables.drive_torques_table(data, table), "drive-torques", name)
     return DriveTorquesResponse.model_validate(result.to_dict(series=req.include_series))
 
 
@@ -93,7 +101,9 @@ def run_drive_torques(
     responses=csv_responses("quantity,value rows; the notes in X-Studio-Warnings"),
 )
 @heavy
-def run_traction(req: TractionRequest, format: FormatQuery = "json") -> TractionResponse | Response:
+def run_traction(
+    req: TractionRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> TractionResponse | Response:
     """Can the design hold / climb this pipe: press force, drive and sprocket torques, limit."""
     try:
         result = traction(
@@ -109,7 +119,7 @@ def run_traction(req: TractionRequest, format: FormatQuery = "json") -> Traction
     except ValueError as exc:
         raise field_error(exc) from None
     return json_or_csv(
-        TractionResponse.model_validate(result), format, tables.traction_table, "traction"
+        TractionResponse.model_validate(result), format, tables.traction_table, "traction", name
     )
 
 

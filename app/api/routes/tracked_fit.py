@@ -16,7 +16,7 @@ from app.api.errors import core_field_error as field_error
 from app.api.heavy import heavy
 from app.api.requests import StudioRoute
 from app.api.schemas.tracked_fit import AutofitRequest, ElbowRequest, EnvelopeRequest, FitRequest
-from app.api.tabular import FormatQuery, csv_responses, json_or_csv, table_query
+from app.api.tabular import FormatQuery, ResultName, csv_responses, json_or_csv, table_query
 from app.core import tables
 from app.core.tracked.fit_cache import fit_report
 from app.core.tracked.pipe_checks import autofit_of, elbow_of, envelope_of
@@ -40,7 +40,7 @@ _SCALARS = "quantity,value rows (nested entries as dotted names)"
 
 @router.post("/fit", response_model=FitReport, responses=csv_responses(_PARTS))
 async def fit(
-    req: FitRequest, format: FormatQuery = "json", table: FitTable = None
+    req: FitRequest, format: FormatQuery = "json", name: ResultName = "", table: FitTable = None
 ) -> FitReport | Response:
     """Does the robot in this configuration fit the pipe, and do both tracks touch the wall?"""
     # on the event loop: one bounded check (about a millisecond), a repeated one remembered
@@ -49,13 +49,13 @@ async def fit(
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
-    return json_or_csv(result, format, fit_table, "fit")
+    return json_or_csv(result, format, fit_table, "fit", name)
 
 
 @router.post("/autofit", response_model=AutofitReport, responses=csv_responses(_PARTS))
 @heavy
 def run_autofit(
-    req: AutofitRequest, format: FormatQuery = "json", table: FitTable = None
+    req: AutofitRequest, format: FormatQuery = "json", name: ResultName = "", table: FitTable = None
 ) -> AutofitReport | Response:
     """Joint angles that put both tracks on the wall (widest resting stance, or pressing)."""
     try:
@@ -63,18 +63,20 @@ def run_autofit(
     except ValueError as exc:
         raise field_error(exc) from None
     fit_table = partial(tables.fit_table, table=table or "parts")
-    return json_or_csv(result, format, fit_table, "autofit")
+    return json_or_csv(result, format, fit_table, "autofit", name)
 
 
 @router.post("/envelope", response_model=EnvelopeReport, responses=csv_responses(_SCALARS))
 @heavy
-def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> EnvelopeReport | Response:
+def run_envelope(
+    req: EnvelopeRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> EnvelopeReport | Response:
     """Smallest round pipe and duct, vertical-pipe range and parallel-extension range."""
     try:
         result = EnvelopeReport.model_validate(envelope_of(req))
     except ValueError as exc:
         raise field_error(exc) from None
-    return json_or_csv(result, format, tables.envelope_table, "envelope")
+    return json_or_csv(result, format, tables.envelope_table, "envelope", name)
 
 
 @router.post(
@@ -83,7 +85,9 @@ def run_envelope(req: EnvelopeRequest, format: FormatQuery = "json") -> Envelope
     responses=csv_responses(_SCALARS + "; the worst pose's transform is JSON only"),
 )
 @heavy
-def elbow(req: ElbowRequest, format: FormatQuery = "json") -> ElbowReport | Response:
+def elbow(
+    req: ElbowRequest, format: FormatQuery = "json", name: ResultName = ""
+) -> ElbowReport | Response:
     """Can the robot pass a 90° elbow, the worst clearance and where, the smallest radius."""
     try:
         result = ElbowReport.model_validate(
@@ -91,4 +95,4 @@ def elbow(req: ElbowRequest, format: FormatQuery = "json") -> ElbowReport | Resp
         )
     except ValueError as exc:
         raise field_error(exc) from None
-    return json_or_csv(result, format, tables.elbow_table, "elbow")
+    return json_or_csv(result, format, tables.elbow_table, "elbow", name)
