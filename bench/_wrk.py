@@ -76,6 +76,25 @@ def _wait_ready(url: str, proc: subprocess.Popen, timeout: float = 60) -> None:
             time.sleep(0.2)
 
 
+def _wait_idle(pid: int, timeout: float = 120, busy: float = 0.1) -> None:
+    """Wait until the process ``pid`` is idle: start-up work in the background (the studio's
+    kernel warm-up, the heap freeze after it) would otherwise be measured with the first
+    route. Idle: under ``busy`` of a core over half a second (without psutil: no wait)."""
+    try:
+        import psutil
+    except ImportError:
+        return
+    process = psutil.Process(pid)
+    deadline = time.monotonic() + timeout
+    before = _cpu_s(process)
+    while time.monotonic() < deadline:
+        time.sleep(0.5)
+        now = _cpu_s(process)
+        if now - before < busy * 0.5:
+            return
+        before = now
+
+
 @contextmanager
 def server(argv: list[str], ready_path: str, env: dict[str, str] | None = None) -> Iterator[str]:
     """Run ``argv`` (which must listen on the port in ``$PORT``) until the block ends; yields
@@ -90,6 +109,7 @@ def server(argv: list[str], ready_path: str, env: dict[str, str] | None = None) 
     base = f"http://127.0.0.1:{port}"
     try:
         _wait_ready(base + ready_path, proc)
+        _wait_idle(proc.pid)
         yield base
     finally:
         proc.terminate()

@@ -5,6 +5,9 @@ Told to stop (SIGTERM, Ctrl-C), uvicorn lets the requests in flight finish for
 shutdown, which stops every worker process. :class:`StudioServer` first closes the heavy
 pools: waiting heavy requests answer 503 at once and running ones are stopped within the
 grace period, with a 503 and before uvicorn's cancel.
+
+Once the app has started and its kernels are warm, the start-up heap is frozen
+(:mod:`app.api.heap`): full garbage collections then skip it.
 """
 
 from __future__ import annotations
@@ -13,15 +16,21 @@ import math
 
 import uvicorn
 
+from app.api.heap import freeze_after
 from app.api.heavy import close_pools
 from app.api.limits import server_limits
 from app.core.config import Settings
+from app.core.tracked.warmup import warm_in_background
 
 
 class StudioServer(uvicorn.Server):
     def __init__(self, config: uvicorn.Config, grace_s: float) -> None:
         super().__init__(config)
         self.grace_s = grace_s
+
+    async def startup(self, sockets: list | None = None) -> None:
+        await super().startup(sockets)
+        freeze_after(warm_in_background())  # the lifespan started the warm-up: this waits for it
 
     def handle_exit(self, sig: int, frame: object) -> None:
         close_pools(self.grace_s)
