@@ -22,7 +22,7 @@ from app.core.control.sqr import controlled_trajectory
 from app.core.errors import FieldError
 from app.core.fields import si_field
 
-from . import spatial, trajectories, walking
+from . import leg_poses, spatial, trajectories, walking
 from .design import RUN_DEFAULTS, GaitSetup, RollingDesign, RunSetup
 
 __all__ = ["GaitRun", "RollingRun", "kind_defaults", "run_gait", "run_rolling"]
@@ -129,6 +129,7 @@ def run_rolling(
         raise FieldError(drive, str(exc)) from None
     if not traj.is_finite():
         raise FieldError(drive, "simulation diverged (non-finite state)", "diverged")
+    traj.leg_quat = leg_poses.leg_rotations(rolling, traj)
     return traj
 
 

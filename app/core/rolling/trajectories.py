@@ -141,6 +141,11 @@ class Trajectory:
     warnings: list[str] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
     compute_s: float = 0.0
+    #: Per sample and design leg (n, 4, 4): the rotation (w, x, y, z) of the leg's design pose
+    #: about the shell centre (:func:`.leg_poses.leg_rotations`; set by ``runs.run_rolling``,
+    #: None until then). Not in :meth:`as_dict`: it follows from the motor angles and would
+    #: more than double a response.
+    leg_quat: np.ndarray | None = None
     #: A closed-loop run's controller record (``app.core.control.sqr.ControlledRun``:
     #: set-point and measured series, gains, path measures); None for an open-loop run.
     control: dict[str, Any] | None = None
