@@ -21,6 +21,7 @@ class RollingHost(Protocol):
     scene: Any
     playback: Playback
     camera: CameraFollower
+    shell_flag: Any  # rolling_shell_flag.ShellFlag: legs through a half-shell
 
     @property
     def rolling(self) -> RollingDesign:

@@ -8,10 +8,9 @@ stored :class:`RollingDesign` into core calls and the core's results into plain 
 scene can play back; the core's errors become messages a user can act on
 (:class:`DesignError`, :class:`RunError`).
 
-What is computed here is drawing geometry only: orientations of the drawn leg assembly
-(a rotation about the rolling axis by the change of the core's θ, or the core's pendulum
-rig angles), the drawn rig arms from the core's motor angles. The equations of motion, the
-mass properties, the slope limits and the gait are the core's.
+What is computed here is drawing geometry only: the drawn rig arms from the core's motor
+angles. Where each leg is during a run is the core's (:mod:`app.core.rolling.leg_poses`),
+as are the equations of motion, the mass properties, the slope limits and the gait.
 """
 
 from __future__ import annotations
@@ -22,11 +21,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import viser.transforms as tf
 from pydantic import ValidationError
 
 from app.core.errors import error_loc, error_message
-from app.core.rolling import analyze, spatial, trajectories, walking
+from app.core.rolling import analyze, leg_poses, shell_check, spatial, trajectories, walking
 from app.core.rolling import design as core_design
 from app.core.rolling.design import RollingDesign, RunSetup
 from app.core.rolling.mass import mass_properties
@@ -231,9 +229,9 @@ class RunResult:
     """A run as arrays over ``t`` (world: x forward, y left, z up; the shell centre at
     height R1 above ``(x, y)``), from :mod:`app.core.rolling.trajectories`.
 
-    ``shell_wxyz (n, 4)`` the shell's orientation; ``legs_wxyz (n, 4)`` the orientation
-    of the drawn leg assembly (``None``: the design's legs are not drawn, the rig's arms
-    are); ``com (n, 3)`` the legs' mass centre relative to the shell centre (world axes);
+    ``shell_wxyz (n, 4)`` the shell's orientation; ``leg_wxyz (n, 4, 4)`` each leg's
+    rotation from the design pose about the centre (the core's ``leg_quat``: every leg by
+    its own motor angles); ``com (n, 3)`` the legs' mass centre relative to the shell centre (world axes);
     ``arms (n, k, 3)`` the rig's leg mass centres relative to the centre, if any;
     ``torques (k, n)`` motor torques named ``torque_names``; ``spin (n, 3)`` the shell's
     angular velocity (world).
@@ -246,7 +244,7 @@ class RunResult:
     heading: np.ndarray
     speed: np.ndarray
     shell_wxyz: np.ndarray
-    legs_wxyz: np.ndarray | None
+    leg_wxyz: np.ndarray
     com: np.ndarray
     arms: np.ndarray | None
     torques: np.ndarray
@@ -299,6 +297,10 @@ def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
         kind=traj.kind,
         **_float_arrays(traj, "t", "x", "y", "heading", "speed", "com"),
         shell_wxyz=np.asarray(traj.quat, float),
+        leg_wxyz=np.asarray(
+            traj.leg_quat if traj.leg_quat is not None else leg_poses.leg_rotations(design, traj),
+            float,
+        ),
         torques=np.atleast_2d(np.asarray(traj.motor_torques, float)),
         torque_names=tuple(traj.motor_names),
         spin=np.asarray(traj.omega, float),
@@ -311,14 +313,6 @@ def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
 
 
 def _constant_result(design: RollingDesign, traj: Any) -> RunResult:
-    # Drawing: the legs' assembly turned about the rolling axis (y) so that its mass
-    # centre lies where the core puts it (a turn by β about +y lowers the tilt by β).
-    com = np.asarray(traj.com, float)
-    theta = np.arctan2(com[:, 0], -com[:, 2])
-    turn = mass_properties(design).theta_mc - theta
-    legs = np.stack(
-        [np.cos(turn / 2), np.zeros_like(turn), np.sin(turn / 2), np.zeros_like(turn)], -1
-    )
     s = traj.summary
     text = (
         f"Constant motor speed ω = {s['omega']:.3g} rad/s (reached at {s['motor_accel']:.3g} "
@@ -327,7 +321,7 @@ def _constant_result(design: RollingDesign, traj: Any) -> RunResult:
         f"{s['mean_speed_tail']:.4g} m/s; shell speed fluctuation after the ramp "
         f"±{100 * s['fluctuation_after_ramp']:.3g} % of ω; distance {float(traj.x[-1]):.4g} m."
     )
-    return _base(design, traj, legs_wxyz=legs, arms=None, summary=text)
+    return _base(design, traj, arms=None, summary=text)
 
 
 def _cross_result(design: RollingDesign, traj: Any) -> RunResult:
@@ -354,7 +348,7 @@ def _cross_result(design: RollingDesign, traj: Any) -> RunResult:
             + ", ".join(f"({cx:.2f}, {cy:.2f})" for cx, cy in corners)
             + " m."
         )
-    return _base(design, traj, legs_wxyz=None, arms=arms, summary=text)
+    return _base(design, traj, arms=arms, summary=text)
 
 
 def cross_result(design: RollingDesign, traj: Any) -> RunResult:
@@ -367,20 +361,6 @@ def cross_result(design: RollingDesign, traj: Any) -> RunResult:
 
 
 def _circle_result(design: RollingDesign, traj: Any) -> RunResult:
-    # Drawing: the legs' assembly is the core's rigid pendulum. Its frame is the design
-    # pose turned by R_y(pose_angle) (mass centre straight below the axle); the core turns
-    # it by R_s R_y(−α) R_x(λ) (shell orientation, drive angle α, tilt λ).
-    rig = spatial.pendulum_rig(design)
-    alpha, tilt = np.asarray(traj.motor_angles, float)[:2]
-    pose = tf.SO3.from_y_radians(rig.pose_angle)
-    legs = np.asarray(
-        [
-            (
-                tf.SO3(np.asarray(q)) @ tf.SO3.from_y_radians(-a) @ tf.SO3.from_x_radians(lm) @ pose
-            ).wxyz
-            for q, a, lm in zip(traj.quat, alpha, tilt, strict=True)
-        ]
-    )
     s = traj.summary
     text = (
         f"3-D model, drive α̇ = {s['omega']:.3g} rad/s, lateral tilt λ = "
@@ -393,7 +373,7 @@ def _circle_result(design: RollingDesign, traj: Any) -> RunResult:
             f"{s['fit_rms']:.2g} m); kinematic radius {s['radius_kinematic']:.3g} m, "
             f"quasi-static R1/tan λ = {s['radius_quasi_static']:.3g} m."
         )
-    return _base(design, traj, legs_wxyz=legs, arms=None, summary=text)
+    return _base(design, traj, arms=None, summary=text)
 
 
 # ------------------------------------------------------------------------------ gait
@@ -422,6 +402,9 @@ class WalkResult:
     open_angle: float
     elapsed_s: float
     summary: str = ""
+    #: (n, 4) whether each leg passes through a half-shell at each sample (the core's
+    #: ``shell_check.gait_crossings``)
+    clash: np.ndarray | None = None
 
     @property
     def t_end(self) -> float:
@@ -435,6 +418,7 @@ def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkRe
     except ValueError as exc:
         raise RunError(error_message(exc), loc=error_loc(exc)) from None
     polygons = [walking.support_polygon(g.feet[i, g.stance[i], :2]) for i in range(len(g.t))]
+    crossings = shell_check.gait_crossings(design, g)
     worst = int(np.argmin(g.margin))
     summary = (
         f"Crawl gait, {req.state} state: {len(g.t)} samples over {g.t[-1]:.3g} s, body "
@@ -442,6 +426,7 @@ def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkRe
         f"{(g.body[-1, 0] - g.body[0, 0]) * 1e3:.0f} mm. Smallest stability margin "
         f"**{g.min_margin * 1e3:.1f} mm** at t = {g.t[worst]:.2f} s"
         + (" (statically stable throughout)." if g.min_margin > 0 else " — **not stable**.")
+        + _crossings_summary(crossings)
     )
     return WalkResult(
         state=g.state,
@@ -452,4 +437,18 @@ def walk(design: RollingDesign, req: WalkRequest, *, max_samples: int) -> WalkRe
         open_angle=design.shell.open_angle if req.state == "open" else 0.0,
         elapsed_s=time.perf_counter() - started,
         summary=summary,
+        clash=crossings.clash,
     )
+
+
+def _crossings_summary(crossings: shell_check.GaitCrossings) -> str:
+    """The legs that pass through a half-shell during the gait, in words (Markdown)."""
+    if not crossings.first:
+        return " No leg passes through the shell."
+    share = crossings.clash.mean(axis=0)
+    lines = [
+        f"{c.name} (leg {c.leg + 1}) passes through {shell_check.HALVES[c.half]} at t = "
+        f"{t:.2f} s (link {c.link}; in {100 * share[c.leg]:.0f} % of the gait)"
+        for t, c in crossings.first
+    ]
+    return "\n\n⚠ **Legs through the shell:** " + "; ".join(lines) + "."

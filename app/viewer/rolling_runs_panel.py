@@ -218,6 +218,7 @@ class RunsPanel:
         self.loaded = kind
         host.scene.clear_path()
         if kind == "run":
+            host.shell_flag.clear(host.scene)  # closed: every link inside the shell
             host.scene.set_walk_visible(False)
             host.scene.show_run_path(result.x, result.y)
             host.scene.set_path_visible(host.gui.show_path.value)
@@ -286,7 +287,7 @@ class RunsPanel:
             float(lerp(r.x)),
             float(lerp(r.y)),
             _nlerp(r.shell_wxyz[i], r.shell_wxyz[j], s),
-            None if r.legs_wxyz is None else _nlerp(r.legs_wxyz[i], r.legs_wxyz[j], s),
+            np.stack([_nlerp(a, b, s) for a, b in zip(r.leg_wxyz[i], r.leg_wxyz[j], strict=True)]),
             lerp(r.com),
             None if r.arms is None else lerp(r.arms),
         )
@@ -301,15 +302,10 @@ class RunsPanel:
 
         k = i if s < 0.5 else j
         scene = self.host.scene
-        scene.set_walk_pose(
-            lerp(w.body),
-            lerp(w.hips),
-            lerp(w.knees),
-            lerp(w.feet),
-            lerp(w.cm),
-            w.polygons[k],
-            w.open_angle,
-        )
+        body, hips, knees, feet = lerp(w.body), lerp(w.hips), lerp(w.knees), lerp(w.feet)
+        scene.set_walk_pose(body, hips, knees, feet, lerp(w.cm), w.polygons[k], w.open_angle)
+        joints = np.stack([hips - body, knees - body, feet - body], axis=1)
+        self.host.shell_flag.show_gait_frame(self.host.rolling, scene, joints, w.open_angle, t)
         scene.cm_label.text = f"CM (whole robot) · margin {w.margin[k] * 1e3:.1f} mm"
         self.host.gui.walk_margin_now.content = (
             f"At t = {t:.2f} s: margin **{w.margin[k] * 1e3:.1f} mm**, "

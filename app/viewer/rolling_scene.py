@@ -13,8 +13,11 @@ rolling axis (left), z up; the ground is z = 0. Nodes::
     /robot/shell/lower     lower half (frame, carries the hips); z ≤ 0 in the design pose
     /robot/shell/hinge     rear hinge line (−R1, ·, 0); turned by the opening angle
     /robot/shell/hinge/upper  upper half (lid)
-    /robot/legs            the legs' assembly (the core's joint positions, shell frame)
+    /robot/legs            the legs (the core's joint positions, shell frame)
+    /robot/legs/leg<i>     leg i, turned about the centre by its own rotation in a run
     /robot/cm              the legs' mass centre; /robot/cm_arm its arm r_mc from the centre
+    /ground                the ground grid, tilted by the set-up's incline γ (design view)
+    /ground_label          the incline in words (hidden on level ground)
     /path, /trace          a run's whole path on the ground and the part travelled so far
     /walk/...              support polygon and the ground projection of the mass centre
 
@@ -33,6 +36,7 @@ import viser.transforms as tf
 from app.viewer.rolling_run import Geometry
 
 NODE_GRID = "/ground"
+NODE_GROUND_LABEL = "/ground_label"
 GROUND_Z = 0.0  # the ground plane the robot rolls and walks on
 NODE_ROBOT = "/robot"
 NODE_SHELL = "/robot/shell"
@@ -60,6 +64,7 @@ SHELL_COLOR = (70, 130, 190)
 SHELL_LINE_COLOR = (40, 80, 130)
 SHELL_OPACITY = 0.16
 LEG_COLOR = (232, 140, 30)
+CLASH_COLOR = (230, 20, 20)  # a leg that passes through a half-shell
 JOINT_COLOR = (60, 60, 70)
 END_COLOR = (90, 90, 100)
 CM_COLOR = (220, 30, 60)
@@ -236,7 +241,8 @@ class RollingScene:
         scene.add_light_directional(
             NODE_SUN_LIGHT, intensity=1.6, wxyz=tf.SO3.from_rpy_radians(0.6, 0.4, 0.2).wxyz
         )
-        scene.add_grid(
+        self.incline = 0.0  # the set-up's γ (rad) the design view stands on
+        self.grid = scene.add_grid(
             NODE_GRID,
             cell_size=0.1,
             section_size=0.5,
@@ -244,6 +250,9 @@ class RollingScene:
             fade_distance=10.0,
             position=(0.0, 0.0, GROUND_Z - 0.0005),
             shadow_opacity=0.2,
+        )
+        self.ground_label = scene.add_label(
+            NODE_GROUND_LABEL, "", font_screen_scale=1.0, anchor="top-left", visible=False
         )
         self.robot = scene.add_frame(NODE_ROBOT, show_axes=False)
         self.shell = scene.add_frame(NODE_SHELL, show_axes=False)
@@ -303,9 +312,12 @@ class RollingScene:
         s = self._scene
         self.links: list[tuple[_Rod, _Rod]] = []
         self.joints: list[tuple[viser.IcosphereHandle, ...]] = []
+        self.leg_frames: list[viser.FrameHandle] = []
+        self.clashing: tuple[bool, ...] = ()
         n = len(g.leg_names)
         for i in range(n):
             base = f"{NODE_LEGS}/leg{i}"
+            self.leg_frames.append(s.add_frame(base, show_axes=False))
             if g.joints is not None:
                 self.links.append(
                     (_Rod(s, base + "/link1", LEG_COLOR), _Rod(s, base + "/link2", LEG_COLOR))
@@ -339,6 +351,8 @@ class RollingScene:
             for spheres in self.joints:
                 for sphere in spheres:
                     sphere.remove()
+            for frame in self.leg_frames:
+                frame.remove()
             self._build_legs(g)
         self.geometry = g
         R1 = g.R1
@@ -373,8 +387,25 @@ class RollingScene:
         else:
             for (sphere,), p in zip(self.joints, g.leg_points, strict=True):
                 sphere.position = tuple(float(v) for v in p)
-        self.legs.wxyz = (1.0, 0.0, 0.0, 0.0)
+        self.set_leg_rotations(None)
         self.legs.visible = True
+
+    def set_leg_rotations(self, wxyz: np.ndarray | None) -> None:
+        """Turn each leg about the centre by its own rotation (k, 4); None: the design pose."""
+        for i, frame in enumerate(self.leg_frames):
+            q = (1.0, 0.0, 0.0, 0.0) if wxyz is None else tuple(float(v) for v in wxyz[i])
+            frame.wxyz = q
+
+    def set_leg_clashes(self, clashing: tuple[bool, ...]) -> None:
+        """Colour the links of the legs that pass through a half-shell (``CLASH_COLOR``)."""
+        clashing = tuple(bool(c) for c in clashing)
+        if clashing == self.clashing:
+            return
+        self.clashing = clashing
+        for i, rods in enumerate(self.links):
+            colour = CLASH_COLOR if i < len(clashing) and clashing[i] else LEG_COLOR
+            for rod in rods:
+                rod.handle.color = colour
 
     def set_leg_joints(self, joints: np.ndarray) -> None:
         """Draw the legs at joint positions (4, 3, 3): hip, knee, foot (legs frame)."""
@@ -401,23 +432,50 @@ class RollingScene:
                 f"CM  r_mc = {g.r_axis * 1e3:.1f} mm  θ_mc = {math.degrees(g.theta_mc):.1f}°"
             )
 
-    def design_height(self) -> float:
-        """Height of the centre in the design view: resting on the shell, or on the lowest
-        point of the legs if they reach below it."""
+    def ground_normal(self) -> np.ndarray:
+        """The ground's upward normal on the incline γ (rising towards +x)."""
+        return np.array([-math.sin(self.incline), 0.0, math.cos(self.incline)])
+
+    def stand_height(self) -> float:
+        """Distance of the centre from the (tilted) ground in the design view: resting on the
+        shell, or on the point of the legs lowest along the ground's normal."""
         g = self.geometry
+        n = self.ground_normal()
         lowest = 0.0
-        if g.joints is not None:
-            lowest = float(np.min(g.joints[..., 2]))
-        elif g.leg_points is not None:
-            lowest = float(np.min(g.leg_points[:, 2]))
+        for points in (g.joints, g.leg_points):
+            if points is not None and np.size(points):
+                lowest = min(lowest, float(np.min(np.asarray(points) @ n)))
         return max(g.R1, -lowest + JOINT_RADIUS)
 
+    def set_ground(self, incline: float) -> None:
+        """Tilt the ground grid by ``incline`` (rad) about y, rising towards +x; 0 is flat."""
+        self.grid.wxyz = tf.SO3.from_y_radians(-float(incline)).wxyz
+        tilted = abs(incline) > 1e-12
+        self.ground_label.visible = tilted
+        if tilted:
+            up = "uphill" if incline > 0 else "downhill"
+            self.ground_label.text = f"incline γ = {math.degrees(incline):.1f}° ({up} towards +x)"
+            self.ground_label.position = (0.25 * math.cos(incline), -0.15, 0.25 * math.sin(incline))
+
+    def set_incline(self, incline: float) -> None:
+        """The set-up's incline γ (rad): the design view stands on it (runs and gaits are on
+        level ground in the core, so they show the ground flat)."""
+        self.incline = float(incline)
+        if self.mode == "design":
+            self._place_on_ground()
+
+    def _place_on_ground(self) -> None:
+        self.set_ground(self.incline)
+        self._height = self.stand_height()
+        # the contact point at the origin, the centre along the slope's normal
+        self.robot.position = tuple(float(v) for v in self._height * self.ground_normal())
+
     def show_design(self) -> None:
-        """The design pose at the origin (edits, after a run or gait is left)."""
+        """The design pose on the set-up's incline, contact point at the origin (edits, after
+        a run or gait is left)."""
         self.mode = "design"
         self.set_geometry(self.geometry)
-        self._height = self.design_height()
-        self.robot.position = (0.0, 0.0, self._height)
+        self._place_on_ground()
         self.shell.wxyz = (1.0, 0.0, 0.0, 0.0)
         self._show_arms(None)
         self.set_walk_visible(False)
@@ -477,20 +535,21 @@ class RollingScene:
         x: float,
         y: float,
         shell_wxyz: np.ndarray,
-        legs_wxyz: np.ndarray | None,
+        leg_wxyz: np.ndarray,
         com: np.ndarray,
         arms: np.ndarray | None,
     ) -> None:
+        """A run frame on level ground: centre at (x, y, R1), each leg turned by its own
+        rotation ``leg_wxyz (k, 4)``, the legs' mass centre, the rig's arms if any."""
+        if self.mode != "run":  # the design's legs (a gait moved the joints), flat ground
+            self.set_ground(0.0)
+            self.show_design_legs()
         self.mode = "run"
         self._height = self.geometry.R1
         self.robot.position = (float(x), float(y), self._height)
         self.shell.wxyz = tuple(float(v) for v in shell_wxyz)
-        if legs_wxyz is None:
-            self.legs.visible = False
-        else:
-            if not self.legs.visible:
-                self.show_design_legs()
-            self.legs.wxyz = tuple(float(v) for v in legs_wxyz)
+        self.legs.visible = True
+        self.set_leg_rotations(leg_wxyz)
         self._show_arms(arms)
         self.set_cm(com)
         self.cm_label.text = "CM of the legs"
@@ -548,11 +607,13 @@ class RollingScene:
     ) -> None:
         """A gait frame: body (the shell centre, world), joint positions (4, 3) each and
         the whole robot's mass centre (world), the support polygon (k, 2)."""
+        if self.mode != "walk":
+            self.set_ground(0.0)
         self.mode = "walk"
         body = np.asarray(body, float)
         self.robot.position = tuple(body)
         self.shell.wxyz = (1.0, 0.0, 0.0, 0.0)
-        self.legs.wxyz = (1.0, 0.0, 0.0, 0.0)
+        self.set_leg_rotations(None)
         self.legs.visible = True
         self._show_arms(None)
         self.set_opening(open_angle)
@@ -581,5 +642,6 @@ class RollingScene:
         self._trace_xy = None
         self.links = []
         self.joints = []
+        self.leg_frames = []
         self.arms = []
         self.arm_ends = []

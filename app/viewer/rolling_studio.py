@@ -39,6 +39,7 @@ from app.viewer.rolling_gui import RUN_LABELS, RollingGui
 from app.viewer.rolling_runs_panel import RunsPanel
 from app.viewer.rolling_scene import RollingScene
 from app.viewer.rolling_setup_panel import SetupPanel
+from app.viewer.rolling_shell_flag import ShellFlag
 from app.viewer.save_throttle import SaveThrottle
 from app.viewer.studio_base import StudioBase
 
@@ -78,6 +79,7 @@ class RollingStudio(StudioBase):
         self.geometry: rr.Geometry | None = None
         self.analysis: rr.Analysis | None = None
         self.last_timing: Timing | None = None
+        self.shell_flag: ShellFlag | None = None
         self._redraw_s = 0.0
         # what the widgets and the scene show: the stored design plus the edits whose
         # (throttled) save is still pending
@@ -142,6 +144,7 @@ class RollingStudio(StudioBase):
             return
         self.geometry = rr.geometry(d)
         self.scene = RollingScene(self.client.scene, self.geometry)
+        self.shell_flag = ShellFlag(self.client.gui, self.client.scene, self.gui.readout.order)
         self.show_save_state("saved")
         self.reload()
         self._wire()
@@ -256,7 +259,9 @@ class RollingStudio(StudioBase):
         with self.client.atomic():
             self.geometry = rr.geometry(rolling)
             self.scene.geometry = self.geometry
+            self.scene.incline = rolling.setup.analysis.gamma
             self.scene.show_design()
+            self.shell_flag.show_pose(rolling, self.scene)
             self.gui.show_analysis(self.geometry, a)
             self.gui.show_state(rolling.state)
         self._redraw_s = time.perf_counter() - t0
@@ -279,6 +284,7 @@ class RollingStudio(StudioBase):
         """Re-analyze for new incline/friction inputs (the design's ``setup.analysis``)."""
         a = self._analyze()
         t0 = time.perf_counter()
+        self.scene.set_incline(self.rolling.setup.analysis.gamma)
         self.gui.show_analysis(self.geometry, a)
         self.gui.set_timing(a.elapsed_s * 1e3, (time.perf_counter() - t0) * 1e3, None)
 

@@ -212,11 +212,12 @@ def test_constant_run_plays_traces_and_stops_on_disconnect(viewer, make_rolling,
         lambda: studio.scene.robot.position[0] == pytest.approx(np.interp(2.5, r.t, r.x)),
         what="the robot drawn at 2.5 s",
     )
-    # the drawn legs' mass centre is the core's: the legs' rotation maps the design's CM
-    # onto the run's com
+    # the drawn legs' mass centre is the core's: each leg's rotation maps the design's CM
+    # onto the run's com (the planar model turns the legs' assembly as one)
     i = int(np.searchsorted(r.t, 2.5))
-    legs = tf.SO3(np.asarray(r.legs_wxyz[i]))
-    assert legs.apply(mass_properties(design.rolling).mc) == pytest.approx(r.com[i], abs=1e-12)
+    for q in r.leg_wxyz[i]:
+        legs = tf.SO3(np.asarray(q))
+        assert legs.apply(mass_properties(design.rolling).mc) == pytest.approx(r.com[i], abs=1e-12)
 
     browser.close()
     wait_for(lambda: session.client_id not in viewer.sessions(), what="session removed")
@@ -244,8 +245,8 @@ def test_square_path_run_draws_the_square(viewer, make_rolling, open_browser):
     assert side > 1.0  # a square of metres, closing on itself
     assert math.hypot(corners[3][0], corners[3][1]) < 0.1 * side
     studio.playback.seek(30.0)
-    wait_for(lambda: not studio.scene.legs.visible, what="the rig's arms instead of the legs")
-    assert all(end.visible for end in studio.scene.arm_ends)
+    wait_for(lambda: all(end.visible for end in studio.scene.arm_ends), what="the rig's arms")
+    assert studio.scene.legs.visible  # and the four legs, each turned by its motor
     assert studio.scene.robot.position[:2] == pytest.approx(
         (np.interp(30.0, r.t, r.x), np.interp(30.0, r.t, r.y))
     )
@@ -299,7 +300,8 @@ def test_circular_run_tilts_the_legs(viewer, make_rolling, open_browser):
     assert r.extras["summary"]["lam"] == pytest.approx(math.radians(8.3))
     mc = mass_properties(design.rolling).mc
     for i in (0, len(r.t) // 2, len(r.t) - 1):
-        assert tf.SO3(np.asarray(r.legs_wxyz[i])).apply(mc) == pytest.approx(r.com[i], abs=1e-9)
+        for q in r.leg_wxyz[i]:  # one rigid pendulum in the core's circle model
+            assert tf.SO3(np.asarray(q)).apply(mc) == pytest.approx(r.com[i], abs=1e-9)
     assert abs(r.heading[-1] - r.heading[0]) > 0.3  # it turns
 
 
