@@ -19,6 +19,10 @@ Why this and not the alternatives:
 * A reload is a new websocket, hence a new client with the same path: the session is rebuilt
   from the repository, where every edit was saved.
 
+The studio page also says, in the websocket's query string (``?webgl=software``), when the
+browser has no GPU (software WebGL): the relay passes it on to the upstream connection and the
+viewer draws that client's scene more cheaply (:mod:`app.viewer.client_rendering`).
+
 The one cost: viser keeps the request of a live connection in a private attribute
 (``WebsockServer._live_connections[client_id].request``). viser is pinned (1.1.1) and
 ``tests/viewer`` checks this path end to end, so an upgrade that moves it fails loudly.
@@ -27,7 +31,7 @@ The one cost: viser keeps the request of a live connection in a private attribut
 from __future__ import annotations
 
 import re
-from urllib.parse import quote, unquote, urlsplit
+from urllib.parse import parse_qs, quote, unquote, urlsplit
 
 import viser
 
@@ -36,6 +40,9 @@ import viser
 VIEWER_PREFIX = "/viewer"
 #: Path prefix of the relay's upstream connection to viser.
 UPSTREAM_PREFIX = "/design/"
+#: Query parameter and value saying the browser renders with software WebGL (no GPU).
+WEBGL_PARAM = "webgl"
+SOFTWARE_WEBGL = "software"
 
 # Design ids are UUID4 hex strings; accept a little more (any id made of URL-safe
 # characters) so that a repository with other ids keeps working, but nothing that could
@@ -52,11 +59,20 @@ def viewer_page_path(design_id: str) -> str:
     return f"{VIEWER_PREFIX}/{quote(design_id, safe='')}/"
 
 
-def upstream_path(design_id: str) -> str:
-    """The path the relay uses for its connection to viser."""
+def upstream_path(design_id: str, *, software_webgl: bool = False) -> str:
+    """The path the relay uses for its connection to viser (with the browser's software
+    WebGL flag, if set)."""
     if not is_valid_design_id(design_id):
         raise ValueError(f"not a valid design id: {design_id!r}")
-    return UPSTREAM_PREFIX + design_id
+    query = f"?{WEBGL_PARAM}={SOFTWARE_WEBGL}" if software_webgl else ""
+    return UPSTREAM_PREFIX + design_id + query
+
+
+def software_webgl_from_path(path: str | None) -> bool:
+    """Whether the connection's path says the browser renders with software WebGL."""
+    if not path:
+        return False
+    return parse_qs(urlsplit(path).query).get(WEBGL_PARAM) == [SOFTWARE_WEBGL]
 
 
 def design_id_from_path(path: str | None) -> str | None:

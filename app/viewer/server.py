@@ -22,8 +22,9 @@ import viser
 
 from app.core.config import Settings
 from app.core.designs import DesignRepository
+from app.viewer.client_rendering import configure_client_rendering
 from app.viewer.internal_port import InternalPort
-from app.viewer.routing import design_id_from_path, request_path_of
+from app.viewer.routing import design_id_from_path, request_path_of, software_webgl_from_path
 from app.viewer.session import StudioSession
 
 log = logging.getLogger(__name__)
@@ -102,6 +103,8 @@ class StudioViewer:
         if server is None:
             return
         path = request_path_of(server, client.client_id)
+        # before the session's scene: the browser's first frames are drawn as they stay
+        configure_client_rendering(client, software_webgl=software_webgl_from_path(path))
         session = StudioSession(
             client,
             designs=self.designs,

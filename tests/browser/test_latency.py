@@ -1,6 +1,7 @@
 """What keeps the studio quick, checked in the browser (no timing asserted): a slider change
 recolours and moves the existing part nodes (no mesh sent again), a drag ends on the last
-value the slider sent, and without a GPU the 3D view draws at half resolution."""
+value the slider sent, and without a GPU the 3D view draws at half resolution and without
+shadows."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 
 from app.viewer import tracked_fit_scene as fs
 from app.viewer import tracked_scene as ts
+from app.viewer.routing import request_path_of, software_webgl_from_path
 from tests.browser.conftest import (
     capture_scene,
     close_webgl_notice,
@@ -46,6 +48,13 @@ _PARTS_JS = """() => {
     }
     return out;
 }"""
+
+
+# the lights in the viewer's three.js scene, and how many of them cast shadows
+_LIGHTS_JS = """() => { const out = {lights: 0, casting: 0};
+    window.__viserMutable.scene.traverse((o) => {
+        if (o.isLight) { out.lights += 1; if (o.castShadow) out.casting += 1; } });
+    return out.lights >= 3 ? out : false; }"""
 
 
 def _open_fit(live, new_page, name: str):
@@ -178,6 +187,16 @@ def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifa
         return c && c.clientWidth > 0 ? c.width / c.clientWidth : false; }""",
     )
     assert ratio == pytest.approx(0.5, abs=0.01)
+    # the server was told (through the relay) and draws this client's scene without shadows
+    session = wait_for(
+        lambda: next(
+            (s for s in live.viewer.sessions().values() if s.design_id == design["id"]), None
+        ),
+        what="the session",
+    )
+    path = request_path_of(live.viewer.server, session.client_id)
+    assert software_webgl_from_path(path), path
+    assert wait_js(frame, _LIGHTS_JS)["casting"] == 0
     close_webgl_notice(frame)
     path = capture_scene(
         page, frame, artifacts, "latency-03-half-resolution", SCENE_BOX, robot=False
@@ -194,3 +213,17 @@ def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifa
     wait_for_scene(frame, ts.ROBOT_NODES)
     assert "fixedDpr=0.5" in frame.url
     assert page.evaluate("() => sessionStorage.getItem('studio-webgl-renderer')") == renderer
+
+
+def test_a_viewer_without_the_software_flag_keeps_its_shadows(live, new_page, artifacts):
+    """The flag, not the browser, decides: the viewer page opened on its own (no studio page
+    to say "no GPU") draws viser's default lights with their shadows."""
+    design = live.create_design("Shadows kept")
+    page = new_page()
+    page.goto(f"{live.base_url}/viewer/{design['id']}/")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, ts.ROBOT_NODES)
+    lights = wait_js(frame, _LIGHTS_JS)
+    assert lights["casting"] >= 1, lights
+    session = next(s for s in live.viewer.sessions().values() if s.design_id == design["id"])
+    assert not software_webgl_from_path(request_path_of(live.viewer.server, session.client_id))

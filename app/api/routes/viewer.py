@@ -40,7 +40,13 @@ from app.api.limits import MAX_VIEWER_FRAME_BYTES
 from app.api.paths import STATIC_DIR
 from app.api.routes.pages import vocabulary_json
 from app.core.designs import Design, DesignNotFound
-from app.viewer.routing import is_valid_design_id, upstream_path, viewer_page_path
+from app.viewer.routing import (
+    SOFTWARE_WEBGL,
+    WEBGL_PARAM,
+    is_valid_design_id,
+    upstream_path,
+    viewer_page_path,
+)
 
 log = logging.getLogger(__name__)
 
@@ -134,7 +140,9 @@ async def viewer_socket(websocket: WebSocket, design_id: str) -> None:
     if await run_in_threadpool(_design_name, websocket, design_id) is None:
         await websocket.close(code=4404, reason="unknown design")
         return
-    await _open_relay(websocket, upstream_path(design_id))
+    # the studio page's "no GPU" flag travels on to the viewer (it draws that scene cheaper)
+    software = websocket.query_params.get(WEBGL_PARAM) == SOFTWARE_WEBGL
+    await _open_relay(websocket, upstream_path(design_id, software_webgl=software))
 
 
 class RelaySlots:
