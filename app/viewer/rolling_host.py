@@ -22,6 +22,7 @@ class RollingHost(Protocol):
     playback: Playback
     camera: CameraFollower
     shell_flag: Any  # rolling_shell_flag.ShellFlag: legs through a half-shell
+    analysis: Any  # rolling_run.Analysis of the design shown (both models)
 
     @property
     def rolling(self) -> RollingDesign:

@@ -40,6 +40,7 @@ from app.viewer.rolling_runs_panel import RunsPanel
 from app.viewer.rolling_scene import RollingScene
 from app.viewer.rolling_setup_panel import SetupPanel
 from app.viewer.rolling_shell_flag import ShellFlag
+from app.viewer.rolling_torque_panel import TorquePanel
 from app.viewer.save_throttle import SaveThrottle
 from app.viewer.studio_base import StudioBase
 
@@ -96,6 +97,7 @@ class RollingStudio(StudioBase):
         self.runs = RunsPanel(self, self.setup_panel, CAMERA_OFFSET)
         self.worker = self.runs.worker
         self.control_panel = ControlPanel(self, play=self.runs.show_result)
+        self.torque_panel = TorquePanel(self)
 
     @property
     def jobs(self) -> int:
@@ -140,6 +142,7 @@ class RollingStudio(StudioBase):
         self.gui = RollingGui(self.client.gui)
         self.gui.build(self.design.name, d.family, self.design_panel.presets, leg_names)
         self.control_panel.build(self.gui.tabs)
+        self.torque_panel.build(self.gui.tab_rolling)
         if s.closed.is_set():
             return
         self.geometry = rr.geometry(d)
@@ -158,6 +161,7 @@ class RollingStudio(StudioBase):
         self.setup_panel.wire(guard)
         self.runs.wire(guard)
         self.control_panel.wire(guard)
+        self.torque_panel.wire(guard)
         for kind, panel in (("run", g.run_playback), ("walk", g.walk_playback)):
             self._wire_playback(
                 panel,
@@ -262,6 +266,7 @@ class RollingStudio(StudioBase):
             self.scene.incline = rolling.setup.analysis.gamma
             self.scene.show_design()
             self.shell_flag.show_pose(rolling, self.scene)
+            self.torque_panel.show(rolling)
             self.gui.show_analysis(self.geometry, a)
             self.gui.show_state(rolling.state)
         self._redraw_s = time.perf_counter() - t0

@@ -10,6 +10,8 @@ import pytest
 import viser.transforms as tf
 
 from app.core.designs import Design, new_design
+from app.core.rolling import analyze
+from app.core.rolling.design import LegMass, RollingDesign
 from app.core.rolling.mass import mass_properties
 from app.core.rolling.runs import RollingRun, run_rolling
 from app.viewer import rolling_run as rr
@@ -196,3 +198,94 @@ def test_legs_through_the_lower_shell_are_flagged_in_words_and_colour(
     wait_for(lambda: "at t = 1.00 s" in flag.text, what="the gait frame's flag")
     assert all(rods[1].handle.color == rs.CLASH_COLOR for rods in scene.links)
     assert session.errors == []
+
+
+# ---------------------------------------------------------------------- leg torque
+
+
+def _front_left_leg() -> dict[str, float]:
+    """Hand: the default closed leg, hip (0.03, 0.04, −0.02), q_h = 30°, folded. Masses along
+    u(30°) from the hip: link 1 0.04 kg at 0.035 m, knee motor 0.03 at 0.07, link 2 (folded
+    back) 0.03 at 0.04, end weight 0.05 at 0.01: l = 0.0052 / 0.15 m. The hip is
+    R = √(0.03² + 0.02²) from the axis at φ = atan2(0.02, 0.03) below the forward
+    horizontal; the leg points ψ = ϑ = 90° − 30° = 60° below it, θ_1 = ψ − φ."""
+    phi = math.atan2(0.02, 0.03)
+    return dict(
+        m=0.15, l=0.0052 / 0.15, R=math.hypot(0.03, 0.02), phi=phi, theta1=math.radians(60.0) - phi
+    )
+
+
+def test_the_leg_torque_view_shows_eqs_15_18_beside_the_complete_derivation(
+    viewer, make_rolling, open_browser
+):
+    design = make_rolling("cqr", "cqr-default")
+    browser, session = open_browser(design.id)
+    studio = session.view
+    panel = studio.torque_panel
+    browser.set_value(panel.inputs["omega_s"], 2.0)
+    browser.set_value(panel.inputs["omega_1"], 1.0)
+    wait_for(lambda: panel.state()["omega_1"] == 1.0, what="the inputs")
+    wait_for(lambda: "| front-left |" in panel.table.content, what="the table")
+    g, R1 = 9.81, 0.12
+    p = _front_left_leg()
+    m, l, R, phi, th1 = p["m"], p["l"], p["R"], p["phi"], p["theta1"]  # noqa: E741
+    v = th1 + phi
+    ws, w1 = 2.0, 1.0
+    # eq. 18 as printed, α_s = α_1 = 0
+    eq18 = (
+        m
+        * l
+        * (
+            g * math.cos(v)
+            - ws
+            * w1
+            * (R1 * math.cos(v) - R * math.sin(phi) * math.cos(v) + R * math.cos(phi) * math.sin(v))
+        )
+    )
+    # eq. 15 at β = 0: the repeated − R Cβ² Sφ Cϑ adds m l R ω_s ω_1 sin φ cos ϑ (C1)
+    eq15 = eq18 + m * l * R * ws * w1 * math.sin(phi) * math.cos(v)
+    # complete: m l [R ω_s² sin θ_1 − g cos ϑ] (no α terms, no ω_s ω_1 term)
+    complete = m * l * (R * ws**2 * math.sin(th1) - g * math.cos(v))
+    wait_for(lambda: panel.rows[0]["eq18"] == pytest.approx(eq18, rel=1e-9), what="eq. 18")
+    row = panel.rows[0]
+    assert row["eq15"] == pytest.approx(eq15, rel=1e-9)
+    assert row["complete"] == pytest.approx(complete, rel=1e-9)
+    assert row["complete_point_mass"] == pytest.approx(complete, rel=1e-9)
+    for value in (eq15, eq18, complete):
+        assert f"{value * 1e3:.4g}" in panel.table.content
+    assert "eq. 15 | eq. 18 | complete" in panel.table.content
+    # at rest: ± m g l cos ϑ, opposite signs (C5)
+    assert f"{m * g * l * math.cos(v) * 1e3:.4g}" in panel.notes.content
+    assert f"{-m * g * l * math.cos(v) * 1e3:.4g}" in panel.notes.content
+
+    # from the set-up: ω_s the set-up's, α_s the rigorous φ̈, legs held (ω_1 = −ω_s, α_1 = −α_s)
+    browser.set_value(studio.gui.setup_inputs[("analysis", "omega")], 1.5)
+    wait_for(lambda: studio.rolling.setup.analysis.omega == 1.5, what="the set-up's ω")
+    browser.click(panel.from_setup)
+    wait_for(lambda: panel.state()["omega_s"] == 1.5, what="the state from the set-up")
+    a_s = analyze(design.rolling, model="rigorous")["phi_ddot"]
+    assert panel.state()["omega_1"] == -1.5
+    assert panel.state()["alpha_s"] == pytest.approx(a_s, abs=1e-9)
+    assert panel.state()["alpha_1"] == pytest.approx(-a_s, abs=1e-9)
+    ws = 1.5
+    held = (
+        m
+        * l
+        * (
+            -R1 * a_s * math.sin(v)
+            + R * a_s * math.cos(th1)
+            + R * ws**2 * math.sin(th1)
+            - g * math.cos(v)
+        )
+    )
+    wait_for(lambda: panel.rows[0]["complete"] == pytest.approx(held, rel=1e-6), what="held")
+    assert session.errors == []
+
+
+def test_the_leg_torque_view_of_a_leg_mass_design_says_why_it_is_empty(viewer, repo, open_browser):
+    masses = [LegMass(mass=0.15, position=(0.02, y, -0.06)) for y in (0.04, -0.04, 0.03, -0.03)]
+    rolling = RollingDesign(leg_masses=masses)
+    d = repo.create(Design(name="Masses", family="sqr", rolling=rolling))
+    _, session = open_browser(d.id)
+    panel = session.view.torque_panel
+    assert panel.rows == [] and "joint angles" in panel.table.content
