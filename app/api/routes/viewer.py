@@ -14,7 +14,8 @@
   the socket is checked by :mod:`app.api.security`. The upstream connection carries the
   viewer's secret (:mod:`app.viewer.internal_port`): viser's port answers nobody else.
 * ``GET /studio/{design_id}`` - the studio page: a header with the design's name and a link
-  home, and the viewer (an iframe on ``/viewer/{design_id}/``) filling the rest.
+  home, and the viewer (an iframe on ``/viewer/{design_id}/``) filling the rest; the page's
+  script gives the iframe its ``src`` (from ``data-src``), so that it navigates once.
 """
 
 from __future__ import annotations
@@ -95,8 +96,10 @@ def studio_page(design_id: str, request: Request) -> Response:
     if viewer is None:
         body = '<p class="notice">The 3D viewer is disabled on this server (STUDIO_VIEWER_ENABLED=false).</p>'
     else:
+        # no ``src`` yet: the page's script sets it once, with the renderer's resolution
+        # (a ``src`` here and a second one there navigated the frame twice on every open)
         src = html.escape(viewer_page_path(design_id), quote=True)
-        body = f'<iframe id="viewer" title="3D studio" src="{src}"></iframe>'
+        body = f'<iframe id="viewer" title="3D studio" data-src="{src}"></iframe>'
     page = (
         _template("studio.html")
         .replace("{{DESIGN_NAME}}", html.escape(design.name))
