@@ -254,6 +254,8 @@ class RunResult:
     elapsed_s: float
     summary: str = ""
     warnings: tuple[str, ...] = ()
+    #: the closed robot's joints (4, 3, 3) that ``leg_wxyz`` turns (None: leg masses)
+    joints: np.ndarray | None = None
     extras: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -305,6 +307,7 @@ def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
         torque_names=tuple(traj.motor_names),
         spin=np.asarray(traj.omega, float),
         R1=design.shell.R1,
+        joints=design.joint_positions() if design.legs is not None else None,
         elapsed_s=0.0,
         warnings=tuple(w for w in traj.warnings),
         extras={"summary": dict(traj.summary), "compute_s": traj.compute_s},

@@ -219,6 +219,7 @@ class RunsPanel:
         host.scene.clear_path()
         if kind == "run":
             host.shell_flag.clear(host.scene)  # closed: every link inside the shell
+            host.scene.enter_run(result.joints)
             host.scene.set_walk_visible(False)
             host.scene.show_run_path(result.x, result.y)
             host.scene.set_path_visible(host.gui.show_path.value)

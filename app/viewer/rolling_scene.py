@@ -530,6 +530,19 @@ class RollingScene:
         else:
             self._trace.points = segments
 
+    def enter_run(self, joints: np.ndarray | None) -> None:
+        """Show the robot as a run moves it: closed (lid shut, legs at the closed robot's
+        joints ``(k, 3, 3)``; None: the design's mass points) on level ground."""
+        self.mode = "run"
+        self.set_ground(0.0)
+        self.set_opening(0.0)
+        self.set_leg_clashes(())
+        if joints is not None and self.geometry.joints is not None:
+            self.set_leg_joints(joints)
+        else:
+            self.show_design_legs()
+        self.legs.visible = True
+
     def set_run_pose(
         self,
         x: float,
@@ -539,11 +552,8 @@ class RollingScene:
         com: np.ndarray,
         arms: np.ndarray | None,
     ) -> None:
-        """A run frame on level ground: centre at (x, y, R1), each leg turned by its own
-        rotation ``leg_wxyz (k, 4)``, the legs' mass centre, the rig's arms if any."""
-        if self.mode != "run":  # the design's legs (a gait moved the joints), flat ground
-            self.set_ground(0.0)
-            self.show_design_legs()
+        """A run frame (after :meth:`enter_run`): centre at (x, y, R1), each leg turned by its
+        own rotation ``leg_wxyz (k, 4)``, the legs' mass centre, the rig's arms if any."""
         self.mode = "run"
         self._height = self.geometry.R1
         self.robot.position = (float(x), float(y), self._height)

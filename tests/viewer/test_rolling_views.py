@@ -289,3 +289,25 @@ def test_the_leg_torque_view_of_a_leg_mass_design_says_why_it_is_empty(viewer, r
     _, session = open_browser(d.id)
     panel = session.view.torque_panel
     assert panel.rows == [] and "joint angles" in panel.table.content
+
+
+def test_an_open_design_runs_closed_and_is_drawn_closed(viewer, repo, make_rolling, open_browser):
+    design = make_rolling()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    scene = studio.scene
+    browser.set_value(studio.gui.state, "open")
+    wait_for(lambda: studio.shell_flag.html.visible, what="the open design's flag")
+    browser.set_value(studio.gui.t_end, 1.0)
+    wait_for(lambda: studio.gui.t_end.value == 1.0, what="t_end")
+    _run(browser, studio)
+    studio.playback.seek(0.5)
+    wait_for(lambda: scene.mode == "run", what="the run frame")
+    # the run is of the closed robot (only it rolls): lid shut, legs folded, no flag
+    closed = studio.rolling.closed().joint_positions()
+    joints = np.array([[np.asarray(h.position) for h in leg] for leg in scene.joints])
+    assert joints == pytest.approx(closed)
+    assert np.asarray(scene.hinge.wxyz) == pytest.approx((1.0, 0.0, 0.0, 0.0))
+    assert not studio.shell_flag.html.visible
+    assert all(rods[1].handle.color == rs.LEG_COLOR for rods in scene.links)
+    assert session.errors == []
