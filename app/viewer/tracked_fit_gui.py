@@ -28,7 +28,14 @@ from app.core.tracked.servos import RATED_FRACTION, SERVOS
 from app.viewer.field_controls import Control, display_of, slider_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.range_notes import explain_range
-from app.viewer.tracked_fit_scene import AMBER, GREEN, GREY, MARGIN_AMBER_BELOW, RED
+from app.viewer.tracked_fit_scene import (
+    AMBER,
+    GREEN,
+    GREY,
+    MARGIN_AMBER_BELOW,
+    RED,
+    shade_words,
+)
 from app.viewer.tracked_run import limits_of
 from app.viewer.units import Display
 
@@ -65,10 +72,10 @@ def _hex(rgb: tuple[int, int, int]) -> str:
 
 
 LEGEND = (
-    f"<small><span style='color:{_hex(GREEN)}'>■</span> clears by ≥ 2 mm · "
-    f"<span style='color:{_hex(AMBER)}'>■</span> under 2 mm · "
-    f"<span style='color:{_hex(RED)}'>■</span> interferes · "
-    "<span style='color:#1e6eff'>●</span> track touches the wall</small>"
+    "<small>Smallest clearance of each part (to the wall or another part): "
+    + " · ".join(f"<span style='color:{_hex(c)}'>■</span> {words}" for c, words in shade_words())
+    + " (darker green: more room) · <span style='color:#1e6eff'>●</span> track touches the "
+    "wall. Click a part for its name and numbers.</small>"
 )
 
 
@@ -126,6 +133,7 @@ class FitGui:
         gui = self.gui
         self.verdict = gui.add_markdown("")
         self.legend = gui.add_markdown(LEGEND)
+        self.picked = gui.add_markdown("", visible=False)  # the part clicked in the scene
         self.autofit = gui.add_button(
             "Auto-fit",
             icon=viser.Icon.WAND,
@@ -270,6 +278,10 @@ class FitGui:
 
     def colour_mode(self) -> str:
         return self.colour_by.value
+
+    def show_picked(self, text: str) -> None:
+        """The clicked part's name and figures ("" hides the line)."""
+        set_message(self.picked, text)
 
     def show_legend(self, mode: str) -> None:
         self.legend.content = MARGIN_LEGEND if mode == COLOUR_MARGIN else LEGEND

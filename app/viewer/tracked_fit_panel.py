@@ -30,6 +30,7 @@ from app.core.tracked.pipes import Pipe
 from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
 from app.viewer.markdown import md_escape
+from app.viewer.part_labels import PartPicker, PartText, tracked_part_text
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.range_notes import then_note
 from app.viewer.save_throttle import SaveThrottle
@@ -65,6 +66,7 @@ class FitPanel:
         self.elbow_result: run.ElbowResult | None = None
         self.animation: run.ElbowAnimation | None = None
         self.envelope: run.Envelope | None = None
+        self.names: PartPicker | None = None  # the picked part (wired with the widgets)
         self.checks = 0  # fit checks shown (tests wait on it)
         self.updates = 0  # redraws shown: the fit checks and the recolourings without one
         self._checked_joints: Joints | None = None  # the joints of ``view`` and ``margins``
@@ -131,12 +133,38 @@ class FitPanel:
                 noted(handle, named("changing the elbow", lambda _e: self._on_elbow()))
             )
         g.adaptive.on_update(guard(named("changing the elbow", lambda _e: self._on_adaptive())))
+        self._wire_names()
         g.animate.on_click(
             guard(named("the elbow passage", lambda _e: self.check_elbow(animate=True)))
         )
         g.straight.on_click(
             guard(named("back to the straight pipe", lambda _e: self.leave_elbow()))
         )
+
+    def _wire_names(self) -> None:
+        """Click a part: its name and figures (``part_labels``); again or elsewhere: cleared."""
+        guard, fit = self.session.guard, self.scene.fit
+        names = self.names = PartPicker(
+            self.studio.client.scene, self._part_text, fit.node_of, self.gui.show_picked
+        )
+        fit.on_rebuild(lambda: names.refresh(rebuilt=True))
+        fit.set_click(
+            lambda part: guard(
+                named("naming a part", lambda e: names.part_clicked(part, e.screen_pos))
+            )
+        )
+        self.studio.client.scene.on_click()(
+            guard(named("naming a part", lambda e: names.scene_clicked(e.screen_pos)))
+        )
+
+    def _part_text(self, name: str) -> PartText | None:
+        """The picked part's words from the last check and drive margins shown."""
+        view = self.view
+        part = next((p for p in view.parts if p.name == name), None) if view else None
+        if part is None:
+            return None
+        driven = run.driven_links(self.mech)
+        return tracked_part_text(name, part.link, view.fit, self.margins, driven)
 
     def start_envelope(self) -> None:
         """Compute the envelope on the process-wide envelope worker (~0.3 s the first time
@@ -212,6 +240,8 @@ class FitPanel:
             draw_ms=(drawn - checked) * 1e3,
             built=self.scene.fit.mesh_builds > builds,
         )
+        if self.names is not None:  # the picked part's figures, from this check
+            self.names.refresh()
         self.studio.show_track_spacing()  # the Parameters tab's note beside H
         self.studio.client.flush()  # send now, not at the end of viser's 1/60 s window
         self.checks += 1  # last: everything of this check is shown
@@ -228,6 +258,8 @@ class FitPanel:
             if self.scene.elbow_shown and self._worst_shown:
                 self._worst_shown = False
                 self._colour_worst()
+            if self.names is not None:  # the drive margins may have changed
+                self.names.refresh()
         self.studio.client.flush()
         self.updates += 1
 

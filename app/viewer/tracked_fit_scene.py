@@ -26,9 +26,14 @@ Nodes (all on the client's own scene):
 mechanism model.
 
 Colours (:func:`part_colours`), from the core's verdict per part (``FitResult.verdicts``, the
-list the headline and the reasons come from): green - the part clears the wall and the other
-parts by 2 mm or more, amber - by less than 2 mm, red - it interferes (beyond the wall, a
-running surface beyond the tread allowance, or an overlap with another part).  By drive margin
+list the headline and the reasons come from): red - it interferes (beyond the wall, a running
+surface beyond the tread allowance, or an overlap with another part), amber - it clears by
+less than 2 mm, then a green scale over the clearance (:data:`CLEARANCE_SHADES`: light
+yellow-green for 2-5 mm to dark green for 50 mm or more), so that parts with little room stand
+out from parts with plenty. The scale is stepped: a slider move recolours only the parts that
+cross a step (fewer messages than a continuous ramp). The single-step
+:func:`clearance_colour` (green ≥ 2 mm) stays for the run's and the elbow's worst part.
+Clicking a part names it (:mod:`app.viewer.part_labels`). By drive margin
 (:func:`drive_colours`): every part of the link a positioning drive turns takes
 that drive's colour - green a margin of 20 % or more of the rated torque, amber under 20 %,
 red over the rated torque; parts no drive turns (body, arms) are grey.
@@ -36,7 +41,9 @@ red over the rated torque; parts no drive turns (body, arms) are grey.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import math
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 import viser
@@ -52,6 +59,15 @@ AMBER = (245, 166, 35)
 RED = (220, 45, 45)
 AMBER_BELOW = 0.002  # m: clearances under 2 mm are shown amber
 GREY = (150, 156, 163)  # parts no positioning drive turns (drive-margin colours)
+CLEARANCE_SHADES: tuple[tuple[float, tuple[int, int, int]], ...] = (
+    (0.005, (150, 200, 60)),
+    (0.010, (100, 190, 70)),
+    (0.020, GREEN),
+    (0.050, (30, 150, 90)),
+    (math.inf, (20, 125, 80)),
+)
+"""The green scale of clearances of 2 mm or more: (upper bound in m, colour), lightest (least
+room) first; a clearance takes the first step whose bound it is under."""
 MARGIN_AMBER_BELOW = 0.2  # margins under 20 % of the rated torque are shown amber
 CONTACT_COLOR = (30, 110, 255)
 CONTACT_RADIUS = 0.007
@@ -94,10 +110,33 @@ def clearance_colour(clearance: float) -> tuple[int, int, int]:
     return GREEN
 
 
+def clearance_shade(clearance: float) -> tuple[int, int, int]:
+    """Red when the part interferes, amber under 2 mm, else its step of
+    :data:`CLEARANCE_SHADES`."""
+    if not np.isfinite(clearance) or clearance < -EPS:
+        return RED
+    if clearance < AMBER_BELOW - 1e-9:
+        return AMBER
+    return next(colour for upper, colour in CLEARANCE_SHADES if clearance < upper - 1e-9)
+
+
+def shade_words() -> list[tuple[tuple[int, int, int], str]]:
+    """The clearance scale in words, for the legend: (colour, "2–5 mm"), …, lightest first."""
+    out = [(RED, "interferes"), (AMBER, f"under {AMBER_BELOW * 1e3:g} mm")]
+    lower = AMBER_BELOW
+    for upper, colour in CLEARANCE_SHADES:
+        if math.isinf(upper):
+            out.append((colour, f"{lower * 1e3:g} mm or more"))
+        else:
+            out.append((colour, f"{lower * 1e3:g}–{upper * 1e3:g} mm"))
+        lower = upper
+    return out
+
+
 def verdict_colour(verdict) -> tuple[int, int, int]:
     """Colour of a part from the core's verdict for it (``FitResult.verdicts``): red when it
-    interferes, else by its smallest clearance (:func:`clearance_colour`)."""
-    return RED if verdict.interferes else clearance_colour(verdict.clearance)
+    interferes, else its smallest clearance's step of the scale (:func:`clearance_shade`)."""
+    return RED if verdict.interferes else clearance_shade(verdict.clearance)
 
 
 def part_verdicts(fit, parts: Iterable) -> dict[str, object]:
@@ -185,11 +224,24 @@ class FitScene:
         self.mesh_builds = 0  # part meshes (re)built (tests: a joint move builds none)
         self.reach = 0.0  # m: radius about the body frame's origin that holds every part
         self.elbow_sphere: tuple[np.ndarray, float] | None = None  # (centre, radius), scene
+        self._click_of: Callable[[str], Callable[[Any], None]] | None = None
+        self._on_rebuild: list[Callable[[], None]] = []
 
     # -- robot ---------------------------------------------------------------------------
 
     def node_of(self, part_name: str) -> str:
         return f"{self.node_mech}/{part_name}"
+
+    def set_click(self, click_of: Callable[[str], Callable[[Any], None]]) -> None:
+        """Make every part clickable: ``click_of(part name)`` is the callback of that part's
+        mesh (given the viser click event), on the meshes drawn now and on those rebuilt."""
+        self._click_of = click_of
+        for name, handle in self.parts.items():
+            handle.on_click(click_of(name))
+
+    def on_rebuild(self, fn: Callable[[], None]) -> None:
+        """Call ``fn`` after the part meshes were replaced (what hung from them went too)."""
+        self._on_rebuild.append(fn)
 
     def set_parts(self, parts: list) -> None:
         """Pose every part in the body frame; (re)build the meshes only if a shape or size
@@ -222,7 +274,11 @@ class FitScene:
                 )
                 self._colours[p.name] = tuple(p.color)
                 self.mesh_builds += 1
+                if self._click_of is not None:
+                    self.parts[p.name].on_click(self._click_of(p.name))
             self._signature = signature
+            for fn in self._on_rebuild:
+                fn()
             return
         for p in parts:
             wxyz, position = wxyz_position(p.transform)
@@ -337,6 +393,8 @@ class FitScene:
                 handle.visible = False
 
     def release(self) -> None:
+        self._click_of = None
+        self._on_rebuild = []
         self.parts = {}
         self.contacts = []
         self.pipe = None

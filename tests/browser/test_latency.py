@@ -88,7 +88,8 @@ def test_slider_change_recolours_the_existing_part_nodes(live, new_page, artifac
     studio = session.view
     builds = studio.scene.fit.mesh_builds
     before = frame.evaluate(_PARTS_JS)
-    assert {p["colour"] for p in before.values()} == {",".join(map(str, fs.GREEN))}
+    clear = {",".join(map(str, colour)) for _, colour in fs.CLEARANCE_SHADES}
+    assert {p["colour"] for p in before.values()} <= clear  # the green scale: all clear
     box = _slider_box(frame, studio.gui.fit.joints["left_arm"])
     box.fill("80")
     box.press("Enter")

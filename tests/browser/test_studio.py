@@ -188,7 +188,9 @@ def test_two_sessions_do_not_share_state(live, new_page, artifacts):
         what="A's body red (left arm raised)",
     )
     assert float(frame_b.get_by_label("H [mm]").input_value()) == pytest.approx(120.0)
-    assert b.view.scene.fit.colour_of("body") == fs.GREEN  # B's robot is untouched
+    assert b.view.scene.fit.colour_of("body") == fs.clearance_shade(  # B's robot is untouched
+        next(v.clearance for v in b.view.fitting.view.fit.verdicts if v.name == "body")
+    )
     assert a.view.gui.params["H"].value == pytest.approx(150.0)
     assert b.view.gui.params["H"].value == pytest.approx(120.0)
     assert a.client.scene is not b.client.scene

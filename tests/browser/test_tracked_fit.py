@@ -24,6 +24,8 @@ pytestmark = pytest.mark.browser
 
 SCENE_BOX = (0, 60, 820, 790)  # the 3D view left of the GUI panel
 PREFIX = ts.NODE_MECH + "/"
+CLEAR = {colour for _, colour in fs.CLEARANCE_SHADES}  # the green scale: clears by ≥ 2 mm
+_CLEAR_JS = json.dumps(sorted(",".join(map(str, c)) for c in CLEAR))
 
 # colours of the robot's part nodes as the browser's scene tree holds them
 _PART_COLOURS_JS = f"""() => {{
@@ -97,7 +99,7 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_p
     design, page, frame, session = _open_fit_tab(live, new_page, "Fit test")
     studio = session.view
     names = set(studio.scene.fit.parts)
-    assert set(_browser_colours(frame).values()) == {fs.GREEN}
+    assert set(_browser_colours(frame).values()) <= CLEAR
     frame.get_by_text("✓ Fits").wait_for()
     path = capture_scene(page, frame, artifacts, "20-fit-default", SCENE_BOX, robot=False)
     assert _green_pixels(path, SCENE_BOX) > 2000, "the green robot is not visible"
@@ -138,11 +140,11 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_p
     wait_js(
         frame,
         f"() => Object.values(({_PART_COLOURS_JS})())"
-        f".every((c) => c.join(',') === '{','.join(map(str, fs.GREEN))}')",
+        f".every((c) => {_CLEAR_JS}.includes(c.join(',')))",
         what="every part green in the browser",
     )
     wait_for(lambda: studio.fitting.autofit_result is not None, what="auto-fit")
-    assert set(studio.scene.fit.colour_of(n) for n in names) == {fs.GREEN}
+    assert set(studio.scene.fit.colour_of(n) for n in names) <= CLEAR
     frame.get_by_text("widest resting stance").wait_for()
     frame.get_by_text("✓ Fits").wait_for()
     result = studio.fitting.autofit_result
@@ -315,7 +317,7 @@ def test_headline_colours_and_reasons_agree(live, new_page, artifacts, case, cha
     if case == "tilted":
         assert not interfering and check["min_clearance"] > 0
         assert "neither track is on the wall" in verdict
-        assert set(_browser_colours(frame).values()) <= {fs.GREEN, fs.AMBER}
+        assert set(_browser_colours(frame).values()) <= CLEAR | {fs.AMBER}
         assert not any("overlaps" in r or "beyond" in r for r in check["reasons"])
         frame.get_by_text("tilted", exact=False).first.wait_for()
         assert _red_pixels(path, SCENE_BOX) < 50

@@ -21,6 +21,7 @@ from app.viewer.save_throttle import SAVE_DELAY_S
 from tests.viewer.fake_browser import wait_for
 
 GREEN, AMBER, RED = fs.GREEN, fs.AMBER, fs.RED
+CLEAR = {colour for _, colour in fs.CLEARANCE_SHADES}  # the green scale: clears by ≥ 2 mm
 
 
 def _pose(handle) -> np.ndarray:
@@ -165,8 +166,10 @@ def test_the_scene_draws_the_core_mechanism_and_pipe(viewer, make_design, open_b
         expected = fs.CORE_TO_SCENE @ fit.body_transform @ p.transform
         assert np.allclose(_world(studio, p.name), expected, atol=1e-9), p.name
         assert scene.get_handle_by_name(f"{ts.NODE_MECH}/{p.name}") is not None
-    # the default design fits: every part green, four contact markers on the running edges
-    assert set(_colours(studio).values()) == {GREEN}
+    # the default design fits: every part on the green scale of its own clearance, four
+    # contact markers on the running edges
+    assert _colours(studio) == fs.part_colours(fit, parts)
+    assert set(_colours(studio).values()) <= CLEAR
     assert studio.scene.fit.contact_count() == 4
     robot = _pose(studio.scene.robot)
     for k, (_, point) in enumerate(fit.contact_points):
@@ -209,7 +212,7 @@ def test_a_joint_slider_rechecks_recolours_and_saves(viewer, repo, make_design, 
     colours = _colours(studio)
     assert colours["body"] == RED and colours["left_track"] == RED  # the track hits the body
     assert colours["left_track_front_roller"] == RED
-    assert colours["right_track"] == GREEN
+    assert colours["right_track"] in CLEAR
     assert "✗ Does not fit" in gui.verdict.content
     assert "left track overlaps the body" in gui.verdict.content
     assert studio.scene.fit.mesh_builds == builds  # poses and colours only
@@ -266,7 +269,7 @@ def test_autofit_moves_the_joints_and_every_part_turns_green(
     wait_for(lambda: RED in _colours(studio).values(), what="a red part")
     browser.click(gui.autofit)
     wait_for(lambda: studio.fitting.autofit_result is not None, what="auto-fit")
-    wait_for(lambda: set(_colours(studio).values()) == {GREEN}, what="all green")
+    wait_for(lambda: set(_colours(studio).values()) <= CLEAR, what="all green")
     result = studio.fitting.autofit_result
     assert result.fit.fits
     for t in studio.fitting.view.fit.tracks:

@@ -54,6 +54,7 @@ __all__ = [
     "check_fit",
     "check_fit_batch",
     "fit_part_names",
+    "part_label",
 ]
 
 GAP_TOL = 1e-3
@@ -76,7 +77,9 @@ def fit_part_names() -> tuple[str, ...]:
     return PART_NAMES
 
 
-def _label(name: str) -> str:
+def part_label(name: str) -> str:
+    """A part's (or drive's) name in words, as the verdict and the reasons write it:
+    ``"left_front_ring"`` → ``"left front ring"``."""
     return name.replace("_", " ")
 
 
@@ -282,12 +285,12 @@ def _items(pipe, r, tol, row: int) -> list[tuple[tuple[str, ...], float, str, st
                 where = " " + TRACK_CORNERS[int(r["part_worst"][row, k])]
             elif k >= 5:
                 where = " (" + ARM_CORNERS[int(r["part_worst"][row, k])] + ")"
-            reason = f"{_label(name)}{where} {_mm(-c)} beyond the {wall}"
+            reason = f"{part_label(name)}{where} {_mm(-c)} beyond the {wall}"
         items.append(((name,), c, f"the {wall}", reason))
     for k, name in enumerate(SELF_NAMES):
         c = float(r["self_clearance"][row, k])
         a, b = name.split("/")
-        reason = f"{_label(a)} overlaps the {_label(b)} by {_mm(-c)}" if c < -EPS else None
+        reason = f"{part_label(a)} overlaps the {part_label(b)} by {_mm(-c)}" if c < -EPS else None
         items.append(((a, b), c, "", reason))
     over = beyond_treads(r["track_gap"][row], tol)
     for k, side in enumerate(SIDES):
@@ -309,7 +312,7 @@ def _verdicts(items) -> list[PartVerdict]:
         mine = [(c, parts, against) for parts, c, against, _ in items if name in parts]
         c, parts, against = min(mine, key=lambda m: m[0])
         if len(parts) == 2:
-            against = "the " + _label(parts[1] if parts[0] == name else parts[0])
+            against = "the " + part_label(parts[1] if parts[0] == name else parts[0])
         out.append(PartVerdict(name, c, against, c < -EPS))
     return out
 
@@ -318,11 +321,11 @@ def _smallest(items) -> str:
     """Where the smallest clearance of all the items is, in words."""
     parts, c, against, _ = min(items, key=lambda item: item[1])
     if len(parts) == 2:
-        where = f"between the {_label(parts[0])} and the {_label(parts[1])}"
+        where = f"between the {part_label(parts[0])} and the {part_label(parts[1])}"
     elif against == _TREADS:
-        where = f"{_label(parts[0])} running surface beyond the treads"
+        where = f"{part_label(parts[0])} running surface beyond the treads"
     else:
-        where = f"{_label(parts[0])} to {against}"
+        where = f"{part_label(parts[0])} to {against}"
     return f"{_mm(c)} ({where})"
 
 

@@ -1,0 +1,241 @@
+"""Names in the scene: a click on a part shows its name and figures (the fit check's), a second
+click or a click elsewhere clears them; the clearance colours are a scale, not one green.
+
+The clicks are the messages a browser sends (a part's own click and the scene's click, both at
+one screen position); the expected figures come from the core's fit check run here and from
+closed forms (a ring or the body in a round pipe: R − |centre| − radius)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from viser import _messages
+
+from app.core.tracked.design import DriveSetup, drive_torques_for
+from app.core.tracked.fit import check_fit
+from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, driven_links, robot_parts
+from app.core.tracked.pipes import Pipe
+from app.viewer import part_labels as pl
+from app.viewer import tracked_fit_scene as fs
+from app.viewer.routing import upstream_path
+from tests.viewer.fake_browser import open_session, wait_for
+
+NODE_MECH = "/robot/mech"
+
+
+def _click_part(browser, session, part: str, pos=(0.4, 0.6), scene_first: bool = False) -> None:
+    """What a browser sends for a click on a part: the part's click and the scene's click."""
+    ray = dict(ray_origin=(0.5, -0.8, 0.5), ray_direction=(0.0, 1.0, 0.0))
+    node = _messages.SceneNodeClickMessage(
+        name=f"{NODE_MECH}/{part}",
+        instance_index=None,
+        screen_pos=pos,
+        modifier=None,
+        owner=str(session.client_id),
+        **ray,
+    )
+    scene = _messages.ScenePointerMessage(
+        event_type="click", screen_pos=(pos,), modifier=None, **ray
+    )
+    for message in (scene, node) if scene_first else (node, scene):
+        browser.send(message)
+
+
+def _click_background(browser, pos=(0.05, 0.05)) -> None:
+    browser.send(
+        _messages.ScenePointerMessage(
+            event_type="click",
+            ray_origin=(0.5, -0.8, 0.5),
+            ray_direction=(0.0, 0.0, 1.0),
+            screen_pos=(pos,),
+            modifier=None,
+        )
+    )
+
+
+def _mm(x: float) -> str:
+    return f"{x * 1e3:.1f} mm"
+
+
+# -- pure pieces ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scene_first", [False, True])
+def test_a_click_picks_a_second_clears_and_the_background_clears(scene_first):
+    g = pl.ClickGesture()
+
+    def part(name, pos):
+        events = [lambda: g.on_scene(pos), lambda: g.on_part(name, pos)]
+        for event in events if scene_first else events[::-1]:
+            event()
+        return g.picked
+
+    assert part("body", (0.5, 0.5)) == "body"
+    assert part("body", (0.5, 0.5)) is None  # the same spot again: cleared
+    assert part("body", (0.5, 0.5)) == "body"
+    assert part("left_track", (0.3, 0.5)) == "left_track"  # another part: picked instead
+    g.on_scene((0.9, 0.1))  # the background
+    assert g.picked is None
+    assert part("left_track", (0.3, 0.5)) == "left_track"
+
+
+def test_the_clearance_scale_steps_from_amber_to_dark_green():
+    shades = [fs.clearance_shade(c) for c in (0.0, 0.003, 0.007, 0.015, 0.03, 0.2)]
+    assert shades[0] == fs.AMBER
+    assert len(set(shades)) == 6  # a different colour for every step
+    assert fs.clearance_shade(-1e-4) == fs.RED and fs.clearance_shade(math.nan) == fs.RED
+    assert fs.clearance_shade(0.002) == shades[1] and fs.clearance_shade(0.0049) == shades[1]
+    assert fs.clearance_shade(0.005) == shades[2]
+    greens = [c for c in shades[1:]]
+    assert [g for _, g, _ in greens] == sorted((g for _, g, _ in greens), reverse=True)
+    words = [w for _, w in fs.shade_words()]
+    assert words == [
+        "interferes",
+        "under 2 mm",
+        "2–5 mm",
+        "5–10 mm",
+        "10–20 mm",
+        "20–50 mm",
+        "50 mm or more",
+    ]
+
+
+def test_the_default_robot_is_not_one_green():
+    """Body and arms have 3.2 mm, the tracks 7.6 mm, the rings 43 mm: three shades."""
+    mech, joints, pipe = Mechanism(), Joints(), Pipe(diameter=0.25)
+    fit = check_fit(mech, joints, pipe)
+    colours = fs.part_colours(fit, robot_parts(mech, joints))
+    smallest = {v.name: v.clearance for v in fit.verdicts}
+    assert colours["body"] == fs.clearance_shade(smallest["body"])
+    assert len({colours["body"], colours["left_track"], colours["left_front_ring"]}) == 3
+
+
+def test_the_ring_and_body_figures_are_the_closed_form_wall_clearances():
+    """Resting in a round pipe of radius R, a ring (radius r, coaxial with the body) clears
+    the wall by R − |c| − r, c the body axis in the cross-section; the label says so."""
+    mech, joints = Mechanism(), Joints()
+    pipe = Pipe(diameter=0.30)
+    fit = check_fit(mech, joints, pipe)
+    c = float(np.hypot(*fit.body_transform[1:3, 3]))
+    ring = 0.15 - c - mech.ring_radius
+    body = 0.15 - c - mech.body_radius
+    text = pl.tracked_part_text("right_front_ring", "right_front_ring", fit)
+    assert text.title == "right front ring"
+    assert text.facts[0] == f"{_mm(ring)} to the lower wall"
+    text = pl.tracked_part_text("body", "body", fit)
+    assert text.title == "body"
+    assert text.facts[0] == f"{_mm(body)} to the wall"
+    verdict = next(v for v in fit.verdicts if v.name == "body")
+    assert text.facts[1] == f"closest: {_mm(verdict.clearance)} to {verdict.against}"
+
+
+def test_an_overlap_is_written_as_one_and_the_drive_margin_is_the_cores():
+    mech, pipe = Mechanism(), Pipe(diameter=0.25)
+    joints = Joints.symmetric(1.7777, 0.5069, math.radians(80.0))  # the tracks hit the body
+    fit = check_fit(mech, joints, pipe)
+    overlap = -next(s.clearance for s in fit.self_clearance if s.name == "left_track/body")
+    assert overlap > 1e-4
+    margins = drive_torques_for(mech, joints, DriveSetup())
+    links = driven_links(mech)
+    text = pl.tracked_part_text("left_track_front_roller", "left_track", fit, margins, links)
+    assert text.title == "left track front roller (on the left track)"
+    assert f"closest: overlaps the body by {_mm(overlap)}" in text.facts
+    left = next(t for t in fit.tracks if t.side == "left")
+    assert not left.in_contact and abs(left.gap) <= 1e-3  # on the wall, but tilted
+    tilt = math.degrees(abs(left.angle_error))
+    assert text.facts[0] == f"running surface tilted {tilt:.1f}° from the {left.wall} wall"
+    rating = next(r for r in margins.ratings if r.name == "left_arm")
+    torque = abs(float(margins.torque[JOINT_NAMES.index("left_arm")]))
+    assert text.facts[-1].startswith("left arm drive: ")
+    assert f"({torque:.2f} of {rating.rated_torque:.2f} N·m)" in text.facts[-1]
+    word = f"margin {rating.margin:.0%}" if rating.margin >= 0 else "over its rated torque"
+    assert word in text.facts[-1]
+    assert (
+        pl.tracked_part_text("body", "body", fit, margins, links).facts[-1].startswith("closest")
+    )  # no drive turns the body
+
+
+# -- in a session -------------------------------------------------------------------------
+
+
+def test_clicking_a_part_names_it_in_the_scene_and_the_panel(viewer, make_design):
+    design = make_design()
+    browser, session = open_session(viewer, upstream_path(design.id), record=True)
+    try:
+        studio = session.view
+        panel, scene = studio.fitting, session.client.scene
+        d = session.design.tracked
+        fit = check_fit(d.mechanism, d.joints, d.pipe)
+        c = float(np.hypot(*fit.body_transform[1:3, 3]))
+        ring = d.pipe.diameter / 2 - c - d.mechanism.ring_radius
+        builds = studio.scene.fit.mesh_builds
+        label_node = f"{NODE_MECH}/left_front_ring/{pl.LABEL_SUFFIX}"
+
+        _click_part(browser, session, "left_front_ring")
+        wait_for(lambda: scene.get_handle_by_name(label_node) is not None, what="the label")
+        label = scene.get_handle_by_name(label_node)
+        assert label.text.splitlines()[0] == "left front ring"
+        assert f"{_mm(ring)} to the lower wall" in label.text
+        assert "left front ring drive: margin" in label.text
+        line = studio.gui.fit.picked
+        assert line.visible and "**left front ring**" in line.content
+        assert studio.scene.fit.mesh_builds == builds  # a click rebuilds nothing
+        assert panel.names.labels_sent == 1
+        assert session.errors == []
+
+        # a click sends the label and the panel line, nothing of the robot
+        wait_for(lambda: browser.first_after(0.0, lambda k, n: n == label_node), what="sent")
+        t0 = browser.events[-1][0]
+        _click_part(browser, session, "body", pos=(0.5, 0.5))
+        body_node = f"{NODE_MECH}/body/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: scene.get_handle_by_name(body_node) is not None, what="body label")
+        wait_for(lambda: browser.first_after(t0 + 1e-9, lambda k, n: n == body_node), what="sent")
+        assert scene.get_handle_by_name(label_node) is None  # one label at a time
+        with browser._lock:
+            sent = {(k, n) for t, k, n in browser.events if t > t0}
+        assert all(n in (label_node, body_node, line._impl.uuid) for _, n in sent), (
+            sent
+        )  # no pose, colour or mesh message
+        assert "**body**" in line.content
+
+        # the same part again: cleared (label and line)
+        _click_part(browser, session, "body", pos=(0.5, 0.5), scene_first=True)
+        wait_for(lambda: scene.get_handle_by_name(body_node) is None, what="label cleared")
+        wait_for(lambda: not line.visible, what="the line cleared")
+        assert panel.names.picked is None
+
+        # picked, then a click on the background clears
+        _click_part(browser, session, "right_track", pos=(0.6, 0.55))
+        track_node = f"{NODE_MECH}/right_track/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: scene.get_handle_by_name(track_node) is not None, what="track label")
+        assert "on the lower wall" in scene.get_handle_by_name(track_node).text
+        _click_background(browser)
+        wait_for(lambda: scene.get_handle_by_name(track_node) is None, what="cleared")
+        assert session.errors == []
+    finally:
+        browser.close()
+
+
+def test_the_picked_label_follows_a_new_check(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    scene = session.client.scene
+    _click_part(browser, session, "left_track")
+    node = f"{NODE_MECH}/left_track/{pl.LABEL_SUFFIX}"
+    wait_for(lambda: scene.get_handle_by_name(node) is not None, what="the label")
+    before = studio.fitting.checks
+    browser.set_value(studio.gui.fit.joints["left_arm"], 80.0)  # the track hits the body
+    wait_for(lambda: studio.fitting.checks > before, what="the re-check")
+    d = session.design.tracked
+    fit = check_fit(d.mechanism, studio.fitting.joints, d.pipe)
+    overlap = -next(s.clearance for s in fit.self_clearance if s.name == "left_track/body")
+    wait_for(
+        lambda: f"overlaps the body by {_mm(overlap)}" in scene.get_handle_by_name(node).text,
+        what="the label's new figure",
+    )
+    assert studio.fitting.names.labels_sent == 1  # the same label, new text
+    assert f"overlaps the body by {_mm(overlap)}" in studio.gui.fit.picked.content
+    assert session.errors == []
