@@ -8,7 +8,7 @@
   cannot get a slot within :data:`LARGE_BODY_WAIT_S` gets 503 with ``Retry-After``.
 * :func:`server_limits` gives uvicorn the connection cap and the websocket frame cap
   (:data:`MAX_VIEWER_FRAME_BYTES`), so that the server that runs the app enforces them while
-  reading, before a frame or connection costs memory (and names its HTTP parser).
+  reading, before a frame or connection costs memory (and names its HTTP parser and loop).
 """
 
 from __future__ import annotations
@@ -31,10 +31,14 @@ LARGE_BODY_WAIT_S = 5.0
 
 
 def server_limits(settings: Settings) -> dict[str, Any]:
-    """uvicorn options from the settings: the HTTP parser, the connection cap, the websocket
-    frame cap and the access log (``python -m app`` and the test servers run with them)."""
+    """uvicorn options from the settings: the HTTP parser and event loop, the connection cap,
+    the websocket frame cap and the access log (``python -m app`` and the test servers run
+    with them)."""
     return {
         "http": "httptools",  # pinned: the C parser; h11 (pure Python) cost 0.1 ms per request
+        # pinned, not "auto" (which falls back silently): asyncio's own socket transport and
+        # selector were a fifth of the event loop's time under load on the design writes
+        "loop": "uvloop",
         "ws_max_size": MAX_VIEWER_FRAME_BYTES,
         "limit_concurrency": settings.max_connections,
         "access_log": settings.access_log,
