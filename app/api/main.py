@@ -21,6 +21,7 @@ from app.api.routes import (
     designs,
     health,
     motion,
+    optimize,
     pages,
     presets,
     rolling,
@@ -120,6 +121,7 @@ def create_app(
         tracked_drives,
         rolling,
         sweeps,
+        optimize,
         control,
         validation,
     ):

@@ -126,6 +126,12 @@ BASES: dict[tuple[str, str], Any] = {
         "objective": "envelope.round_min_diameter",
         "max_evaluations": 2,
     },
+    ("post", "/api/optimize/jobs"): {
+        "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.06}},
+        "objective": "envelope.round_min_diameter",
+        "max_evaluations": 2,
+    },
+    ("post", "/api/optimize/jobs/{job_id}/design"): None,
 }
 
 WEIRD_PATH_VALUES = [

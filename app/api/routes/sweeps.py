@@ -1,4 +1,4 @@
-"""Design-space sweeps (background jobs) and optimisation.
+"""Design-space sweeps (background jobs).
 
 ``POST /sweeps`` validates and starts a sweep (422 naming the field for a bad spec, or when it
 has more points than ``STUDIO_MAX_SWEEP_POINTS`` and no Dask scheduler is configured; 429
@@ -8,28 +8,24 @@ with ``Retry-After`` when the process runs and queues as many sweeps as it may);
 ``GET /sweeps/analyses`` lists the registered analyses (families, outputs, descriptions);
 ``GET /sweeps/{id}/result.csv|.parquet`` downloads; ``POST /sweeps/{id}/points/{index}/design``
 stores the configuration of one point as a design (once per point; ``app.core.sweeps.points``);
-``POST /optimize`` runs scipy.optimize (``?format=csv``: one row per evaluation).
+The optimisation routes (``/optimize``, ``/optimize/jobs``) are in
+:mod:`app.api.routes.optimize`.
 """
 
 from __future__ import annotations
 
 import threading
-from functools import partial
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Path, Query, Request
-from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
 from app.api.downloads import result_attachment
 from app.api.errors import FieldError, error_body, error_responses, store_full_error
-from app.api.heavy import offload
 from app.api.requests import StudioRoute
 from app.api.schemas.sweeps import (
     AnalysisList,
-    OptimizeRequest,
-    OptimizeResult,
     PointDesignRequest,
     SweepCancelled,
     SweepCreated,
@@ -37,13 +33,12 @@ from app.api.schemas.sweeps import (
     SweepRequest,
     SweepStatus,
 )
-from app.api.tabular import FormatQuery, ResultName, csv_responses, json_or_csv, table_query
+from app.api.tabular import table_query
 from app.core.designs import AnyDesign, Design, DesignNotFound, Family, StoreFull
 from app.core.sweeps import ANALYSES, JobManager, JobNotFound, JobsFull, SweepSpecError, plan
 from app.core.sweeps.analyses import BOOL
-from app.core.sweeps.optimize import optimize
 from app.core.sweeps.points import PointError, open_point
-from app.core.tables import OPTIMIZE_TABLES, optimize_table
+from app.core.tables import OPTIMIZE_TABLES
 
 router = APIRouter(tags=["sweeps"], route_class=StudioRoute)
 _lock = threading.Lock()
@@ -311,45 +306,3 @@ def point_design(
     if not made:
         response.status_code = 200
     return design
-
-
-@router.post(
-    "/optimize",
-    response_model=OptimizeResult,
-    responses=csv_responses(
-        "table=evaluations (default): one row per evaluation: point.<field>, objective, "
-        "constraints[k], error; table=summary: quantity,value rows of the rest (success, "
-        "optimum, objective, constraints, ...). The message in X-Studio-Warnings when the "
-        "optimisation did not succeed"
-    ),
-)
-async def run_optimize(
-    req: OptimizeRequest,
-    request: Request,
-    designs: DesignsDep,
-    settings: SettingsDep,
-    format: FormatQuery = "json",
-    name: ResultName = "",
-    table: OptimizeTable = None,
-) -> OptimizeResult | Response:
-    """scipy.optimize (COBYLA) over design parameters with output constraints.
-
-    Runs in the heavy pool within ``optimize_budget_s`` (no evaluation starts after it; the
-    best feasible point so far is the answer and the message says the budget ran out); the
-    request is stopped outright (422 ``timeout``) ``heavy_timeout_s`` after that."""
-    stored = await run_in_threadpool(_stored, designs, req.design_id)  # not on the event loop
-    budget = settings.optimize_budget_s
-    result = await offload(
-        request, _optimize, req, stored, budget, timeout_s=budget + settings.heavy_timeout_s
-    )
-    evaluations = partial(optimize_table, table=table or "evaluations")
-    design_name = name or (stored.name if stored is not None else "")
-    return json_or_csv(result, format, evaluations, "optimize", design_name)
-
-
-def _optimize(req: OptimizeRequest, stored: Design | None, budget_s: float) -> OptimizeResult:
-    """In a heavy worker: the optimisation, a bad spec as the 422 naming its field."""
-    try:
-        return optimize(req, stored, time_budget_s=budget_s)
-    except SweepSpecError as exc:
-        raise _spec_error(exc) from None

@@ -1,4 +1,4 @@
-"""Request and response bodies of ``/api/sweeps`` and ``/api/optimize``."""
+"""Request and response bodies of ``/api/sweeps``, ``/api/optimize`` and ``/api/optimize/jobs``."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.designs import NAME_MAX
-from app.core.sweeps.optimize import OptimizeResult, OptimizeSpec
+from app.core.sweeps.optimize import Evaluation, OptimizeResult, OptimizeSpec
 from app.core.sweeps.spec import SweepSpec
 
 SweepRequest = SweepSpec
@@ -110,4 +110,43 @@ class PointDesignRequest(BaseModel):
         max_length=NAME_MAX,
         description="Name of the design made for the point (default "
         "'Sweep <id8> · point <index>'); ignored when the point's design exists already.",
+    )
+
+
+# ---------------------------------------------------------------- optimisations as jobs
+OptimizeStatus = Literal["running", "done", "failed", "cancelled"]
+
+
+class OptimizeProgress(BaseModel):
+    """How far an optimisation is: it ends at ``max_evaluations`` or at its time budget,
+    whichever comes first (or earlier, when the search converges)."""
+
+    evaluations: int = Field(description="Evaluations made so far.")
+    max_evaluations: int
+    elapsed_s: float
+    budget_s: float = Field(description="The time budget (no evaluation starts after it).")
+    fraction: float = Field(description="The larger of evaluations/max and elapsed/budget.")
+
+
+class OptimizeJobCreated(BaseModel):
+    id: str
+    status: OptimizeStatus
+
+
+class OptimizeJobStatus(BaseModel):
+    """An optimisation job: its spec, progress, the evaluations so far and, once it has
+    finished, its result (also after a cancel: the best feasible point found until then)."""
+
+    id: str
+    status: OptimizeStatus
+    error: str | None = None
+    design_id: str | None = Field(None, description="The stored design optimised.")
+    design_name: str | None = None
+    created: str
+    spec: OptimizeSpec
+    progress: OptimizeProgress
+    evaluations: list[Evaluation] = Field(description="In the order they were made.")
+    result: OptimizeResult | None = None
+    optimum_design_id: str | None = Field(
+        None, description="The design made of the optimum (POST .../design), once made."
     )

@@ -7,17 +7,20 @@ point-by-point analysis (:func:`app.core.sweeps.analyses.evaluate_point`); an in
 a missing output counts as infeasible.  The number of evaluations is bounded
 (``max_evaluations``) and so, with ``time_budget_s``, is its wall-clock time: no evaluation
 starts after the budget and the best feasible point so far is the answer; the result reports the optimum, each constraint's value, slack and
-whether it is active, and every evaluation made.
+whether it is active, and every evaluation made.  A caller following the search gets each
+evaluation as it is made (``on_evaluation``) and may stop it (``stop``: no evaluation starts
+once it answers true; the answer is then the best feasible point so far, as for the budget).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, JsonValue
 from scipy.optimize import minimize
 
 from app.core.designs import Design, Family
@@ -48,7 +51,7 @@ class OptimizeSpec(BaseModel):
     family: Family = "tracked"
     design_id: str | None = Field(None, max_length=100)
     variables: dict[str, Variable] = Field(min_length=1, max_length=8)
-    fixed: dict[str, Any] = Field(default_factory=dict, max_length=256)
+    fixed: dict[str, JsonValue] = Field(default_factory=dict, max_length=256)
     objective: str = Field(description="Output to optimise, e.g. 'envelope.vertical_range'.")
     sense: Literal["min", "max"] = "min"
     constraints: list[Constraint] = Field(default_factory=list, max_length=16)
@@ -82,6 +85,7 @@ class OptimizeResult(BaseModel):
     success: bool
     message: str
     stopped_by_budget: bool = Field(description="The time budget ended the search.")
+    cancelled: bool = Field(False, description="A cancel ended the search.")
     optimum: dict[str, float] | None = Field(description="The best feasible point (SI).")
     objective: float | None
     constraints: list[ConstraintActivity] = Field(description="At the optimum.")
@@ -129,11 +133,18 @@ def validate(spec: OptimizeSpec, stored: Design | None = None) -> tuple[Design, 
 
 
 def optimize(
-    spec: OptimizeSpec, stored: Design | None = None, *, time_budget_s: float | None = None
+    spec: OptimizeSpec,
+    stored: Design | None = None,
+    *,
+    time_budget_s: float | None = None,
+    on_evaluation: Callable[[dict[str, Any]], None] | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> OptimizeResult:
+    """The search of ``spec`` on ``stored`` (or the family's default design); see the module."""
     base, names = validate(spec, stored)
     deadline = math.inf if time_budget_s is None else time.monotonic() + time_budget_s
     out_of_time = False
+    cancelled = False
     doc = base.model_dump(mode="json")
     paths = {p: full_path(spec.family, p) for p in spec.variables}
     lo = np.array([v.lo for v in spec.variables.values()])
@@ -160,14 +171,19 @@ def optimize(
         rec["constraints"] = [out.get(c.output) for c in spec.constraints]
         evaluations.append(rec)
         memo[key] = rec
+        if on_evaluation is not None:
+            on_evaluation(rec)
         return rec
 
     def exhausted(u) -> bool:
         """No evaluation left (count or time) for a point not evaluated yet."""
-        nonlocal out_of_time
+        nonlocal out_of_time, cancelled
         if tuple(np.round(lo + np.clip(u, 0, 1) * (hi - lo), 12)) in memo:
             return False
         if len(evaluations) >= spec.max_evaluations:
+            return True
+        if cancelled or (stop is not None and stop()):
+            cancelled = True
             return True
         if time.monotonic() >= deadline:
             out_of_time = True
@@ -265,8 +281,10 @@ def optimize(
             if out_of_time
             else ""
         )
+        + (f"; cancelled after {len(evaluations)} evaluations" if cancelled else "")
         + f" (scipy: {res.message})",
         stopped_by_budget=out_of_time,
+        cancelled=cancelled,
         optimum=best["point"] if best else None,
         objective=best["objective"] if best else None,
         constraints=activity,
