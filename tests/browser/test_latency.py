@@ -1,6 +1,6 @@
 """What keeps the studio quick, checked in the browser (no timing asserted): a slider change
 recolours and moves the existing part nodes (no mesh sent again), a drag ends on the last
-value the slider sent, and without a GPU the 3D view draws at half resolution and without
+value the slider sent, and without a GPU the 3D view draws at a reduced resolution and without
 shadows."""
 
 from __future__ import annotations
@@ -168,8 +168,10 @@ def test_a_drag_ends_on_the_last_value_sent(live, new_page, artifacts):
     assert session.errors == []
 
 
-def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifacts):
-    design = live.create_design("Half resolution")
+def test_software_webgl_draws_the_view_at_reduced_resolution_without_shadows(
+    live, new_page, artifacts
+):
+    design = live.create_design("Reduced resolution")
     page = new_page()
     page.goto(f"{live.base_url}/studio/{design['id']}")
     renderer = page.evaluate(
@@ -181,13 +183,13 @@ def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifa
     assert page.locator("#viewer").get_attribute("data-renderer") == "software"
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
-    assert "fixedDpr=0.5" in frame.url
+    assert "fixedDpr=0.4" in frame.url
     ratio = wait_js(
         frame,
         """() => { const c = window.__viserMutable.canvas;
         return c && c.clientWidth > 0 ? c.width / c.clientWidth : false; }""",
     )
-    assert ratio == pytest.approx(0.5, abs=0.01)
+    assert ratio == pytest.approx(0.4, abs=0.01)
     # the server was told (through the relay) and draws this client's scene without shadows
     session = wait_for(
         lambda: next(
@@ -200,19 +202,19 @@ def test_software_webgl_draws_the_view_at_half_resolution(live, new_page, artifa
     assert wait_js(frame, _LIGHTS_JS)["casting"] == 0
     close_webgl_notice(frame)
     path = capture_scene(
-        page, frame, artifacts, "latency-03-half-resolution", SCENE_BOX, robot=False
+        page, frame, artifacts, "latency-03-reduced-resolution", SCENE_BOX, robot=False
     )
     from PIL import Image
 
-    with Image.open(path) as img:  # the robot drawn (green: it fits), not a blank half-size view
+    with Image.open(path) as img:  # the robot drawn (green: it fits), not a blank small view
         pixels = list(img.convert("RGB").crop(SCENE_BOX).get_flattened_data())
     assert sum(1 for r, g, b in pixels if g > 110 and g > r + 40 and g > b + 30) > 2000
     # a reload asks no new WebGL context (the renderer's name is kept for the session) and
-    # still draws at half resolution
+    # still draws at the reduced resolution
     page.reload()
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
-    assert "fixedDpr=0.5" in frame.url
+    assert "fixedDpr=0.4" in frame.url
     assert page.evaluate("() => sessionStorage.getItem('studio-webgl-renderer')") == renderer
 
 
