@@ -18,7 +18,8 @@ transaction:
   ``submit_create`` and ``submit_update`` hand the write to that thread and return its
   future at once (elsewhere they run the write on a small pool of this repository's own).
 * ``update_with`` reads the stored design, applies the change and writes the result in one
-  transaction.
+  transaction; a stored document that this process wrote is not parsed again
+  (:mod:`app.core.storage.recent`).
 * ``delete`` moves the design and its revisions to ``deleted_designs`` (and
   ``deleted_design_revisions``) in one transaction; ``undelete`` moves them back, as they
   were. The deleted designs kept are bounded by ``max_designs``, the oldest deleted purged.
@@ -56,6 +57,7 @@ from app.core.ids import new_id
 from app.core.storage.engine import WRITE, make_engine, sqlite_path
 from app.core.storage.group_commit import GroupCommitWriter
 from app.core.storage.migrate import migrate
+from app.core.storage.recent import RecentDesigns
 from app.core.storage.tables import deleted_designs as t_deleted
 from app.core.storage.tables import deleted_revisions as t_deleted_revisions
 from app.core.storage.tables import designs as t_designs
@@ -175,6 +177,7 @@ class SqlDesignRepository:
         if group_commit is None:
             group_commit = sqlite_path(engine.url) is not None
         self._writer = GroupCommitWriter(engine) if group_commit else None
+        self._recent = RecentDesigns()
         self._pool: ThreadPoolExecutor | None = None
         self._counted: tuple[sa.RootTransaction | None, int] | None = None  # _designs_held
         self._pool_lock = threading.Lock()
@@ -250,6 +253,7 @@ class SqlDesignRepository:
         conn.execute(_INSERT_DESIGN, {"id": design.id, **_row_values(design, document)})
         conn.execute(_INSERT_REVISION, _revision_values(design, document))
         self._counted = (conn.get_transaction(), count + 1)
+        self._recent.put(design, document)
 
     def _designs_held(self, conn: sa.Connection) -> int:
         """How many designs the store holds, inside ``conn``'s write transaction: counted
@@ -314,7 +318,8 @@ class SqlDesignRepository:
             row = conn.execute(_STORED, {"b_id": design_id}).one_or_none()
             if row is None:
                 raise DesignNotFound(design_id)
-            changed = change(_load(row.document))
+            current = self._recent.get(design_id, row.document) or _load(row.document)
+            changed = change(current)
             if changed.id != design_id:
                 raise ValueError(f"a change of design {design_id!r} gave design {changed.id!r}")
             return self._save(conn, changed, base_revision, current=row)
@@ -350,6 +355,7 @@ class SqlDesignRepository:
         if result.rowcount != 1:
             raise RevisionConflict(current.revision, base_revision)
         conn.execute(_INSERT_REVISION, _revision_values(stored, document))
+        self._recent.put(stored, document)
         oldest_kept = stored.revision - self.max_revisions
         if oldest_kept > 0:
             conn.execute(
