@@ -233,6 +233,7 @@ class RollingScene:
         self._support: viser.LineSegmentsHandle | None = None
         self._path_visible = True
         self.mode = "design"  # design | run | walk
+        self._on_legs_built: list = []  # called after the legs' nodes were replaced
 
         scene.configure_environment_map(None)  # plain lights: faster first frame
         scene.add_light_hemisphere(
@@ -354,6 +355,8 @@ class RollingScene:
             for frame in self.leg_frames:
                 frame.remove()
             self._build_legs(g)
+            for fn in self._on_legs_built:
+                fn()
         self.geometry = g
         R1 = g.R1
         if g.family == "sqr":
@@ -371,6 +374,11 @@ class RollingScene:
         self.set_opening(g.open_angle)
         self.show_design_legs()
         self.set_cm(g.mc, label=True)
+
+    def on_legs_built(self, fn) -> None:
+        """Call ``fn`` after the legs' nodes were replaced (another number or kind of legs):
+        what hung from them went too, and the new ones are not clickable yet."""
+        self._on_legs_built.append(fn)
 
     def set_opening(self, angle: float) -> None:
         """Turn the lid about the rear hinge line (−R1, ·, 0) by ``angle`` (front edge up)."""

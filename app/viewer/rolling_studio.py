@@ -33,6 +33,7 @@ from app.core.rolling.design import RollingDesign
 from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
+from app.viewer.part_labels_rolling import RollingPartNames
 from app.viewer.rolling_control_panel import ControlPanel
 from app.viewer.rolling_design_panel import DesignPanel
 from app.viewer.rolling_gui import RUN_LABELS, RollingGui
@@ -82,6 +83,7 @@ class RollingStudio(StudioBase):
         self.last_timing: Timing | None = None
         self.shell_flag: ShellFlag | None = None
         self._redraw_s = 0.0
+        self.names: RollingPartNames | None = None
         # what the widgets and the scene show: the stored design plus the edits whose
         # (throttled) save is still pending
         self.current: RollingDesign | None = None
@@ -148,6 +150,7 @@ class RollingStudio(StudioBase):
         self.geometry = rr.geometry(d)
         self.scene = RollingScene(self.client.scene, self.geometry)
         self.shell_flag = ShellFlag(self.client.gui, self.client.scene, self.gui.readout.order)
+        self.names = RollingPartNames(self)  # click a part: its name and numbers
         self.show_save_state("saved")
         self.reload()
         self._wire()
@@ -267,6 +270,8 @@ class RollingStudio(StudioBase):
             self.scene.show_design()
             self.shell_flag.show_pose(rolling, self.scene)
             self.torque_panel.show(rolling)
+            if self.names is not None:
+                self.names.refresh()
             self.gui.show_analysis(self.geometry, a)
             self.gui.show_state(rolling.state)
         self._redraw_s = time.perf_counter() - t0

@@ -8,10 +8,12 @@ onto the canvas (``window.__viserMutable``, viser 1.1.1)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from app.core.tracked.fit import check_fit
 from app.viewer import part_labels as pl
+from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
 from app.viewer import tracked_scene as ts
 from tests.browser.conftest import (
@@ -33,6 +35,14 @@ _PROJECT_JS = """(name) => {
     obj.updateWorldMatrix(true, false);
     const v = new obj.position.constructor();
     obj.getWorldPosition(v);
+    v.project(m.camera);
+    const r = m.canvas.getBoundingClientRect();
+    return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height, v.z];
+}"""
+# a world point (scene frame) projected the same way
+_PROJECT_POINT_JS = """([x, y, z]) => {
+    const m = window.__viserMutable;
+    const v = new m.camera.position.constructor(x, y, z);
     v.project(m.camera);
     const r = m.canvas.getBoundingClientRect();
     return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height, v.z];
@@ -157,4 +167,58 @@ def test_the_label_follows_the_fit_check(live, new_page, artifacts):
     )
     assert studio.scene.fit.colour_of("right_track") == fs.RED
     capture_scene(page, frame, artifacts, "names-03-overlap", SCENE_BOX, robot=False)
+    assert session.errors == []
+
+
+# every part label in the page: node → text
+_LABELS_JS = f"""() => Object.fromEntries(Object.entries(window.__viserSceneTree.getState())
+    .filter(([n, v]) => n.endsWith('/{pl.LABEL_SUFFIX}'))
+    .map(([n, v]) => [n, v.message.props.text]))"""
+
+
+def test_rolling_parts_name_themselves(live, new_page, artifacts):
+    status, design = live.request(
+        "POST", "/api/designs", {"name": "Rolling names", "family": "sqr", "preset": "sqr-default"}
+    )
+    assert status == 201, design
+    page = new_page()
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    knee = f"{rs.NODE_LEGS}/leg0/knee"
+    wait_for_scene(frame, (rs.NODE_LOWER, rs.NODE_UPPER, knee))
+    session = wait_for(
+        lambda: next(
+            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
+            None,
+        ),
+        what="the session",
+    )
+    close_webgl_notice(frame)
+    studio = session.view
+    leg = studio.rolling.legs[0]
+
+    # a leg seen through the see-through shell: the click names the leg's link
+    _click(page, frame, knee)
+    labels = wait_js(frame, f"() => ({_LABELS_JS})()", what="a label")
+    (node, text), *_ = labels.items()
+    assert node.startswith(f"{rs.NODE_LEGS}/leg0/"), node
+    assert text.splitlines()[0].startswith(f"{leg.name} (leg 1): ")
+    assert "hip holding torque at rest" in text
+    capture_scene(page, frame, artifacts, "names-04-rolling-leg", SCENE_BOX, robot=False)
+    _click(page, frame, knee)  # again: cleared
+    wait_js(frame, f"() => Object.keys(({_LABELS_JS})()).length === 0", what="cleared")
+
+    # the shell's side, away from the legs: a half-shell and its radii
+    centre = np.asarray(studio.scene.robot_position(), dtype=float)
+    side = centre + (0.0, 0.9 * studio.rolling.shell.R1, 0.0)
+    x, y, _ = frame.evaluate(_PROJECT_POINT_JS, [float(v) for v in side])
+    box = frame.frame_element().bounding_box()
+    page.mouse.click(box["x"] + x, box["y"] + y)
+    labels = wait_js(frame, f"() => ({_LABELS_JS})()", what="the shell's label")
+    (node, text), *_ = labels.items()
+    assert text.splitlines()[0] in ("lower half-shell", "lid (upper half-shell)"), text
+    assert f"R1 {studio.rolling.shell.R1 * 1e3:.1f} mm outside" in text
+    capture_scene(page, frame, artifacts, "names-05-rolling-shell", SCENE_BOX, robot=False)
+    page.mouse.click(box["x"] + 40, box["y"] + 120)  # the sky: cleared
+    wait_js(frame, f"() => Object.keys(({_LABELS_JS})()).length === 0", what="cleared")
     assert session.errors == []

@@ -11,13 +11,17 @@ import math
 
 import numpy as np
 import pytest
+import viser.transforms as tf
 from viser import _messages
 
+from app.core.designs import new_design
+from app.core.rolling.cqr import G_STD
 from app.core.tracked.design import DriveSetup, drive_torques_for
 from app.core.tracked.fit import check_fit
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, driven_links, robot_parts
 from app.core.tracked.pipes import Pipe
 from app.viewer import part_labels as pl
+from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
 from app.viewer.routing import upstream_path
 from tests.viewer.fake_browser import open_session, wait_for
@@ -239,3 +243,98 @@ def test_the_picked_label_follows_a_new_check(viewer, make_design, open_browser)
     assert studio.fitting.names.labels_sent == 1  # the same label, new text
     assert f"overlaps the body by {_mm(overlap)}" in studio.gui.fit.picked.content
     assert session.errors == []
+
+
+# -- the rolling studio ---------------------------------------------------------------------
+
+
+def _world_points(scene, i: int) -> np.ndarray:
+    """Hip, knee, foot of leg ``i`` in the scene's world frame (robot ∘ legs ∘ leg frame)."""
+
+    def pose(h):
+        return tf.SE3.from_rotation_and_translation(
+            tf.SO3(np.asarray(h.wxyz)), np.asarray(h.position)
+        ).as_matrix()
+
+    T = pose(scene.robot) @ pose(scene.legs) @ pose(scene.leg_frames[i])
+    return np.array([(T @ np.append(np.asarray(s.position), 1.0))[:3] for s in scene.joints[i]])
+
+
+def _click_node(browser, session, node: str, pos, origin, direction) -> None:
+    ray = dict(ray_origin=tuple(map(float, origin)), ray_direction=tuple(map(float, direction)))
+    browser.send(
+        _messages.SceneNodeClickMessage(
+            name=node,
+            instance_index=None,
+            screen_pos=pos,
+            modifier=None,
+            owner=str(session.client_id),
+            **ray,
+        )
+    )
+    browser.send(
+        _messages.ScenePointerMessage(event_type="click", screen_pos=(pos,), modifier=None, **ray)
+    )
+
+
+def test_a_rolling_leg_names_itself_with_its_angles_and_holding_torque(viewer, repo):
+    """The hip motor's holding torque at rest is gravity's moment about the hip:
+    T = −g Σ m_k (x_k − x_hip) over link 1 (mid), knee motor, link 2 (mid), end weight."""
+    design = repo.create(new_design("sqr", None, name="Rolling names"))
+    browser, session = open_session(viewer, upstream_path(design.id))
+    try:
+        studio = session.view
+        d = studio.rolling
+        scene = session.client.scene
+        i, leg = 1, d.legs[1]
+        hip, knee, foot = d.joint_positions()[i]
+        masses = ((leg.m1, (hip + knee) / 2), (leg.m_knee, knee), (leg.m2, (knee + foot) / 2))
+        masses += ((leg.m_end, foot),)
+        holding = -G_STD * sum(m * (p[0] - hip[0]) for m, p in masses)
+
+        node = f"{rs.NODE_LEGS}/leg{i}/link1"
+        pts = _world_points(studio.scene, i)
+        mid = (pts[0] + pts[1]) / 2
+        _click_node(browser, session, node, (0.5, 0.5), mid + (0, -0.3, 0), (0, 1, 0))
+        label_node = f"{node}/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: scene.get_handle_by_name(label_node) is not None, what="the label")
+        text = scene.get_handle_by_name(label_node).text
+        lines = text.splitlines()
+        assert lines[0] == f"{leg.name} (leg {i + 1}): link 1 (hip to knee)"
+        assert f"hip {math.degrees(leg.hip_angle):.1f}°" in lines
+        knee_angle = math.pi if d.state == "closed" else leg.knee_angle
+        assert any(line.startswith(f"knee {math.degrees(knee_angle):.1f}°") for line in lines)
+        assert f"l1 {leg.l1 * 1e3:.1f} mm, {leg.m1 * 1e3:.0f} g" in lines
+        torque = next(line for line in lines if line.startswith("hip holding torque"))
+        shown = float(torque.split("at rest ")[1].split(" mN·m")[0])
+        assert shown == pytest.approx(holding * 1e3, rel=1e-3)
+        assert "**" in studio.names.line.content and studio.names.line.visible
+
+        # through the see-through lower half-shell: a ray through another leg's hip-knee
+        # link (across it, in the leg's plane) names that leg's link
+        j = 2
+        a, b = _world_points(studio.scene, j)[:2]
+        mid = (a + b) / 2
+        side = np.cross(b - a, (0.0, 1.0, 0.0))
+        side /= np.linalg.norm(side)
+        _click_node(browser, session, rs.NODE_LOWER, (0.3, 0.7), mid - 0.5 * side, side)
+        links = [f"{rs.NODE_LEGS}/leg{j}/link{k}" for k in (1, 2)]  # closed: link 2 folded
+        wait_for(  # along link 1
+            lambda: any(scene.get_handle_by_name(f"{n}/{pl.LABEL_SUFFIX}") for n in links),
+            what="the other leg's link named",
+        )
+        assert scene.get_handle_by_name(label_node) is None
+
+        # the shell itself, the ray passing by the legs: the half-shell and its radii
+        far = np.array([0.0, 0.0, -d.shell.R1 * 0.99])
+        _click_node(browser, session, rs.NODE_LOWER, (0.6, 0.9), far + (0, -1, 0), (0, 1, 0))
+        shell = f"{rs.NODE_LOWER}/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: scene.get_handle_by_name(shell) is not None, what="the shell named")
+        text = scene.get_handle_by_name(shell).text
+        assert text.splitlines()[0] == "lower half-shell"
+        assert f"R1 {d.shell.R1 * 1e3:.1f} mm outside, R2 {d.shell.R2 * 1e3:.1f} mm inside" in text
+        _click_background(browser)
+        wait_for(lambda: scene.get_handle_by_name(shell) is None, what="cleared")
+        assert session.errors == []
+    finally:
+        browser.close()
