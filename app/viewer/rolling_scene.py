@@ -18,6 +18,7 @@ rolling axis (left), z up; the ground is z = 0. Nodes::
     /robot/cm              the legs' mass centre; /robot/cm_arm its arm r_mc from the centre
     /ground                the ground grid, tilted by the set-up's incline γ (design view)
     /ground_label          the incline in words (hidden on level ground)
+    /ground_ramp, /ground_level  a slope patch under the robot and the level line beside it
     /path, /trace          a run's whole path on the ground and the part travelled so far
     /walk/...              support polygon and the ground projection of the mass centre
 
@@ -37,6 +38,10 @@ from app.viewer.rolling_run import Geometry
 
 NODE_GRID = "/ground"
 NODE_GROUND_LABEL = "/ground_label"
+NODE_RAMP = "/ground_ramp"
+NODE_LEVEL = "/ground_level"
+RAMP_SIZE = (0.9, 0.5, 0.006)  # the slope patch drawn under the robot on an incline (m)
+RAMP_COLOR = (196, 176, 138)
 GROUND_Z = 0.0  # the ground plane the robot rolls and walks on
 NODE_ROBOT = "/robot"
 NODE_SHELL = "/robot/shell"
@@ -253,7 +258,19 @@ class RollingScene:
             shadow_opacity=0.2,
         )
         self.ground_label = scene.add_label(
-            NODE_GROUND_LABEL, "", font_screen_scale=1.0, anchor="top-left", visible=False
+            NODE_GROUND_LABEL, "", font_screen_scale=1.0, anchor="bottom-left", visible=False
+        )
+        self.ramp = scene.add_box(
+            NODE_RAMP, RAMP_COLOR, RAMP_SIZE, opacity=0.8, cast_shadow=False, visible=False
+        )
+        half_x, half_y = RAMP_SIZE[0] / 2, RAMP_SIZE[1] / 2
+        self.level = _screen_lines(
+            scene,
+            NODE_LEVEL,
+            np.array([[[-half_x, -half_y, 0.0], [half_x, -half_y, 0.0]]], np.float32),
+            (90, 90, 100),
+            2.0,
+            visible=False,
         )
         self.robot = scene.add_frame(NODE_ROBOT, show_axes=False)
         self.shell = scene.add_frame(NODE_SHELL, show_axes=False)
@@ -442,7 +459,7 @@ class RollingScene:
 
     def ground_normal(self) -> np.ndarray:
         """The ground's upward normal on the incline γ (rising towards +x)."""
-        return np.array([-math.sin(self.incline), 0.0, math.cos(self.incline)])
+        return self._normal(self.incline)
 
     def stand_height(self) -> float:
         """Distance of the centre from the (tilted) ground in the design view: resting on the
@@ -457,13 +474,27 @@ class RollingScene:
 
     def set_ground(self, incline: float) -> None:
         """Tilt the ground grid by ``incline`` (rad) about y, rising towards +x; 0 is flat."""
-        self.grid.wxyz = tf.SO3.from_y_radians(-float(incline)).wxyz
+        turn = tf.SO3.from_y_radians(-float(incline)).wxyz
+        self.grid.wxyz = turn
         tilted = abs(incline) > 1e-12
-        self.ground_label.visible = tilted
+        for handle in (self.ground_label, self.ramp, self.level):
+            handle.visible = tilted
         if tilted:
             up = "uphill" if incline > 0 else "downhill"
             self.ground_label.text = f"incline γ = {math.degrees(incline):.1f}° ({up} towards +x)"
-            self.ground_label.position = (0.25 * math.cos(incline), -0.15, 0.25 * math.sin(incline))
+            # the label at the slope patch's front right corner, beside the level line's end
+            x = RAMP_SIZE[0] / 2
+            self.ground_label.position = (
+                x * math.cos(incline),
+                -RAMP_SIZE[1] / 2,
+                x * math.sin(incline),
+            )
+            self.ramp.wxyz = turn
+            self.ramp.position = tuple(-RAMP_SIZE[2] / 2 * self._normal(incline))
+
+    @staticmethod
+    def _normal(incline: float) -> np.ndarray:
+        return np.array([-math.sin(incline), 0.0, math.cos(incline)])
 
     def set_incline(self, incline: float) -> None:
         """The set-up's incline γ (rad): the design view stands on it (runs and gaits are on

@@ -58,6 +58,11 @@ def test_the_ground_tilts_with_the_incline_and_the_robot_stands_on_it(
     assert scene.grid.wxyz == pytest.approx((math.cos(half), 0.0, -math.sin(half), 0.0))
     assert scene.robot.position == pytest.approx((-0.0208378, 0.0, 0.1181769), abs=1e-6)
     assert "incline γ = 10.0°" in scene.ground_label.text
+    # the slope patch lies in the tilted ground (its top face through the contact point)
+    assert scene.ramp.visible and scene.level.visible
+    assert scene.ramp.wxyz == pytest.approx(scene.grid.wxyz)
+    n = np.array([-math.sin(2 * half), 0.0, math.cos(2 * half)])
+    assert scene.ramp.position == pytest.approx(-rs.RAMP_SIZE[2] / 2 * n)
     assert session.errors == []
 
     # a run is on level ground in the core: the ground is drawn flat while it plays
@@ -67,7 +72,7 @@ def test_the_ground_tilts_with_the_incline_and_the_robot_stands_on_it(
     studio.playback.seek(1.0)
     wait_for(lambda: scene.mode == "run", what="the run frame")
     assert scene.grid.wxyz == pytest.approx((1.0, 0.0, 0.0, 0.0))
-    assert not scene.ground_label.visible
+    assert not scene.ground_label.visible and not scene.ramp.visible
     assert scene.robot.position[2] == pytest.approx(R1)
 
     browser.set_value(studio.gui.gamma, 0.0)  # back to level: flat, robot upright on it
