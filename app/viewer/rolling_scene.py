@@ -40,7 +40,7 @@ NODE_GRID = "/ground"
 NODE_GROUND_LABEL = "/ground_label"
 NODE_RAMP = "/ground_ramp"
 NODE_LEVEL = "/ground_level"
-RAMP_SIZE = (0.9, 0.5, 0.006)  # the slope patch drawn under the robot on an incline (m)
+RAMP_SIZE = (0.5, 0.36, 0.006)  # the slope patch drawn under the robot on an incline (m)
 RAMP_COLOR = (196, 176, 138)
 GROUND_Z = 0.0  # the ground plane the robot rolls and walks on
 NODE_ROBOT = "/robot"
@@ -258,7 +258,7 @@ class RollingScene:
             shadow_opacity=0.2,
         )
         self.ground_label = scene.add_label(
-            NODE_GROUND_LABEL, "", font_screen_scale=1.0, anchor="bottom-left", visible=False
+            NODE_GROUND_LABEL, "", font_screen_scale=1.0, anchor="top-left", visible=False
         )
         self.ramp = scene.add_box(
             NODE_RAMP, RAMP_COLOR, RAMP_SIZE, opacity=0.8, cast_shadow=False, visible=False
@@ -482,13 +482,8 @@ class RollingScene:
         if tilted:
             up = "uphill" if incline > 0 else "downhill"
             self.ground_label.text = f"incline γ = {math.degrees(incline):.1f}° ({up} towards +x)"
-            # the label at the slope patch's front right corner, beside the level line's end
-            x = RAMP_SIZE[0] / 2
-            self.ground_label.position = (
-                x * math.cos(incline),
-                -RAMP_SIZE[1] / 2,
-                x * math.sin(incline),
-            )
+            # the label on the slope patch's edge, beside the contact point (in view)
+            self.ground_label.position = (0.0, -RAMP_SIZE[1] / 2, 0.0)
             self.ramp.wxyz = turn
             self.ramp.position = tuple(-RAMP_SIZE[2] / 2 * self._normal(incline))
 
