@@ -5,8 +5,10 @@
 // studio: POST /api/sweeps/{id}/points/{index}/design makes the point's design on the server
 // (once per point, from the design as it was swept, with the fixed and the point's values).
 // Families, samplings and each family's analyses: the vocabulary (GET /api/vocabulary); the
-// analyses' descriptions and outputs: GET /api/sweeps/analyses.
+// analyses' descriptions and outputs: GET /api/sweeps/analyses. The optimisation form below
+// it (optimize.js) optimises the same base design.
 import { $, api, el, svg as svgEl, vocabulary } from "./common.js";
+import { mountOptimizer, refreshOptimizer } from "./optimize.js";
 
 // Example parameters and fixed values of a new sweep, per robot (the family's design field);
 // its analysis: the family's first (the vocabulary's).
@@ -26,6 +28,7 @@ let rowsTotal = 0;
 let selected = null;
 let timer = null;
 let base = null; // the stored base design shown ({id, name, family}) or null
+let baseDoc = null; // ... and its document (the optimisation form reads its values)
 
 // The family and sampling choices (the vocabulary's), before anything reads them.
 const vocab = await vocabulary();
@@ -73,6 +76,7 @@ function setFamily(family) {
   $("#fixed").value = d.fixed;
   $("#analyses").value = known ? known.analyses[0] || "" : "";
   showKnown();
+  refreshOptimizer();
 }
 $("#family").addEventListener("change", () => setFamily($("#family").value));
 
@@ -84,18 +88,22 @@ const when = (iso) => { const d = new Date(iso); return Number.isNaN(d.getTime()
 async function loadDesign(id, { keepForm = false } = {}) {
   const info = $("#design-info");
   base = null;
-  if (!id) { info.textContent = ""; $("#history-box").hidden = true; return; }
+  baseDoc = null;
+  if (!id) { info.textContent = ""; $("#history-box").hidden = true; refreshOptimizer(); return; }
   try {
     const d = await api(`/api/designs/${encodeURIComponent(id)}`);
     base = { id: d.id, name: d.name, family: d.family };
+    baseDoc = d;
     info.textContent = `base: “${d.name}” (${d.family}, revision ${d.revision})`;
     if (!keepForm && $("#family").value !== d.family) setFamily(d.family);
   } catch (e) {
     info.textContent = "";
     $("#error").textContent = `Base design: ${e.message}`;
     $("#history-box").hidden = true;
+    refreshOptimizer();
     return;
   }
+  refreshOptimizer();
   await loadHistory();
 }
 
@@ -133,6 +141,8 @@ function updateUrl() {
   const d = $("#design-id").value.trim();
   if (d) q.set("design", d);
   if (current) q.set("id", current.id);
+  const opt = new URLSearchParams(location.search).get("opt"); // the optimisation followed
+  if (opt) q.set("opt", opt);
   const s = q.toString();
   history.replaceState(null, "", s ? `?${s}` : location.pathname);
 }
@@ -143,6 +153,7 @@ function fillForm(spec) {
   // the form shows the sweep followed (to start a variant of it)
   $("#family").value = spec.family;
   showKnown();
+  refreshOptimizer();
   $("#parameters").value = JSON.stringify(spec.parameters, (k, v) => (v === null ? undefined : v), 2);
   $("#fixed").value = JSON.stringify(spec.fixed || {});
   $("#analyses").value = spec.analyses.join(", ");
@@ -341,3 +352,10 @@ const id = params.get("id");
 if (designParam) { $("#design-id").value = designParam; }
 if (id) { current = { id, spec: null, fill: true }; follow(); } else setFamily($("#family").value);
 if (designParam) loadDesign(designParam, { keepForm: Boolean(id) });
+
+mountOptimizer({
+  vocab,
+  family: () => $("#family").value,
+  designId: () => $("#design-id").value.trim(),
+  design: () => baseDoc,
+}).catch((e) => ($("#opt-error").textContent = `The optimisation form could not load: ${e.message}`));

@@ -228,3 +228,127 @@ def test_a_sweep_point_that_fits_opens_showing_fits(live, new_page, artifacts):
     frame.get_by_text("✓ Fits").first.wait_for()
     assert frame.get_by_text("Does not fit").count() == 0
     screenshot(studio, artifacts, "63-sweep-point-opens-fitting")
+
+
+# ------------------------------------------------------------------------------ optimisation
+def _variable_row(page, index: int = 0):
+    return page.locator("#opt-variables .opt-row").nth(index)
+
+
+def _set_variable(row, path: str, lo: float, hi: float) -> None:
+    row.locator(".opt-path").select_option(path)
+    row.locator(".opt-lo").fill(str(lo))
+    row.locator(".opt-hi").fill(str(hi))
+
+
+def test_optimise_the_base_design_from_the_sweeps_page(live, new_page, artifacts):
+    """A small bounded optimisation end to end: a refused spec explained beside its field,
+    then the search, its progress and result, checked against the envelope computed anew at
+    the best parameters; the best design opened in the studio; a long search cancelled."""
+    from app.viewer import tracked_scene as ts
+    from tests.browser.conftest import capture_scene, viewer_frame, wait_for_scene
+
+    base = live.create_design("Optimise base robot")
+    page = new_page()
+    page.set_default_timeout(60_000)
+    page.goto(f"{live.base_url}/static/sweeps.html?design={base['id']}")
+    page.get_by_text("base: “Optimise base robot” (tracked, revision 1)").wait_for()
+    page.locator("#optimize-form[data-ready='true']").wait_for()
+    page.get_by_text("optimises “Optimise base robot”").wait_for()
+
+    # the form offers the server's outputs, goals and the design's fields with their bounds
+    status, openapi = live.request("GET", "/openapi.json")
+    limits = openapi["components"]["schemas"]["OptimizeSpec"]["properties"]["max_evaluations"]
+    most = page.locator("#opt-max-evaluations")
+    assert most.get_attribute("max") == str(int(limits["maximum"]))
+    assert most.input_value() == str(limits["default"])
+    arm = openapi["components"]["schemas"]["Mechanism"]["properties"]["arm_length"]
+    page.locator("#opt-objective").select_option("envelope.round_min_diameter")
+    page.locator("#opt-sense").select_option("min")
+    row = _variable_row(page)
+    row.locator(".opt-path").select_option("mechanism.arm_length")
+    assert float(row.locator(".opt-lo").get_attribute("max")) == arm["maximum"]
+    assert float(row.locator(".opt-lo").get_attribute("min")) == arm["minimum"]
+    # the default bounds are around the base design's own value (±20 %)
+    value = base["tracked"]["mechanism"]["arm_length"]
+    assert float(row.locator(".opt-lo").input_value()) == pytest.approx(0.8 * value, rel=1e-5)
+    assert float(row.locator(".opt-hi").input_value()) == pytest.approx(1.2 * value, rel=1e-5)
+
+    # refused by the server: the reason in words beside the parameter, nothing started
+    _set_variable(row, "mechanism.arm_length", 0.1, 0.05)
+    most.fill("6")
+    page.get_by_role("button", name="Start optimisation").click()
+    error = row.locator(".field-error")
+    error.filter(has_text="needs lo < hi").wait_for()
+    assert error.inner_text() == "422: needs lo < hi"
+    assert page.locator("#opt-status").inner_text() == "No optimisation yet."
+    most.fill("100000")
+    _set_variable(row, "mechanism.arm_length", 0.05, 0.1)
+    page.get_by_role("button", name="Start optimisation").click()
+    page.locator("#opt-max_evaluations-error").filter(has_text="500").wait_for()
+    page.locator("#optimize-section").scroll_into_view_if_needed()
+    screenshot(page, artifacts, "64-optimise-refused")
+
+    # a bounded search: at most 6 evaluations
+    most.fill("6")
+    page.get_by_role("button", name="Start optimisation").click()
+    page.locator("#opt-status").filter(has_text=re.compile(r"^done: \d+ of at most 6")).wait_for()
+    assert "done" in page.locator("#opt-status").inner_text()
+    job_id = re.search(r"opt=([0-9a-f]{32})", page.url).group(1)
+    status, job = live.request("GET", f"/api/optimize/jobs/{job_id}")
+    assert status == 200 and job["status"] == "done", job
+    result = job["result"]
+    best = page.locator("#opt-best tr[data-quantity='mechanism.arm_length'] td").nth(1)
+    shown_arm = float(best.get_attribute("data-value"))
+    objective = page.locator("#opt-best tr[data-quantity='objective'] td").nth(1)
+    shown_objective = float(objective.get_attribute("data-value"))
+    assert shown_arm == result["optimum"]["mechanism.arm_length"]
+    assert 0.05 <= shown_arm <= 0.1
+    # independent evaluation: the envelope route on the base mechanism at the best arm length
+    mechanism = {**base["tracked"]["mechanism"], "arm_length": shown_arm}
+    status, envelope = live.request("POST", "/api/tracked/envelope", {"mechanism": mechanism})
+    assert status == 200, envelope
+    assert shown_objective == pytest.approx(envelope["round_min_diameter"], rel=1e-9)
+    # the best of all the evaluations made (minimised), each one a dot of the plot
+    made = [e["objective"] for e in result["evaluations"] if e["objective"] is not None]
+    assert shown_objective == min(made)
+    assert page.locator("#opt-plot circle").count() == len(made)
+    assert page.locator("#opt-evaluations tbody tr").count() == result["n_evaluations"]
+    assert page.locator("#opt-evaluations tbody tr.best").count() == 1
+    assert page.locator("#opt-best-line").count() == 1
+    csv = page.locator("#opt-csv")
+    assert csv.get_attribute("href") == f"/api/optimize/jobs/{job_id}/result.csv"
+    screenshot(page, artifacts, "65-optimise-done")
+
+    # the best design in the studio: made on the server from the base design and the optimum
+    with page.expect_popup() as info:
+        page.get_by_role("button", name="Open the best design in the studio").click()
+    studio = info.value
+    studio.wait_for_url(re.compile(r"/studio/[0-9a-f]{32}$"))
+    design_id = studio.url.rsplit("/", 1)[1]
+    status, opened = live.request("GET", f"/api/designs/{design_id}")
+    assert opened["tracked"]["mechanism"]["arm_length"] == pytest.approx(shown_arm)
+    assert opened["forked_from"] == base["id"]
+    studio.get_by_text("Optimise base robot · optimum").first.wait_for()
+    frame = viewer_frame(studio)
+    wait_for_scene(frame, ts.ROBOT_NODES)
+    capture_scene(
+        studio, frame, artifacts, "66-optimise-best-in-studio", (0, 100, 820, 790), robot=False
+    )
+    studio.close()
+
+    # a long search (up to 500 elbow passages) cancelled: the best point so far stays
+    page.locator("#opt-objective").select_option("elbow.worst_clearance")
+    page.locator("#opt-sense").select_option("max")
+    _set_variable(row, "elbow.bend_radius", 0.2, 0.6)
+    most.fill("500")
+    page.get_by_role("button", name="Start optimisation").click()
+    page.locator("#opt-status").filter(has_text=re.compile(r"^running: [1-9]\d* of")).wait_for()
+    page.get_by_role("button", name="Cancel optimisation").click()
+    page.locator("#opt-status").filter(has_text="cancelled:").wait_for()
+    assert "cancelled after" in page.locator("#opt-message").inner_text()
+    cancelled_id = re.search(r"opt=([0-9a-f]{32})", page.url).group(1)
+    status, job = live.request("GET", f"/api/optimize/jobs/{cancelled_id}")
+    assert job["status"] == "cancelled" and job["result"]["n_evaluations"] < 500
+    assert page.locator("#opt-best tr[data-quantity='elbow.bend_radius']").count() == 1
+    screenshot(page, artifacts, "67-optimise-cancelled")
