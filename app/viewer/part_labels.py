@@ -10,8 +10,8 @@ passes its own words (leg names and joint angles from the design).
 
 One label at a time, a child of the picked part's scene node, so it moves with the part at
 no cost; a click sends that label (and removes the previous one) and one panel line, nothing
-else. viser 1.1.1 reports clicks, not hovers, on scene nodes: a browser shows clickable parts
-with a pointer cursor, the name comes on a click.
+else. viser 1.1.1 reports clicks, not hovers, on scene nodes: the browser outlines a clickable
+part under the pointer (viser's own hover highlight), the name comes on a click.
 
 A click on a part reaches the server twice: the part's own click and the scene's click (any
 click in the 3D view, also on the background), both with the same screen position and in
@@ -180,7 +180,7 @@ class PartPicker:
 
     ``text_of(name)`` gives the words of a part (None: it cannot be named now, e.g. no check
     yet), ``node_of(name)`` its scene node; ``show_line(markdown)`` writes the panel line ("" to
-    clear it)."""
+    clear it); ``flush()`` sends what a click changed at once."""
 
     def __init__(
         self,
@@ -188,11 +188,13 @@ class PartPicker:
         text_of: Callable[[str], PartText | None],
         node_of: Callable[[str], str],
         show_line: Callable[[str], None] | None = None,
+        flush: Callable[[], None] | None = None,
     ) -> None:
         self._scene = scene
         self._text_of = text_of
         self._node_of = node_of
         self._show_line = show_line or (lambda _text: None)
+        self._flush = flush or (lambda: None)  # send a click's answer now, not in 1/60 s
         self.gesture = ClickGesture()
         self.label: viser.LabelHandle | None = None
         self.text: PartText | None = None
@@ -205,9 +207,13 @@ class PartPicker:
 
     def part_clicked(self, name: str, screen_pos: tuple[float, ...]) -> None:
         self._show(self.gesture.on_part(name, tuple(screen_pos)))
+        self._flush()
 
     def scene_clicked(self, screen_pos: tuple[float, ...]) -> None:
+        before = self.picked
         self._show(self.gesture.on_scene(tuple(screen_pos)))
+        if before != self.picked:
+            self._flush()
 
     def refresh(self, *, rebuilt: bool = False) -> None:
         """The figures changed (a new check): write the picked part's anew; ``rebuilt``: the

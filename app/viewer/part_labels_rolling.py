@@ -139,6 +139,7 @@ class RollingPartNames:
             lambda node: rolling_part_text(node, studio.rolling),
             lambda node: node,
             lambda text: set_message(self.line, text),
+            studio.client.flush,
         )
         guard = studio.session.guard
         self._click_of = lambda node: guard(

@@ -144,8 +144,9 @@ class FitPanel:
     def _wire_names(self) -> None:
         """Click a part: its name and figures (``part_labels``); again or elsewhere: cleared."""
         guard, fit = self.session.guard, self.scene.fit
+        client = self.studio.client
         names = self.names = PartPicker(
-            self.studio.client.scene, self._part_text, fit.node_of, self.gui.show_picked
+            client.scene, self._part_text, fit.node_of, self.gui.show_picked, client.flush
         )
         fit.on_rebuild(lambda: names.refresh(rebuilt=True))
         fit.set_click(
@@ -153,7 +154,7 @@ class FitPanel:
                 named("naming a part", lambda e: names.part_clicked(part, e.screen_pos))
             )
         )
-        self.studio.client.scene.on_click()(
+        client.scene.on_click()(
             guard(named("naming a part", lambda e: names.scene_clicked(e.screen_pos)))
         )
 

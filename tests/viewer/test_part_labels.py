@@ -176,6 +176,7 @@ def test_clicking_a_part_names_it_in_the_scene_and_the_panel(viewer, make_design
         ring = d.pipe.diameter / 2 - c - d.mechanism.ring_radius
         builds = studio.scene.fit.mesh_builds
         label_node = f"{NODE_MECH}/left_front_ring/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: panel.envelope is not None, what="the envelope")  # sent late, not ours
 
         _click_part(browser, session, "left_front_ring")
         wait_for(lambda: scene.get_handle_by_name(label_node) is not None, what="the label")
@@ -184,7 +185,8 @@ def test_clicking_a_part_names_it_in_the_scene_and_the_panel(viewer, make_design
         assert f"{_mm(ring)} to the lower wall" in label.text
         assert "left front ring drive: margin" in label.text
         line = studio.gui.fit.picked
-        assert line.visible and "**left front ring**" in line.content
+        wait_for(lambda: line.visible, what="the panel line")  # written after the label
+        assert "**left front ring**" in line.content
         assert studio.scene.fit.mesh_builds == builds  # a click rebuilds nothing
         assert panel.names.labels_sent == 1
         assert session.errors == []
@@ -196,13 +198,13 @@ def test_clicking_a_part_names_it_in_the_scene_and_the_panel(viewer, make_design
         body_node = f"{NODE_MECH}/body/{pl.LABEL_SUFFIX}"
         wait_for(lambda: scene.get_handle_by_name(body_node) is not None, what="body label")
         wait_for(lambda: browser.first_after(t0 + 1e-9, lambda k, n: n == body_node), what="sent")
+        wait_for(lambda: "**body**" in line.content, what="the panel line")
         assert scene.get_handle_by_name(label_node) is None  # one label at a time
         with browser._lock:
             sent = {(k, n) for t, k, n in browser.events if t > t0}
         assert all(n in (label_node, body_node, line._impl.uuid) for _, n in sent), (
             sent
         )  # no pose, colour or mesh message
-        assert "**body**" in line.content
 
         # the same part again: cleared (label and line)
         _click_part(browser, session, "body", pos=(0.5, 0.5), scene_first=True)
@@ -241,7 +243,10 @@ def test_the_picked_label_follows_a_new_check(viewer, make_design, open_browser)
         what="the label's new figure",
     )
     assert studio.fitting.names.labels_sent == 1  # the same label, new text
-    assert f"overlaps the body by {_mm(overlap)}" in studio.gui.fit.picked.content
+    wait_for(
+        lambda: f"overlaps the body by {_mm(overlap)}" in studio.gui.fit.picked.content,
+        what="the panel line's new figure",
+    )
     assert session.errors == []
 
 
@@ -308,7 +313,8 @@ def test_a_rolling_leg_names_itself_with_its_angles_and_holding_torque(viewer, r
         torque = next(line for line in lines if line.startswith("hip holding torque"))
         shown = float(torque.split("at rest ")[1].split(" mN·m")[0])
         assert shown == pytest.approx(holding * 1e3, rel=1e-3)
-        assert "**" in studio.names.line.content and studio.names.line.visible
+        wait_for(lambda: studio.names.line.visible, what="the panel line")
+        assert f"**{leg.name} (leg {i + 1}): link 1 (hip to knee)**" in studio.names.line.content
 
         # through the see-through lower half-shell: a ray through another leg's hip-knee
         # link (across it, in the leg's plane) names that leg's link
