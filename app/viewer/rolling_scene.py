@@ -482,8 +482,13 @@ class RollingScene:
         if tilted:
             up = "uphill" if incline > 0 else "downhill"
             self.ground_label.text = f"incline γ = {math.degrees(incline):.1f}° ({up} towards +x)"
-            # the label on the slope patch's edge, beside the contact point (in view)
-            self.ground_label.position = (0.0, -RAMP_SIZE[1] / 2, 0.0)
+            # the label at the slope patch's near rear corner (clear of the CM's label)
+            x = -0.45 * RAMP_SIZE[0]
+            self.ground_label.position = (
+                x * math.cos(incline),
+                -RAMP_SIZE[1] / 2,
+                x * math.sin(incline),
+            )
             self.ramp.wxyz = turn
             self.ramp.position = tuple(-RAMP_SIZE[2] / 2 * self._normal(incline))
 

@@ -17,16 +17,29 @@ from typing import Any
 import numpy as np
 
 from app.core.rolling.design import RollingDesign
-from app.core.rolling.shell_check import ShellCrossing, pose_crossings
+from app.core.rolling.shell_check import HALVES, ShellCrossing, pose_crossings
 
 NODE_FLAG_LABEL = "/robot/shell_flag"
 FLAG_COLOR = "#d01010"
 
 
 def crossing_text(crossings: Sequence[ShellCrossing], when: str) -> str:
-    """One line per crossing: "front-left (leg 1) passes through the lower half-shell
-    (link 2, 6.4 mm in the wall) at the design pose"."""
-    return "; ".join(f"{c.words()} {when}" for c in crossings)
+    """The crossings in words, one sentence per half-shell: "front-right (leg 2) passes
+    through the lower half-shell (link 2, 6.4 mm in the wall) at t = 1.20 s", or for several
+    legs "front-left (leg 1, link 2: 6.4 mm), … and rear-right (leg 4, link 2: 3.5 mm) pass
+    through the lower half-shell at the design pose"."""
+    sentences = []
+    for half in HALVES:
+        here = [c for c in crossings if c.half == half]
+        if len(here) == 1:
+            sentences.append(f"{here[0].words()} {when}")
+        elif here:
+            parts = [
+                f"{c.name} (leg {c.leg + 1}, link {c.link}: {c.inside * 1e3:.1f} mm)" for c in here
+            ]
+            legs = ", ".join(parts[:-1]) + " and " + parts[-1]
+            sentences.append(f"{legs} pass through {HALVES[half]} {when}")
+    return "; ".join(sentences)
 
 
 class ShellFlag:

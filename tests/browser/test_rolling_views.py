@@ -126,9 +126,9 @@ def test_incline_shell_flag_leg_torque_and_four_legs(live, new_page, artifacts):
     frame.get_by_role("tab", name="Design").click()
     frame.get_by_label("State", exact=True).click()
     frame.get_by_role("option", name="open").click()
-    frame.get_by_text("passes through the lower half-shell").first.wait_for()
-    flag = frame.get_by_text("front-left (leg 1) passes through the lower half-shell").first
-    assert "at the design pose" in flag.inner_text()
+    frame.get_by_text("pass through the lower half-shell").first.wait_for()
+    flag = frame.get_by_text("front-left (leg 1, link 2: 6.4 mm)").first
+    assert "pass through the lower half-shell at the design pose" in flag.inner_text()
     wait_js(
         frame,
         f"() => Array.from(window.__viserSceneTree.getState()['{LINK2}'].message.props.color)"

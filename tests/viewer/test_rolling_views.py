@@ -180,10 +180,13 @@ def test_legs_through_the_lower_shell_are_flagged_in_words_and_colour(
 
     browser.set_value(studio.gui.state, "open")
     wait_for(lambda: flag.html.visible, what="the flag")
-    assert "front-left (leg 1) passes through the lower half-shell (link 2" in flag.text
-    assert "at the design pose" in flag.text
-    assert "rear-right (leg 4)" in flag.text
-    assert "passes through the lower half-shell" in flag.html.content
+    # the hand's values (mm in the wall) of the core's test: 6.4 front, 3.5 rear
+    assert flag.text == (
+        "front-left (leg 1, link 2: 6.4 mm), front-right (leg 2, link 2: 6.4 mm), rear-left "
+        "(leg 3, link 2: 3.5 mm) and rear-right (leg 4, link 2: 3.5 mm) pass through the lower "
+        "half-shell at the design pose"
+    )
+    assert "pass through the lower half-shell" in flag.html.content
     assert all(rods[1].handle.color == rs.CLASH_COLOR for rods in scene.links)
     assert flag.label.visible and "front-left" in flag.label.text
     assert flag.label.position == pytest.approx(_front_left_entry(), abs=1e-9)
