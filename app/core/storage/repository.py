@@ -34,7 +34,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from datetime import UTC, datetime
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import sqlalchemy as sa
 from pydantic_core import from_json
@@ -57,6 +57,7 @@ from app.core.ids import new_id
 from app.core.storage.engine import WRITE, make_engine, sqlite_path
 from app.core.storage.group_commit import GroupCommitWriter
 from app.core.storage.migrate import migrate
+from app.core.storage.prepared import Prepared
 from app.core.storage.recent import RecentDesigns
 from app.core.storage.tables import deleted_designs as t_deleted
 from app.core.storage.tables import deleted_revisions as t_deleted_revisions
@@ -105,19 +106,22 @@ def _revision_values(design: Design, document: str) -> dict:
 
 
 # The write path's statements, built once: built per call (``.values(**row)``), SQLAlchemy's
-# coercion and cache keys cost more than SQLite's own work, all of it in the one writer thread.
+# coercion and cache keys cost more than SQLite's own work, all of it in the one writer thread;
+# and run on the driver's cursor (:mod:`app.core.storage.prepared`).
 _COUNT_DESIGNS = sa.select(sa.func.count()).select_from(t_designs)
-_INSERT_DESIGN = sa.insert(t_designs)
-_INSERT_REVISION = sa.insert(t_revisions)
-_CURRENT = (
+_INSERT_DESIGN = Prepared(sa.insert(t_designs))
+_INSERT_REVISION = Prepared(sa.insert(t_revisions))
+_CURRENT = Prepared(
     sa.select(t_designs.c.revision, t_designs.c.created)
     .where(t_designs.c.id == sa.bindparam("b_id"))
     .with_for_update()
 )
-_UPDATE_DESIGN = sa.update(t_designs).where(
-    t_designs.c.id == sa.bindparam("b_id"), t_designs.c.revision == sa.bindparam("b_base")
+_UPDATE_DESIGN = Prepared(
+    sa.update(t_designs).where(
+        t_designs.c.id == sa.bindparam("b_id"), t_designs.c.revision == sa.bindparam("b_base")
+    )
 )
-_STORED = (
+_STORED = Prepared(
     sa.select(t_designs.c.revision, t_designs.c.created, t_designs.c.document)
     .where(t_designs.c.id == sa.bindparam("b_id"))
     .with_for_update()
@@ -250,8 +254,8 @@ class SqlDesignRepository:
         if count >= self.max_designs:
             raise StoreFull(f"the store holds its maximum of {self.max_designs} designs")
         document = dump_design(design)  # the row and its first revision hold the same text
-        conn.execute(_INSERT_DESIGN, {"id": design.id, **_row_values(design, document)})
-        conn.execute(_INSERT_REVISION, _revision_values(design, document))
+        _INSERT_DESIGN.rowcount(conn, {"id": design.id, **_row_values(design, document)})
+        _INSERT_REVISION.rowcount(conn, _revision_values(design, document))
         self._counted = (conn.get_transaction(), count + 1)
         self._recent.put(design, document)
 
@@ -315,7 +319,7 @@ class SqlDesignRepository:
         self, design_id: str, change: Change, base_revision: int
     ) -> Callable[[sa.Connection], Design]:
         def op(conn: sa.Connection) -> Design:
-            row = conn.execute(_STORED, {"b_id": design_id}).one_or_none()
+            row = _STORED.one_or_none(conn, {"b_id": design_id})
             if row is None:
                 raise DesignNotFound(design_id)
             current = self._recent.get(design_id, row.document) or _load(row.document)
@@ -327,13 +331,13 @@ class SqlDesignRepository:
         return op
 
     def _save(
-        self, conn: sa.Connection, design: Design, base_revision: int, current: sa.Row | None = None
+        self, conn: sa.Connection, design: Design, base_revision: int, current: Any = None
     ) -> Design:
         """Compare-and-set ``design`` as revision ``base_revision + 1`` (inside ``conn``'s
         write transaction); keeps the stored ``created``. ``current``: the design's row, if
         already read in this transaction."""
         if current is None:
-            current = conn.execute(_CURRENT, {"b_id": design.id}).one_or_none()
+            current = _CURRENT.one_or_none(conn, {"b_id": design.id})
         if current is None:
             raise DesignNotFound(design.id)
         if current.revision != base_revision:
@@ -349,12 +353,12 @@ class SqlDesignRepository:
         document = dump_design(stored)
         values = _row_values(stored, document)
         values.pop("created")
-        result = conn.execute(
-            _UPDATE_DESIGN, {"b_id": design.id, "b_base": base_revision, **values}
+        changed = _UPDATE_DESIGN.rowcount(
+            conn, {"b_id": design.id, "b_base": base_revision, **values}
         )
-        if result.rowcount != 1:
+        if changed != 1:
             raise RevisionConflict(current.revision, base_revision)
-        conn.execute(_INSERT_REVISION, _revision_values(stored, document))
+        _INSERT_REVISION.rowcount(conn, _revision_values(stored, document))
         self._recent.put(stored, document)
         oldest_kept = stored.revision - self.max_revisions
         if oldest_kept > 0:
