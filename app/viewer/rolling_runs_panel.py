@@ -179,8 +179,11 @@ class RunsPanel:
             g.set_run_message("The design changed during the run: run again.")
             return
         self.run_result = r
+        level = ""
+        if self.host.rolling.setup.analysis.gamma != 0:  # the core's runs have no incline
+            level = "Runs are on level ground (the incline is the Rolling tab's analysis). "
         g.set_run_message(
-            f"<small>{len(r.t)} samples in {r.elapsed_s * 1e3:.0f} ms. "
+            f"<small>{len(r.t)} samples in {r.elapsed_s * 1e3:.0f} ms. {level}"
             + md_escape(_condensed(r.warnings))
             + "</small>"
         )

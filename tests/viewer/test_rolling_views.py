@@ -74,6 +74,7 @@ def test_the_ground_tilts_with_the_incline_and_the_robot_stands_on_it(
     assert scene.grid.wxyz == pytest.approx((1.0, 0.0, 0.0, 0.0))
     assert not scene.ground_label.visible and not scene.ramp.visible
     assert scene.robot.position[2] == pytest.approx(R1)
+    assert "Runs are on level ground" in studio.gui.run_message.content
 
     browser.set_value(studio.gui.gamma, 0.0)  # back to level: flat, robot upright on it
     browser.set_value(studio.gui.hips[0], 31.0)  # an edit leaves the run: the design view
