@@ -132,11 +132,12 @@ class RollingPartNames:
 
     def __init__(self, studio: Any) -> None:
         self.studio = studio
+        self.design: RollingDesign | None = None  # the design drawn (set by refresh)
         gui = studio.client.gui
         self.line = gui.add_markdown("", order=studio.gui.readout.order + 0.3, visible=False)
         self.picker = PartPicker(
             studio.client.scene,
-            lambda node: rolling_part_text(node, studio.rolling),
+            lambda node: rolling_part_text(node, self.design or studio.rolling),
             lambda node: node,
             lambda text: set_message(self.line, text),
             studio.client.flush,
@@ -151,8 +152,9 @@ class RollingPartNames:
             guard(named("naming a part", lambda e: self.picker.scene_clicked(e.screen_pos)))
         )
 
-    def refresh(self) -> None:
-        """The design changed: the picked part's words anew."""
+    def refresh(self, design: RollingDesign) -> None:
+        """``design`` is drawn now: the picked part's words anew."""
+        self.design = design
         self.picker.refresh()
 
     def _parts(self) -> list[Any]:

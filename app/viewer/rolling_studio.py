@@ -271,7 +271,7 @@ class RollingStudio(StudioBase):
             self.shell_flag.show_pose(rolling, self.scene)
             self.torque_panel.show(rolling)
             if self.names is not None:
-                self.names.refresh()
+                self.names.refresh(rolling)
             self.gui.show_analysis(self.geometry, a)
             self.gui.show_state(rolling.state)
         self._redraw_s = time.perf_counter() - t0

@@ -316,6 +316,16 @@ def test_a_rolling_leg_names_itself_with_its_angles_and_holding_torque(viewer, r
         wait_for(lambda: studio.names.line.visible, what="the panel line")
         assert f"**{leg.name} (leg {i + 1}): link 1 (hip to knee)**" in studio.names.line.content
 
+        # the leg's hip turned: the label follows the design (one label, new text)
+        sent = studio.names.picker.labels_sent
+        browser.set_value(studio.gui.hips[i], 50.0)
+        wait_for(
+            lambda: "hip 50.0°" in scene.get_handle_by_name(label_node).text.splitlines(),
+            what="the new hip angle in the label",
+        )
+        assert studio.names.picker.labels_sent == sent
+        pts = _world_points(studio.scene, i)
+
         # through the see-through lower half-shell: a ray through another leg's hip-knee
         # link (across it, in the leg's plane) names that leg's link
         j = 2
