@@ -32,6 +32,7 @@ from app.core.tracked.pipes import pipe_frame
 from app.viewer.callbacks import named, same_value
 from app.viewer.expressions import check_feedback
 from app.viewer.markdown import md_escape
+from app.viewer.message_batches import send_apart
 from app.viewer.playback import Trajectory
 from app.viewer.run_worker import RunWorker
 from app.viewer.studio_base import StudioBase
@@ -535,13 +536,24 @@ class TrackedStudio(StudioBase):
         self.gui.set_sim_message("⚠ " + md_escape(message))
 
     def _show_outcome(self, outcome: Any) -> None:
-        """The run's plots, path, playback and camera, sent as one update: the browser
-        draws 3D frames for scene changes, and one batch costs one frame, not one each."""
+        """The run's numbers and plots, then its path, playback and camera, each sent as one
+        update (:func:`~app.viewer.message_batches.send_apart`). The browser applies a batch
+        of GUI messages at once but a batch that touches the scene at its next 3D frame (and
+        draws one for it): the plots do not wait for a frame, and the scene's changes cost
+        one frame, not one each."""
         with self.client.atomic():
-            self._show_outcome_now(outcome)
+            playing = self._show_results(outcome)
+        send_apart(self.client)
+        with self.client.atomic():
+            self._show_run_in_scene(outcome, *playing)
         self.client.flush()
 
     def _show_outcome_now(self, outcome: Any) -> None:
+        self._show_run_in_scene(outcome, *self._show_results(outcome))
+
+    def _show_results(self, outcome: Any) -> tuple[bool, float]:
+        """The run's numbers, plots and playback range (GUI only); returns whether the
+        playback was playing and its time, for :meth:`_show_run_in_scene`."""
         r, run = outcome.result, outcome.run
         self.result, self.run = r, run
         was_playing, at = self.playback.playing, self.playback.time
@@ -573,6 +585,11 @@ class TrackedStudio(StudioBase):
         )
         self.gui.playback_panel.set_range(self.trajectory.t_end, dt)
         self.control.show(r.t, outcome.control)
+        return was_playing, at
+
+    def _show_run_in_scene(self, outcome: Any, was_playing: bool, at: float) -> None:
+        """The run's path, the pipe it ran in, the robot at the playback time, the camera."""
+        run = outcome.run
         self.scene.set_plane_normal(pipe_frame(run.pipe)[:3, 2])
         if run.pipe != self.scene.pipe:  # γ overridden (or no longer): tilt pipe and robot
             self._show_pipe_of_run(run.pipe)
