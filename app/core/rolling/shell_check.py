@@ -36,6 +36,7 @@ __all__ = [
     "gait_crossings",
     "pose_crossings",
     "segment_in_wall",
+    "wall_pieces",
 ]
 
 #: The half-shells by name, with the words the studio uses for them.
@@ -65,15 +66,57 @@ class ShellCrossing:
         )
 
 
-def _quadratic_roots(a: float, b: float, c: float) -> list[float]:
-    """Real roots of ``a s² + b s + c = 0`` (a ≥ 0)."""
-    if a <= 0.0:
-        return [-c / b] if b != 0.0 else []
-    disc = b * b - 4 * a * c
-    if disc < 0.0:
-        return []
-    r = math.sqrt(disc)
-    return [(-b - r) / (2 * a), (-b + r) / (2 * a)]
+def _roots(qa: np.ndarray, qb: np.ndarray, qc: np.ndarray) -> np.ndarray:
+    """(N, 2) real roots of ``qa s² + qb s + qc = 0`` (qa ≥ 0; NaN where there are none)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = qb * qb - 4 * qa * qc
+        r = np.sqrt(disc)
+        two_a = 2 * qa
+        quad = np.stack([(-qb - r) / two_a, (-qb + r) / two_a], -1)
+        linear = np.where(qb != 0, -qc / qb, np.nan)
+    return np.where((qa > 0)[:, None], quad, np.stack([linear, linear], -1))
+
+
+def wall_pieces(
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    R_in: float,
+    R_out: float,
+    lower: bool,
+    half_length: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Segments a→b (N, 3) against a half-shell's wall (in the half's own frame):
+    ``R_in ≤ ρ ≤ R_out`` with ρ = |p| (sphere, ``half_length`` None) or ρ = √(x² + z²) and
+    ``|y| ≤ half_length`` (cylinder), and ``z ≤ 0`` (``lower``) or ``z ≥ 0``.
+
+    Returns the sorted cuts ``s (N, K)`` in [0, 1] and whether each piece between two cuts
+    lies in the wall ``(N, K − 1)`` (tested at its middle: a piece is wholly in or out)."""
+    a = np.atleast_2d(np.asarray(a, float))
+    d = np.atleast_2d(np.asarray(b, float)) - a
+    comps = [0, 1, 2] if half_length is None else [0, 2]
+    qa = np.sum(d[:, comps] ** 2, -1)
+    qb = 2 * np.sum(a[:, comps] * d[:, comps], -1)
+    qc = np.sum(a[:, comps] ** 2, -1)
+    n = len(a)
+    cuts = [np.zeros((n, 1)), np.ones((n, 1))]
+    for R in (R_in, R_out):
+        cuts.append(_roots(qa, qb, qc - R * R))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cuts.append(np.where(d[:, 2] != 0, -a[:, 2] / d[:, 2], np.nan)[:, None])
+        if half_length is not None:
+            for edge in (half_length, -half_length):
+                cuts.append(np.where(d[:, 1] != 0, (edge - a[:, 1]) / d[:, 1], np.nan)[:, None])
+    s = np.concatenate(cuts, -1)
+    s = np.sort(np.clip(np.where(np.isfinite(s), s, 0.0), 0.0, 1.0), -1)
+    mid = 0.5 * (s[:, :-1] + s[:, 1:])
+    p = a[:, None, :] + mid[..., None] * d[:, None, :]
+    rho2 = np.sum(p[..., comps] ** 2, -1)
+    inside = (rho2 >= R_in * R_in) & (rho2 <= R_out * R_out) & (s[:, 1:] > s[:, :-1])
+    if half_length is not None:
+        inside &= np.abs(p[..., 1]) <= half_length
+    inside &= (p[..., 2] <= 0.0) if lower else (p[..., 2] >= 0.0)
+    return s, inside
 
 
 def segment_in_wall(
@@ -85,42 +128,44 @@ def segment_in_wall(
     lower: bool,
     half_length: float | None = None,
 ) -> list[tuple[float, float]]:
-    """The parts ``[(s0, s1), …]`` of the segment a→b inside a half-shell's wall (in the
-    half's own frame): ``R_in ≤ ρ ≤ R_out`` with ρ = |p| (sphere, ``half_length`` None) or
-    ρ = √(x² + z²) and ``|y| ≤ half_length`` (cylinder), and ``z ≤ 0`` (``lower``) or
-    ``z ≥ 0``."""
-    a = [float(v) for v in a]
-    d = [float(bv) - av for av, bv in zip(a, b, strict=True)]
-    comps = (0, 1, 2) if half_length is None else (0, 2)
-    qa = sum(d[i] * d[i] for i in comps)
-    qb = 2 * sum(a[i] * d[i] for i in comps)
-    qc = sum(a[i] * a[i] for i in comps)
-    cuts = {0.0, 1.0}
-    for R in (R_in, R_out):
-        cuts.update(_quadratic_roots(qa, qb, qc - R * R))
-    if d[2] != 0.0:
-        cuts.add(-a[2] / d[2])
-    if half_length is not None and d[1] != 0.0:
-        cuts.update(((half_length - a[1]) / d[1], (-half_length - a[1]) / d[1]))
-    pts = sorted(s for s in cuts if 0.0 <= s <= 1.0)
-
-    def inside(s: float) -> bool:
-        p = [a[i] + s * d[i] for i in range(3)]
-        rho2 = sum(p[i] * p[i] for i in comps)
-        if not (R_in * R_in <= rho2 <= R_out * R_out):
-            return False
-        if half_length is not None and abs(p[1]) > half_length:
-            return False
-        return p[2] <= 0.0 if lower else p[2] >= 0.0
-
+    """The parts ``[(s0, s1), …]`` of the one segment a→b inside a half-shell's wall
+    (:func:`wall_pieces`), adjacent pieces joined."""
+    s, inside = wall_pieces(
+        np.asarray(a, float)[None],
+        np.asarray(b, float)[None],
+        R_in=R_in,
+        R_out=R_out,
+        lower=lower,
+        half_length=half_length,
+    )
     parts: list[tuple[float, float]] = []
-    for s0, s1 in zip(pts[:-1], pts[1:], strict=True):
-        if s1 > s0 and inside(0.5 * (s0 + s1)):
-            if parts and math.isclose(parts[-1][1], s0, abs_tol=1e-15):
-                parts[-1] = (parts[-1][0], s1)  # a cut that does not leave the wall
-            else:
-                parts.append((s0, s1))
+    for k in np.flatnonzero(inside[0]):
+        s0, s1 = float(s[0, k]), float(s[0, k + 1])
+        if parts and parts[-1][1] == s0:
+            parts[-1] = (parts[-1][0], s1)  # a cut that does not leave the wall
+        else:
+            parts.append((s0, s1))
     return parts
+
+
+def _inside(design: RollingDesign, joints: np.ndarray, open_angle: float) -> dict:
+    """Per half: (first cut in the wall (…, 4, 2), length in the wall (…, 4, 2)) of every
+    link of poses ``joints (…, 4, 3, 3)`` (hip, knee, foot; shell frame)."""
+    sh = design.shell
+    half_length = sh.length / 2 if design.family == "cqr" else None
+    out = {}
+    for half, J in (("lower", joints), ("upper", _to_lid(joints, sh.R1, open_angle))):
+        a = J[..., :2, :].reshape(-1, 3)  # hip→knee, knee→foot
+        b = J[..., 1:, :].reshape(-1, 3)
+        s, inside = wall_pieces(
+            a, b, R_in=sh.R2, R_out=sh.R1, lower=half == "lower", half_length=half_length
+        )
+        length = np.linalg.norm(b - a, axis=-1)
+        depth = np.sum(np.where(inside, s[:, 1:] - s[:, :-1], 0.0), -1) * length
+        first = np.where(inside.any(-1), s[np.arange(len(s)), np.argmax(inside, -1)], np.nan)
+        shape = J.shape[:-2] + (2,)
+        out[half] = (first.reshape(shape), depth.reshape(shape))
+    return out
 
 
 def _to_lid(points: np.ndarray, R1: float, open_angle: float) -> np.ndarray:
@@ -147,24 +192,17 @@ def pose_crossings(
     J = design.joint_positions() if joints is None else np.asarray(joints, float)
     if open_angle is None:
         open_angle = design.shell.open_angle if design.state == "open" else 0.0
-    sh = design.shell
-    half_length = sh.length / 2 if design.family == "cqr" else None
-    frames = {"lower": J, "upper": _to_lid(J, sh.R1, open_angle)}
+    walls = _inside(design, J, open_angle)
     found = []
     for i, leg in enumerate(design.legs):
         for link in (1, 2):
-            for half, P in frames.items():
-                a, b = P[i, link - 1], P[i, link]
-                parts = segment_in_wall(
-                    a, b, R_in=sh.R2, R_out=sh.R1, lower=half == "lower", half_length=half_length
-                )
-                length = float(np.linalg.norm(b - a))
-                inside = sum(s1 - s0 for s0, s1 in parts) * length
-                if inside > TOUCH_TOL:
-                    s0 = parts[0][0]
+            for half, (first, depth) in walls.items():
+                if depth[i, link - 1] > TOUCH_TOL:
                     A, B = J[i, link - 1], J[i, link]  # the entry in the shell frame
-                    entry = tuple(float(v) for v in A + s0 * (B - A))
-                    found.append(ShellCrossing(i, leg.name, link, half, entry, inside))
+                    entry = tuple(float(v) for v in A + first[i, link - 1] * (B - A))
+                    found.append(
+                        ShellCrossing(i, leg.name, link, half, entry, float(depth[i, link - 1]))
+                    )
     return found
 
 
@@ -179,17 +217,26 @@ class GaitCrossings:
 
 def gait_crossings(design: RollingDesign, gait) -> GaitCrossings:
     """:func:`pose_crossings` along a gait (:class:`.walking.Gait`: world joints and the
-    shell centre ``body``; the shell does not turn while walking)."""
+    shell centre ``body``; the shell does not turn while walking), all samples at once."""
     open_angle = design.shell.open_angle if gait.state == "open" else 0.0
     body = np.asarray(gait.body, float)[:, None, :]
     joints = np.stack(
         [np.asarray(gait.hips) - body, np.asarray(gait.knees) - body, np.asarray(gait.feet) - body],
         axis=2,
     )  # (n, 4, 3, 3)
-    clash = np.zeros((len(gait.t), 4), bool)
-    first: dict[int, tuple[float, ShellCrossing]] = {}
-    for k in range(len(gait.t)):
-        for c in pose_crossings(design, joints[k], open_angle):
-            clash[k, c.leg] = True
-            first.setdefault(c.leg, (float(gait.t[k]), c))
-    return GaitCrossings(clash, [first[leg] for leg in sorted(first)])
+    if design.legs is None:
+        return GaitCrossings(np.zeros((len(gait.t), 4), bool), [])
+    walls = _inside(design, joints, open_angle)
+    clash = np.zeros((len(gait.t), len(design.legs)), bool)
+    for _first, depth in walls.values():
+        clash |= np.any(depth > TOUCH_TOL, axis=-1)
+    first = []
+    for leg in range(clash.shape[1]):
+        hits = np.flatnonzero(clash[:, leg])
+        if hits.size:
+            k = int(hits[0])
+            crossing = next(
+                c for c in pose_crossings(design, joints[k], open_angle) if c.leg == leg
+            )
+            first.append((float(gait.t[k]), crossing))
+    return GaitCrossings(clash, first)

@@ -96,3 +96,42 @@ def test_the_default_gait_walks_through_the_lower_shell():
     joints = np.stack([gait.hips[0] - body, gait.knees[0] - body, gait.feet[0] - body], axis=1)
     first = pose_crossings(design, joints, design.shell.open_angle)
     assert {c.leg for c in first} == {0, 1, 2, 3}
+
+
+def test_a_swinging_leg_crosses_by_the_hand_rule_at_every_sample():
+    # straight legs of 0.2 m from (±0.03, ±0.04, −0.02) swung once around their hips, lid
+    # shut. |hip| < 0.055, so the foot (|foot| ≥ 0.145 > R1) is always outside: each leg
+    # crosses the wall once, between s2 and s1 where |hip + s u|² = R² (s = −hip·u +
+    # √((hip·u)² − |hip|² + R²)); z is linear in s, so the crossing is in the lower half when
+    # z < 0 at s2 or at s1.
+    from types import SimpleNamespace
+
+    from app.core.rolling.design import leg_joint_positions
+
+    design = RollingDesign()
+    angles = np.linspace(0.0, 2 * np.pi, 73)
+    hips = np.array([leg.hip for leg in design.legs])
+    n = len(angles)
+    h, k, f = leg_joint_positions(
+        np.broadcast_to(hips, (n, 4, 3)), 0.1, 0.1, np.broadcast_to(angles[:, None], (n, 4)), 0.0
+    )
+    gait = SimpleNamespace(t=angles, body=np.zeros((n, 3)), hips=h, knees=k, feet=f, state="closed")
+    found = gait_crossings(design, gait)
+    lowers = 0
+    for i in range(n):
+        for leg in range(4):
+            hip = hips[leg]
+            u = (f[i, leg] - hip) / 0.2
+
+            def wall(R, hip=hip, u=u):
+                return -hip @ u + math.sqrt((hip @ u) ** 2 - hip @ hip + R**2)
+
+            z2, z1 = (hip + wall(R2) * u)[2], (hip + wall(R1) * u)[2]
+            lower, upper = z2 < 0 or z1 < 0, z2 > 0 or z1 > 0
+            lowers += lower
+            pose = np.stack([h[i], k[i], f[i]], 1)
+            halves = {c.half for c in pose_crossings(design, pose, 0.0) if c.leg == leg}
+            expected = {half for half, hit in (("lower", lower), ("upper", upper)) if hit}
+            assert halves == expected, (i, leg)
+    assert found.clash.all()  # the wall is whole with the lid shut: every sample crosses it
+    assert 0 < lowers < 4 * n  # some through the lower half, the others through the lid
