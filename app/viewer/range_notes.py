@@ -5,6 +5,8 @@ control's range when it loses focus: the server sees the typed value, then the b
 :func:`explain_range` callback watches a control made from a core field (``field_controls``)
 and, for such a value, shows in the tab's message line what was typed, the range, the
 value kept and, where the control shows only a part of it, the core field's own bounds.
+A plain number box (no slider) is wired with :func:`keep_in_range`: its tab's handler never
+sees the value typed beyond the range, only the bound the box keeps.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from typing import Any
 from pydantic import BaseModel
 
 from app.viewer.field_controls import Control, display_of, field_spec, shown_range
+from app.viewer.markdown import md_escape
 from app.viewer.units import NO_UNIT
 
 
@@ -52,6 +55,54 @@ def range_text(
     return text + "."
 
 
+class RangeNote:
+    """The note of one control made from a core field (see :func:`explain_range`)."""
+
+    def __init__(
+        self,
+        handle: Any,
+        model: type[BaseModel],
+        name: str,
+        control: Control,
+        show: Callable[[str], None],
+        within: tuple[float, float] | None = None,
+    ) -> None:
+        spec = field_spec(model, name)
+        self.handle = handle
+        self.words = control.words
+        self.show = show
+        display = display_of(model, name, control)
+        self.unit = display.unit
+        self.bounds = shown_range(spec, display, within)
+        self.core = shown_range(spec, display)
+        self._pending: list[tuple[float, str]] = []  # the clamp expected next, the note shown
+
+    def beyond(self, value: float) -> float | None:
+        """The bound the control keeps for ``value`` beyond its range (None: within it)."""
+        lo, hi = self.bounds
+        if lo is not None and value < lo:
+            return float(lo)
+        if hi is not None and value > hi:
+            return float(hi)
+        return None
+
+    def __call__(self, _event: Any) -> None:
+        self.seen(float(self.handle.value))
+
+    def seen(self, value: float) -> None:
+        """The control took ``value``: beyond the range, the note; the bound kept after it,
+        the note again (the tab's handler clears its message on a good value)."""
+        kept = self.beyond(value)
+        if kept is not None:
+            text = range_text(self.words, value, kept, self.bounds, self.core, self.unit)
+            self._pending[:] = [(kept, text)]
+            self.show(text)
+        elif self._pending and value == self._pending[0][0]:
+            self.show(self._pending.pop()[1])
+        else:
+            self._pending.clear()
+
+
 def explain_range(
     handle: Any,
     model: type[BaseModel],
@@ -59,34 +110,44 @@ def explain_range(
     control: Control,
     show: Callable[[str], None],
     within: tuple[float, float] | None = None,
-) -> Callable[[Any], None]:
+) -> RangeNote:
     """The ``on_update`` callback of ``handle`` (made by ``slider_from_field`` /
     ``number_from_field`` with the same ``model``, ``name``, ``control`` and ``within``),
     to register after the tab's own: a value beyond the range shows :func:`range_text`
     through ``show`` (the tab's message), and again when the clamped value follows (the
     tab's handler clears its message on a good value)."""
-    spec = field_spec(model, name)
-    display = display_of(model, name, control)
-    bounds = shown_range(spec, display, within)
-    core = shown_range(spec, display)
-    lo, hi = bounds
-    pending: list[tuple[float, str]] = []  # the clamp expected next, and the note shown
+    return RangeNote(handle, model, name, control, show, within)
 
-    def on_update(_event: Any) -> None:
+
+def keep_in_range(
+    fn: Callable[[Any], None] | None, note: RangeNote | None
+) -> Callable[[Any], None]:
+    """For a plain number box: a value beyond the box's range is set to the bound the box
+    keeps (as the browser's box does when it loses focus; also for a client that does not)
+    before ``fn`` (the tab's handler, if any) takes it, and the note says why; a value within
+    the range goes to ``fn`` as it is.  ``fn`` alone without a note."""
+    if note is None:
+        return fn if fn is not None else (lambda _event: None)
+
+    def checked(event: Any) -> None:
+        handle = note.handle
         value = float(handle.value)
-        below = lo is not None and value < lo
-        above = hi is not None and value > hi
-        if below or above:
-            kept = float(lo if below else hi)  # type: ignore[arg-type]
-            text = range_text(control.words, value, kept, bounds, core, display.unit)
-            pending[:] = [(kept, text)]
-            show(text)
-        elif pending and value == pending[0][0]:
-            show(pending.pop()[1])
-        else:
-            pending.clear()
+        kept = note.beyond(value)
+        try:
+            if kept is not None:
+                handle.value = int(kept) if isinstance(handle.value, int) else kept
+            if fn is not None:
+                fn(event)
+        finally:
+            note.seen(value)
 
-    return on_update
+    checked.__name__ = getattr(fn, "__name__", "keeping a number in its range")
+    return checked
+
+
+def warned(show: Callable[[str], None]) -> Callable[[str], None]:
+    """A tab's message line showing a note as its refusals (``⚠`` and the text, escaped)."""
+    return lambda text: show("⚠ " + md_escape(text))
 
 
 def then_note(

@@ -32,6 +32,7 @@ from app.viewer.callbacks import named
 from app.viewer.field_controls import Control, number_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.plots import decimate, fill_plots
+from app.viewer.range_notes import RangeNote, explain_range, keep_in_range, warned
 from app.viewer.tracked_host import TrackedHost
 from app.viewer.units import DEG
 
@@ -182,6 +183,19 @@ class ControlGui:
     def set_message(self, text: str) -> None:
         set_message(self.message, text)
 
+    def range_notes(self) -> list[tuple[viser.GuiNumberHandle, RangeNote]]:
+        """Each number box's note for a number typed beyond its range (the box keeps the
+        bound; ``range_notes``), shown in the tab's message line."""
+        show = warned(self.set_message)
+        return [
+            (handle, explain_range(handle, model, name, controls[name], show))
+            for model, controls, handles in (
+                (TrackedController, _NUMBERS, self.numbers),
+                (TrackedDisturbance, _DISTURBANCE, self.disturb),
+            )
+            for name, handle in handles.items()
+        ]
+
 
 def _plot_series(t: np.ndarray, report: ControlReport) -> dict[str, tuple]:
     keep = decimate(t.size)
@@ -272,6 +286,8 @@ class ControlPanel:
 
     def wire(self) -> None:
         guard = self.session.guard
+        for handle, note in self.gui.range_notes():  # read on "Apply": nothing else to do
+            handle.on_update(guard(keep_in_range(None, note)))
         self.gui.apply.on_click(guard(named("applying the controller", lambda _e: self.apply())))
         self.gui.step_run.on_click(guard(named("running a step response", lambda _e: self.step())))
 

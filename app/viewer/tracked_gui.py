@@ -37,6 +37,7 @@ from app.viewer.field_controls import Control, display_of, number_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
 from app.viewer.plots import decimate, fill_plots, marks
+from app.viewer.range_notes import RangeNote, explain_range, warned
 from app.viewer.studio_gui import StudioGui
 from app.viewer.tracked_control_panel import ControlGui
 from app.viewer.tracked_env_gui import EnvironmentGui
@@ -355,6 +356,30 @@ class TrackedGui(StudioGui):
 
     def set_sim_message(self, text: str) -> None:
         set_message(self.sim_message, text)
+
+    def range_notes(self) -> list[tuple[viser.GuiNumberHandle, RangeNote]]:
+        """Each number box of the Design and Simulate tabs with its note for a number typed
+        beyond its range (``range_notes``), shown in its tab's message line."""
+        design = self.set_param_message
+        sim = self.set_sim_message
+        boxes: list[tuple[viser.GuiNumberHandle, type[BaseModel], str, Control, typing.Any]] = [
+            (handle, TrackedParams, name, param_control(name), design)
+            for name, handle in self.params.items()
+        ]
+        boxes += [
+            (self.gamma_input, SimulationSetup, "gamma", GAMMA_CONTROL, sim),
+            (self.t_end, SimulationSetup, "t_end", T_END_CONTROL, sim),
+            (self.dt, SimulationSetup, "dt", DT_CONTROL, sim),
+        ]
+        boxes += [
+            (handle, PROFILE_MODELS[kind], name, profile_control(PROFILE_MODELS[kind], name), sim)
+            for kind, inputs in self.profile_inputs.items()
+            for name, handle in inputs.items()
+        ]
+        return [
+            (handle, explain_range(handle, model, name, control, warned(show)))
+            for handle, model, name, control, show in boxes
+        ]
 
     def show_mode(self, mode: str) -> None:
         self.constant_folder.visible = mode == MODE_CONSTANT

@@ -34,6 +34,7 @@ from app.viewer.expressions import check_feedback
 from app.viewer.markdown import md_escape
 from app.viewer.message_batches import send_apart
 from app.viewer.playback import Trajectory
+from app.viewer.range_notes import keep_in_range
 from app.viewer.run_worker import RunWorker
 from app.viewer.studio_base import StudioBase
 from app.viewer.tracked_control_panel import ControlPanel
@@ -165,8 +166,13 @@ class TrackedStudio(StudioBase):
         g.preset.on_update(guard(self._on_preset))
         g.variant.on_update(guard(self._on_variant))
         g.slope_form.on_update(guard(self._on_slope_form))
+        notes = {id(handle): note for handle, note in g.range_notes()}
+
+        def checked(handle: Any, fn: Any) -> Any:  # a value beyond the box's range: a note
+            return guard(keep_in_range(fn, notes.get(id(handle))))
+
         for name, handle in g.params.items():
-            handle.on_update(guard(self._param_callback(name)))
+            handle.on_update(checked(handle, self._param_callback(name)))
         g.mode.on_update(guard(self._on_mode))
         for i, handle in enumerate(g.torque_numbers):
             handle.on_update(guard(self._torque_number_callback(i)))
@@ -175,14 +181,14 @@ class TrackedStudio(StudioBase):
         g.profile_kind.on_update(guard(self._on_profile_kind))
         for kind, inputs in g.profile_inputs.items():
             for handle in inputs.values():
-                handle.on_update(guard(self._profile_callback(kind)))
+                handle.on_update(checked(handle, self._profile_callback(kind)))
         g.gamma_override.on_update(guard(named("overriding γ", self._on_gamma_override)))
-        g.gamma_input.on_update(guard(named("setting γ", self._on_gamma_override)))
+        g.gamma_input.on_update(checked(g.gamma_input, named("setting γ", self._on_gamma_override)))
         g.contact_policy.on_update(
             guard(named("choosing what a contact does", lambda _e: self._save_simulation_inputs()))
         )
-        g.t_end.on_update(guard(self._on_t_end))
-        g.dt.on_update(guard(self._on_dt))
+        g.t_end.on_update(checked(g.t_end, self._on_t_end))
+        g.dt.on_update(checked(g.dt, self._on_dt))
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
         g.use_spacing.on_click(
             guard(named("taking H from the mechanism", lambda _e: self.use_track_spacing()))

@@ -73,3 +73,30 @@ def test_the_rolling_design_tab_explains_a_hip_angle_typed_beyond_its_slider(
     )
     wait_for(lambda: note in gui.design_message.content, what="the note kept after the clamp")
     assert gui.design_message.visible
+
+
+def test_a_plain_number_box_hands_its_tab_the_bound_never_the_number_typed():
+    """``keep_in_range``: the tab's handler sees the values within the box's range as they
+    are and, for one typed beyond it, the bound (the box set to it at once, so that a client
+    that does not clamp shows what was kept); the note names what was typed."""
+    from app.core.tracked.design import SimulationSetup
+    from app.viewer.range_notes import keep_in_range
+
+    shown: list[str] = []
+    taken: list[float] = []
+    handle = SimpleNamespace(value=5.0)
+    note = explain_range(handle, SimulationSetup, "t_end", Control("t_end"), shown.append)
+    on_update = keep_in_range(lambda _e: taken.append(handle.value), note)
+    upper = SimulationSetup.model_json_schema()["properties"]["t_end"]["maximum"]  # the core's
+    for value in (8.0, 5000.0, float(upper)):  # typed, typed beyond, the box's clamp
+        handle.value = value
+        on_update(None)
+    assert taken == [8.0, upper, upper] and handle.value == upper
+    assert (
+        shown
+        == [f"t_end 5000 s is above the largest value here, {upper:g} s: set to {upper:g} s."] * 2
+    )
+    # no handler (the Control tab reads its boxes on Apply): the box is still kept in range
+    handle.value = -1.0
+    keep_in_range(None, note)(None)
+    assert handle.value > 0 and shown[-1].startswith("t_end -1 s is below the smallest value")

@@ -58,11 +58,13 @@ def test_param_edit_is_validated_saved_and_restored(viewer, repo, make_design, o
     browser.set_value(gui.params["H"], 150.0)  # mm
     wait_for(lambda: repo.get(design.id).tracked.params.H == pytest.approx(0.15), what="H saved")
 
-    browser.set_value(gui.params["H"], -5.0)  # invalid: H > 0
-    wait_for(lambda: gui.params_message.visible, what="validation message")
-    assert "greater than or equal to 0.0001" in gui.params_message.content  # H ≥ 0.1 mm
-    assert gui.params["H"].value == pytest.approx(150.0)  # reverted to the stored value
-    assert repo.get(design.id).tracked.params.H == pytest.approx(0.15)
+    browser.set_value(gui.params["H"], -5.0)  # beyond the box's range: H ≥ 0.1 mm
+    wait_for(lambda: gui.params_message.visible, what="the range note")
+    assert gui.params_message.content == (
+        "⚠ H -5 mm is below the smallest value here, 0.1 mm: set to 0.1 mm."
+    )
+    assert gui.params["H"].value == pytest.approx(0.1)  # the bound the box keeps, saved
+    wait_for(lambda: repo.get(design.id).tracked.params.H == pytest.approx(1e-4), what="H=0.1mm")
     assert session.errors == []
 
     browser.set_value(gui.params["gamma"], 10.0)  # degrees in the GUI, radians stored
@@ -74,7 +76,7 @@ def test_param_edit_is_validated_saved_and_restored(viewer, repo, make_design, o
     # A reload is a new client: its scene is rebuilt from the stored design.
     browser.close()
     _, again = open_browser(design.id)
-    assert again.view.gui.params["H"].value == pytest.approx(150.0)
+    assert again.view.gui.params["H"].value == pytest.approx(0.1)  # the bound kept above
     assert again.view.gui.params["gamma"].value == pytest.approx(10.0)
 
 
