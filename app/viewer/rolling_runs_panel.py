@@ -71,6 +71,8 @@ class RunsPanel:
         self.run_result: rr.RunResult | None = None
         self.walk_result: rr.WalkResult | None = None
         self.loaded: str | None = None  # "run" | "walk": what the playback plays
+        # kind → the request of the result of that kind (what a reload runs again)
+        self.requests: dict[str, Any] = {}
         session = host.session
         self.worker = RunWorker(
             session,
@@ -146,9 +148,11 @@ class RunsPanel:
                     timeout_s=settings.simulation_timeout_s,
                     max_samples=settings.max_samples,
                 )
+                self.requests["run"] = req
                 session.call(self._show_run, out, design)
             else:
                 out = rr.walk(design, req, max_samples=settings.max_samples)
+                self.requests["walk"] = req
                 session.call(self._show_walk, out, design)
         except rr.RunError as exc:
             session.call(self._show_job_error, kind, str(exc))
@@ -197,6 +201,7 @@ class RunsPanel:
 
     def show_result(self, r: rr.RunResult, design: RollingDesign) -> None:
         """Show and load a run computed elsewhere (the Control tab's closed loop)."""
+        self.requests.pop("run", None)  # not the Runs tab's request
         self._show_run(r, design)
 
     def _show_walk(self, w: rr.WalkResult, design: RollingDesign) -> None:

@@ -88,6 +88,9 @@ class StudioSession:
                 try:
                     self.design = self.designs.get(self.design_id)
                 except DesignNotFound:
+                    from app.viewer.view_state_keeper import forget
+
+                    forget(self.client, self.design_id)  # its view state goes with it
                     self._show_page_message(
                         "**This design does not exist (any more).** Go back to the "
                         "[start page](/) to open or create one."
@@ -105,11 +108,23 @@ class StudioSession:
                     self.view.build()
                 else:  # pragma: no cover - every family has a studio
                     self._show_page_message(f"The {self.design.family} family has no studio yet.")
+                    return
+                self._keep_view_state()
         except Exception as exc:
             self.report_error("building the studio failed", exc)
         finally:
             self.build_s = time.perf_counter() - started
             self.built.set()
+
+    def _keep_view_state(self) -> None:
+        """Restore the view of the last visit (camera, colour mode, result, playback time)
+        and keep it up to date (:mod:`app.viewer.view_state_keeper`)."""
+        from app.viewer.view_state_keeper import ViewStateKeeper
+
+        if self.closed.is_set() or self.view is None or self.view.scene is None:
+            return
+        self.view.view_keeper = keeper = ViewStateKeeper(self, self.view)
+        keeper.start()
 
     def close(self) -> None:
         """Release the session: stop its threads and drop its state.

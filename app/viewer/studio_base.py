@@ -43,6 +43,7 @@ class StudioBase:
             lock=session.lock,
             group=self.clocks,
         )
+        self.view_keeper: Any = None  # restores and keeps the view state (session.py)
 
     @property
     def design(self) -> Design:
@@ -154,4 +155,5 @@ class StudioBase:
 
     def threads(self) -> list[threading.Thread]:
         """The session's threads that this studio started (tests check they end on close)."""
-        return [t for t in (self.playback.thread, self.worker.thread) if t is not None]
+        keeper = self.view_keeper.thread if self.view_keeper is not None else None
+        return [t for t in (self.playback.thread, self.worker.thread, keeper) if t is not None]

@@ -3,6 +3,7 @@
 // import of a design file.
 // Families, their titles and presets: the vocabulary (GET /api/vocabulary).
 import { $, api, el, showMessage, vocabulary } from "./common.js";
+import { forgetDesign } from "./view_state.js";
 
 const showError = (message) => showMessage($("#error"), message);
 
@@ -93,6 +94,7 @@ async function deleteDesign(d) {
     showDeleted(`Could not delete “${d.name}”: ${err.message}`, null);
     return;
   }
+  forgetDesign(d.id); // its studio view state (camera, tab, results) goes with it
   showDeleted(`Deleted “${d.name}”.`, d);
   await Promise.all([loadDesigns(), loadDeleted()]);
 }

@@ -6,6 +6,7 @@
 // drives (the tracked robot), nothing of it on a rolling quadruped.
 import { $, api, el, embeddedVocabulary, showMessage } from "./common.js";
 import { mountDrivesPanel } from "./drives.js";
+import { keepViewState } from "./view_state.js";
 
 const designId = document.body.dataset.designId;
 
@@ -154,6 +155,9 @@ function setUpFamily() {
     mountDrivesPanel({ designId, vocab, family, nav: $("nav.design-actions"), reloadViewer });
   }
 }
+
+// A reload comes back to the same tab, camera, colour mode, result and playback time.
+keepViewState($("#viewer"), designId);
 
 try {
   setUpFamily();
