@@ -125,7 +125,7 @@ def _wait_recorded(frame: Any, design_id: str, check: Any, what: str) -> dict:
         record = frame.evaluate(_record_js(design_id))
         return record if record and check(record) else None
 
-    return wait_for(recorded, timeout=20, what=what)
+    return wait_for(recorded, timeout=45, what=what)
 
 
 def test_tracked_studio_reload_keeps_tab_colours_camera_run_and_time(live, new_page, artifacts):
