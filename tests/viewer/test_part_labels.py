@@ -16,11 +16,14 @@ from viser import _messages
 
 from app.core.designs import new_design
 from app.core.rolling.cqr import G_STD
+from app.core.rolling.design import LegMass, RollingDesign
+from app.core.rolling.shell_check import pose_crossings
 from app.core.tracked.design import DriveSetup, drive_torques_for
 from app.core.tracked.fit import check_fit
 from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, driven_links, robot_parts
 from app.core.tracked.pipes import Pipe
 from app.viewer import part_labels as pl
+from app.viewer import part_labels_rolling as plr
 from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
 from app.viewer.routing import upstream_path
@@ -354,3 +357,21 @@ def test_a_rolling_leg_names_itself_with_its_angles_and_holding_torque(viewer, r
         assert session.errors == []
     finally:
         browser.close()
+
+
+def test_rolling_words_of_leg_masses_and_of_an_open_lid():
+    masses = [LegMass(mass=0.15, position=(0.02, y, -0.06)) for y in (0.04, -0.04, 0.03, -0.03)]
+    design = RollingDesign(family="sqr", leg_masses=masses)
+    text = plr.rolling_part_text(f"{rs.NODE_LEGS}/leg2/mass", design)
+    assert text == pl.PartText("mass 3", ("150 g at (20.0, 30.0, -60.0) mm",))
+    assert plr.rolling_part_text(f"{rs.NODE_LEGS}/leg2/link1", design) is None  # no links
+    assert plr.rolling_part_text("/robot/cm", design) is None  # not a part
+
+    opened = new_design("sqr", None, name="open").rolling.with_state("open")
+    lid = plr.rolling_part_text(rs.NODE_UPPER, opened)
+    assert lid.title == "lid (upper half-shell)"
+    angle = math.degrees(opened.shell.open_angle)
+    assert f"opened {angle:.1f}° about the rear hinge" in lid.facts
+    crossings = [c for c in pose_crossings(opened) if c.half == "upper"]
+    assert [f for f in lid.facts if "passes through" in f] == [c.words() for c in crossings]
+    assert "closed" in plr.rolling_part_text(rs.NODE_UPPER, opened.with_state("closed")).facts
