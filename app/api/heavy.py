@@ -56,6 +56,7 @@ PRELOAD = (
     "app.api.routes.tracked_drives",
     "app.api.routes.rolling",
     "app.api.routes.sweeps",
+    "app.api.routes.optimize",
     "app.api.routes.control",
 )
 

@@ -228,11 +228,3 @@ class OptimizeJobs:
             if job.future is not None:
                 job.future.cancel()  # only while it waits; its done callback then says so
         return job
-
-    def wait(self, job_id: str, timeout: float | None = None) -> OptimizeJob:
-        """The job once it has finished (tests; ``timeout`` in seconds)."""
-        job = self.get(job_id)
-        deadline = None if timeout is None else time.monotonic() + timeout
-        while job.active and (deadline is None or time.monotonic() < deadline):
-            time.sleep(0.02)
-        return job
