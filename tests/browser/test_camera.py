@@ -14,8 +14,6 @@ from tests.browser.conftest import (
     capture_scene,
     close_webgl_notice,
     node_position,
-    viewer_frame,
-    wait_for_scene,
     wait_js,
 )
 from tests.viewer.fake_browser import wait_for
@@ -44,22 +42,12 @@ _FRAMED_JS = f"""() => {{
 }}"""
 
 
-def _open(live, new_page, name: str):
-    design = live.create_design(name)
-    page = new_page()
-    page.set_default_timeout(60_000)
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE, ts.NODE_GRID))
-    session = wait_for(
-        lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
-            None,
-        ),
-        what="the session",
+def _open(open_studio, name: str):
+    studio = open_studio(
+        name, nodes=ts.ROBOT_NODES + (fs.NODE_PIPE, ts.NODE_GRID), timeout_ms=60_000
     )
-    close_webgl_notice(frame)
-    return page, frame, session
+    close_webgl_notice(studio.frame)
+    return studio.page, studio.frame, studio.session
 
 
 def _move_camera(frame, offset_along_up: float, away: float) -> None:
@@ -79,8 +67,8 @@ def _move_camera(frame, offset_along_up: float, away: float) -> None:
     )
 
 
-def test_pipe_change_sends_the_robot_to_rest_and_frames_it(live, new_page, artifacts):
-    page, frame, session = _open(live, new_page, "Camera after a pipe change")
+def test_pipe_change_sends_the_robot_to_rest_and_frames_it(open_studio, artifacts):
+    page, frame, session = _open(open_studio, "Camera after a pipe change")
     studio = session.view
     wait_js(frame, _FRAMED_JS, what="the robot framed on connect")
     studio.gui.auto_rerun.value = False  # the old run's path must go, not be replaced
@@ -132,8 +120,8 @@ def test_pipe_change_sends_the_robot_to_rest_and_frames_it(live, new_page, artif
     assert session.errors == []
 
 
-def test_frame_robot_button_and_no_orbit_below_the_ground(live, new_page, artifacts):
-    page, frame, session = _open(live, new_page, "Camera button and ground")
+def test_frame_robot_button_and_no_orbit_below_the_ground(open_studio, artifacts):
+    page, frame, session = _open(open_studio, "Camera button and ground")
     studio = session.view
     wait_js(frame, _FRAMED_JS, what="the robot framed on connect")
     # an orbit that ends 0.2 m below the ground is lifted back above it
@@ -156,8 +144,8 @@ def test_frame_robot_button_and_no_orbit_below_the_ground(live, new_page, artifa
     assert session.errors == []
 
 
-def test_elbow_animation_frames_the_elbow(live, new_page, artifacts):
-    page, frame, session = _open(live, new_page, "Camera and elbow")
+def test_elbow_animation_frames_the_elbow(open_studio, artifacts):
+    page, frame, session = _open(open_studio, "Camera and elbow")
     studio = session.view
     _move_camera(frame, offset_along_up=2.0, away=10.0)
     wait_js(frame, f"() => ({_VIEW_JS})().distance > 5", what="the camera far away")

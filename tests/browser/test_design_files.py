@@ -19,12 +19,9 @@ def _h_input(frame):
     return frame.get_by_label("H [mm]")
 
 
-def test_autosave_and_reload_restore_the_edit(live, new_page, artifacts):
-    design = live.create_design("Autosave test")
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES)
+def test_autosave_and_reload_restore_the_edit(live, open_studio, artifacts):
+    studio = open_studio("Autosave test")
+    page, frame, design = studio.page, studio.frame, studio.design
     frame.get_by_text("Saved · revision 1").wait_for()
 
     h = _h_input(frame)
@@ -75,12 +72,9 @@ def test_upload_a_design_file_on_the_landing_page(live, new_page, artifacts, tmp
     assert "422" in message.inner_text() and "not a design file" in message.inner_text()
 
 
-def test_fork_and_restore_from_the_studio_page(live, new_page, artifacts):
-    design = live.create_design("Fork me")
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES)
+def test_fork_and_restore_from_the_studio_page(live, open_studio, artifacts):
+    studio = open_studio("Fork me")
+    page, frame, design = studio.page, studio.frame, studio.design
     h = _h_input(frame)
     h.fill("150")
     h.press("Tab")

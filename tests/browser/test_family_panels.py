@@ -11,6 +11,7 @@ from app.viewer import tracked_scene as ts
 from tests.browser.conftest import (
     close_webgl_notice,
     screenshot,
+    studio_session,
     viewer_frame,
     wait_for_scene,
     wait_js,
@@ -52,32 +53,14 @@ def test_a_rolling_design_has_no_tracked_panel_nor_tracked_downloads(
     screenshot(page, artifacts, f"50-{family}-studio-no-tracked-panel")
 
 
-def _session_of(live, design_id: str, other_than=None):
-    return wait_for(
-        lambda: next(
-            (
-                s
-                for s in reversed(list(live.viewer.sessions().values()))
-                if s.design_id == design_id and s.built.is_set() and s is not other_than
-            ),
-            None,
-        ),
-        what="the design's session",
-    )
-
-
 def _stored_setup(live, design_id: str) -> dict:
     return live.request("GET", f"/api/designs/{design_id}")[1]["tracked"]["drives"]
 
 
-def test_the_header_panel_and_the_fit_tab_share_the_drive_set_up(live, new_page, artifacts):
-    design = live.create_design("One drive set-up")
+def test_the_header_panel_and_the_fit_tab_share_the_drive_set_up(live, open_studio, artifacts):
+    studio = open_studio("One drive set-up", timeout_ms=SLOW_PAGE_MS)
+    page, frame, design = studio.page, studio.frame, studio.design
     assert design["tracked"]["drives"]["load_case"] == "lift_track"
-    page = _page(new_page)
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
-    session = _session_of(live, design["id"])
 
     # the Fit tab's drive margins: vertical_press, saved to the design
     frame.get_by_role("tab", name="Fit").click()
@@ -104,9 +87,15 @@ def test_the_header_panel_and_the_fit_tab_share_the_drive_set_up(live, new_page,
         lambda: _stored_setup(live, design["id"])["payload"] == 12.5,
         what="the header's set-up saved",
     )
-    stored = _stored_setup(live, design["id"])
+    status, body = live.request("GET", f"/api/designs/{design['id']}")
+    stored = body["tracked"]["drives"]
     assert stored["load_case"] == "axial_gravity" and stored["payload"] == 12.5
-    fresh = _session_of(live, design["id"], other_than=session)
+    # each of the two saves reloads the viewer: the Fit tab to read is the one built from the
+    # last revision (a session built between the saves has the old payload, and goes)
+    page.locator("#dp-setup-status").filter(
+        has_text=f"Saved · revision {body['revision']}"
+    ).wait_for()
+    fresh = studio_session(live, design["id"], lambda s: s.design.revision == body["revision"])
     fit = fresh.view.gui.fit
     wait_for(lambda: fit.load_case.value == "axial_gravity", what="the Fit tab's load case")
     assert fit.payload.value == "12.5"

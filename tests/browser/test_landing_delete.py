@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 
 from tests.browser.conftest import screenshot
+from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -37,8 +38,9 @@ def test_delete_asks_first_and_can_be_undone(live, new_page, artifacts):
     # cancelled: nothing happens
     page.once("dialog", answer(False))
     row.get_by_role("button", name="Delete").click()
-    page.wait_for_function("true")
-    assert asked and "Delete me softly" in asked[0]
+    # Playwright runs the dialog handler while it waits on the page
+    wait_for(lambda: page.wait_for_timeout(20) or asked, what="the confirmation asked")
+    assert "Delete me softly" in asked[0]
     assert row.is_visible()
     assert live.request("GET", f"/api/designs/{d['id']}")[0] == 200
 

@@ -57,20 +57,9 @@ _LIGHTS_JS = """() => { const out = {lights: 0, casting: 0};
     return out.lights >= 3 ? out : false; }"""
 
 
-def _open_fit(live, new_page, name: str):
-    design = live.create_design(name)
-    page = new_page()
-    page.set_default_timeout(60_000)
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
-    session = wait_for(
-        lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
-            None,
-        ),
-        what="the session",
-    )
+def _open_fit(open_studio, name: str):
+    studio = open_studio(name, timeout_ms=60_000)
+    page, frame, session = studio.page, studio.frame, studio.session
     frame.get_by_role("tab", name="Fit").click()
     close_webgl_notice(frame)
     parts = len(session.view.scene.fit.parts)
@@ -83,8 +72,8 @@ def _slider_box(frame, handle):
     return frame.locator(f"[id='{uuid}']").locator("xpath=..").locator("input[type=text]")
 
 
-def test_slider_change_recolours_the_existing_part_nodes(live, new_page, artifacts):
-    page, frame, session = _open_fit(live, new_page, "Recolour in place")
+def test_slider_change_recolours_the_existing_part_nodes(open_studio, artifacts):
+    page, frame, session = _open_fit(open_studio, "Recolour in place")
     studio = session.view
     builds = studio.scene.fit.mesh_builds
     before = frame.evaluate(_PARTS_JS)
@@ -109,8 +98,8 @@ def test_slider_change_recolours_the_existing_part_nodes(live, new_page, artifac
     assert session.errors == []
 
 
-def test_a_drag_ends_on_the_last_value_sent(live, new_page, artifacts):
-    page, frame, session = _open_fit(live, new_page, "Drag coalesced")
+def test_a_drag_ends_on_the_last_value_sent(live, open_studio, artifacts):
+    page, frame, session = _open_fit(open_studio, "Drag coalesced")
     studio = session.view
     handle = studio.gui.fit.joints["left_arm"]
     uuid = handle._impl.uuid

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from tests.browser.conftest import screenshot
 from tests.viewer.fake_browser import wait_for
+
+pytestmark = pytest.mark.browser
 
 
 def test_rename_then_save_as(live, new_page, artifacts):

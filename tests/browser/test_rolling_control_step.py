@@ -8,25 +8,16 @@ import re
 
 import pytest
 
-from app.viewer import rolling_scene as rs
-from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
-from tests.browser.test_rolling_control_tab import _session_of
+from tests.browser.conftest import close_webgl_notice, screenshot
 from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
 
 
-def test_step_response_is_plotted_with_its_metrics(live, new_page, artifacts):
-    status, design = live.request(
-        "POST", "/api/designs", {"name": "Stepped", "family": "sqr", "preset": "sqr-default"}
-    )
-    assert status == 201, design
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, (rs.NODE_LOWER, rs.NODE_LEGS))
+def test_step_response_is_plotted_with_its_metrics(open_studio, artifacts):
+    studio = open_studio("Stepped", family="sqr")
+    page, frame, session = studio.page, studio.frame, studio.session
     close_webgl_notice(frame)
-    session = _session_of(live, design["id"])
     frame.get_by_role("tab", name="Control").click(force=True)
     frame.get_by_text("Closed-loop path following").first.wait_for()
     frame.get_by_text("Step response", exact=True).first.click()

@@ -9,27 +9,12 @@ from typing import Any
 
 import pytest
 
-from app.viewer import rolling_scene as rs
-from tests.browser.conftest import (
-    capture_scene,
-    close_webgl_notice,
-    screenshot,
-    viewer_frame,
-    wait_for_scene,
-)
+from tests.browser.conftest import capture_scene, close_webgl_notice, screenshot
 from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
 
 SCENE_BOX = (0, 60, 820, 790)  # the 3D view left of the GUI panel
-
-
-def _session_of(live: Any, design_id: str) -> Any:
-    sessions = wait_for(
-        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
-        what="the design's session",
-    )
-    return sessions[-1]
 
 
 def _input(frame: Any, label: str) -> Any:
@@ -38,17 +23,10 @@ def _input(frame: Any, label: str) -> Any:
     return row.locator("xpath=ancestor::div[2]").locator("input").first
 
 
-def test_control_tab_runs_the_closed_loop_and_plots_it(live, new_page, artifacts):
-    status, design = live.request(
-        "POST", "/api/designs", {"name": "Controlled", "family": "sqr", "preset": "sqr-default"}
-    )
-    assert status == 201, design
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, (rs.NODE_LOWER, rs.NODE_LEGS))
+def test_control_tab_runs_the_closed_loop_and_plots_it(live, open_studio, artifacts):
+    studio = open_studio("Controlled", family="sqr")
+    page, frame, session, design = studio.page, studio.frame, studio.session, studio.design
     close_webgl_notice(frame)
-    session = _session_of(live, design["id"])
     screenshot(page, artifacts, "rolling-control-00-tabs")
     frame.get_by_role("tab", name="Control").click(force=True)
     frame.get_by_text("Closed-loop path following").first.wait_for()

@@ -18,6 +18,7 @@ from tests.browser.conftest import (
     close_webgl_notice,
     node_position,
     screenshot,
+    studio_session,
     viewer_frame,
     wait_for_scene,
     wait_js,
@@ -28,14 +29,6 @@ pytestmark = pytest.mark.browser
 
 SCENE_BOX = (0, 60, 820, 790)  # the 3D view left of the GUI panel
 NODES = (rs.NODE_LOWER, rs.NODE_UPPER, rs.NODE_LEGS, rs.NODE_CM, f"{rs.NODE_LEGS}/leg0/link1")
-
-
-def _session_of(live: Any, design_id: str) -> Any:
-    sessions = wait_for(
-        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
-        what="the design's session",
-    )
-    return sessions[-1]
 
 
 def _colour_counts(path: Path, box: tuple[int, int, int, int]) -> dict[str, int]:
@@ -55,16 +48,9 @@ def _readout(frame: Any) -> str:
     return frame.get_by_text(re.compile(r"θ_mc = -?[0-9.]+°")).first.inner_text()
 
 
-def _open_studio(live: Any, new_page: Any, name: str) -> tuple[Any, Any, Any]:
-    status, design = live.request(
-        "POST", "/api/designs", {"name": name, "family": "sqr", "preset": "sqr-default"}
-    )
-    assert status == 201, design
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, NODES)
-    return page, frame, _session_of(live, design["id"])
+def _open_studio(open_studio: Any, name: str) -> tuple[Any, Any, Any]:
+    studio = open_studio(name, family="sqr", nodes=NODES)
+    return studio.page, studio.frame, studio.session
 
 
 def test_landing_opens_sqr_studio_and_hip_slider_moves_the_cm(live, new_page, artifacts):
@@ -91,7 +77,7 @@ def test_landing_opens_sqr_studio_and_hip_slider_moves_the_cm(live, new_page, ar
 
     frame = viewer_frame(page)
     wait_for_scene(frame, NODES + (rs.NODE_CM_ARM, rs.NODE_GRID))
-    session = _session_of(live, design_id)
+    session = studio_session(live, design_id)
     state = frame.evaluate(
         "() => { const s = window.__viserSceneTree.getState();"
         f" return ['{rs.NODE_LOWER}', '{rs.NODE_CM}'].map((n) => s[n].message); }}"
@@ -148,8 +134,8 @@ def test_landing_opens_sqr_studio_and_hip_slider_moves_the_cm(live, new_page, ar
     screenshot(page, artifacts, "rolling-03b-paper-vs-rigorous")
 
 
-def test_square_run_plays_with_the_path_traced(live, new_page, artifacts):
-    page, frame, session = _open_studio(live, new_page, "Square run")
+def test_square_run_plays_with_the_path_traced(open_studio, artifacts):
+    page, frame, session = _open_studio(open_studio, "Square run")
     close_webgl_notice(frame)
     frame.get_by_role("tab", name="Runs").click()
     # the motion-function editor shows a syntax error inline, where it is
@@ -172,7 +158,8 @@ def test_square_run_plays_with_the_path_traced(live, new_page, artifacts):
     frame.locator(".uplot canvas").first.wait_for(state="visible")
     wait_for(lambda: session.view.jobs >= 1, timeout=30, what="the square run")
     assert session.errors == [] and session.view.run_result.kind == "square"
-    assert frame.locator(".uplot").count() == 5
+    # the plots arrive one message each: the first may be drawn before the others
+    wait_for(lambda: frame.locator(".uplot").count() == 5, what="the five plots")
     wait_js(frame, f"() => '{rs.NODE_PATH}' in window.__viserSceneTree.getState()", what="path")
 
     x0 = node_position(frame, rs.NODE_ROBOT)[0]
@@ -215,9 +202,9 @@ def _robot_x_y(frame: Any) -> tuple[float, float]:
 
 
 def test_constant_and_circular_runs_play_and_the_run_set_up_survives_a_reload(
-    live, new_page, artifacts
+    live, open_studio, artifacts
 ):
-    page, frame, session = _open_studio(live, new_page, "Constant and circle runs")
+    page, frame, session = _open_studio(open_studio, "Constant and circle runs")
     close_webgl_notice(frame)
     frame.get_by_role("tab", name="Runs").click()
 
@@ -226,7 +213,7 @@ def test_constant_and_circular_runs_play_and_the_run_set_up_survives_a_reload(
     wait_for(lambda: session.view.jobs >= 1, timeout=30, what="the constant run")
     assert session.errors == [] and session.view.run_result.kind == "constant"
     frame.get_by_text(re.compile("ω·R1")).first.wait_for()
-    assert frame.locator(".uplot").count() == 5
+    wait_for(lambda: frame.locator(".uplot").count() == 5, what="the five plots")
     r = session.view.run_result
     session.call(session.view.playback.seek, float(r.t[-1]))
     wait_js(
@@ -272,24 +259,14 @@ def test_constant_and_circular_runs_play_and_the_run_set_up_survives_a_reload(
     page.reload()
     frame = viewer_frame(page)
     wait_for_scene(frame, NODES)
-    reloaded = wait_for(
-        lambda: next(
-            (
-                s
-                for s in live.viewer.sessions().values()
-                if s.design_id == design_id and s is not session and s.view
-            ),
-            None,
-        ),
-        what="the reloaded page's session",
-    )
+    reloaded = studio_session(live, design_id, lambda s: s is not session)
     assert reloaded.view.gui.run_kind.value == "Circular path (tilt λ)"
     frame.get_by_role("tab", name="Runs").click()
     assert frame.get_by_label("Run", exact=True).input_value() == "Circular path (tilt λ)"
 
 
-def test_gait_view_animates(live, new_page, artifacts):
-    page, frame, session = _open_studio(live, new_page, "Gait")
+def test_gait_view_animates(open_studio, artifacts):
+    page, frame, session = _open_studio(open_studio, "Gait")
     close_webgl_notice(frame)
     frame.get_by_role("tab", name="Walk").click()
     frame.get_by_role("button", name="Walk", exact=True).click()
@@ -322,16 +299,9 @@ def test_gait_view_animates(live, new_page, artifacts):
     assert counts["legs"] > 150 and counts["red"] > 30, counts
 
 
-def test_cqr_opens_its_shell(live, new_page, artifacts):
-    status, design = live.request(
-        "POST", "/api/designs", {"name": "CQR", "family": "cqr", "preset": "cqr-default"}
-    )
-    assert status == 201
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, NODES)
-    session = _session_of(live, design["id"])
+def test_cqr_opens_its_shell(open_studio, artifacts):
+    studio = open_studio("CQR", family="cqr", nodes=NODES)
+    page, frame, session = studio.page, studio.frame, studio.session
     scale = frame.evaluate(
         f"() => window.__viserSceneTree.getState()['{rs.NODE_LOWER}'].message.props.scale"
     )

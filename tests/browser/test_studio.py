@@ -12,6 +12,7 @@ from tests.browser.conftest import (
     capture_scene,
     node_position,
     screenshot,
+    studio_session,
     viewer_frame,
     wait_for_scene,
     wait_js,
@@ -33,14 +34,6 @@ def _capture_robot(page, frame, artifacts, name: str):
     coloured = sum(1 for r, g, b in pixels if max(r, g, b) - min(r, g, b) > 60)
     assert coloured > 1500, f"{name}: the robot is not visible ({coloured} coloured pixels)"
     return path
-
-
-def _session_of(live, design_id: str):
-    sessions = wait_for(
-        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
-        what="the design's session",
-    )
-    return sessions[-1]
 
 
 def test_landing_page_opens_the_studio(live, new_page, artifacts):
@@ -69,7 +62,7 @@ def test_landing_page_opens_the_studio(live, new_page, artifacts):
     assert page.locator("#design-name").inner_text() == "Landing test robot"
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
-    assert _session_of(live, design_id).design.name == "Landing test robot"
+    assert studio_session(live, design_id).design.name == "Landing test robot"
     _capture_robot(page, frame, artifacts, "01-studio-from-landing")
 
     # the new design is listed on the landing page, with a link back to it
@@ -79,13 +72,9 @@ def test_landing_page_opens_the_studio(live, new_page, artifacts):
     assert "Landing test robot" in row.inner_text()
 
 
-def test_scene_shows_the_robot(live, new_page, artifacts):
-    design = live.create_design("Scene test")
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (ts.NODE_PIPE, ts.NODE_GRID))
-    session = _session_of(live, design["id"])
+def test_scene_shows_the_robot(open_studio, artifacts):
+    studio = open_studio("Scene test", nodes=ts.ROBOT_NODES + (ts.NODE_PIPE, ts.NODE_GRID))
+    page, frame, session = studio.page, studio.frame, studio.session
     names = [ts.NODE_TRACK_1, ts.NODE_TRACK_2, ts.NODE_PIPE]
     state = frame.evaluate(
         "(names) => { const s = window.__viserSceneTree.getState();"
@@ -103,21 +92,18 @@ def test_scene_shows_the_robot(live, new_page, artifacts):
     _capture_robot(page, frame, artifacts, "02-scene")
 
 
-def test_run_plots_and_moves_the_robot(live, new_page, artifacts):
-    design = live.create_design("Run test")
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES)
-    session = _session_of(live, design["id"])
+def test_run_plots_and_moves_the_robot(open_studio, artifacts):
+    studio = open_studio("Run test")
+    page, frame, session = studio.page, studio.frame, studio.session
 
     frame.get_by_role("tab", name="Simulate").click()
     frame.get_by_label("t_end [s]").fill("3")
     wait_for(lambda: session.design.tracked.simulation.t_end == 3.0, what="t_end saved")
     frame.get_by_role("button", name="Run").click()
     frame.locator(".uplot canvas").first.wait_for(state="visible")
-    assert frame.locator(".uplot").count() == 5  # with the wall clearance
-    assert frame.get_by_text("Displacement of C [m]").is_visible()
+    # the plots arrive one message each: the first may be drawn before the others
+    wait_for(lambda: frame.locator(".uplot").count() == 5, what="five plots (the wall too)")
+    frame.get_by_text("Displacement of C [m]").wait_for(state="visible")
     wait_for(lambda: session.view.runs >= 1, what="the run")
     assert session.errors == []
 
@@ -157,14 +143,12 @@ def test_two_sessions_do_not_share_state(live, new_page, artifacts):
     frame_a, frame_b = viewer_frame(page_a), viewer_frame(page_b)
     wait_for_scene(frame_a, ts.ROBOT_NODES)
     wait_for_scene(frame_b, ts.ROBOT_NODES)
-    sessions = wait_for(
-        lambda: (
-            [s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view]
-            if len([s for s in live.viewer.sessions().values() if s.design_id == design["id"]]) == 2
-            else None
-        ),
-        what="two sessions",
-    )
+
+    def built() -> list:
+        ours = [s for s in live.viewer.sessions().values() if s.design_id == design["id"]]
+        return ours if len(ours) == 2 and all(s.built.is_set() and s.view for s in ours) else []
+
+    sessions = wait_for(built, what="two sessions built")
     assert len(sessions) == 2
     clients = live.viewer.server.get_clients()
     assert {s.client_id for s in sessions} <= set(clients)

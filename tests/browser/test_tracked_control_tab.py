@@ -10,9 +10,7 @@ from typing import Any
 
 import pytest
 
-from app.viewer import tracked_fit_scene as fs
-from app.viewer import tracked_scene as ts
-from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
+from tests.browser.conftest import close_webgl_notice, screenshot
 from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
@@ -24,21 +22,10 @@ def _input(frame: Any, label: str) -> Any:
     return row.locator("xpath=ancestor::div[2]").locator("input").first
 
 
-def test_control_tab_holds_the_heading_and_plots_the_loops(live, new_page, artifacts):
-    design = live.create_design("Heading hold")
-    page = new_page()
-    page.set_default_timeout(60_000)
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
+def test_control_tab_holds_the_heading_and_plots_the_loops(live, open_studio, artifacts):
+    studio = open_studio("Heading hold", timeout_ms=60_000)
+    page, frame, session, design = studio.page, studio.frame, studio.session, studio.design
     close_webgl_notice(frame)
-    session = wait_for(
-        lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
-            None,
-        ),
-        what="the session",
-    )
     frame.get_by_role("tab", name="Control").click(force=True)
     frame.get_by_text("Closed loop: speed control").first.wait_for()
     screenshot(page, artifacts, "tracked-control-00-tab")

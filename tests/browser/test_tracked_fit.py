@@ -14,8 +14,6 @@ from tests.browser.conftest import (
     capture_scene,
     close_webgl_notice,
     screenshot,
-    viewer_frame,
-    wait_for_scene,
     wait_js,
 )
 from tests.viewer.fake_browser import wait_for
@@ -39,15 +37,7 @@ _PART_COLOURS_JS = f"""() => {{
 }}"""
 
 
-def _session_of(live, design_id: str):
-    sessions = wait_for(
-        lambda: [s for s in live.viewer.sessions().values() if s.design_id == design_id and s.view],
-        what="the design's session",
-    )
-    return sessions[-1]
-
-
-def _open_fit_tab(live, new_page, name: str, change: dict[str, float] | None = None):
+def _open_fit_tab(live, open_studio, name: str, change: dict[str, float] | None = None):
     """The Fit tab of a new design whose stored joints are the preset's plus ``change``."""
     design = live.create_design(name)
     if change:
@@ -59,11 +49,8 @@ def _open_fit_tab(live, new_page, name: str, change: dict[str, float] | None = N
             {"revision": design["revision"], "tracked": tracked},
         )
         assert status == 200, design
-    page = new_page()
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
-    session = _session_of(live, design["id"])
+    studio = open_studio(design=design)
+    page, frame, session = studio.page, studio.frame, studio.session
     frame.get_by_role("tab", name="Fit").click()
     close_webgl_notice(frame)
     parts = len(session.view.scene.fit.parts)
@@ -95,8 +82,8 @@ def _red_pixels(path, box) -> int:
     return sum(1 for r, g, b in pixels if r > 150 and r > g + 80 and r > b + 80)
 
 
-def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_page, artifacts):
-    design, page, frame, session = _open_fit_tab(live, new_page, "Fit test")
+def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, open_studio, artifacts):
+    design, page, frame, session = _open_fit_tab(live, open_studio, "Fit test")
     studio = session.view
     names = set(studio.scene.fit.parts)
     assert set(_browser_colours(frame).values()) <= CLEAR
@@ -148,8 +135,14 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_p
     frame.get_by_text("widest resting stance").wait_for()
     frame.get_by_text("✓ Fits").wait_for()
     result = studio.fitting.autofit_result
-    slider_value = float(frame.locator(f"[id='{uuid}'] input").first.input_value())
-    assert slider_value == pytest.approx(math.degrees(result.joints.left_arm), abs=0.05)
+    box = frame.locator(f"[id='{uuid}'] input").first
+    wait_for(  # the slider's update is a message of its own, beside the verdict's
+        lambda: (
+            float(box.input_value())
+            == pytest.approx(math.degrees(result.joints.left_arm), abs=0.05)
+        ),
+        what="the slider at auto-fit's left arm",
+    )
     path = capture_scene(page, frame, artifacts, "22-fit-autofit", SCENE_BOX, robot=False)
     assert _green_pixels(path, SCENE_BOX) > 2000 and _red_pixels(path, SCENE_BOX) < 50
     stored = wait_for(
@@ -164,8 +157,8 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, new_p
     assert session.errors == []
 
 
-def test_envelope_figures_and_the_elbow_animation(live, new_page, artifacts):
-    design, page, frame, session = _open_fit_tab(live, new_page, "Elbow test")
+def test_envelope_figures_and_the_elbow_animation(live, open_studio, artifacts):
+    design, page, frame, session = _open_fit_tab(live, open_studio, "Elbow test")
     studio = session.view
     envelope = frame.get_by_text("smallest round pipe")
     envelope.scroll_into_view_if_needed()
@@ -230,10 +223,10 @@ def test_envelope_figures_and_the_elbow_animation(live, new_page, artifacts):
     assert session.errors == []
 
 
-def test_colour_by_drive_margin_in_the_browser(live, new_page, artifacts):
+def test_colour_by_drive_margin_in_the_browser(live, open_studio, artifacts):
     """Colour parts by → drive margin: the rings and tracks take their drives' colours in the
     browser's scene; a rated share of 10 % of stall turns the loaded front rings red."""
-    design, page, frame, session = _open_fit_tab(live, new_page, "Drive margin colours")
+    design, page, frame, session = _open_fit_tab(live, open_studio, "Drive margin colours")
     studio = session.view
     frame.get_by_label("Colour parts by").click()
     frame.get_by_role("option", name="drive margin").click()
@@ -291,8 +284,8 @@ def test_colour_by_drive_margin_in_the_browser(live, new_page, artifacts):
         ("overlap", {"left_arm": 0.68}),
     ],
 )
-def test_headline_colours_and_reasons_agree(live, new_page, artifacts, case, change):
-    design, page, frame, session = _open_fit_tab(live, new_page, f"Verdict {case}", change)
+def test_headline_colours_and_reasons_agree(live, open_studio, artifacts, case, change):
+    design, page, frame, session = _open_fit_tab(live, open_studio, f"Verdict {case}", change)
     tracked = design["tracked"]
     # the same check through the API: the numbers the page must agree with
     status, check = live.request(

@@ -14,8 +14,6 @@ from tests.browser.conftest import (
     capture_scene,
     close_webgl_notice,
     screenshot,
-    viewer_frame,
-    wait_for_scene,
     wait_js,
 )
 from tests.viewer.fake_browser import wait_for
@@ -34,7 +32,7 @@ def _colour_js(part: str) -> str:
     )
 
 
-def test_spiral_contact_marked_and_part_red_then_vertical_pipe(live, new_page, artifacts):
+def test_spiral_contact_marked_and_part_red_then_vertical_pipe(live, open_studio, artifacts):
     design = live.create_design("Spiral in the pipe")
     # the spiral of the report: M_n1 = IF(time-1: 0, 0.3, 0.2), M_n2 = 0.2, for 3 s
     simulation = {**design["tracked"]["simulation"], "torques": SPIRAL, "t_end": 3.0}
@@ -47,18 +45,9 @@ def test_spiral_contact_marked_and_part_red_then_vertical_pipe(live, new_page, a
         },
     )
     assert status == 200, design
-    page = new_page()
-    page.set_default_timeout(60_000)  # a run and its re-run on a loaded 2-core machine
-    page.goto(f"{live.base_url}/studio/{design['id']}")
-    frame = viewer_frame(page)
-    wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
-    session = wait_for(
-        lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
-            None,
-        ),
-        what="the session",
-    )
+    # a run and its re-run on a loaded 2-core machine
+    opened = open_studio(design=design, timeout_ms=60_000)
+    page, frame, session = opened.page, opened.frame, opened.session
     studio = session.view
     close_webgl_notice(frame)
     frame.get_by_role("tab", name="Simulate").click(force=True)
@@ -73,8 +62,12 @@ def test_spiral_contact_marked_and_part_red_then_vertical_pipe(live, new_page, a
     # the contact is said in words and marked on every plot
     frame.get_by_text(f"At t = {first.time:.3g} s the", exact=False).first.wait_for()
     frame.locator(".uplot canvas").first.wait_for(state="visible")
-    assert frame.locator(".uplot").count() == 5
-    assert frame.get_by_text("wall contact", exact=True).count() >= 4  # the marker legends
+    # the plots arrive one message each: the first may be drawn before the others
+    wait_for(lambda: frame.locator(".uplot").count() == 5, what="the five plots")
+    wait_for(  # the marker legends
+        lambda: frame.get_by_text("wall contact", exact=True).count() >= 4,
+        what="the contact marked on the plots",
+    )
     frame.locator(".uplot").first.scroll_into_view_if_needed()
     screenshot(page, artifacts, "40-spiral-contact-plots")
 
