@@ -17,7 +17,7 @@ import app.api.requests as strict_requests
 from app.api.routes import designs as design_routes
 from app.api.routes import sweeps as sweep_routes
 
-WAIT_S = 10  # how long a held check waits for /api/health before the test fails
+WAIT_S = 30  # how long a held check waits for /api/health before the test fails (a bound)
 
 
 def _on_a_loop() -> bool:

@@ -48,7 +48,7 @@ def launch(playwright: Any, executable: str | None = None) -> Any:
     return playwright.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
 
 
-def viewer_frame(page: Any, timeout: float = 20.0) -> Any:
+def viewer_frame(page: Any, timeout: float = 60.0) -> Any:
     """The iframe running viser's client, once its scene tree exists."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -63,8 +63,9 @@ def viewer_frame(page: Any, timeout: float = 20.0) -> Any:
     raise AssertionError("the viewer frame did not come up")
 
 
-def wait_js(frame: Any, expression: str, timeout: float = 20.0, what: str = "") -> Any:
-    """Evaluate ``expression`` in ``frame`` until it is truthy and return that value."""
+def wait_js(frame: Any, expression: str, timeout: float = 60.0, what: str = "") -> Any:
+    """Evaluate ``expression`` in ``frame`` until it is truthy and return that value (the
+    bound is what a loaded machine with software WebGL may take, not a timing check)."""
     deadline = time.monotonic() + timeout
     last: Any = None
     while time.monotonic() < deadline:

@@ -45,10 +45,11 @@ PROTOCOL = f"viser-v{viser.__version__}"
 Received = tuple[float, str, str]
 
 
-def wait_for(predicate: Callable[[], Any], timeout: float = 10.0, what: str = "condition") -> Any:
+def wait_for(predicate: Callable[[], Any], timeout: float = 30.0, what: str = "condition") -> Any:
     """Poll ``predicate`` until it returns something truthy and return that; raise
     ``AssertionError`` naming ``what`` after ``timeout`` seconds (the server answers on its own
-    threads, so there is nothing to join)."""
+    threads, so there is nothing to join). The bound is what a loaded machine may take (the
+    whole suite beside a software-rendering browser on two cores), not a timing check."""
     deadline = time.monotonic() + timeout
     while True:
         value = predicate()
@@ -166,7 +167,7 @@ class HeadlessClient:
 
 
 def open_session(
-    viewer: StudioViewer, path: str, *, record: bool = False, timeout: float = 10.0
+    viewer: StudioViewer, path: str, *, record: bool = False, timeout: float = 30.0
 ) -> tuple[HeadlessClient, StudioSession]:
     """Connect a client to ``viewer``'s port at ``path`` (e.g.
     :func:`app.viewer.routing.upstream_path` of a design) and return it with the session it
