@@ -7,12 +7,12 @@ from __future__ import annotations
 import threading
 import time
 
-import psutil
 import pytest
 from fastapi.testclient import TestClient
 
 from app.api.main import create_app
 from app.core.config import Settings
+from tests.support.processes import process_gone
 
 #: A simulation that runs until its own budget (a 10 ms step over a 10⁵ s horizon would be
 #: 10⁷ samples; max_samples is raised so that the sample cap does not refuse it first).
@@ -45,18 +45,6 @@ def _wait_in_flight(client: TestClient, n: int, timeout: float = 60) -> None:
     while pool.in_flight < n:
         assert time.monotonic() < deadline, "the slow request never reached the pool"
         time.sleep(0.02)
-
-
-def _gone(pid: int, timeout: float = 10) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
-                return True
-        except psutil.NoSuchProcess:
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_full_heavy_queue_answers_503_with_retry_after_and_cheap_routes_still_answer(tmp_path):
@@ -99,7 +87,7 @@ def test_a_run_past_the_hard_budget_is_stopped_and_answers_a_clear_error(tmp_pat
         assert r.status_code == 422, r.text
         err = r.json()["detail"][0]
         assert err["type"] == "timeout" and "budget of 1 s" in err["msg"]
-        assert _gone(worker)  # killed, not left computing
+        assert process_gone(worker)  # killed, not left computing
         again = client.post("/api/tracked/simulate", json=QUICK)
         assert again.status_code == 200 and len(again.json()["t"]) == 51
 

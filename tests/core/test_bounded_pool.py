@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import time
 
-import psutil
 import pytest
 
 from app.core.bounded_pool import (
@@ -16,6 +15,7 @@ from app.core.bounded_pool import (
     TaskAbandoned,
     TaskTimeout,
 )
+from tests.support.processes import process_gone
 
 
 def _pid() -> int:
@@ -47,18 +47,6 @@ def pool():
     p.shutdown()
 
 
-def _gone(pid: int, timeout: float = 10) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
-                return True
-        except psutil.NoSuchProcess:
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def test_runs_in_another_process_and_returns_the_result(pool):
     worker = pool.submit(_pid, timeout_s=60).result(60)
     assert worker != os.getpid() and worker in pool.pids()
@@ -81,7 +69,7 @@ def test_a_task_past_its_budget_is_stopped_and_its_worker_replaced(pool):
     with pytest.raises(TaskTimeout) as timeout:
         pool.submit(_sleep, 30.0, timeout_s=0.5).result(60)
     assert timeout.value.budget_s == 0.5 and "0.5 s" in str(timeout.value)
-    assert _gone(first)
+    assert process_gone(first)
     second = pool.submit(_pid, timeout_s=60).result(60)
     assert second != first
 
@@ -108,7 +96,7 @@ def test_shutdown_kills_the_workers_and_fails_what_waits():
     for f in (running, waiting):
         with pytest.raises(PoolClosed):
             f.result(10)
-    assert _gone(pid)
+    assert process_gone(pid)
     with pytest.raises(PoolClosed):
         pool.submit(_pid, timeout_s=60)
 
@@ -127,7 +115,7 @@ def test_close_refuses_new_work_and_stops_the_running_after_the_grace():
             waiting.result(10)
         with pytest.raises(PoolClosed):
             running.result(20)  # stopped after the grace, not after its 30 s
-        assert _gone(pid)
+        assert process_gone(pid)
     finally:
         pool.shutdown()
 
@@ -145,7 +133,7 @@ def test_an_abandoned_task_frees_its_worker(pool):
     pool.abandon(running)  # running: its worker killed (as past a budget) and replaced
     with pytest.raises(TaskAbandoned):
         running.result(30)
-    assert _gone(first)
+    assert process_gone(first)
     assert pool.in_flight == 0
     assert pool.submit(_pid, timeout_s=60).result(60) not in (first, os.getpid())
     pool.abandon(running)  # already over: nothing happens
