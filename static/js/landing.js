@@ -116,6 +116,7 @@ async function loadDeleted() {
   const box = $("#deleted-designs");
   try {
     const data = await api(`/api/designs/deleted?limit=${DELETED_SHOWN}`);
+    for (const d of data.items) forgetDesign(d.id); // deleted elsewhere too: their views go
     const items = data.items.map((d) =>
       el(
         "li",

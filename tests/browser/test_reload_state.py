@@ -250,3 +250,45 @@ def test_rolling_studio_reload_keeps_tab_camera_run_and_time(live, new_page, art
     assert again.design.revision == revision
     capture_scene(page, frame, artifacts, "reload-04-rolling-after", SCENE_BOX, robot=False)
     assert session.errors == [] and again.errors == []
+
+
+def test_view_records_are_bounded_and_go_with_a_deleted_design(live, new_page):
+    design = live.create_design("Records bounded")
+    page = new_page()
+    page.goto(f"{live.base_url}/")
+    # the index of designs opened before, the oldest last, each with its two records
+    page.evaluate(
+        """() => {
+        const ids = Array.from({length: 30}, (_, i) => `old${i}`);
+        localStorage.setItem('studio-view-index', JSON.stringify(ids));
+        for (const id of ids) {
+            localStorage.setItem(`studio-tabs/${id}`, '["Fit"]');
+            localStorage.setItem(`viser-user:studio-view/${id}`, '{}');
+        }
+    }"""
+    )
+    page.goto(f"{live.base_url}/studio/{design['id']}")
+    frame = viewer_frame(page)
+    wait_for_scene(frame, TRACKED_NODES)
+    frame.get_by_role("tab", name="Fit").click(force=True)
+    _wait_recorded(frame, design["id"], lambda r: r.get("camera"), "the view state written")
+    keys = set(page.evaluate("() => Object.keys(localStorage)"))
+    index = json.loads(page.evaluate("() => localStorage.getItem('studio-view-index')"))
+    assert index[0] == design["id"] and len(index) == 30 and "old29" not in index
+    assert not {"studio-tabs/old29", "viser-user:studio-view/old29"} & keys  # the oldest went
+    assert {"studio-tabs/old28", "viser-user:studio-view/old28"} <= keys
+    assert f"studio-tabs/{design['id']}" in keys
+
+    # deleted (here through the API, as from another browser): the landing page lists it
+    # as deleted, and this browser drops its records
+    status, _ = live.request("DELETE", f"/api/designs/{design['id']}")
+    assert status == 204
+    page.goto(f"{live.base_url}/")
+    page.locator(f"#deleted-list li[data-design-id='{design['id']}']").wait_for(state="attached")
+    wait_js(
+        page,
+        f"() => !Object.keys(localStorage).some((k) => k.endsWith('{design['id']}'))",
+        what="the deleted design's records removed",
+    )
+    index = json.loads(page.evaluate("() => localStorage.getItem('studio-view-index')"))
+    assert design["id"] not in index and "old0" in index
