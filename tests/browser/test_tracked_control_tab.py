@@ -29,16 +29,20 @@ def test_control_tab_holds_the_heading_and_plots_the_loops(live, open_studio, ar
     frame.get_by_role("tab", name="Control").click(force=True)
     frame.get_by_text("Closed loop: speed control").first.wait_for()
     screenshot(page, artifacts, "tracked-control-00-tab")
-    for label in ("Heading hold", "Speed control", "Compare with the open loop"):
-        _input(frame, label).click()
+    cg = session.view.gui.control
+    for name, label in (
+        ("heading_hold", "Heading hold"),
+        ("speed_control", "Speed control"),
+        ("compare_open_loop", "Compare with the open loop"),
+    ):
+        _input(frame, label).click()  # each box's own update, before the next click
+        wait_for(lambda name=name: cg.flags[name].value, what=f"“{label}” ticked")
     frame.get_by_text("Disturbance").first.click()
     _input(frame, "Disturb the plant").click()
     s2 = _input(frame, "Slip s2 of the plant")
     s2.fill("0.021")
     s2.press("Enter")
-    cg = session.view.gui.control
     wait_for(lambda: abs(cg.disturb["s2"].value - 0.021) < 1e-12, what="s2 typed")
-    wait_for(lambda: cg.flags["compare_open_loop"].value, what="the boxes ticked")
     frame.get_by_role("button", name="Apply and run").click()
     wait_for(lambda: session.view.control.shown >= 1, timeout=120, what="the run's loops")
     stored = live.request("GET", f"/api/designs/{design['id']}")[1]["tracked"]["simulation"]
