@@ -146,7 +146,7 @@ class RollingPartNames:
         self._click_of = lambda node: guard(
             named("naming a part", lambda e: self._clicked(node, e))
         )
-        self._attach()
+        self._attach([studio.scene.lower, studio.scene.upper, *self._leg_parts()])
         studio.scene.on_legs_built(self._rebuilt)
         studio.client.scene.on_click()(
             guard(named("naming a part", lambda e: self.picker.scene_clicked(e.screen_pos)))
@@ -157,19 +157,18 @@ class RollingPartNames:
         self.design = design
         self.picker.refresh()
 
-    def _parts(self) -> list[Any]:
+    def _leg_parts(self) -> list[Any]:
         scene = self.studio.scene
-        handles = [scene.lower, scene.upper]
-        handles += [rod.handle for rods in scene.links for rod in rods]
-        handles += [sphere for spheres in scene.joints for sphere in spheres]
-        return handles
+        handles = [rod.handle for rods in scene.links for rod in rods]
+        return handles + [sphere for spheres in scene.joints for sphere in spheres]
 
-    def _attach(self) -> None:
-        for handle in self._parts():
+    def _attach(self, handles: list[Any]) -> None:
+        for handle in handles:
             handle.on_click(self._click_of(handle.name))
 
     def _rebuilt(self) -> None:
-        self._attach()
+        """New legs (the half-shells stay, with their click)."""
+        self._attach(self._leg_parts())
         self.picker.refresh(rebuilt=True)
 
     def _clicked(self, node: str, event: Any) -> None:

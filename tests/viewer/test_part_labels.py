@@ -8,6 +8,7 @@ closed forms (a ring or the body in a round pipe: R − |centre| − radius)."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -24,6 +25,7 @@ from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, driven_li
 from app.core.tracked.pipes import Pipe
 from app.viewer import part_labels as pl
 from app.viewer import part_labels_rolling as plr
+from app.viewer import rolling_run as rr
 from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
 from app.viewer.routing import upstream_path
@@ -375,3 +377,31 @@ def test_rolling_words_of_leg_masses_and_of_an_open_lid():
     crossings = [c for c in pose_crossings(opened) if c.half == "upper"]
     assert [f for f in lid.facts if "passes through" in f] == [c.words() for c in crossings]
     assert "closed" in plr.rolling_part_text(rs.NODE_UPPER, opened.with_state("closed")).facts
+
+
+def test_rolling_legs_rebuilt_are_clickable_and_the_shell_still_once(viewer, repo):
+    """Another kind of legs (masses instead of links) replaces the legs' nodes: the new ones
+    name themselves, and a half-shell still answers a click once (a second callback would
+    pick and clear it in one click)."""
+    design = repo.create(new_design("sqr", None, name="Rolling rebuilt"))
+    browser, session = open_session(viewer, upstream_path(design.id))
+    try:
+        studio = session.view
+        scene = session.client.scene
+        masses = [LegMass(mass=0.15, position=(0.02, y, -0.06)) for y in (0.04, -0.04, 0.03, -0.03)]
+        with session.lock:
+            studio.scene.set_geometry(rr.geometry(RollingDesign(family="sqr", leg_masses=masses)))
+            studio.names.refresh(RollingDesign(family="sqr", leg_masses=masses))
+        node = f"{rs.NODE_LEGS}/leg0/mass"
+        _click_node(browser, session, node, (0.2, 0.2), (0, -1, -0.06), (0, 1, 0))
+        wait_for(lambda: scene.get_handle_by_name(f"{node}/{pl.LABEL_SUFFIX}"), what="mass 1")
+        far = (0.0, -1.0, -0.9 * studio.geometry.R1)
+        _click_node(browser, session, rs.NODE_LOWER, (0.6, 0.9), far, (0, 1, 0))
+        shell = f"{rs.NODE_LOWER}/{pl.LABEL_SUFFIX}"
+        wait_for(lambda: scene.get_handle_by_name(shell), what="the shell named")
+        time.sleep(0.2)  # a second callback of the same click would have cleared it by now
+        assert scene.get_handle_by_name(shell) is not None
+        assert studio.names.picker.picked == rs.NODE_LOWER
+        assert session.errors == []
+    finally:
+        browser.close()
