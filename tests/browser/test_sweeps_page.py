@@ -352,3 +352,43 @@ def test_optimise_the_base_design_from_the_sweeps_page(live, new_page, artifacts
     assert job["status"] == "cancelled" and job["result"]["n_evaluations"] < 500
     assert page.locator("#opt-best tr[data-quantity='elbow.bend_radius']").count() == 1
     screenshot(page, artifacts, "67-optimise-cancelled")
+
+
+def test_optimise_a_rolling_design_from_the_sweeps_page(live, new_page, artifacts):
+    """The form follows the base design's family: an SQR design offers its shell's fields
+    and the rolling outputs; the result is the analysis computed anew at the best point."""
+    status, base = live.request(
+        "POST", "/api/designs", {"name": "Ball to lighten", "family": "sqr"}
+    )
+    assert status == 201, base
+    page = new_page()
+    page.set_default_timeout(60_000)
+    page.goto(f"{live.base_url}/static/sweeps.html?design={base['id']}")
+    page.get_by_text("base: “Ball to lighten” (sqr, revision 1)").wait_for()
+    page.locator("#optimize-form[data-ready='true']").wait_for()
+    page.get_by_text("optimises “Ball to lighten”").wait_for()
+    objectives = page.locator("#opt-objective option")
+    names = {objectives.nth(i).get_attribute("value") for i in range(objectives.count())}
+    assert "sqr.I" in names and not any(n.startswith(("envelope.", "fit.")) for n in names)
+    page.locator("#opt-objective").select_option("sqr.I")
+    row = _variable_row(page)
+    mass = base["rolling"]["shell"]["M_ball"]
+    _set_variable(row, "shell.M_ball", 0.5 * mass, 1.5 * mass)
+    page.locator("#opt-max-evaluations").fill("4")
+    page.get_by_role("button", name="Start optimisation").click()
+    page.locator("#opt-status").filter(has_text=re.compile(r"^done: \d+ of at most 4")).wait_for()
+    best = page.locator("#opt-best tr[data-quantity='shell.M_ball'] td").nth(1)
+    shown_mass = float(best.get_attribute("data-value"))
+    shown = float(
+        page.locator("#opt-best tr[data-quantity='objective'] td")
+        .nth(1)
+        .get_attribute("data-value")
+    )
+    assert 0.5 * mass <= shown_mass <= 1.5 * mass
+    # the analysis route on the design at the best shell mass: the same inertia
+    rolling = {**base["rolling"], "shell": {**base["rolling"]["shell"], "M_ball": shown_mass}}
+    status, analysis = live.request("POST", "/api/rolling/sqr/analyze", {"design": rolling})
+    assert status == 200, analysis
+    assert shown == pytest.approx(analysis["I"], rel=1e-9)
+    page.locator("#opt-result").scroll_into_view_if_needed()
+    screenshot(page, artifacts, "68-optimise-rolling-done")
