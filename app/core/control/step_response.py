@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from app.core.designs import Design, Family
 from app.core.errors import FieldError
+from app.core.fields import si_field
 
 from .sqr_tuning import SQR_LOOP_UNITS, SqrLoopName
 from .tuning import Loop, StepMetrics
@@ -61,22 +62,14 @@ class StepResponseSetup(BaseModel):
         allow_inf_nan=False,
         description="Size of the set-point step, in the loop's unit (m/s, rad or m); not 0.",
     )
-    t_end: float | None = Field(
+    t_end: float | None = si_field(
         None,
+        "How long the response is run (s). Null: 3 s (tracked), 5 s (SQR).",
+        "s",
         gt=0,
         le=60,
-        allow_inf_nan=False,
-        description="How long the response is run (s). Null: 3 s (tracked), 5 s (SQR).",
-        json_schema_extra={"unit": "s"},
     )
-    dt: float = Field(
-        0.01,
-        ge=1e-3,
-        le=0.1,
-        allow_inf_nan=False,
-        description="Output sample interval (s).",
-        json_schema_extra={"unit": "s"},
-    )
+    dt: float = si_field(0.01, "Output sample interval (s).", "s", ge=1e-3, le=0.1)
     band: float = Field(
         0.02, gt=0, lt=1, allow_inf_nan=False, description="Settling band (fraction of the step)."
     )

@@ -17,6 +17,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from app.core.control.tracked import TrackedController, TrackedDisturbance
 from app.core.errors import FieldError
+from app.core.fields import si_field
 from app.core.tracked.drives import DriveTorqueResult, PaperLoadCase, Trajectory, drive_torques
 from app.core.tracked.environment import Environment
 from app.core.tracked.load_placement import Placement
@@ -58,21 +59,11 @@ class SimulationSetup(BaseModel):
         (0.2, 0.2), description="Sprocket torques M_n1, M_n2 (numbers or motion functions)."
     )
     profile: Profile | None = Field(None, description="Motion profile, used when mode = profile.")
-    t_end: float = Field(
-        5.0,
-        ge=MIN_T_END,
-        le=3600,
-        allow_inf_nan=False,
-        description="Duration (s), ≥ 1 µs.",
-        json_schema_extra={"symbol": "t_{end}", "unit": "s"},
+    t_end: float = si_field(
+        5.0, "Duration (s), ≥ 1 µs.", "s", symbol="t_{end}", ge=MIN_T_END, le=3600
     )
-    dt: float = Field(
-        0.01,
-        ge=MIN_T_END,
-        le=10,
-        allow_inf_nan=False,
-        description="Output step (s), ≥ 1 µs.",
-        json_schema_extra={"symbol": "\\Delta t", "unit": "s"},
+    dt: float = si_field(
+        0.01, "Output step (s), ≥ 1 µs.", "s", symbol="\\Delta t", ge=MIN_T_END, le=10
     )
     gamma: Slope | None = Field(
         None,
@@ -126,13 +117,8 @@ class ElbowSetup(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    bend_radius: float = Field(
-        0.5,
-        gt=0,
-        le=100,
-        allow_inf_nan=False,
-        description="Centreline bend radius (m).",
-        json_schema_extra={"symbol": "R_b", "unit": "m"},
+    bend_radius: float = si_field(
+        0.5, "Centreline bend radius (m).", "m", symbol="R_b", gt=0, le=100
     )
     plane: BendPlane = Field("horizontal", description="Plane the elbow turns in.")
 
