@@ -159,6 +159,19 @@ def tracked_part_text(
     return PartText(title, tuple(facts))
 
 
+def with_elbow(text: PartText, part: str, link: str, elbow: Any) -> PartText:
+    """``text`` of a part while the elbow is shown (``elbow``: the core's ``ElbowResult``):
+    its figures are the straight pipe's, so say where the elbow's worst clearance is."""
+    worst = elbow.where.get("part")
+    if not worst:
+        return text
+    if worst in (part, link):
+        fact = f"in the elbow: the worst part, {mm(elbow.worst_clearance)} at its worst"
+    else:
+        fact = f"in the elbow: the worst part is the {part_label(worst)}"
+    return PartText(text.title, (*text.facts, fact))
+
+
 def _running_surface(track: Any) -> str:
     """A track's running surface on its wall (the check's ``TrackContact``): on it, off it by
     its gap, or tilted from it (in contact within the gap but not flat)."""

@@ -30,7 +30,7 @@ from app.core.tracked.pipes import Pipe
 from app.viewer import tracked_run as run
 from app.viewer.callbacks import named, same_value
 from app.viewer.markdown import md_escape
-from app.viewer.part_labels import PartPicker, PartText, tracked_part_text
+from app.viewer.part_labels import PartPicker, PartText, tracked_part_text, with_elbow
 from app.viewer.playback import Playback, Trajectory
 from app.viewer.range_notes import then_note
 from app.viewer.save_throttle import SaveThrottle
@@ -165,7 +165,10 @@ class FitPanel:
         if part is None:
             return None
         driven = run.driven_links(self.mech)
-        return tracked_part_text(name, part.link, view.fit, self.margins, driven)
+        text = tracked_part_text(name, part.link, view.fit, self.margins, driven)
+        if text is not None and self.scene.elbow_shown and self.elbow_result is not None:
+            text = with_elbow(text, name, part.link, self.elbow_result)
+        return text
 
     def start_envelope(self) -> None:
         """Compute the envelope on the process-wide envelope worker (~0.3 s the first time
@@ -430,6 +433,8 @@ class FitPanel:
         g.show_elbow_mode(True)
         self._worst_shown = False
         self.elbow_result = result  # the frames colour the worst part from it
+        if self.names is not None:  # the picked part's words say where the worst part is
+            self.names.refresh()
         if animate:
             t = np.array([0.0, ELBOW_ANIMATION_S])
             zero = np.zeros(2)

@@ -28,6 +28,7 @@ from app.viewer import part_labels_rolling as plr
 from app.viewer import rolling_run as rr
 from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
+from app.viewer import tracked_run as run
 from app.viewer.routing import upstream_path
 from tests.viewer.fake_browser import open_session, wait_for
 
@@ -405,3 +406,37 @@ def test_rolling_legs_rebuilt_are_clickable_and_the_shell_still_once(viewer, rep
         assert session.errors == []
     finally:
         browser.close()
+
+
+def test_in_the_elbow_the_label_says_where_the_worst_part_is(viewer, make_design, open_browser):
+    design = make_design()
+    browser, session = open_browser(design.id)
+    studio = session.view
+    gui, scene = studio.gui.fit, session.client.scene
+    browser.set_value(gui.bend_radius, 400.0)
+    wait_for(lambda: studio.fitting.elbow.bend_radius == pytest.approx(0.4), what="the elbow")
+    d = session.design.tracked
+    expected = run.elbow_check(d.mechanism, d.joints, d.pipe, studio.fitting.elbow)
+    worst = expected.where["part"]
+    browser.click(gui.animate)
+    wait_for(lambda: studio.fitting.elbow_result is not None, what="the elbow checked")
+
+    _click_part(browser, session, worst)
+    node = f"{NODE_MECH}/{worst}/{pl.LABEL_SUFFIX}"
+    words = f"in the elbow: the worst part, {_mm(expected.worst_clearance)} at its worst"
+    wait_for(
+        lambda: (h := scene.get_handle_by_name(node)) is not None and words in h.text,
+        what="the worst part's label",
+    )
+    _click_part(browser, session, "body", pos=(0.7, 0.2))
+    body = f"{NODE_MECH}/body/{pl.LABEL_SUFFIX}"
+    wait_for(
+        lambda: (
+            (h := scene.get_handle_by_name(body)) is not None
+            and h.text.endswith(f"in the elbow: the worst part is the {worst.replace('_', ' ')}")
+        ),
+        what="the body's label",
+    )
+    browser.click(gui.straight)  # back to the straight pipe: the straight pipe's words only
+    wait_for(lambda: "in the elbow" not in scene.get_handle_by_name(body).text, what="straight")
+    assert session.errors == []
