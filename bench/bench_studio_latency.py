@@ -18,6 +18,10 @@ printed beside the server-side compute time of the same action and the load aver
 5. SQR hip slider → numbers: a hip value typed into its box to the frame after the readout
    shows the new θ_mc; server side, analyse + redraw.
 
+Before 2, what one 3D frame costs (frames drawn back to back): wall time, the browser's CPU
+split into the GPU process (where software WebGL draws) and the renderer, draw calls,
+triangles and pixels.
+
 Beside the wall-clock figures: the browser's CPU time per action (a loaded machine inflates
 it far less than wall time) and the 3D frames the viewer drew meanwhile (viser handles
 scene updates at the start of a frame, so with software WebGL a frame's cost is the unit of
@@ -130,15 +134,30 @@ class BrowserCpu:
         self._me = psutil.Process()
 
     def seconds(self) -> float:
-        total = 0.0
+        return sum(self.by_kind().values())
+
+    def by_kind(self) -> dict[str, float]:
+        """CPU seconds per kind of Chromium process: "gpu" (where SwiftShader draws),
+        "renderer" (the pages' JavaScript, React, three.js), "other"."""
+        out: dict[str, float] = {}
         for proc in self._me.children(recursive=True):
             try:
-                if "chrom" in proc.name():
-                    t = proc.cpu_times()
-                    total += t.user + t.system
+                if "chrom" not in proc.name():
+                    continue
+                cmd = " ".join(proc.cmdline())
+                kind = next(
+                    (
+                        k
+                        for k in ("gpu", "renderer")
+                        if f"--type={k}" in cmd.replace("-process", "")
+                    ),
+                    "other",
+                )
+                t = proc.cpu_times()
+                out[kind] = out.get(kind, 0.0) + t.user + t.system
             except Exception:  # a process that just ended
                 pass
-        return total
+        return out
 
 
 CPU: BrowserCpu | None = None
@@ -243,6 +262,43 @@ def bench_open(live, browser, design_id: str, loads: int):
         f"{statistics.median(cpu[1:] or cpu):.0f} ms; viewer {renderer}"
     )
     return context, page, frame, session
+
+
+# Frames drawn back to back for ``ms`` (each asks viser's client for the next one): their
+# number, the wall time per frame, and the draw calls, triangles and pixels of the last one.
+_FRAMES_JS = """async (ms) => {
+    const m = window.__viserMutable, info = window.__viserTestpoints.rendererInfo;
+    const f0 = info.render.frame, t0 = performance.now();
+    let calls = 0, triangles = 0;
+    while (performance.now() - t0 < ms) {
+        m.requestRender();
+        const f = info.render.frame;
+        await new Promise((r) => requestAnimationFrame(r));
+        if (info.render.frame > f) { calls = info.render.calls; triangles = info.render.triangles; }
+    }
+    const frames = info.render.frame - f0;
+    return {frames, wall: (performance.now() - t0) / Math.max(1, frames), calls, triangles,
+            pixels: [m.canvas.width, m.canvas.height], programs: (info.programs || []).length};
+}"""
+
+
+def bench_frame(frame, seconds: float = 3.0) -> None:
+    """What one 3D frame costs: the unit of every latency below (viser's client applies the
+    server's scene updates at the start of a frame and shows them in the next)."""
+    print(f"0. one 3D frame of the tracked studio's default view ({load()})")
+    frame.evaluate(_FRAMES_JS, 700)  # programs compiled, caches warm
+    cpu0 = CPU.by_kind() if CPU is not None else {}
+    out = frame.evaluate(_FRAMES_JS, seconds * 1e3)
+    cpu1 = CPU.by_kind() if CPU is not None else {}
+    n = max(1, out["frames"])
+    per = {k: (cpu1[k] - cpu0.get(k, 0.0)) * 1e3 / n for k in cpu1}
+    w, h = out["pixels"]
+    print(
+        f"  {out['frames']} frames: {out['wall']:.1f} ms a frame (wall); browser CPU a frame "
+        f"{sum(per.values()):.1f} ms (GPU process {per.get('gpu', 0.0):.1f}, renderer "
+        f"{per.get('renderer', 0.0):.1f}); {out['calls']} draw calls, {out['triangles']} "
+        f"triangles, {w}×{h} pixels, {out['programs']} shader programs; {load()}"
+    )
 
 
 def bench_slider(page, frame, session, moves: int) -> None:
@@ -449,7 +505,7 @@ def bench_hip(live, browser, changes: int) -> None:
 
 
 # share of the time budget each section may take samples in (each takes at least one)
-SHARES = {"open": 0.15, "slider": 0.35, "drag": 0.1, "run": 0.25, "hip": 0.15}
+SHARES = {"open": 0.15, "frame": 0.0, "slider": 0.35, "drag": 0.1, "run": 0.25, "hip": 0.15}
 
 
 def section(name: str, budget_s: float, fn, *args):
@@ -492,6 +548,7 @@ def main() -> None:
             if opened is not None:
                 context, page, frame, session = opened
                 wait_for_scene(frame, ROBOT)
+                section("frame", budget, bench_frame, frame)
                 section("slider", budget, bench_slider, page, frame, session, args.moves)
                 section("drag", budget, bench_drag, page, frame, session, args.drags)
                 context.close()

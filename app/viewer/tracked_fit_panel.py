@@ -192,6 +192,20 @@ class FitPanel:
         self.envelope = env
         self.gui.show_envelope(env)
 
+    def preview(self) -> None:
+        """Draw the stored design's pipe and robot (clearance colours, the default mode)
+        before the widgets exist: on open the browser draws the robot first, then builds the
+        panel. :meth:`reload` checks it again with the widgets and sends only what differs."""
+        d = self.studio.tracked
+        self.scene.set_pipe(d.pipe)
+        try:
+            view = run.fit_design(self.mech, d.joints, d.pipe)
+        except ValueError:  # reload() shows why
+            return
+        points = [p for _, p in view.fit.contact_points]
+        colours = part_colours(view.fit, view.parts)
+        self.scene.show_fit(view.parts, view.fit.body_transform, points, colours)
+
     def reload(self) -> None:
         """Show the stored joints, pipe and elbow (connect, conflict); drops a pending save."""
         self._saver.drop()

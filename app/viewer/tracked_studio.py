@@ -142,11 +142,16 @@ class TrackedStudio(StudioBase):
     def build(self) -> None:
         s = self.session
         s.add_closer(self._close)
+        # the robot in its pipe first, framed, in a batch of its own: a browser draws it
+        # while the panel's widgets are built and sent
+        self.scene = TrackedScene(self.client.scene)
+        self.fitting.preview()
+        self.reset_camera()
+        send_apart(self.client)
         self.gui = gui = TrackedGui(self.client.gui)
         gui.build(self.design.name, mechanism=self.tracked.mechanism)
         if s.closed.is_set():  # the tab went away while building: stop sending
             return
-        self.scene = TrackedScene(self.client.scene)
         self.show_save_state("saved")
         self.reload()
         self._wire()

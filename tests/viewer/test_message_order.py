@@ -8,6 +8,7 @@ from itertools import groupby
 
 from app.core.designs import Design
 from app.core.tracked.design import TrackedDesign
+from app.viewer import tracked_fit_scene as fs
 from app.viewer.routing import upstream_path
 from tests.support.headless import open_session, wait_for
 
@@ -45,4 +46,21 @@ def test_a_runs_plots_come_in_a_gui_only_batch_before_its_path(viewer, repo):
         assert plots < path, windows
         assert not SCENE_MESSAGES & set(windows[plots]), windows[plots]
         assert windows[plots].count("GuiUplotMessage") >= 5  # every plot in that one batch
+        assert session.errors == []
+
+
+def test_on_open_the_robot_and_its_pipe_come_before_the_panel(viewer, repo):
+    design = repo.create(Design(name="Robot first", tracked=TrackedDesign()))
+    client, session = open_session(viewer, upstream_path(design.id), record=True, timeout=30)
+    with client:
+        studio = session.view
+        body = studio.scene.fit.node_of("body")
+        wait_for(lambda: any(n == body for _, _, n in client.events), what="the robot's body mesh")
+        events = list(client.events)
+        robot_at = next(t for t, kind, n in events if kind == "MeshMessage" and n == body)
+        pipe_at = next(t for t, kind, n in events if kind == "MeshMessage" and n == fs.NODE_PIPE)
+        widgets_at = min(t for t, kind, _ in events if kind.startswith("Gui") and "Slider" in kind)
+        assert robot_at < widgets_at and pipe_at < widgets_at
+        # and drawn as checked: the panel's check sends no mesh again
+        assert studio.scene.fit.mesh_builds == len(studio.scene.fit.parts)
         assert session.errors == []
