@@ -246,8 +246,9 @@ export async function mountOptimizer(context) {
       .map(([name]) => ({ name, analysis: a.name, description: a.description, families: a.families })),
   );
   const sense = specField("sense");
-  $("#opt-sense").replaceChildren(...(sense.enum || []).map((v) => el("option", { value: v }, v === "min" ? "minimise" : v === "max" ? "maximise" : v)));
+  $("#opt-sense").replaceChildren(...(sense.enum || []).map((v) => el("option", { value: v }, v)));
   if (sense.default) $("#opt-sense").value = sense.default;
+  $("#opt-sense").title = sense.description || "";
   const most = specField("max_evaluations");
   const input = $("#opt-max-evaluations");
   if (most.minimum != null) input.min = String(most.minimum);
@@ -443,7 +444,7 @@ function show(body) {
         el("td", { text: unitOf(path) }), el("td", { text: r.bounds_active[path] ? "at a bound" : "" })));
     }
     rows.push(el("tr", { "data-quantity": "objective" },
-      el("td", { text: `${body.spec.objective} (${body.spec.sense === "max" ? "maximised" : "minimised"})` }),
+      el("td", { text: `${body.spec.objective} (${body.spec.sense})` }),
       el("td", { class: "num", text: fmt(r.objective), "data-value": String(r.objective) }), el("td"), el("td")));
     for (const c of r.constraints) {
       rows.push(el("tr", { "data-quantity": c.output },

@@ -53,7 +53,9 @@ class OptimizeSpec(BaseModel):
     variables: dict[str, Variable] = Field(min_length=1, max_length=8)
     fixed: dict[str, JsonValue] = Field(default_factory=dict, max_length=256)
     objective: str = Field(description="Output to optimise, e.g. 'envelope.vertical_range'.")
-    sense: Literal["min", "max"] = "min"
+    sense: Literal["min", "max"] = Field(
+        "min", description="min: the smallest objective is best; max: the largest."
+    )
     constraints: list[Constraint] = Field(default_factory=list, max_length=16)
     max_evaluations: int = Field(60, ge=2, le=MAX_EVALUATIONS)
 
