@@ -7,6 +7,13 @@ them, with the event loop stopped: under load, one took 60-300 ms every two seco
 request in flight then waited that long (the tail of every route's latency). After the
 kernels' warm-up they are collected once and frozen (``gc.freeze``: a permanent generation
 that collections skip); the objects requests allocate are collected as before.
+
+The youngest generation is then collected after :data:`YOUNG_THRESHOLD` more objects than
+were freed, not CPython's 700: a request validating a design holds a few hundred objects at
+once, so 32 requests in flight set off about 55 young collections a second (and a tenth
+as many of the middle generation), 4-6 % of the server's time; almost every object of a
+request is freed when it ends, so with the wider threshold a young collection is rare (two in
+a 14 s run). Cyclic garbage waits at most that many allocations to be collected.
 """
 
 from __future__ import annotations
@@ -17,6 +24,9 @@ import threading
 
 log = logging.getLogger(__name__)
 
+#: Allocations (net of those freed) that set off a collection of the youngest generation.
+YOUNG_THRESHOLD = 10_000
+
 
 def freeze_startup_heap() -> int:
     """Collect the garbage of start-up, then freeze what lives on; how many objects are frozen."""
@@ -25,13 +35,21 @@ def freeze_startup_heap() -> int:
     return gc.get_freeze_count()
 
 
+def widen_young_generation() -> None:
+    """Collect the youngest generation after :data:`YOUNG_THRESHOLD` allocations."""
+    _, middle, old = gc.get_threshold()
+    gc.set_threshold(YOUNG_THRESHOLD, middle, old)
+
+
 def freeze_after(warm_up: threading.Thread) -> threading.Thread:
-    """:func:`freeze_startup_heap` in a daemon thread once ``warm_up`` (the kernels' warm-up,
-    whose compiler leaves thousands of objects behind) has finished."""
+    """:func:`freeze_startup_heap` and :func:`widen_young_generation` in a daemon thread once
+    ``warm_up`` (the kernels' warm-up, whose compiler leaves thousands of objects behind) has
+    finished."""
 
     def run() -> None:
         warm_up.join()
         log.info("start-up heap frozen: %d objects", freeze_startup_heap())
+        widen_young_generation()
 
     thread = threading.Thread(target=run, name="heap-freeze", daemon=True)
     thread.start()
