@@ -121,3 +121,18 @@ def test_a_sweep_of_a_stored_design_downloads_under_its_name(client):
     wait_for_sweep(client, anonymous)
     r = client.get(f"/api/sweeps/{anonymous}/result.csv")
     assert r.headers["content-disposition"] == f'attachment; filename="sweep-{anonymous[:8]}.csv"'
+
+
+def test_an_optimisation_csv_of_a_stored_design_is_named_after_it(client):
+    d = client.post("/api/designs", json={"name": "Arm 2", "family": "tracked"}).json()
+    body = {
+        "design_id": d["id"],
+        "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.06}},
+        "objective": "envelope.round_min_diameter",
+        "max_evaluations": 2,
+    }
+    r = client.post("/api/optimize", params={"format": "csv"}, json=body)
+    assert r.status_code == 200, r.text
+    assert r.headers["content-disposition"] == _disposition(
+        "Arm-2-optimize", ".csv", "Arm 2 - optimize"
+    )
