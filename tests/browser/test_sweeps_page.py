@@ -73,9 +73,10 @@ def test_sweep_from_the_studio(live, new_page, artifacts):
     assert re.search(r"[?&]id=[0-9a-f]{32}", sw.url) and f"design={base['id']}" in sw.url
     sweep_id = re.search(r"id=([0-9a-f]{32})", sw.url).group(1)
 
-    # the plot: one circle per point, all of them plotted
+    # the plot: one circle per point, all of them plotted (the poll that sees the end says
+    # "done" first and fetches the rows once more: the plot may still be an earlier poll's)
+    sw.locator("#plotted").filter(has_text=re.compile(f"^plotted {N} of {N} points$")).wait_for()
     assert sw.locator("#plot circle").count() == N
-    assert sw.locator("#plotted").inner_text() == f"plotted {N} of {N} points"
 
     # the summary statistics of the results route, as a table
     summary = sw.locator("#summary")
