@@ -5,8 +5,8 @@ The words and numbers are the core's: a tracked part is named as the fit check n
 (``part_label``) with the check's own figures (its wall clearance from ``FitResult.parts``, its
 smallest clearance and what it is against from ``FitResult.verdicts``, a track's running
 surface from ``FitResult.tracks``) and the margin of the positioning drive that turns its link
-(``DriveTorqueResult.ratings``); the viewer only writes them in mm and %. The rolling studio
-passes its own words (leg names and joint angles from the design).
+(``DriveTorqueResult.ratings``); the viewer only writes them in mm and %. The rolling
+studio's words are in :mod:`app.viewer.part_labels_rolling`.
 
 One label at a time, a child of the picked part's scene node, so it moves with the part at
 no cost; a click sends that label (and removes the previous one) and one panel line, nothing
@@ -28,7 +28,7 @@ from typing import Any
 
 import viser
 
-from app.core.tracked.fit import EPS, GAP_TOL, PART_NAMES, FitResult, part_label
+from app.core.tracked.fit import EPS, GAP_TOL, PART_NAMES, TREADS, FitResult, part_label
 from app.viewer.markdown import md_escape
 
 LABEL_SUFFIX = "name_label"  # the label node: <part node>/name_label
@@ -112,9 +112,6 @@ def clearance_words(clearance: float, against: str) -> str:
             return f"running surface {mm(-clearance)} beyond {against}"
         return f"overlaps {against} by {mm(-clearance)}"
     return f"{mm(max(clearance, 0.0))} to {against}"
-
-
-TREADS = "the treads' allowance"  # the core's word for a running surface pushed too far
 
 
 def tracked_part_text(

@@ -440,3 +440,19 @@ def test_in_the_elbow_the_label_says_where_the_worst_part_is(viewer, make_design
     browser.click(gui.straight)  # back to the straight pipe: the straight pipe's words only
     wait_for(lambda: "in the elbow" not in scene.get_handle_by_name(body).text, what="straight")
     assert session.errors == []
+
+
+def test_a_track_pushed_beyond_the_treads_says_by_how_much():
+    """Vertical Ø230 with the joints that press Ø250: centred, each running surface goes
+    (250 − 230) / 2 = 10 mm further out than in Ø250, beyond the wall by more than the treads'
+    1 mm allowance; the label gives both amounts."""
+    mech, joints = Mechanism(), Joints()
+    wide = check_fit(mech, joints, Pipe(diameter=0.25, orientation="vertical"))
+    fit = check_fit(mech, joints, Pipe(diameter=0.23, orientation="vertical"))
+    track = next(t for t in fit.tracks if t.side == "left")
+    assert track.gap == pytest.approx(wide.tracks[0].gap - 0.010, abs=1e-9)
+    assert track.gap < -1e-3 - 1e-4
+    text = pl.tracked_part_text("left_track", "left_track", fit)
+    assert text.facts[0] == f"running surface {_mm(-track.gap)} beyond the {track.wall} wall"
+    beyond = -(track.gap + 1e-3)  # what the treads do not absorb
+    assert f"closest: running surface {_mm(beyond)} beyond the treads' allowance" in text.facts

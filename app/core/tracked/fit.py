@@ -50,6 +50,7 @@ __all__ = [
     "FitResult",
     "PartClearance",
     "PartVerdict",
+    "TREADS",
     "TrackContact",
     "check_fit",
     "check_fit_batch",
@@ -267,7 +268,8 @@ def check_fit(
     return _result(mech, pipe, m, r, tol, angle_tol)
 
 
-_TREADS = "the treads' allowance"
+TREADS = "the treads' allowance"
+"""What a running surface pushed beyond the tread compliance is against (``PartVerdict``)."""
 
 
 def _items(pipe, r, tol, row: int) -> list[tuple[tuple[str, ...], float, str, str | None]]:
@@ -301,7 +303,7 @@ def _items(pipe, r, tol, row: int) -> list[tuple[tuple[str, ...], float, str, st
                 f"{side} track running surface {_mm(-gap)} beyond the {wall} wall, "
                 f"{_mm(-float(over[k]))} more than the treads allow ({_mm(tol)})"
             )
-            items.append(((f"{side}_track",), float(over[k]), _TREADS, reason))
+            items.append(((f"{side}_track",), float(over[k]), TREADS, reason))
     return items
 
 
@@ -322,7 +324,7 @@ def _smallest(items) -> str:
     parts, c, against, _ = min(items, key=lambda item: item[1])
     if len(parts) == 2:
         where = f"between the {part_label(parts[0])} and the {part_label(parts[1])}"
-    elif against == _TREADS:
+    elif against == TREADS:
         where = f"{part_label(parts[0])} running surface beyond the treads"
     else:
         where = f"{part_label(parts[0])} to {against}"
