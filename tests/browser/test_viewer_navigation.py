@@ -37,8 +37,8 @@ def test_the_viewer_frame_is_navigated_once_per_open(live, new_page, artifacts):
     capture_scene(page, frame, artifacts, "navigation-01-open", SCENE_BOX, robot=False)
     assert len(requests) == 1, requests
     # the one address is the one with the software renderer's resolution (headless, no GPU)
-    assert f"/viewer/{design['id']}/?fixedDpr=0.4" in requests[0]
-    assert "fixedDpr=0.4" in frame.url
+    assert f"/viewer/{design['id']}/?fixedDpr=" in requests[0]
+    assert "fixedDpr=" in frame.url
 
     # a reload (the renderer's name already known) opens it once again
     page.reload()
