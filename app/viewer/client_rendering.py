@@ -3,13 +3,22 @@
 viser's client redraws the scene after every update (for a quarter of a second) and once a
 second when idle, and it applies updates at the start of a frame: the cost of one frame is
 the unit of the studio's latency. With software WebGL (SwiftShader, llvmpipe: headless
-Chromium, machines without a GPU driver) that cost is paid by the CPU, per pixel drawn.
-Measured on the tracked studio's default view (half resolution, 2 cores), CPU per frame:
+Chromium, machines without a GPU driver) that cost is paid by the CPU, per pixel drawn, and
+the page's main thread waits for it (Chromium reads every WebGL frame back for its software
+compositor): an update that arrives while a frame is drawn waits for it, is applied at the
+start of the next frame and is on screen in the one after, so it takes two to three frames.
+Measured on the tracked studio's default view (2 cores, headless Chromium), browser CPU
+per frame, nearly all of it in the GPU process where SwiftShader draws:
 
-* viser's default lights cast shadows from three cascaded 1024² shadow maps, re-drawn every
-  frame and sampled (PCF) by every lit pixel: ~85 of ~160 ms;
-* what is left: the pipe wall (transparent, large on screen), the robot's parts, the ground
-  grid, each shaded per pixel.
+* at half resolution with viser's defaults: ~165 ms, of which ~85 ms for the shadows of
+  viser's default lights (three cascaded 1024² shadow maps drawn every frame, sampled with
+  PCF by every lit pixel);
+* without those shadows: ~75 ms; at 0.4 of the CSS resolution (the studio page's setting
+  under software WebGL, :file:`static/studio.html`): ~55-60 ms. What is left is shading per
+  pixel: the robot's parts ~25 ms (it fills a third of the framed view), the pipe wall
+  ~19 ms, ground grid, background and lights ~14 ms. Neither the triangle count (~3000) nor
+  the pipe's transparency matters; a cheaper material (toon) would save ~8 ms per surface
+  but draws the pipe as a flat band, and without viser's default lights ~3 ms.
 
 The studio page tells the server (``?webgl=software`` on the viewer's websocket, see
 :mod:`app.viewer.routing`); such a client gets its default lights without shadows. With a
