@@ -61,7 +61,11 @@ def _open(live, new_page, name: str):
     wait_for_scene(frame, ts.ROBOT_NODES + (fs.NODE_PIPE,))
     session = wait_for(
         lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
+            (
+                s
+                for s in live.viewer.sessions().values()
+                if s.design_id == design["id"] and s.built.is_set() and s.view
+            ),
             None,
         ),
         what="the session",
@@ -188,7 +192,11 @@ def test_rolling_parts_name_themselves(live, new_page, artifacts):
     wait_for_scene(frame, (rs.NODE_LOWER, rs.NODE_UPPER, knee))
     session = wait_for(
         lambda: next(
-            (s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view),
+            (
+                s
+                for s in live.viewer.sessions().values()
+                if s.design_id == design["id"] and s.built.is_set() and s.view
+            ),
             None,
         ),
         what="the session",

@@ -25,7 +25,9 @@ def test_a_diameter_beyond_the_slider_says_why_it_was_not_taken(live, new_page, 
     wait_for_scene(frame, ts.ROBOT_NODES)
     session = wait_for(
         lambda: [
-            s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view
+            s
+            for s in live.viewer.sessions().values()
+            if s.design_id == design["id"] and s.built.is_set() and s.view
         ],
         what="the design's session",
     )[-1]
@@ -94,7 +96,9 @@ def test_a_number_box_of_the_tracked_tabs_says_why_it_kept_the_bound(
     wait_for_scene(frame, ts.ROBOT_NODES)
     session = wait_for(
         lambda: [
-            s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view
+            s
+            for s in live.viewer.sessions().values()
+            if s.design_id == design["id"] and s.built.is_set() and s.view
         ],
         what="the design's session",
     )[-1]

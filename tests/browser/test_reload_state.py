@@ -57,7 +57,10 @@ def _session(live: Any, design_id: str, other_than: Any = None) -> Any:
             (
                 s
                 for s in live.viewer.sessions().values()
-                if s.design_id == design_id and s.view is not None and s is not other_than
+                if s.design_id == design_id
+                and s.built.is_set()
+                and s.view is not None
+                and s is not other_than
             ),
             None,
         ),

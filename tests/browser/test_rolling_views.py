@@ -42,7 +42,9 @@ def _open(live: Any, new_page: Any, name: str, preset: str) -> tuple[Any, Any, A
     wait_for_scene(frame, NODES)
     session = wait_for(
         lambda: [
-            s for s in live.viewer.sessions().values() if s.design_id == design["id"] and s.view
+            s
+            for s in live.viewer.sessions().values()
+            if s.design_id == design["id"] and s.built.is_set() and s.view
         ],
         what="the design's session",
     )[-1]
