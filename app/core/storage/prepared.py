@@ -32,7 +32,7 @@ class Prepared:
 
     def __init__(self, statement: sa.Executable) -> None:
         self.statement = statement
-        self._compiled: dict[tuple[int, frozenset[str]], _Compiled] = {}
+        self._compiled: dict[tuple[type, str, frozenset[str]], _Compiled] = {}
 
     def rowcount(self, conn: sa.Connection, params: Mapping[str, Any]) -> int:
         """Run a DML statement; how many rows it changed."""
@@ -78,7 +78,7 @@ class Prepared:
         return cursor
 
     def _compile(self, dialect: Dialect, params: Mapping[str, Any]) -> _Compiled:
-        key = (id(dialect), frozenset(params))
+        key = (type(dialect), dialect.paramstyle, frozenset(params))
         compiled = self._compiled.get(key)
         if compiled is None:
             compiled = self._compiled[key] = _compile(self.statement, dialect, list(params))
