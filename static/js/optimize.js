@@ -435,7 +435,9 @@ function show(body) {
   $("#opt-cancel").disabled = !running;
   $("#opt-result").hidden = false;
   const r = body.result;
-  $("#opt-message").textContent = r ? r.message : "running: the best point so far is marked in the table";
+  $("#opt-message").textContent = r
+    ? r.message
+    : running ? "running: the best point so far is marked in the table" : body.error || body.status;
   const rows = [];
   if (r && r.optimum) {
     for (const [path, v] of Object.entries(r.optimum)) {
