@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import viser
 
@@ -190,7 +190,8 @@ class PartPicker:
 
     ``text_of(name)`` gives the words of a part (None: it cannot be named now, e.g. no check
     yet), ``node_of(name)`` its scene node; ``show_line(markdown)`` writes the panel line ("" to
-    clear it); ``flush()`` sends what a click changed at once."""
+    clear it); ``flush()`` sends what a click changed at once; ``anchor`` is the label's
+    corner at the part (viser's anchors)."""
 
     def __init__(
         self,
@@ -199,12 +200,14 @@ class PartPicker:
         node_of: Callable[[str], str],
         show_line: Callable[[str], None] | None = None,
         flush: Callable[[], None] | None = None,
+        anchor: Literal["bottom-left", "bottom-right"] = "bottom-left",
     ) -> None:
         self._scene = scene
         self._text_of = text_of
         self._node_of = node_of
         self._show_line = show_line or (lambda _text: None)
         self._flush = flush or (lambda: None)  # send a click's answer now, not in 1/60 s
+        self._anchor = anchor  # where the label's corner sits at the part's origin
         self.gesture = ClickGesture()
         self.label: viser.LabelHandle | None = None
         self.text: PartText | None = None
@@ -254,7 +257,7 @@ class PartPicker:
                 f"{self._node_of(name)}/{LABEL_SUFFIX}",
                 text.label(),
                 font_screen_scale=1.0,
-                anchor="bottom-left",
+                anchor=self._anchor,
                 depth_test=False,
             )
             self._labelled = name

@@ -141,6 +141,7 @@ class RollingPartNames:
             lambda node: node,
             lambda text: set_message(self.line, text),
             studio.client.flush,
+            anchor="bottom-right",  # to the left: the CM's label and the panel are to the right
         )
         guard = studio.session.guard
         self._click_of = lambda node: guard(

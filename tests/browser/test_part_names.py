@@ -82,6 +82,17 @@ def _on_page(page, frame, name: str) -> tuple[float, float]:
     return box["x"] + x, box["y"] + y
 
 
+def _drawn(frame, frames: int = 3) -> None:
+    """Wait until the renderer has drawn ``frames`` more frames (a new label is then on the
+    canvas, not only in the scene tree)."""
+    start = frame.evaluate("() => window.__viserTestpoints.rendererInfo.render.frame")
+    wait_js(
+        frame,
+        f"() => window.__viserTestpoints.rendererInfo.render.frame >= {start + frames}",
+        what=f"{frames} frames drawn",
+    )
+
+
 def _click(page, frame, name: str) -> None:
     close_webgl_notice(frame)
     x, y = _on_page(page, frame, name)
@@ -112,6 +123,7 @@ def test_clicking_a_part_shows_its_name_and_clearance(live, new_page, artifacts)
     assert "right arm drive: margin" in text
     frame.get_by_text("(click it again or elsewhere to clear)").wait_for()
     assert studio.fitting.names.picked == part
+    _drawn(frame)
     path = capture_scene(page, frame, artifacts, "names-01-right-track", SCENE_BOX, robot=False)
     assert path.exists()
 
@@ -170,6 +182,7 @@ def test_the_label_follows_the_fit_check(live, new_page, artifacts):
         what="the label's new clearance",
     )
     assert studio.scene.fit.colour_of("right_track") == fs.RED
+    _drawn(frame)
     capture_scene(page, frame, artifacts, "names-03-overlap", SCENE_BOX, robot=False)
     assert session.errors == []
 
@@ -212,6 +225,7 @@ def test_rolling_parts_name_themselves(live, new_page, artifacts):
     assert node.startswith(f"{rs.NODE_LEGS}/leg0/"), node
     assert text.splitlines()[0].startswith(f"{leg.name} (leg 1): ")
     assert "hip holding torque at rest" in text
+    _drawn(frame)
     capture_scene(page, frame, artifacts, "names-04-rolling-leg", SCENE_BOX, robot=False)
     _click(page, frame, knee)  # again: cleared
     wait_js(frame, f"() => Object.keys(({_LABELS_JS})()).length === 0", what="cleared")
@@ -226,6 +240,7 @@ def test_rolling_parts_name_themselves(live, new_page, artifacts):
     (node, text), *_ = labels.items()
     assert text.splitlines()[0] in ("lower half-shell", "lid (upper half-shell)"), text
     assert f"R1 {studio.rolling.shell.R1 * 1e3:.1f} mm outside" in text
+    _drawn(frame)
     capture_scene(page, frame, artifacts, "names-05-rolling-shell", SCENE_BOX, robot=False)
     page.mouse.click(box["x"] + 40, box["y"] + 120)  # the sky: cleared
     wait_js(frame, f"() => Object.keys(({_LABELS_JS})()).length === 0", what="cleared")
