@@ -15,7 +15,7 @@ from starlette.websockets import WebSocketDisconnect
 
 import app.api.requests as strict_requests
 from app.api.routes import designs as design_routes
-from app.api.routes import sweeps as sweep_routes
+from app.api.routes import optimize as optimize_routes
 
 WAIT_S = 30  # how long a held check waits for /api/health before the test fails (a bound)
 
@@ -95,7 +95,7 @@ def test_an_import_is_read_off_the_loop(client, monkeypatch):
 
 def test_the_optimiser_reads_its_design_off_the_loop(client, monkeypatch):
     on_loop: list[bool] = []
-    _recording(monkeypatch, sweep_routes, "_stored", on_loop)
+    _recording(monkeypatch, optimize_routes, "_stored", on_loop)
     body = {
         "design_id": "none-such",
         "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.1}},
