@@ -38,12 +38,17 @@ def serve(host: str | None, port: int | None) -> int:
     if port is not None:
         os.environ["STUDIO_PORT"] = str(port)
 
-    from app.api.security import login_url
+    from app.api.security import BlankToken, check_token, configured_token, login_url
     from app.core.config import get_settings
 
     get_settings.cache_clear()
     settings = get_settings()
-    if settings.token is None and not is_loopback(settings.host):
+    try:
+        check_token(settings)
+    except BlankToken as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if configured_token(settings) is None and not is_loopback(settings.host):
         print(
             f"error: binding {settings.host} (not a loopback address) needs STUDIO_TOKEN: "
             "set it to a long random string, e.g. STUDIO_TOKEN=$(openssl rand -hex 24)",

@@ -7,7 +7,9 @@ import sys
 import time
 import urllib.request
 
-from app.__main__ import build_parser
+import pytest
+
+from app.__main__ import build_parser, main
 
 
 def _free_port() -> int:
@@ -57,3 +59,32 @@ def test_serve_one_port(tmp_path):
             proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
+
+
+@pytest.mark.parametrize("blank", ["", "   "])
+@pytest.mark.parametrize("host", ["127.0.0.1", "0.0.0.0"])
+def test_a_blank_token_is_refused_before_anything_starts(monkeypatch, capsys, blank, host):
+    """STUDIO_TOKEN set but empty guards nothing: a clear error, no login link printed (it
+    would carry ``?token=``), whether or not the address is a loopback one."""
+    from app.core.config import get_settings
+
+    monkeypatch.setenv("STUDIO_TOKEN", blank)
+    monkeypatch.setenv("STUDIO_HOST", "127.0.0.1")  # restored afterwards: serve() sets both
+    monkeypatch.setenv("STUDIO_PORT", "8000")
+    try:
+        assert main(["--host", host]) == 2  # returns before any socket is bound
+    finally:
+        get_settings.cache_clear()
+    out = capsys.readouterr()
+    assert "STUDIO_TOKEN is set but empty" in out.err
+    assert "token=" not in out.out + out.err and "Log a browser in" not in out.out
+
+
+def test_the_login_link_carries_the_token_and_only_a_real_one():
+    from app.api.security import login_url
+    from app.core.config import Settings
+
+    base = "http://127.0.0.1:8000/"
+    assert login_url(base, Settings(token="s3cret")) == "http://127.0.0.1:8000/login?token=s3cret"
+    assert login_url(base, Settings(token="")) is None
+    assert login_url(base, Settings()) is None

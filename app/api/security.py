@@ -11,9 +11,9 @@ A studio on ``127.0.0.1`` is still reachable from any web page the user opens:
   ``Settings.allowed_origins`` (403 otherwise); a request without ``Origin`` (curl, scripts)
   passes unless the browser marks it ``Sec-Fetch-Site: cross-site``.
 * **Other machines** - bound to a non-loopback address the studio needs ``STUDIO_TOKEN``
-  (``python -m app`` refuses to start without it): ``Authorization: Bearer <token>``, or the
-  ``studio_token`` cookie that ``GET /login?token=<token>`` sets (the server prints that
-  link). ``/api/health`` stays open for container health checks.
+  (``python -m app`` refuses to start without it, and with a blank one on any address):
+  ``Authorization: Bearer <token>``, or the ``studio_token`` cookie that
+  ``GET /login?token=<token>`` sets (the server prints that link). ``/api/health`` stays open for container health checks.
 
 One pure ASGI middleware, so it costs a few header comparisons per request.
 """
@@ -55,8 +55,8 @@ class EdgeGuard:
         self.any_host = "*" in settings.trusted_hosts
         self.hosts = frozenset(h.lower() for h in settings.trusted_hosts)
         self.origins = frozenset(o.rstrip("/").lower() for o in settings.allowed_origins)
-        token = settings.token.get_secret_value() if settings.token is not None else ""
-        self.token = token.encode() if token else None
+        token = configured_token(settings)
+        self.token = token.encode() if token is not None else None
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         kind = scope["type"]
@@ -127,11 +127,36 @@ class EdgeGuard:
         await send({"type": "http.response.body", "body": b""})
 
 
-def login_url(base_url: str, settings: Settings) -> str | None:
-    """The link that logs a browser in (printed by ``python -m app``), or None without token."""
+class BlankToken(ValueError):
+    """``STUDIO_TOKEN`` is set but blank: no request could be told apart by it."""
+
+
+def configured_token(settings: Settings) -> str | None:
+    """The token requests must carry, or None when none is set. A blank token (``""``, or
+    only spaces) guards nothing: ``BlankToken``, which ``python -m app`` reports before it
+    starts (an app built with one directly answers as without a token, as it always did)."""
     if settings.token is None:
         return None
-    return f"{base_url.rstrip('/')}{LOGIN_PATH}?token={settings.token.get_secret_value()}"
+    token = settings.token.get_secret_value()
+    return token if token.strip() else None
+
+
+def check_token(settings: Settings) -> None:
+    """Refuse a blank ``STUDIO_TOKEN`` (``BlankToken``): set, it must guard something."""
+    if settings.token is not None and configured_token(settings) is None:
+        raise BlankToken(
+            "STUDIO_TOKEN is set but empty: unset it (loopback only) or set it to a long "
+            "random string, e.g. STUDIO_TOKEN=$(openssl rand -hex 24)"
+        )
+
+
+def login_url(base_url: str, settings: Settings) -> str | None:
+    """The link that logs a browser in (printed by ``python -m app``), or None without a
+    token (a blank one included: there is nothing to log in with)."""
+    token = configured_token(settings)
+    if token is None:
+        return None
+    return f"{base_url.rstrip('/')}{LOGIN_PATH}?token={token}"
 
 
 def _headers(raw: Iterable[tuple[bytes, bytes]]) -> dict[bytes, bytes]:
