@@ -44,16 +44,37 @@ class PlaybackPanel:
 
 class ResultPanel:
     """What follows a Run button: a message line (hidden while empty), the playback panel and
-    the results folder with a summary (both hidden until there is a result)."""
+    the results folder with a summary and (``downloads``) the Download CSV / JSON buttons
+    (both hidden until there is a result)."""
 
     def __init__(
-        self, gui: viser.GuiApi, speeds: tuple[str, ...], *, playback: str, results: str
+        self,
+        gui: viser.GuiApi,
+        speeds: tuple[str, ...],
+        *,
+        playback: str,
+        results: str,
+        downloads: bool = False,
     ) -> None:
         self.message = gui.add_markdown("", visible=False)
         self.playback = PlaybackPanel(gui, playback, speeds)
         self.folder = gui.add_folder(results, visible=False)
+        self.downloads: dict[str, viser.GuiButtonHandle] = {}
         with self.folder:
             self.summary = gui.add_markdown("")
+            if downloads:  # the run as files: app.viewer.run_download
+                self.downloads = {
+                    "csv": gui.add_button(
+                        "Download CSV",
+                        icon=viser.Icon.DOWNLOAD,
+                        hint="One row per sample, SI units in the header (as the API's CSV).",
+                    ),
+                    "json": gui.add_button(
+                        "Download JSON",
+                        icon=viser.Icon.DOWNLOAD,
+                        hint="The run as the API returns it, with its units.",
+                    ),
+                }
 
 
 def speed_factor(label: str) -> float:

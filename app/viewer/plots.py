@@ -2,22 +2,40 @@
 
 A plot gets at most :data:`MAX_PLOT_POINTS` samples: uPlot's data travels over the
 websocket, and a long run has far more samples than a plot has pixels.
+
+What a plot shows is set here once for every studio:
+
+* the plots of one result share a *sync key*: hovering one shows the cursor on all, and a
+  drag on one zooms the time axis of all (a double click zooms all back out);
+* the time axis has a fixed range (the result's), so new data (the moving "now" mark of
+  :class:`PlotCursor`) keeps a zoom the user made;
+* the y values are read as an engineer reads them (:mod:`app.viewer.plot_scales`): no
+  rounding noise, a flat signal on a small axis around its value, ticks whose labels differ;
+* an empty axis on top gives the highest tick label room (it was cut in half).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import threading
+import time
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 import viser
 import viser.uplot as vu
 
+from app.viewer.callbacks import named
+from app.viewer.plot_scales import fine_ticks, flat_range, plot_noise_free, signal_extent
+
 MAX_PLOT_POINTS = 2000  # samples sent to a plot; the result itself keeps all of them
 
 #: One series of plots: key → (title, (t, y1, y2, ...), labels of y1..., colours of y1...).
 PlotSeries = dict[str, tuple[str, tuple, Sequence[str], Sequence[str]]]
-Y_AXIS_PX = 64.0  # width of a plot's y values (CSS px)
+Y_AXIS_PX = 64.0  # width of a plot's y values (CSS px): "-0.0025" fits
+TOP_AXIS_PX = 12.0  # the empty axis on top: room for the upper half of the top tick label
+NOW = "now"
+NOW_COLOUR = "#000000"
 
 
 def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
@@ -27,11 +45,14 @@ def decimate(n: int, limit: int = MAX_PLOT_POINTS) -> slice | np.ndarray:
     return np.unique(np.linspace(0, n - 1, limit).round().astype(int))
 
 
-MARKER_LABELS = ("wall contact", "now")
+MARKER_LABELS = ("wall contact", NOW)
 """Series that mark instants: 1 at the marked samples, 0 elsewhere, on their own fixed
-scale [0, 1], so each mark is a spike from the bottom to the top of the plot (uPlot draws no
-plot at all when a series holds NaN, so a mark cannot be a lone point among gaps)."""
+scale, so each mark is a spike from the bottom to the top of the plot (uPlot draws no
+plot at all when a series holds NaN, so a mark cannot be a lone point among gaps). The
+scale's range starts a little above 0: the marks' zero line lies just below the plot's
+area (uPlot clips there), so it does not look like a signal at 0."""
 MARKER_SCALE = "mark"
+MARKER_RANGE = (0.05, 1.0)
 
 
 def _series(label: str, colour: str) -> vu.Series:
@@ -47,6 +68,64 @@ def marks(n: int, at) -> np.ndarray:
     return out
 
 
+def _signals(data: tuple, labels: Sequence[str]) -> list[int]:
+    """Indices (in ``data``) of the series that are signals, not marks."""
+    return [i + 1 for i, lab in enumerate(labels[: len(data) - 1]) if lab not in MARKER_LABELS]
+
+
+def clean_data(data: tuple, labels: Sequence[str]) -> tuple:
+    """``data`` with the signals' rounding noise set to 0 (the marks as they are)."""
+    idx = _signals(data, labels)
+    cleaned = dict(zip(idx, plot_noise_free(data[i] for i in idx), strict=True))
+    return tuple(cleaned.get(i, a) for i, a in enumerate(data))
+
+
+def y_layout(data: tuple, labels: Sequence[str]) -> tuple[vu.Scale | None, vu.Axis]:
+    """The y scale (``None``: uPlot's auto range) and y axis of a plot of ``data``: a flat
+    signal's small range, or fixed ticks where uPlot's labels would all read the same."""
+    axis = vu.Axis(size=Y_AXIS_PX)
+    extent = signal_extent(data[i] for i in _signals(data, labels))
+    if extent is None:
+        return None, axis
+    flat = flat_range(*extent)
+    if flat is not None:
+        return vu.Scale(auto=False, min=flat[0], max=flat[1]), axis
+    fine = fine_ticks(*extent)
+    if fine is None:
+        return None, axis
+    (lo, hi), splits, values = fine
+    return vu.Scale(auto=False, min=lo, max=hi), vu.Axis(
+        size=Y_AXIS_PX, splits=splits, values=values
+    )
+
+
+def plot_layout(data: tuple, labels: Sequence[str], sync: str | None) -> dict[str, Any]:
+    """The uPlot options of a plot of ``data`` (scales, axes, cursor) besides its series."""
+    t = np.asarray(data[0], dtype=float)
+    x_lo, x_hi = (float(t[0]), float(t[-1])) if t.size else (0.0, 1.0)
+    if x_hi <= x_lo:
+        x_hi = x_lo + 1.0
+    scales: dict[str, vu.Scale] = {
+        "x": vu.Scale(time=False, auto=False, min=x_lo, max=x_hi),
+        MARKER_SCALE: vu.Scale(auto=False, range=MARKER_RANGE),
+    }
+    y_scale, y_axis = y_layout(data, labels)
+    if y_scale is not None:
+        scales["y"] = y_scale
+    top = vu.Axis(
+        scale="x",
+        side=0,
+        size=TOP_AXIS_PX,
+        splits=(),
+        grid=vu.Axis_Grid(show=False),
+        ticks=vu.Axis_Ticks(show=False),
+    )
+    cursor = vu.Cursor(drag=vu.Cursor_Drag(x=True, y=False, setScale=True))
+    if sync is not None:
+        cursor["sync"] = vu.Cursor_Sync(key=sync, scales=("x", None))
+    return {"scales": scales, "axes": (vu.Axis(), y_axis, top), "cursor": cursor}
+
+
 def add_plot(
     gui: viser.GuiApi,
     title: str,
@@ -54,8 +133,12 @@ def add_plot(
     labels: Sequence[str],
     colors: Sequence[str],
     x: str = "t [s]",
+    *,
+    sync: str | None = None,
 ) -> viser.GuiUplotHandle:
-    """A line plot of ``data = (x, y1, y2, ...)`` with a legend; ``x`` the x axis' label."""
+    """A line plot of ``data = (x, y1, y2, ...)`` with a legend; ``x`` the x axis' label;
+    plots of one ``sync`` key share cursor and zoom."""
+    data = clean_data(data, labels)
     return gui.add_uplot(
         data=data,
         series=(
@@ -63,26 +146,116 @@ def add_plot(
             *(_series(lab, c) for lab, c in zip(labels, colors, strict=False)),
         ),
         title=title,
-        scales={
-            "x": vu.Scale(time=False, auto=True),
-            MARKER_SCALE: vu.Scale(auto=False, range=(0.0, 1.0)),
-        },
-        # the y values' column fits "-0.0025" (the default 50 px cut the minus sign off)
-        axes=(vu.Axis(), vu.Axis(size=Y_AXIS_PX)),
+        **plot_layout(data, labels, sync),
         legend=vu.Legend(show=True),
         aspect=1.6,
     )
 
 
-def fill_plots(gui: viser.GuiApi, plots: dict[str, Any], folder: Any, series: PlotSeries) -> None:
-    """Show ``series`` in the plots ``plots`` (key → handle): new data for a plot of the same
-    series, else (first time, another number of series) the plot made anew in ``folder``."""
-    for key, (title, data, labels, colors) in series.items():
-        handle = plots.get(key)
-        if handle is not None and len(data) == len(handle.series):
-            handle.data = data
-            continue
-        if handle is not None:
-            handle.remove()
-        with folder:
-            plots[key] = add_plot(gui, title, data, labels, colors)
+def fill_plots(
+    gui: viser.GuiApi,
+    plots: dict[str, Any],
+    folder: Any,
+    series: PlotSeries,
+    *,
+    sync: str | None = None,
+) -> None:
+    """Show ``series`` in ``folder`` as the plots ``plots`` (key → handle), made anew: a new
+    result gets new charts (uPlot ranges their axes from scratch and drops an old zoom; new
+    data in a chart whose time range is fixed kept the old y ranges). Only the "now" mark
+    moves by new data (:class:`PlotCursor`)."""
+    for handle in plots.values():
+        handle.remove()
+    plots.clear()
+    with folder:
+        for key, (title, data, labels, colors) in series.items():
+            plots[key] = add_plot(gui, title, data, labels, colors, sync=sync)
+
+
+CURSOR_HZ = 10.0  # moves of the "now" mark per second at most, while playback runs
+
+
+def later_on(session: Any) -> Callable[[float, Callable[[], None]], None]:
+    """``schedule(delay_s, fn)``: run ``fn`` after ``delay_s`` on ``session``'s lock."""
+
+    def schedule(delay_s: float, fn: Callable[[], None]) -> None:
+        timer = threading.Timer(delay_s, session.call, (named("moving the plots' now mark", fn),))
+        timer.daemon = True
+        timer.name = f"studio-plot-cursor-{getattr(session, 'client_id', '')}"
+        timer.start()
+
+    return schedule
+
+
+class PlotCursor:
+    """The "now" mark of a group of plots (their last series), moved with playback.
+
+    Moving it re-sends each plot's data (uPlot's data are one message), so it moves at most
+    ``rate_hz`` times a second while playback runs, and only when the mark lands on another
+    sample; a move skipped in that window is made when the window ends (``schedule(delay,
+    fn)`` runs ``fn`` later on the session's lock), so the mark ends where playback stopped.
+    """
+
+    def __init__(
+        self,
+        schedule: Callable[[float, Callable[[], None]], None],
+        rate_hz: float = CURSOR_HZ,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self._schedule = schedule
+        self._period = 1.0 / rate_hz
+        self._clock = clock
+        self._plots: list[tuple[viser.GuiUplotHandle, np.ndarray]] = []
+        self._shown: int | None = None  # sample index the mark is at
+        self._sent_at = -float("inf")
+        self._pending: float | None = None
+        self.moves = 0  # data messages sent for the mark (tests and benches read it)
+
+    def attach(self, plots: Sequence[viser.GuiUplotHandle]) -> None:
+        """The plots whose last series is the "now" mark (all at the same sample)."""
+        self._plots = [(h, np.asarray(h.data[0], dtype=float)) for h in plots]
+        self._shown = int(np.argmax(self._plots[0][0].data[-1])) if self._plots else None
+        self._pending = None
+
+    def detach(self) -> None:
+        self._plots = []
+        self._shown = None
+        self._pending = None
+
+    def index(self, t: float) -> int | None:
+        """The plotted sample nearest to ``t``."""
+        if not self._plots:
+            return None
+        ts = self._plots[0][1]
+        i = int(np.clip(np.searchsorted(ts, t), 0, len(ts) - 1))
+        if i > 0 and abs(ts[i - 1] - t) <= abs(ts[i] - t):
+            i -= 1
+        return i
+
+    def show(self, t: float) -> None:
+        """Move the mark to the sample nearest ``t`` (now, or at the end of the window)."""
+        k = self.index(t)
+        if k is None or k == self._shown:
+            self._pending = None
+            return
+        wait = self._sent_at + self._period - self._clock()
+        if wait > 0:
+            if self._pending is None:
+                self._schedule(wait, self._flush)
+            self._pending = t
+            return
+        self._move(k)
+
+    def _flush(self) -> None:
+        t, self._pending = self._pending, None
+        if t is not None:
+            k = self.index(t)
+            if k is not None and k != self._shown:
+                self._move(k)
+
+    def _move(self, k: int) -> None:
+        for handle, ts in self._plots:
+            handle.data = (*handle.data[:-1], marks(len(ts), [k]))
+        self._shown = k
+        self._sent_at = self._clock()
+        self.moves += 1

@@ -324,7 +324,9 @@ class ControlPanel:
         )
         self.measures.content = measures_table(r)
         self.results.visible = True
-        fill_plots(self.host.gui.gui, self.plots, self.results, plot_series(r))
+        fill_plots(
+            self.host.gui.gui, self.plots, self.results, plot_series(r), sync="rolling-loops"
+        )
         # the closed loop's run in the scene: the Runs tab's playback plays it
         traj = dataclasses.replace(
             r.trajectory, summary={k: v for k, v in r.trajectory.summary.items() if k != "corners"}

@@ -26,7 +26,7 @@ from app.core.vocabulary import run_kinds
 from app.viewer.field_controls import Control, display_of, number_from_field, slider_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
-from app.viewer.plots import decimate, fill_plots
+from app.viewer.plots import NOW, NOW_COLOUR, decimate, fill_plots, marks
 from app.viewer.range_notes import explain_range
 from app.viewer.rolling_run import (
     CONSTANT_SPEEDS,
@@ -40,6 +40,7 @@ from app.viewer.rolling_run import (
     RunResult,
     WalkResult,
 )
+from app.viewer.run_text import phi_ddot_without_noise
 from app.viewer.studio_gui import StudioGui
 from app.viewer.units import DEG
 
@@ -260,9 +261,10 @@ class RollingGui(StudioGui):
             self.run_gamma_v = self._setup_control("run", "gamma_v")
         self.setup_messages["run"] = gui.add_markdown("", visible=False)
         self.run = gui.add_button("Run", icon=viser.Icon.PLAYER_PLAY, color="green")
-        r = ResultPanel(gui, PLAY_SPEEDS, playback="Playback", results="Results")
+        r = ResultPanel(gui, PLAY_SPEEDS, playback="Playback", results="Results", downloads=True)
         self.run_message, self.run_playback = r.message, r.playback
         self.run_results, self.run_summary = r.folder, r.summary
+        self.run_downloads = r.downloads
 
     def _build_walk(self) -> None:
         gui = self.gui
@@ -419,6 +421,8 @@ class RollingGui(StudioGui):
             return
         p, r = a.paper, a.rigorous
         closed = " (closed)" if a.closed_copy else ""
+        # φ̈ of a balanced robot is rounding noise (8.97e-16): measured against g / R1
+        p, r = phi_ddot_without_noise(p, geometry.R1), phi_ddot_without_noise(r, geometry.R1)
         self.readout.content = (
             head + f"\n\n<small>Rolling{closed}: φ̈ = **{r['phi_ddot']:.3g}** rad/s² (paper "
             f"{p['phi_ddot']:.3g}) · max slope **{r['max_slope'] * DEG:.1f}°** (paper "
@@ -491,7 +495,7 @@ class RollingGui(StudioGui):
         self.run_summary.content = md_escape(r.summary)
         self.run_results.visible = True
         self.run_playback.folder.visible = True
-        self._fill_plots(self.run_plots, self.run_results, series)
+        self._fill_plots(self.run_plots, self.run_results, series, "rolling-run")
 
     def show_walk(self, w: WalkResult) -> None:
         idx = decimate(len(w.t))
@@ -507,11 +511,21 @@ class RollingGui(StudioGui):
         self.walk_summary.content = w.summary
         self.walk_results.visible = True
         self.walk_playback.folder.visible = True
-        self._fill_plots(self.walk_plots, self.walk_results, series)
+        self._fill_plots(self.walk_plots, self.walk_results, series, "rolling-walk")
 
-    def _fill_plots(self, plots: dict, folder: Any, series: dict) -> None:
-        coloured = {key: (*entry, COLORS) for key, entry in series.items()}
-        fill_plots(self.gui, plots, folder, coloured)
+    def _fill_plots(self, plots: dict, folder: Any, series: dict, sync: str) -> None:
+        """Colour ``series`` and give every plot the "now" mark of playback (at the start:
+        :class:`~app.viewer.plots.PlotCursor` moves it)."""
+        coloured = {
+            key: (
+                title,
+                (*data, marks(len(data[0]), [0])),
+                (*labels, NOW),
+                (*COLORS[: len(labels)], NOW_COLOUR),
+            )
+            for key, (title, data, labels) in series.items()
+        }
+        fill_plots(self.gui, plots, folder, coloured, sync=sync)
 
 
 def tilt_degrees(option: str) -> float:

@@ -257,6 +257,7 @@ class RunResult:
     #: the closed robot's joints (4, 3, 3) that ``leg_wxyz`` turns (None: leg masses)
     joints: np.ndarray | None = None
     extras: dict[str, Any] = field(default_factory=dict)
+    trajectory: Any = None  # the core's Trajectory, as the API returns it (downloads)
 
     @property
     def t_end(self) -> float:
@@ -311,6 +312,7 @@ def _base(design: RollingDesign, traj: Any, **fields: Any) -> RunResult:
         elapsed_s=0.0,
         warnings=tuple(w for w in traj.warnings),
         extras={"summary": dict(traj.summary), "compute_s": traj.compute_s},
+        trajectory=traj,
         **fields,
     )
 

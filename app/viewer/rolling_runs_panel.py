@@ -21,9 +21,11 @@ from app.viewer import rolling_run as rr
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Trajectory
+from app.viewer.plots import PlotCursor, later_on
 from app.viewer.rolling_gui import RUN_KINDS, tilt_degrees
 from app.viewer.rolling_host import RollingHost
 from app.viewer.rolling_setup_panel import SetupPanel
+from app.viewer.run_download import RunDownloads, rolling_run_files
 from app.viewer.run_worker import RunWorker
 
 _ROUTINE_NOTES = ("STEP for smooth", "IF switches", "unbalanced trailing")
@@ -74,6 +76,8 @@ class RunsPanel:
         # kind → the request of the result of that kind (what a reload runs again)
         self.requests: dict[str, Any] = {}
         session = host.session
+        self.cursor = PlotCursor(later_on(session))  # the loaded result's plots' "now" mark
+        self.downloads = RunDownloads(session, lambda: session.design.name)  # last run's files
         self.worker = RunWorker(
             session,
             name=f"studio-rolling-{session.client_id}",
@@ -88,6 +92,7 @@ class RunsPanel:
         g.run.on_click(guard(named("starting a run", lambda _e: self.request_run())))
         g.walk.on_click(guard(named("starting a gait", lambda _e: self.request_walk())))
         g.show_path.on_update(guard(named("showing the path", self._on_show_path)))
+        self.downloads.wire(g.run_downloads)
 
     # -- requests ------------------------------------------------------------------------
 
@@ -192,6 +197,8 @@ class RunsPanel:
             + "</small>"
         )
         g.show_run(r)
+        traj = r.trajectory
+        self.downloads.offer(None if traj is None else lambda: rolling_run_files(traj))
         dt = float(r.t[1] - r.t[0]) if len(r.t) > 1 else 0.01
         g.run_playback.set_range(r.t_end, dt)
         if r.t_end >= 40:  # long runs: start faster
@@ -239,6 +246,8 @@ class RunsPanel:
             b = result.body
             traj = Trajectory(t=result.t, x=b[:, 0], y=b[:, 1], z=b[:, 2], beta=0 * result.t)
             controls = host.gui.walk_playback
+        plots = host.gui.run_plots if kind == "run" else host.gui.walk_plots
+        self.cursor.attach(list(plots.values()))
         host.playback.set_speed(controls.speed_factor)
         host.playback.set_loop(controls.loop.value)
         host.playback.load(traj)
@@ -249,6 +258,8 @@ class RunsPanel:
         host.playback.pause()
         host.playback.load(None)
         self.loaded = None
+        self.cursor.detach()
+        self.downloads.offer(None)
         g = host.gui
         had = self.run_result is not None or self.walk_result is not None
         self.forget()
@@ -284,6 +295,7 @@ class RunsPanel:
             return
         host.follow_camera()
         controls.show_time(t)
+        self.cursor.show(t)
 
     def _show_run_frame(self, r: rr.RunResult, t: float) -> None:
         i, j, s = _bracket(r.t, t)

@@ -323,7 +323,13 @@ class ControlPanel:
             g.summary.content = "Open loop: no controller in the set-up."
             self.shown += 1
             return
-        fill_plots(g.gui, g.plots, g.results, _plot_series(np.asarray(t, float), report))
+        fill_plots(
+            g.gui,
+            g.plots,
+            g.results,
+            _plot_series(np.asarray(t, float), report),
+            sync="tracked-loops",
+        )
         g.summary.content = _summary(report)
         self.shown += 1
 

@@ -36,7 +36,7 @@ from app.core.vocabulary import contact_policies, profile_kinds
 from app.viewer.field_controls import Control, display_of, number_from_field
 from app.viewer.markdown import md_escape, set_message
 from app.viewer.playback_panel import ResultPanel
-from app.viewer.plots import decimate, fill_plots, marks
+from app.viewer.plots import NOW, NOW_COLOUR, decimate, fill_plots, marks
 from app.viewer.range_notes import RangeNote, explain_range, warned
 from app.viewer.studio_gui import StudioGui
 from app.viewer.tracked_control_panel import ControlGui
@@ -63,6 +63,7 @@ PROFILE_TITLES = {w.name: w.label for w in profile_kinds()}
 
 SPEEDS = ("0.25×", "0.5×", "1×", "2×", "4×")
 CONTACT_COLOUR = "#e00000"  # the marker series of a wall contact on every plot
+RUN_SYNC = "tracked-run"  # the run's plots share cursor and zoom
 
 
 # How the parameters are shown: name → (shown unit, None: as stored; step; precision). The
@@ -300,8 +301,9 @@ class TrackedGui(StudioGui):
             True,
             hint="After a first run, re-run on every change of the design.",
         )
-        r = ResultPanel(gui, SPEEDS, playback="Playback", results="Results")
+        r = ResultPanel(gui, SPEEDS, playback="Playback", results="Results", downloads=True)
         self.sim_message, self.results_folder, self.summary = r.message, r.folder, r.summary
+        self.downloads = r.downloads
         self.playback_panel = p = r.playback
         # the panel's handles under their own names too (callers and tests use them)
         self.playback_folder, self.play, self.pause = p.folder, p.play, p.pause
@@ -437,43 +439,44 @@ class TrackedGui(StudioGui):
             return np.asarray(a, dtype=float)[keep]
 
         contact = marks(len(t), np.flatnonzero(hit))
+        now = marks(len(t), [0])  # playback's time (PlotCursor moves it)
 
         beta = pick(result.beta) * DEG
         series = {
             "displacement": (
                 "Displacement of C [m]: along the pipe axis s_C, lateral x_C",
-                (t, pick(result.s_C), pick(result.x_C), contact),
-                ("s_C", "x_C", "wall contact"),
-                ("#d62728", "#1f77b4", CONTACT_COLOUR),
+                (t, pick(result.s_C), pick(result.x_C), contact, now),
+                ("s_C", "x_C", "wall contact", NOW),
+                ("#d62728", "#1f77b4", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "velocity": (
                 "Velocity of C along the pipe axis v_s [m/s]",
-                (t, pick(result.v_s), contact),
-                ("v_s", "wall contact"),
-                ("#2ca02c", CONTACT_COLOUR),
+                (t, pick(result.v_s), contact, now),
+                ("v_s", "wall contact", NOW),
+                ("#2ca02c", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "heading": (
                 "Heading β [°]",
-                (t, beta, contact),
-                ("β", "wall contact"),
-                ("#9467bd", CONTACT_COLOUR),
+                (t, beta, contact, now),
+                ("β", "wall contact", NOW),
+                ("#9467bd", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "torques": (
                 "Sprocket torques [N·m]",
-                (t, pick(result.M_n1), pick(result.M_n2), contact),
-                ("M_n1", "M_n2", "wall contact"),
-                ("#ff7f0e", "#17becf", CONTACT_COLOUR),
+                (t, pick(result.M_n1), pick(result.M_n2), contact, now),
+                ("M_n1", "M_n2", "wall contact", NOW),
+                ("#ff7f0e", "#17becf", CONTACT_COLOUR, NOW_COLOUR),
             ),
         }
         if clearance is not None:
             c = pick(clearance) * 1e3
             series["clearance"] = (
                 "Smallest clearance to the wall [mm]",
-                (t, c, contact),
-                ("clearance", "wall contact"),
-                ("#8c564b", CONTACT_COLOUR),
+                (t, c, contact, now),
+                ("clearance", "wall contact", NOW),
+                ("#8c564b", CONTACT_COLOUR, NOW_COLOUR),
             )
         self.summary.content = summary
         self.results_folder.visible = True
         self.playback_folder.visible = True
-        fill_plots(self.gui, self.plots, self.results_folder, series)
+        fill_plots(self.gui, self.plots, self.results_folder, series, sync=RUN_SYNC)

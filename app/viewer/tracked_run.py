@@ -62,7 +62,7 @@ from app.core.tracked.pipes import (
 from app.core.tracked.placement_study import PlacementStudy, placement_study
 from app.core.tracked.profiles import profile_duration
 from app.core.tracked.simulate import SimulationResult
-from app.core.tracked.simulation_run import run_simulation
+from app.core.tracked.simulation_run import DesignRun, run_simulation
 from app.viewer import expressions
 from app.viewer.expressions import ExpressionCheck
 
@@ -116,6 +116,7 @@ class RunOutcome:
     mode: str
     run: PipeRun  # the run in the pipe: γ, wall check, contacts, traction verdict
     control: ControlReport | None = None  # the controller's side of a closed-loop run
+    design_run: DesignRun | None = None  # the core's run as the API has it (downloads)
 
 
 def check_expression(text: str) -> ExpressionCheck:
@@ -154,6 +155,7 @@ def run_design(design: TrackedDesign, *, max_samples: int, timeout_s: float | No
         mode=design.simulation.mode,
         run=run,
         control=done.control,
+        design_run=done,
     )
 
 

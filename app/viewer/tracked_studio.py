@@ -34,7 +34,10 @@ from app.viewer.expressions import check_feedback
 from app.viewer.markdown import md_escape
 from app.viewer.message_batches import send_apart
 from app.viewer.playback import Trajectory
+from app.viewer.plots import PlotCursor, later_on
 from app.viewer.range_notes import keep_in_range
+from app.viewer.run_download import RunDownloads, tracked_run_files
+from app.viewer.run_text import end_state
 from app.viewer.run_worker import RunWorker
 from app.viewer.studio_base import StudioBase
 from app.viewer.tracked_control_panel import ControlPanel
@@ -122,6 +125,8 @@ class TrackedStudio(StudioBase):
         self.environment = EnvironmentPanel(self)
         self.control = ControlPanel(self)
         self.positioning = PositioningPanel(self)
+        self.plot_cursor = PlotCursor(later_on(session))  # the run plots' "now" mark
+        self.downloads = RunDownloads(session, lambda: self.design.name)  # the last run's files
 
     @property
     def runs(self) -> int:
@@ -199,6 +204,7 @@ class TrackedStudio(StudioBase):
             guard(named("taking H from the mechanism", lambda _e: self.use_track_spacing()))
         )
         self._wire_playback(g.playback_panel)
+        self.downloads.wire(g.downloads)
         g.follow.on_update(guard(self._on_follow))
         g.cut_pipe.on_update(
             guard(named("cutting the pipe open", lambda e: self.scene.set_cut(e.target.value)))
@@ -583,8 +589,7 @@ class TrackedStudio(StudioBase):
         source = "from the pipe" if run.gamma_source == "pipe" else "overridden"
         summary = (
             f"{n} samples, {outcome.elapsed_s * 1e3:.0f} ms, γ = {run.gamma * DEG:.4g}° "
-            f"({source}). At t = {r.t[-1]:.3g} s: s_C = {r.s_C[-1]:.4g} m along the axis, "
-            f"x_C = {r.x_C[-1]:.4g} m, β = {r.beta[-1] * DEG:.4g}°, v_s = {r.v_s[-1]:.4g} m/s."
+            f"({source}). At t = {r.t[-1]:.3g} s: {end_state(r, self.tracked.params.H)}"
             f"\n\n**{md_escape(run.verdict)}**\n\n{md_escape(run.traction.text)}"
         )
         self.gui.set_sim_message(("Warnings:" + warnings) if warnings else "")
@@ -594,6 +599,9 @@ class TrackedStudio(StudioBase):
             clearance=self._clearance.min(axis=1) if self._clearance.size else None,
             contact_times=tuple(c.time for c in run.contacts),
         )
+        self.plot_cursor.attach(list(self.gui.plots.values()))
+        done = outcome.design_run
+        self.downloads.offer(None if done is None else lambda: tracked_run_files(done))
         self.gui.playback_panel.set_range(self.trajectory.t_end, dt)
         self.control.show(r.t, outcome.control)
         return was_playing, at
@@ -656,6 +664,7 @@ class TrackedStudio(StudioBase):
         self.scene.set_colours(wall_colours(parts, self._clearance[i], GAP_TOL))
         self._follow_camera()
         self.gui.playback_panel.show_time(t)
+        self.plot_cursor.show(t)
 
     # -- teardown ------------------------------------------------------------------------
 
