@@ -6,6 +6,9 @@ a flat signal on a small axis around its value, y ticks that differ from one ano
   balanced robot), not a result: it is shown as 0.
 * :func:`flat_range`: uPlot ranges a constant 0 as 0–100 and a constant 0.2 with five ticks
   all labelled "0.2"; a flat signal gets a small symmetric range around its value instead.
+* :func:`nice_range`: every plot's y range is fixed from its whole signal (a zoom of the
+  time axis keeps it; uPlot's own auto range made a flat stretch 0–100 and, for new data
+  reaching a chart before the browser sized it, lost the range altogether);
 * :func:`fine_ticks`: uPlot's tick labels keep at most three decimals, so a signal spanning
   less than a few thousandths would show the same label on every tick: such a plot gets its
   ticks and labels from here (fixed y range), with as many decimals as its step needs.
@@ -87,6 +90,20 @@ def nice_step(span: float, ticks: int = TICKS) -> float:
         if raw <= m * base * (1 + 1e-9):
             return m * base
     return 10.0 * base  # pragma: no cover - the loop ends at 10
+
+
+def nice_range(lo: float, hi: float, ticks: int = TICKS + 1) -> tuple[float, float]:
+    """``lo``..``hi`` widened to whole :func:`nice_step` steps of about a fifth of the span
+    (a flat signal: :func:`flat_range`)."""
+    flat = flat_range(lo, hi)
+    if flat is not None:
+        return flat
+    step = nice_step(hi - lo, ticks)
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    return (
+        round(math.floor(lo / step + 1e-9) * step, decimals),
+        round(math.ceil(hi / step - 1e-9) * step, decimals),
+    )
 
 
 def fine_ticks(

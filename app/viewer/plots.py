@@ -10,7 +10,8 @@ What a plot shows is set here once for every studio:
 * the time axis has a fixed range (the result's), so new data (the moving "now" mark of
   :class:`PlotCursor`) keeps a zoom the user made;
 * the y values are read as an engineer reads them (:mod:`app.viewer.plot_scales`): no
-  rounding noise, a flat signal on a small axis around its value, ticks whose labels differ;
+  rounding noise, a fixed y range from the whole signal (a flat one: a small axis around its
+  value), ticks whose labels differ;
 * an empty axis on top gives the highest tick label room (it was cut in half).
 """
 
@@ -26,7 +27,13 @@ import viser
 import viser.uplot as vu
 
 from app.viewer.callbacks import named
-from app.viewer.plot_scales import fine_ticks, flat_range, plot_noise_free, signal_extent
+from app.viewer.plot_scales import (
+    fine_ticks,
+    flat_range,
+    nice_range,
+    plot_noise_free,
+    signal_extent,
+)
 
 MAX_PLOT_POINTS = 2000  # samples sent to a plot; the result itself keeps all of them
 
@@ -81,18 +88,17 @@ def clean_data(data: tuple, labels: Sequence[str]) -> tuple:
 
 
 def y_layout(data: tuple, labels: Sequence[str]) -> tuple[vu.Scale | None, vu.Axis]:
-    """The y scale (``None``: uPlot's auto range) and y axis of a plot of ``data``: a flat
-    signal's small range, or fixed ticks where uPlot's labels would all read the same."""
+    """The y scale (fixed: :func:`~app.viewer.plot_scales.nice_range` of the signals, a flat
+    signal's small range; ``None``: no finite value, uPlot's auto range) and the y axis (fixed
+    ticks where uPlot's labels would all read the same) of a plot of ``data``."""
     axis = vu.Axis(size=Y_AXIS_PX)
     extent = signal_extent(data[i] for i in _signals(data, labels))
     if extent is None:
         return None, axis
-    flat = flat_range(*extent)
-    if flat is not None:
-        return vu.Scale(auto=False, min=flat[0], max=flat[1]), axis
-    fine = fine_ticks(*extent)
+    fine = fine_ticks(*extent) if flat_range(*extent) is None else None
     if fine is None:
-        return None, axis
+        lo, hi = nice_range(*extent)
+        return vu.Scale(auto=False, min=lo, max=hi), axis
     (lo, hi), splits, values = fine
     return vu.Scale(auto=False, min=lo, max=hi), vu.Axis(
         size=Y_AXIS_PX, splits=splits, values=values
@@ -173,6 +179,7 @@ def fill_plots(
 
 
 CURSOR_HZ = 10.0  # moves of the "now" mark per second at most, while playback runs
+CREATE_GRACE_S = 0.5  # no new data for plots this young (the browser is mounting them)
 
 
 def later_on(session: Any) -> Callable[[float, Callable[[], None]], None]:
@@ -194,6 +201,8 @@ class PlotCursor:
     ``rate_hz`` times a second while playback runs, and only when the mark lands on another
     sample; a move skipped in that window is made when the window ends (``schedule(delay,
     fn)`` runs ``fn`` later on the session's lock), so the mark ends where playback stopped.
+    New plots get no data for ``CREATE_GRACE_S``: data reaching a chart the browser is still
+    mounting broke it (no series, no time axis).
     """
 
     def __init__(
@@ -207,15 +216,19 @@ class PlotCursor:
         self._clock = clock
         self._plots: list[tuple[viser.GuiUplotHandle, np.ndarray]] = []
         self._shown: int | None = None  # sample index the mark is at
-        self._sent_at = -float("inf")
+        self._next_at = -float("inf")  # no move before this (clock time)
         self._pending: float | None = None
         self.moves = 0  # data messages sent for the mark (tests and benches read it)
 
-    def attach(self, plots: Sequence[viser.GuiUplotHandle]) -> None:
-        """The plots whose last series is the "now" mark (all at the same sample)."""
+    def attach(
+        self, plots: Sequence[viser.GuiUplotHandle], grace_s: float = CREATE_GRACE_S
+    ) -> None:
+        """The plots whose last series is the "now" mark (all at the same sample); moves
+        wait ``grace_s`` (plots just made)."""
         self._plots = [(h, np.asarray(h.data[0], dtype=float)) for h in plots]
         self._shown = int(np.argmax(self._plots[0][0].data[-1])) if self._plots else None
         self._pending = None
+        self._next_at = self._clock() + grace_s
 
     def detach(self) -> None:
         self._plots = []
@@ -233,12 +246,11 @@ class PlotCursor:
         return i
 
     def show(self, t: float) -> None:
-        """Move the mark to the sample nearest ``t`` (now, or at the end of the window)."""
+        """Move the mark to the sample nearest ``t`` (now, or when the window ends)."""
         k = self.index(t)
-        if k is None or k == self._shown:
-            self._pending = None
+        if k is None or (k == self._shown and self._pending is None):
             return
-        wait = self._sent_at + self._period - self._clock()
+        wait = self._next_at - self._clock()
         if wait > 0:
             if self._pending is None:
                 self._schedule(wait, self._flush)
@@ -248,14 +260,20 @@ class PlotCursor:
 
     def _flush(self) -> None:
         t, self._pending = self._pending, None
-        if t is not None:
-            k = self.index(t)
-            if k is not None and k != self._shown:
-                self._move(k)
+        if t is None:
+            return
+        wait = self._next_at - self._clock()
+        if wait > 1e-3:  # a timer that fired early: wait for the rest
+            self._pending = t
+            self._schedule(wait, self._flush)
+            return
+        k = self.index(t)
+        if k is not None and k != self._shown:
+            self._move(k)
 
     def _move(self, k: int) -> None:
         for handle, ts in self._plots:
             handle.data = (*handle.data[:-1], marks(len(ts), [k]))
         self._shown = k
-        self._sent_at = self._clock()
+        self._next_at = self._clock() + self._period
         self.moves += 1

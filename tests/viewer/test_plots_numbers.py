@@ -106,7 +106,7 @@ def test_plot_cursor_moves_at_a_bounded_rate_and_ends_where_playback_stopped():
     later: list[tuple[float, object]] = []
     cursor = PlotCursor(lambda d, fn: later.append((d, fn)), rate_hz=10.0, clock=lambda: now[0])
     plots = [_Plot(11), _Plot(11)]  # samples every 0.1 s
-    cursor.attach(plots)
+    cursor.attach(plots, grace_s=0.0)
     cursor.show(0.5)  # sample 5: sent at once
     assert cursor.moves == 1 and all(p.data[-1].tolist().index(1.0) == 5 for p in plots)
     now[0] += 0.03
@@ -148,3 +148,35 @@ def test_results_text_shows_noise_as_zero():
     figures = {"phi_ddot": 8.97e-16, "max_slope": 0.2}
     assert phi_ddot_without_noise(figures, 0.1) == {"phi_ddot": 0.0, "max_slope": 0.2}
     assert phi_ddot_without_noise({"phi_ddot": -0.5}, 0.1)["phi_ddot"] == -0.5
+
+
+@pytest.mark.parametrize(
+    ("lo", "hi", "expected"),
+    [
+        (-29.39, 0.0, (-30.0, 0.0)),  # span/5 = 5.88 → step 10; floor(-2.94) = -3
+        (0.0, 4.12, (0.0, 5.0)),  # 0.824 → step 1; ceil(4.12) = 5
+        (0.013, 0.0174, (0.013, 0.018)),  # 0.00088 → step 0.001
+        (0.2, 0.2, (0.18, 0.22)),  # flat: ± 10 %
+    ],
+)
+def test_nice_range(lo, hi, expected):
+    assert ps.nice_range(lo, hi) == pytest.approx(expected, abs=1e-12)
+
+
+def test_plot_cursor_leaves_new_plots_alone_for_a_grace_period():
+    now = [10.0]
+    later: list[tuple[float, object]] = []
+    cursor = PlotCursor(lambda d, fn: later.append((d, fn)), rate_hz=10.0, clock=lambda: now[0])
+    plots = [_Plot(11)]
+    cursor.attach(plots, grace_s=0.5)
+    cursor.show(0.3)  # 0.5 s to wait
+    assert cursor.moves == 0 and later[0][0] == pytest.approx(0.5)
+    cursor.show(0.0)  # back at the mark's sample before the window ends: still pending
+    now[0] += 0.2
+    later[0][1]()  # a timer that fired early waits for the rest
+    assert cursor.moves == 0 and later[1][0] == pytest.approx(0.3)
+    now[0] += 0.3
+    later[1][1]()
+    assert cursor.moves == 0 and plots[0].data[-1][0] == 1.0  # it ended where it started
+    cursor.show(0.3)
+    assert cursor.moves == 1 and plots[0].data[-1][3] == 1.0
