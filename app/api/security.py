@@ -13,7 +13,8 @@ A studio on ``127.0.0.1`` is still reachable from any web page the user opens:
 * **Other machines** - bound to a non-loopback address the studio needs ``STUDIO_TOKEN``
   (``python -m app`` refuses to start without it, and with a blank one on any address):
   ``Authorization: Bearer <token>``, or the ``studio_token`` cookie that
-  ``GET /login?token=<token>`` sets (the server prints that link). ``/api/health`` stays open for container health checks.
+  ``GET /login?token=<token>`` sets (the server prints that link). ``/api/health`` stays
+  open for container health checks.
 
 One pure ASGI middleware, so it costs a few header comparisons per request.
 """

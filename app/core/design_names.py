@@ -5,9 +5,10 @@ unique among the stored ones ("SQR default (2)"), and a safe file name from a de
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
 
-from app.core.designs import NAME_MAX, Family
+from app.core.designs import NAME_MAX, Family, unique_name
+
+__all__ = ["default_name", "file_name", "result_file_name", "result_stem", "unique_name"]
 
 FILE_STEM_MAX = 80
 
@@ -21,21 +22,6 @@ def default_name(family: Family, preset: str) -> str:
     else:
         words.insert(0, family.capitalize())
     return " ".join(w for w in words if w)[:NAME_MAX]
-
-
-def unique_name(name: str, taken: Iterable[str]) -> str:
-    """``name``, or ``"name (2)"``, ``"name (3)"``, … the first that no name in ``taken``
-    is (ignoring case), shortened so that it stays a valid name."""
-    used = {t.casefold() for t in taken}
-    if name.casefold() not in used:
-        return name
-    n = 2
-    while True:
-        suffix = f" ({n})"
-        candidate = name[: NAME_MAX - len(suffix)] + suffix
-        if candidate.casefold() not in used:
-            return candidate
-        n += 1
 
 
 def file_name(name: str, suffix: str, fallback: str = "design") -> str:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from concurrent.futures import Future
 from datetime import UTC, datetime
 from typing import Annotated, Any, ClassVar, Literal, Protocol, get_args
@@ -269,6 +269,21 @@ class StoreFull(Exception):
     pass
 
 
+def unique_name(name: str, taken: Iterable[str]) -> str:
+    """``name``, or ``"name (2)"``, ``"name (3)"``, … the first that no name in ``taken``
+    is (ignoring case), shortened so that it stays a valid name."""
+    used = {t.casefold() for t in taken}
+    if name.casefold() not in used:
+        return name
+    n = 2
+    while True:
+        suffix = f" ({n})"
+        candidate = name[: NAME_MAX - len(suffix)] + suffix
+        if candidate.casefold() not in used:
+            return candidate
+        n += 1
+
+
 def fork_name(name: str) -> str:
     """``"<name> (fork)"``, shortened so that it stays a valid name."""
     return name[: NAME_MAX - len(FORK_SUFFIX)] + FORK_SUFFIX
@@ -291,20 +306,24 @@ def settled(call: Callable[..., Design], *args: Any, **kwargs: Any) -> Future[De
 
 
 class DesignRepository(Protocol):
-    """``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
+    """``create(design, unique_from=base)`` names the design ``unique_name(base, <the
+    stored names>)``, chosen inside the write, so that concurrent creates from one preset
+    never get the same name. ``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
     ``n + 1`` (``RevisionConflict`` if the stored one is not ``n``); ``submit_create`` and
     ``submit_update`` are ``create`` and ``update_with`` returning a future. ``delete``
     keeps the design and its revisions aside (at most ``max_designs`` deleted designs, the
     oldest forgotten first); ``undelete`` brings it back as it was."""
 
-    def create(self, design: Design) -> Design: ...
+    def create(self, design: Design, *, unique_from: str | None = None) -> Design: ...
     def get(self, design_id: str) -> Design: ...
     def list(
         self, *, offset: int = 0, limit: int = 50, query: str = "", family: str | None = None
     ) -> tuple[list[Design], int]: ...
     def update(self, design: Design, *, base_revision: int) -> Design: ...
     def update_with(self, design_id: str, change: Change, *, base_revision: int) -> Design: ...
-    def submit_create(self, design: Design) -> Future[Design]: ...
+    def submit_create(
+        self, design: Design, *, unique_from: str | None = None
+    ) -> Future[Design]: ...
     def submit_update(
         self, design_id: str, change: Change, *, base_revision: int
     ) -> Future[Design]: ...
@@ -345,19 +364,21 @@ class InMemoryDesignRepository:
         while len(history) > self._max_revisions:
             history.popitem(last=False)
 
-    def create(self, design: Design) -> Design:
+    def create(self, design: Design, *, unique_from: str | None = None) -> Design:
         with self._lock:
             if len(self._designs) >= self._max:
                 raise StoreFull(f"the store holds its maximum of {self._max} designs")
             now = _now()
-            stored = design.model_copy(
-                update={
-                    "revision": 1,
-                    "created": now,
-                    "updated": now,
-                    "schema_version": SCHEMA_VERSION,
-                }
-            )
+            update: dict[str, Any] = {
+                "revision": 1,
+                "created": now,
+                "updated": now,
+                "schema_version": SCHEMA_VERSION,
+            }
+            if unique_from is not None:
+                taken = (d.name for d in self._designs.values())
+                update["name"] = unique_name(unique_from, taken)
+            stored = design.model_copy(update=update)
             self._designs[stored.id] = stored
             self._record(stored)
             return stored.model_copy(deep=True)
@@ -396,8 +417,9 @@ class InMemoryDesignRepository:
                 raise ValueError(f"a change of design {design_id!r} gave design {changed.id!r}")
             return self._update(changed, base_revision)
 
-    def submit_create(self, design: Design) -> Future[Design]:
-        return settled(self.create, design)  # microseconds under the lock: no thread needed
+    def submit_create(self, design: Design, *, unique_from: str | None = None) -> Future[Design]:
+        # microseconds under the lock: no thread needed
+        return settled(self.create, design, unique_from=unique_from)
 
     def submit_update(
         self, design_id: str, change: Change, *, base_revision: int

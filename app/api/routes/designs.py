@@ -97,14 +97,13 @@ async def create_design(req: DesignCreate, designs: DesignsDep) -> Response:
         design = new_design(req.family, req.preset, notes=req.notes)
     except UnknownPreset as exc:
         raise FieldError(("body", "preset"), str(exc)) from None
+    unique_from = None
     if "name" in req.model_fields_set:
         design.name = req.name
-    else:
-        base = default_name(req.family, req.preset or default_preset(req.family))
-        taken = await run_in_threadpool(designs.names_starting, base)
-        design.name = unique_name(base, taken)
+    else:  # made unique inside the write: two creates at once cannot both take one name
+        unique_from = default_name(req.family, req.preset or default_preset(req.family))
     try:
-        stored = await asyncio.wrap_future(designs.submit_create(design))
+        stored = await asyncio.wrap_future(designs.submit_create(design, unique_from=unique_from))
     except StoreFull as exc:
         raise store_full_error(exc) from None
     return _design_response(stored, 201)

@@ -29,6 +29,7 @@ Documents are upgraded to the current schema when read (``app.core.documents``).
 
 from __future__ import annotations
 
+import hashlib
 import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -51,6 +52,7 @@ from app.core.designs import (
     RevisionNotFound,
     StoreFull,
     fork_name,
+    unique_name,
 )
 from app.core.documents import dump_design, load_design
 from app.core.ids import new_id
@@ -75,9 +77,27 @@ def _utc(value: datetime) -> datetime:
     return value.astimezone(UTC) if value.tzinfo is not None else value.replace(tzinfo=UTC)
 
 
+def _escape_like(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+
+
 def _like_pattern(text: str) -> str:
-    escaped = text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
-    return f"%{escaped}%"
+    return f"%{_escape_like(text)}%"
+
+
+def _prefix_pattern(text: str) -> str:
+    return f"{_escape_like(text)}%"
+
+
+#: First key of the PostgreSQL advisory locks under which a default name is chosen (the
+#: second is the name's hash): apart from the schema lock's single key.
+NAME_LOCK_SPACE = 0x5354_4E4D  # "STNM"
+_NAME_LOCK = sa.text("SELECT pg_advisory_xact_lock(CAST(:space AS integer), CAST(:key AS integer))")
+
+
+def _name_key(name: str) -> int:
+    """A signed 32-bit key for ``name`` (stable across processes, unlike ``hash``)."""
+    return int.from_bytes(hashlib.blake2b(name.encode(), digest_size=4).digest(), signed=True)
 
 
 def _row_values(design: Design, document: str) -> dict:
@@ -231,23 +251,46 @@ class SqlDesignRepository:
 
     # -- designs -------------------------------------------------------------------------
 
-    def create(self, design: Design) -> Design:
-        return self._write(self._creating(design))
+    def create(self, design: Design, *, unique_from: str | None = None) -> Design:
+        return self._write(self._creating(design, unique_from))
 
-    def submit_create(self, design: Design) -> Future[Design]:
-        return self._submit(self._creating(design))
+    def submit_create(self, design: Design, *, unique_from: str | None = None) -> Future[Design]:
+        return self._submit(self._creating(design, unique_from))
 
-    def _creating(self, design: Design) -> Callable[[sa.Connection], Design]:
+    def _creating(
+        self, design: Design, unique_from: str | None = None
+    ) -> Callable[[sa.Connection], Design]:
         now = _now()
         stored = design.model_copy(
             update={"revision": 1, "created": now, "updated": now, "schema_version": SCHEMA_VERSION}
         )
 
         def op(conn: sa.Connection) -> Design:
-            self._insert(conn, stored)
-            return stored
+            named = stored
+            if unique_from is not None:  # chosen under the write lock: no other create between
+                taken = self._names_taken(conn, unique_from)
+                named = stored.model_copy(update={"name": unique_name(unique_from, taken)})
+            self._insert(conn, named)
+            return named
 
         return op
+
+    def _names_taken(self, conn: sa.Connection, base: str) -> list[str]:
+        """Inside a write transaction: the stored names (case-folded) that start with
+        ``base``, all of them. SQLite: ``BEGIN IMMEDIATE`` holds the one write lock already.
+        PostgreSQL (read committed): an advisory lock on ``base`` held to the end of the
+        transaction makes creates from one base take turns; the select after it sees the
+        names the one before committed."""
+        start = base.casefold()
+        if conn.dialect.name == "postgresql":
+            conn.execute(_NAME_LOCK, {"space": NAME_LOCK_SPACE, "key": _name_key(start)})
+            where = t_designs.c.search_name.like(_prefix_pattern(start), escape="\\")
+        else:  # binary collation: the range is the prefix (and uses the index)
+            where = sa.and_(
+                t_designs.c.search_name >= start, t_designs.c.search_name < start + _LAST
+            )
+        names = conn.execute(sa.select(t_designs.c.search_name).where(where)).scalars()
+        return [n for n in names if n.startswith(start)]
 
     def _insert(self, conn: sa.Connection, design: Design) -> None:
         count = self._designs_held(conn)

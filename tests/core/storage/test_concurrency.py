@@ -138,3 +138,52 @@ def test_processes_racing_from_one_revision_one_wins_on_postgresql(postgres_url)
             assert stored.revision == 2 and stored.notes in {f"p{i}" for i in range(processes)}
             assert [r.revision for r in repo.revisions(d.id)[0]] == [2, 1]
     repo.close()
+
+
+CREATES = 24
+
+
+def test_concurrent_creates_from_one_preset_get_distinct_default_names(database_url):
+    """Creates without a name, all at once from threads of two stores on one database (two
+    processes' worth of writers): each name is chosen inside its write, so the names are
+    the base and "(2)" … "(n)", none twice - also with a name taken beforehand in another
+    case and one that merely starts like the base."""
+    stores = [SqlDesignRepository.open(database_url) for _ in range(2)]
+    base = "SQR default"
+    try:
+        stores[0].create(Design(name="sqr DEFAULT", family="tracked"))
+        stores[0].create(Design(name="SQR defaulted", family="tracked"))
+        start = threading.Barrier(CREATES)
+        futures = []
+        lock = threading.Lock()
+
+        def create(i: int) -> None:
+            start.wait(timeout=30)
+            future = stores[i % 2].submit_create(Design(family="tracked"), unique_from=base)
+            with lock:
+                futures.append(future)
+
+        threads = [threading.Thread(target=create, args=(i,)) for i in range(CREATES)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=60)
+        names = [f.result(timeout=60).name for f in futures]
+        expected = {f"{base} ({n})" for n in range(2, CREATES + 2)}
+        assert len(names) == CREATES and set(names) == expected
+        stored = [d.name for d in stores[1].list(limit=200)[0]]
+        assert sorted(stored) == sorted([*expected, "sqr DEFAULT", "SQR defaulted"])
+    finally:
+        for store in stores:
+            store.close()
+
+
+def test_a_default_name_is_unique_beyond_the_names_a_listing_returns(sql_repo):
+    """The names taken are all read, not the first 200 (a listing's bound)."""
+    base = "Tracked paper section 8"
+    for n in range(1, 206):
+        sql_repo.create(Design(family="tracked"), unique_from=base)
+    names = [d.name for d in sql_repo.list(limit=200)[0]] + [
+        d.name for d in sql_repo.list(offset=200, limit=200)[0]
+    ]
+    assert len(set(names)) == 205 and f"{base} (205)" in names
