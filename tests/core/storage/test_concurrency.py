@@ -181,7 +181,7 @@ def test_concurrent_creates_from_one_preset_get_distinct_default_names(database_
 def test_a_default_name_is_unique_beyond_the_names_a_listing_returns(sql_repo):
     """The names taken are all read, not the first 200 (a listing's bound)."""
     base = "Tracked paper section 8"
-    for n in range(1, 206):
+    for _ in range(205):
         sql_repo.create(Design(family="tracked"), unique_from=base)
     names = [d.name for d in sql_repo.list(limit=200)[0]] + [
         d.name for d in sql_repo.list(offset=200, limit=200)[0]
