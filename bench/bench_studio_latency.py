@@ -7,7 +7,9 @@ printed beside the server-side compute time of the same action and the load aver
 
 1. open → robot visible: from the studio page's navigation start to the first frame the
    viewer renders with the robot's nodes in its scene (the first load of a fresh browser,
-   then reloads); server side, the session's build;
+   then reloads); server side, the session's build; for the reloads, when each stage was
+   reached (viewer page parsed, its first 3D frame, the session's build, the robot in the
+   scene tree, drawn);
 2. Fit tab, slider → recolour: the left arm's value typed into its slider box (input event,
    Enter), alternating a fitting and an interfering value, to the first frame rendered after
    the part's new colour is in the viewer's scene; server side, check + redraw of that move;
@@ -73,8 +75,12 @@ def over_budget() -> bool:
 _ROBOT_DRAWN_JS = """(names) => {
     const s = window.__viserSceneTree && window.__viserSceneTree.getState();
     const m = window.__viserMutable, tp = window.__viserTestpoints;
+    const now = performance.timeOrigin + performance.now();
     if (!s || !m || !tp) return false;
+    if (window.__benchViewUp === undefined && tp.rendererInfo.render.frame > 0)
+        window.__benchViewUp = now;  // the 3D view's first frame (as first seen)
     if (!names.every((n) => n in s && m.nodeRefFromName[n])) return false;
+    if (window.__benchInTree === undefined) window.__benchInTree = now;
     const f = tp.rendererInfo.render.frame;
     if (window.__benchRobotFrame === undefined) { window.__benchRobotFrame = f; return false; }
     return f > window.__benchRobotFrame ? performance.timeOrigin + performance.now() : false;
@@ -219,8 +225,49 @@ def newest_session(live, design_id: str, other_than: set[str], timeout: float = 
     raise RuntimeError("no new session for the design")
 
 
-def open_studio(page, live, design_id: str) -> tuple[float, object, object]:
-    """Navigate to the studio; (ms from navigation start to the robot drawn, frame, session)."""
+# epoch ms of the viewer page's stages: parsed, first 3D frame, robot nodes in the scene tree
+_STAGES_JS = """() => {
+    const n = performance.getEntriesByType('navigation')[0];
+    return [performance.timeOrigin + n.domContentLoadedEventEnd, window.__benchViewUp ?? null,
+            window.__benchInTree ?? null];
+}"""
+STAGES = (
+    "studio page → viewer page parsed",
+    "→ its 3D view's first frame",
+    "→ the server builds the session",
+    "→ built (scene and panel sent)",
+    "→ robot nodes in the scene tree",
+    "→ the frame that draws them",
+)
+
+
+def time_builds() -> None:
+    """Have each session note when its build started and ended (epoch s), for the stages."""
+    from app.viewer.session import StudioSession
+
+    build = StudioSession.build
+
+    def timed(self) -> None:
+        self.bench_build = [time.time(), None]
+        try:
+            build(self)
+        finally:
+            self.bench_build[1] = time.time()
+
+    StudioSession.build = timed
+
+
+def stages_of(frame, session, start: float, drawn: float) -> list[float | None]:
+    """ms from the studio page's navigation start to each of :data:`STAGES`."""
+    parsed, view_up, in_tree = frame.evaluate(_STAGES_JS)
+    began, ended = getattr(session, "bench_build", (None, None))
+    at = [parsed, view_up, began and began * 1e3, ended and ended * 1e3, in_tree, drawn]
+    return [None if t is None else t - start for t in at]
+
+
+def open_studio(page, live, design_id: str, stages: list | None = None):
+    """Navigate to the studio; (ms from navigation start to the robot drawn, frame, session).
+    ``stages`` gets the ms to each of :data:`STAGES` appended."""
     known = {cid for cid, s in live.viewer.sessions().items() if s.design_id == design_id}
     page.goto(f"{live.base_url}/studio/{design_id}", wait_until="commit")
     start = page.evaluate("() => performance.timeOrigin")
@@ -234,6 +281,9 @@ def open_studio(page, live, design_id: str) -> tuple[float, object, object]:
         _ROBOT_DRAWN_JS, arg=list(ROBOT), polling="raf", timeout=60_000
     ).json_value()
     session = newest_session(live, design_id, known)
+    if stages is not None:
+        session.built.wait(10)
+        stages.append(stages_of(frame, session, start, drawn))
     frame.evaluate(_AFTER_FRAME_JS)
     return drawn - start, frame, session
 
@@ -246,16 +296,20 @@ def bench_open(live, browser, design_id: str, loads: int):
     cpu0 = cpu_s()
     first, frame, session = open_studio(page, live, design_id)
     show("first load of a fresh browser", [first], [getattr(session, "build_s", 0.0) * 1e3])
-    after, builds, cpu = [], [], [(cpu_s() - cpu0) * 1e3]
+    after, builds, cpu, stages = [], [], [(cpu_s() - cpu0) * 1e3], []
     for k in range(loads):
         if k and over_budget():
             break
         cpu0 = cpu_s()
-        ms, frame, session = open_studio(page, live, design_id)
+        ms, frame, session = open_studio(page, live, design_id, stages)
         cpu.append((cpu_s() - cpu0) * 1e3)
         after.append(ms)
         builds.append(getattr(session, "build_s", 0.0) * 1e3)
     show("after the first load (reloads)", after, builds)
+    for i, label in enumerate(STAGES):  # where a reload's time goes (p50 of each stage)
+        at = [st[i] for st in stages if st[i] is not None]
+        if at:
+            print(f"    {label:<42} at {statistics.median(at):7.0f} ms")
     renderer = frame.evaluate("() => window.location.search") or "full resolution"
     print(
         f"  browser CPU: first load {cpu[0]:.0f} ms, reloads p50 "
@@ -537,6 +591,7 @@ def main() -> None:
 
     global CPU
     CPU = BrowserCpu()
+    time_builds()
     started = time.monotonic()
     budget = args.budget
     print(f"studio latency in Debian's Chromium, software WebGL; {os.cpu_count()} cores")

@@ -148,13 +148,16 @@ class TrackedStudio(StudioBase):
         s = self.session
         s.add_closer(self._close)
         # the robot in its pipe first, framed, in a batch of its own: a browser draws it
-        # while the panel's widgets are built and sent
+        # while the panel's widgets are built; they follow as one batch (GUI only, applied at
+        # once), not as a window every 1/60 s of the build, which would join the robot's
+        # batch while it waits for the browser's next frame
         self.scene = TrackedScene(self.client.scene)
         self.fitting.preview()
         self.reset_camera()
         send_apart(self.client)
         self.gui = gui = TrackedGui(self.client.gui)
-        gui.build(self.design.name, mechanism=self.tracked.mechanism)
+        with self.client.atomic():
+            gui.build(self.design.name, mechanism=self.tracked.mechanism)
         if s.closed.is_set():  # the tab went away while building: stop sending
             return
         self.show_save_state("saved")
