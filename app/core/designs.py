@@ -28,6 +28,7 @@ from pydantic_core import from_json
 
 from app.core.errors import FieldError
 from app.core.ids import new_id
+from app.core.model_copies import copier
 from app.core.rolling import design as rolling_design
 from app.core.rolling.design import RollingDesign
 from app.core.tracked import params as tracked_params
@@ -202,20 +203,48 @@ def presets_of(family: Family) -> dict[str, str]:
     }
 
 
-def new_design(family: Family, preset: str | None = None, **fields) -> Design:
-    """A design of ``family`` started from ``preset`` (the family's default when omitted)."""
+def new_design(family: Family, preset: str | None = None, **fields: Any) -> Design:
+    """A design of ``family`` started from ``preset`` (the family's default when omitted),
+    with ``fields`` (``name``, ``notes``) validated and set; a new id and times.
+
+    The preset's design is validated once (:func:`_preset_design`); each new design is a copy
+    of it whose every mutable part is its own (:mod:`app.core.model_copies`): changing one,
+    however deep, changes no other design and not the preset."""
     name = preset or default_preset(family)
+    template, copy_of = _preset_design(family, name)
+    design = copy_of(template)
+    now = _now()
+    design.__dict__.update(id=new_id(), created=now, updated=now)
+    validator = type(design).__pydantic_validator__
+    for field, value in fields.items():
+        validator.validate_assignment(design, field, value)  # in place, the field's checks
+    return design
+
+
+_PRESET_DESIGNS: dict[tuple[Family, str], tuple[Design, Callable[[Design], Design]]] = {}
+
+
+def _preset_design(family: Family, name: str) -> tuple[Design, Callable[[Design], Design]]:
+    """The validated design of the preset ``name`` (never handed out: copies are) and its
+    copier, built on first use; ``UnknownPreset`` for a name the family does not have."""
+    key = (family, name)
+    held = _PRESET_DESIGNS.get(key)
+    if held is not None:
+        return held
     if family == "tracked":
         if name not in tracked_params.PRESETS:
             raise UnknownPreset(_unknown(name, family))
-        return Design(
-            family=family,
-            tracked=TrackedDesign(preset=name, params=tracked_params.PRESETS[name]),
-            **fields,
-        )
-    if name not in presets_of(family):
-        raise UnknownPreset(_unknown(name, family))
-    return Design(family=family, rolling=rolling_design.get_preset(name), **fields)
+        robot: dict[str, Any] = {
+            "tracked": TrackedDesign(preset=name, params=tracked_params.PRESETS[name])
+        }
+    else:
+        if name not in presets_of(family):
+            raise UnknownPreset(_unknown(name, family))
+        robot = {"rolling": rolling_design.get_preset(name)}
+    template = Design(family=family, **robot)
+    held = (template, copier(template))
+    # two threads may build it at once: either result is the same design
+    return _PRESET_DESIGNS.setdefault(key, held)
 
 
 def _unknown(name: str, family: Family) -> str:
