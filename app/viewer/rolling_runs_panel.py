@@ -211,6 +211,10 @@ class RunsPanel:
         self.requests.pop("run", None)  # not the Runs tab's request
         self._show_run(r, design)
 
+    def show_walk_result(self, w: rr.WalkResult, design: RollingDesign) -> None:
+        """Show and load a gait computed before (a reload's, kept by the view state)."""
+        self._show_walk(w, design)
+
     def _show_walk(self, w: rr.WalkResult, design: RollingDesign) -> None:
         g = self.host.gui
         if self._stale(design):

@@ -14,9 +14,12 @@ pydantic), :func:`encode` (bounded size) and :func:`decode`, which returns ``Non
 anything it cannot trust (no record, corrupt JSON, another version, another family, out of
 bounds, too old): bad stored state is ignored, never an error.
 
-Results are not stored: a reload re-runs the stored request (the tracked design's own
-simulation set-up, the rolling studio's last run or gait request), which is deterministic
-and takes tens of milliseconds, then seeks to the stored time.
+Results are not in the record (a rolling run's arrays are hundreds of kB): the record holds
+the request that made them (the tracked design's own simulation set-up, the rolling studio's
+last run or gait request). A reload shows the rolling result kept in this server process
+(:mod:`app.viewer.view_state_results`) or runs the request again (the runs are
+deterministic: the tracked run takes tens of milliseconds, a rolling one up to about a
+second on a loaded machine), then seeks to the stored time.
 """
 
 from __future__ import annotations

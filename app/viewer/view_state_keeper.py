@@ -9,7 +9,8 @@ is built:
    it; last the camera, so that the restored camera wins over the framing that the build
    and the re-run did (a later pipe change or run frames as always).
 2. *Record*: every :data:`POLL_S` take a snapshot (camera, colour mode, result and time) on
-   the session lock and write it when what the user sees changed. Polling, not hooks: the
+   the session lock and write it when what the user sees changed (a rolling result is kept
+   in this process besides, :mod:`app.viewer.view_state_results`). Polling, not hooks: the
    camera, the playback and the widgets all change it, and a snapshot costs microseconds.
    The write cannot wait for the tab to close (a reload closes the websocket first), so the
    record is at most one poll behind.
@@ -27,7 +28,8 @@ import time
 from typing import Any
 
 from app.viewer.view_state import ResultView, ViewState, camera_view, decode, encode, key_of
-from app.viewer.view_state_families import family_view_state
+from app.viewer.view_state_families import SHOWN, family_view_state
+from app.viewer.view_state_results import RESULTS
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +39,9 @@ RERUN_TIMEOUT_S = 60.0  # s to wait for the restored run before giving up on its
 
 
 def forget(client: Any, design_id: str) -> None:
-    """Remove a design's record from the browser (the design no longer exists)."""
+    """Remove a design's record from the browser and its results from this process (the
+    design no longer exists)."""
+    RESULTS.drop(design_id)
     try:
         client.local_storage.remove_item(key_of(design_id))
     except Exception:  # a client gone already: nothing to remove from
@@ -100,12 +104,16 @@ class ViewStateKeeper:
             call(self._place_camera, state)
 
     def _rerun(self, result: ResultView) -> bool:
-        """Ask for the stored result again and wait for it: whether it is shown."""
+        """Show the stored result again (at once, or asked for and waited for): whether it
+        is shown."""
         worker, closed = self.studio.worker, self.session.closed
         with worker.done:
             before = worker.completed
-        if not self.session.call(self.parts.rerun, self.studio, result):
+        outcome = self.session.call(self.parts.rerun, self.studio, result, self.session.design_id)
+        if outcome is None:
             return False
+        if outcome == SHOWN:
+            return bool(self.session.call(self.parts.shows, self.studio, result))
         deadline = time.monotonic() + RERUN_TIMEOUT_S
         with worker.done:
             while worker.completed <= before and not closed.is_set():
@@ -146,6 +154,8 @@ class ViewStateKeeper:
     def _record(self) -> None:
         with self.session.lock:
             state = self.snapshot()
+            if state is not None:
+                self.parts.remember(self.studio, self.session.design_id)
         if state is None or state.content() == self._written:
             return
         try:

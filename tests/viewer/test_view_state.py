@@ -5,6 +5,7 @@ for the session, the browser and the studio (the real ones: tests/browser/test_r
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import threading
 import time
@@ -15,11 +16,17 @@ from typing import Any
 import numpy as np
 import pytest
 
+from app.core.rolling.design import GaitSetup, RollingDesign
+from app.core.tracked.design import TrackedDesign
 from app.viewer import rolling_run as rr
 from app.viewer import view_state as vs
+from app.viewer import view_state_families as families
+from app.viewer import view_state_keeper as keeper_module
 from app.viewer.tracked_fit_gui import COLOUR_MODES
+from app.viewer.tracked_run import run_design
 from app.viewer.view_state_families import RollingViewState, TrackedViewState
 from app.viewer.view_state_keeper import ViewStateKeeper, forget
+from app.viewer.view_state_results import ResultCache, nbytes, result_key
 
 NOW = 1_800_000_000.0
 CAMERA = {"position": [0.4, -0.4, 0.3], "look_at": [0.0, 0.04, -0.02], "up": [0.0, 0.0, 1.0]}
@@ -137,29 +144,46 @@ class _Submitted:
 
 def _rolling_studio() -> Any:
     messages: list[str] = []
+    shown: list[tuple[str, Any]] = []
+    runs = SimpleNamespace(worker=_Submitted(), loaded=None, requests={}, run_result=None)
+    runs.walk_result = None
+    runs.show_result = lambda r, design: shown.append(("run", r))
+    runs.show_walk_result = lambda w, design: shown.append(("walk", w))
     return SimpleNamespace(
-        runs=SimpleNamespace(worker=_Submitted(), loaded=None, requests={}),
+        runs=runs,
+        rolling=RollingDesign(),
         gui=SimpleNamespace(set_run_message=messages.append, set_walk_message=messages.append),
         playback=SimpleNamespace(trajectory=None, time=0.0),
         messages=messages,
+        shown=shown,
     )
 
 
-def test_rolling_rerun_validates_the_stored_request_with_the_core():
+@pytest.fixture
+def results(monkeypatch) -> ResultCache:
+    cache = ResultCache(max_results=4, max_bytes=10_000)
+    monkeypatch.setattr(families, "RESULTS", cache)
+    monkeypatch.setattr(keeper_module, "RESULTS", cache)
+    return cache
+
+
+def test_rolling_rerun_validates_the_stored_request_with_the_core(results):
     studio, part = _rolling_studio(), RollingViewState()
     request = rr.RunRequest(kind="constant", omega=3.0, t_end=4.0)
-    assert part.rerun(studio, vs.ResultView(kind="run", request=request.model_dump(mode="json")))
+    stored = vs.ResultView(kind="run", request=request.model_dump(mode="json"))
+    assert part.rerun(studio, stored, "d1") == families.ASKED
     assert studio.runs.worker.jobs == [("run", request)]
     # a request the core refuses (over its 600 s bound, a field it does not know) is ignored
     for bad in ({"t_end": 1e9}, {"kind": "teleport"}, {"unknown": 1}):
-        assert not part.rerun(studio, vs.ResultView(kind="run", request=bad))
+        assert part.rerun(studio, vs.ResultView(kind="run", request=bad), "d1") is None
     walk = rr.WalkRequest(cycles=3)
-    assert part.rerun(studio, vs.ResultView(kind="walk", request=walk.model_dump(mode="json")))
+    stored = vs.ResultView(kind="walk", request=walk.model_dump(mode="json"))
+    assert part.rerun(studio, stored, "d1") == families.ASKED
     assert studio.runs.worker.jobs[-1] == ("walk", walk)
-    assert len(studio.runs.worker.jobs) == 2
+    assert len(studio.runs.worker.jobs) == 2 and studio.shown == []
 
 
-def test_rolling_result_is_the_loaded_one_with_its_request():
+def test_rolling_result_is_the_loaded_one_with_its_request(results):
     studio, part = _rolling_studio(), RollingViewState()
     assert part.result(studio) is None
     request = rr.RunRequest(kind="circle")
@@ -172,6 +196,80 @@ def test_rolling_result_is_the_loaded_one_with_its_request():
     assert rr.RunRequest.model_validate(result.request) == request
     studio.runs.requests.clear()  # e.g. the Control tab's closed loop: not re-runnable here
     assert part.result(studio) is None
+
+
+@dataclasses.dataclass
+class _Result:
+    t: np.ndarray
+    polygons: list
+
+
+def test_a_kept_rolling_result_is_shown_again_without_a_run(results):
+    studio, part = _rolling_studio(), RollingViewState()
+    request = rr.RunRequest(kind="square")
+    studio.runs.loaded, studio.runs.requests["run"] = "run", request
+    studio.runs.run_result = shown = _Result(np.zeros(10), [])
+    part.remember(studio, "d1")
+    part.remember(studio, "d1")  # the same result: kept once
+    assert len(results) == 1
+    stored = vs.ResultView(kind="run", time=3.0, request=request.model_dump(mode="json"))
+
+    again = _rolling_studio()  # the reloaded session's studio
+    assert RollingViewState().rerun(again, stored, "d1") == families.SHOWN
+    assert again.shown == [("run", shown)] and again.runs.worker.jobs == []
+    assert again.runs.requests["run"] == request
+    # another robot (a hip moved) or another design: run again
+    moved = _rolling_studio()
+    moved.rolling = moved.rolling.model_copy(update={"state": "open"})
+    assert not moved.rolling.same_robot(again.rolling)
+    assert RollingViewState().rerun(moved, stored, "d1") == families.ASKED
+    assert RollingViewState().rerun(_rolling_studio(), stored, "d2") == families.ASKED
+
+
+def test_the_result_cache_is_bounded_and_drops_a_deleted_design():
+    cache = ResultCache(max_results=3, max_bytes=1000)
+    small = _Result(np.zeros(10), [np.zeros(5)])  # 120 bytes
+    assert nbytes(small) == 120
+    for i in range(4):
+        cache.put(f"d{i % 2}", f"k{i}", small)
+    assert len(cache) == 3 and cache.get("k0") is None  # the least recently used went
+    cache.get("k1")
+    cache.put("d0", "k4", small)
+    assert cache.get("k1") is small and cache.get("k2") is None
+    cache.put("d9", "big", _Result(np.zeros(200), []))  # alone over the byte bound: not kept
+    assert cache.get("big") is None and cache.bytes == 360
+    # 800 bytes more: the least recently used (k3, then k4; k1 was read last) make room
+    cache.put("d1", "k5", _Result(np.zeros(100), []))
+    assert cache.bytes == 920 and cache.get("k4") is None and cache.get("k1") is small
+    cache.put("d0", "k6", small)
+    cache.drop("d1")  # the design deleted: its results go, the others stay
+    assert len(cache) == 1 and cache.get("k6") is small and cache.bytes == 120
+
+
+def test_result_key_is_the_robot_and_the_request_not_the_set_up():
+    robot = RollingDesign()
+    key = result_key("d1", "run", {"kind": "constant"}, robot)
+    set_up = robot.model_copy(
+        update={"setup": robot.setup.model_copy(update={"gait": GaitSetup(cycles=5)})}
+    )
+    assert result_key("d1", "run", {"kind": "constant"}, set_up) == key
+    assert result_key("d1", "run", {"kind": "square"}, robot) != key
+    assert result_key("d1", "walk", {"kind": "constant"}, robot) != key
+    assert result_key("d2", "run", {"kind": "constant"}, robot) != key
+    assert result_key("d1", "run", {"kind": "constant"}, robot.opened()) != key
+
+
+def test_the_runs_a_reload_repeats_are_deterministic():
+    """What makes running the request again a faithful restore: the same samples."""
+    first = run_design(TrackedDesign(), max_samples=100_000, timeout_s=60)
+    second = run_design(TrackedDesign(), max_samples=100_000, timeout_s=60)
+    for name in ("t", "x_C", "y_C", "z_C", "beta"):
+        assert np.array_equal(getattr(first.result, name), getattr(second.result, name))
+    request = rr.RunRequest(kind="functions", t_end=2.0)
+    a = rr.run(RollingDesign(), request, timeout_s=60, max_samples=100_000)
+    b = rr.run(RollingDesign(), request, timeout_s=60, max_samples=100_000)
+    for name in ("t", "x", "y", "shell_wxyz", "com"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
 
 
 def test_tracked_colour_mode_only_takes_the_fit_tabs_modes():
@@ -315,8 +413,9 @@ def test_keeper_writes_only_what_changed():
     assert client.local_storage.sets == 2
 
 
-def test_forget_removes_the_designs_record():
+def test_forget_removes_the_designs_record(results):
+    results.put("gone", "k", _Result(np.zeros(3), []))
     storage = _Storage({vs.key_of("gone"): "{}", vs.key_of("kept"): "{}"})
     forget(SimpleNamespace(local_storage=storage), "gone")
-    assert list(storage.items) == [vs.key_of("kept")]
+    assert list(storage.items) == [vs.key_of("kept")] and results.get("k") is None
     forget(SimpleNamespace(), "gone")  # a client without storage: nothing to do, no error
