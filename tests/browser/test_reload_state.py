@@ -3,11 +3,12 @@ the Fit tab's colour mode (tracked), the camera, the last run's results and the 
 in them. Each is changed in the browser as a user would (tab clicks, the dropdown, an orbit,
 Run, the time slider's keys), the page is reloaded, and each is read back from the new page
 (its selected tab, the dropdown, the browser's camera, the robot's drawn pose) and from the
-new session. Screenshots before and after the reload in test-artifacts/browser/."""
+new session (the tracked run is run again; the rolling run is the one this process kept). Screenshots before and after the reload in test-artifacts/browser/."""
 
 from __future__ import annotations
 
 import json
+import time
 from typing import Any
 
 import pytest
@@ -15,6 +16,7 @@ import pytest
 from app.viewer import rolling_scene as rs
 from app.viewer import tracked_fit_scene as fs
 from app.viewer import tracked_scene as ts
+from app.viewer.camera import SETTLE_S
 from app.viewer.view_state import key_of
 from tests.browser.conftest import (
     capture_scene,
@@ -82,7 +84,14 @@ def _open(live: Any, page: Any, design_id: str, nodes: tuple[str, ...], other_th
 
 def _orbit(frame: Any, node: str) -> list[float]:
     """Move the browser's camera as an orbit would (round the robot, a little closer);
-    returns where it went."""
+    returns where it went. First the camera settles: while the studio moves it (following
+    the robot through the scrub's frames) it keeps its own view over a user's."""
+    last, still_since = None, time.monotonic()
+    while time.monotonic() - still_since < 2 * SETTLE_S:
+        now = frame.evaluate(_CAMERA_JS)
+        if now != last:
+            last, still_since = now, time.monotonic()
+        time.sleep(0.05)
     frame.evaluate(
         f"""() => {{
         const m = window.__viserMutable, cam = m.camera, c = m.cameraControl;
@@ -96,13 +105,21 @@ def _orbit(frame: Any, node: str) -> list[float]:
     return frame.evaluate(_CAMERA_JS)
 
 
-def _scrub_near_end(page: Any, frame: Any, slider: Any, steps_back: int) -> None:
-    """The time slider's keys: End, then ``steps_back`` steps back."""
+def _scrub_near_end(page: Any, frame: Any, studio: Any, slider: Any, steps_back: int) -> float:
+    """The time slider's keys: End, then ``steps_back`` steps back; returns the playback time
+    once the last key has reached the server (the keys are handled one by one)."""
     thumb = frame.locator(f"[id='{slider._impl.uuid}'] [role=slider]")
     thumb.focus()
     page.keyboard.press("End")
     for _ in range(steps_back):
         page.keyboard.press("ArrowLeft")
+    expected = slider.max - steps_back * slider.step
+    wait_for(
+        lambda: abs(studio.playback.time - expected) < slider.step / 2,
+        timeout=30,
+        what=f"the playback at {expected:g} s",
+    )
+    return studio.playback.time
 
 
 def _close(a: list[float], b: list[float], tol: float = 2e-3) -> bool:
@@ -128,7 +145,12 @@ def _wait_recorded(frame: Any, design_id: str, check: Any, what: str) -> dict:
         record = frame.evaluate(_record_js(design_id))
         return record if record and check(record) else None
 
-    return wait_for(recorded, timeout=45, what=what)
+    try:
+        return wait_for(recorded, timeout=45, what=what)
+    except AssertionError as exc:  # say what the record holds
+        raise AssertionError(
+            f"{exc}; last record: {frame.evaluate(_record_js(design_id))}"
+        ) from exc
 
 
 def test_tracked_studio_reload_keeps_tab_colours_camera_run_and_time(live, new_page, artifacts):
@@ -148,9 +170,8 @@ def test_tracked_studio_reload_keeps_tab_colours_camera_run_and_time(live, new_p
     frame.get_by_role("button", name="Run").click()
     wait_for(lambda: studio.runs >= 1 and studio.trajectory is not None, what="the run")
     t_end = studio.trajectory.t_end
-    _scrub_near_end(page, frame, studio.gui.playback_panel.time, 40)
-    wait_for(lambda: 0 < studio.playback.time < t_end, what="the playback moved back")
-    at = studio.playback.time
+    at = _scrub_near_end(page, frame, studio, studio.gui.playback_panel.time, 40)
+    assert 0 < at < t_end
     before = [float(v) for v in session.client.camera.position]
     wait_js(
         frame,
@@ -177,7 +198,8 @@ def test_tracked_studio_reload_keeps_tab_colours_camera_run_and_time(live, new_p
     assert new.fitting.gui.colour_mode() == "part colours"
     # (the Fit tab's widgets exist in the page while it is the active tab)
     # the run again (same design, same set-up: the same samples), at the same time
-    assert new.trajectory is not None and new.trajectory.t_end == pytest.approx(t_end)
+    assert new.runs == 1 and new.trajectory is not None
+    assert new.trajectory.t_end == pytest.approx(t_end)
     assert new.playback.time == pytest.approx(at)
     wait_js(
         frame,
@@ -217,9 +239,8 @@ def test_rolling_studio_reload_keeps_tab_camera_run_and_time(live, new_page, art
     frame.get_by_role("button", name="Run", exact=True).click()
     wait_for(lambda: studio.run_result is not None and studio.loaded == "run", what="the run")
     t_end = studio.run_result.t_end
-    _scrub_near_end(page, frame, studio.gui.run_playback.time, 100)
-    wait_for(lambda: 1.0 < studio.playback.time < t_end - 1.0, what="the playback moved back")
-    at = studio.playback.time
+    at = _scrub_near_end(page, frame, studio, studio.gui.run_playback.time, 100)
+    assert 1.0 < at < t_end - 1.0
     before = [float(v) for v in session.client.camera.position]
     camera = _orbit(frame, rs.NODE_ROBOT)
     robot = node_position(frame, rs.NODE_ROBOT)
@@ -235,6 +256,7 @@ def test_rolling_studio_reload_keeps_tab_camera_run_and_time(live, new_page, art
     wait_for(lambda: new.view_keeper is not None and new.view_keeper.ready.is_set(), what="restore")
     wait_js(frame, f"() => ({_SELECTED_TABS_JS})().join() === 'Runs'", what="the Runs tab")
     assert new.loaded == "run" and new.run_result is not None
+    assert new.jobs == 0  # the run kept in this process, shown again without running it
     assert new.run_result.t_end == pytest.approx(t_end)
     assert new.playback.time == pytest.approx(at)
     wait_js(
