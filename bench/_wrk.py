@@ -96,11 +96,14 @@ def _wait_idle(pid: int, timeout: float = 120, busy: float = 0.1) -> None:
 
 
 @contextmanager
-def server(argv: list[str], ready_path: str, env: dict[str, str] | None = None) -> Iterator[str]:
+def server(
+    argv: list[str], ready_path: str, env: dict[str, str | None] | None = None
+) -> Iterator[str]:
     """Run ``argv`` (which must listen on the port in ``$PORT``) until the block ends; yields
-    its base URL once ``ready_path`` answers."""
+    its base URL once ``ready_path`` answers. ``env``: variables to set (None: to unset)."""
     port = free_port()
-    full_env = {**os.environ, **(env or {}), "PORT": str(port)}
+    merged = {**os.environ, **(env or {}), "PORT": str(port)}
+    full_env = {k: v for k, v in merged.items() if v is not None}
     full_env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), full_env.get("PYTHONPATH")]))
     argv = [a.replace("{port}", str(port)) for a in argv]
     proc = subprocess.Popen(
@@ -125,8 +128,12 @@ def studio(**settings: str) -> Iterator[str]:
     """The studio (``python -m app``) with its own database in a temporary directory and no
     viewer; ``settings`` are extra ``STUDIO_*`` variables."""
     data = tempfile.mkdtemp(prefix="studio-bench-")
-    # An empty STUDIO_TOKEN: no token, whatever the calling shell has set.
-    env = {"STUDIO_DATA_DIR": data, "STUDIO_VIEWER_ENABLED": "false", "STUDIO_TOKEN": ""}
+    # No token, whatever the calling shell has set (a blank one is refused).
+    env: dict[str, str | None] = {
+        "STUDIO_DATA_DIR": data,
+        "STUDIO_VIEWER_ENABLED": "false",
+        "STUDIO_TOKEN": None,
+    }
     env.update({f"STUDIO_{k.upper()}": v for k, v in settings.items()})
     try:
         with server(
