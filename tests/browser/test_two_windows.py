@@ -9,6 +9,7 @@ import pytest
 from app.viewer import tracked_scene as ts
 from app.viewer.conflict_choice import RE_APPLY, TITLE
 from tests.browser.conftest import close_webgl_notice, screenshot, viewer_frame, wait_for_scene
+from tests.viewer.fake_browser import wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -51,7 +52,12 @@ def test_the_second_window_re_applies_its_edit_on_the_first_windows_save(live, n
     assert status == 200 and stored["revision"] == 3
     params = stored["tracked"]["params"]
     assert params["H"] == pytest.approx(0.143) and params["m"] == pytest.approx(1.5)  # both
-    assert float(frame_b.get_by_label("H [mm]", exact=True).input_value()) == pytest.approx(143)
-    assert float(frame_b.get_by_label("m [kg]", exact=True).input_value()) == pytest.approx(1.5)
+    # the widgets are set from the stored design after the save says so (its own message)
+    for label, value in (("H [mm]", 143), ("m [kg]", 1.5)):
+        box = frame_b.get_by_label(label, exact=True)
+        wait_for(
+            lambda box=box, value=value: float(box.input_value()) == pytest.approx(value),
+            what=f"window B's {label} showing {value}",
+        )
     assert frame_b.get_by_text(TITLE).count() == 0
     screenshot(page_b, artifacts, "78-two-windows-re-applied")
