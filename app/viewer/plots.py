@@ -35,7 +35,7 @@ from app.viewer.plot_scales import (
     signal_extent,
 )
 
-MAX_PLOT_POINTS = 2000  # samples sent to a plot; the result itself keeps all of them
+MAX_PLOT_POINTS = 1000  # samples a plot gets (~3 per pixel of a panel plot); the result: all
 
 #: One series of plots: key → (title, (t, y1, y2, ...), labels of y1..., colours of y1...).
 PlotSeries = dict[str, tuple[str, tuple, Sequence[str], Sequence[str]]]
@@ -178,7 +178,7 @@ def fill_plots(
             plots[key] = add_plot(gui, title, data, labels, colors, sync=sync)
 
 
-CURSOR_HZ = 10.0  # moves of the "now" mark per second at most, while playback runs
+CURSOR_HZ = 5.0  # moves of the "now" mark per second at most, while playback runs
 CREATE_GRACE_S = 0.5  # no new data for plots this young (the browser is mounting them)
 
 
@@ -195,7 +195,8 @@ def later_on(session: Any) -> Callable[[float, Callable[[], None]], None]:
 
 
 class PlotCursor:
-    """The "now" mark of a group of plots (their last series), moved with playback.
+    """The "now" mark of a group of plots (their last series), moved with playback (its cost:
+    ``bench/bench_plot_cursor.py``).
 
     Moving it re-sends each plot's data (uPlot's data are one message), so it moves at most
     ``rate_hz`` times a second while playback runs, and only when the mark lands on another
