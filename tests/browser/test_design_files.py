@@ -35,7 +35,11 @@ def test_autosave_and_reload_restore_the_edit(live, open_studio, artifacts):
     page.reload()
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
-    assert float(_h_input(frame).input_value()) == pytest.approx(143.0)
+    # the panel's widgets are made, then set from the stored design (messages of their own)
+    wait_for(
+        lambda: float(_h_input(frame).input_value()) == pytest.approx(143.0),
+        what="H showing the stored 143 mm",
+    )
     frame.get_by_text("Saved · revision 2").wait_for()
 
 
@@ -92,7 +96,10 @@ def test_fork_and_restore_from_the_studio_page(live, open_studio, artifacts):
     )
     frame = viewer_frame(page)
     frame.get_by_text("Saved · revision 3").wait_for()
-    assert float(_h_input(frame).input_value()) == pytest.approx(120.0)
+    wait_for(
+        lambda: float(_h_input(frame).input_value()) == pytest.approx(120.0),
+        what="H showing the restored 120 mm",
+    )
     screenshot(page, artifacts, "12-restored")
 
     page.get_by_role("button", name="Fork").click()

@@ -14,12 +14,24 @@ from tests.viewer.fake_browser import wait_for
 pytestmark = pytest.mark.browser
 
 
-def _open(live, new_page, design_id):
+def _open(live, new_page, design_id, windows: int):
+    """The ``windows``-th window on the design, once its session answers edits (the panel
+    says "Saved" before its build has ended and its widgets are wired)."""
     page = new_page()
     page.goto(f"{live.base_url}/studio/{design_id}")
     frame = viewer_frame(page)
     wait_for_scene(frame, ts.ROBOT_NODES)
     frame.get_by_text("Saved · revision 1").wait_for()
+    wait_for(
+        lambda: (
+            sum(
+                s.design_id == design_id and s.built.is_set() and s.view is not None
+                for s in live.viewer.sessions().values()
+            )
+            >= windows
+        ),
+        what=f"{windows} built sessions",
+    )
     close_webgl_notice(frame)
     return page, frame
 
@@ -32,8 +44,8 @@ def _type(frame, label: str, value: str) -> None:
 
 def test_the_second_window_re_applies_its_edit_on_the_first_windows_save(live, new_page, artifacts):
     design = live.create_design("Two windows")
-    page_a, frame_a = _open(live, new_page, design["id"])
-    page_b, frame_b = _open(live, new_page, design["id"])
+    page_a, frame_a = _open(live, new_page, design["id"], 1)
+    page_b, frame_b = _open(live, new_page, design["id"], 2)
 
     _type(frame_a, "H [mm]", "143")
     frame_a.get_by_text("Saved · revision 2").wait_for()
