@@ -68,12 +68,24 @@ def _plan(value: Any) -> Copy | None:
 
 def _model_plan(model: BaseModel) -> Copy:
     parts = [(name, plan) for name, v in model.__dict__.items() if (plan := _plan(v)) is not None]
+    cls = type(model)
+    make = cls.__new__
+    set_slot = object.__setattr__
 
     def copy_model(original: BaseModel) -> BaseModel:
-        copied = original.__copy__()  # its own __dict__, fields set, extras and private values
-        fields = copied.__dict__
+        fields = original.__dict__.copy()
         for name, plan in parts:
             fields[name] = plan(fields[name])
+        if original.__pydantic_extra__ is not None or original.__pydantic_private__ is not None:
+            copied = original.__copy__()  # pydantic's own shallow copy knows what to keep
+            set_slot(copied, "__dict__", fields)
+            return copied
+        # pydantic's __copy__ without its generic copies (a third of a new design's time)
+        copied = make(cls)
+        set_slot(copied, "__dict__", fields)
+        set_slot(copied, "__pydantic_extra__", None)
+        set_slot(copied, "__pydantic_fields_set__", set(original.__pydantic_fields_set__))
+        set_slot(copied, "__pydantic_private__", None)
         return copied
 
     return copy_model

@@ -7,7 +7,7 @@ from datetime import UTC, datetime
 
 import numpy as np
 import pytest
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, PrivateAttr, ValidationError
 
 from app.core.designs import FAMILIES, Design, UnknownPreset, new_design, presets_of
 from app.core.model_copies import copier
@@ -106,6 +106,7 @@ class _Tree(BaseModel):
     pair: tuple[_Leaf, float] = (_Leaf(), 2.0)
     numbers: tuple[float, ...] = (1.0, 2.0)
     array: object = None
+    _note: str = PrivateAttr("kept")
 
 
 def test_a_copier_copies_every_mutable_part_and_shares_the_immutable_ones():
@@ -123,6 +124,7 @@ def test_a_copier_copies_every_mutable_part_and_shares_the_immutable_ones():
     assert copied.leaves[0].tags is not tree.leaves[0].tags
     assert copied.named["k"] is not tree.named["k"] and copied.pair[0] is not tree.pair[0]
     assert copied.numbers is tree.numbers  # immutable: shared
+    assert copied._note == "kept" and copied.model_fields_set == tree.model_fields_set
     copied.array[0] = 9.0
     copied.leaves[0].tags.append("b")
     copied.named["k"].x = 4.0

@@ -82,6 +82,13 @@ def _conflict(exc: RevisionConflict) -> FieldError:
     )
 
 
+def _store(request: Request) -> DesignRepository:
+    """The design store, for the two write routes: ``DesignsDep`` read from the request
+    itself (the store is the same; FastAPI's solving of a sub-dependency was a tenth of a
+    write's time on the event loop)."""
+    return request.app.state.designs
+
+
 def _design_response(design: Design, status_code: int = 200) -> Response:
     """The design as the response body, encoded once (FastAPI would validate it against
     ``AnyDesign`` again before encoding it the same way)."""
@@ -89,10 +96,11 @@ def _design_response(design: Design, status_code: int = 200) -> Response:
 
 
 @router.post("", response_model=AnyDesign, status_code=201, responses=error_responses(507))
-async def create_design(req: DesignCreate, designs: DesignsDep) -> Response:
+async def create_design(req: DesignCreate, request: Request) -> Response:
     """A new design from a preset; without a ``name``, the preset's ("SQR default"), made
     unique among the stored designs' ("SQR default (2)"). Async: the write is awaited on the
     store's writer (no worker thread is held while it commits)."""
+    designs = _store(request)
     try:
         design = new_design(req.family, req.preset, notes=req.notes)
     except UnknownPreset as exc:
@@ -316,9 +324,10 @@ def _changed(req: DesignUpdate, current: Design) -> Design:
 
 
 @router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
-async def update_design(design_id: DesignId, req: DesignUpdate, designs: DesignsDep) -> Response:
+async def update_design(design_id: DesignId, req: DesignUpdate, request: Request) -> Response:
     """Save a change. Async like ``create_design``: the stored design is read, changed and
     written by the store in one transaction."""
+    designs = _store(request)
     future = designs.submit_update(
         design_id, lambda current: _changed(req, current), base_revision=req.revision
     )
