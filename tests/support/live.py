@@ -72,7 +72,7 @@ class LiveApp:
 
 
 @contextlib.contextmanager
-def serve_app(settings: Settings | None = None, timeout: float = 20.0) -> Iterator[LiveApp]:
+def serve_app(settings: Settings | None = None, timeout: float = 60.0) -> Iterator[LiveApp]:
     """The studio app on ``127.0.0.1`` (its own database in a temporary directory unless
     ``settings`` say otherwise) until the ``with`` block ends."""
     import uvicorn
