@@ -317,3 +317,42 @@ def test_view_records_are_bounded_and_go_with_a_deleted_design(live, new_page):
     )
     index = json.loads(page.evaluate("() => localStorage.getItem('studio-view-index')"))
     assert design["id"] not in index and "old0" in index
+
+
+def test_rolling_studio_reload_keeps_the_gait_and_its_time(live, new_page, artifacts):
+    status, design = live.request(
+        "POST", "/api/designs", {"name": "Gait reload", "family": "sqr", "preset": "sqr-default"}
+    )
+    assert status == 201, design
+    page = new_page()
+    page.set_default_timeout(60_000)
+    frame, session = _open(live, page, design["id"], ROLLING_NODES)
+    studio = session.view
+    frame.get_by_role("tab", name="Walk").click(force=True)
+    frame.get_by_role("button", name="Walk", exact=True).click()
+    wait_for(lambda: studio.walk_result is not None and studio.loaded == "walk", what="the gait")
+    at = _scrub_near_end(page, frame, studio, studio.gui.walk_playback.time, 30)
+    assert 0 < at < studio.walk_result.t_end
+    before = [float(v) for v in session.client.camera.position]
+    _orbit(frame, rs.NODE_ROBOT)
+    body = node_position(frame, rs.NODE_ROBOT)  # the shell centre walks forward
+    start = [float(v) for v in studio.walk_result.body[0]]
+    assert not _close(body, start, 1e-3), "the scrub did not move the body"
+    record = _wait_recorded(frame, design["id"], _shows(session, at, before), "the gait written")
+    assert record["result"]["kind"] == "walk"
+
+    frame, again = _open(live, page, design["id"], ROLLING_NODES, other_than=session)
+    new = again.view
+    wait_for(lambda: new.view_keeper is not None and new.view_keeper.ready.is_set(), what="restore")
+    wait_js(frame, f"() => ({_SELECTED_TABS_JS})().join() === 'Walk'", what="the Walk tab")
+    assert new.loaded == "walk" and new.walk_result is not None and new.jobs == 0
+    assert new.playback.time == pytest.approx(at)
+    wait_js(
+        frame,
+        f"() => {{ const p = window.__viserMutable.nodeRefFromName['{rs.NODE_ROBOT}']"
+        f".position.toArray(); const e = {json.dumps(body)};"
+        " return p.every((v, i) => Math.abs(v - e[i]) < 1e-6); }",
+        what="the body drawn where it was in the gait",
+    )
+    capture_scene(page, frame, artifacts, "reload-05-gait-after", SCENE_BOX, robot=False)
+    assert session.errors == [] and again.errors == []
