@@ -95,6 +95,11 @@ def _design_response(design: Design, status_code: int = 200) -> Response:
     return Response(design.model_dump_json(), status_code, media_type="application/json")
 
 
+# The two write routes come first: a request is matched against the routes in order, twice
+# (the router, then its route), and the saves are the most frequent requests here. No route
+# is shadowed: a route matches fully only with its own method.
+
+
 @router.post("", response_model=AnyDesign, status_code=201, responses=error_responses(507))
 async def create_design(req: DesignCreate, request: Request) -> Response:
     """A new design from a preset; without a ``name``, the preset's ("SQR default"), made
@@ -115,6 +120,85 @@ async def create_design(req: DesignCreate, request: Request) -> Response:
     except StoreFull as exc:
         raise store_full_error(exc) from None
     return _design_response(stored, 201)
+
+
+def _check_read_only(req: DesignUpdate, current: Design) -> None:
+    """The read-only fields a body gives (a design as GET returned it) must be the stored
+    ones: a 422 naming the first that differs."""
+    for name in req.READ_ONLY:
+        if name not in req.model_fields_set:
+            continue
+        given, stored = getattr(req, name), getattr(current, name)
+        if given == stored:
+            continue
+        if name == "id":
+            msg = (
+                f"id: the body is design {given!r}, not {stored!r} (the id in the path); "
+                "a design's id cannot change"
+            )
+        elif name == "family":
+            msg = (
+                f"family: the design is a {stored} design, the body says {given!r}; a design's "
+                "family cannot change (create a new design of that family instead)"
+            )
+        else:
+            shown = {"given": given, "stored": stored}
+            for key, value in shown.items():
+                shown[key] = value.isoformat() if isinstance(value, datetime) else repr(value)
+            msg = (
+                f"{name} is read-only: the stored design has {shown['stored']}, the body "
+                f"{shown['given']}"
+            )
+        raise FieldError(("body", name), msg, "read_only")
+
+
+def _check_robot_fields(changes: dict, current: Design) -> None:
+    """Drop another family's model given as ``null`` (as older clients send it); refuse one
+    given with content: a 422 naming it."""
+    for name in {c.ROBOT_FIELD for c in DESIGN_CLASSES.values()} - {current.ROBOT_FIELD}:
+        if name not in changes:
+            continue
+        if changes.pop(name) is not None:
+            raise FieldError(
+                ("body", name),
+                f"{name}: a {current.family} design has no {name} section (its model is "
+                f"{current.ROBOT_FIELD!r})",
+                "extra_forbidden",
+            )
+
+
+def _changed(req: DesignUpdate, current: Design) -> Design:
+    """``current`` with the changes ``req`` gives (run by the store inside the save, on the
+    design as stored at that moment)."""
+    _check_read_only(req, current)
+    given = req.model_fields_set - {"revision", *req.READ_ONLY, *req.IGNORED}
+    changes = {name: getattr(req, name) for name in given}  # validated models, not dumps
+    _check_robot_fields(changes, current)
+    try:
+        # The whole design is checked again: a change may break a cross-field rule (family ↔
+        # model). Its parts are validated models already: they are taken as they are.
+        return type(current).model_validate({**dict(current), **changes})
+    except ValidationError as exc:
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
+        ) from None
+
+
+@router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
+async def update_design(design_id: DesignId, req: DesignUpdate, request: Request) -> Response:
+    """Save a change. Async like ``create_design``: the stored design is read, changed and
+    written by the store in one transaction."""
+    designs = _store(request)
+    future = designs.submit_update(
+        design_id, lambda current: _changed(req, current), base_revision=req.revision
+    )
+    try:
+        stored = await asyncio.wrap_future(future)
+    except RevisionConflict as exc:
+        raise _conflict(exc) from None
+    except DesignNotFound:
+        raise _not_found(design_id) from None
+    return _design_response(stored)
 
 
 @router.get("", response_model=DesignList)
@@ -259,85 +343,6 @@ def list_deleted(
 @router.get("/{design_id}", response_model=AnyDesign)
 def get_design(design_id: DesignId, designs: DesignsDep) -> Design:
     return _get(designs, design_id)
-
-
-def _check_read_only(req: DesignUpdate, current: Design) -> None:
-    """The read-only fields a body gives (a design as GET returned it) must be the stored
-    ones: a 422 naming the first that differs."""
-    for name in req.READ_ONLY:
-        if name not in req.model_fields_set:
-            continue
-        given, stored = getattr(req, name), getattr(current, name)
-        if given == stored:
-            continue
-        if name == "id":
-            msg = (
-                f"id: the body is design {given!r}, not {stored!r} (the id in the path); "
-                "a design's id cannot change"
-            )
-        elif name == "family":
-            msg = (
-                f"family: the design is a {stored} design, the body says {given!r}; a design's "
-                "family cannot change (create a new design of that family instead)"
-            )
-        else:
-            shown = {"given": given, "stored": stored}
-            for key, value in shown.items():
-                shown[key] = value.isoformat() if isinstance(value, datetime) else repr(value)
-            msg = (
-                f"{name} is read-only: the stored design has {shown['stored']}, the body "
-                f"{shown['given']}"
-            )
-        raise FieldError(("body", name), msg, "read_only")
-
-
-def _check_robot_fields(changes: dict, current: Design) -> None:
-    """Drop another family's model given as ``null`` (as older clients send it); refuse one
-    given with content: a 422 naming it."""
-    for name in {c.ROBOT_FIELD for c in DESIGN_CLASSES.values()} - {current.ROBOT_FIELD}:
-        if name not in changes:
-            continue
-        if changes.pop(name) is not None:
-            raise FieldError(
-                ("body", name),
-                f"{name}: a {current.family} design has no {name} section (its model is "
-                f"{current.ROBOT_FIELD!r})",
-                "extra_forbidden",
-            )
-
-
-def _changed(req: DesignUpdate, current: Design) -> Design:
-    """``current`` with the changes ``req`` gives (run by the store inside the save, on the
-    design as stored at that moment)."""
-    _check_read_only(req, current)
-    given = req.model_fields_set - {"revision", *req.READ_ONLY, *req.IGNORED}
-    changes = {name: getattr(req, name) for name in given}  # validated models, not dumps
-    _check_robot_fields(changes, current)
-    try:
-        # The whole design is checked again: a change may break a cross-field rule (family ↔
-        # model). Its parts are validated models already: they are taken as they are.
-        return type(current).model_validate({**dict(current), **changes})
-    except ValidationError as exc:
-        raise RequestValidationError(
-            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]
-        ) from None
-
-
-@router.put("/{design_id}", response_model=AnyDesign, responses=error_responses(409))
-async def update_design(design_id: DesignId, req: DesignUpdate, request: Request) -> Response:
-    """Save a change. Async like ``create_design``: the stored design is read, changed and
-    written by the store in one transaction."""
-    designs = _store(request)
-    future = designs.submit_update(
-        design_id, lambda current: _changed(req, current), base_revision=req.revision
-    )
-    try:
-        stored = await asyncio.wrap_future(future)
-    except RevisionConflict as exc:
-        raise _conflict(exc) from None
-    except DesignNotFound:
-        raise _not_found(design_id) from None
-    return _design_response(stored)
 
 
 @router.delete("/{design_id}", status_code=204)
