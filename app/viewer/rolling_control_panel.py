@@ -99,7 +99,7 @@ class ControlPanel:
 
     def build(self, tabs: Any) -> None:
         gui = self.host.gui.gui
-        self.tab = tabs.add_tab("Control", icon=viser.Icon.STEERING_WHEEL)
+        self.tab = tabs.add_tab("Control")
         with self.tab:
             gui.add_markdown(
                 "Closed-loop path following on the four motor encoders (SQR). The run sets "

@@ -140,11 +140,12 @@ class RollingGui(StudioGui):
         self._build_header(f"**{md_escape(design_name)}** · {FAMILY_TITLES.get(family, family)}")
         self.readout = gui.add_markdown("")
         self.tabs = gui.add_tab_group()
-        self.tab_design = self.tabs.add_tab("Design", icon=viser.Icon.ADJUSTMENTS)
-        self.tab_rolling = self.tabs.add_tab("Rolling", icon=viser.Icon.BALL_BASKETBALL)
-        self.tab_runs = self.tabs.add_tab("Runs", icon=viser.Icon.PLAYER_PLAY)
-        self.tab_walk = self.tabs.add_tab("Walk", icon=viser.Icon.WALK)
-        self.tab_view = self.tabs.add_tab("View", icon=viser.Icon.EYE)
+        # words only: with icons the six tabs wrapped to two rows in the panel
+        self.tab_design = self.tabs.add_tab("Design")
+        self.tab_rolling = self.tabs.add_tab("Rolling")
+        self.tab_runs = self.tabs.add_tab("Runs")
+        self.tab_walk = self.tabs.add_tab("Walk")
+        self.tab_view = self.tabs.add_tab("View")
         with self.tab_design:
             self._build_design(family, presets, leg_names)
         with self.tab_rolling:

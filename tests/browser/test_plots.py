@@ -288,6 +288,9 @@ def test_rolling_run_plots_follow_playback_zoom_together_and_download(live, new_
     nodes = (rs.NODE_LOWER, rs.NODE_UPPER, rs.NODE_LEGS)
     page, frame, session = _open(live, new_page, design, nodes)
     studio = session.view
+    tabs = frame.get_by_role("tab")
+    rows = {round(tabs.nth(i).bounding_box()["y"]) for i in range(tabs.count())}
+    assert tabs.count() >= 6 and len(rows) == 1, f"the tabs wrap to {len(rows)} rows"
     frame.get_by_role("tab", name="Runs").click()
     frame.get_by_role("button", name="Run", exact=True).click()
     wait_for(lambda: studio.jobs >= 1 and studio.run_result is not None, timeout=60, what="run")
