@@ -107,7 +107,11 @@ def test_drag_a_joint_until_a_part_turns_red_then_autofit_greens_all(live, open_
             break
     page.mouse.up()
     page.mouse.move(400, 20)  # off the panel: no slider hint over the screenshots
-    assert red, "no part turned red while the arm was dragged to its limit"
+    # the server's check may lag the drag on a loaded machine: its last values turn it red
+    red = red or wait_for(
+        lambda: {n for n, c in _browser_colours(frame).items() if c == fs.RED},
+        what="a part red once the arm was dragged to its limit",
+    )
     moved_to = studio.gui.fit.joints["left_arm"].value
     assert moved_to > 45.0  # from 38.5°
     wait_for(lambda: studio.scene.fit.colour_of(next(iter(red))) == fs.RED, what="server red")
