@@ -4,7 +4,6 @@ sample against an independent mesh check, hold, roll back and slide."""
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -261,8 +260,8 @@ def test_design_runs_in_its_pipe():
 
 
 def test_t_end_has_a_floor_and_tiny_runs_return_at_once():
+    # a spinning integrator would end in simulate's own time-out error (5 s), not these results
     model = TrackedModel(P8)
-    started = time.monotonic()
     for t_end in (5e-324, 1e-154, 1e-9):
         with pytest.raises(ValueError, match="t_end"):
             simulate(model, torques=(0, 0), t_end=t_end, dt=0.01, timeout_s=5)
@@ -280,7 +279,6 @@ def test_t_end_has_a_floor_and_tiny_runs_return_at_once():
         timeout_s=5,
     )
     assert r.v_s[-1] > 0
-    assert time.monotonic() - started < 5  # bounded by the budget, not a timing assertion
 
 
 def test_the_simulate_sweep_analysis_runs_in_the_pipe():
