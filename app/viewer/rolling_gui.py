@@ -40,7 +40,7 @@ from app.viewer.rolling_run import (
     RunResult,
     WalkResult,
 )
-from app.viewer.run_text import phi_ddot_without_noise
+from app.viewer.run_text import analysis_without_noise
 from app.viewer.studio_gui import StudioGui
 from app.viewer.units import DEG
 
@@ -422,8 +422,8 @@ class RollingGui(StudioGui):
             return
         p, r = a.paper, a.rigorous
         closed = " (closed)" if a.closed_copy else ""
-        # φ̈ of a balanced robot is rounding noise (8.97e-16): measured against g / R1
-        p, r = phi_ddot_without_noise(p, geometry.R1), phi_ddot_without_noise(r, geometry.R1)
+        # a balanced robot's φ̈ and θ_mc are rounding noise (8.97e-16 rad/s², 3e-15°): 0
+        p, r = analysis_without_noise(p, geometry.R1), analysis_without_noise(r, geometry.R1)
         self.readout.content = (
             head + f"\n\n<small>Rolling{closed}: φ̈ = **{r['phi_ddot']:.3g}** rad/s² (paper "
             f"{p['phi_ddot']:.3g}) · max slope **{r['max_slope'] * DEG:.1f}°** (paper "

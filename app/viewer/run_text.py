@@ -5,7 +5,7 @@ integration, not a result. Each number is measured against the scale of its quan
 (:func:`app.viewer.plot_scales.meaningful`): the robot's track spacing ``H`` for the
 positions (or the distance travelled, if larger), ``H`` per second for the speed, a full
 turn for the heading; ``g / R1`` (the shell's own angular acceleration under gravity) for
-the rolling robot's φ̈.
+the rolling robot's φ̈, a turn for its angles and ``R1`` for its lengths.
 """
 
 from __future__ import annotations
@@ -36,8 +36,14 @@ def end_state(r: SimulationResult, H: float) -> str:
     )
 
 
-def phi_ddot_without_noise(figures: Mapping[str, Any], R1: float) -> dict[str, Any]:
-    """A rolling analysis' figures with ``phi_ddot`` 0 when it is noise against ``g / R1``."""
+def analysis_without_noise(figures: Mapping[str, Any], R1: float) -> dict[str, Any]:
+    """A rolling analysis' figures with its noise as 0: ``phi_ddot`` against ``g / R1``, the
+    angles ``theta_mc`` and ``max_slope`` against a turn, ``r_mc`` against ``R1`` (a
+    balanced robot's are 8.97e-16 rad/s², 3e-15°)."""
+    scales = {"phi_ddot": G_STD / R1, "theta_mc": 2 * math.pi, "max_slope": 2 * math.pi}
+    scales["r_mc"] = R1
     out = dict(figures)
-    out["phi_ddot"] = float(noise_free([figures["phi_ddot"]], G_STD / R1)[0])
+    for key, scale in scales.items():
+        if key in out and out[key] is not None:
+            out[key] = float(noise_free([out[key]], scale)[0])
     return out

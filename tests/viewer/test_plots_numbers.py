@@ -131,7 +131,7 @@ def test_results_text_shows_noise_as_zero():
     from dataclasses import fields
 
     from app.core.tracked.simulate import SimulationResult
-    from app.viewer.run_text import end_state, phi_ddot_without_noise
+    from app.viewer.run_text import analysis_without_noise, end_state
 
     n = 3
     arrays = {f.name: np.zeros(n) for f in fields(SimulationResult) if f.name != "warnings"}
@@ -145,9 +145,15 @@ def test_results_text_shows_noise_as_zero():
     text = end_state(SimulationResult(**arrays), H=0.1)
     assert text == "s_C = 1 m along the axis, x_C = 0 m, β = 0°, v_s = -0.025 m/s."
     # φ̈ of a balanced robot against g / R1 = 9.81 / 0.1 = 98.1 rad/s²: noise below 9.8e-8
-    figures = {"phi_ddot": 8.97e-16, "max_slope": 0.2}
-    assert phi_ddot_without_noise(figures, 0.1) == {"phi_ddot": 0.0, "max_slope": 0.2}
-    assert phi_ddot_without_noise({"phi_ddot": -0.5}, 0.1)["phi_ddot"] == -0.5
+    # θ_mc 5.3e-17 rad against a turn (2π: noise below 6.3e-9 rad); r_mc against R1 = 0.1 m
+    figures = {"phi_ddot": 8.97e-16, "theta_mc": 5.3e-17, "r_mc": 2e-18, "max_slope": 0.2}
+    assert analysis_without_noise(figures, 0.1) == {
+        "phi_ddot": 0.0,
+        "theta_mc": 0.0,
+        "r_mc": 0.0,
+        "max_slope": 0.2,
+    }
+    assert analysis_without_noise({"phi_ddot": -0.5}, 0.1) == {"phi_ddot": -0.5}
 
 
 @pytest.mark.parametrize(
