@@ -46,6 +46,7 @@ from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
+import trimesh
 import viser
 import viser.transforms as tf
 
@@ -204,11 +205,16 @@ class FitScene:
         self.parts: dict[str, viser.MeshHandle] = {}
         self._signature: tuple | None = None
         self._colours: dict[str, tuple] = {}
+        # small spheres drawn like the parts (flat shading): one shader program for both,
+        # which a browser without a GPU compiles in the frame that first shows the robot
+        marker = trimesh.creation.icosphere(subdivisions=2, radius=CONTACT_RADIUS)
         self.contacts = [
-            scene.add_icosphere(
+            scene.add_mesh_simple(
                 f"{self.node_contacts}/{k}",
-                radius=CONTACT_RADIUS,
+                np.asarray(marker.vertices, dtype=np.float32),
+                np.asarray(marker.faces, dtype=np.uint32),
                 color=CONTACT_COLOR,
+                flat_shading=True,
                 visible=False,
                 cast_shadow=False,
             )
