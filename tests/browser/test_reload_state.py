@@ -87,7 +87,9 @@ def _orbit(frame: Any, node: str) -> list[float]:
     returns where it went. First the camera settles: while the studio moves it (following
     the robot through the scrub's frames) it keeps its own view over a user's."""
     last, still_since = None, time.monotonic()
+    deadline = still_since + 60  # a bound: a camera that never settles fails the test
     while time.monotonic() - still_since < 2 * SETTLE_S:
+        assert time.monotonic() < deadline, "the camera kept moving for 60 s"
         now = frame.evaluate(_CAMERA_JS)
         if now != last:
             last, still_since = now, time.monotonic()
