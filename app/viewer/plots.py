@@ -246,10 +246,16 @@ class PlotCursor:
             i -= 1
         return i
 
-    def show(self, t: float) -> None:
-        """Move the mark to the sample nearest ``t`` (now, or when the window ends)."""
+    def show(self, t: float, *, at_once: bool = False) -> None:
+        """Move the mark to the sample nearest ``t`` (now, or when the window ends;
+        ``at_once``: now, e.g. where a paused playback was put)."""
         k = self.index(t)
         if k is None or (k == self._shown and self._pending is None):
+            return
+        if at_once:
+            self._pending = None
+            if k != self._shown:
+                self._move(k)
             return
         wait = self._next_at - self._clock()
         if wait > 0:

@@ -6,7 +6,8 @@ rolled, in the spirit of Fig. 4, from the shown joints) under the drive set-up's
 force placement (``drives.drive_torques`` with the trajectory: inverse dynamics at every
 sample), then plays it back: the mechanism moves through the sampled joints, each driven link
 is coloured by its drive's margin at that instant (green ≥ 20 %, amber, red over rated), and
-the torque plot's cursor (a vertical mark at the shown time) follows the same clock.  That
+the torque plot's cursor (a vertical mark at the shown time, moved by a
+:class:`~app.viewer.plots.PlotCursor`) follows the same clock.  That
 clock and the run's playback share the studio's :class:`~app.viewer.playback.ClockGroup`:
 playing (or scrubbing) one pauses the other, and the mechanism returns to the shown joints
 when the run's playback takes over.  No physics here: the samples, torques and ratings are
@@ -26,7 +27,7 @@ from app.core.tracked.mechanism import JOINT_NAMES, Joints, Mechanism, robot_par
 from app.viewer.callbacks import named
 from app.viewer.markdown import md_escape
 from app.viewer.playback import Playback, Trajectory
-from app.viewer.plots import add_plot, marks
+from app.viewer.plots import PlotCursor, add_plot, later_on, marks
 from app.viewer.tracked_fit_scene import drive_colours
 from app.viewer.tracked_run import driven_links
 
@@ -60,6 +61,7 @@ class PositioningPanel:
         self.plot = None
         self.frames = 0  # frames shown (tests wait on it)
         self.shown_time = 0.0
+        self.cursor = PlotCursor(later_on(studio.session))  # the plot's "now" mark
         self.clock = Playback(
             self._frame_from_thread,
             name=f"studio-positioning-{studio.session.client_id}",
@@ -135,6 +137,7 @@ class PositioningPanel:
                 (*JOINT_NAMES, CURSOR),
                 (*_COLOURS, "#000000"),
             )
+        self.cursor.attach([self.plot])
 
     def _frame_from_thread(self, t: float) -> None:
         self.session.call(named("animating the trajectory", lambda: self.show_time(t)))
@@ -160,8 +163,8 @@ class PositioningPanel:
         with self.studio.client.atomic():
             self.studio.scene.fit.set_parts(parts)
             self.studio.scene.set_colours(drive_colours(margins, driven_links(mech), parts))
-            if self.plot is not None:
-                self.plot.data = self._data(k)
+            # the mark at a bounded rate while playing (a move re-sends the plot's data)
+            self.cursor.show(float(s.t[k]), at_once=not self.clock.playing)
         self.shown_time = float(s.t[k])
         self.frames += 1
 

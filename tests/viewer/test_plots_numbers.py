@@ -122,9 +122,11 @@ def test_plot_cursor_moves_at_a_bounded_rate_and_ends_where_playback_stopped():
     now[0] += 0.2
     cursor.show(1.0)  # after the window: at once
     assert cursor.moves == 3 and plots[0].data[-1][-1] == 1.0
+    cursor.show(0.2, at_once=True)  # inside the window, but asked for at once (paused)
+    assert cursor.moves == 4 and plots[0].data[-1][2] == 1.0 and len(later) == 1
     cursor.detach()
     cursor.show(0.0)
-    assert cursor.moves == 3
+    assert cursor.moves == 4
 
 
 def test_results_text_shows_noise_as_zero():
