@@ -337,11 +337,13 @@ def settled(call: Callable[..., Design], *args: Any, **kwargs: Any) -> Future[De
 class DesignRepository(Protocol):
     """``create(design, unique_from=base)`` names the design ``unique_name(base, <the
     stored names>)``, chosen inside the write, so that concurrent creates from one preset
-    never get the same name. ``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
-    ``n + 1`` (``RevisionConflict`` if the stored one is not ``n``); ``submit_create`` and
-    ``submit_update`` are ``create`` and ``update_with`` returning a future. ``delete``
-    keeps the design and its revisions aside (at most ``max_designs`` deleted designs, the
-    oldest forgotten first); ``undelete`` brings it back as it was."""
+    never get the same name. ``update_with(id, change, base_revision=n)`` saves
+    ``change(stored)`` as revision ``n + 1`` (``RevisionConflict`` if the stored one is not
+    ``n``); ``submit_create`` and ``submit_update`` are ``create`` and ``update_with``
+    returning a future; ``written_json`` gives the JSON text a store wrote for a design one
+    of them returned (None if it has none). ``delete`` keeps the design and its revisions
+    aside (at most ``max_designs`` deleted designs, the oldest forgotten first);
+    ``undelete`` brings it back as it was."""
 
     def create(self, design: Design, *, unique_from: str | None = None) -> Design: ...
     def get(self, design_id: str) -> Design: ...
@@ -356,6 +358,7 @@ class DesignRepository(Protocol):
     def submit_update(
         self, design_id: str, change: Change, *, base_revision: int
     ) -> Future[Design]: ...
+    def written_json(self, design: Design) -> str | None: ...
     def delete(self, design_id: str) -> None: ...
     def undelete(self, design_id: str) -> Design: ...
     def deleted(self, *, offset: int = 0, limit: int = 50) -> tuple[list[DeletedDesign], int]: ...
@@ -454,6 +457,9 @@ class InMemoryDesignRepository:
         self, design_id: str, change: Change, *, base_revision: int
     ) -> Future[Design]:
         return settled(self.update_with, design_id, change, base_revision=base_revision)
+
+    def written_json(self, design: Design) -> str | None:
+        return None  # nothing is written as text here
 
     def _update(self, design: Design, base_revision: int) -> Design:
         """Compare-and-set ``design`` as the next revision (the lock held)."""

@@ -89,10 +89,16 @@ def _store(request: Request) -> DesignRepository:
     return request.app.state.designs
 
 
-def _design_response(design: Design, status_code: int = 200) -> Response:
+def _design_response(
+    design: Design, status_code: int = 200, designs: DesignRepository | None = None
+) -> Response:
     """The design as the response body, encoded once (FastAPI would validate it against
-    ``AnyDesign`` again before encoding it the same way)."""
-    return Response(design.model_dump_json(), status_code, media_type="application/json")
+    ``AnyDesign`` again before encoding it the same way): the text the store wrote for it,
+    when ``designs`` still holds it (``written_json``: the same JSON)."""
+    text = designs.written_json(design) if designs is not None else None
+    if text is None:
+        text = design.model_dump_json()
+    return Response(text, status_code, media_type="application/json")
 
 
 # The two write routes come first: a request is matched against the routes in order, twice
@@ -119,7 +125,7 @@ async def create_design(req: DesignCreate, request: Request) -> Response:
         stored = await asyncio.wrap_future(designs.submit_create(design, unique_from=unique_from))
     except StoreFull as exc:
         raise store_full_error(exc) from None
-    return _design_response(stored, 201)
+    return _design_response(stored, 201, designs)
 
 
 def _check_read_only(req: DesignUpdate, current: Design) -> None:
@@ -198,7 +204,7 @@ async def update_design(design_id: DesignId, req: DesignUpdate, request: Request
         raise _conflict(exc) from None
     except DesignNotFound:
         raise _not_found(design_id) from None
-    return _design_response(stored)
+    return _design_response(stored, designs=designs)
 
 
 @router.get("", response_model=DesignList)

@@ -10,6 +10,9 @@ transaction: a save by another process, a write rolled back, a design deleted an
 back, all leave another text (or the same design) in the database, and are never answered
 from here.
 
+A write's answer is that same text (``written_json``): the route sends it instead of encoding
+the design a second time on the event loop.
+
 The designs held are copies (``model_copy``): a caller assigning a field of what a save
 returned does not change what is held. Their parts are shared: nothing in the studio
 changes a design's parts in place (they are values, replaced by validation).
@@ -42,6 +45,18 @@ class RecentDesigns:
             self._items.move_to_end(design.id)
             while len(self._items) > self._size:
                 self._items.popitem(last=False)
+
+    def text(self, design: Design) -> str | None:
+        """The text written for ``design`` (a design a write returned), if it is still the
+        last one written for its id: the same revision written at the same time."""
+        with self._lock:
+            item = self._items.get(design.id)
+        if item is None:
+            return None
+        document, held = item
+        if held.revision != design.revision or held.updated != design.updated:
+            return None
+        return document
 
     def get(self, design_id: str, document: str) -> Design | None:
         """The design whose stored text is ``document``, if this process wrote it last."""

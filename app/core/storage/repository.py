@@ -302,6 +302,11 @@ class SqlDesignRepository:
         self._counted = (conn.get_transaction(), count + 1)
         self._recent.put(design, document)
 
+    def written_json(self, design: Design) -> str | None:
+        """``design.model_dump_json()`` as this store wrote it (a design that ``create`` or
+        a save returned), or None once it no longer holds that text."""
+        return self._recent.text(design)
+
     def _designs_held(self, conn: sa.Connection) -> int:
         """How many designs the store holds, inside ``conn``'s write transaction: counted
         once per transaction (a count reads the whole table: per create, its cost grew with

@@ -91,3 +91,25 @@ def test_the_designs_held_are_bounded_oldest_written_first_out():
     held = recent.get(designs[2].id, dump_design(designs[2]))
     assert held == designs[2] and held is not designs[2]
     assert recent.get(designs[2].id, dump_design(designs[1])) is None  # another text
+
+
+def test_a_write_answers_with_the_text_it_wrote_while_it_is_the_last(tmp_path):
+    """``written_json`` is the design's JSON as the store wrote it, for the design a create
+    or save returned; for an earlier revision, or a design the store did not write, none."""
+    repo = SqlDesignRepository.open(sqlite_url(tmp_path))
+    try:
+        made = repo.create(new_design("sqr", notes="first"))
+        assert repo.written_json(made) == made.model_dump_json()
+        saved = repo.update_with(
+            made.id,
+            lambda d: d.model_copy(update={"notes": "second"}),
+            base_revision=made.revision,
+        )
+        assert repo.written_json(saved) == saved.model_dump_json()
+        assert '"notes":"second"' in repo.written_json(saved)
+        assert repo.written_json(made) is None  # revision 1 is no longer the last written
+        assert repo.written_json(new_design("sqr")) is None  # never written here
+        read = repo.get(made.id)
+        assert repo.written_json(read) == read.model_dump_json()  # the same revision
+    finally:
+        repo.close()
