@@ -151,9 +151,9 @@ class RollingStudio(StudioBase):
         self.scene = RollingScene(self.client.scene, self.geometry)
         self.shell_flag = ShellFlag(self.client.gui, self.client.scene, self.gui.readout.order)
         self.names = RollingPartNames(self)  # click a part: its name and numbers
-        self.show_save_state("saved")
         self.reload()
         self._wire()
+        self.show_save_state("saved")  # last: the widgets show the design and answer edits
         self.reset_camera()
         self.watch_camera()
 

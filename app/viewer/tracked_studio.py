@@ -160,7 +160,6 @@ class TrackedStudio(StudioBase):
             gui.build(self.design.name, mechanism=self.tracked.mechanism)
         if s.closed.is_set():  # the tab went away while building: stop sending
             return
-        self.show_save_state("saved")
         self.reload()
         self._wire()
         self.positioning.build()
@@ -168,6 +167,7 @@ class TrackedStudio(StudioBase):
         self.environment.wire()
         self.control.wire()
         self.positioning.wire()
+        self.show_save_state("saved")  # last: the widgets show the design and answer edits
         self.fitting.start_envelope()
         self.reset_camera()
         self.watch_camera()
