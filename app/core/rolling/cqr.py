@@ -40,6 +40,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.errors import FieldError
+from app.core.fields import si_field
 
 from .design import RollingDesign
 from .dynamics import G_STD
@@ -214,10 +215,6 @@ _NonNeg = Annotated[float, Field(ge=0, le=1e6, allow_inf_nan=False)]
 _Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
-def _unit(unit: str) -> dict:
-    return {"json_schema_extra": {"unit": unit}}
-
-
 class LegTorqueSetup(BaseModel):
     """The inputs of the CQR leg torque (:func:`leg_torque_of`): which leg at which rolling
     angle, overrides of its leg data, and the state (SI, rad)."""
@@ -225,41 +222,21 @@ class LegTorqueSetup(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     leg: int = Field(0, ge=0, le=3, description="Leg index (0 front-left … 3 rear-right).")
-    phi_roll: _Finite = Field(
-        0.0, ge=-1e4, le=1e4, description="Rolling angle of the shell (rad).", **_unit("rad")
+    phi_roll: _Finite = si_field(0.0, "Rolling angle of the shell (rad).", "rad", ge=-1e4, le=1e4)
+    m: _NonNeg | None = si_field(None, "Override: leg mass (kg).", "kg")
+    l: _NonNeg | None = si_field(  # noqa: E741
+        None, "Override: hip → leg mass centre (m).", "m"
     )
-    m: _NonNeg | None = Field(None, description="Override: leg mass (kg).", **_unit("kg"))
-    l: _NonNeg | None = Field(  # noqa: E741
-        None, description="Override: hip → leg mass centre (m).", **_unit("m")
-    )
-    R: _NonNeg | None = Field(
-        None, description="Override: hip distance from the axis (m).", **_unit("m")
-    )
-    R1: _NonNeg | None = Field(None, description="Override: outer radius (m).", **_unit("m"))
-    phi: _Finite | None = Field(
-        None, description="Override: attachment angle φ (rad).", **_unit("rad")
-    )
-    theta1: _Finite | None = Field(
-        None, description="Override: motor angle θ_1 (rad).", **_unit("rad")
-    )
-    J: _NonNeg | None = Field(
-        None, description="Override: leg inertia about its mass centre.", **_unit("kg·m²")
-    )
-    alpha_s: _Finite = Field(
-        0.0, ge=-1e6, le=1e6, description="Shell angular acceleration.", **_unit("rad/s²")
-    )
-    alpha_1: _Finite = Field(
-        0.0, ge=-1e6, le=1e6, description="Motor angular acceleration.", **_unit("rad/s²")
-    )
-    omega_s: _Finite = Field(
-        0.0, ge=-1e4, le=1e4, description="Shell angular velocity (rad/s).", **_unit("rad/s")
-    )
-    omega_1: _Finite = Field(
-        0.0, ge=-1e4, le=1e4, description="Motor angular velocity (rad/s).", **_unit("rad/s")
-    )
-    beta: _Finite = Field(
-        0.0, ge=-1e4, le=1e4, description="Heading β (rad), eq. 15 only.", **_unit("rad")
-    )
+    R: _NonNeg | None = si_field(None, "Override: hip distance from the axis (m).", "m")
+    R1: _NonNeg | None = si_field(None, "Override: outer radius (m).", "m")
+    phi: _Finite | None = si_field(None, "Override: attachment angle φ (rad).", "rad")
+    theta1: _Finite | None = si_field(None, "Override: motor angle θ_1 (rad).", "rad")
+    J: _NonNeg | None = si_field(None, "Override: leg inertia about its mass centre.", "kg·m²")
+    alpha_s: _Finite = si_field(0.0, "Shell angular acceleration.", "rad/s²", ge=-1e6, le=1e6)
+    alpha_1: _Finite = si_field(0.0, "Motor angular acceleration.", "rad/s²", ge=-1e6, le=1e6)
+    omega_s: _Finite = si_field(0.0, "Shell angular velocity (rad/s).", "rad/s", ge=-1e4, le=1e4)
+    omega_1: _Finite = si_field(0.0, "Motor angular velocity (rad/s).", "rad/s", ge=-1e4, le=1e4)
+    beta: _Finite = si_field(0.0, "Heading β (rad), eq. 15 only.", "rad", ge=-1e4, le=1e4)
 
 
 def leg_torque_of(
