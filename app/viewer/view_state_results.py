@@ -10,7 +10,8 @@ there — it is exactly what running the request again would give, the runs bein
 deterministic — and only after a restart does the request run again.
 
 Bounded: at most :data:`MAX_RESULTS` results and :data:`MAX_BYTES` of arrays, the least
-recently used going first; a deleted design's results go at once (:meth:`ResultCache.drop`).
+recently used going first. A deleted design's results go when its studio is next opened
+and finds it gone (:meth:`ResultCache.drop`), or when the bound pushes them out.
 """
 
 from __future__ import annotations
