@@ -337,9 +337,9 @@ def settled(call: Callable[..., Design], *args: Any, **kwargs: Any) -> Future[De
 class DesignRepository(Protocol):
     """``create(design, unique_from=base)`` names the design ``unique_name(base, <the
     stored names>)``, chosen inside the write, so that concurrent creates from one preset
-    never get the same name. ``update_with(id, change, base_revision=n)`` saves
-    ``change(stored)`` as revision ``n + 1`` (``RevisionConflict`` if the stored one is not
-    ``n``); ``submit_create`` and ``submit_update`` are ``create`` and ``update_with``
+    never get the same name (``fork(id, unique_from=base)`` likewise).
+    ``update_with(id, change, base_revision=n)`` saves ``change(stored)`` as revision
+    ``n + 1`` (``RevisionConflict`` if the stored one is not ``n``); ``submit_create`` and ``submit_update`` are ``create`` and ``update_with``
     returning a future; ``written_json`` gives the JSON text a store wrote for a design one
     of them returned (None if it has none). ``delete`` keeps the design and its revisions
     aside (at most ``max_designs`` deleted designs, the oldest forgotten first);
@@ -369,7 +369,12 @@ class DesignRepository(Protocol):
     def get_revision(self, design_id: str, revision: int) -> Design: ...
     def restore(self, design_id: str, revision: int) -> Design: ...
     def fork(
-        self, design_id: str, *, name: str | None = None, revision: int | None = None
+        self,
+        design_id: str,
+        *,
+        name: str | None = None,
+        revision: int | None = None,
+        unique_from: str | None = None,
     ) -> Design: ...
 
 
@@ -561,7 +566,12 @@ class InMemoryDesignRepository:
             return stored.model_copy(deep=True)
 
     def fork(
-        self, design_id: str, *, name: str | None = None, revision: int | None = None
+        self,
+        design_id: str,
+        *,
+        name: str | None = None,
+        revision: int | None = None,
+        unique_from: str | None = None,
     ) -> Design:
         source = self.get(design_id) if revision is None else self.get_revision(design_id, revision)
         forked = source.model_copy(
@@ -572,4 +582,4 @@ class InMemoryDesignRepository:
             },
             deep=True,
         )
-        return self.create(forked)
+        return self.create(forked, unique_from=unique_from)

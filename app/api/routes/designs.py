@@ -34,7 +34,7 @@ from app.api.schemas.designs import (
     DesignUpdate,
     RevisionList,
 )
-from app.core.design_names import default_name, unique_name
+from app.core.design_names import default_name
 from app.core.designs import (
     DESIGN_CLASSES,
     AnyDesign,
@@ -455,12 +455,13 @@ def fork_design(
     """A new design (new id, revision 1) with this one's content; ``forked_from`` names it.
     Without a ``name``: ``"<name> (fork)"``, unique among the designs (``"… (fork) (2)"``)."""
     req = req or DesignFork()
-    name = req.name
-    if name is None:
-        base = fork_name(_get(designs, design_id).name)
-        name = unique_name(base, designs.names_starting(base))
+    unique_from = None
+    if req.name is None:  # made unique inside the write, as a create's default name
+        unique_from = fork_name(_get(designs, design_id).name)
     try:
-        return designs.fork(design_id, name=name, revision=req.revision)
+        return designs.fork(
+            design_id, name=req.name, revision=req.revision, unique_from=unique_from
+        )
     except DesignNotFound:
         raise _not_found(design_id) from None
     except RevisionNotFound as exc:

@@ -580,7 +580,12 @@ class SqlDesignRepository:
         return self._write(op)
 
     def fork(
-        self, design_id: str, *, name: str | None = None, revision: int | None = None
+        self,
+        design_id: str,
+        *,
+        name: str | None = None,
+        revision: int | None = None,
+        unique_from: str | None = None,
     ) -> Design:
         def op(conn: sa.Connection) -> Design:
             if revision is None:
@@ -604,6 +609,9 @@ class SqlDesignRepository:
                     "schema_version": SCHEMA_VERSION,
                 }
             )
+            if unique_from is not None:  # as a create's: chosen under the write lock
+                taken = self._names_taken(conn, unique_from)
+                forked = forked.model_copy(update={"name": unique_name(unique_from, taken)})
             self._insert(conn, forked)
             return forked
 

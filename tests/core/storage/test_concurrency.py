@@ -187,3 +187,33 @@ def test_a_default_name_is_unique_beyond_the_names_a_listing_returns(sql_repo):
         d.name for d in sql_repo.list(offset=200, limit=200)[0]
     ]
     assert len(set(names)) == 205 and f"{base} (205)" in names
+
+
+FORKS = 12
+
+
+def test_concurrent_forks_without_a_name_get_distinct_names(database_url):
+    """Forks of one design at once from two stores: "<name> (fork)", "(2)" … none twice."""
+    stores = [SqlDesignRepository.open(database_url) for _ in range(2)]
+    try:
+        source = stores[0].create(Design(name="Line 4", family="tracked"))
+        start = threading.Barrier(FORKS)
+        names: list[str] = []
+        lock = threading.Lock()
+
+        def fork(i: int) -> None:
+            start.wait(timeout=30)
+            forked = stores[i % 2].fork(source.id, unique_from="Line 4 (fork)")
+            with lock:
+                names.append(forked.name)
+
+        threads = [threading.Thread(target=fork, args=(i,)) for i in range(FORKS)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=60)
+        expected = {"Line 4 (fork)", *(f"Line 4 (fork) ({n})" for n in range(2, FORKS + 1))}
+        assert len(names) == FORKS and set(names) == expected
+    finally:
+        for store in stores:
+            store.close()
