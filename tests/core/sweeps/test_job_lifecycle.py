@@ -206,6 +206,7 @@ def test_another_manager_reports_cancels_and_purges_a_running_job(tmp_path, gate
     other = a.submit(_plan())
     _until(lambda: other.status == "running", "the second job to run")
     assert b.cancel(other.id).status == "cancelled"  # within the wait for the other process
+    other.thread.join(30)  # the status is set before the job's thread has returned
     assert other.status == "cancelled" and not other.thread.is_alive()
 
     third = a.submit(_plan())
