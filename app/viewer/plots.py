@@ -158,6 +158,17 @@ def add_plot(
     )
 
 
+def _same_chart(handle: viser.GuiUplotHandle, title: str, data: tuple, labels, colors) -> bool:
+    """Whether ``handle`` already has the options a plot of ``data`` gets (only its data
+    would change)."""
+    if len(data) != len(handle.series):
+        return False
+    sync = (handle.cursor or {}).get("sync", {}).get("key")
+    series = (handle.series[0], *(_series(lab, c) for lab, c in zip(labels, colors, strict=False)))
+    options = {"title": title, "series": series, **plot_layout(data, labels, sync)}
+    return all(getattr(handle, name) == value for name, value in options.items())
+
+
 def fill_plots(
     gui: viser.GuiApi,
     plots: dict[str, Any],
@@ -166,15 +177,24 @@ def fill_plots(
     *,
     sync: str | None = None,
 ) -> None:
-    """Show ``series`` in ``folder`` as the plots ``plots`` (key → handle), made anew: a new
-    result gets new charts (uPlot ranges their axes from scratch and drops an old zoom; new
-    data in a chart whose time range is fixed kept the old y ranges). Only the "now" mark
-    moves by new data (:class:`PlotCursor`)."""
-    for handle in plots.values():
-        handle.remove()
-    plots.clear()
-    with folder:
-        for key, (title, data, labels, colors) in series.items():
+    """Show ``series`` in the plots ``plots`` (key → handle), in ``folder``. A plot whose
+    options stay (title, series, ranges) gets the new data; any other is made anew (in the
+    browser, new options and new data for one chart at once left it without series and
+    time axis); a plot no longer in ``series`` goes."""
+    for key in [k for k in plots if k not in series]:
+        plots.pop(key).remove()
+    renewed = False
+    for key, (title, data, labels, colors) in series.items():
+        handle = plots.get(key)
+        if not renewed and handle is not None:
+            cleaned = clean_data(data, labels)
+            if _same_chart(handle, title, cleaned, labels, colors):
+                handle.data = cleaned
+                continue
+        renewed = True  # from here on made anew, so that the plots keep their order
+        for k in list(plots)[list(plots).index(key) :] if key in plots else []:
+            plots.pop(k).remove()
+        with folder:
             plots[key] = add_plot(gui, title, data, labels, colors, sync=sync)
 
 

@@ -422,9 +422,11 @@ class TrackedGui(StudioGui):
         summary: str,
         clearance: np.ndarray | None = None,
         contact_times: tuple[float, ...] = (),
+        now: float = 0.0,
     ) -> None:
         """Fill (first time: create) the plots; the playback widgets become visible. Each
-        plot marks the samples at ``contact_times`` (wall contacts) with a red spike."""
+        plot marks the samples at ``contact_times`` (wall contacts) with a red spike, and
+        playback's time ``now`` (where it will be shown: no move of the mark right after)."""
         idx = decimate(len(result.t))
         t_all = np.asarray(result.t, dtype=float)
         keep = np.zeros(t_all.size, dtype=bool)
@@ -439,31 +441,32 @@ class TrackedGui(StudioGui):
             return np.asarray(a, dtype=float)[keep]
 
         contact = marks(len(t), np.flatnonzero(hit))
-        now = marks(len(t), [0])  # playback's time (PlotCursor moves it)
+        at_now = int(np.argmin(np.abs(t - now))) if t.size else 0
+        now_mark = marks(len(t), [at_now])  # playback's time (PlotCursor moves it)
 
         beta = pick(result.beta) * DEG
         series = {
             "displacement": (
                 "Displacement of C [m]: along the pipe axis s_C, lateral x_C",
-                (t, pick(result.s_C), pick(result.x_C), contact, now),
+                (t, pick(result.s_C), pick(result.x_C), contact, now_mark),
                 ("s_C", "x_C", "wall contact", NOW),
                 ("#d62728", "#1f77b4", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "velocity": (
                 "Velocity of C along the pipe axis v_s [m/s]",
-                (t, pick(result.v_s), contact, now),
+                (t, pick(result.v_s), contact, now_mark),
                 ("v_s", "wall contact", NOW),
                 ("#2ca02c", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "heading": (
                 "Heading β [°]",
-                (t, beta, contact, now),
+                (t, beta, contact, now_mark),
                 ("β", "wall contact", NOW),
                 ("#9467bd", CONTACT_COLOUR, NOW_COLOUR),
             ),
             "torques": (
                 "Sprocket torques [N·m]",
-                (t, pick(result.M_n1), pick(result.M_n2), contact, now),
+                (t, pick(result.M_n1), pick(result.M_n2), contact, now_mark),
                 ("M_n1", "M_n2", "wall contact", NOW),
                 ("#ff7f0e", "#17becf", CONTACT_COLOUR, NOW_COLOUR),
             ),
@@ -472,7 +475,7 @@ class TrackedGui(StudioGui):
             c = pick(clearance) * 1e3
             series["clearance"] = (
                 "Smallest clearance to the wall [mm]",
-                (t, c, contact, now),
+                (t, c, contact, now_mark),
                 ("clearance", "wall contact", NOW),
                 ("#8c564b", CONTACT_COLOUR, NOW_COLOUR),
             )

@@ -601,6 +601,7 @@ class TrackedStudio(StudioBase):
             summary,
             clearance=self._clearance.min(axis=1) if self._clearance.size else None,
             contact_times=tuple(c.time for c in run.contacts),
+            now=min(at, float(r.t[-1])) if was_playing or at > 0 else 0.0,  # as shown below
         )
         self.plot_cursor.attach(list(self.gui.plots.values()))
         done = outcome.design_run
