@@ -73,7 +73,8 @@ def test_gamma_follows_the_pipe_and_hold_holds(viewer, make_design, open_browser
     wait_for(lambda: "overridden" in gui.slope_note.content, what="the note says so")
     browser.click(gui.run)
     wait_for(lambda: studio.runs >= 2 and studio.run.gamma_source == "override", what="re-run")
-    assert studio.scene.pipe.orientation == "inclined"
+    # the run's numbers go out first, its pipe and path in a second batch
+    wait_for(lambda: studio.scene.pipe.orientation == "inclined", what="the pipe tilted")
     assert studio.scene.pipe.inclination == pytest.approx(math.radians(30))
 
 
