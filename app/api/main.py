@@ -70,6 +70,9 @@ def create_app(
             # the app, whatever the viewer or the store do on their way out
             with contextlib.ExitStack() as releases:
                 releases.callback(stop_workers, app.state.heavy)
+                own = getattr(app.state, "optimize_pool", None)  # optimisation jobs' pool
+                if own is not None:
+                    releases.callback(own.shutdown)
                 jobs = getattr(app.state, "sweeps", None)
                 if jobs is not None:
                     # cancels running sweeps; the rows computed so far are kept

@@ -88,6 +88,25 @@ class Settings(BaseSettings):
         "after it and the best point so far is the answer; the request is stopped outright "
         "`heavy_timeout_s` later.",
     )
+    optimize_jobs: int | None = Field(
+        None,
+        ge=1,
+        le=64,
+        description="Optimisation jobs (`POST /api/optimize/jobs`) waiting or running at once; "
+        "one more gets 429 with Retry-After. Default: `heavy_workers` - 1 when there are 2 or "
+        "more heavy workers, so that a job (it may hold its worker for the whole "
+        "`optimize_budget_s`) never takes the last one the other heavy routes need; 1 with a "
+        "single heavy worker, and that job then runs in its own process at a lower priority "
+        "than the heavy routes' worker (sharing the cores rather than holding the only worker "
+        "for minutes).",
+    )
+    optimize_idle_s: float = Field(
+        60.0,
+        gt=0,
+        le=24 * 3600,
+        description="An optimisation job whose status nobody has asked for this long (s) is "
+        "cancelled (its page was closed); the best point so far is its result.",
+    )
     shutdown_timeout_s: float = Field(
         5.0,
         ge=0,
@@ -181,6 +200,12 @@ class Settings(BaseSettings):
     def resolved_sweeps_dir(self) -> Path:
         """``sweeps_dir``, or ``<data_dir>/sweeps``."""
         return Path(self.sweeps_dir) if self.sweeps_dir else Path(self.data_dir) / "sweeps"
+
+    def resolved_optimize_jobs(self) -> int:
+        """``optimize_jobs``, or its default (see the field)."""
+        if self.optimize_jobs is not None:
+            return self.optimize_jobs
+        return max(1, self.heavy_workers - 1)
 
     def resolved_database_url(self) -> str:
         """``database_url``, or the SQLite file ``<data_dir>/studio.db``."""

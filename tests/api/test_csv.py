@@ -330,7 +330,13 @@ def test_gait_steps(client):
 def test_optimize_evaluations(client):
     body, header, rows, warnings = both(client, "/api/optimize", OPTIMIZE)
     check_items(header, rows, body["evaluations"])
-    assert header == ["point.mechanism.arm_length", "objective", "constraints[0]", "error"]
+    assert header == [
+        "point.mechanism.arm_length",
+        "objective",
+        "constraints[0]",
+        "error",
+        "feasible",
+    ]
     assert warnings == ([] if body["success"] else [body["message"]])
 
 

@@ -5,10 +5,15 @@ optimum stored as a design, its evaluations as a file named after the design."""
 from __future__ import annotations
 
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import pytest
+from fastapi.testclient import TestClient
 
+from app.api.main import create_app
+from app.core.config import Settings
 from app.core.sweeps.optimize import OptimizeSpec, optimize
+from app.core.sweeps.optimize_jobs import OptimizeJobs
 
 SPEC = {
     "variables": {"mechanism.arm_length": {"lo": 0.05, "hi": 0.1}},
@@ -36,6 +41,11 @@ def _wait(client, job_id: str, timeout: float = 120) -> dict:
         time.sleep(0.05)
 
 
+def _files(client, job_id: str) -> list[str]:
+    directory = client.app.state.optimizations.directory
+    return sorted(p.name for p in directory.glob(f"{job_id}.*"))
+
+
 def test_a_job_finds_what_the_search_in_one_request_finds(client):
     d = client.post("/api/designs", json={"name": "Arm study", "family": "tracked"}).json()
     spec = {**SPEC, "design_id": d["id"]}
@@ -54,7 +64,17 @@ def test_a_job_finds_what_the_search_in_one_request_finds(client):
     assert result["n_evaluations"] == direct.n_evaluations
     assert result["optimum"] == pytest.approx(direct.optimum)
     assert result["objective"] == pytest.approx(direct.objective)
-    assert body["evaluations"] == result["evaluations"]
+    assert "evaluations" not in result  # sent once, beside it
+    made = [e.model_dump() for e in direct.evaluations]
+    assert [e["point"] for e in body["evaluations"]] == [e["point"] for e in made]
+    # the server's verdict on each evaluation, checked here against the constraint itself
+    bound = SPEC["constraints"][0]["value"]
+    for e in body["evaluations"]:
+        ok = e["objective"] is not None and not e["error"] and e["constraints"][0] >= bound
+        assert e["feasible"] is ok, e
+    best = body["evaluations"][body["best"]]
+    assert best["point"] == result["optimum"] and best["objective"] == result["objective"]
+    assert _files(client, job_id) == []  # progress and poll files gone once it finished
     assert body["progress"]["evaluations"] == result["n_evaluations"]
     assert body["progress"]["fraction"] == 1.0 and result["cancelled"] is False
 
@@ -103,7 +123,129 @@ def test_a_cancel_ends_the_search_with_the_best_point_so_far(client):
     assert result["cancelled"] is True and "cancelled after" in result["message"]
     assert 1 <= result["n_evaluations"] < 500
     # the answer is the best of the evaluations made (maximised)
-    made = [e["objective"] for e in result["evaluations"] if e["objective"] is not None]
+    made = [e["objective"] for e in body["evaluations"] if e["objective"] is not None]
     assert result["objective"] == max(made)
+    assert _files(client, job_id) == []  # no cancel file left behind
     # a cancel of a finished job leaves it as it is
     assert client.delete(f"/api/optimize/jobs/{job_id}").json()["status"] == "cancelled"
+
+
+def test_the_jobs_bound_leaves_a_heavy_worker_free():
+    """2+ heavy workers: the jobs may hold all but one; one: a job of its own (see the
+    setting), in a pool that is not the heavy routes'."""
+    assert Settings(heavy_workers=2).resolved_optimize_jobs() == 1
+    assert Settings(heavy_workers=4).resolved_optimize_jobs() == 3
+    assert Settings(heavy_workers=1).resolved_optimize_jobs() == 1
+    assert Settings(heavy_workers=4, optimize_jobs=2).resolved_optimize_jobs() == 2
+
+
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory):
+    """A server of one heavy worker."""
+    settings = Settings(
+        viewer_enabled=False,
+        heavy_workers=1,
+        data_dir=tmp_path_factory.mktemp("one-worker"),
+    )
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+class _Stuck:
+    """A pool whose workers never get to the job: it waits until cancelled."""
+
+    def submit(self, fn, *args, timeout_s):
+        return Future()
+
+
+def test_a_job_runs_beside_the_heavy_worker_and_one_more_is_a_429(one_worker):
+    client = one_worker
+    job_id = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+    assert _wait(client, job_id)["status"] == "done"
+    own = client.app.state.optimize_pool  # one heavy worker: the jobs have their own
+    assert own is not client.app.state.heavy and own.pids()
+    assert not set(own.pids()) & set(client.app.state.heavy.pids())
+
+    client.app.state.optimize_pool = _Stuck()
+    try:
+        waiting = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+        r = client.post("/api/optimize/jobs", json=SPEC)
+        assert r.status_code == 429, r.text
+        assert int(r.headers["retry-after"]) >= 1
+        assert r.json()["detail"][0]["type"] == "too_many_optimizations"
+        # no result to download while it runs: a conflict that says so
+        r = client.get(f"/api/optimize/jobs/{waiting}/result.csv")
+        assert r.status_code == 409 and "running" in r.json()["detail"][0]["msg"]
+        body = client.delete(f"/api/optimize/jobs/{waiting}").json()
+        assert body["status"] == "cancelled" and body["error"] == "cancelled before it started"
+        assert _files(client, waiting) == []  # no cancel file left behind
+        r = client.get(f"/api/optimize/jobs/{waiting}/result.csv")
+        assert r.status_code == 409 and "failed" not in r.json()["detail"][0]["msg"]
+    finally:
+        client.app.state.optimize_pool = own
+
+
+def test_a_job_nobody_follows_is_cancelled(one_worker):
+    client = one_worker
+    jobs = client.app.state.optimizations
+    idle, jobs.idle_s = jobs.idle_s, 0.01  # nobody reads its status within 10 ms
+    try:
+        job_id = client.post("/api/optimize/jobs", json=SLOW).json()["id"]
+    finally:
+        jobs.idle_s = idle
+    job = jobs.get(job_id)  # watched without a status read
+    deadline = time.monotonic() + 120
+    while job.active and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert job.status == "cancelled" and job.result is not None and job.result.cancelled
+    assert job.result.n_evaluations < SLOW["max_evaluations"]
+    assert _files(client, job_id) == []
+
+
+def test_finished_jobs_beyond_keep_are_forgotten(one_worker):
+    client = one_worker
+    jobs = client.app.state.optimizations
+    keep, jobs.keep = jobs.keep, 1
+    try:
+        first = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+        assert _wait(client, first)["status"] == "done"
+        second = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+        assert _wait(client, second)["status"] == "done"
+        third = client.post("/api/optimize/jobs", json=SPEC).json()["id"]  # forgets the first
+        r = client.get(f"/api/optimize/jobs/{first}")
+        assert r.status_code == 404 and r.json()["detail"][0]["loc"] == ["path", "job_id"]
+        assert client.delete(f"/api/optimize/jobs/{first}").status_code == 404
+        assert client.get(f"/api/optimize/jobs/{second}").status_code == 200
+        assert _wait(client, third)["status"] == "done"
+    finally:
+        jobs.keep = keep
+
+
+def test_the_optimum_is_stored_once_when_asked_twice_at_once(client):
+    job_id = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+    assert _wait(client, job_id)["status"] == "done"
+    with ThreadPoolExecutor(2) as pool:
+        answers = list(
+            pool.map(lambda _: client.post(f"/api/optimize/jobs/{job_id}/design"), range(2))
+        )
+    assert sorted(a.status_code for a in answers) == [200, 201], [a.text for a in answers]
+    assert answers[0].json()["id"] == answers[1].json()["id"]
+
+
+def test_files_of_a_killed_server_are_removed_and_a_late_cancel_leaves_none(tmp_path):
+    directory = tmp_path / "optimize"
+    directory.mkdir()
+    (directory / "old.cancel").touch()
+    (directory / "old.evaluations.jsonl").write_text("{}\n")
+    jobs = OptimizeJobs(directory)
+    assert not directory.exists() or list(directory.iterdir()) == []
+
+    def run(fn, *args):  # a worker that has already answered
+        done: Future = Future()
+        done.set_result(optimize(OptimizeSpec.model_validate({**SPEC, "max_evaluations": 3})))
+        return done
+
+    job = jobs.submit(OptimizeSpec.model_validate(SPEC), None, budget_s=60, run=run)
+    assert job.status == "done"
+    jobs.cancel(job.id)  # after the finish: nothing to stop, no file made
+    assert list(directory.iterdir()) == []

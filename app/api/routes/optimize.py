@@ -7,7 +7,9 @@ and starts it as a background job (202; 429 with ``Retry-After`` when as many ru
 ``DELETE`` cancels it (the best feasible point so far is the result);
 ``GET /optimize/jobs/{id}/result.csv`` the evaluations as a file named after the design;
 ``POST /optimize/jobs/{id}/design`` stores the optimum as a design (once per job), to open
-it in the studio.  Jobs run in the heavy pool (:mod:`app.core.sweeps.optimize_jobs`).
+it in the studio.  At most ``optimize_jobs`` jobs wait or run (see that setting): in the
+heavy pool, leaving a worker free for the other heavy routes, or, with a single heavy worker,
+in their own process at a lower priority (:mod:`app.core.sweeps.optimize_jobs`).
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 
 from app.api.deps import DesignsDep, SettingsDep
-from app.api.errors import FieldError, error_body, error_responses, store_full_error
-from app.api.heavy import offload
+from app.api.errors import ErrorBody, FieldError, error_body, error_responses, store_full_error
+from app.api.heavy import PRELOAD, offload
 from app.api.requests import StudioRoute
 from app.api.routes.sweeps import _spec_error, _stored
 from app.api.schemas.sweeps import (
@@ -40,9 +42,10 @@ from app.api.tabular import (
     json_or_csv,
     table_query,
 )
+from app.core.bounded_pool import BoundedPool
 from app.core.designs import NAME_MAX, AnyDesign, Design, DesignNotFound, StoreFull
 from app.core.sweeps import SweepSpecError
-from app.core.sweeps.optimize import optimize, validate
+from app.core.sweeps.optimize import best_so_far, optimize, validate
 from app.core.sweeps.optimize_jobs import (
     OptimizationNotFound,
     OptimizationsFull,
@@ -109,9 +112,33 @@ def jobs(request: Request) -> OptimizeJobs:
         if found is None:
             s = app.state.settings
             found = app.state.optimizations = OptimizeJobs(
-                s.resolved_sweeps_dir() / "optimize", max_active=max(1, s.heavy_workers)
+                s.resolved_sweeps_dir() / "optimize",
+                max_active=s.resolved_optimize_jobs(),
+                idle_s=s.optimize_idle_s,
             )
     return found
+
+
+def job_pool(request: Request) -> BoundedPool:
+    """Where the jobs run: the heavy pool when it has 2+ workers (the jobs' bound leaves one
+    free); with one, a pool of the jobs' own, niced below the heavy worker so that a heavy
+    route's request gets the cores first (``app.state.optimize_pool``, shut down with the
+    app); its processes start with the first job."""
+    app = request.app
+    s = app.state.settings
+    if s.heavy_workers >= 2:
+        return app.state.heavy
+    with _lock:
+        pool = getattr(app.state, "optimize_pool", None)
+        if pool is None:
+            pool = app.state.optimize_pool = BoundedPool(
+                s.resolved_optimize_jobs(),
+                0,
+                queue_timeout_s=s.heavy_timeout_s,
+                preload=PRELOAD,
+                nice=19,
+            )
+    return pool
 
 
 def _job(request: Request, job_id: str) -> OptimizeJob:
@@ -124,6 +151,9 @@ def _job(request: Request, job_id: str) -> OptimizeJob:
 
 
 def _status(job: OptimizeJob) -> dict[str, Any]:
+    evaluations = job.evaluations()
+    running = best_so_far(job.spec, evaluations)
+    result = job.result.model_dump(exclude={"evaluations"}) if job.result is not None else None
     return {
         "id": job.id,
         "status": job.status,
@@ -132,9 +162,11 @@ def _status(job: OptimizeJob) -> dict[str, Any]:
         "design_name": job.design_name,
         "created": job.created,
         "spec": job.spec,
-        "progress": job.progress(),
-        "evaluations": job.evaluations(),
-        "result": job.result,
+        "progress": job.progress(len(evaluations)),
+        "evaluations": evaluations,
+        "best": running[-1] if running else None,
+        "best_so_far": running,
+        "result": result,
         "optimum_design_id": job.optimum_design_id,
     }
 
@@ -158,7 +190,7 @@ def start_optimization(
         validate(req, stored)
     except SweepSpecError as exc:
         raise _spec_error(exc) from None
-    pool = request.app.state.heavy
+    pool = job_pool(request)
     budget = settings.optimize_budget_s
     run = partial(pool.submit, timeout_s=budget + settings.heavy_timeout_s)
     spec = OptimizeRequest.model_validate(req.model_dump())  # the core's model, for the worker
@@ -175,29 +207,47 @@ def start_optimization(
 
 @router.get("/optimize/jobs/{job_id}", response_model=OptimizeJobStatus)
 def get_optimization(job_id: JobId, request: Request) -> dict[str, Any]:
-    """Status, progress, the evaluations so far and (once finished) the result."""
-    return _status(_job(request, job_id))
+    """Status, progress, the evaluations so far and (once finished) the result without its
+    evaluations (they are ``evaluations``). A job nobody asks about for ``optimize_idle_s``
+    is cancelled."""
+    job = _job(request, job_id)
+    job.polled()
+    return _status(job)
 
 
 @router.delete("/optimize/jobs/{job_id}", response_model=OptimizeJobStatus)
 def cancel_optimization(job_id: JobId, request: Request) -> dict[str, Any]:
     """Cancel: the job starts no further evaluation (within one evaluation) and its result
     is the best feasible point so far; a finished job is left as it is."""
-    _job(request, job_id)
-    return _status(jobs(request).cancel(job_id))
+    job = _job(request, job_id)
+    job.cancel()
+    return _status(job)
 
 
 @router.get(
     "/optimize/jobs/{job_id}/result.csv",
     response_class=Response,
-    responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}}}},
+    responses={
+        200: {"content": {"text/csv": {"schema": {"type": "string"}}}},
+        **error_responses(404),
+        409: {
+            "model": ErrorBody,
+            "description": "The optimisation has no result: it still runs (retry once it has "
+            "finished) or it failed.",
+        },
+    },
 )
 def optimization_csv(job_id: JobId, request: Request, table: OptimizeTable = None) -> Response:
     """The finished job's result as CSV (the tables of ``POST /optimize?format=csv``), named
-    after the design optimised."""
+    after the design optimised; 409 while it runs (or when it failed): no result yet."""
     job = _job(request, job_id)
     if job.result is None:
-        raise FieldError(("path", "job_id"), f"the optimisation is {job.status}: no result")
+        raise FieldError(
+            ("path", "job_id"),
+            f"the optimisation is {job.status}: it has no result to download"
+            + (" yet; retry once it has finished" if job.active else ""),
+            status=409,
+        )
     data = job.result.model_dump()
     return csv_response(optimize_table(data, table or "evaluations"), "optimize", job.design_name)
 
@@ -219,6 +269,11 @@ def optimum_as_design(
     ``forked_from`` the design optimised.  Made once per job: 201 when made now, 200 with
     the same design while it exists."""
     job = _job(request, job_id)
+    with job.design_lock:  # two requests at once: one makes it, the other answers it
+        return _store_optimum(job, response, designs)
+
+
+def _store_optimum(job: OptimizeJob, response: Response, designs: DesignsDep) -> Design:
     if job.optimum_design_id is not None:
         try:
             response.status_code = 200

@@ -7,7 +7,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from app.core.designs import NAME_MAX
-from app.core.sweeps.optimize import Evaluation, OptimizeResult, OptimizeSpec
+from app.core.sweeps.optimize import Evaluation, OptimizeResult, OptimizeSpec, OptimizeSummary
 from app.core.sweeps.spec import SweepSpec
 
 SweepRequest = SweepSpec
@@ -146,7 +146,16 @@ class OptimizeJobStatus(BaseModel):
     spec: OptimizeSpec
     progress: OptimizeProgress
     evaluations: list[Evaluation] = Field(description="In the order they were made.")
-    result: OptimizeResult | None = None
+    best: int | None = Field(
+        None, description="Index in `evaluations` of the best feasible one so far (none yet)."
+    )
+    best_so_far: list[int | None] = Field(
+        default_factory=list,
+        description="After each evaluation, the index of the best feasible one until then.",
+    )
+    result: OptimizeSummary | None = Field(
+        None, description="Once finished: the result, its evaluations being `evaluations`."
+    )
     optimum_design_id: str | None = Field(
         None, description="The design made of the optimum (POST .../design), once made."
     )

@@ -68,6 +68,41 @@ class Evaluation(BaseModel):
     objective: float | None
     constraints: list[float | None] = Field(description="The constrained outputs' values.")
     error: str | None
+    feasible: bool = Field(
+        False, description="Objective made, no error, every constraint within 1e-9 of its bound."
+    )
+
+
+def is_feasible(spec: OptimizeSpec, rec: dict[str, Any]) -> bool:
+    """An evaluation counts for the optimum: its objective was made, without error, and every
+    constraint holds (within 1e-9 of its bound: COBYLA lands on active ones)."""
+    if rec["objective"] is None or rec["error"]:
+        return False
+    for c, v in zip(spec.constraints, rec["constraints"], strict=True):
+        if v is None or (v < c.value - 1e-9 if c.op == ">=" else v > c.value + 1e-9):
+            return False
+    return True
+
+
+def best_so_far(spec: OptimizeSpec, evaluations: list[dict[str, Any]]) -> list[int | None]:
+    """After each evaluation, the index of the best feasible one until then (the first of
+    equals; None while there is none): the last is the optimum's."""
+    better = (lambda a, b: a > b) if spec.sense == "max" else (lambda a, b: a < b)
+    best: int | None = None
+    out: list[int | None] = []
+    for i, r in enumerate(evaluations):
+        if r.get("feasible") and (
+            best is None or better(r["objective"], evaluations[best]["objective"])
+        ):
+            best = i
+        out.append(best)
+    return out
+
+
+def best_index(spec: OptimizeSpec, evaluations: list[dict[str, Any]]) -> int | None:
+    """The index of the best feasible evaluation (the first of equals), or None."""
+    running = best_so_far(spec, evaluations)
+    return running[-1] if running else None
 
 
 class ConstraintActivity(BaseModel):
@@ -81,8 +116,8 @@ class ConstraintActivity(BaseModel):
     active: bool = Field(description="Within 1 % of the bound.")
 
 
-class OptimizeResult(BaseModel):
-    """What :func:`optimize` answers (the ``/api/optimize`` response)."""
+class OptimizeSummary(BaseModel):
+    """The result without its evaluations (a job's status sends those once, beside it)."""
 
     success: bool
     message: str
@@ -93,6 +128,11 @@ class OptimizeResult(BaseModel):
     constraints: list[ConstraintActivity] = Field(description="At the optimum.")
     bounds_active: dict[str, bool] = Field(description="Per variable: at its lo or hi bound.")
     n_evaluations: int
+
+
+class OptimizeResult(OptimizeSummary):
+    """What :func:`optimize` answers (the ``/api/optimize`` response)."""
+
     evaluations: list[Evaluation]
 
 
@@ -171,6 +211,7 @@ def optimize(
         obj = out.get(spec.objective)
         rec["objective"] = obj
         rec["constraints"] = [out.get(c.output) for c in spec.constraints]
+        rec["feasible"] = is_feasible(spec, rec)
         evaluations.append(rec)
         memo[key] = rec
         if on_evaluation is not None:
@@ -232,18 +273,8 @@ def optimize(
     )
 
     # the best feasible evaluation (COBYLA's last iterate may be slightly infeasible)
-    def feasible(r):
-        if r["objective"] is None or r["error"]:
-            return False
-        for c, v in zip(spec.constraints, r["constraints"], strict=True):
-            if v is None or (v < c.value - 1e-9 if c.op == ">=" else v > c.value + 1e-9):
-                return False
-        return True
-
-    ok = [r for r in evaluations if feasible(r)]
-    best = None
-    if ok:
-        best = (max if spec.sense == "max" else min)(ok, key=lambda r: r["objective"])
+    i_best = best_index(spec, evaluations)
+    best = evaluations[i_best] if i_best is not None else None
     activity = []
     if best is not None:
         for c, v in zip(spec.constraints, best["constraints"], strict=True):

@@ -10,15 +10,20 @@ and the page follows it:
 * a cancel creates the job's cancel file; the worker starts no evaluation once it exists, and
   the answer is the best feasible point so far (``cancelled`` in the result), as when the
   time budget runs out; a job still waiting for a worker is dropped;
+* each status read touches the job's poll file; the worker stops as for a cancel once it is
+  older than ``idle_s`` (nobody follows the job: its page was closed);
 * at most ``max_active`` jobs wait or run at once (:class:`OptimizationsFull` beyond); the
   last ``keep`` finished ones are kept, in the memory of the process that started them (their
-  files are removed when they finish).
+  files are removed when they finish; the directory is emptied when the jobs are made, of
+  what a killed server left).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import threading
 import time
 import uuid
@@ -62,24 +67,38 @@ def _plain(record: dict[str, Any]) -> dict[str, Any]:
         "objective": _finite(record["objective"]),
         "constraints": [_finite(v) for v in record["constraints"]],
         "error": record["error"],
+        "feasible": bool(record.get("feasible", False)),
     }
 
 
 def run_job(
-    spec: OptimizeSpec, stored: Design | None, budget_s: float, progress: str, cancel: str
+    spec: OptimizeSpec,
+    stored: Design | None,
+    budget_s: float,
+    progress: str,
+    cancel: str,
+    polled: str,
+    idle_s: float,
 ) -> OptimizeResult:
     """In the worker: the optimisation, each evaluation appended to ``progress`` as it is
-    made, stopped once the file ``cancel`` exists."""
-    cancel_path = Path(cancel)
+    made, stopped once the file ``cancel`` exists or ``polled`` is older than ``idle_s``."""
+    cancel_path, polled_path = Path(cancel), Path(polled)
+
+    def stop() -> bool:
+        if cancel_path.exists():
+            return True
+        try:
+            return time.time() - polled_path.stat().st_mtime > idle_s
+        except FileNotFoundError:
+            return True  # the job was finished or forgotten by the server
+
     with open(progress, "a", encoding="utf-8") as out:
 
         def record(rec: dict[str, Any]) -> None:
             out.write(json.dumps(_plain(rec)) + "\n")
             out.flush()
 
-        return optimize(
-            spec, stored, time_budget_s=budget_s, on_evaluation=record, stop=cancel_path.exists
-        )
+        return optimize(spec, stored, time_budget_s=budget_s, on_evaluation=record, stop=stop)
 
 
 class OptimizeJob:
@@ -101,6 +120,9 @@ class OptimizeJob:
         self.result: OptimizeResult | None = None
         self.progress_path = directory / f"{self.id}.evaluations.jsonl"
         self.cancel_path = directory / f"{self.id}.cancel"
+        self.polled_path = directory / f"{self.id}.polled"
+        self.polled_path.touch()
+        self.design_lock = threading.Lock()  # the optimum stored as a design once
         self._started = time.monotonic()
         self._elapsed: float | None = None
         self._evaluations: list[dict[str, Any]] = []
@@ -114,6 +136,25 @@ class OptimizeJob:
 
     def elapsed_s(self) -> float:
         return self._elapsed if self._elapsed is not None else time.monotonic() - self._started
+
+    def polled(self) -> None:
+        """Someone follows the job (a status read): it is not idle."""
+        with self._lock:
+            if self.active:
+                try:
+                    os.utime(self.polled_path)
+                except FileNotFoundError:
+                    pass
+
+    def cancel(self) -> None:
+        """Ask a running job to stop (see :meth:`OptimizeJobs.cancel`); under the lock that
+        :meth:`finish` removes the files under, so no cancel file outlives the job."""
+        with self._lock:
+            if not self.active:
+                return
+            self.cancel_path.touch()
+        if self.future is not None:
+            self.future.cancel()  # only while it waits; its done callback then says so
 
     def evaluations(self) -> list[dict[str, Any]]:
         """The evaluations made so far (all of them once the job has finished)."""
@@ -131,10 +172,10 @@ class OptimizeJob:
             self._evaluations += [json.loads(line) for line in complete.splitlines() if line]
             return list(self._evaluations)
 
-    def progress(self) -> dict[str, Any]:
-        """Evaluations done of the most allowed, the time used of the budget, and the larger
-        of the two fractions (the search ends at either bound, or earlier when it converges)."""
-        n = len(self.evaluations())
+    def progress(self, n: int) -> dict[str, Any]:
+        """Evaluations done (``n``) of the most allowed, the time used of the budget, and the
+        larger of the two fractions (the search ends at either bound, or earlier when it
+        converges)."""
         elapsed = self.elapsed_s()
         cap = self.spec.max_evaluations
         fraction = 1.0 if not self.active else min(1.0, max(n / cap, elapsed / self.budget_s))
@@ -159,8 +200,8 @@ class OptimizeJob:
         with self._lock:
             self.result, self.error, self._elapsed = result, error, self.elapsed_s()
             self.status = status
-        for path in (self.progress_path, self.cancel_path):
-            path.unlink(missing_ok=True)
+            for path in (self.progress_path, self.cancel_path, self.polled_path):
+                path.unlink(missing_ok=True)
 
 
 def optimum_design(job: OptimizeJob) -> Design:
@@ -177,10 +218,14 @@ def optimum_design(job: OptimizeJob) -> Design:
 class OptimizeJobs:
     """The optimisations of this process (see the module)."""
 
-    def __init__(self, directory: Path, *, max_active: int = 4, keep: int = 32) -> None:
+    def __init__(
+        self, directory: Path, *, max_active: int = 4, keep: int = 32, idle_s: float = 60.0
+    ) -> None:
         self.directory = directory
         self.max_active = max_active
         self.keep = keep
+        self.idle_s = idle_s
+        shutil.rmtree(directory, ignore_errors=True)  # a killed server's files: no job owns them
         self._jobs: dict[str, OptimizeJob] = {}
         self._lock = threading.Lock()
 
@@ -197,12 +242,14 @@ class OptimizeJobs:
             job = OptimizeJob(spec, design, budget_s, self.directory)
             self._jobs[job.id] = job
             self._forget_old()
-        args = (spec, design, budget_s, str(job.progress_path), str(job.cancel_path))
+        files = (job.progress_path, job.cancel_path, job.polled_path)
+        args = (spec, design, budget_s, *map(str, files), self.idle_s)
         try:
             job.future = run(run_job, *args)
         except BaseException:
             with self._lock:
                 self._jobs.pop(job.id, None)
+            job.polled_path.unlink(missing_ok=True)
             raise
         job.future.add_done_callback(job.finish)
         return job
@@ -223,8 +270,5 @@ class OptimizeJobs:
         """Ask the job to stop (it ends at its next evaluation, with the best point so far);
         a job still waiting for a worker is dropped."""
         job = self.get(job_id)
-        if job.active:
-            job.cancel_path.touch()
-            if job.future is not None:
-                job.future.cancel()  # only while it waits; its done callback then says so
+        job.cancel()
         return job
