@@ -416,14 +416,6 @@ async function openBest() {
 const fmt = (v) => (v === null || v === undefined ? "—" : typeof v === "number" ? (Number.isInteger(v) ? String(v) : v.toPrecision(5)) : String(v));
 const unitOf = (path) => (fieldOf(path) || {}).unit || "";
 
-function feasible(e, spec) {
-  if (e.objective === null || e.error) return false;
-  return spec.constraints.every((c, k) => {
-    const v = e.constraints[k];
-    return v !== null && (c.op === ">=" ? v >= c.value - 1e-9 : v <= c.value + 1e-9);
-  });
-}
-
 function show(body) {
   const p = body.progress;
   const running = body.status === "running";
@@ -469,7 +461,7 @@ function show(body) {
 function evaluations(body) {
   const names = Object.keys(body.spec.variables);
   const outs = body.spec.constraints.map((c) => c.output);
-  const best = bestIndex(body);
+  const best = body.best ?? -1; // the server's choice (as its optimum), never re-derived here
   $("#opt-evaluations").tHead.replaceChildren(el("tr", {}, ...["#", ...names, body.spec.objective, ...outs, "error"].map((t) => el("th", { text: t }))));
   $("#opt-evaluations").tBodies[0].replaceChildren(...body.evaluations.map((e, i) =>
     el("tr", { class: i === best ? "best" : null, "data-evaluation": String(i + 1) },
@@ -480,16 +472,8 @@ function evaluations(body) {
       el("td", { text: e.error || "" }))));
 }
 
-function bestIndex(body) {
-  let best = -1;
-  const better = (a, b) => (body.spec.sense === "max" ? a > b : a < b);
-  body.evaluations.forEach((e, i) => {
-    if (feasible(e, body.spec) && (best < 0 || better(e.objective, body.evaluations[best].objective))) best = i;
-  });
-  return best;
-}
-
-// The objective of each evaluation (grey: infeasible or failed) and the best feasible so far.
+// The objective of each evaluation (grey: infeasible or failed, the server's verdict) and the
+// best feasible so far (the server's best_so_far).
 function plot(body) {
   const svg = $("#opt-plot");
   svg.replaceChildren();
@@ -518,11 +502,11 @@ function plot(body) {
   add("text", { x: (W + L) / 2, y: H - 4, "text-anchor": "middle", "font-size": 12 }, "evaluation");
   const line = [];
   let best = null;
-  const better = (a, b) => (body.spec.sense === "max" ? a > b : a < b);
   ev.forEach((e, i) => {
-    const ok = feasible(e, body.spec);
+    const ok = e.feasible;
     if (best !== null) line.push(`${sx(i)},${sy(best)}`); // a step: it changes at an evaluation
-    if (ok && (best === null || better(e.objective, best))) best = e.objective;
+    const k = (body.best_so_far || [])[i];
+    best = k === null || k === undefined ? null : ev[k].objective;
     if (best !== null) line.push(`${sx(i)},${sy(best)}`);
     if (e.objective === null || !Number.isFinite(e.objective)) return;
     const dot = add("circle", { cx: sx(i), cy: sy(e.objective), r: 4, fill: ok ? "#2764c5" : "#bbb", "data-evaluation": String(i + 1) });

@@ -311,11 +311,15 @@ def test_optimise_the_base_design_from_the_sweeps_page(live, new_page, artifacts
     assert status == 200, envelope
     assert shown_objective == pytest.approx(envelope["round_min_diameter"], rel=1e-9)
     # the best of all the evaluations made (minimised), each one a dot of the plot
-    made = [e["objective"] for e in result["evaluations"] if e["objective"] is not None]
+    made = [e["objective"] for e in job["evaluations"] if e["objective"] is not None]
     assert shown_objective == min(made)
     assert page.locator("#opt-plot circle").count() == len(made)
     assert page.locator("#opt-evaluations tbody tr").count() == result["n_evaluations"]
-    assert page.locator("#opt-evaluations tbody tr.best").count() == 1
+    # the row marked best and the grey dots are the server's verdicts, not the page's
+    marked = page.locator("#opt-evaluations tbody tr.best")
+    assert marked.count() == 1 and marked.get_attribute("data-evaluation") == str(job["best"] + 1)
+    infeasible = [e for e in job["evaluations"] if e["objective"] is not None and not e["feasible"]]
+    assert page.locator("#opt-plot circle[fill='#bbb']").count() == len(infeasible)
     assert page.locator("#opt-best-line").count() == 1
     csv = page.locator("#opt-csv")
     assert csv.get_attribute("href") == f"/api/optimize/jobs/{job_id}/result.csv"
