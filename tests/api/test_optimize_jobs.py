@@ -21,11 +21,15 @@ SPEC = {
     "constraints": [{"output": "envelope.vertical_range", "op": ">=", "value": 0.01}],
     "max_evaluations": 6,
 }
-# One elbow passage takes a noticeable time: a search of 500 of them is still running when
-# the cancel arrives.
+# One elbow passage takes a noticeable time and COBYLA over three variables takes tens of
+# them (over one it converges within a few): the search is still running when the cancel
+# arrives.
 SLOW = {
-    "variables": {"elbow.bend_radius": {"lo": 0.2, "hi": 0.6}},
-    "fixed": {"pipe.diameter": 0.25},
+    "variables": {
+        "elbow.bend_radius": {"lo": 0.2, "hi": 0.6},
+        "pipe.diameter": {"lo": 0.2, "hi": 0.3},
+        "mechanism.arm_length": {"lo": 0.05, "hi": 0.1},
+    },
     "objective": "elbow.worst_clearance",
     "sense": "max",
     "max_evaluations": 500,

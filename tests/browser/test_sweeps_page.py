@@ -342,10 +342,16 @@ def test_optimise_the_base_design_from_the_sweeps_page(live, new_page, artifacts
     )
     studio.close()
 
-    # a long search (up to 500 elbow passages) cancelled: the best point so far stays
+    # a long search (up to 500 elbow passages over three variables: COBYLA takes tens of
+    # them, one of them converges within a few) cancelled: the best point so far stays
     page.locator("#opt-objective").select_option("elbow.worst_clearance")
     page.locator("#opt-sense").select_option("max")
     _set_variable(row, "elbow.bend_radius", 0.2, 0.6)
+    for index, (path, lo, hi) in enumerate(
+        [("pipe.diameter", 0.2, 0.3), ("mechanism.arm_length", 0.05, 0.1)], start=1
+    ):
+        page.locator("#opt-add-variable").click()
+        _set_variable(_variable_row(page, index), path, lo, hi)
     most.fill("500")
     page.get_by_role("button", name="Start optimisation").click()
     page.locator("#opt-status").filter(has_text=re.compile(r"^running: [1-9]\d* of")).wait_for()
