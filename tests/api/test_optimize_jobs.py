@@ -4,6 +4,7 @@ optimum stored as a design, its evaluations as a file named after the design."""
 
 from __future__ import annotations
 
+import os
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 
@@ -241,8 +242,12 @@ def test_files_of_a_killed_server_are_removed_and_a_late_cancel_leaves_none(tmp_
     directory.mkdir()
     (directory / "old.cancel").touch()
     (directory / "old.evaluations.jsonl").write_text("{}\n")
-    jobs = OptimizeJobs(directory)
-    assert not directory.exists() or list(directory.iterdir()) == []
+    for path in directory.iterdir():  # untouched for longer than a job lives
+        os.utime(path, (time.time() - 7200, time.time() - 7200))
+    (directory / "another-process.polled").touch()  # a job of a process sharing the directory
+    jobs = OptimizeJobs(directory, stale_s=3600)
+    assert [p.name for p in directory.iterdir()] == ["another-process.polled"]
+    (directory / "another-process.polled").unlink()
 
     def run(fn, *args):  # a worker that has already answered
         done: Future = Future()

@@ -115,6 +115,8 @@ def jobs(request: Request) -> OptimizeJobs:
                 s.resolved_sweeps_dir() / "optimize",
                 max_active=s.resolved_optimize_jobs(),
                 idle_s=s.optimize_idle_s,
+                # a job ends within its budget, or is stopped heavy_timeout_s later
+                stale_s=s.optimize_budget_s + s.heavy_timeout_s + s.optimize_idle_s,
             )
     return found
 

@@ -14,8 +14,9 @@ and the page follows it:
   older than ``idle_s`` (nobody follows the job: its page was closed);
 * at most ``max_active`` jobs wait or run at once (:class:`OptimizationsFull` beyond); the
   last ``keep`` finished ones are kept, in the memory of the process that started them (their
-  files are removed when they finish; the directory is emptied when the jobs are made, of
-  what a killed server left).
+  files are removed when they finish; what a killed server left is removed when the jobs
+  are made: files older than ``stale_s``, the longest a job lives, so that the files of
+  another process's running jobs in a shared directory stay).
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import threading
 import time
 import uuid
@@ -219,13 +219,19 @@ class OptimizeJobs:
     """The optimisations of this process (see the module)."""
 
     def __init__(
-        self, directory: Path, *, max_active: int = 4, keep: int = 32, idle_s: float = 60.0
+        self,
+        directory: Path,
+        *,
+        max_active: int = 4,
+        keep: int = 32,
+        idle_s: float = 60.0,
+        stale_s: float = 3600.0,
     ) -> None:
         self.directory = directory
         self.max_active = max_active
         self.keep = keep
         self.idle_s = idle_s
-        shutil.rmtree(directory, ignore_errors=True)  # a killed server's files: no job owns them
+        self._remove_stale(stale_s)
         self._jobs: dict[str, OptimizeJob] = {}
         self._lock = threading.Lock()
 
@@ -253,6 +259,16 @@ class OptimizeJobs:
             raise
         job.future.add_done_callback(job.finish)
         return job
+
+    def _remove_stale(self, stale_s: float) -> None:
+        """The files no running job can own (untouched for longer than a job lives)."""
+        oldest = time.time() - stale_s
+        for path in self.directory.glob("*") if self.directory.is_dir() else ():
+            try:
+                if path.is_file() and path.stat().st_mtime < oldest:
+                    path.unlink()
+            except FileNotFoundError:
+                pass
 
     def _forget_old(self) -> None:
         finished = [j for j in self._jobs.values() if not j.active]
