@@ -153,6 +153,7 @@ def one_worker(tmp_path_factory):
         data_dir=tmp_path_factory.mktemp("one-worker"),
     )
     with TestClient(create_app(settings)) as c:
+        assert c.get("/api/optimize/jobs/none").status_code == 404  # makes the app's jobs
         yield c
 
 
@@ -258,3 +259,23 @@ def test_files_of_a_killed_server_are_removed_and_a_late_cancel_leaves_none(tmp_
     assert job.status == "done"
     jobs.cancel(job.id)  # after the finish: nothing to stop, no file made
     assert list(directory.iterdir()) == []
+
+
+def test_a_cancel_answers_the_job_it_found_even_if_forgotten_just_after(client, monkeypatch):
+    """The job dropped (beyond ``keep``) right after the cancel found it: its status, not a
+    500 from looking it up again."""
+    job_id = client.post("/api/optimize/jobs", json=SPEC).json()["id"]
+    assert _wait(client, job_id)["status"] == "done"
+    found = OptimizeJobs.get
+
+    def get_then_forget(self, job_id):
+        job = found(self, job_id)
+        with self._lock:
+            self._jobs.pop(job_id, None)
+        return job
+
+    monkeypatch.setattr(OptimizeJobs, "get", get_then_forget)
+    r = client.delete(f"/api/optimize/jobs/{job_id}")
+    assert r.status_code == 200 and r.json()["status"] == "done", r.text
+    monkeypatch.undo()
+    assert client.get(f"/api/optimize/jobs/{job_id}").status_code == 404
