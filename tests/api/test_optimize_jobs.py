@@ -5,6 +5,7 @@ optimum stored as a design, its evaluations as a file named after the design."""
 from __future__ import annotations
 
 import os
+import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 
@@ -279,3 +280,29 @@ def test_a_cancel_answers_the_job_it_found_even_if_forgotten_just_after(client, 
     assert r.status_code == 200 and r.json()["status"] == "done", r.text
     monkeypatch.undo()
     assert client.get(f"/api/optimize/jobs/{job_id}").status_code == 404
+
+
+def test_a_cancel_racing_the_finish_leaves_no_cancel_file(tmp_path):
+    """The finish lands between the cancel's "is it running?" and its file: the file is
+    made and removed under one lock, so none outlives the job."""
+    from app.core.sweeps.optimize_jobs import OptimizeJob
+
+    done: Future = Future()
+    done.set_result(optimize(OptimizeSpec.model_validate({**SPEC, "max_evaluations": 3})))
+    finishing: list[threading.Thread] = []
+
+    class Racing(OptimizeJob):
+        @property
+        def active(self) -> bool:
+            running = self.status == "running"
+            if running and not finishing:  # the worker answers right now
+                finishing.append(threading.Thread(target=self.finish, args=(done,)))
+                finishing[0].start()
+                finishing[0].join(0.5)  # done unless the cancel holds the job's lock
+            return running
+
+    job = Racing(OptimizeSpec.model_validate(SPEC), None, 60, tmp_path)
+    job.cancel()
+    finishing[0].join(30)
+    assert job.status == "done" and not job.cancel_path.exists()
+    assert list(tmp_path.iterdir()) == []
