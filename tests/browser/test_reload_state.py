@@ -299,6 +299,11 @@ def test_view_records_are_bounded_and_go_with_a_deleted_design(live, new_page):
     wait_for_scene(frame, TRACKED_NODES)
     frame.get_by_role("tab", name="Fit").click(force=True)
     _wait_recorded(frame, design["id"], lambda r: r.get("camera"), "the view state written")
+    wait_js(  # the page writes the tab's record on its own, after the session's record
+        page,
+        f"() => localStorage.getItem('studio-tabs/{design['id']}') !== null",
+        what="the tab recorded",
+    )
     keys = set(page.evaluate("() => Object.keys(localStorage)"))
     index = json.loads(page.evaluate("() => localStorage.getItem('studio-view-index')"))
     assert index[0] == design["id"] and len(index) == 30 and "old29" not in index

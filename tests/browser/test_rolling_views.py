@@ -158,12 +158,15 @@ def test_incline_shell_flag_leg_torque_and_four_legs(live, new_page, artifacts):
     frame.get_by_role("tab", name="Runs").click()
     frame.get_by_label("Run", exact=True).click()
     frame.get_by_role("option", name="Motor functions").click()
+    # the server answers the new kind with its own duration: type once it has taken it
+    wait_for(lambda: studio.rolling.setup.run.kind == "functions", what="the run kind saved")
     for i, text in enumerate(("1", "1", "-1", "-1")):
         # (viser 1.1.1 gives text inputs no id for their label: find the input in its row)
         row = frame.locator("label").filter(has_text=re.compile(rf"^Motor {i + 1}\(time\)$"))
         box = row.first.locator("xpath=ancestor::div[2]").locator("input, textarea").first
         box.fill(text)
         box.press("Enter")
+        wait_for(lambda i=i, text=text: studio.setup_panel.texts[i] == text, what=f"motor {i + 1}")
     t_end = frame.get_by_label("t_end [s]")
     t_end.fill("3")
     t_end.press("Enter")
